@@ -490,8 +490,7 @@ class Bridge:
         key = ("modal", float(dt), newmark, id(selected))
         if key not in self._integrators:
             omega = 2 * math.pi * selected.frequencies
-            am, ak = self._rayleigh()
-            zeta = am / (2 * np.maximum(omega, 1e-300)) + ak * omega / 2
+            zeta = rayleigh_modal_damping(self, selected.frequencies)
             self._integrators[key] = (selected, _core.bridge.ModalBridgeIntegrator(
                 model=self.model, omega_squared=omega**2, shapes=np.asfortranarray(selected.shapes),
                 damping_ratio=zeta, dt=float(dt), beta=newmark.beta, gamma=newmark.gamma, alpha=newmark.alpha))
@@ -544,17 +543,8 @@ class Bridge:
         if modes is not None:
             channel_mass = None
             if contact_mass is not None:
-                mass = np.asarray(contact_mass, dtype=float)
-                if mass.shape != (nc, 4, 3) or not np.all(np.isfinite(mass)):
-                    raise InputError(f"contact_mass: expected finite values of shape ({nc}, 4, 3), got {mass.shape}")
-                # deck-channel inertia G with (f_z, f_roll, f_y) = -G (z'', roll'', y''), from the
-                # wheel forces' distribution f_z = -(P_L + P_R), f_roll = -b0 (P_L - P_R), f_y = H_L + H_R
                 b0 = np.array([self._track_lines[int(k)].half_gauge for k in lines])
-                q = np.zeros((nc, 3, 4))
-                q[:, 0, :2] = -1.0
-                q[:, 1, 0], q[:, 1, 1] = -b0, b0
-                q[:, 2, 2:] = 1.0
-                channel_mass = np.ascontiguousarray(-np.einsum("cij,cjk->cik", q, mass))
+                channel_mass = contact_channel_mass(contact_mass, b0)
             out = self.modal_integrator(dt, modes, newmark).run_pass(moving_masses=channel_mass, **kwargs)
         else:
             if contact_mass is not None:
@@ -812,3 +802,33 @@ def _modes_of(model, n: int) -> Modes:
 
 __all__ = ["Bridge", "BridgeResponse", "DOF_NAMES", "Modes", "Newmark", "Section", "TrackLine",
            "rayleigh_coefficients"]
+
+
+# --- modal path, shared with trainbridge.modal_bridge (issue 10) ---
+def contact_channel_mass(contact_mass, half_gauge) -> np.ndarray:
+    """The moving-mass matrices of the modal pass, (n_contacts, 3, 3) C-contiguous, from
+    ``contact_mass`` (n_contacts, 4, 3): per contact the change of its wheel forces (P_left,
+    P_right, H_left, H_right) per unit deck acceleration (z'', roll'', y''); ``half_gauge``
+    (n_contacts,) b0 of each contact's track line.
+
+    The deck-channel inertia G with (f_z, f_roll, f_y) = -G (z'', roll'', y'') follows from the
+    wheel forces' distribution f_z = -(P_L + P_R), f_roll = -b0 (P_L - P_R), f_y = H_L + H_R."""
+    b0 = np.asarray(half_gauge, dtype=float).reshape(-1)
+    nc = b0.size
+    mass = np.asarray(contact_mass, dtype=float)
+    if mass.shape != (nc, 4, 3) or not np.all(np.isfinite(mass)):
+        raise InputError(f"contact_mass: expected finite values of shape ({nc}, 4, 3), got {mass.shape}")
+    q = np.zeros((nc, 3, 4))
+    q[:, 0, :2] = -1.0
+    q[:, 1, 0], q[:, 1, 1] = -b0, b0
+    q[:, 2, 2:] = 1.0
+    return np.ascontiguousarray(-np.einsum("cij,cjk->cik", q, mass))
+
+
+def rayleigh_modal_damping(bridge: Bridge, frequencies) -> np.ndarray:
+    """The damping ratio that ``bridge``'s Rayleigh damping gives each mode of ``frequencies`` [Hz]:
+    zeta = a_m/(2 omega) + a_k omega/2 (so a modal pass with every mode equals the FE pass)."""
+    omega = 2 * math.pi * np.asarray(frequencies, dtype=float)
+    am, ak = bridge._rayleigh()
+    return am / (2 * np.maximum(omega, 1e-300)) + ak * omega / 2
+# --- end modal path ---
