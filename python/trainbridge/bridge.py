@@ -758,6 +758,40 @@ class Bridge:
         return (f"Bridge({self.name!r}, nodes={self.n_nodes}, elements={self.n_elements}, "
                 f"track_lines={len(self._track_lines)})")
 
+    # ------------------------------------------------------------------ deck description (issue 10)
+    @property
+    def track_lines(self) -> tuple[TrackLine, ...]:
+        """The track lines, by index (``add_track_line`` returns the index)."""
+        return tuple(self._track_lines)
+
+    @property
+    def node_coordinates(self) -> np.ndarray:
+        """(n_nodes, 3) global node coordinates x, y, z [m], read-only."""
+        xyz = self._coordinates().copy()
+        xyz.setflags(write=False)
+        return xyz
+
+    def deck_description(self, spans=None, n_modes: int = 6, track_type: str | None = None,
+                         rail_spacing: float | None = None, span_frequencies: bool | None = None):
+        """The :class:`trainbridge.deck.DeckDescription` the indices read: spans along the track
+        abscissa (``spans`` [[s_start, s_end], ...] as given, or derived from the vertical supports
+        along the track lines — ``uz`` fixed, sprung to ground or on a bearing to a node off the
+        track — and the joints between decks), the deck nodes with their coordinates, track
+        offsets and spans, the lowest ``n_modes`` modes (more, up to the third vertical frequency
+        of the EN 1990 A2 cut-off), each simply supported span's own vertical frequencies
+        (``span_frequencies``: True, False, or None for a chain of separate decks), ``n_dofs``,
+        ``total_mass`` and the scenario facts ``track_type`` and ``rail_spacing`` [m]."""
+        from trainbridge.deck import describe_frame_bridge
+
+        uz = _DOF_INDEX["uz"]
+        grounded = {node for node, dof in self._fixed if dof == uz}
+        grounded |= {i for i, j, k, _, _ in self._springs if j < 0 and k[uz] > 0}
+        links = [(i, j) for i, j, k, _, _ in self._springs if j >= 0 and k[uz] > 0]
+        elements = np.concatenate(self._elements)[:, :2] if self._elements else np.zeros((0, 2), dtype=int)
+        return describe_frame_bridge(self, vertical_supports=sorted(grounded), vertical_links=links,
+                                     elements=elements, spans=spans, n_modes=n_modes, track_type=track_type,
+                                     rail_spacing=rail_spacing, span_frequencies=span_frequencies)
+
 
 def contact_inputs(dt, position, forces, speed=None, acceleration=None, track_line=0):
     """Checked, C-contiguous arrays of a moving-contact pass: position (n_samples, n_contacts),

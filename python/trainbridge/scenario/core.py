@@ -24,7 +24,6 @@ from pydantic import ValidationError
 from trainbridge import library as _library
 from trainbridge.bridge import Bridge, Newmark
 from trainbridge.errors import InputError, SolverError, TrainbridgeError
-from trainbridge.indices.deck import member_frequencies
 from trainbridge.scenario import schema
 from trainbridge.scenario.errors import ScenarioError, from_validation_error, read_toml
 from trainbridge.scenario.model_file import apply_damping, load_model_file, section_from_spec
@@ -32,7 +31,6 @@ from trainbridge.scenario.model_file import apply_damping, load_model_file, sect
 KMH = 1.0 / 3.6  # m/s per km/h
 RESULT_SUFFIX = {"netcdf": ".nc", "npz": ".npz"}
 N_SUMMARY_MODES = 6
-MAX_CUTOFF_MODES = 48  # modes computed at most to find the third vertical one (bridge_info)
 BYTES_PER_VALUE = 8  # float64 histories
 MEMORY_FORMULA = ("result = n_samples x 8 B x (23 n_w + 1 + 18 n_r + 3 n_q + 2 n_f n_c); peak = result + "
                   "n_samples x 8 B x (39 n_w + 8 h n_w) (n_w wheelsets, n_r record nodes, n_q vehicle DOFs, "
@@ -164,11 +162,8 @@ class Scenario:
 
     def deck_nodes(self) -> list[int]:
         """Every track-line node, line by line, without repeats."""
-        bridge = self.build_bridge()
-        out: list[int] = []
-        for line in bridge._track_lines:
-            out.extend(n for n in line.nodes if n not in out)
-        return out
+        nodes = (n for line in self.build_bridge().track_lines for n in line.nodes)
+        return list(dict.fromkeys(nodes))
 
     def record_nodes(self) -> list[int]:
         """The user's record nodes, then every deck track-line node not among them."""
@@ -367,96 +362,19 @@ class Scenario:
 
     # ------------------------------------------------------------------ metadata
     def bridge_info(self, record: list[int] | None = None) -> dict[str, Any]:
+        """The run metadata's ``bridge_info`` for the record nodes ``record`` (default
+        :meth:`record_nodes`): the bridge's :class:`trainbridge.deck.DeckDescription`
+        (``Bridge.deck_description`` with the scenario's spans, track type and rail spacing) in the
+        results-file layout. Per-span frequencies for a parametric chain of simply supported spans
+        (a model file keeps the whole-bridge EN 1990 A2 cut-off)."""
         bridge = self.build_bridge()
         record = self.record_nodes() if record is None else record
-        n_max = min(bridge.n_dofs - 1, MAX_CUTOFF_MODES)
-        n_modes = min(N_SUMMARY_MODES, n_max)
-        modes = bridge.modes(n_modes)
-        # the deck-acceleration cut-off max(30 Hz, 1.5 f1, f3) takes f3 from the third vertical mode
-        # of the member (identical spans repeat each one: distinct frequencies)
-        while n_modes < n_max and member_frequencies(
-                [f for f, k in zip(modes.frequencies, modes.kinds) if k == "vertical"]).size < 3:
-            n_modes = min(2 * n_modes, n_max)
-            modes = bridge.modes(n_modes)
-        xyz = bridge._coordinates()
+        spec = self.spec.bridge
         spans = self.spans()
-        deck = self.deck_nodes()
-        deck_set = set(deck)
-        node_span = [self._node_span(bridge, n, spans) if n in deck_set else -1 for n in record]
-        deck_in_record = sorted((k for k, n in enumerate(record) if n in deck_set), key=lambda k: (xyz[record[k], 0], k))
-        info = {
-            "name": bridge.name, "n_dofs": int(bridge.n_dofs), "total_mass": float(bridge.total_mass),
-            "frequencies": [float(f) for f in modes.frequencies], "mode_kinds": [str(k) for k in modes.kinds],
-            "spans": spans, "track_type": self.spec.bridge.track_type,
-            "rail_spacing": float(self.spec.bridge.rail_spacing),
-            "record_node_x": [float(xyz[n, 0]) for n in record], "record_node_span": node_span,
-            "deck_nodes": deck_in_record,
-            "record_node_track_offsets": [sorted({float(line.eccentricity) for line in bridge._track_lines
-                                                  if n in line.nodes}) for n in record],
-        }
-        if self.spec.bridge.model is None and not self.spec.bridge.continuous and len(spans) > 1:
-            info["span_frequencies"] = self._span_frequencies(bridge, spans, n_max=min(
-                bridge.n_dofs - 1, max(MAX_CUTOFF_MODES, 16 * len(spans))))
-        return info
-
-    def _span_frequencies(self, bridge: Bridge, spans: list[list[float]], n_max: int) -> list[list[float]]:
-        """The vertical frequencies [Hz] of each simply supported span (the member of EN 1990
-        A2.4.4.2.1 whose deck acceleration is filtered to its own max(30 Hz, 1.5 f1, f3)).
-
-        A vertical mode belongs to the span that holds at least half of its vertical kinetic energy
-        ``φ·(M φ)`` over the ``uz``/``ry`` DOFs of the span's deck nodes. Modes of one frequency
-        (relative 1e-6; identical spans) are taken together, each span counting the sum of its
-        shares: for a group of mass-normalised modes that sum does not depend on how the solver
-        mixed them, and each of k identical spans gets one mode's worth. Modes are added until
-        each span has three vertical frequencies or ``n_max`` modes are computed.
-        """
-        node_span = {n: self._node_span(bridge, n, spans) for n in self.deck_nodes()}
-        dof_map = np.asarray(bridge.model.dof_map)
-        vertical = np.array([dof_map[6 * n + c] for n in range(dof_map.size // 6) for c in (2, 4)])
-        vertical = vertical[vertical >= 0]
-        span_dofs = []
-        for s in range(len(spans)):
-            dofs = np.array([dof_map[6 * n + c] for n, k in node_span.items() if k == s for c in (2, 4)], dtype=int)
-            span_dofs.append(dofs[dofs >= 0])
-        mass = bridge.mass_matrix()
-        n_modes = min(MAX_CUTOFF_MODES, n_max)
-        while True:
-            modes = bridge.modes(n_modes)
-            out: list[list[float]] = [[] for _ in spans]
-            keep = [j for j, k in enumerate(modes.kinds) if k == "vertical"]
-            energy = modes.shapes * (mass @ modes.shapes)  # (n_free, n_modes)
-            j = 0
-            while j < len(keep):
-                group = [keep[j]]
-                while j + len(group) < len(keep) and \
-                        modes.frequencies[keep[j + len(group)]] <= modes.frequencies[keep[j]] * (1 + 1e-6):
-                    group.append(keep[j + len(group)])
-                j += len(group)
-                share = [sum(energy[d, g].sum() / energy[vertical, g].sum() for g in group) for d in span_dofs]
-                for s, value in enumerate(share):
-                    if value >= 0.5:
-                        out[s].append(float(modes.frequencies[group[0]]))
-            if min(len(f) for f in out) >= 3 or n_modes >= n_max:
-                return out
-            n_modes = min(2 * n_modes, n_max)
-
-    @staticmethod
-    def _node_span(bridge: Bridge, node: int, spans: list[list[float]]) -> int:
-        """The span of a deck node: the span holding the midpoint of its track segment (the next one
-        along the line, or the previous one at a line's end or a joint between decks)."""
-        xyz = bridge._coordinates()
-        for line in bridge._track_lines:
-            if node not in line.nodes:
-                continue
-            k = line.nodes.index(node)
-            for other in ([line.nodes[k + 1]] if k + 1 < len(line.nodes) else []) + ([line.nodes[k - 1]] if k else []):
-                if np.linalg.norm(xyz[other] - xyz[node]) > 1e-9 * (1 + np.linalg.norm(xyz[node])):
-                    xm = 0.5 * (xyz[node, 0] + xyz[other, 0])
-                    for s, (x0, x1) in enumerate(spans):
-                        if x0 <= xm <= x1:
-                            return s
-                    return -1
-        return -1
+        deck = bridge.deck_description(
+            spans=spans, n_modes=N_SUMMARY_MODES, track_type=spec.track_type, rail_spacing=float(spec.rail_spacing),
+            span_frequencies=spec.model is None and not spec.continuous and len(spans) > 1)
+        return deck.to_metadata(record)
 
     def train_info(self, name: str | None = None) -> dict[str, Any]:
         train = self.build_train(name)
