@@ -72,10 +72,20 @@ __all__ = [
     "__version__",
 ]
 
-from trainbridge.isi import ISIOptions, simulate  # noqa: E402
+from trainbridge.errors import SubsystemError  # noqa: E402
+from trainbridge.subsystems import (  # noqa: E402
+    BridgeLoad,
+    BridgeSubsystem,
+    FEBridge,
+    RunPlan,
+    TrainSubsystem,
+    VehicleSubsystem,
+)
+from trainbridge.isi import ISIOptions, plan_run, simulate  # noqa: E402
 from trainbridge.results import Result  # noqa: E402
 
-__all__ += ["ISIOptions", "Result", "simulate"]
+__all__ += ["BridgeLoad", "BridgeSubsystem", "FEBridge", "ISIOptions", "Result", "RunPlan", "SubsystemError",
+            "TrainSubsystem", "VehicleSubsystem", "plan_run", "simulate"]
 
 # --- issue 6: indices, results files, scenarios ---
 from trainbridge import indices  # noqa: E402

@@ -257,24 +257,26 @@ def run_bridge_with_moving_masses(bridge: Bridge, dt: float, position, forces, s
 
 def simulate_coupled(setup, record_nodes, floor_points, t_start):
     """The ``method="coupled"`` branch of :func:`trainbridge.isi.simulate`: one coupled run on the
-    ISI's grid (``setup`` from ``isi._prepare``), returned as a :class:`~trainbridge.results.Result`
-    with ``iteration.method == "coupled"`` (no passes)."""
+    run plan of the ISI (``setup`` from ``isi._prepare``: our own FE bridge and train), returned as a
+    :class:`~trainbridge.results.Result` with ``iteration.method == "coupled"`` (no passes)."""
     from trainbridge.results import IterationRecord, Result, VehicleHistory
 
     s = setup
-    out = run_coupled(s.bridge, s.train, s.speed, s.dt, s.irregularity, s.positions, newmark=s.newmark,
+    bridge, train = s.bridge.bridge, s.vehicles.train
+    out = run_coupled(bridge, train, s.speed, s.dt, s.irregularity, s.positions, newmark=s.newmark,
                       track_line=s.track_line, record_nodes=record_nodes, keep_dofs=True, check_dt=False)
     deck = out["contact_motion"]
-    fp_list = [None] * len(s.train.vehicles)
+    fp_list = [None] * len(train.vehicles)
     if floor_points is not None:
         # Floor accelerations by the vehicles' own pass over the coupled rail excitation (the same
         # state to rounding), so that they are defined exactly as in the ISI result.
-        excitations = [np.ascontiguousarray(s.irregularity[:, sl, :] + deck[:, sl, :]) for sl in s.vehicle_slices]
-        responses = s.train.run(excitations, s.speed, s.dt, newmark=s.newmark, keep_dofs=False,
-                                floor_points=floor_points, check_wheel_loads=False)
+        excitations = [np.ascontiguousarray(s.irregularity[:, sl, :] + deck[:, sl, :])
+                       for sl in s.vehicles.vehicle_slices]
+        responses = train.run(excitations, s.speed, s.dt, newmark=s.newmark, keep_dofs=False,
+                              floor_points=floor_points, check_wheel_loads=False)
         fp_list = [(r.floor_points, r.floor_accelerations) for r in responses]
     vehicles = []
-    for k, v in enumerate(s.train.vehicles):
+    for k, v in enumerate(train.vehicles):
         fp = fp_list[k]
         vehicles.append(VehicleHistory(v.name, list(v.dof_labels), u=out["vehicle_u"][k], v=out["vehicle_v"][k],
                                        a=out["vehicle_a"][k], floor_points=None if fp is None else fp[0],
@@ -297,7 +299,7 @@ def simulate_coupled(setup, record_nodes, floor_points, t_start):
                   deck_motion=deck, rail_excitation=s.irregularity + deck, record_nodes=list(record_nodes),
                   node_displacement=out["node_displacement"] if rec else None,
                   node_acceleration=out["node_acceleration"] if rec else None, vehicles=vehicles, iteration=record,
-                  metadata={"bridge": s.bridge.name, "train": getattr(s.train, "name", ""), "front_at_t0": s.front0,
+                  metadata={"bridge": bridge.name, "train": getattr(train, "name", ""), "front_at_t0": s.front0,
                             "package_version": version})
 
 

@@ -31,8 +31,20 @@ class ConvergenceError(SolverError):
         self.history = history
 
 
+class SubsystemError(SolverError):
+    """A subsystem pass failed, or returned what the subsystem boundary refuses (a wrong shape, a
+    short history, a non-finite value). ``subsystem`` and ``label`` name the subsystem and the pass
+    (e.g. ``"ISI pass 3"``); ``cause`` is the exception raised inside the pass, if any."""
+
+    def __init__(self, message: str, subsystem: str = "", label: str = "", cause: BaseException | None = None):
+        super().__init__(message)
+        self.subsystem = subsystem
+        self.label = label
+        self.cause = cause
+
+
 class TrainbridgeWarning(UserWarning):
     """A non-fatal oddity the user should look at (e.g. a coarse time step)."""
 
 
-__all__ = ["TrainbridgeError", "InputError", "SolverError", "ConvergenceError", "TrainbridgeWarning"]
+__all__ = ["TrainbridgeError", "InputError", "SolverError", "ConvergenceError", "SubsystemError", "TrainbridgeWarning"]

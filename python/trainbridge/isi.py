@@ -31,7 +31,20 @@ from scipy.linalg.blas import daxpy as _daxpy
 from trainbridge import _core
 from trainbridge.bridge import Bridge, Newmark
 from trainbridge.errors import ConvergenceError, InputError, SolverError, TrainbridgeWarning
-from trainbridge.results import IterationRecord, Result, VehicleHistory
+from trainbridge.results import IterationRecord, Result
+from trainbridge.subsystems import (  # noqa: F401 - fade_in and DEFAULT_IRREGULARITY_RAMP re-exported
+    DEFAULT_APPROACH,
+    DEFAULT_IRREGULARITY_RAMP,
+    DEFAULT_TAIL,
+    BridgeLoad,
+    BridgeSubsystem,
+    RunPlan,
+    VehicleSubsystem,
+    as_bridge_subsystem,
+    as_vehicle_subsystem,
+    fade_in,
+    run_bridge_pass,
+)
 
 _core_isi = _core.isi
 
@@ -244,108 +257,84 @@ _SCHEME_CLASSES = {"none": _Plain, "relaxation": _Constant, "aitken": _Aitken, "
 # ---------------------------------------------------------------------------------- set-up
 @dataclass
 class _Setup:
-    bridge: Bridge
-    train: object
-    speed: float
-    dt: float
+    """One run: its plan, the two subsystems and what does not change between passes."""
+
+    plan: RunPlan
+    bridge: BridgeSubsystem
+    vehicles: VehicleSubsystem
     newmark: Newmark
-    n_samples: int
-    time: np.ndarray
-    front0: float
-    positions: np.ndarray  # (n_samples, n_wheelsets)
-    wheelset_vehicle: np.ndarray
-    vehicle_slices: list[slice]
-    irregularity: np.ndarray  # (n_samples, n_wheelsets, 9)
-    static_forces: np.ndarray  # (n_wheelsets, 4)
-    track_line: int
+    irregularity: np.ndarray  # (n_samples, n_wheelsets, 9), faded in
     half_gauge: float
-    inertia_map: np.ndarray  # (n_wheelsets, 4, 3): wheel forces per deck acceleration (z'', roll'', y'')
+
+    # the plan's fields under the names the result assembly and the coupled solver read
+    @property
+    def speed(self) -> float:
+        return self.plan.speed
+
+    @property
+    def dt(self) -> float:
+        return self.plan.dt
+
+    @property
+    def n_samples(self) -> int:
+        return self.plan.n_samples
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.plan.time
+
+    @property
+    def positions(self) -> np.ndarray:
+        return self.plan.positions
+
+    @property
+    def front0(self) -> float:
+        return self.plan.front_at_t0
+
+    @property
+    def track_line(self) -> int:
+        return self.plan.track_line
+
+    @property
+    def static_forces(self) -> np.ndarray:
+        return self.vehicles.static_forces
+
+    @property
+    def wheelset_vehicle(self) -> np.ndarray:
+        return getattr(self.vehicles, "wheelset_vehicle", np.zeros(self.plan.n_wheelsets, dtype=int))
 
 
-def _prepare(bridge, train, speed, track, dt, newmark, approach, tail, track_line, ramp=None) -> _Setup:
-    if not isinstance(bridge, Bridge):
-        raise InputError(f"bridge: expected a trainbridge.Bridge, got {type(bridge).__name__}")
-    if not hasattr(train, "vehicles") or not hasattr(train, "run"):
-        raise InputError(f"train: expected a trainbridge.Train, got {type(train).__name__}")
-    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
-        raise InputError(f"speed must be a positive number [m/s], got {speed!r}")
-    speed = float(speed)
-    if dt is None:
-        # 0.05 m of travel per step (R1 in method.md §4.3) and at most 1 ms
-        dt = min(1e-3, 0.05 / speed)
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-        raise InputError(f"dt must be a positive number [s], got {dt!r}")
-    if not (math.isfinite(approach) and approach >= 0):
-        raise InputError(f"approach must be >= 0 [m], got {approach!r}")
-    if not (math.isfinite(tail) and tail >= 0):
-        raise InputError(f"tail must be >= 0 [s], got {tail!r}")
-    ramp = min(DEFAULT_IRREGULARITY_RAMP, float(approach)) if ramp is None else ramp
-    if not (isinstance(ramp, (int, float)) and math.isfinite(ramp) and 0 <= ramp <= approach):
-        raise InputError(f"irregularity_ramp must lie in [0, approach = {approach:g}] m (the fade-in must end before "
-                         f"the front wheelset reaches the bridge), got {ramp!r}")
-    s_begin, s_end = bridge.model.track_line_extent(track_line)
-    offsets = [np.asarray(p + v.wheelset_offsets, dtype=float) for p, v in zip(train.positions, train.vehicles)]
-    all_offsets = np.concatenate(offsets)
-    front0 = s_begin - approach
-    t_exit = (s_end - front0 + all_offsets.max()) / speed
-    n_steps = int(math.ceil((t_exit + tail) / dt - 1e-9))
-    t = np.arange(n_steps + 1) * dt
-    positions = front0 + speed * t[:, None] - all_offsets[None, :]
-    vehicle_of = np.concatenate([np.full(len(o), k) for k, o in enumerate(offsets)])
-    slices, start = [], 0
-    for o in offsets:
-        slices.append(slice(start, start + len(o)))
-        start += len(o)
+def plan_run(bridge, train, speed: float, dt: float | None = None, *, approach: float = DEFAULT_APPROACH,
+             tail: float = DEFAULT_TAIL, track_line: int = 0, irregularity_ramp: float | None = None) -> RunPlan:
+    """The :class:`RunPlan` of ``train`` (a Train or a VehicleSubsystem) crossing ``bridge`` (a
+    Bridge or a BridgeSubsystem) on ``track_line`` at ``speed`` [m/s], as :func:`simulate` lays it out."""
+    bridge_sub = as_bridge_subsystem(bridge)
+    vehicles = as_vehicle_subsystem(train)
+    n_lines = bridge_sub.n_track_lines
+    if isinstance(track_line, bool) or not (isinstance(track_line, (int, np.integer)) and 0 <= track_line < n_lines):
+        raise InputError(f"track_line: expected an index in [0, {n_lines}), got {track_line!r}")
+    return RunPlan.for_crossing(bridge_sub.track_line_extent(int(track_line)), vehicles.wheelset_offsets, speed, dt,
+                                approach=approach, tail=tail, track_line=int(track_line),
+                                irregularity_ramp=irregularity_ramp)
+
+
+def _prepare(bridge, train, speed, track, dt, newmark, approach, tail, track_line, ramp=None, modes=None,
+             threads=0, floor_points=None) -> _Setup:
+    newmark = newmark or Newmark()
+    bridge_sub = as_bridge_subsystem(bridge, newmark=newmark, modes=modes)
+    vehicles = as_vehicle_subsystem(train, newmark=newmark, threads=threads, floor_points=floor_points)
+    plan = plan_run(bridge_sub, vehicles, speed, dt, approach=approach, tail=tail, track_line=track_line,
+                    irregularity_ramp=ramp)
     if track is not None:
-        lo, hi = float(positions.min()), float(positions.max())
-        x0, x1 = getattr(track, "x_start", -math.inf), getattr(track, "x_end", math.inf)
-        if lo < x0 - 1e-9 * (1 + abs(lo)) or hi > x1 + 1e-9 * (1 + abs(hi)):
-            raise InputError(f"track: the irregularity profile covers {x0:g} to {x1:g} m of track abscissa, but "
-                             f"the wheels run over {lo:g} to {hi:g} m (approach {approach:g} m before the bridge at "
-                             f"{s_begin:g} m, train length, run-out); generate it with x_start <= {lo:g} and an end "
-                             f">= {hi:g} m")
-    excitations = train.rigid_track_excitations(speed, dt, n_steps, profile=track, x_front=front0)
-    irregularity = np.concatenate(excitations, axis=1)
-    if track is not None and ramp > 0:
-        fade_in(irregularity, t, float(ramp) / speed)
-    static = np.zeros((len(all_offsets), 4))
-    static[:, :2] = np.concatenate([v.static_wheel_loads for v in train.vehicles], axis=0)
-    # The wheelset inertia in the wheel forces: the columns of F_e on the rail accelerations.
-    inertia = []
-    for v in train.vehicles:
-        f_e = v.speed_terms(speed)["F_e"]
-        for w in range(v.n_wheelsets):
-            inertia.append(f_e[4 * w:4 * w + 4, [9 * w + 2, 9 * w + 5, 9 * w + 8]])
-    half_gauge = float(bridge._track_lines[track_line].half_gauge)
-    for v in train.vehicles:
-        if abs(v.b0 / half_gauge - 1) > 0.01:
-            warnings.warn(f"vehicle '{v.name}' has contact half-distance b0 = {v.b0:g} m but the track line's "
-                          f"half_gauge is {half_gauge:g} m: the roll moment on the deck uses the track's value",
-                          TrainbridgeWarning, stacklevel=3)
-    return _Setup(bridge, train, speed, float(dt), newmark or Newmark(), n_steps + 1, t, front0, positions,
-                  vehicle_of, slices, irregularity, static, int(track_line), half_gauge, np.array(inertia))
-
-
-DEFAULT_IRREGULARITY_RAMP = 20.0  # m: a few wavelengths of the bogie modes, well inside the default approach
-
-
-def fade_in(excitation: np.ndarray, t: np.ndarray, duration: float) -> None:
-    """Multiply rail excitations (n_samples, n_wheelsets, 9: three (value, rate, acceleration)
-    triplets) in place by w(t) = s³(10 − 15 s + 6 s²), s = t/duration (w, w', w'' vanish at both
-    ends), keeping the triplets exact time derivatives: (w r)' = w' r + w r',
-    (w r)'' = w'' r + 2 w' r' + w r''."""
-    n = int(np.searchsorted(t, duration, side="right"))
-    if n == 0:
-        return
-    s = t[:n] / duration
-    w = s**3 * (10 - 15 * s + 6 * s**2)
-    w1 = 30 * s**2 * (1 - s) ** 2 / duration
-    w2 = 60 * s * (1 - s) * (1 - 2 * s) / duration**2
-    for c in (0, 3, 6):
-        r, r1, r2 = (excitation[:n, :, c + j].copy() for j in range(3))
-        excitation[:n, :, c] = w[:, None] * r
-        excitation[:n, :, c + 1] = w1[:, None] * r + w[:, None] * r1
-        excitation[:n, :, c + 2] = w2[:, None] * r + 2 * w1[:, None] * r1 + w[:, None] * r2
+        plan.check_profile_covers(track)
+    irregularity = np.ascontiguousarray(vehicles.rigid_track_excitation(plan, track), dtype=float)
+    if track is not None:
+        plan.fade_in(irregularity)
+    half_gauge = float(bridge_sub.half_gauge(plan.track_line))
+    check = getattr(vehicles, "check_half_gauge", None)
+    if check is not None:
+        check(half_gauge)
+    return _Setup(plan, bridge_sub, vehicles, newmark, irregularity, half_gauge)
 
 
 def _resample_forces(guess: Result, setup: _Setup) -> np.ndarray:
@@ -363,84 +352,60 @@ def _resample_forces(guess: Result, setup: _Setup) -> np.ndarray:
 
 # ---------------------------------------------------------------------------------- passes
 class _Passes:
-    """The two whole-run subsystem passes, with their wall times.
+    """The two whole-run subsystem passes, through their interfaces, with their wall times.
 
-    The vehicles read the whole-train irregularity and deck arrays in place (each vehicle its own
-    wheelsets, the sum formed block by block in C++) and write their forces into a whole-train
-    array the caller provides, so that the driver moves no history between the passes."""
+    The vehicles read the whole-train irregularity and deck arrays in place and write their forces
+    into a whole-train array the caller provides, so that the driver moves no history between the
+    passes; each bridge pass is checked at the boundary (:func:`run_bridge_pass`)."""
 
-    def __init__(self, setup: _Setup, record_nodes, floor_points, threads, modes=None, moving_masses=False):
+    def __init__(self, setup: _Setup, record_nodes, moving_masses=False):
         self.s = setup
-        self.record_nodes = list(record_nodes)
-        self.floor_points = None if floor_points is None else np.ascontiguousarray(np.atleast_2d(floor_points),
-                                                                                   dtype=float)
-        self.threads = int(threads)
-        self.modes = modes
+        self.record_nodes = tuple(record_nodes)
         self.moving_masses = moving_masses
         self.t_vehicles = 0.0
         self.t_bridge = 0.0
-        self.last_vehicle_outputs = None
         self.last_bridge = None
-        train = setup.train
-        self.integrators = [v.integrator(setup.speed, setup.dt, setup.newmark) for v in train.vehicles]
-        self.first_wheelset = [sl.start for sl in setup.vehicle_slices]
-        self.labels = [f"vehicle {k + 1} ('{v.name}') of train '{train.name}'" for k, v in enumerate(train.vehicles)]
-        self.irregularity = np.ascontiguousarray(setup.irregularity, dtype=float)
-        self.speed = np.full_like(setup.positions, setup.speed)
+        plan = setup.plan
+        self.inertia_map = None
+        if moving_masses:
+            if not setup.bridge.supports_moving_masses:
+                raise InputError(f"moving_masses: the bridge subsystem {setup.bridge.name!r} cannot carry the "
+                                 f"wheelset inertia; use moving_masses=False")
+            self.inertia_map = setup.vehicles.contact_inertia(plan)
+            if self.inertia_map is None:
+                raise InputError(f"moving_masses: the vehicle subsystem {setup.vehicles.name!r} does not give its "
+                                 f"rail-following inertia (contact_inertia); use moving_masses=False")
+            self.inertia_map = np.ascontiguousarray(self.inertia_map, dtype=float)
+        self.lines = np.full(plan.n_wheelsets, plan.track_line, dtype=np.int32)
+        self.speed = np.full_like(plan.positions, plan.speed)
+        setup.bridge.prepare(plan)
+        setup.vehicles.prepare(plan)
 
     def vehicles(self, deck: np.ndarray | None, out: np.ndarray, keep: bool = False, label: str = "",
                  sweep: dict | None = None) -> dict | None:
-        """Forces of every wheelset over irregularity + ``deck`` (None: rigid bridge), into ``out``.
-
-        ``sweep``: the ISI sums taken inside the pass (see ``run_train_on_track``): keys
-        ``deck_before`` (None: rigid) and optionally ``force_input``, ``residual``,
-        ``static_forces``; returns the sums over the train (``deck_change2``, ``deck_norm2`` per
-        channel, ``residual2``, ``dynamic2``)."""
+        """Forces of every wheelset over irregularity + ``deck`` (None: rigid bridge), into ``out``;
+        with ``sweep`` the sums of the convergence test (:meth:`VehicleSubsystem.run_pass_into`)."""
         t0 = _time.perf_counter()
-        try:
-            # Iterates before convergence are not physical: contact loss is checked on the result.
-            outputs = _core.vehicle.run_train_on_track(
-                integrators=self.integrators, first_wheelset=self.first_wheelset, irregularity=self.irregularity,
-                deck=deck, forces=out, labels=self.labels, initial="static", keep_dofs=keep,
-                floor_points=self.floor_points if keep else None, check_wheel_loads=False, n_threads=self.threads,
-                deck_change=sweep is not None, **(sweep or {}))
-        except SolverError as err:
-            raise SolverError(f"{label}: {err}") from None
+        sums = self.s.vehicles.run_pass_into(self.s.irregularity, deck, out, label=label, keep=keep, sweep=sweep)
         self.t_vehicles += _time.perf_counter() - t0
-        if keep:
-            self.last_vehicle_outputs = outputs
-        if sweep is None:
-            return None
-        sums = {"deck_change2": sum(o["deck_change2"] for o in outputs),
-                "deck_norm2": sum(o["deck_norm2"] for o in outputs)}
-        if sweep.get("force_input") is not None:
-            # summed in vehicle order: the same value whatever the thread count
-            sums["residual2"] = math.fsum(o["residual2"] for o in outputs)
-            sums["dynamic2"] = math.fsum(o["dynamic2"] for o in outputs)
         return sums
 
     def without_deck_inertia(self, forces: np.ndarray, deck: np.ndarray, out: np.ndarray) -> np.ndarray:
         """The forces the bridge gets when it carries the wheelset inertia itself."""
-        np.einsum("wij,twj->twi", self.s.inertia_map, deck[..., 2::3], out=out)
+        np.einsum("wij,twj->twi", self.inertia_map, deck[..., 2::3], out=out)
         return np.subtract(forces, out, out=out)
 
-    def bridge(self, forces: np.ndarray, record: bool = False) -> np.ndarray:
+    def bridge(self, forces: np.ndarray, record: bool = False, label: str = "bridge pass") -> np.ndarray:
         s = self.s
         t0 = _time.perf_counter()
-        kwargs = dict(speed=self.speed, track_line=s.track_line, record_nodes=self.record_nodes if record else (),
-                      newmark=s.newmark, check_dt=False)
-        mass = s.inertia_map if self.moving_masses else None
-        if mass is not None and self.modes is None:
-            from trainbridge import coupled
-
-            out = coupled.run_bridge_with_moving_masses(s.bridge, s.dt, s.positions, forces, contact_mass=mass,
-                                                        **kwargs)
-        else:
-            out = s.bridge.run_moving_loads(s.dt, s.positions, forces, modes=self.modes, contact_mass=mass, **kwargs)
+        load = BridgeLoad(dt=s.dt, position=s.positions, speed=self.speed, acceleration=None, track_line=self.lines,
+                          forces=forces, record_nodes=self.record_nodes if record else (),
+                          contact_mass=self.inertia_map if self.moving_masses else None, label=label)
+        out = run_bridge_pass(s.bridge, load)
         self.t_bridge += _time.perf_counter() - t0
         if record:
             self.last_bridge = out
-        return np.ascontiguousarray(out.contact_motion, dtype=float)
+        return out.contact_motion
 
 
 def _deck_change(change2: np.ndarray, norm2: np.ndarray, half_gauge: float) -> float:
@@ -459,14 +424,18 @@ def _ratio(change2: float, reference2: float) -> float:
         return math.inf
     return math.sqrt(change2 / reference2) if reference2 > 0 else (0.0 if change2 == 0 else math.inf)
 
-
 # ---------------------------------------------------------------------------------- entry point
-def simulate(bridge: Bridge, train, speed: float, track=None, dt: float | None = None, method: str = "isi",
-             options: ISIOptions | None = None, *, newmark: Newmark | None = None, approach: float = 50.0,
-             tail: float = 1.0, record_nodes: Sequence[int] = (), floor_points=None, track_line: int = 0,
+def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, dt: float | None = None,
+             method: str = "isi", options: ISIOptions | None = None, *, newmark: Newmark | None = None,
+             approach: float = DEFAULT_APPROACH, tail: float = DEFAULT_TAIL, record_nodes: Sequence[int] = (), floor_points=None, track_line: int = 0,
              threads: int = 0, modes: int | None = None, progress=None,
              irregularity_ramp: float | None = None) -> Result:
     """Simulate one crossing of ``train`` over ``bridge`` at constant ``speed`` [m/s].
+
+    - ``bridge``: our own :class:`~trainbridge.Bridge` (FE, or modal with ``modes``), or any
+      :class:`~trainbridge.BridgeSubsystem` (imported modes, a live OpenSees model, a batch job);
+      ``train``: a :class:`~trainbridge.Train` or any :class:`~trainbridge.VehicleSubsystem`
+      (docs/subsystems.md). The driver knows only these two interfaces.
 
     - ``track``: an irregularity profile (:class:`trainbridge.TrackProfile`) or None (smooth).
     - ``dt``: time step [s]; default min(1 ms, 0.05 m / speed).
@@ -496,7 +465,18 @@ def simulate(bridge: Bridge, train, speed: float, track=None, dt: float | None =
                          f"None, got {type(progress).__name__}")
     if method not in ("isi", "coupled"):
         raise InputError(f"method {method!r} unknown; expected 'isi' or 'coupled'")
-    setup = _prepare(bridge, train, speed, track, dt, newmark, approach, tail, track_line, irregularity_ramp)
+    if isinstance(threads, bool) or not (isinstance(threads, int) and threads >= 0):
+        raise InputError(f"threads must be an integer >= 0 (0: all cores), got {threads!r}")
+    if method == "coupled":
+        if modes is not None:
+            raise InputError(f"modes={modes!r}: the coupled solver integrates the full FE bridge; modal "
+                             f"superposition is an option of method='isi'")
+        if not isinstance(bridge, Bridge) or isinstance(train, VehicleSubsystem):
+            raise InputError("method='coupled' solves both subsystems in every step, so it needs our own FE bridge "
+                             "(a trainbridge.Bridge) and our own trainbridge.Train; a bridge or vehicles solved "
+                             "elsewhere take part through method='isi'")
+    setup = _prepare(bridge, train, speed, track, dt, newmark, approach, tail, track_line, irregularity_ramp,
+                     modes=modes, threads=threads, floor_points=floor_points)
     setup.bridge.check_time_step(setup.dt)
     t_start = _time.perf_counter()
     if method == "coupled":
@@ -504,16 +484,14 @@ def simulate(bridge: Bridge, train, speed: float, track=None, dt: float | None =
         if progress is not None:
             progress(0, 0.0, 0.0)
         return result
-    if modes is not None and not (isinstance(modes, int) and modes >= 1):
-        raise InputError(f"modes must be a positive number of modes, got {modes!r}")
-    if not (isinstance(threads, int) and threads >= 0):
-        raise InputError(f"threads must be an integer >= 0 (0: all cores), got {threads!r}")
-    return _simulate_isi(setup, options, record_nodes, floor_points, threads, t_start, modes, progress)
+    try:
+        return _simulate_isi(setup, options, record_nodes, t_start, progress)
+    finally:
+        setup.bridge.close()
 
 
-def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, floor_points, threads, t_start,
-                  modes=None, progress=None) -> Result:
-    passes = _Passes(setup, record_nodes, floor_points, threads, modes, options.moving_masses)
+def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, progress=None) -> Result:
+    passes = _Passes(setup, record_nodes, options.moving_masses)
     record = IterationRecord(method="isi", scheme=options.scheme, tolerance=options.tolerance)
     shape = (setup.n_samples, setup.positions.shape[1], 4)
     scheme = _SCHEME_CLASSES[options.scheme](options, shape)
@@ -529,7 +507,7 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, floor_points
         forces_out = _resample_forces(guess, setup)
     else:
         if guess == "static":
-            deck = passes.bridge(np.ascontiguousarray(np.broadcast_to(static, shape)))
+            deck = passes.bridge(np.ascontiguousarray(np.broadcast_to(static, shape)), label="ISI initial guess")
         forces_out = np.empty(shape)
         passes.vehicles(deck, forces_out, label="ISI pass 0")
     if options.moving_masses and deck is not None:
@@ -540,7 +518,7 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, floor_points
     growing = 0
     converged = False
     for k in range(1, options.max_passes + 1):
-        deck_new = passes.bridge(bridge_in, record=True)
+        deck_new = passes.bridge(bridge_in, record=True, label=f"ISI pass {k}")
         target = scheme.output_buffer(bridge_in)
         residual = scheme.residual_buffer()
         # The residual sums are taken inside the vehicle pass, per vehicle while its histories are
@@ -618,28 +596,21 @@ def _check_contact(result: Result, setup: _Setup) -> None:
     if loads.min() >= 0:
         return
     n, w, side = np.unravel_index(int(np.argmin(loads)), loads.shape)
-    k = int(setup.wheelset_vehicle[w])
-    local = w - setup.vehicle_slices[k].start
-    name = setup.train.vehicles[k].name
-    raise SolverError(f"vehicle {k + 1} ('{name}'): the {'left' if side == 0 else 'right'} wheel of wheelset "
-                      f"{local + 1} lifts off (P = {loads[n, w, side]:.6g} N) at t = {setup.time[n]:.6g} s "
-                      f"(step {n}); the linear wheel-rail contact cannot represent contact loss")
+    raise SolverError(f"{setup.vehicles.describe_wheelset(int(w))}: the {'left' if side == 0 else 'right'} wheel "
+                      f"lifts off (P = {loads[n, w, side]:.6g} N) at t = {setup.time[n]:.6g} s (step {n}); the "
+                      f"linear wheel-rail contact cannot represent contact loss")
 
 
 def _assemble(setup: _Setup, passes: _Passes, forces, deck, record) -> Result:
-    vehicles = []
-    for v, out in zip(setup.train.vehicles, passes.last_vehicle_outputs or []):
-        fp = passes.floor_points if (passes.floor_points is not None and v.has_car_body) else None
-        vehicles.append(VehicleHistory(v.name, list(v.dof_labels), u=out.get("u"), v=out.get("v"), a=out.get("a"),
-                                       floor_points=fp, floor_accelerations=out.get("floor_accelerations")))
     bridge_out = passes.last_bridge
+    recorded = bridge_out is not None and bool(passes.record_nodes)
     return Result(time=setup.time, speed=setup.speed, dt=setup.dt, wheelset_position=setup.positions,
                   wheelset_vehicle=setup.wheelset_vehicle, static_forces=setup.static_forces, forces=forces,
                   deck_motion=deck, rail_excitation=setup.irregularity + deck, record_nodes=list(passes.record_nodes),
-                  node_displacement=None if bridge_out is None or not passes.record_nodes else bridge_out.node_displacement,
-                  node_acceleration=None if bridge_out is None or not passes.record_nodes else bridge_out.node_acceleration,
-                  vehicles=vehicles, iteration=record,
-                  metadata={"bridge": setup.bridge.name, "train": getattr(setup.train, "name", ""),
+                  node_displacement=bridge_out.node_displacement if recorded else None,
+                  node_acceleration=bridge_out.node_acceleration if recorded else None,
+                  vehicles=setup.vehicles.histories(), iteration=record,
+                  metadata={"bridge": setup.bridge.name, "train": setup.vehicles.name,
                             "front_at_t0": setup.front0, "package_version": _package_version()})
 
 
@@ -657,4 +628,4 @@ def _simulate_coupled(setup: _Setup, record_nodes, floor_points, t_start) -> Res
     return coupled.simulate_coupled(setup, record_nodes, floor_points, t_start)
 
 
-__all__ = ["ISIOptions", "SCHEMES", "simulate"]
+__all__ = ["ISIOptions", "SCHEMES", "plan_run", "simulate"]

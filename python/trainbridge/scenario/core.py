@@ -292,8 +292,10 @@ class Scenario:
         a = self.spec.analysis
         if a.dt is not None:
             return float(a.dt)
+        from trainbridge.subsystems import default_time_step
+
         rule = a.time_step or schema.TimeStepRule()
-        return float(min(rule.max_dt, rule.max_travel / speed))
+        return default_time_step(speed, rule.max_dt, rule.max_travel)
 
     def newmark(self) -> Newmark:
         n = self.spec.analysis.newmark
@@ -314,13 +316,11 @@ class Scenario:
     def n_samples(self, speed: float, train: str | None = None) -> int:
         """Time samples of a run at ``speed``, as trainbridge.simulate lays out its grid (the front
         ``approach`` before the bridge, until the last axle has left plus ``tail``)."""
-        bridge = self.build_bridge()
-        t = self.build_train(train)
-        s0, s1 = bridge.model.track_line_extent(0)
+        from trainbridge.isi import plan_run
+
         a = self.spec.analysis
-        dt = self.time_step(speed)
-        t_exit = (s1 - (s0 - a.approach) + float(t.axle_positions.max())) / speed
-        return int(math.ceil((t_exit + a.tail) / dt - 1e-9)) + 1
+        return plan_run(self.build_bridge(), self.build_train(train), speed, self.time_step(speed),
+                        approach=a.approach, tail=a.tail).n_samples
 
     # ------------------------------------------------------------------ run
     def run(self, speed: float, progress: Callable | None = None, train: str | None = None,
@@ -752,13 +752,13 @@ def _check_profile_covers_the_run(scenario: Scenario, bridge: Bridge, track) -> 
     """A measured profile must cover every wheel position of every case (as simulate lays out the
     run: the front starts ``approach`` before the bridge; the run ends ``tail`` after the last axle
     has left); checked at the fastest speed, whose run-out reaches furthest."""
-    s0, _ = bridge.model.track_line_extent(0)
+    from trainbridge.isi import plan_run
+
     v = max(scenario.speeds)
-    front0 = s0 - scenario.spec.analysis.approach
+    a = scenario.spec.analysis
     for name in scenario.train_names:
-        offsets = scenario.build_train(name).axle_positions
-        end = front0 + v * (scenario.n_samples(v, name) - 1) * scenario.time_step(v) - float(offsets.min())
-        start = front0 - float(offsets.max())
+        plan = plan_run(bridge, scenario.build_train(name), v, scenario.time_step(v), approach=a.approach, tail=a.tail)
+        start, end = float(plan.positions.min()), float(plan.positions.max())
         if start < track.x_start - 1e-9 or end > track.x_end + 1e-9:
             raise scenario._error(
                 "track.profile", f"the profile covers {track.x_start:g} to {track.x_end:g} m but the wheels run over "
