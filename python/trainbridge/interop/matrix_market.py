@@ -1,0 +1,61 @@
+"""Matrix Market ``.mtx`` files with a DOF-map CSV.
+
+Format: R. F. Boisvert, R. Pozo, K. A. Remington, *The Matrix Market Exchange Formats: Initial
+Design*, NIST Interagency Report 5935 (1996): a ``%%MatrixMarket matrix coordinate real
+general|symmetric`` header, ``rows cols entries``, then 1-based ``row col value`` lines; a
+symmetric file holds one triangle. This is what ANSYS APDL Math writes with
+``*EXPORT, ..., MMF`` (Mechanical APDL Command Reference, ``*EXPORT``) and what any code writes
+through ``scipy.io.mmwrite``. scipy.io (fast_matrix_market) does the parsing. Matrix Market
+carries no DOF information, so the equations are described by our CSV ``equation,node,dof``
+(``trainbridge.interop.tables``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import scipy.io
+import scipy.sparse as sparse
+
+from trainbridge.errors import InputError
+from trainbridge.interop.matrices import checked_path, require_symmetric
+
+_ACCEPTED_FIELDS = ("real", "integer", "double")
+
+
+def read_matrix(path) -> sparse.csr_matrix:
+    """One symmetric real matrix of a Matrix Market file (a general one is checked for symmetry)."""
+    path = checked_path(path, "Matrix Market matrix")
+    try:
+        rows, cols, _, layout, value_field, symmetry = scipy.io.mminfo(str(path))
+    except (ValueError, OSError, IndexError) as error:
+        raise InputError(f"{path}: not a Matrix Market file ({error}); expected a header "
+                         f"'%%MatrixMarket matrix coordinate real symmetric'") from None
+    if value_field not in _ACCEPTED_FIELDS:
+        what = "pattern-only (no values)" if value_field == "pattern" else value_field
+        raise InputError(f"{path}: line 1: the matrix is {what}; expected 'real' values")
+    if symmetry not in ("general", "symmetric"):
+        raise InputError(f"{path}: line 1: symmetry {symmetry!r}; expected 'general' or 'symmetric'")
+    if rows != cols:
+        raise InputError(f"{path}: the matrix is {rows} x {cols}; expected a square matrix")
+    try:
+        matrix = scipy.io.mmread(str(path))
+    except (ValueError, OSError, IndexError) as error:
+        raise InputError(f"{path}: {error}") from None
+    matrix = sparse.coo_matrix(matrix, dtype=float)
+    bad = np.flatnonzero(~np.isfinite(matrix.data))
+    if bad.size:
+        k = bad[0]
+        raise InputError(f"{path}: entry (row {matrix.row[k] + 1}, column {matrix.col[k] + 1}) is "
+                         f"{matrix.data[k]}; expected finite values")
+    matrix = sparse.csr_matrix(matrix)
+    return matrix if symmetry == "symmetric" else require_symmetric(matrix, f"{path} (stored as general)")
+
+
+def write_matrix(path, matrix) -> Path:
+    """A symmetric matrix as ``coordinate real symmetric`` (the lower triangle), every value to the
+    shortest string that reads back to the same double (fast_matrix_market's default)."""
+    path = Path(path)
+    scipy.io.mmwrite(str(path), sparse.coo_matrix(sparse.tril(matrix)), symmetry="symmetric")
+    return path
