@@ -326,23 +326,9 @@ def as_bridge_subsystem(bridge, newmark: Newmark | None = None, modes=None) -> B
         return FEBridge(bridge, newmark)
     if isinstance(modes, bool) or not (isinstance(modes, (int, np.integer)) and modes >= 1):
         raise InputError(f"modes must be a positive number of modes, got {modes!r}")
-    try:
-        from trainbridge.modal_bridge import ModalBridge
-    except ImportError:  # TODO(lead): removed when trainbridge.modal_bridge lands
-        return _OwnModalBridge(bridge, int(modes), newmark)
+    from trainbridge.modal_bridge import ModalBridge
+
     return ModalBridge(bridge, int(modes), newmark=newmark)
-
-
-class _OwnModalBridge(FEBridge):
-    def __init__(self, bridge, modes, newmark):
-        super().__init__(bridge, newmark)
-        self.modes = modes
-
-    def run_pass(self, load):
-        return self.bridge.run_moving_loads(load.dt, load.position, load.forces, speed=load.speed,
-                                            acceleration=load.acceleration, track_line=load.track_line,
-                                            record_nodes=load.record_nodes, newmark=self.newmark, check_dt=False,
-                                            modes=self.modes, contact_mass=load.contact_mass)
 
 
 def check_bridge_response(subsystem: BridgeSubsystem, load: BridgeLoad, response) -> BridgeResponse:
