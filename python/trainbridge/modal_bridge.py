@@ -118,8 +118,6 @@ class ModalBridge(BridgeSubsystem):
                    normalisation_tolerance: float = NORMALISATION_TOLERANCE) -> "ModalBridge":
         """A :class:`~trainbridge.interop.modal_table.ModalTable` on its deck; arguments as
         :meth:`from_modes`."""
-        from trainbridge.bridge_import import DeckGeometry
-
         if not isinstance(table, ModalTable):
             raise InputError(f"from_table: expected a ModalTable, got {type(table).__name__}")
         if masses is not None:
@@ -134,6 +132,8 @@ class ModalBridge(BridgeSubsystem):
                                  f"expected a trainbridge.bridge.TrackLine of at least 2 nodes, got {line!r}")
             table.node_index(list(nodes), what=f"track line {getattr(line, 'name', '') or k}: node")
         interpolation = _interpolation(table)
+        from trainbridge.bridge_import import DeckGeometry
+
         geometry = DeckGeometry(node_labels=table.node_labels, coordinates=table.coordinates,
                                 track_lines=track_lines, interpolation=interpolation)
         self = cls.__new__(cls)

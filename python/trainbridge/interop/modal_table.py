@@ -81,25 +81,25 @@ class ModalTable:
         for k in range(m):
             if not (math.isfinite(f[k]) and f[k] > 0):
                 raise InputError(f"{where}: mode {numbers[k]}: frequency_hz must be a positive finite number, "
-                                 f"got {f[k]!r}")
+                                 f"got {float(f[k])!r}")
             if not (0.0 <= damping[k] < 1.0):
-                raise InputError(f"{where}: mode {numbers[k]}: damping_ratio must lie in [0, 1), got {damping[k]!r}")
+                raise InputError(f"{where}: mode {numbers[k]}: damping_ratio must lie in [0, 1), got {float(damping[k])!r}")
         unique, first, counts = np.unique(numbers, return_index=True, return_counts=True)
         if (counts > 1).any():
             raise InputError(f"{where}: mode {unique[counts > 1][0]} is given more than once")
         unique, counts = np.unique(labels, return_counts=True)
         if (counts > 1).any():
-            raise InputError(f"{where}: node {unique[counts > 1][0]!r} is given more than once")
+            raise InputError(f"{where}: node {_show(unique[counts > 1][0])} is given more than once")
         bad = ~np.isfinite(xyz)
         if bad.any():
             i = int(np.argwhere(bad)[0, 0])
-            raise InputError(f"{where}: node {labels[i]!r}: coordinates must be finite, got {xyz[i].tolist()}")
+            raise InputError(f"{where}: node {_show(labels[i])}: coordinates must be finite, got {xyz[i].tolist()}")
         # translations must be there; a rotation may be absent (NaN) but never infinite
         bad = np.concatenate([~np.isfinite(shapes[:, :, :3]), np.isinf(shapes[:, :, 3:])], axis=2)
         if bad.any():
             k, i, c = np.argwhere(bad)[0]
-            raise InputError(f"{where}: mode {numbers[k]}, node {labels[i]!r}: {DOF_NAMES[c]} must be finite, got "
-                             f"{shapes[k, i, c]!r}")
+            raise InputError(f"{where}: mode {numbers[k]}, node {_show(labels[i])}: {DOF_NAMES[c]} must be finite, got "
+                             f"{float(shapes[k, i, c])!r}")
         for name, value in (("frequencies", f), ("damping", damping), ("shapes", shapes), ("node_labels", labels),
                             ("coordinates", xyz), ("mode_numbers", numbers)):
             value = np.array(value)
@@ -179,15 +179,21 @@ class ModalTable:
         off = np.abs(products - np.eye(self.n_modes))
         if off.max() <= tolerance:
             return
-        i, j = np.unravel_index(int(np.argmax(off)), off.shape)
+        diagonal = np.flatnonzero(np.diag(off) > tolerance)  # the first mode off, then the first pair
+        i, j = (diagonal[0], diagonal[0]) if diagonal.size else np.argwhere(off > tolerance)[0]
         a, b = self.mode_numbers[i], self.mode_numbers[j]
         if i == j:
-            raise InputError(f"{self.source}: mode {a} is not mass-normalised: φᵀ M φ = {products[i, i]:.6g}, "
-                             f"expected 1 within {tolerance:g} (scale the shape by {1 / math.sqrt(products[i, i]):.6g} "
-                             f"if the masses are right)" if products[i, i] > 0 else
-                             f"{self.source}: mode {a}: φᵀ M φ = {products[i, i]:.6g}, expected 1 within {tolerance:g}")
+            value = products[i, i]
+            hint = f" (scale the shape by {1 / math.sqrt(value):.6g} if the masses are right)" if value > 0 else ""
+            raise InputError(f"{self.source}: mode {a} is not mass-normalised: φᵀ M φ = {value:.6g}, expected 1 "
+                             f"within {tolerance:g}{hint}")
         raise InputError(f"{self.source}: modes {a} and {b} are not mass-orthogonal: φᵀ M φ = {products[i, j]:.6g}, "
                          f"expected 0 within {tolerance:g}")
+
+
+def _show(label) -> str:
+    """A label as the user wrote it: 7 or 'P7' (not np.int64(7))."""
+    return repr(label.item() if isinstance(label, np.generic) else label)
 
 
 def _label_key(label):
@@ -309,10 +315,10 @@ def _read_csv_directory(directory: Path) -> ModalTable:
     damping = freq.floats("damping_ratio")
     for j in range(modes.size):
         if not frequencies[j] > 0:
-            raise InputError(f"{freq.path}, row {freq.lines[j]}: mode {modes[j]}: frequency_hz = {frequencies[j]!r}: "
+            raise InputError(f"{freq.path}, row {freq.lines[j]}: mode {modes[j]}: frequency_hz = {float(frequencies[j])!r}: "
                              f"expected a positive frequency [Hz]")
         if not 0 <= damping[j] < 1:
-            raise InputError(f"{freq.path}, row {freq.lines[j]}: mode {modes[j]}: damping_ratio = {damping[j]!r}: "
+            raise InputError(f"{freq.path}, row {freq.lines[j]}: mode {modes[j]}: damping_ratio = {float(damping[j])!r}: "
                              f"expected a ratio in [0, 1)")
     kinds = tuple(freq.text("kind")) if freq.has("kind") else None
 
@@ -334,7 +340,7 @@ def _read_csv_directory(directory: Path) -> ModalTable:
     inf = np.isinf(values)
     if inf.any():
         j, c = np.argwhere(inf)[0]
-        raise InputError(f"{shapes_csv.path}, row {shapes_csv.lines[j]}: {DOF_NAMES[c]} = {values[j, c]!r}: expected "
+        raise InputError(f"{shapes_csv.path}, row {shapes_csv.lines[j]}: {DOF_NAMES[c]} = {float(values[j, c])!r}: expected "
                          f"a finite number (or an empty cell for an absent rotation)")
     mode_position = {int(k): j for j, k in enumerate(modes)}
     node_position = {_label_key(v): j for j, v in enumerate(labels.tolist())}
@@ -356,7 +362,7 @@ def _read_csv_directory(directory: Path) -> ModalTable:
     if not filled.all():
         k, i = np.argwhere(filled == 0)[0]
         count = int((filled[k] == 0).sum())
-        raise InputError(f"{shapes_csv.path}: mode {modes[k]} has no shape at node {labels[i].item()!r} of "
+        raise InputError(f"{shapes_csv.path}: mode {modes[k]} has no shape at node {_show(labels[i])} of "
                          f"{nodes.path.name}" + (f" (and at {count - 1} more nodes)" if count > 1 else "")
                          + ("" if filled[k].any() else f": mode {modes[k]} is missing from {shapes_csv.path.name}"))
     return ModalTable(frequencies, damping, shapes, labels, xyz, modes, kinds, source=str(directory))
@@ -391,10 +397,10 @@ def _read_netcdf(path: Path) -> ModalTable:
     damping = np.asarray(ds["damping_ratio"].values, dtype=float)
     for k in range(n_modes):
         if not (math.isfinite(frequencies[k]) and frequencies[k] > 0):
-            raise InputError(f"{path}: frequency_hz[mode={numbers[k]}] (index {k}) = {frequencies[k]!r}: expected a "
+            raise InputError(f"{path}: frequency_hz[mode={numbers[k]}] (index {k}) = {float(frequencies[k])!r}: expected a "
                              f"positive finite frequency [Hz]")
         if not 0 <= damping[k] < 1:
-            raise InputError(f"{path}: damping_ratio[mode={numbers[k]}] (index {k}) = {damping[k]!r}: expected a ratio "
+            raise InputError(f"{path}: damping_ratio[mode={numbers[k]}] (index {k}) = {float(damping[k])!r}: expected a ratio "
                              f"in [0, 1)")
     kinds = tuple(str(v) for v in ds["kind"].values) if "kind" in ds.variables else None
     xyz = np.column_stack([np.asarray(ds[c].values, dtype=float) for c in ("x", "y", "z")])
