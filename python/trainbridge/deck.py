@@ -261,7 +261,7 @@ class DeckDescription:
             track_offsets=None if offsets is None else tuple(tuple(offsets[k]) for k in cols),
             node_span=None if node_span is None else tuple(node_span[cols].tolist()),
             frequencies=_numbers(info, "frequencies"), mode_kinds=_kinds(info),
-            span_frequencies=_span_frequencies(info), n_dofs=_scalar(info, "n_dofs", int),
+            span_frequencies=_read_span_frequencies(info), n_dofs=_scalar(info, "n_dofs", int),
             total_mass=_scalar(info, "total_mass", float), track_type=_track_type(info),
             rail_spacing=_scalar(info, "rail_spacing", float), other_nodes=tuple(record[k] for k in other),
             other_coordinates=None if xs is None else np.column_stack(
@@ -355,7 +355,7 @@ def _kinds(info: dict) -> tuple | None:
     return tuple(raw)
 
 
-def _span_frequencies(info: dict) -> tuple | None:
+def _read_span_frequencies(info: dict) -> tuple | None:
     raw = info.get("span_frequencies")
     if raw is None:
         return None
@@ -428,7 +428,7 @@ def describe_frame_bridge(bridge, *, vertical_supports: Sequence[int], vertical_
     per_span = None
     if span_frequencies:
         n_max = min(bridge.n_dofs - 1, max(MAX_CUTOFF_MODES, 16 * len(spans)))
-        per_span = _span_frequencies(bridge, nodes, node_span, len(spans), n_max)
+        per_span = _vertical_frequencies_per_span(bridge, nodes, node_span, len(spans), n_max)
     off_track = np.array(sorted(set(range(bridge.n_nodes)) - on_track), dtype=int)
     return DeckDescription(
         name=bridge.name, spans=spans, nodes=tuple(nodes), coordinates=xyz[nodes] if nodes else np.zeros((0, 3)),
@@ -524,7 +524,7 @@ def _separate_decks(n_nodes: int, elements, nodes, node_span, n_spans: int) -> b
     return len(spans_seen) == n_spans and all(len(group) == 1 for group in owners.values())
 
 
-def _span_frequencies(bridge, nodes, node_span, n_spans: int, n_max: int) -> tuple[tuple[float, ...], ...]:
+def _vertical_frequencies_per_span(bridge, nodes, node_span, n_spans: int, n_max: int) -> tuple[tuple[float, ...], ...]:
     """The vertical frequencies [Hz] of each simply supported span (the member of EN 1990
     A2.4.4.2.1 whose deck acceleration is filtered to its own max(30 Hz, 1.5 f1, f3)).
 

@@ -30,6 +30,7 @@ from typing import Sequence
 
 import numpy as np
 
+from trainbridge.deck import DeckDescription
 from trainbridge.errors import InputError
 from trainbridge.results import FLOOR_DIRECTIONS, NODE_COMPONENTS, Result, _write_atomic
 
@@ -52,10 +53,20 @@ def _figure(rows: int, cols: int, width: float = 11.0, height: float | None = No
     return fig, axes
 
 
+def _deck(result: Result) -> DeckDescription | None:
+    """The deck the result's metadata describes; None when it is malformed (a figure still draws,
+    without node positions or spans; the checks report the bad key)."""
+    try:
+        return DeckDescription.from_metadata(result.metadata, result.record_nodes)
+    except InputError:
+        return None
+
+
 def _names(result: Result) -> tuple[str, str]:
     meta = result.metadata or {}
     train = (meta.get("train_info") or {}).get("name") or meta.get("train") or "train"
-    bridge = (meta.get("bridge_info") or {}).get("name") or meta.get("bridge") or "bridge"
+    deck = _deck(result)
+    bridge = (deck.name if deck is not None else None) or meta.get("bridge") or "bridge"
     return str(train), str(bridge)
 
 
@@ -64,17 +75,24 @@ def _title(result: Result, what: str) -> str:
     return f"{what}\n{train} at {result.speed * 3.6:.4g} km/h ({result.speed:.4g} m/s) on {bridge}"
 
 
+def _record_node_x(result: Result) -> np.ndarray | None:
+    """x [m] of every record node (NaN where unknown), None when the metadata places none."""
+    deck = _deck(result)
+    return None if deck is None else deck.record_node_x(result.record_nodes)
+
+
 def _node_labels(result: Result) -> list[str]:
-    xs = (result.metadata.get("bridge_info") or {}).get("record_node_x") or []
+    xs = _record_node_x(result)
     labels = []
     for k, node in enumerate(result.record_nodes):
-        x = xs[k] if k < len(xs) and xs[k] is not None else None
+        x = xs[k] if xs is not None and math.isfinite(xs[k]) else None
         labels.append(f"node {node}" + (f" (x = {x:.4g} m)" if x is not None else ""))
     return labels
 
 
 def _bridge_extent(result: Result) -> tuple[float, float] | None:
-    spans = (result.metadata.get("bridge_info") or {}).get("spans") or []
+    deck = _deck(result)
+    spans = (deck.spans if deck is not None else None) or ()
     if not spans:
         return None
     return float(min(s[0] for s in spans)), float(max(s[1] for s in spans))
@@ -112,15 +130,16 @@ def _node_lines(fig, ax, result: Result, values: np.ndarray, scale: float, gid: 
         return
     import matplotlib as mpl
 
-    xs = (result.metadata.get("bridge_info") or {}).get("record_node_x")
-    key = np.asarray(xs, dtype=float) if xs and len(xs) == n else np.arange(n, dtype=float)
+    xs = _record_node_x(result)
+    placed = xs is not None and xs.size == n and bool(np.all(np.isfinite(xs)))
+    key = xs if placed else np.arange(n, dtype=float)
     norm = mpl.colors.Normalize(key.min(), key.max() if key.max() > key.min() else key.min() + 1)
     cmap = mpl.colormaps["viridis"]
     for k in range(n):
         ax.plot(result.time, scale * values[:, k], lw=0.7, color=cmap(norm(key[k])), label=labels[k],
                 gid=f"{gid}:{result.record_nodes[k]}")
     bar = fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, pad=0.01)
-    bar.set_label("node x [m]" if xs and len(xs) == n else "record node (order)")
+    bar.set_label("node x [m]" if placed else "record node (order)")
 
 
 # ---------------------------------------------------------------------------------- result figures

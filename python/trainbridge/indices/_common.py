@@ -9,16 +9,23 @@ from typing import Any
 import numpy as np
 import scipy.signal
 
+from trainbridge.deck import DeckDescription
 from trainbridge.errors import InputError
 
 G = 9.81  # m/s², as in docs/conventions.md
 
 
-def bridge_info(result) -> dict[str, Any]:
-    info = (result.metadata or {}).get("bridge_info") or {}
-    if not isinstance(info, dict):
-        raise InputError(f"result metadata: bridge_info must be a dict, got {type(info).__name__}")
-    return info
+def deck_of(result, deck: DeckDescription | None = None) -> DeckDescription:
+    """The deck of ``result``: ``deck`` when given (e.g. a bridge subsystem's own
+    :class:`~trainbridge.deck.DeckDescription`), else the one its metadata stores
+    (``DeckDescription.from_metadata`` with the result's record nodes; InputError naming the key
+    of anything malformed)."""
+    if deck is not None:
+        if not isinstance(deck, DeckDescription):
+            raise InputError(f"deck: expected a trainbridge.deck.DeckDescription, got {type(deck).__name__}")
+        return deck
+    return DeckDescription.from_metadata(getattr(result, "metadata", None),
+                                         list(getattr(result, "record_nodes", None) or []))
 
 
 def train_info(result) -> dict[str, Any]:
@@ -28,21 +35,14 @@ def train_info(result) -> dict[str, Any]:
     return info
 
 
-def spans(result) -> list[tuple[float, float]]:
+def spans(result, deck: DeckDescription | None = None) -> list[tuple[float, float]]:
     """Deck spans [(x_start, x_end), ...] along the track abscissa from the metadata ([] if unknown)."""
-    raw = bridge_info(result).get("spans") or []
-    out = []
-    for k, span in enumerate(raw):
-        if len(span) != 2 or not (float(span[1]) > float(span[0])):
-            raise InputError(f"result metadata: bridge_info.spans[{k}]: expected [x_start, x_end] with "
-                             f"x_end > x_start, got {span!r}")
-        out.append((float(span[0]), float(span[1])))
-    return out
+    return list(deck_of(result, deck).spans or ())
 
 
-def bridge_extent(result) -> tuple[float, float] | None:
+def bridge_extent(result, deck: DeckDescription | None = None) -> tuple[float, float] | None:
     """(first span start, last span end) or None when the metadata does not give the spans."""
-    s = spans(result)
+    s = spans(result, deck)
     if not s:
         return None
     return min(a for a, _ in s), max(b for _, b in s)

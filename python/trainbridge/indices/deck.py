@@ -1,13 +1,13 @@
 """Bridge-deck indices: EN 1990 A2 deck acceleration, deflection, twist, dynamic amplification and
 resonance speeds.
 
-The deck is described by the metadata a scenario run stores (issue 6 contract,
-``Result.metadata["bridge_info"]``): ``deck_nodes`` (indices into ``Result.record_nodes`` of the
-track-line nodes, in x order), ``record_node_x``, ``record_node_span``, ``spans``,
-``frequencies``/``mode_kinds``, ``span_frequencies`` (per simply supported span),
-``record_node_track_offsets`` (track eccentricities per record node), ``track_type`` and
-``rail_spacing``. Without ``deck_nodes`` every
-record node is taken as a deck node. Node displacements and accelerations are
+The deck is a :class:`trainbridge.deck.DeckDescription`: the one a scenario run stores in
+``Result.metadata["bridge_info"]`` (issue 6 contract: ``deck_nodes``, indices into
+``Result.record_nodes`` of the track-line nodes in x order, ``record_node_x``,
+``record_node_span``, ``spans``, ``frequencies``/``mode_kinds``, ``span_frequencies`` per simply
+supported span, ``record_node_track_offsets``, ``track_type``, ``rail_spacing``), read by
+``DeckDescription.from_metadata``, or the one given as ``deck=`` (e.g. a bridge subsystem's own).
+Without ``deck_nodes`` every record node is taken as a deck node. Node displacements and accelerations are
 ``(n_samples, n_record, 6)`` in the DOF order ``ux, uy, uz, rx, ry, rz`` with ``uz`` + up
 (conventions.md), so the downward deflection is ``−uz``.
 
@@ -24,7 +24,8 @@ import math
 import numpy as np
 
 from trainbridge.errors import InputError
-from trainbridge.indices._common import G, bridge_info, spans, zero_phase_lowpass
+from trainbridge.deck import DeckDescription, member_frequencies
+from trainbridge.indices._common import G, deck_of, spans, zero_phase_lowpass
 
 #: EN 1990 A2.4.4.2.1(4): peak deck acceleration limits [m/s²] by track type.
 EN_DECK_ACCELERATION = {"ballasted": 3.5, "ballastless": 5.0}
@@ -35,37 +36,15 @@ EN_DEFLECTION_RATIO = 600.0
 
 
 # ---------------------------------------------------------------------- deck nodes
-def deck_node_columns(result) -> np.ndarray:
-    """Column indices into the record nodes of the deck (track-line) nodes, in x order."""
-    n_record = len(result.record_nodes)
-    cols = bridge_info(result).get("deck_nodes")
-    if cols is None:
-        return np.arange(n_record)
-    cols = np.asarray(cols, dtype=int)
-    if cols.size and (cols.min() < 0 or cols.max() >= n_record):
-        raise InputError(f"result metadata: bridge_info.deck_nodes: indices must lie in [0, {n_record}) "
-                         f"(they index record_nodes), got {cols.tolist()}")
-    return cols
+def deck_node_columns(result, deck: DeckDescription | None = None) -> np.ndarray:
+    """Column indices into the record nodes of the deck (track-line) nodes, in the order of the
+    deck description (x order for a description read from the metadata)."""
+    return deck_of(result, deck).columns(result.record_nodes)
 
 
-def _per_record_node(result, key: str, dtype) -> np.ndarray | None:
-    """Metadata list ``bridge_info[key]`` with one value per record node, or None if absent."""
-    values = bridge_info(result).get(key)
-    if values is None:
-        return None
-    values = np.asarray(values, dtype=dtype)
-    if values.shape != (len(result.record_nodes),):
-        raise InputError(f"result metadata: bridge_info.{key}: expected {len(result.record_nodes)} values "
-                         f"(one per record node), got shape {values.shape}")
-    return values
-
-
-def _node_x(result) -> np.ndarray | None:
-    return _per_record_node(result, "record_node_x", float)
-
-
-def _node_span(result) -> np.ndarray | None:
-    return _per_record_node(result, "record_node_span", int)
+def _recorded(result, deck: DeckDescription) -> np.ndarray:
+    """Indices into ``deck.nodes`` of the recorded deck nodes, in the order of deck_node_columns."""
+    return deck.recorded(result.record_nodes)
 
 
 def _require(array, what: str) -> np.ndarray:
@@ -74,23 +53,12 @@ def _require(array, what: str) -> np.ndarray:
     return np.asarray(array, dtype=float)
 
 
-def track_type(result) -> str:
-    kind = bridge_info(result).get("track_type", "ballasted")
-    if kind not in EN_DECK_ACCELERATION:
-        raise InputError(f"result metadata: bridge_info.track_type: expected 'ballasted' or 'ballastless', got {kind!r}")
-    return kind
+def track_type(result, deck: DeckDescription | None = None) -> str:
+    """The deck's track type (``"ballasted"`` when the description does not say)."""
+    return deck_of(result, deck).track_type or "ballasted"
 
 
 # ---------------------------------------------------------------------- acceleration
-def member_frequencies(frequencies) -> np.ndarray:
-    """The distinct frequencies, sorted (relative tolerance 1e-6): identical spans repeat each mode
-    of one span (the member of EN 1990 A2.4.4.2.1) once per span at one frequency."""
-    f = np.sort(np.asarray(frequencies, dtype=float))
-    keep = np.ones(f.size, dtype=bool)
-    keep[1:] = f[1:] > f[:-1] * (1 + 1e-6)
-    return f[keep]
-
-
 def en1990_cutoff_frequency(frequencies, kinds=None) -> float:
     """EN 1990 A2.4.4.2.1(4) frequency limit [Hz] for the deck acceleration:
     ``max(30 Hz, 1.5 f1, f3)``, f1 the fundamental and f3 the third mode's frequency.
@@ -116,52 +84,39 @@ def en1990_cutoff_frequency(frequencies, kinds=None) -> float:
     return float(max(30.0, 1.5 * f[0], f[2]))
 
 
-def deck_acceleration_cutoff(result) -> float:
-    """The EN 1990 A2.4.4.2.1 cut-off [Hz] of :func:`en1990_cutoff_frequency` for the result's
-    metadata frequencies and mode kinds (InputError if they are not stored)."""
-    info = bridge_info(result)
-    if not info.get("frequencies"):
+def deck_acceleration_cutoff(result, deck: DeckDescription | None = None) -> float:
+    """The EN 1990 A2.4.4.2.1 cut-off [Hz] of :func:`en1990_cutoff_frequency` for the deck's
+    frequencies and mode kinds (InputError if they are not known)."""
+    d = deck_of(result, deck)
+    if not d.frequencies:
         raise InputError("deck acceleration: give cutoff= or store bridge_info.frequencies in the result metadata "
                          "(EN 1990 A2.4.4.2.1 limit max(30 Hz, 1.5 f1, f3))")
-    return en1990_cutoff_frequency(info["frequencies"], info.get("mode_kinds"))
+    return en1990_cutoff_frequency(d.frequencies, d.mode_kinds)
 
 
-def _span_frequencies(result) -> list | None:
-    """Metadata ``span_frequencies`` (vertical frequencies of each simply supported span), checked
-    against ``spans``; None when absent (old files, continuous girders, model files)."""
-    raw = bridge_info(result).get("span_frequencies")
-    if raw is None:
-        return None
-    bounds = spans(result)
-    if len(raw) != len(bounds):
-        raise InputError(f"result metadata: bridge_info.span_frequencies: expected one list per span "
-                         f"({len(bounds)}), got {len(raw)}")
-    return [np.asarray(f, dtype=float) for f in raw]
-
-
-def deck_acceleration_cutoffs(result) -> np.ndarray:
+def deck_acceleration_cutoffs(result, deck: DeckDescription | None = None) -> np.ndarray:
     """The EN 1990 A2.4.4.2.1 cut-off [Hz] per deck node (the columns of :func:`deck_node_columns`).
 
     The rule max(30 Hz, 1.5 f1, f3) is that of the member: for a chain of simply supported spans
-    each span is one, so a node on a span with its own vertical frequencies (metadata
-    ``span_frequencies``, at least three) gets that span's cut-off; the other nodes (and every
-    node of a result without per-span frequencies) get :func:`deck_acceleration_cutoff`.
+    each span is one, so a node on a span with its own vertical frequencies (``span_frequencies``,
+    at least three) gets that span's cut-off; the other nodes (and every node of a deck without
+    per-span frequencies: old files, continuous girders, model files) get
+    :func:`deck_acceleration_cutoff`.
     """
-    cols = deck_node_columns(result)
-    per_span = _span_frequencies(result)
-    span_of = _node_span(result)
-    out = np.full(cols.size, math.nan)
-    if per_span is not None and span_of is not None:
-        for j, col in enumerate(cols):
-            key = int(span_of[col])
-            if 0 <= key < len(per_span) and member_frequencies(per_span[key]).size >= 3:
-                out[j] = en1990_cutoff_frequency(member_frequencies(per_span[key]))
+    d = deck_of(result, deck)
+    index = _recorded(result, d)
+    out = np.full(index.size, math.nan)
+    if d.span_frequencies is not None and d.node_span is not None:
+        for j, k in enumerate(index):
+            key = d.node_span[k]
+            if 0 <= key < len(d.span_frequencies) and member_frequencies(d.span_frequencies[key]).size >= 3:
+                out[j] = en1990_cutoff_frequency(member_frequencies(d.span_frequencies[key]))
     if np.isnan(out).any():
-        out[np.isnan(out)] = deck_acceleration_cutoff(result)
+        out[np.isnan(out)] = deck_acceleration_cutoff(result, d)
     return out
 
 
-def deck_acceleration(result, cutoff: float | None = None) -> np.ndarray:
+def deck_acceleration(result, cutoff: float | None = None, deck: DeckDescription | None = None) -> np.ndarray:
     """Vertical deck acceleration [m/s²] at the deck nodes, ``(n_samples, n_deck)``, low-pass
     filtered to the EN 1990 A2.4.4.2.1 frequency limit.
 
@@ -185,50 +140,39 @@ def deck_acceleration(result, cutoff: float | None = None) -> np.ndarray:
     axis (e = 0).
     """
     acc = _require(result.node_acceleration, "deck_acceleration")
-    cols = deck_node_columns(result)
-    cutoffs = np.full(cols.size, float(cutoff)) if cutoff is not None else deck_acceleration_cutoffs(result)
+    d = deck_of(result, deck)
+    cols = deck_node_columns(result, d)
+    cutoffs = np.full(cols.size, float(cutoff)) if cutoff is not None else deck_acceleration_cutoffs(result, d)
     vertical = np.empty((acc.shape[0], cols.size))
     roll = np.empty((acc.shape[0], cols.size))
     for value in np.unique(cutoffs):
         same = cutoffs == value
         vertical[:, same] = zero_phase_lowpass(acc[:, cols[same], 2], result.dt, float(value), axis=0)
         roll[:, same] = zero_phase_lowpass(acc[:, cols[same], 3], result.dt, float(value), axis=0)
-    offsets = _track_offsets(result)
-    if offsets is None:
+    if d.track_offsets is None:
         return vertical
-    low = np.array([min(offsets[c], default=0.0) for c in cols])
-    high = np.array([max(offsets[c], default=0.0) for c in cols])
+    offsets = [d.track_offsets[k] for k in _recorded(result, d)]
+    low = np.array([min(row, default=0.0) for row in offsets])
+    high = np.array([max(row, default=0.0) for row in offsets])
     at_low, at_high = vertical + low * roll, vertical + high * roll
     return np.where(np.abs(at_high) >= np.abs(at_low), at_high, at_low)
 
 
-def _track_offsets(result) -> list | None:
-    """Metadata ``record_node_track_offsets``: per record node the eccentricities e [m] (+ left) of
-    the track lines through it ([] for a node on none); None when absent (old files)."""
-    raw = bridge_info(result).get("record_node_track_offsets")
-    if raw is None:
-        return None
-    if len(raw) != len(result.record_nodes):
-        raise InputError(f"result metadata: bridge_info.record_node_track_offsets: expected "
-                         f"{len(result.record_nodes)} lists (one per record node), got {len(raw)}")
-    return [[float(e) for e in row] for row in raw]
-
-
-def deck_acceleration_limit(result, code: str = "EN") -> float:
+def deck_acceleration_limit(result, code: str = "EN", deck: DeckDescription | None = None) -> float:
     """Peak deck acceleration limit [m/s²] for the result's track type (metadata ``track_type``,
     default ballasted): EN 1990 A2.4.4.2.1 3.5 (ballasted) / 5.0 (direct fastened);
     TB 10621-2014 0.35 g / 0.50 g."""
     table = {"EN": EN_DECK_ACCELERATION, "TB10621": TB_DECK_ACCELERATION}.get(code)
     if table is None:
         raise InputError(f"code: expected 'EN' or 'TB10621', got {code!r}")
-    return table[track_type(result)]
+    return table[track_type(result, deck)]
 
 
 # ---------------------------------------------------------------------- deflection
-def deck_displacement(result) -> np.ndarray:
+def deck_displacement(result, deck: DeckDescription | None = None) -> np.ndarray:
     """Downward deck displacement [m] (``−uz``) at the deck nodes, ``(n_samples, n_deck)``."""
     disp = _require(result.node_displacement, "deck_displacement")
-    return -disp[:, deck_node_columns(result), 2]
+    return -disp[:, deck_node_columns(result, deck), 2]
 
 
 def deflection_limit(span_length: float, code: str = "EN") -> float:
@@ -252,20 +196,20 @@ def deflection_limit(span_length: float, code: str = "EN") -> float:
     raise InputError(f"code: expected 'EN' or 'TB10621', got {code!r}")
 
 
-def span_groups(result) -> dict[int, np.ndarray]:
-    """Deck node columns (into the record nodes) per span index, from ``record_node_span``.
+def span_groups(result, deck: DeckDescription | None = None) -> dict[int, np.ndarray]:
+    """Deck node columns (into the record nodes) per span index, from the deck nodes' spans.
 
     With the spans known, deck nodes outside every span (span -1, e.g. on an approach) are left
     out; when the spans or the nodes' span indices are unknown, or no deck node lies on a span,
     every deck node forms one group with key -1.
     """
-    cols = deck_node_columns(result)
-    span_of = _node_span(result)
-    bounds = spans(result)
+    d = deck_of(result, deck)
+    cols = deck_node_columns(result, d)
+    bounds = d.spans or ()
     groups: dict[int, list[int]] = {}
-    if span_of is not None and bounds:
-        for col in cols:
-            key = int(span_of[col])
+    if d.node_span is not None and bounds:
+        for col, k in zip(cols, _recorded(result, d)):
+            key = d.node_span[k]
             if key >= len(bounds):
                 raise InputError(f"result metadata: record_node_span has span {key} but bridge_info.spans has "
                                  f"{len(bounds)}")
@@ -276,15 +220,16 @@ def span_groups(result) -> dict[int, np.ndarray]:
     return {key: np.asarray(groups[key], dtype=int) for key in sorted(groups)}
 
 
-def span_deflections(result) -> list[dict]:
+def span_deflections(result, deck: DeckDescription | None = None) -> list[dict]:
     """Peak downward deflection per span: a list of ``{"span", "length", "deflection", "node",
     "time"}`` (``node``: the record node, ``time`` [s]) over the deck nodes of each span
     (metadata ``record_node_span``); one entry for the whole deck when spans are unknown
     (``span`` -1, ``length`` NaN)."""
     disp = _require(result.node_displacement, "deck_displacement")
-    bounds = spans(result)
+    d = deck_of(result, deck)
+    bounds = spans(result, d)
     out = []
-    for key, cols in span_groups(result).items():
+    for key, cols in span_groups(result, d).items():
         sub = -disp[:, cols, 2]
         k, m = np.unravel_index(int(np.argmax(sub)), sub.shape)
         length = bounds[key][1] - bounds[key][0] if key >= 0 else math.nan
@@ -305,7 +250,8 @@ def twist_limit(speed: float) -> float:
     return 1.5e-3
 
 
-def deck_twist(result, base: float = 3.0, rail_spacing: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+def deck_twist(result, base: float = 3.0, rail_spacing: float | None = None,
+               deck: DeckDescription | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Deck twist over ``base`` = 3 m [m]: ``t(x) = s (θ(x + base) − θ(x))``, the change of the
     deck's cross-level over the base, with θ the deck roll (node ``rx``) and s the rail spacing
     (``rail_spacing`` or metadata ``rail_spacing``, default 1.435 m). Returns
@@ -323,14 +269,15 @@ def deck_twist(result, base: float = 3.0, rail_spacing: float | None = None) -> 
     if not (base > 0):
         raise InputError(f"deck_twist: base must be > 0 m, got {base!r}")
     disp = _require(result.node_displacement, "deck_twist")
-    x_all = _node_x(result)
-    if x_all is None:
+    d = deck_of(result, deck)
+    if d.coordinates is None:
         raise InputError("deck_twist: the result metadata has no bridge_info.record_node_x (deck node positions)")
-    s = rail_spacing if rail_spacing is not None else float(bridge_info(result).get("rail_spacing", 1.435))
+    given = rail_spacing if rail_spacing is not None else d.rail_spacing
+    s = float(given) if given is not None else 1.435
     if not (s > 0):
         raise InputError(f"deck_twist: rail spacing must be > 0 m, got {s!r}")
-    cols = deck_node_columns(result)
-    x = x_all[cols]
+    cols = deck_node_columns(result, d)
+    x = d.x[_recorded(result, d)]
     order = np.argsort(x, kind="stable")
     x, theta = x[order], disp[:, cols[order], 3]
     lo, hi = x[0], x[-1]
@@ -344,7 +291,7 @@ def deck_twist(result, base: float = 3.0, rail_spacing: float | None = None) -> 
 
 
 # ---------------------------------------------------------------------- dynamic amplification
-def dynamic_amplification(result) -> list[dict]:
+def dynamic_amplification(result, deck: DeckDescription | None = None) -> list[dict]:
     """Dynamic amplification per span: max dynamic / max static downward deflection over the deck
     nodes of the span, with the static deflection from ``Result.static_node_displacement`` (the
     quasi-static pass of the same wheel loads at the same positions, Bridge.run_static_loads).
@@ -362,7 +309,7 @@ def dynamic_amplification(result) -> list[dict]:
         raise InputError(f"dynamic_amplification: static_node_displacement {static.shape} and node_displacement "
                          f"{dyn.shape} differ")
     out = []
-    for key, cols in span_groups(result).items():
+    for key, cols in span_groups(result, deck).items():
         w_dyn = float(np.max(-dyn[:, cols, 2]))
         w_static = float(np.max(-static[:, cols, 2]))
         if w_static <= 0:

@@ -16,7 +16,7 @@ import numpy as np
 
 from trainbridge.errors import InputError
 from trainbridge.indices import checks, comfort, deck, safety
-from trainbridge.indices._common import bridge_info, train_info
+from trainbridge.indices._common import deck_of, train_info
 
 #: EN 1991-2 6.4.6.2(1): the speeds analysed reach 1.2 × the maximum line speed.
 SPEED_MARGIN = 0.2
@@ -143,9 +143,9 @@ def _limits_for(result, code: str, limits: dict | None, line_speed) -> dict[str,
     return out
 
 
-def _first_vertical_frequency(info) -> float | None:
-    freqs = info.get("frequencies") or []
-    kinds = info.get("mode_kinds") or []
+def _first_vertical_frequency(deck) -> float | None:
+    freqs = list(deck.frequencies or ())
+    kinds = list(deck.mode_kinds or ())
     if kinds and len(kinds) == len(freqs):
         vertical = [f for f, k in zip(freqs, kinds) if k == "vertical"]
         return min(vertical) if vertical else None
@@ -214,14 +214,15 @@ def envelope_from_peaks(speeds, table, reference, code: str | None = None, limit
                                        dims=("speed",), attrs={"limit": limit_values[name], "unit": unit,
                                                                "standard": _standard(name, code),
                                                                "checked": int(_LIMIT_OF.get(name, name) in checked)})
-    f0 = _first_vertical_frequency(bridge_info(first))
+    first_deck = deck_of(first)
+    f0 = _first_vertical_frequency(first_deck)
     coach = train_info(first).get("coach_length")
     resonances = deck.resonance_speeds(f0, float(coach), n_resonances) if f0 and coach else []
     attrs = {"resonance_speeds": resonances, "resonance_orders": list(range(1, len(resonances) + 1)),
              "speed_margin": SPEED_MARGIN, "code": code,
              "resonance_frequency": float(f0) if f0 else math.nan,
              "coach_length": float(coach) if coach else math.nan,
-             "bridge": str(bridge_info(first).get("name", "")), "train": str(train_info(first).get("name", "")),
+             "bridge": str(first_deck.name or ""), "train": str(train_info(first).get("name", "")),
              "moving_forces": int(checks.is_moving_force_run(first))}
     if line_speed is not None:
         attrs["line_speed"] = float(line_speed)
