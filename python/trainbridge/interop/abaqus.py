@@ -52,15 +52,15 @@ def read_entries(path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             integers[:, column] = table[:, column].astype(np.int64)
         except ValueError:
             k = next(k for k, cell in enumerate(table[:, column]) if not cell.lstrip("+-").isdigit())
-            raise InputError(f"{path}: line {lines[k]}: {name} {table[k, column]!r} is not an integer") from None
+            raise InputError(f"{path}: line {lines[k]}: {name} {str(table[k, column])!r} is not an integer") from None
     try:
         values = table[:, 4].astype(float)
     except ValueError:
         k = next(k for k, cell in enumerate(table[:, 4]) if not _is_number(cell))
-        raise InputError(f"{path}: line {lines[k]}: value {table[k, 4]!r} is not a number") from None
+        raise InputError(f"{path}: line {lines[k]}: value {str(table[k, 4])!r} is not a number") from None
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size:
-        raise InputError(f"{path}: line {lines[bad[0]]}: value {table[bad[0], 4]!r}; expected a finite number")
+        raise InputError(f"{path}: line {lines[bad[0]]}: value {str(table[bad[0], 4])!r}; expected a finite number")
     for column in (1, 3):
         bad = np.flatnonzero((integers[:, column] < 1) | (integers[:, column] > 6))
         if bad.size:

@@ -158,8 +158,8 @@ def require_symmetric(matrix: sparse.csr_matrix, where: str) -> sparse.csr_matri
     if np.any(excess > 0):
         k = int(np.argmax(excess))
         i, j = int(difference.row[k]), int(difference.col[k])
-        raise InputError(f"{where}: not symmetric: entry (row {i + 1}, column {j + 1}) = {matrix[i, j]!r} but "
-                         f"(row {j + 1}, column {i + 1}) = {matrix[j, i]!r}; a bridge's K, M and C must be "
+        raise InputError(f"{where}: not symmetric: entry (row {i + 1}, column {j + 1}) = {float(matrix[i, j])!r} but "
+                         f"(row {j + 1}, column {i + 1}) = {float(matrix[j, i])!r}; a bridge's K, M and C must be "
                          f"symmetric (a file holding one triangle must say so, e.g. 'symmetric' or RSA)")
     return sparse.csr_matrix((matrix + matrix.T) * 0.5)
 

@@ -68,18 +68,18 @@ def dofs_from_equations(equations: np.ndarray, node_dofs: np.ndarray, where: str
     equations = np.asarray(equations, dtype=np.int64)
     lines = np.arange(1, len(equations) + 1) if lines is None else np.asarray(lines)
     n = len(equations)
+    missing = np.setdiff1d(np.arange(1, n + 1), equations)
+    hint = f" (equation {missing[0]} is missing)" if missing.size else ""
     bad = np.flatnonzero((equations < 1) | (equations > n))
     if bad.size:
-        raise InputError(f"{where}: {place(lines[bad[0]])}: equation {equations[bad[0]]} out of range; expected "
-                         f"1..{n} for {n} equations (1-based)")
+        raise InputError(f"{where}: {place(lines[bad[0]])}: equation {equations[bad[0]]} out of range 1..{n} for "
+                         f"{n} equations (1-based){hint}")
     order = np.argsort(equations, kind="stable")
     repeated = np.flatnonzero(np.diff(equations[order]) == 0)
     if repeated.size:
         first, second = order[repeated[0]], order[repeated[0] + 1]
-        missing = np.setdiff1d(np.arange(1, n + 1), equations)
         raise InputError(f"{where}: {place(lines[second])}: equation {equations[second]} repeats "
-                         f"{place(lines[first])}" + (f" (equation {missing[0]} is missing)" if missing.size else "")
-                         + "; expected each equation once")
+                         f"{place(lines[first])}{hint}; expected each equation once")
     dofs = np.empty((n, 2), dtype=np.int64)
     dofs[equations - 1] = node_dofs
     return dofs
