@@ -137,6 +137,19 @@ class ModalTable:
                           self.coordinates, self.mode_numbers[order],
                           None if self.kinds is None else tuple(self.kinds[k] for k in order), self.source)
 
+    def select(self, mode_numbers: Sequence[int]) -> "ModalTable":
+        """The table of the modes numbered ``mode_numbers`` (e.g. only the vertical ones), in that
+        order."""
+        position = {int(k): j for j, k in enumerate(self.mode_numbers)}
+        missing = [k for k in mode_numbers if int(k) not in position]
+        if missing or not len(mode_numbers):
+            raise InputError(f"{self.source}: select: mode(s) {missing or '[]'} not in the table (modes "
+                             f"{self.mode_numbers.tolist()})")
+        order = np.array([position[int(k)] for k in mode_numbers])
+        return ModalTable(self.frequencies[order], self.damping[order], self.shapes[order], self.node_labels,
+                          self.coordinates, self.mode_numbers[order],
+                          None if self.kinds is None else tuple(self.kinds[k] for k in order), self.source)
+
     def node_index(self, labels: Sequence, what: str = "node") -> np.ndarray:
         """Positions of node ``labels`` in the table; InputError naming a label that is not there."""
         lookup = {_label_key(label): k for k, label in enumerate(self.node_labels.tolist())}
