@@ -1,0 +1,17 @@
+"""The external-bridge tests need OpenSeesPy; their helpers live in opensees_helpers.py."""
+
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("openseespy.opensees")
+sys.path.insert(0, str(Path(__file__).parent))
+
+from opensees_helpers import girder_model as _girder_model  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def girder_model():
+    """The example's model module (examples/external/box_girder_model.py)."""
+    return _girder_model()

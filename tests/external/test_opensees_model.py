@@ -1,0 +1,88 @@
+"""The OpenSees box girder (examples/external/box_girder_model.py) against independent references:
+the Euler-Bernoulli closed form, our own FE girder, and our import of the matrices OpenSees prints."""
+
+import math
+
+import numpy as np
+import pytest
+from opensees_helpers import first_of_kind, opensees_bridge, own_girder
+
+from references.analytic import simply_supported_bending_frequencies
+
+
+@pytest.fixture(scope="module")
+def live(girder_model):
+    bridge = opensees_bridge(girder_model)
+    yield bridge
+    bridge.close()
+
+
+def test_frequencies_eigen_and_imported_matrices_agree(live, girder_model):
+    """The first vertical, lateral and torsional frequencies from ``ops.eigen`` equal those of our
+    import of the K and M OpenSees prints (Bridge.from_matrices, our Lanczos) within 0.1 % (the
+    brief's bound; the same matrices, so they agree to ~1e-9), and the first vertical and lateral
+    ones are the simply supported Euler-Bernoulli closed form (validation-cases of
+    tests/references/analytic.py: f_n = n^2 pi / (2 L^2) sqrt(EI / m)) to the 16-element mesh
+    error (< 1e-5 for the first mode, as tests/test_examples.py)."""
+    from trainbridge.interop.bridges import load_bridge
+
+    eigen = live.frequencies(12)
+    imported = load_bridge(live.export_matrices())
+    modes = imported.modes(12)
+    kinds = modes.kinds
+    for kind in ("vertical", "lateral", "torsional"):
+        f_import = first_of_kind(modes.frequencies, kinds, kind)
+        # eigen does not label modes: the imported model's label picks the matching eigenvalue
+        f_eigen = eigen[int(np.argmin(np.abs(eigen - f_import)))]
+        assert abs(f_eigen / f_import - 1) < 1e-3, kind
+    mu = girder_model.mass_per_length()
+    f_vertical = simply_supported_bending_frequencies(32.0, girder_model.E * girder_model.I_VERTICAL, mu, 1)[0]
+    f_lateral = simply_supported_bending_frequencies(32.0, girder_model.E * girder_model.I_LATERAL, mu, 1)[0]
+    assert math.isclose(first_of_kind(modes.frequencies, kinds, "vertical"), f_vertical, rel_tol=1e-5)
+    assert math.isclose(first_of_kind(modes.frequencies, kinds, "lateral"), f_lateral, rel_tol=1e-5)
+
+
+@pytest.mark.parametrize("torsional_inertia, torsion_difference", [("companion", 1e-9), ("lumped", 3e-3)])
+def test_frequencies_against_own_girder(girder_model, torsional_inertia, torsion_difference):
+    """OpenSees' elasticBeamColumn with -cMass is our Euler-Bernoulli beam with consistent mass, so
+    its vertical and lateral frequencies equal Bridge.girder's on the same mesh to rounding (1e-9).
+    Torsion: with the missing polar inertia on the stiffness-free companion element the model is
+    the exact twin (1e-9); lumped at the nodes the first torsional frequency is lower, by the
+    measured 0.233 % (consistent vs lumped inertia on 16 elements per span, ~ (pi/16)^2/12 = 0.32 %
+    at most in the estimate for the element-wise error; bound 0.3 %)."""
+    bridge = opensees_bridge(girder_model, torsional_inertia=torsional_inertia)
+    try:
+        eigen = bridge.frequencies(9)
+    finally:
+        bridge.close()
+    own = own_girder(girder_model, damping=False).modes(9)
+    kinds = own.kinds
+    for kind in ("vertical", "lateral"):
+        f_own = first_of_kind(own.frequencies, kinds, kind)
+        assert abs(eigen[int(np.argmin(np.abs(eigen - f_own)))] / f_own - 1) < 1e-9, kind
+    f_own = first_of_kind(own.frequencies, kinds, "torsional")
+    f_torsion = eigen[6]  # modes 1-3 vertical, 4-6 lateral, 7-9 torsional in both models
+    assert abs(f_torsion / f_own - 1) < torsion_difference
+    assert f_torsion <= f_own * (1 + 1e-9)  # lumped inertia lowers, never raises, the frequency
+
+
+def test_exported_matrices_are_our_girder(girder_model):
+    """K, M and C as OpenSees assembles them (printA of GimmeMCK) equal our own Bridge.girder's
+    free-DOF matrices entry by entry (the companion variant, which has the same mass pattern):
+    relative to the largest entry within 1e-12 for K and C (same element; the companion adds
+    ~1e-17 of stiffness) and M. Nodes: OpenSees tag 100 (span + 1) + j is our node 17 span + j."""
+    bridge = opensees_bridge(girder_model, torsional_inertia="companion")
+    try:
+        exported = bridge.export_matrices()
+    finally:
+        bridge.close()
+    own = own_girder(girder_model)
+    dof_map = np.asarray(own.model.dof_map)
+    tags = exported.dofs[:, 0]
+    own_node = 17 * (tags // 100 - 1) + tags % 100
+    order = dof_map[6 * own_node + exported.dofs[:, 1]]
+    assert np.all(order >= 0) and len(np.unique(order)) == own.n_dofs == exported.n_equations
+    for ours, theirs in ((own.stiffness_matrix(), exported.K), (own.mass_matrix(), exported.M),
+                         (own.damping_matrix(), exported.C)):
+        ours = ours.tocsr()[order][:, order].toarray()
+        assert np.abs(theirs.toarray() - ours).max() <= 1e-12 * np.abs(ours).max()
