@@ -131,6 +131,21 @@ def test_harwell_boeing_hand_made_rsa(tmp_path):
     np.testing.assert_array_equal(back.dofs, DOFS4)
 
 
+def test_harwell_boeing_scale_factor_without_exponents(tmp_path):
+    """Fortran input rule (ISO/IEC 1539-1:2010, 10.8.5 "P editing"): with a scale factor kP a field
+    without an exponent is divided by 10**k, one with an exponent is not. The values of A4 typed
+    ten times too large in (1P,3F20.10), one of them with an exponent, read back as A4."""
+    values = ["       40.0000000000      -10.0000000000        5.0000000000",
+              "       40.0000000000      -10.0000000000      0.40000000E+01",
+              "      -10.0000000000       30.0000000000"]
+    text = _rsa_file(values=values).replace("(3D20.12)".ljust(20), "(1P,3F20.10)".ljust(20))
+    (tmp_path / "K.rsa").write_text(text)
+    (tmp_path / "M.rsa").write_text(_rsa_file())
+    (tmp_path / "K.mapping").write_text(MAPPING4)
+    # 40.0 / 10 and the like are exact in binary to within one rounding: 1 ulp
+    np.testing.assert_allclose(read_matrices(tmp_path).K.toarray(), A4, rtol=2.3e-16, atol=0)
+
+
 def test_harwell_boeing_rua_from_scipy_hb_write(tmp_path):
     """An RUA file of scipy.io.hb_write (an independent writer of the same specification) reads back
     to its matrix; hb_write prints E-format values with enough digits for 1e-15 relative."""
@@ -214,9 +229,8 @@ def test_imported_girder_has_the_original_frequencies(girder, tmp_path, format):
 
 
 @requires_import
-@pytest.mark.slow
 def test_isi_on_the_imported_girder_reproduces_the_original(girder, tmp_path):
-    """An ISI run of two ICE3 cars (examples/isi_box_girder.py set-up, coarse dt) on the imported
+    """An ISI run of two ICE3 cars (examples/isi_box_girder.py set-up, 1.6 ms steps) on the imported
     girder gives the original's deck deflection and wheel forces to 1e-9 of the peaks."""
     export_bridge(girder, tmp_path / "g", "matrix_market")
     imported = load_bridge(tmp_path / "g")
@@ -224,7 +238,7 @@ def test_isi_on_the_imported_girder_reproduces_the_original(girder, tmp_path):
     train = tb.Train(list(full.vehicles[:2]), full.positions[:2])
     track = tb.generate_profile(tb.irregularity.spectrum_set("german_low"), length=500.0, dx=0.25,
                                 band=(2.0, 80.0), seed=2013, x_start=-200.0)
-    runs = [tb.simulate(bridge, train, 300 / 3.6, track=track, dt=2e-3, approach=30.0, tail=0.2,
+    runs = [tb.simulate(bridge, train, 300 / 3.6, track=track, dt=1.6e-3, approach=30.0, tail=0.2,
                         record_nodes=[8, 25, 42]) for bridge in (girder, imported)]
     original, back = runs
     # identical matrices and identical loads: the two runs differ only by the order of floating
