@@ -351,7 +351,7 @@ def check_bridge_response(subsystem: BridgeSubsystem, load: BridgeLoad, response
         raise SubsystemError(f"{where}: {problem}", subsystem=subsystem.name, label=load.label)
     if not np.all(np.isfinite(motion)):
         n, c, k = np.argwhere(~np.isfinite(motion))[0]
-        raise SubsystemError(f"{where}: contact_motion is not finite ({motion[n, c, k]!r}) at t = {n * load.dt:g} s "
+        raise SubsystemError(f"{where}: contact_motion is not finite ({float(motion[n, c, k])!r}) at t = {n * load.dt:g} s "
                              f"(sample {n}), contact {c}, channel {DECK_CHANNELS[k]}", subsystem=subsystem.name,
                              label=load.label)
     for key in ("node_displacement", "node_acceleration"):
@@ -508,7 +508,7 @@ def check_vehicle_forces(subsystem: VehicleSubsystem, shape: tuple[int, int], fo
         raise SubsystemError(f"{where}: {problem}", subsystem=subsystem.name, label=label)
     if not np.all(np.isfinite(arr)):
         n, w, k = np.argwhere(~np.isfinite(arr))[0]
-        raise SubsystemError(f"{where}: the forces are not finite ({arr[n, w, k]!r}) at sample {n}, "
+        raise SubsystemError(f"{where}: the forces are not finite ({float(arr[n, w, k])!r}) at sample {n}, "
                              f"{subsystem.describe_wheelset(int(w))}, channel {FORCE_CHANNELS[k]}",
                              subsystem=subsystem.name, label=label)
     return arr
