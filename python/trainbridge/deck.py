@@ -12,7 +12,7 @@ Units SI, axes and signs as in ``docs/conventions.md``; spans lie along the trac
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -386,6 +386,44 @@ def _track_type(info: dict) -> str | None:
 
 
 # ---------------------------------------------------------------------------------- the own FE model
+def describe_track_lines(track_lines, coordinates, *, name: str | None = None, spans=None, supported=(),
+                         frequencies=None, mode_kinds=None, n_dofs: int | None = None,
+                         total_mass: float | None = None, track_type: str | None = None,
+                         rail_spacing: float | None = None, other_nodes: Sequence[int] = ()) -> DeckDescription:
+    """A :class:`DeckDescription` from the geometry of any bridge model (the own FE model, imported
+    matrices or modes, an external program): its ``track_lines`` (:class:`trainbridge.bridge.TrackLine`,
+    nodes in the direction of travel) and node ``coordinates`` [m] (an ``(n_nodes, 3)`` array indexed
+    by node id, or a mapping node -> (x, y, z)).
+
+    The deck nodes are the track-line nodes, line by line without repeats, with the eccentricities
+    of the lines through them. ``spans`` [[s_start, s_end], ...] along the track abscissa as given,
+    or derived (:func:`derived_spans`) from the ``supported`` nodes (vertically supported) and the
+    joints between decks; each deck node's span is the one holding the midpoint of its track segment
+    (the next along the line, or the previous at the line's end or a joint), taken on the first
+    line through it. ``other_nodes``: nodes off the track whose coordinates are carried too.
+    """
+    lines = tuple(track_lines)
+    nodes = list(dict.fromkeys(int(n) for line in lines for n in line.nodes))
+    if spans is None:
+        spans = derived_spans(lines, coordinates, {int(n) for n in supported})
+    spans = tuple((float(a), float(b)) for a, b in spans)
+    span_of: dict[int, int] = {}
+    for line in reversed(lines):  # the first line through a node decides
+        span_of.update(zip((int(n) for n in line.nodes), _segment_spans(line, coordinates, spans).tolist()))
+    on_track = set(nodes)
+    other = [int(n) for n in other_nodes if int(n) not in on_track]
+    offsets: dict[int, set[float]] = {n: set() for n in nodes}
+    for line in lines:
+        for n in line.nodes:
+            offsets[int(n)].add(float(line.eccentricity))
+    return DeckDescription(
+        name=name, spans=spans, nodes=tuple(nodes), coordinates=_points(coordinates, nodes),
+        track_offsets=tuple(tuple(sorted(offsets[n])) for n in nodes),
+        node_span=tuple(span_of[n] for n in nodes), frequencies=frequencies, mode_kinds=mode_kinds, n_dofs=n_dofs,
+        total_mass=total_mass, track_type=track_type, rail_spacing=rail_spacing, other_nodes=tuple(other),
+        other_coordinates=_points(coordinates, other))
+
+
 def describe_frame_bridge(bridge, *, vertical_supports: Sequence[int], vertical_links, elements,
                           spans=None, n_modes: int = N_SUMMARY_MODES, track_type: str | None = None,
                           rail_spacing: float | None = None, span_frequencies: bool | None = None) -> DeckDescription:
@@ -397,52 +435,55 @@ def describe_frame_bridge(bridge, *, vertical_supports: Sequence[int], vertical_
       joining a deck node to a node off the track lines, e.g. a pier top, supports the deck there);
     - ``elements``: ``(e, 2)`` node pairs of the beam elements (which decks are one structure).
 
-    ``spans`` as given, or derived: consecutive vertical supports and joints between decks (two
-    coincident consecutive nodes of a track line) along the track abscissa. ``n_modes`` lowest modes,
-    more (doubling, at most :data:`MAX_CUTOFF_MODES`) until three distinct vertical frequencies are
-    found for the EN 1990 A2.4.4.2.1 cut-off max(30 Hz, 1.5 f1, f3). ``span_frequencies``: compute
-    each span's own vertical frequencies (True), not (False), or when the spans are separate decks
-    (None: more than one span and no beam element joins two of them, a chain of simply supported
-    spans).
+    The geometry as :func:`describe_track_lines`; ``n_modes`` lowest modes, more (doubling, at most
+    :data:`MAX_CUTOFF_MODES`) until three distinct vertical frequencies are found for the EN 1990
+    A2.4.4.2.1 cut-off max(30 Hz, 1.5 f1, f3). ``span_frequencies``: compute each span's own
+    vertical frequencies (True), not (False), or when the spans are separate decks (None: more than
+    one span and no beam element joins two of them, a chain of simply supported spans).
     """
     lines = bridge.track_lines
-    xyz = bridge.node_coordinates
-    nodes: list[int] = []
-    for line in lines:  # line by line, without repeats
-        nodes.extend(n for n in line.nodes if n not in nodes)
-    on_track = set(nodes)
+    on_track = {int(n) for line in lines for n in line.nodes}
     supported = {int(n) for n in vertical_supports}
     for i, j in np.asarray(vertical_links, dtype=int).reshape(-1, 2):
         if (i in on_track) != (j in on_track):
             supported.add(int(i) if i in on_track else int(j))
-    if spans is None:
-        spans = derived_spans(lines, xyz, supported)
-    spans = tuple((float(a), float(b)) for a, b in spans)
-    span_of: dict[int, int] = {}
-    for line in reversed(lines):  # the first line through a node decides, as the indices always read it
-        span_of.update(zip(line.nodes, _segment_spans(line, xyz, spans).tolist()))
-    node_span = tuple(span_of[n] for n in nodes)
     frequencies, kinds = _cutoff_modes(bridge, n_modes)
+    deck = describe_track_lines(
+        lines, bridge.node_coordinates, name=bridge.name, spans=spans, supported=supported, frequencies=frequencies,
+        mode_kinds=kinds, n_dofs=int(bridge.n_dofs), total_mass=float(bridge.total_mass), track_type=track_type,
+        rail_spacing=rail_spacing, other_nodes=sorted(set(range(bridge.n_nodes)) - on_track))
+    n_spans = len(deck.spans)
     if span_frequencies is None:
-        span_frequencies = len(spans) > 1 and _separate_decks(bridge.n_nodes, elements, nodes, node_span, len(spans))
-    per_span = None
-    if span_frequencies:
-        n_max = min(bridge.n_dofs - 1, max(MAX_CUTOFF_MODES, 16 * len(spans)))
-        per_span = _vertical_frequencies_per_span(bridge, nodes, node_span, len(spans), n_max)
-    off_track = np.array(sorted(set(range(bridge.n_nodes)) - on_track), dtype=int)
-    return DeckDescription(
-        name=bridge.name, spans=spans, nodes=tuple(nodes), coordinates=xyz[nodes] if nodes else np.zeros((0, 3)),
-        track_offsets=tuple(tuple(sorted({float(line.eccentricity) for line in lines if n in line.nodes}))
-                            for n in nodes),
-        node_span=node_span, frequencies=frequencies, mode_kinds=kinds, span_frequencies=per_span,
-        n_dofs=int(bridge.n_dofs), total_mass=float(bridge.total_mass), track_type=track_type,
-        rail_spacing=rail_spacing, other_nodes=tuple(off_track.tolist()), other_coordinates=xyz[off_track])
+        span_frequencies = n_spans > 1 and _separate_decks(bridge.n_nodes, elements, deck.nodes, deck.node_span,
+                                                           n_spans)
+    if not span_frequencies:
+        return deck
+    n_max = min(bridge.n_dofs - 1, max(MAX_CUTOFF_MODES, 16 * n_spans))
+    return replace(deck, span_frequencies=_vertical_frequencies_per_span(bridge, deck.nodes, deck.node_span,
+                                                                         n_spans, n_max))
 
 
-def track_abscissae(line, coordinates: np.ndarray) -> np.ndarray:
+def _points(coordinates, nodes: Sequence[int]) -> np.ndarray:
+    """(len(nodes), 3) coordinates [m] of ``nodes`` from an array indexed by node id or a mapping."""
+    if hasattr(coordinates, "keys"):
+        missing = [n for n in nodes if n not in coordinates]
+        if missing:
+            raise InputError(f"deck description: node {missing[0]} has no coordinates")
+        return np.array([coordinates[n] for n in nodes], dtype=float).reshape(-1, 3)
+    xyz = np.asarray(coordinates, dtype=float)
+    if xyz.ndim != 2 or xyz.shape[1] != 3:
+        raise InputError(f"deck description: coordinates: expected shape (n_nodes, 3), got {xyz.shape}")
+    index = np.asarray(nodes, dtype=int)
+    if index.size and (index.min() < 0 or index.max() >= len(xyz)):
+        bad = int(index[(index < 0) | (index >= len(xyz))][0])
+        raise InputError(f"deck description: node {bad} is not among the {len(xyz)} nodes with coordinates")
+    return xyz[index].reshape(-1, 3)
+
+
+def track_abscissae(line, coordinates) -> np.ndarray:
     """Track abscissa s [m] of every node of ``line``: its start plus the lengths of the elements
     before it (a joint between decks adds nothing), as the engine lays the line out."""
-    xyz = coordinates[list(line.nodes)]
+    xyz = _points(coordinates, line.nodes)
     steps = np.linalg.norm(np.diff(xyz, axis=0), axis=1)
     return line.start_abscissa + np.concatenate([[0.0], np.cumsum(steps)])
 
@@ -453,14 +494,14 @@ def _coincident(xyz: np.ndarray) -> np.ndarray:
     return gap <= 1e-9 * (1.0 + np.linalg.norm(xyz[:-1], axis=1))
 
 
-def derived_spans(lines, coordinates: np.ndarray, supported) -> tuple[tuple[float, float], ...]:
+def derived_spans(lines, coordinates, supported) -> tuple[tuple[float, float], ...]:
     """Spans between consecutive deck boundaries along the track abscissa: vertically supported
     track nodes and joints between decks, over every track line (lines of one deck share them)."""
     bounds = []
     for line in lines:
         s = track_abscissae(line, coordinates)
         at = np.array([n in supported for n in line.nodes])
-        joint = _coincident(coordinates[list(line.nodes)])
+        joint = _coincident(_points(coordinates, line.nodes))
         at[:-1] |= joint
         at[1:] |= joint
         bounds.append(s[at])
@@ -473,11 +514,11 @@ def derived_spans(lines, coordinates: np.ndarray, supported) -> tuple[tuple[floa
     return tuple((float(a), float(b)) for a, b in zip(s[:-1], s[1:]))
 
 
-def _segment_spans(line, coordinates: np.ndarray, spans) -> np.ndarray:
+def _segment_spans(line, coordinates, spans) -> np.ndarray:
     """Per node of ``line``, the span holding the midpoint of its track segment: the next one along
     the line, or the previous one at the line's end or a joint between decks; -1 outside the spans."""
     s = track_abscissae(line, coordinates)
-    joint = _coincident(coordinates[list(line.nodes)])
+    joint = _coincident(_points(coordinates, line.nodes))
     has_next = np.append(~joint, False)
     has_previous = np.insert(~joint, 0, False)
     mid = np.full(s.size, math.nan)
@@ -568,4 +609,4 @@ def _vertical_frequencies_per_span(bridge, nodes, node_span, n_spans: int, n_max
 
 
 __all__ = ["DeckDescription", "MAX_CUTOFF_MODES", "N_SUMMARY_MODES", "TRACK_TYPES", "derived_spans",
-           "describe_frame_bridge", "member_frequencies", "track_abscissae"]
+           "describe_frame_bridge", "describe_track_lines", "member_frequencies", "track_abscissae"]

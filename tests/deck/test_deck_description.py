@@ -252,3 +252,26 @@ def test_modes_requested_must_be_a_positive_count(equal_chain):
     bridge, _ = equal_chain
     with pytest.raises(InputError, match="n_modes must be a positive integer, got 0"):
         bridge.deck_description(n_modes=0)
+
+
+def test_a_model_known_by_its_geometry_only_gets_the_same_deck():
+    """An external model (nodes labelled from 100, coordinates as a mapping, the supports listed by
+    node) described by describe_track_lines: the same spans, node spans and offsets as the own
+    girder of that geometry (two simply supported 20 m spans with a joint at 20 m)."""
+    from trainbridge.bridge import TrackLine
+    from trainbridge.deck import describe_track_lines
+
+    own = tb.Bridge.girder([20.0, 20.0], 4, section(), track_eccentricity=-1.0).deck_description()
+    labels = [100 + n for n in own.nodes]
+    coordinates = dict(zip(labels, own.coordinates.tolist()))
+    supports = [labels[0], labels[4], labels[5], labels[9]]  # the bearings at both ends of both spans
+    line = TrackLine(nodes=tuple(labels), start_abscissa=0.0, eccentricity=-1.0)
+    external = describe_track_lines([line], coordinates, name="external", supported=supports)
+    assert external.spans == own.spans == ((0.0, 20.0), (20.0, 40.0))
+    assert external.node_span == own.node_span and external.track_offsets == own.track_offsets
+    # without the supports only the joint is known: one boundary, no span (the indices then treat
+    # the deck as one group and the whole run as the window, as for a file without spans)
+    no_supports = describe_track_lines([line], coordinates)
+    assert no_supports.spans == () and set(no_supports.node_span) == {-1}
+    with pytest.raises(InputError, match="node 100 has no coordinates"):
+        describe_track_lines([line], {101: (0.0, 0.0, 0.0)})
