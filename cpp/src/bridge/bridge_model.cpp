@@ -62,7 +62,8 @@ void add_block(std::vector<Triplet>& out, const int* dofs, int n, const double* 
 BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
   n_nodes_ = static_cast<Index>(spec.nodes.size());
   TB_CHECK_ARG(n_nodes_ >= 2, "a bridge needs at least 2 nodes, got ", n_nodes_);
-  TB_CHECK_ARG(!spec.elements.empty(), "a bridge needs at least one beam element, got none");
+  TB_CHECK_ARG(!spec.elements.empty(),
+               "a bridge needs at least one element (a beam element or a deck segment for the track), got none");
   TB_CHECK_ARG(std::isfinite(rayleigh_.mass_coefficient) && rayleigh_.mass_coefficient >= 0.0 &&
                    std::isfinite(rayleigh_.stiffness_coefficient) && rayleigh_.stiffness_coefficient >= 0.0,
                "Rayleigh coefficients must be >= 0 and finite, got a_m=", rayleigh_.mass_coefficient,
@@ -74,6 +75,10 @@ BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
     coordinates_.emplace_back(spec.nodes[n][0], spec.nodes[n][1], spec.nodes[n][2]);
   }
   for (std::size_t s = 0; s < spec.sections.size(); ++s) validate_section(spec.sections[s], s);
+  if (!spec.node_labels.empty()) {
+    TB_CHECK_SIZE("node_labels (one per node)", spec.nodes.size(), spec.node_labels.size());
+    node_labels_ = spec.node_labels;
+  }
 
   const auto check_node = [&](int node, const char* what, std::size_t index) {
     TB_CHECK_ARG(node >= 0 && node < n_nodes_, what, " ", index, ": node index must be in [0, ", n_nodes_,
@@ -108,8 +113,9 @@ BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
     const BeamElementSpec& el = spec.elements[e];
     check_node(el.node_i, "element", e);
     check_node(el.node_j, "element", e);
-    TB_CHECK_ARG(el.section >= 0 && el.section < static_cast<int>(spec.sections.size()), "element ", e,
-                 ": section index must be in [0, ", spec.sections.size(), "), got ", el.section);
+    TB_CHECK_ARG(el.section == deck_segment || (el.section >= 0 && el.section < static_cast<int>(spec.sections.size())),
+                 "element ", e, ": section index must be -1 (deck segment) or in [0, ", spec.sections.size(), "), got ",
+                 el.section);
     TB_CHECK_ARG(finite3(el.up), "element ", e, ": up vector must be finite");
     const Vector3 xi = coordinates_[el.node_i], xj = coordinates_[el.node_j];
     const double length = (xj - xi).norm();
@@ -121,6 +127,8 @@ BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
     } catch (const InputError& err) {
       throw InputError(detail::concat("element ", e, ": ", err.what()));
     }
+    elements_.push_back({el.node_i, el.node_j, length, r, r.isIdentity(0.0), el.section == deck_segment});
+    if (el.section == deck_segment) continue;  // geometry only
     const SectionProperties& s = spec.sections[el.section];
     const Matrix12 kg = to_global(local_stiffness(s, length), r);
     const Matrix12 mg = to_global(spec.lumped_mass ? local_lumped_mass(s, length) : local_consistent_mass(s, length), r);
@@ -132,7 +140,6 @@ BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
     add_block(full.K, dofs, 12, kg.data(), 12);
     add_block(full.M, dofs, 12, mg.data(), 12);
     total_mass_ += mass_per_length(s) * length;
-    elements_.push_back({el.node_i, el.node_j, length, r, r.isIdentity(0.0)});
   }
   // --- springs and dashpots
   for (std::size_t k = 0; k < spec.springs.size(); ++k) {
@@ -184,6 +191,31 @@ BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
     total_mass_ += pm.mass;
   }
 
+  // --- matrices imported from another FE program, in the full DOF numbering
+  const auto import = [&](const MatrixTriplets& in, const char* what, std::vector<Triplet>& out) {
+    TB_CHECK_ARG(in.rows.size() == in.values.size() && in.cols.size() == in.values.size(), what,
+                 ": rows, cols and values must have one entry per triplet, got ", in.rows.size(), ", ",
+                 in.cols.size(), " and ", in.values.size());
+    out.reserve(out.size() + in.values.size());
+    for (std::size_t k = 0; k < in.values.size(); ++k) {
+      const int r = in.rows[k], c = in.cols[k];
+      TB_CHECK_ARG(r >= 0 && r < n_full && c >= 0 && c < n_full, what, ": entry ", k, " at (", r, ", ", c,
+                   "): DOF index must be in [0, ", n_full, ") (6 per node, ", n_nodes_, " nodes)");
+      TB_CHECK_ARG(std::isfinite(in.values[k]), what, ": entry ", k, " at (", r, ", ", c, ") (node ",
+                   node_label(r / dofs_per_node), " ", dof_name(r % dofs_per_node), ", node ",
+                   node_label(c / dofs_per_node), " ", dof_name(c % dofs_per_node), ") is not finite: ", in.values[k]);
+      if (in.values[k] != 0.0) out.emplace_back(r, c, in.values[k]);
+    }
+  };
+  import(spec.imported_stiffness, "imported stiffness", full.K);
+  import(spec.imported_mass, "imported mass", full.M);
+  import(spec.imported_damping, "imported damping", full.C);
+  for (std::size_t k = 0; k < spec.imported_mass.values.size(); ++k) {
+    const int r = spec.imported_mass.rows[k], c = spec.imported_mass.cols[k];
+    if (r % dofs_per_node == 0 && c % dofs_per_node == 0 && dof_map_[r] >= 0 && dof_map_[c] >= 0)
+      total_mass_ += spec.imported_mass.values[k];
+  }
+
   // --- split into free-free and fixed-free blocks
   const Index n_fixed = static_cast<Index>(fixed_full_dofs_.size());
   const auto split = [&](const std::vector<Triplet>& in, SparseMatrix& ff, SparseMatrix& rf) {
@@ -230,6 +262,7 @@ BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
     line.eccentricity = ts.eccentricity;
     line.height = ts.height;
     line.half_gauge = ts.half_gauge;
+    line.interpolation = ts.interpolation;
     line.name = ts.name;
     double s = ts.start_abscissa;
     for (std::size_t k = 0; k + 1 < ts.nodes.size(); ++k) {
@@ -246,22 +279,28 @@ BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
         continue;  // coincident nodes: a joint between two decks (e.g. simply supported spans)
       } else {
         throw InputError(detail::concat(label, ": nodes ", a, " and ", b,
-                                        " are not joined by a beam element (the line leaves the mesh)"));
+                                        " are not joined by a beam element or deck segment (the line leaves the mesh)"));
       }
       seg.s_start = s;
       seg.length = elements_[seg.element].length;
       s += seg.length;
       line.segments.push_back(seg);
     }
-    TB_CHECK_ARG(!line.segments.empty(), label, ": has no beam element along it");
+    TB_CHECK_ARG(!line.segments.empty(), label, ": has no element along it");
     track_lines_.push_back(std::move(line));
   }
 }
 
 std::string BridgeModel::describe_free_dof(Index free) const {
   for (std::size_t d = 0; d < dof_map_.size(); ++d)
-    if (dof_map_[d] == free) return detail::concat("node ", d / dofs_per_node, " ", dof_name(static_cast<int>(d % dofs_per_node)));
+    if (dof_map_[d] == free)
+      return detail::concat("node ", node_label(static_cast<int>(d / dofs_per_node)), " ",
+                            dof_name(static_cast<int>(d % dofs_per_node)));
   return detail::concat("free DOF ", free);
+}
+
+long long BridgeModel::node_label(int node) const {
+  return node_labels_.empty() ? node : node_labels_[static_cast<std::size_t>(node)];
 }
 
 SparseMatrix BridgeModel::damping() const {

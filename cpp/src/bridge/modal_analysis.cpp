@@ -108,7 +108,7 @@ void check_supported(const BridgeModel& model) {
         msg << " ... (" << unrestrained.size() << " nodes)";
         break;
       }
-      msg << " node " << node << ":";
+      msg << " node " << model.node_label(node) << ":";
       for (std::size_t k = 0; k < comps.size(); ++k) msg << (k ? "," : " ") << dof_name(comps[k]);
       msg << ";";
     }
@@ -142,7 +142,8 @@ void check_supported(const BridgeModel& model) {
       detail_msg << "\n  zero-energy mode " << zero << " moves:";
       for (const auto& [component, nodes] : nodes_by_component) {
         detail_msg << " " << dof_name(component) << " of node" << (nodes.size() > 1 ? "s " : " ");
-        for (std::size_t k = 0; k < std::min<std::size_t>(nodes.size(), 8); ++k) detail_msg << (k ? "," : "") << nodes[k];
+        for (std::size_t k = 0; k < std::min<std::size_t>(nodes.size(), 8); ++k)
+          detail_msg << (k ? "," : "") << model.node_label(nodes[k]);
         if (nodes.size() > 8) detail_msg << ",... (" << nodes.size() << " nodes)";
         detail_msg << ";";
       }

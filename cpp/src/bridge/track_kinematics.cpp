@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "trainbridge/common/errors.hpp"
+
 namespace trainbridge::bridge {
 
 void interpolate_contact(const BridgeModel& model, int line_index, double s, ContactInterpolation& out) {
@@ -19,12 +21,20 @@ void interpolate_contact(const BridgeModel& model, int line_index, double s, Con
   double xi = std::clamp((s - seg.s_start) / l, 0.0, 1.0);
   if (seg.reversed) xi = 1.0 - xi;
 
-  // Hermite (bending) and linear (torsion) shape functions of xi and their xi-derivatives.
+  // Bending shape functions of xi and their xi-derivatives, on (w1|v1, rot1, w2|v2, rot2): Hermite
+  // cubics, or for the linear rule the chord (no rotation terms, zero curvature within the segment).
+  // Roll is linear under both rules.
   const double x2 = xi * xi, x3 = x2 * xi;
-  const double h[3][4] = {{1 - 3 * x2 + 2 * x3, l * (xi - 2 * x2 + x3), 3 * x2 - 2 * x3, l * (x3 - x2)},
-                          {-6 * xi + 6 * x2, l * (1 - 4 * xi + 3 * x2), 6 * xi - 6 * x2, l * (3 * x2 - 2 * xi)},
-                          {-6 + 12 * xi, l * (-4 + 6 * xi), 6 - 12 * xi, l * (6 * xi - 2)}};
   const double lin[3][2] = {{1 - xi, xi}, {-1.0, 1.0}, {0.0, 0.0}};
+  double h[3][4];
+  if (line.interpolation == TrackInterpolation::hermite) {
+    const double hermite[3][4] = {{1 - 3 * x2 + 2 * x3, l * (xi - 2 * x2 + x3), 3 * x2 - 2 * x3, l * (x3 - x2)},
+                                  {-6 * xi + 6 * x2, l * (1 - 4 * xi + 3 * x2), 6 * xi - 6 * x2, l * (3 * x2 - 2 * xi)},
+                                  {-6 + 12 * xi, l * (-4 + 6 * xi), 6 - 12 * xi, l * (6 * xi - 2)}};
+    std::copy(&hermite[0][0], &hermite[0][0] + 12, &h[0][0]);
+  } else {
+    for (int d = 0; d < 3; ++d) h[d][0] = lin[d][0], h[d][1] = 0.0, h[d][2] = lin[d][1], h[d][3] = 0.0;
+  }
   const double e = line.eccentricity, height = line.height;
 
   for (int d = 0; d < 3; ++d) {
@@ -88,6 +98,40 @@ void contact_deck_motion(const ContactInterpolation& ci, const double u[12], con
     motion[3 * ch + 0] = n0u;
     motion[3 * ch + 1] = n0v + V * n1u;
     motion[3 * ch + 2] = n0a + 2.0 * V * n1v + V * V * n2u + A * n1u;
+  }
+}
+
+void contact_motion_from_histories(const BridgeModel& model, Index n_samples, Index n_contacts, const int* track_line,
+                                   const double* position, const double* speed, const double* acceleration,
+                                   const double* u, const double* v, const double* a, double* motion) {
+  const int n_lines = static_cast<int>(model.track_lines().size());
+  for (Index c = 0; c < n_contacts; ++c)
+    TB_CHECK_ARG(track_line[c] >= 0 && track_line[c] < n_lines, "contact ", c, ": track line index must be in [0, ",
+                 n_lines, "), got ", track_line[c]);
+  const Index per_sample = dofs_per_node * model.n_nodes();
+  ContactInterpolation ci;
+  double ue[12], ve[12], ae[12];
+  for (Index k = 0; k < n_samples; ++k) {
+    const double* uk = u + k * per_sample;
+    const double* vk = v + k * per_sample;
+    const double* ak = a + k * per_sample;
+    for (Index c = 0; c < n_contacts; ++c) {
+      const Index kc = k * n_contacts + c;
+      double* out = motion + 9 * kc;
+      interpolate_contact(model, track_line[c], position[kc], ci);
+      if (!ci.on_bridge) {
+        std::fill(out, out + 9, 0.0);
+        continue;
+      }
+      for (int j = 0; j < 12; ++j) {
+        const bool free = ci.free_dofs[static_cast<std::size_t>(j)] >= 0;
+        const int d = ci.full_dofs[static_cast<std::size_t>(j)];
+        ue[j] = free ? uk[d] : 0.0;
+        ve[j] = free ? vk[d] : 0.0;
+        ae[j] = free ? ak[d] : 0.0;
+      }
+      contact_deck_motion(ci, ue, ve, ae, speed[kc], acceleration ? acceleration[kc] : 0.0, out);
+    }
   }
 }
 

@@ -26,6 +26,7 @@ struct TrackLine {
   double eccentricity = 0.0;
   double height = 0.0;
   double half_gauge = 0.75;
+  TrackInterpolation interpolation = TrackInterpolation::hermite;
   std::string name;
   double s_begin() const { return segments.front().s_start; }
   double s_end() const { return segments.back().s_start + segments.back().length; }
@@ -37,6 +38,7 @@ struct ElementGeometry {
   double length = 0.0;
   Matrix3 rotation;  // rows: local axes in global components
   bool aligned = false;  // local axes are the global ones (a girder along +X): no rotation needed
+  bool deck_segment = false;  // geometry only: no stiffness, no mass
 };
 
 class BridgeModel {
@@ -48,7 +50,9 @@ class BridgeModel {
   // Free DOF number of (node, component), or -1 when fixed.
   int free_dof(int node, int component) const { return dof_map_[dofs_per_node * node + component]; }
   const std::vector<int>& dof_map() const { return dof_map_; }
-  std::string describe_free_dof(Index free) const;  // "node 12 uz"
+  std::string describe_free_dof(Index free) const;  // "node 12 uz" (the node's label where given)
+  // The node's label in messages: spec.node_labels[node], or the index when no labels were given.
+  long long node_label(int node) const;
 
   // K and M share one sparsity pattern (verified at build), so a step computes M x + K y in
   // one sweep over the pattern.
@@ -71,6 +75,8 @@ class BridgeModel {
   // Springs to ground per node: stiffness and damping per component (for their reaction forces).
   const std::vector<SpringSpec>& ground_springs() const { return ground_springs_; }
 
+  // Mass of the elements (mass per length x length) and point masses, plus for imported matrices
+  // the rigid translation mass e_x^T M_imported e_x over the free ux DOFs (e_x = 1 at every free ux).
   double total_mass() const { return total_mass_; }
 
  private:
@@ -82,6 +88,7 @@ class BridgeModel {
   std::vector<ElementGeometry> elements_;
   std::vector<TrackLine> track_lines_;
   std::vector<SpringSpec> ground_springs_;
+  std::vector<long long> node_labels_;
   SparseMatrix K_, M_, C_discrete_;
   SparseMatrix K_rf_, C_rf_, M_rf_;
   RayleighDamping rayleigh_;

@@ -27,10 +27,15 @@ struct SectionProperties {
   std::string name;
 };
 
+// A beam element, or with section = deck_segment a *deck segment*: an element that exists only for
+// the track-line geometry and the contact kinematics (local frame, length) and adds no stiffness and
+// no mass; models imported from another FE program carry their K and M in the imported matrices.
+inline constexpr int deck_segment = -1;
+
 struct BeamElementSpec {
   int node_i = -1;
   int node_j = -1;
-  int section = -1;
+  int section = deck_segment;
   std::array<double, 3> up{0.0, 0.0, 0.0};  // zero: global Z (global Y for vertical elements)
 };
 
@@ -55,14 +60,30 @@ struct FixedDofSpec {
   int component = -1;  // 0..5: ux, uy, uz, rx, ry, rz
 };
 
-// A rail line along a chain of nodes joined by beam elements, in the direction of travel.
+// How the deck motion is interpolated between two track nodes (docs/conventions.md):
+// - hermite: the beam's cubic shape functions for bending (needs the rotations ry, rz at the nodes),
+//   linear for roll;
+// - linear: translations and roll linear between the two nodes, slopes those of the chord, second
+//   derivatives zero within a segment (deck nodes without rotational DOFs, e.g. solid or shell meshes).
+enum class TrackInterpolation { hermite, linear };
+
+// A rail line along a chain of nodes joined by beam elements or deck segments, in the direction of travel.
 struct TrackLineSpec {
   std::vector<int> nodes;
   double start_abscissa = 0.0;  // track abscissa s of the first node [m]
   double eccentricity = 0.0;    // lateral offset of the track centre from the beam axis (+ left) [m]
   double height = 0.0;          // height of the rail head above the beam axis [m]
   double half_gauge = 0.75;     // half distance between the rails' contact points [m]
+  TrackInterpolation interpolation = TrackInterpolation::hermite;
   std::string name;
+};
+
+// A sparse matrix as triplets (duplicates are summed), in the FULL DOF numbering 6*node + component
+// (before fixed DOFs are eliminated); rows, cols and values have one entry per triplet.
+struct MatrixTriplets {
+  std::vector<int> rows, cols;
+  std::vector<double> values;
+  bool empty() const { return values.empty(); }
 };
 
 // Rayleigh damping C = mass_coefficient M + stiffness_coefficient K (coefficients already
@@ -84,6 +105,12 @@ struct BridgeSpec {
   // Lumped (diagonal, translational only) element mass instead of consistent; kept only to
   // demonstrate what lumping loses (torsional inertia) - not for production runs.
   bool lumped_mass = false;
+  // Global matrices of another FE program, added to the element, spring and point-mass matrices
+  // before the fixed DOFs are eliminated (so fixed DOFs still give reactions); the imported damping
+  // joins the dashpots (discrete damping).
+  MatrixTriplets imported_stiffness, imported_mass, imported_damping;
+  // The other program's node numbers, used in messages ("node 1012 uz"); empty: the node indices.
+  std::vector<long long> node_labels;
 };
 
 }  // namespace trainbridge::bridge

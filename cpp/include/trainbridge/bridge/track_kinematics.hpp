@@ -35,4 +35,13 @@ void contact_nodal_loads(const ContactInterpolation& ci, const double* forces, d
 void contact_deck_motion(const ContactInterpolation& ci, const double u[12], const double v[12], const double a[12],
                          double V, double A, double motion[9]);
 
+// The deck motion a bridge pass reports (contact_deck_motion at every sample and contact), from node
+// histories of a bridge solved elsewhere. u, v, a: [n_samples][n_nodes][6] in the model's node order
+// and DOF order ux..rz (C-ordered); fixed DOFs are read as zero, as in a pass. track_line
+// [n_contacts]; position, speed [n_samples][n_contacts]; acceleration may be null (zero).
+// motion: [n_samples][n_contacts][9]. Allocation-free; throws InputError on a bad track line.
+void contact_motion_from_histories(const BridgeModel& model, Index n_samples, Index n_contacts, const int* track_line,
+                                   const double* position, const double* speed, const double* acceleration,
+                                   const double* u, const double* v, const double* a, double* motion);
+
 }  // namespace trainbridge::bridge
