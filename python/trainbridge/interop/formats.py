@@ -66,7 +66,8 @@ def _directory_files(directory: Path, format: str | None) -> tuple[str, dict]:
             for role, kind in abaqus.FILE_KINDS.items():
                 matches = sorted(directory.glob(f"*_{kind}*.mtx"))
                 if len(matches) > 1:
-                    raise InputError(f"{directory}: {len(matches)} Abaqus {kind} files ({', '.join(m.name for m in matches)}); "
+                    names = ", ".join(m.name for m in matches)
+                    raise InputError(f"{directory}: {len(matches)} Abaqus {kind} files ({names}); "
                                      f"give the files as {{'K': ..., 'M': ...}}")
                 if matches:
                     found[role] = matches[0]

@@ -122,7 +122,8 @@ def read_matrix(path) -> sparse.csr_matrix:
     val_fmt = _FortranFormat(card4[32:52], f"{path}: line 4, VALFMT")
     first = 5 + (1 if counts["RHSCRD"] > 0 else 0)  # 1-based line number of the first pointer line
     blocks = {}
-    for name, key, fmt, count in (("column pointers", "PTRCRD", ptr_fmt, ncol + 1), ("row indices", "INDCRD", ind_fmt, nnz),
+    for name, key, fmt, count in (("column pointers", "PTRCRD", ptr_fmt, ncol + 1),
+                                  ("row indices", "INDCRD", ind_fmt, nnz),
                                   ("values", "VALCRD", val_fmt, nnz)):
         n_lines = counts[key]
         needed = math.ceil(count / fmt.repeat)

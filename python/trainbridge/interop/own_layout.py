@@ -126,7 +126,8 @@ def write_netcdf(matrix_set: MatrixSet, path) -> Path:
     for role, matrix in matrix_set.matrices().items():
         lower = lower_triangle(matrix)
         dim = f"{role}_entry"
-        data[f"{role}_row"] = ((dim,), lower.row + 1, {"long_name": f"1-based row (equation) of {role}, lower triangle"})
+        data[f"{role}_row"] = ((dim,), lower.row + 1,
+                               {"long_name": f"1-based row (equation) of {role}, lower triangle"})
         data[f"{role}_col"] = ((dim,), lower.col + 1, {"long_name": f"1-based column (equation) of {role}"})
         data[f"{role}_value"] = ((dim,), lower.data, {"units": UNITS[role]})
     if matrix_set.coordinates is not None:
@@ -199,8 +200,9 @@ def read_netcdf(path) -> MatrixSet:
         nodes, counts = _variable(dataset, "track_line_nodes", path), _variable(dataset, "track_line_node_count", path)
         values = {key: _variable(dataset, f"track_line_{key}", path) for key in
                   ("name", "interpolation", "start_abscissa", "eccentricity", "height", "half_gauge")}
+        texts = ("name", "interpolation")
         extra["track_lines"] = tuple(
-            make_track_line(nodes[k, :counts[k]], **{key: (str(v[k]) if key in ("name", "interpolation") else float(v[k]))
-                                                     for key, v in values.items()}, where=f"{path}: track line {k}")
+            make_track_line(nodes[k, :counts[k]], where=f"{path}: track line {k}",
+                            **{key: str(v[k]) if key in texts else float(v[k]) for key, v in values.items()})
             for k in range(len(counts)))
     return MatrixSet(**matrices, dofs=dofs, **extra, source=str(path))
