@@ -17,6 +17,7 @@ import argparse
 import json
 import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -102,9 +103,16 @@ def main(argv=None) -> None:
     if not args.pass_dir:
         parser.error("give PASS_DIR or set TRAINBRIDGE_PASS_DIR")
     pass_dir = Path(args.pass_dir)
+    t0 = time.perf_counter()
     request = json.loads((pass_dir / "request.json").read_text())
     nodes, dofs, values = read_loads(pass_dir, request, args.input)
-    write(pass_dir, request, run(pass_dir, request, nodes, dofs, values, args.elements_per_span), args.output)
+    t1 = time.perf_counter()
+    histories = run(pass_dir, request, nodes, dofs, values, args.elements_per_span)
+    t2 = time.perf_counter()
+    write(pass_dir, request, histories, args.output)
+    # what the job spent on what, for bench/python/bench_external.py (not part of the layout)
+    timing = {"read_s": t1 - t0, "analysis_s": t2 - t1, "write_s": time.perf_counter() - t2}
+    (pass_dir / "job_timing.json").write_text(json.dumps(timing))
 
 
 if __name__ == "__main__":

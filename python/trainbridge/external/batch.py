@@ -108,7 +108,7 @@ class BatchBridge(ExternalDeckBridge):
         nodes = list(self.deck_labels) + [n for n in load.record_nodes if n not in self._deck_index]
         self.write_inputs(pass_dir, load, nodes)
         t1 = _time.perf_counter()
-        self._run_command(pass_dir, load.label or "bridge pass")
+        self._run_command(pass_dir, label, load.label)
         t2 = _time.perf_counter()
         histories = read_response(pass_dir, nodes, load.n_samples, load.dt, f"bridge subsystem {self.name!r}, {label}")
         t3 = _time.perf_counter()
@@ -146,8 +146,8 @@ class BatchBridge(ExternalDeckBridge):
         }
         (pass_dir / "request.json").write_text(json.dumps(request, indent=1))
 
-    def _run_command(self, pass_dir: Path, label: str) -> None:
-        where = f"bridge subsystem {self.name!r}, {label}"
+    def _run_command(self, pass_dir: Path, where_label: str, label: str) -> None:
+        where = f"bridge subsystem {self.name!r}, {where_label}"
         if isinstance(self.command, str):
             args, shell = self.command.replace("{pass_dir}", shlex.quote(str(pass_dir))), True
         else:
@@ -167,10 +167,10 @@ class BatchBridge(ExternalDeckBridge):
                 os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
                 raise SubsystemError(f"{where}: the job did not finish within the time-out of {self.timeout:g} s and "
-                                     f"was stopped; its files are kept in {pass_dir}", subsystem=self.name,
+                                     f"was stopped; its files are kept", subsystem=self.name,
                                      label=label) from None
         if code != 0:
-            raise SubsystemError(f"{where}: the job exited with status {code}; the end of {stderr}:\n"
+            raise SubsystemError(f"{where}: the job exited with status {code}; the end of its {stderr.name}:\n"
                                  f"{_tail(stderr)}", subsystem=self.name, label=label)
 
 
@@ -210,20 +210,20 @@ def read_response(pass_dir: Path, nodes: list, n_samples: int, dt: float, where:
 
 def _check_time(time: np.ndarray, n_samples: int, dt: float, path: Path, where: str) -> None:
     if time.shape[0] != n_samples:
-        raise InputError(f"{where}: {path}: {time.shape[0]} time samples, expected {n_samples} "
+        raise InputError(f"{where}: {path.name}: {time.shape[0]} time samples, expected {n_samples} "
                          f"(t = 0 ... {(n_samples - 1) * dt:g} s by {dt:g} s)")
     expected = np.arange(n_samples) * dt
     bad = np.flatnonzero(~(np.abs(time - expected) <= TIME_TOLERANCE * dt))
     if bad.size:
         k = int(bad[0])
-        raise InputError(f"{where}: {path}: time row {k} is {time[k]!r} s, expected {expected[k]:.17g} s "
+        raise InputError(f"{where}: {path.name}: time row {k} is {time[k]!r} s, expected {expected[k]:.17g} s "
                          f"(the grid t_n = n dt, dt = {dt:g} s)")
 
 
 def _check_finite(values: np.ndarray, nodes: list, path: Path, quantity: str, where: str) -> None:
     if not np.all(np.isfinite(values)):
         n, k, c = np.argwhere(~np.isfinite(values))[0]
-        raise InputError(f"{where}: {path}: {quantity} of node {nodes[k]} {DOF_NAMES[c]} is {values[n, k, c]!r} at "
+        raise InputError(f"{where}: {path.name}: {quantity} of node {nodes[k]} {DOF_NAMES[c]} is {float(values[n, k, c])!r} at "
                          f"time row {n}")
 
 
@@ -232,22 +232,22 @@ def _read_csv(path: Path, nodes: list, n_samples: int, dt: float, where: str) ->
 
     quantity = path.stem
     try:
-        # round_trip: the C parser's exact conversion, so %.17g text comes back to the last bit
-        table = pd.read_csv(path, float_precision="round_trip", skipinitialspace=True)
+        # pandas' default C parser converts %.17g text back to the last bit (tests/external/test_batch.py)
+        table = pd.read_csv(path, skipinitialspace=True)
     except (ValueError, OSError, pd.errors.ParserError) as err:
-        raise InputError(f"{where}: {path}: not a readable CSV table: {err}") from err
+        raise InputError(f"{where}: {path.name}: not a readable CSV table: {err}") from err
     if not len(table.columns) or str(table.columns[0]).strip() != "time":
-        raise InputError(f"{where}: {path}: the first column must be 'time', got {str(table.columns[0])!r}")
+        raise InputError(f"{where}: {path.name}: the first column must be 'time', got {str(table.columns[0])!r}")
     columns = {str(c).strip(): k for k, c in enumerate(table.columns)}
     wanted = [f"{n}:{d}" for n in nodes for d in DOF_NAMES]
     missing = [c for c in wanted if c not in columns]
     if missing:
-        raise InputError(f"{where}: {path}: {len(missing)} of the {len(wanted)} columns <node>:<dof> are missing, "
+        raise InputError(f"{where}: {path.name}: {len(missing)} of the {len(wanted)} columns <node>:<dof> are missing, "
                          f"e.g. {missing[:4]}")
     try:
         data = table.to_numpy(dtype=float)
     except (ValueError, TypeError) as err:
-        raise InputError(f"{where}: {path}: a value is not a number: {err}") from err
+        raise InputError(f"{where}: {path.name}: a value is not a number: {err}") from err
     _check_time(data[:, 0], n_samples, dt, path, where)
     values = data[:, [columns[c] for c in wanted]].reshape(n_samples, len(nodes), 6)
     _check_finite(values, nodes, path, quantity, where)
@@ -260,22 +260,22 @@ def _read_netcdf(path: Path, nodes: list, n_samples: int, dt: float, where: str)
     try:
         data = xr.load_dataset(path, engine="h5netcdf")
     except (ValueError, OSError) as err:
-        raise InputError(f"{where}: {path}: not a readable NetCDF file: {err}") from err
+        raise InputError(f"{where}: {path.name}: not a readable NetCDF file: {err}") from err
     for q in QUANTITIES:
         if q not in data:
-            raise InputError(f"{where}: {path}: no variable {q!r} (it has {sorted(data.data_vars)})")
+            raise InputError(f"{where}: {path.name}: no variable {q!r} (it has {sorted(data.data_vars)})")
         if data[q].dims != ("time", "node", "dof"):
-            raise InputError(f"{where}: {path}: {q} has dimensions {data[q].dims}, expected ('time', 'node', 'dof')")
+            raise InputError(f"{where}: {path.name}: {q} has dimensions {data[q].dims}, expected ('time', 'node', 'dof')")
     for coord in ("time", "node", "dof"):
         if coord not in data.coords:
-            raise InputError(f"{where}: {path}: no coordinate {coord!r}")
+            raise InputError(f"{where}: {path.name}: no coordinate {coord!r}")
     _check_time(np.asarray(data["time"], dtype=float), n_samples, dt, path, where)
     file_nodes = {str(n): k for k, n in enumerate(np.asarray(data["node"]).tolist())}
     file_dofs = {str(d): k for k, d in enumerate(np.asarray(data["dof"]).tolist())}
     missing_nodes = [n for n in nodes if str(n) not in file_nodes]
     missing_dofs = [d for d in DOF_NAMES if d not in file_dofs]
     if missing_nodes or missing_dofs:
-        raise InputError(f"{where}: {path}: missing nodes {missing_nodes[:5]} and dofs {missing_dofs} (every deck "
+        raise InputError(f"{where}: {path.name}: missing nodes {missing_nodes[:5]} and dofs {missing_dofs} (every deck "
                          f"node with {list(DOF_NAMES)} expected)")
     node_index = [file_nodes[str(n)] for n in nodes]
     dof_index = [file_dofs[d] for d in DOF_NAMES]
