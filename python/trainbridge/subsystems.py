@@ -287,8 +287,7 @@ class FEBridge(BridgeSubsystem):
         return float(s0), float(s1)
 
     def half_gauge(self, line: int) -> float:
-        lines = getattr(self.bridge, "track_lines", None) or self.bridge._track_lines
-        return float(lines[int(line)].half_gauge)
+        return float(self.bridge.track_lines[int(line)].half_gauge)
 
     def check_time_step(self, dt: float) -> None:
         self.bridge.check_time_step(dt)
