@@ -86,3 +86,16 @@ def test_exported_matrices_are_our_girder(girder_model):
                          (own.damping_matrix(), exported.C)):
         ours = ours.tocsr()[order][:, order].toarray()
         assert np.abs(theirs.toarray() - ours).max() <= 1e-12 * np.abs(ours).max()
+
+
+def test_deck_description(live, girder_model):
+    """deck(): the three 32 m spans between the nodes whose uz the script fixes (the girder's
+    geometry: (0, 32), (32, 64), (64, 96) m), every deck node by its OpenSees tag in its span, the
+    eccentric track offset, and the frequencies of ops.eigen (the first the closed-form f1 of
+    test_frequencies_eigen_and_imported_matrices_agree)."""
+    deck = live.deck()
+    assert deck.spans == ((0.0, 32.0), (32.0, 64.0), (64.0, 96.0))
+    assert deck.nodes == tuple(girder_model.deck_nodes(16))
+    assert deck.node_span == tuple(k for k in range(3) for _ in range(17))
+    assert all(offsets == (girder_model.TRACK_ECCENTRICITY,) for offsets in deck.track_offsets)
+    np.testing.assert_allclose(deck.frequencies, live.frequencies(6), rtol=1e-12)

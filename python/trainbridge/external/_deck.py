@@ -11,6 +11,7 @@ loads (docs/external-bridges.md).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
@@ -81,6 +82,24 @@ class ExternalDeckBridge(BridgeSubsystem):
 
     def half_gauge(self, line: int) -> float:
         return float(self.geometry.half_gauge(int(line)))
+
+    def describe_deck(self, supported=(), spans=None, frequencies=None):
+        """A :class:`trainbridge.deck.DeckDescription` of the deck from its track lines and
+        coordinates; ``supported``: deck nodes held vertically (the span ends), ``spans`` as given."""
+        from trainbridge.deck import describe_track_lines
+
+        lines = self._geometry_args[0]
+        if all(isinstance(n, (int, np.integer)) for n in self.deck_labels):
+            # integer labels (OpenSees tags, most FE programs) are the node ids the record nodes use
+            coordinates = {int(n): xyz for n, xyz in zip(self.deck_labels, self.deck_coordinates)}
+            return describe_track_lines(lines, coordinates, name=self.name, spans=spans,
+                                        supported=[int(n) for n in supported if n in coordinates],
+                                        frequencies=frequencies)
+        # text labels: the deck nodes by their place in deck_labels
+        index = {label: k for k, label in enumerate(self.deck_labels)}
+        lines = [replace(line, nodes=tuple(index[n] for n in line.nodes)) for line in lines]
+        return describe_track_lines(lines, self.deck_coordinates, name=self.name, spans=spans,
+                                    supported=[index[n] for n in supported if n in index], frequencies=frequencies)
 
     def nodal_loads(self, load: BridgeLoad):
         """The consistent nodal loads of the pass (DeckGeometry.nodal_loads), all-zero columns dropped."""

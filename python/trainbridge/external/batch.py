@@ -50,12 +50,16 @@ class BatchBridge(ExternalDeckBridge):
       Labels are integers or strings without commas, colons, quotes or blanks.
     - ``work_dir``: where the ``pass_<k>`` directories go (numbered on after any already there).
     - ``timeout`` [s] per job; ``env``: extra environment variables of the job.
+    - ``supported`` (deck nodes held vertically: span ends), ``spans`` ([[s_start, s_end], ...]) and
+      ``frequencies`` [Hz]: what :meth:`deck` tells the indices, where the program's model knows it.
     """
 
     def __init__(self, command: "str | Sequence[str]", *, node_labels, coordinates, track_lines, work_dir,
                  timeout: float = 3600.0, name: str = "batch", interpolation: str = "hermite",
-                 env: dict | None = None):
+                 env: dict | None = None, supported: Sequence = (), spans=None, frequencies=None):
         self.name = name
+        self._deck_facts = dict(supported=tuple(supported), spans=spans,
+                                frequencies=None if frequencies is None else tuple(float(f) for f in frequencies))
         if isinstance(command, str):
             if not command.strip():
                 raise InputError(f"bridge subsystem {name!r}: command is empty")
@@ -92,6 +96,11 @@ class BatchBridge(ExternalDeckBridge):
         self.work_dir.mkdir(parents=True, exist_ok=True)
         done = [int(p.name[5:]) for p in self.work_dir.glob("pass_*") if p.name[5:].isdigit()]
         self._passes = max(done, default=0)
+
+    def deck(self):
+        """The deck from the track lines and coordinates, with ``supported``, ``spans`` and
+        ``frequencies`` as given (:meth:`ExternalDeckBridge.describe_deck`)."""
+        return self.describe_deck(**self._deck_facts)
 
     # ------------------------------------------------------------------ a pass
     def run_pass(self, load: BridgeLoad) -> BridgeResponse:

@@ -162,6 +162,14 @@ class OpenSeesBridge(ExternalDeckBridge):
                           f"with 20 steps per period; the model's cut-off is {cutoff:.3g} Hz", TrainbridgeWarning,
                           stacklevel=2)
 
+    def deck(self):
+        """The deck as the indices read it: the track lines, spans between the deck nodes whose uz
+        the model fixes, and the six lowest frequencies (``ops.eigen``; their kinds unknown). Node
+        ids are the OpenSees tags."""
+        ops = self._ensure_domain()
+        supported = [int(n) for n in ops.getFixedNodes() if 3 in list(ops.getFixedDOFs(int(n)))]
+        return self.describe_deck(supported=supported, frequencies=tuple(self.frequencies(6)))
+
     def export_matrices(self):
         """K, M and C of the model as OpenSees assembles them (``system FullGeneral``,
         ``integrator GimmeMCK m c k``, one ``analyze``, ``printA``), with each equation's node and DOF
