@@ -39,6 +39,12 @@ MARKER = re.compile(r"<!-- BEGIN GENERATED (?P<name>[\w.-]+) -->\n(?P<body>.*?)<
 TITLES: dict[type[BaseModel], str] = {
     schema.ScenarioSpec: "the top level",
     schema.BridgeSpec: "[bridge]",
+    schema.MatricesSpec: "bridge.matrices",
+    schema.ModesSpec: "bridge.modes",
+    schema.OpenSeesSpec: "bridge.opensees",
+    schema.BatchSpec: "bridge.batch",
+    schema.DeckTrackLineSpec: "[[bridge.<kind>.track_lines]]",
+    schema.FixedDofSpec: "[[bridge.matrices.fixed]]",
     schema.SectionSpec: "[bridge.section] / [sections.<name>]",
     schema.DampingSpec: "[bridge.damping] / [damping]",
     schema.TranslationalStiffness: "bearing_stiffness / pier_stiffness",
@@ -69,6 +75,11 @@ _classes = {f: [n.rsplit("_", 1)[1] for n in SPECTRUM_NAMES if n.rsplit("_", 1)[
 #: What the schema leaves to a before-validator or to the rules of trainbridge.scenario.core.
 OVERRIDES: dict[tuple[type[BaseModel], str], dict[str, str]] = {
     (schema.TrainSpecTable, "library"): {"type": "string or list of strings"},
+    (schema.BridgeSpec, "spans"): {"type": "list of quantities, or of [s_start, s_end] pairs", "unit": "m",
+                                   "range": "1–200 items; each length [0.001, 10000]; pairs increasing, in order"},
+    (schema.BatchSpec, "command"): {"type": "string or list of strings"},
+    (schema.FixedDofSpec, "dofs"): {"type": '`"all"`, a DOF name or a list of DOF names',
+                                    "range": ", ".join(f"`{d}`" for d in schema.ALL_DOFS)},
     (schema.SupportSpec, "dofs"): {"type": '`"all"`, a DOF name or a list of DOF names',
                                    "range": ", ".join(f"`{d}`" for d in schema.ALL_DOFS)},
     (schema.TrackSpec, "spectrum"): {"range": ", ".join(f'`"{n}"`' for n in SPECTRUM_NAMES + ("none",))

@@ -145,7 +145,11 @@ def test_example_files_on_the_page_load(doc, tmp_path):
     # the complete example uses every table of a scenario file but speed_range (it has speed_range_kmh)
     used = {model for model, _, _ in _keys(tomllib.loads(dict(files)["girder_scenario.toml"]), schema.ScenarioSpec)}
     model_file_tables = {m for m in _script().schema_tables() if m not in _scenario_tables()}
-    assert _scenario_tables() - used == {schema.SpeedRange}, sorted(m.__name__ for m in _scenario_tables() - used)
+    # the external bridge kinds exclude the girder (their tables are used by the bundled box_girder_*.toml)
+    external = {schema.MatricesSpec, schema.ModesSpec, schema.OpenSeesSpec, schema.BatchSpec,
+                schema.DeckTrackLineSpec, schema.FixedDofSpec}
+    unused = _scenario_tables() - used - external
+    assert unused == {schema.SpeedRange}, sorted(m.__name__ for m in unused)
     assert model_file_tables
 
 

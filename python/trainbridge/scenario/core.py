@@ -24,7 +24,7 @@ from pydantic import ValidationError
 from trainbridge import library as _library
 from trainbridge.bridge import Bridge, Newmark
 from trainbridge.errors import InputError, SolverError, TrainbridgeError
-from trainbridge.scenario import schema
+from trainbridge.scenario import external_bridges, schema
 from trainbridge.scenario.errors import ScenarioError, from_validation_error, read_toml
 from trainbridge.scenario.model_file import apply_damping, load_model_file, section_from_spec
 
@@ -86,8 +86,11 @@ class Scenario:
         self.spec = spec
         self.name = spec.name or path.stem
         self.directory = path.parent
-        self._bridge: Bridge | None = None
+        self._bridge: Any = None  # a Bridge, or the BridgeSubsystem of an external kind
         self._model_spec: schema.ModelFileSpec | None = None
+        self._external: external_bridges.ExternalBridge | None = None
+        self._deck_cache = None
+        self.bridge_kind = external_bridges.bridge_kind(spec.bridge)
         self._trains: dict[str | None, Any] = {}
         self._tracks: dict[float, Any] = {}
         self._measured = None
@@ -111,14 +114,30 @@ class Scenario:
         return ScenarioError(self.path, key, problem, expected)
 
     # ------------------------------------------------------------------ bridge
-    def build_bridge(self) -> Bridge:
-        """The bridge (built once per Scenario and reused: its factorisations serve every speed)."""
+    def build_bridge(self):
+        """The bridge (built once per Scenario and reused: its factorisations serve every speed): a
+        :class:`trainbridge.Bridge` for a parametric girder, a model file and imported matrices, the
+        :class:`trainbridge.BridgeSubsystem` of a modal table, an OpenSees model or a batch program."""
         if self._bridge is None:
             self._bridge = self._make_bridge()
         return self._bridge
 
-    def _make_bridge(self) -> Bridge:
+    @property
+    def own_bridge(self) -> bool:
+        """True when the bridge is our own FE model (girder, model file, imported matrices): the
+        quasi-static pass, analysis.modes and the coupled method need it."""
+        return self.bridge_kind in ("girder", "model", "matrices")
+
+    def external_bridge(self) -> external_bridges.ExternalBridge | None:
+        """What the scenario built for an external [bridge] kind (None for a girder or a model file)."""
+        self.build_bridge()
+        return self._external
+
+    def _make_bridge(self):
         spec = self.spec.bridge
+        if self.bridge_kind in schema.EXTERNAL_KINDS:
+            self._external = external_bridges.build(self.path, spec, spec.name or self.name)
+            return self._external.subsystem
         if spec.model is not None:
             model_path = self._resolve(spec.model)
             if not model_path.is_file():
@@ -157,13 +176,20 @@ class Scenario:
         if self.spec.bridge.model is not None:
             self.build_bridge()
             return [list(map(float, s)) for s in self._model_spec.spans]
+        if self.bridge_kind in schema.EXTERNAL_KINDS:  # given in the file, else the deck description's
+            given = self.external_bridge().spans
+            if given is not None:
+                return given
+            deck = self._deck()
+            return [list(map(float, s)) for s in (deck.spans or ())] if deck is not None else []
         edges = np.concatenate([[0.0], np.cumsum(self.spec.bridge.spans)])
         return [[float(a), float(b)] for a, b in zip(edges[:-1], edges[1:])]
 
     def deck_nodes(self) -> list[int]:
         """Every track-line node, line by line, without repeats."""
-        nodes = (n for line in self.build_bridge().track_lines for n in line.nodes)
-        return list(dict.fromkeys(nodes))
+        external = self.external_bridge()
+        lines = external.track_lines if external is not None else self.build_bridge().track_lines
+        return list(dict.fromkeys(int(n) for line in lines for n in line.nodes))
 
     def record_nodes(self) -> list[int]:
         """The user's record nodes, then every deck track-line node not among them."""
@@ -271,8 +297,7 @@ class Scenario:
         if spec.components is not None:
             spectra = spectra.without(*[c for c in ("vertical", "cross_level", "alignment", "gauge")
                                         if c not in spec.components])
-        bridge = self.build_bridge()
-        s0, s1 = bridge.model.track_line_extent(0)
+        s0, s1 = self._track_line_extent()
         train_length = max(self.build_train(n).length for n in self.train_names)
         margin = 5.0  # m beyond the wheels' extreme positions
         x_start = s0 - self.spec.analysis.approach - train_length - margin
@@ -284,6 +309,12 @@ class Scenario:
         except InputError as err:
             key = "track.dx" if "'dx'" in str(err) else ("track.band" if "band" in str(err) else "track")
             raise self._error(key, str(err), "a track sample the spectra and the grid can give") from None
+
+    def _track_line_extent(self) -> tuple[float, float]:
+        bridge = self.build_bridge()
+        if isinstance(bridge, Bridge):
+            return tuple(map(float, bridge.model.track_line_extent(0)))
+        return bridge.track_line_extent(0)
 
     # ------------------------------------------------------------------ analysis
     def time_step(self, speed: float) -> float:
@@ -353,11 +384,16 @@ class Scenario:
         except InputError as err:
             where = "track" if str(err).startswith("track") else "analysis"
             raise self._error(where, str(err), "inputs the simulation accepts") from None
-        # the quasi-static pass: the same wheel loads at the same positions, applied statically
-        static_forces = np.broadcast_to(result.static_forces[None, :, :], result.forces.shape)
-        result.static_node_displacement = bridge.run_static_loads(result.wheelset_position, static_forces,
-                                                                  track_line=0, record_nodes=record)
+        if isinstance(bridge, Bridge):
+            # the quasi-static pass: the same wheel loads at the same positions, applied statically
+            static_forces = np.broadcast_to(result.static_forces[None, :, :], result.forces.shape)
+            result.static_node_displacement = bridge.run_static_loads(result.wheelset_position, static_forces,
+                                                                      track_line=0, record_nodes=record)
+        # else (modal table, OpenSees, batch): no static solve of the other program's structure, so
+        # static_node_displacement stays None and the dynamic amplification is not evaluated
         result.metadata.update(self.metadata(speed, train, record))
+        if not isinstance(bridge, Bridge):
+            result.metadata["bridge_subsystem"] = self._subsystem_info()
         return result
 
     # ------------------------------------------------------------------ metadata
@@ -367,14 +403,55 @@ class Scenario:
         (``Bridge.deck_description`` with the scenario's spans, track type and rail spacing) in the
         results-file layout. Per-span frequencies for a parametric chain of simply supported spans
         (a model file keeps the whole-bridge EN 1990 A2 cut-off)."""
-        bridge = self.build_bridge()
         record = self.record_nodes() if record is None else record
+        return self._deck().to_metadata(record)
+
+    def _deck(self):
+        """The DeckDescription of the bridge with the scenario's spans, track type and rail spacing
+        (built once): our own Bridge's ``deck_description``; for a subsystem its ``deck()``, or one
+        from its track lines and node coordinates (:func:`trainbridge.deck.describe_track_lines`)."""
+        if self._deck_cache is not None:
+            return self._deck_cache
+        bridge = self.build_bridge()
         spec = self.spec.bridge
-        spans = self.spans()
-        deck = bridge.deck_description(
-            spans=spans, n_modes=N_SUMMARY_MODES, track_type=spec.track_type, rail_spacing=float(spec.rail_spacing),
-            span_frequencies=spec.model is None and not spec.continuous and len(spans) > 1)
-        return deck.to_metadata(record)
+        facts = {"track_type": spec.track_type, "rail_spacing": float(spec.rail_spacing)}
+        if self.bridge_kind in ("girder", "model"):
+            spans = self.spans()
+            deck = bridge.deck_description(spans=spans, n_modes=N_SUMMARY_MODES, span_frequencies=spec.model is None
+                                           and not spec.continuous and len(spans) > 1, **facts)
+        elif self.bridge_kind == "matrices":  # spans as given, else derived from the supports in K
+            deck = bridge.deck_description(spans=self._external.spans, n_modes=N_SUMMARY_MODES, **facts)
+        else:
+            deck = self._subsystem_deck(bridge, facts)
+        self._deck_cache = deck
+        return deck
+
+    def _subsystem_deck(self, bridge, facts: dict):
+        from dataclasses import replace
+
+        from trainbridge.deck import describe_track_lines
+
+        external = self._external
+        deck = bridge.deck()
+        if deck is None:
+            coordinates = _deck_coordinates(bridge, external)
+            deck = describe_track_lines(external.track_lines, coordinates, name=bridge.name,
+                                        spans=external.spans if external.spans is not None else (), **facts)
+        elif external.spans is not None and deck.spans != tuple(map(tuple, external.spans)):
+            deck = describe_track_lines(external.track_lines, dict(zip(deck.nodes, deck.coordinates)),
+                                        name=deck.name, spans=external.spans, frequencies=deck.frequencies,
+                                        mode_kinds=deck.mode_kinds, n_dofs=deck.n_dofs, **facts)
+        if deck.frequencies is None:
+            frequencies = _subsystem_frequencies(bridge)
+            if frequencies is not None:
+                deck = replace(deck, frequencies=tuple(frequencies))
+        return replace(deck, **facts)
+
+    def _subsystem_info(self) -> dict[str, Any]:
+        """What a run and ``trainbridge info`` say about an external bridge: kind, name, source files."""
+        external = self.external_bridge()
+        return {"kind": self.bridge_kind, "description": external_bridges.KIND_NAMES[self.bridge_kind],
+                "name": self.build_bridge().name, "files": {k: str(v) for k, v in external.files.items()}}
 
     def train_info(self, name: str | None = None) -> dict[str, Any]:
         train = self.build_train(name)
@@ -439,13 +516,6 @@ class Scenario:
     def summary(self) -> dict[str, Any]:
         """Model summary: DOFs, masses, the first frequencies with their mode type, time step,
         samples and memory per case (at the slowest and the fastest speed)."""
-        bridge = self.build_bridge()
-        info = self.bridge_info()
-        if self.spec.bridge.model is not None:
-            per_length = {name: s.mass_per_length for name, s in
-                          ((n, section_from_spec(sp, n)) for n, sp in self._model_spec.sections.items())}
-        else:
-            per_length = {"deck": section_from_spec(self.spec.bridge.section, "deck").mass_per_length}
         trains = [self.train_info(n) for n in self.train_names]
         cases = []
         for v in sorted({min(self.speeds), max(self.speeds)}):
@@ -457,11 +527,7 @@ class Scenario:
         a = self.spec.analysis
         return {
             "name": self.name, "path": str(self.path), "description": self.spec.description,
-            "bridge": {"name": bridge.name, "n_nodes": bridge.n_nodes, "n_elements": bridge.n_elements,
-                       "n_dofs": info["n_dofs"], "total_mass": info["total_mass"],
-                       "mass_per_length": per_length, "spans": info["spans"], "track_type": info["track_type"],
-                       "frequencies": info["frequencies"][:N_SUMMARY_MODES],
-                       "mode_kinds": info["mode_kinds"][:N_SUMMARY_MODES]},
+            "bridge": self._bridge_summary(),
             "trains": trains,
             "track": self._track_summary(),
             "analysis": {"method": a.method, "modes": a.modes, "n_speeds": len(self.speeds),
@@ -472,6 +538,31 @@ class Scenario:
                        "floor_points": [list(p) for p in self.output.floor_points]},
             "checks": self.checks_info(),
         }
+
+    def _bridge_summary(self) -> dict[str, Any]:
+        """The bridge part of :meth:`summary`: what the model is and what it can tell. ``kind`` and
+        ``source_files`` always; facts a subsystem does not know (its mass, its elements, the
+        frequencies of a batch program) are None or empty."""
+        bridge = self.build_bridge()
+        info = self.bridge_info()
+        spec = self.spec.bridge
+        if self.bridge_kind == "model":
+            per_length = {name: s.mass_per_length for name, s in
+                          ((n, section_from_spec(sp, n)) for n, sp in self._model_spec.sections.items())}
+        elif self.bridge_kind == "girder":
+            per_length = {"deck": section_from_spec(spec.section, "deck").mass_per_length}
+        else:
+            per_length = {}
+        files = {key: str(path) for key, path in self.input_files().items() if key.startswith("bridge.")}
+        own = isinstance(bridge, Bridge)
+        return {"kind": self.bridge_kind, "kind_description": external_bridges.KIND_NAMES[self.bridge_kind],
+                "source_files": files, "name": bridge.name,
+                "n_nodes": bridge.n_nodes if own else len(self.deck_nodes()),
+                "n_elements": bridge.n_elements if own else None,
+                "n_dofs": info.get("n_dofs"), "total_mass": info.get("total_mass"),
+                "mass_per_length": per_length, "spans": info.get("spans", []), "track_type": info["track_type"],
+                "frequencies": list(info.get("frequencies", []))[:N_SUMMARY_MODES],
+                "mode_kinds": list(info.get("mode_kinds", []))[:N_SUMMARY_MODES]}
 
     def _track_summary(self) -> dict[str, Any]:
         spec = self.spec.track
@@ -491,12 +582,7 @@ class Scenario:
         lines = [f"scenario {s['name']} ({s['path']})"]
         if s["description"]:
             lines.append(f"  {s['description']}")
-        lines.append(f"bridge {b['name']}: {b['n_nodes']} nodes, {b['n_elements']} elements, {b['n_dofs']} free DOFs, "
-                     f"total mass {b['total_mass'] / 1e3:.1f} t, {b['track_type']} track")
-        lines.append("  mass per length: " + ", ".join(f"{k} {v / 1e3:.3f} t/m" for k, v in b["mass_per_length"].items()))
-        if b["spans"]:
-            lines.append("  spans: " + ", ".join(f"{x1 - x0:g} m" for x0, x1 in b["spans"]))
-        lines.append("  lowest modes: " + ", ".join(f"{f:.3f} Hz ({k})" for f, k in zip(b["frequencies"], b["mode_kinds"])))
+        lines += _bridge_lines(b)
         for t in s["trains"]:
             lines.append(f"train {t['name']}: {t['n_vehicles']} vehicle(s), {t['n_axles']} axles, mass "
                          f"{t['mass'] / 1e3:.1f} t, axle loads {min(t['axle_loads']) / 1e3:.1f}-"
@@ -528,10 +614,19 @@ class Scenario:
     # ------------------------------------------------------------------ helpers
     def input_files(self) -> dict[str, Path]:
         """The files the scenario reads besides itself, by key: ``bridge.model``, ``train.file``,
-        ``track.profile`` (those given)."""
+        ``track.profile`` (those given), and the files of an external bridge (``bridge.matrices.path``,
+        ``bridge.modes.path``, ``bridge.opensees.script``, ``bridge.batch.nodes``, ...)."""
         given = {"bridge.model": self.spec.bridge.model, "train.file": self.spec.train.file,
                  "track.profile": self.spec.track.profile}
-        return {key: self._resolve(value) for key, value in given.items() if value is not None}
+        files = {key: self._resolve(value) for key, value in given.items() if value is not None}
+        external = self.external_bridge()
+        if external is not None:  # the files of an external bridge kind, by their keys
+            for key, path in external.files.items():
+                if path.is_dir():  # a matrix or modal-table directory: the files in it
+                    files.update({f"{key}/{f.name}": f for f in sorted(path.iterdir()) if f.is_file()})
+                else:
+                    files[key] = path
+        return files
 
     def _resolve(self, relative: str) -> Path:
         p = Path(relative).expanduser()
@@ -539,6 +634,54 @@ class Scenario:
 
     def __repr__(self) -> str:
         return f"Scenario({self.name!r}, {len(self.cases)} case(s), {self.path})"
+
+
+# ------------------------------------------------------------------------------- subsystems
+def _bridge_lines(b: dict[str, Any]) -> list[str]:
+    """The bridge lines of the summary text: kind, source files, then what the model can tell."""
+    facts = [f"{b['n_nodes']} {'nodes' if b['n_elements'] is not None else 'deck nodes'}"]
+    if b["n_elements"] is not None:
+        facts.append(f"{b['n_elements']} elements")
+    if b["n_dofs"] is not None:
+        facts.append(f"{b['n_dofs']} {'modes' if b['kind'] == 'modes' else 'free DOFs'}")
+    if b["total_mass"] is not None:
+        facts.append(f"total mass {b['total_mass'] / 1e3:.1f} t")
+    lines = [f"bridge {b['name']}: {', '.join(facts)}, {b['track_type']} track",
+             f"  kind: {b['kind_description']}"]
+    lines += [f"  {key}: {path}" for key, path in b["source_files"].items()]
+    if b["mass_per_length"]:
+        lines.append("  mass per length: " + ", ".join(f"{k} {v / 1e3:.3f} t/m" for k, v in b["mass_per_length"].items()))
+    lines.append("  spans: " + (", ".join(f"{x1 - x0:g} m" for x0, x1 in b["spans"]) if b["spans"] else
+                                "not known (give bridge.spans for the per-span deck checks)"))
+    if b["frequencies"]:
+        kinds = b["mode_kinds"] or [""] * len(b["frequencies"])
+        lines.append("  lowest modes: " + ", ".join(f"{f:.3f} Hz" + (f" ({k})" if k else "")
+                                                    for f, k in zip(b["frequencies"], kinds)))
+    else:
+        lines.append("  lowest modes: not known (the program gives no frequencies)")
+    return lines
+
+
+def _deck_coordinates(bridge, external) -> dict[int, Any]:
+    """node label -> (x, y, z) [m] of an external bridge's deck nodes, as the subsystem knows them."""
+    labels = getattr(bridge, "deck_labels", None)
+    coordinates = getattr(bridge, "deck_coordinates", None)
+    if labels is not None and coordinates is not None:
+        return {int(n): xyz for n, xyz in zip(labels, np.asarray(coordinates, dtype=float))}
+    table = getattr(bridge, "table", None)
+    if table is not None:
+        return {int(n): xyz for n, xyz in zip(table.node_labels.tolist(), table.coordinates)}
+    raise InputError(f"bridge subsystem {bridge.name!r}: its deck node coordinates are unknown")
+
+
+def _subsystem_frequencies(bridge, n: int = N_SUMMARY_MODES):
+    """The lowest natural frequencies [Hz] a subsystem can give (a modal table's, OpenSees'
+    eigen), or None (a batch program cannot tell)."""
+    frequencies = getattr(bridge, "frequencies", None)
+    if frequencies is None:
+        return None
+    values = frequencies(n) if callable(frequencies) else frequencies
+    return [float(f) for f in np.sort(np.asarray(values, dtype=float))[:n]]
 
 
 # ---------------------------------------------------------------------------------- validation
@@ -638,7 +781,22 @@ def _spectrum_name(path: Path, spec: schema.TrackSpec) -> str | None:
 def _check_rules(path: Path, spec: schema.ScenarioSpec) -> None:
     """Rules across keys, with the key path of the offending value."""
     b = spec.bridge
-    if b.model is not None:
+    external_bridges.check_bridge_rules(path, b)
+    kind = external_bridges.bridge_kind(b)
+    if kind in schema.EXTERNAL_KINDS:
+        a = spec.analysis
+        if kind != "matrices" and a.modes is not None:
+            raise ScenarioError(path, "analysis.modes", f"not with bridge.{kind} (the bridge is solved as it is)",
+                                "no analysis.modes (modal superposition of our own FE model: bridge.matrices, a "
+                                "girder or a model file)")
+        if kind != "matrices" and a.method == "coupled":
+            raise ScenarioError(path, "analysis.method", f"'coupled' with bridge.{kind}: the coupled solver needs our "
+                                "own FE bridge in every step", "method = 'isi' (or bridge.matrices, a girder or a "
+                                "model file)")
+        if kind in ("opensees", "batch") and a.isi.moving_masses:
+            raise ScenarioError(path, "analysis.isi.moving_masses", f"not supported by bridge.{kind}",
+                                "moving_masses = false")
+    elif b.model is not None:
         for key in schema.PARAMETRIC_KEYS:
             if getattr(b, key) is not None:
                 raise ScenarioError(path, f"bridge.{key}", "not allowed together with bridge.model",
@@ -646,7 +804,8 @@ def _check_rules(path: Path, spec: schema.ScenarioSpec) -> None:
     else:
         if b.spans is None:
             raise ScenarioError(path, "bridge.spans", "missing value",
-                                "a list of span lengths (or bridge.model = a model file)")
+                                "a list of span lengths (or bridge.model = a model file, or one of bridge.matrices, "
+                                "modes, opensees, batch)")
         if b.section is None:
             raise ScenarioError(path, "bridge.section", "missing value", "a [bridge.section] table")
         s = b.section
@@ -732,11 +891,22 @@ def _check_rules(path: Path, spec: schema.ScenarioSpec) -> None:
 def _check_built(scenario: Scenario) -> None:
     """Build the bridge, the trains and the track once, so that their errors show at load time."""
     bridge = scenario.build_bridge()
-    n = bridge.n_nodes
-    for k, node in enumerate(scenario.output.record_nodes):
-        if node >= n:
-            raise scenario._error(f"output.record_nodes[{k}]", f"node {node} does not exist",
-                                  f"a node index in [0, {n})")
+    external = scenario.external_bridge()
+    if external is None:
+        n = bridge.n_nodes
+        for k, node in enumerate(scenario.output.record_nodes):
+            if node >= n:
+                raise scenario._error(f"output.record_nodes[{k}]", f"node {node} does not exist",
+                                      f"a node index in [0, {n})")
+    else:
+        # a subsystem returns the histories of its deck nodes (and the nodes it was told of) only
+        known = external.node_labels if scenario.bridge_kind in ("matrices", "modes") else \
+            frozenset(scenario.deck_nodes())
+        for k, node in enumerate(scenario.output.record_nodes):
+            if node not in known:
+                raise scenario._error(f"output.record_nodes[{k}]", f"node {node} is not a node of the "
+                                      f"{scenario.bridge_kind} bridge", "a deck node label "
+                                      f"({', '.join(map(str, sorted(known)[:5]))}, ...)")
     modes = scenario.spec.analysis.modes
     if modes is not None and modes >= bridge.n_dofs:
         raise scenario._error("analysis.modes", f"{modes} modes for {bridge.n_dofs} free DOFs",

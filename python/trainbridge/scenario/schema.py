@@ -13,6 +13,13 @@ The file, table by table (``|`` separates alternatives; defaults in brackets)::
 
     name, description                        # optional; name defaults to the file's stem
     [bridge]      model = "file.toml"  (a bridge model file, see trainbridge.scenario.model_file)
+                | matrices = {path | K, M, C, format, dof_map, nodes, track_lines | track_lines_file,
+                  damping, fixed}  (imported K, M, C: trainbridge.interop.load_bridge)
+                | modes = {path, track_lines, n_modes, damping}  (a modal table: trainbridge.ModalBridge)
+                | opensees = {script, track_lines, interpolation, system, constraints}
+                | batch = {command, work_dir, timeout, exchange, nodes, track_lines, interpolation}
+                  (the four external kinds take name, track_type, rail_spacing and spans =
+                  [length, ...] | [[s_start, s_end], ...] beside them)
                 | spans = [...], elements_per_span [16], continuous [false], track_eccentricity [0],
                   track_height [0], half_gauge [0.75], bearing_stiffness {ux, uy, uz},
                   pier_stiffness {ux, uy, uz}, damping = ratio | {ratio} | {frequencies, ratios}
@@ -42,7 +49,9 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Optional
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StrictInt, StrictStr
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StrictInt, StrictStr, TypeAdapter
+from pydantic import ValidationError
+from pydantic_core import PydanticKnownError
 
 from trainbridge.scenario import units as u
 
@@ -176,16 +185,180 @@ class TranslationalStiffness(Table):
     uz: Optional[Q(u.STIFFNESS, gt=0, le=1e15)] = Field(None, description="vertical (N/m); absent: rigid")
 
 
+NodeIndex = Annotated[StrictInt, Field(ge=0)]
+_STRICT = ConfigDict(strict=True, allow_inf_nan=False)
+_SPAN_LENGTH = TypeAdapter(PositiveLength, config=_STRICT)
+_SPAN_END = TypeAdapter(Length, config=_STRICT)
+
+
+def _span_item(value: Any) -> Any:
+    """A span length (-> float) or a [s_start, s_end] pair (-> tuple): the length's own range and
+    unit errors are raised again as they are, so that they read as those of any quantity key."""
+    if isinstance(value, list):
+        if len(value) != 2:
+            raise ValueError(f"a list of {len(value)} items; expected a span length or a [s_start, s_end] pair")
+        ends = []
+        for name, item in zip(("s_start", "s_end"), value):
+            try:
+                ends.append(_SPAN_END.validate_python(item))
+            except ValidationError as err:
+                first = err.errors(include_url=False)[0]
+                text = str((first.get("ctx") or {}).get("error", first["msg"]))
+                raise ValueError(f"{name} {item!r}: {text}") from None
+        if not ends[1] > ends[0]:
+            raise ValueError(f"[{ends[0]:g}, {ends[1]:g}] does not increase; expected [s_start, s_end] with s_end > "
+                             f"s_start (m)")
+        return (ends[0], ends[1])
+    try:
+        return _SPAN_LENGTH.validate_python(value)
+    except ValidationError as err:
+        first = err.errors(include_url=False)[0]
+        if first["type"] == "value_error":
+            raise ValueError(str(first["ctx"]["error"])) from None
+        raise PydanticKnownError(first["type"], first.get("ctx")) from None
+
+
+#: A span: its length (m or with a unit), or [s_start, s_end] along the track (external bridges).
+SpanItem = Annotated[Any, BeforeValidator(_span_item), SIUnit("m")]
+
+
+class DeckTrackLineSpec(Table):
+    """[[bridge.<kind>.track_lines]]: a track line of an external bridge, by the other program's
+    integer node labels (OpenSees node tags), in the direction of travel."""
+
+    nodes: Annotated[list[NodeIndex], Field(min_length=2)] = Field(
+        description="the deck nodes by their integer label in the other program (OpenSees: node tags), in the "
+                    "direction of travel, at least 2")
+    start_abscissa: Length = Field(0.0, description="track abscissa s of the first node (m)")
+    eccentricity: Length = Field(0.0, description="track centre offset from the beam axis along local y, + left (m)")
+    height: Length = Field(0.0, description="track centre height above the beam axis along local z (m)")
+    half_gauge: Q(u.LENGTH, gt=0, le=2.0) = Field(
+        0.75, description="half the distance between the rails' contact points b0 (m)")
+    name: StrictStr = Field("", description="a label")
+
+
+class FixedDofSpec(Table):
+    """[[bridge.matrices.fixed]]: DOFs of the imported equations still to be fixed."""
+
+    node: NodeIndex = Field(description="the node's integer label in the matrix files")
+    dofs: Annotated[list[DofName], BeforeValidator(_dofs), Field(min_length=1)] = Field(
+        description="'all' or a list of DOF names ux, uy, uz, rx, ry, rz")
+
+
+MATRIX_FORMATS = ("matrix_market", "harwell_boeing", "abaqus", "csv", "netcdf")  # trainbridge.interop.FORMATS
+
+
+class MatricesSpec(Table):
+    """bridge.matrices: K, M (and C) exported by another FE program (docs/external-bridges.md,
+    "Matrix formats"), built into our own FE bridge by trainbridge.interop.load_bridge."""
+
+    path: Optional[StrictStr] = Field(
+        None, description="a directory of matrix files (the DOF map, nodes.csv and track_lines.csv beside them) or "
+                          "a NetCDF .nc file; or give K and M")
+    K: Optional[StrictStr] = Field(None, description="the stiffness matrix file (with M, in place of path)")
+    M: Optional[StrictStr] = Field(None, description="the mass matrix file (with K)")
+    C: Optional[StrictStr] = Field(None, description="the damping matrix file (optional, with K and M)")
+    format: Optional[Literal[MATRIX_FORMATS]] = Field(
+        None, description="the files' format; absent: detected from the files")
+    dof_map: Optional[StrictStr] = Field(
+        None, description="the DOF-map file (Matrix Market: CSV equation,node,dof; Harwell-Boeing: ANSYS .mapping); "
+                          "absent: dofs.csv or <K>.mapping beside K")
+    nodes: Optional[StrictStr] = Field(
+        None, description="a CSV node,x,y,z of the node coordinates (m); absent: nodes.csv beside the matrices")
+    track_lines: Optional[Annotated[list[DeckTrackLineSpec], Field(min_length=1)]] = Field(
+        None, description="the track lines by node label; absent: track_lines_file, or track_lines.csv beside the "
+                          "matrices")
+    track_lines_file: Optional[StrictStr] = Field(
+        None, description="a track_lines.csv (docs/external-bridges.md) in place of track_lines")
+    damping: Optional[Damping] = Field(
+        None, description="Rayleigh damping where the files hold no C: a ratio, or a table as [bridge.damping]; "
+                          "absent: C from the files, else undamped")
+    fixed: list[FixedDofSpec] = Field(
+        [], description="[[bridge.matrices.fixed]] DOFs still to fix (the exporting program's supports are in "
+                        "the matrices already)")
+
+
+class ModesSpec(Table):
+    """bridge.modes: a modal table (docs/external-bridges.md, "Modal tables"), integrated by
+    modal superposition (trainbridge.ModalBridge)."""
+
+    path: StrictStr = Field(description="the modal table: a CSV directory (frequencies.csv, shapes.csv, nodes.csv) "
+                                        "or a NetCDF file")
+    track_lines: Annotated[list[DeckTrackLineSpec], Field(min_length=1)] = Field(
+        description="the track lines by the table's integer node labels")
+    n_modes: Optional[Annotated[StrictInt, Field(ge=1, le=100000)]] = Field(
+        None, description="keep the lowest n modes of the table; absent: all")
+    damping: Optional[Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]] = Field(
+        None, description="one damping ratio for every mode in place of the table's ratios; absent: the table's")
+
+
+OPENSEES_SYSTEMS = ("BandSPD", "UmfPack", "BandGeneral", "ProfileSPD", "SparseSYM")  # external.opensees.SYSTEMS
+INTERPOLATIONS = ("hermite", "linear")
+
+
+class OpenSeesSpec(Table):
+    """bridge.opensees: a live OpenSeesPy model built by a script (trainbridge.external.OpenSeesBridge,
+    docs/external-bridges.md "OpenSees")."""
+
+    script: StrictStr = Field(description="the OpenSeesPy script that builds the model when run as __main__")
+    track_lines: Annotated[list[DeckTrackLineSpec], Field(min_length=1)] = Field(
+        description="the deck track lines by OpenSees node tag")
+    interpolation: Literal[INTERPOLATIONS] = Field(
+        "hermite", description="the deck between the nodes: hermite (cubic in bending, as a beam element) or linear")
+    system: Literal[OPENSEES_SYSTEMS] = Field("BandSPD", description="OpenSees' linear system of a pass")
+    constraints: Literal["Plain", "Transformation"] = Field(
+        "Plain", description="OpenSees' constraint handler: Plain (fix only) or Transformation (equalDOF, rigidLink)")
+
+
+def _command(value: Any) -> Any:
+    if isinstance(value, str):
+        if not value.strip():
+            raise ValueError("an empty command; expected a command line or a list of arguments")
+        return value
+    if isinstance(value, list) and value and all(isinstance(a, str) for a in value):
+        return tuple(value)
+    raise ValueError(f"got {value!r}; expected a command line (a string, run by /bin/sh) or a non-empty list of "
+                     f"argument strings")
+
+
+class BatchSpec(Table):
+    """bridge.batch: any FE program run as a job per bridge pass (trainbridge.external.BatchBridge,
+    docs/external-bridges.md "Batch programs")."""
+
+    command: Annotated[Any, BeforeValidator(_command)] = Field(
+        description="the job: a list of arguments, or a string run by /bin/sh; {pass_dir} (the pass's work "
+                    "directory), {scenario_dir}, {python} (this Python) and {exchange} are replaced")
+    work_dir: StrictStr = Field(description="the directory of the pass_<k> work directories, relative to the "
+                                            "scenario")
+    timeout: Q(u.TIME, gt=0, le=1e6) = Field(3600.0, description="the longest a job may run (s)")
+    exchange: Literal["netcdf", "csv"] = Field(
+        "netcdf", description="the response files the program is asked to write (the job's {exchange} and "
+                              "TRAINBRIDGE_EXCHANGE); trainbridge writes both load files and reads either response")
+    nodes: StrictStr = Field(description="a CSV node,x,y,z of the program's nodes (m), at least every deck node")
+    track_lines: Annotated[list[DeckTrackLineSpec], Field(min_length=1)] = Field(
+        description="the deck track lines by node label")
+    interpolation: Literal[INTERPOLATIONS] = Field(
+        "hermite", description="the deck between the nodes: hermite (cubic in bending) or linear")
+
+
 class BridgeSpec(Table):
-    """[bridge]: a parametric girder (trainbridge.Bridge.girder) or ``model = "file.toml"``."""
+    """[bridge]: a parametric girder (trainbridge.Bridge.girder), ``model = "file.toml"``, or one of
+    the external kinds ``matrices``, ``modes``, ``opensees``, ``batch``."""
 
     model: Optional[StrictStr] = Field(None, description="a bridge model file (TOML), relative to the scenario")
+    matrices: Optional[MatricesSpec] = Field(
+        None, description="imported K, M, C: a bridge.matrices table")
+    modes: Optional[ModesSpec] = Field(None, description="a modal table: a bridge.modes table")
+    opensees: Optional[OpenSeesSpec] = Field(None, description="a live OpenSeesPy model: a bridge.opensees table")
+    batch: Optional[BatchSpec] = Field(None, description="an FE program run per pass: a bridge.batch table")
     name: Optional[StrictStr] = Field(None, description="the bridge's name (absent: the scenario's name, or the "
                                                         "model file's name)")
     track_type: Literal["ballasted", "ballastless"] = Field(
         "ballasted", description="'ballasted' or 'ballastless' (deck acceleration limit)")
-    spans: Optional[Annotated[list[PositiveLength], Field(min_length=1, max_length=200)]] = Field(
-        None, description="a list of span lengths (m or e.g. '32 m'); required without model")
+    spans: Optional[Annotated[list[SpanItem], Field(min_length=1, max_length=200)]] = Field(
+        None, description="a list of span lengths (m or e.g. '32 m'); required for a parametric girder; for an "
+                          "external bridge the spans of the deck checks, as lengths from the first track line's "
+                          "start or [s_start, s_end] pairs (absent: what the bridge's deck description gives)")
     elements_per_span: Optional[Annotated[StrictInt, Field(ge=1, le=1000)]] = Field(
         None, description="an integer number of beam elements per span, 1 to 1000; absent: 16")
     section: Optional[SectionSpec] = Field(None, description="a [bridge.section] table; required without model")
@@ -209,6 +382,7 @@ class BridgeSpec(Table):
                            "standard gauge 1.435 m)")
 
 
+EXTERNAL_KINDS = ("matrices", "modes", "opensees", "batch")
 PARAMETRIC_KEYS = ("spans", "elements_per_span", "section", "continuous", "bearing_stiffness", "pier_stiffness",
                    "track_eccentricity", "track_height", "half_gauge", "damping", "lumped_mass")
 
@@ -234,9 +408,6 @@ class SixDamping(Table):
     rx: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about X (N m s/rad)")
     ry: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Y (N m s/rad)")
     rz: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Z (N m s/rad)")
-
-
-NodeIndex = Annotated[StrictInt, Field(ge=0)]
 
 
 class ElementGroup(Table):
