@@ -7,8 +7,10 @@ wheels completely at 420 km/h), tolerance 1e-4, at most 60 passes: the cases of 
 Each converged FE-bridge run is also compared with the fully coupled solver on the same grid
 (``method="coupled"``, the discrete fixed point): ``error_forces`` = ‖F_isi − F_coupled‖ /
 ‖F_coupled − F_static‖ and ``error_deck`` = the same for the deck displacements under the wheels
-(z, b0·θ, y), so that a scheme cannot buy passes with accuracy. (The moving-mass rows use the
-12-mode modal bridge, whose fixed point differs from the FE one by the modal truncation.)
+(z, b0·θ, y), so that a scheme cannot buy passes with accuracy. The moving-mass rows run the FE
+bridge carrying the wheelset inertia (``ISIOptions(moving_masses=True)``).
+
+Arguments: ``bridges`` (comma-separated indices into :func:`bridges`, default all).
 
 Writes bench/results/isi_convergence.json and prints a table ("–" = not converged).
 """
@@ -35,10 +37,11 @@ from cases import light_girder  # noqa: E402
 
 SPEEDS_KMH = (160, 200, 240, 280, 320, 360, 420)
 SCHEMES = ("none", "relaxation", "aitken", "iqn-ils")
-# (label, scheme, moving masses, modes): the FE bridge with every scheme, and the modal bridge
-# (12 modes) carrying the wheelset masses (method.md §6 item 2)
-VARIANTS = tuple((s, s, False, None) for s in SCHEMES) + (("none + moving masses", "none", True, 12),
-                                                          ("iqn-ils + moving masses", "iqn-ils", True, 12))
+# (label, scheme, moving masses, modes): the FE bridge with every scheme, and the FE bridge
+# carrying the wheelset masses (method.md §6 item 2), so that every row has the coupled solver's
+# fixed point as its reference
+VARIANTS = tuple((s, s, False, None) for s in SCHEMES) + (("none + moving masses", "none", True, None),
+                                                          ("iqn-ils + moving masses", "iqn-ils", True, None))
 
 
 def box_girder_32m() -> tb.Bridge:
@@ -53,12 +56,14 @@ def bridges():
     yield light_girder(3e3, f1=2.0)
 
 
-def main(speeds=SPEEDS_KMH, variants=VARIANTS) -> list[dict]:
+def main(speeds=SPEEDS_KMH, variants=VARIANTS, which=None) -> list[dict]:
     train = tb.Train.from_library("ice3_8car")
     track = tb.generate_profile(tb.irregularity.spectrum_set("german_low"), length=700.0, dx=0.25, band=(2.0, 80.0),
                                 seed=2013, x_start=-350.0)
     rows = []
-    for bridge in bridges():
+    for index, bridge in enumerate(bridges()):
+        if which is not None and index not in which:
+            continue
         for v in speeds:
             try:
                 reference = tb.simulate(bridge, train, v / 3.6, track=track, approach=20.0, tail=0.5, method="coupled")
@@ -79,15 +84,18 @@ def main(speeds=SPEEDS_KMH, variants=VARIANTS) -> list[dict]:
                     row = {"bridge": bridge.name, "speed_kmh": v, "scheme": label, "passes": it.passes,
                            "converged": it.converged, "wall_s": time.perf_counter() - t0,
                            "vehicles_s": it.wall_time_vehicles, "bridge_s": it.wall_time_bridge,
-                           "final_residual": it.force_residual[-1] if it.force_residual else math.nan}
-                    if reference is not None and modes is None:
+                           "final_residual": it.force_residual[-1] if it.force_residual else math.nan,
+                           "final_deck_residual": it.deck_residual[-1] if it.deck_residual else math.nan}
+                    if reference is not None and modes is None and it.converged:
                         row.update(deviation_from_coupled(r, reference))
                 except tb.TrainbridgeError as err:
                     row = {"bridge": bridge.name, "speed_kmh": v, "scheme": label, "passes": None, "converged": False,
                            "error": str(err)[:200]}
                 rows.append(row)
                 print(json.dumps(row), flush=True)
-    out = ROOT / "bench" / "results" / "isi_convergence.json"
+    out = ROOT / "bench" / "results" / ("isi_convergence.json" if which is None else
+                                         f"isi_convergence_{'_'.join(map(str, sorted(which)))}.json")
+    out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rows, indent=1))
     print_table(rows)
     return rows
@@ -116,7 +124,12 @@ def print_table(rows):
                 r = next((x for x in rows if x["bridge"] == name and x["scheme"] == scheme and x["speed_kmh"] == v), None)
                 cells.append("  n/r" if r is None else (f"{r['passes']:5d}" if r["converged"] else "    –"))
             print(f"{scheme:24s}" + " ".join(cells))
+        print("largest deviation from the coupled solver (forces, deck) per scheme:")
+        for scheme in [v[0] for v in VARIANTS]:
+            got = [x for x in rows if x["bridge"] == name and x["scheme"] == scheme and "error_forces" in x]
+            if got:
+                print(f"  {scheme:24s} {max(x['error_forces'] for x in got):.2e} {max(x['error_deck'] for x in got):.2e}")
 
 
 if __name__ == "__main__":
-    main()
+    main(which=None if len(sys.argv) < 2 else {int(i) for i in sys.argv[1].split(",")})

@@ -30,6 +30,7 @@ from scipy.linalg.blas import daxpy as _daxpy
 
 from trainbridge import _core
 from trainbridge.bridge import Bridge, Newmark
+from trainbridge.convergence import DivergenceMonitor, StopTest, deck_norm2, largest_dynamic_force
 from trainbridge.errors import ConvergenceError, InputError, SolverError, TrainbridgeWarning
 from trainbridge.results import IterationRecord, Result
 from trainbridge.subsystems import (  # noqa: F401 - fade_in and DEFAULT_IRREGULARITY_RAMP re-exported
@@ -55,8 +56,11 @@ SCHEMES = ("none", "relaxation", "aitken", "iqn-ils")
 class ISIOptions:
     """Settings of the inter-system iteration.
 
-    - ``tolerance``: on the relative change, per pass, of the dynamic wheel forces and of the deck
-      motion under the wheels (both must pass).
+    - ``tolerance``: on the two fixed-point residuals of the last pass (both must pass;
+      :mod:`trainbridge.convergence`, docs/subsystems.md "What converged means"): the force
+      residual (what the vehicles return against what the bridge was given, relative to the
+      dynamic wheel forces) and the deck residual it implies (the bridge's response to it, bounded
+      by the largest bridge gain seen on the iteration's own steps, relative to the deck motion).
     - ``max_passes``: bridge passes at most.
     - ``scheme``: one of ``"none"``, ``"relaxation"``, ``"aitken"``, ``"iqn-ils"``.
     - ``relaxation``: ω of the constant scheme, the first ω of Aitken and of IQN-ILS's first pass.
@@ -68,8 +72,9 @@ class ISIOptions:
       speed (its forces, resampled by wheel position).
     - ``on_failure``: ``"raise"`` a :class:`ConvergenceError`, or ``"flag"`` the result
       (``result.iteration.converged`` is False and a warning is issued).
-    - ``divergence_passes``: this many consecutive growing residuals above the best one by 10x
-      count as divergence.
+    - ``divergence_passes``: this many consecutive passes of growing absolute force residual, above
+      10x the smallest one, count as divergence; so does a dynamic force level of 100x the static
+      wheel loads at any pass (:class:`trainbridge.convergence.DivergenceMonitor`).
     - ``moving_masses``: move the wheelsets' rail-following inertia (mass, roll inertia) to the
       bridge side, where it moves with the deck and enters the bridge step implicitly; the vehicles
       then send their forces without the inertia of the deck acceleration. This removes the lagged
@@ -116,6 +121,11 @@ class ISIOptions:
 # bridge input, written in place where possible, never into a buffer handed out next.  All
 # updates are affine combinations of force histories (coefficients summing to 1), so they act on
 # the dynamic forces although the buffers hold the total ones.
+def _norm2(a: np.ndarray) -> float:
+    flat = a.reshape(-1)
+    return float(np.dot(flat, flat))
+
+
 class _Plain:
     def __init__(self, options: ISIOptions, shape: tuple[int, ...]):
         self.options = options
@@ -130,7 +140,10 @@ class _Plain:
     def residual_buffer(self) -> np.ndarray:
         return self._residual
 
-    def update(self, x, target, residual):
+    def update(self, x, target, residual, residual2=None):
+        """The next bridge input and the factor recorded; sets ``step2`` = ‖x_next − x‖²
+        (``residual2`` = ‖residual‖², formed here if not given)."""
+        self.step2 = _norm2(residual) if residual2 is None else residual2
         return target, 1.0
 
 
@@ -149,8 +162,9 @@ class _Constant(_Plain):
         _daxpy(residual.reshape(-1), x.reshape(-1), a=omega)
         return x
 
-    def update(self, x, target, residual):
+    def update(self, x, target, residual, residual2=None):
         w = self.options.relaxation
+        self.step2 = w * w * (_norm2(residual) if residual2 is None else residual2)
         return self._relax(x, residual, w), w
 
 
@@ -165,7 +179,7 @@ class _Aitken(_Constant):
     def residual_buffer(self):
         return self._residuals[1] if self.previous is self._residuals[0] else self._residuals[0]
 
-    def update(self, x, target, residual):
+    def update(self, x, target, residual, residual2=None):
         r = residual.reshape(-1)
         if self.previous is not None:
             prev = self.previous.reshape(-1)
@@ -177,6 +191,7 @@ class _Aitken(_Constant):
                 self.omega = float(np.clip(-self.omega * float(np.dot(prev, self._dr)) / denom,
                                            *self.options.aitken_bounds))
         self.previous = residual
+        self.step2 = self.omega * self.omega * (float(np.dot(r, r)) if residual2 is None else residual2)
         return self._relax(x, residual, self.omega), self.omega
 
 
@@ -214,7 +229,7 @@ class _IQNILS(_Constant):
     def residual_buffer(self):
         return self.residuals[self._slot()].reshape(self.shape)
 
-    def update(self, x, target, residual):
+    def update(self, x, target, residual, residual2=None):
         slot = self._slot()
         if slot in self.order:
             self.order.remove(slot)
@@ -229,6 +244,7 @@ class _IQNILS(_Constant):
             self._x = np.empty(self.shape)
         if len(self.order) < 2:
             w = self.options.relaxation
+            self.step2 = w * w * float(self.gram[slot, slot])
             np.copyto(self._x, x)
             return self._relax(self._x, residual, w), w
         order = np.array(self.order)
@@ -246,7 +262,13 @@ class _IQNILS(_Constant):
         beta[-1] += 1.0
         coefficients = np.zeros(self.filled)
         coefficients[order] = beta
+        # x_next − x = (x_next − o_k) + r_k with x_next − o_k = Σ β_j o_j − o_k: its norm from the
+        # correction's own (combine_rows) and the outputs' products with r_k, without x itself,
+        # which the combination overwrites in place
+        cross = self.outputs[:self.filled] @ r
+        correction_dot_residual = float(coefficients @ cross - cross[slot])
         step2 = _core_isi.combine_rows(self.outputs[:self.filled], coefficients, slot, self._x)
+        self.step2 = max(step2 + 2.0 * correction_dot_residual + float(g[-1, -1]), 0.0)
         # the factor recorded: the size of the quasi-Newton correction against the residual
         return self._x, math.sqrt(step2) / max(math.sqrt(max(g[-1, -1], 0.0)), 1e-300)
 
@@ -408,22 +430,6 @@ class _Passes:
         return out.contact_motion
 
 
-def _deck_change(change2: np.ndarray, norm2: np.ndarray, half_gauge: float) -> float:
-    """Relative change of the deck displacements under the wheels from the per-channel sums of
-    the squared change and of the squares: track-centre vertical, roll at the rails (b0·θ) and
-    lateral, all in metres. The accelerations follow the forces, which are measured on their own;
-    their rounding noise would hide convergence."""
-    weight2 = np.zeros(len(change2))
-    weight2[[0, 3, 6]] = (1.0, half_gauge * half_gauge, 1.0)  # z, theta, y
-    return _ratio(float(weight2 @ change2), float(weight2 @ norm2))
-
-
-def _ratio(change2: float, reference2: float) -> float:
-    """sqrt(change2 / reference2), inf for non-finite values, 0/0 = 0."""
-    if not math.isfinite(change2):
-        return math.inf
-    return math.sqrt(change2 / reference2) if reference2 > 0 else (0.0 if change2 == 0 else math.inf)
-
 # ---------------------------------------------------------------------------------- entry point
 def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, dt: float | None = None,
              method: str = "isi", options: ISIOptions | None = None, *, newmark: Newmark | None = None,
@@ -500,7 +506,9 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
     # forces without the wheelset inertia of the deck acceleration, which it then carries itself.
     vehicle_forces = np.empty(shape) if options.moving_masses else None
 
-    # Pass 0: the vehicles on a rigid bridge (or the initial guess).
+    # Pass 0: the vehicles on a rigid bridge (or the initial guess). The stop test measures the
+    # bridge's gain on the input change of every pass, the first from x_0 = 0 on the rigid bridge
+    # (B 0 = 0) or from the static loads the initial-guess deck was computed under.
     guess = options.initial_guess
     deck = None  # the rigid bridge
     if isinstance(guess, Result):
@@ -514,8 +522,10 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
         bridge_in = passes.without_deck_inertia(forces_out, deck, np.empty(shape))
     else:
         bridge_in = forces_out  # a rigid deck has no acceleration
-    best = math.inf
-    growing = 0
+    input_change2 = _input_change2(bridge_in, static if deck is not None else None)
+    stop = StopTest(options.tolerance, first_step_is_dynamic=deck is not None)
+    n_samples = setup.n_samples
+    divergence = DivergenceMonitor(options.divergence_passes, static2=n_samples * float(np.sum(static * static)))
     converged = False
     for k in range(1, options.max_passes + 1):
         deck_new = passes.bridge(bridge_in, record=True, label=f"ISI pass {k}")
@@ -535,13 +545,9 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
             sweep.update(force_input=bridge_in, residual=residual, static_forces=static)
             sums = passes.vehicles(deck_new, forces_new, keep=True, label=f"ISI pass {k}", sweep=sweep)
             residual2, dynamic2 = sums["residual2"], sums["dynamic2"]
-        eps_f = _ratio(residual2, dynamic2)
-        eps_d = _deck_change(sums["deck_change2"], sums["deck_norm2"], setup.half_gauge)
-        if residual2 == 0.0 and math.isfinite(eps_d):
-            # The vehicles returned exactly what the bridge was given (moving forces, or a run
-            # already at its fixed point): every scheme then hands the bridge the same forces again,
-            # so the next pass would reproduce this deck bit for bit; its change is exactly zero.
-            eps_d = 0.0
+        eps_f, eps_d = stop.residuals(residual2, dynamic2, deck_norm2(sums["deck_change2"], setup.half_gauge),
+                                      deck_norm2(sums["deck_norm2"], setup.half_gauge), input_change2)
+        if residual2 == 0.0:
             record.message = (f"exact fixed point at pass {k}: the wheel forces do not change with the deck motion "
                               "(moving forces), so the next bridge pass would repeat this one")
         deck, forces_out = deck_new, forces_new
@@ -550,21 +556,20 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
         record.passes = k
         if progress is not None:
             progress(k, eps_f, eps_d)
-        if max(eps_f, eps_d) <= options.tolerance:
+        if math.isfinite(eps_f) and stop.converged(eps_f, eps_d):
             converged = True
             break
-        if not (math.isfinite(eps_f) and math.isfinite(eps_d)):
+        if not (math.isfinite(residual2) and math.isfinite(dynamic2)):
             record.message = f"the iteration produced non-finite histories at pass {k}"
             break
-        # Divergence: residuals that keep growing well above the best seen.
-        growing = growing + 1 if (len(record.force_residual) > 1 and eps_f > record.force_residual[-2]
-                                  and eps_f > 10 * best) else 0
-        best = min(best, eps_f)
-        if growing >= options.divergence_passes or eps_f > 1e3:
-            record.message = (f"the iteration diverges: the force residual grew for {growing} passes to "
-                              f"{eps_f:.3g} (best {best:.3g})")
+        why = divergence.check(residual2, dynamic2)
+        if why is None and eps_f > 1e3:
+            why = f"the force residual is {eps_f:.3g} times the dynamic forces"
+        if why is not None:
+            record.message = _divergence_message(k, why, record, forces_new, static, setup)
             break
-        bridge_in, factor = scheme.update(bridge_in, target, residual)
+        bridge_in, factor = scheme.update(bridge_in, target, residual, residual2)
+        input_change2 = scheme.step2
         record.relaxation.append(factor)
     else:
         record.message = (f"no convergence in {options.max_passes} passes: last force residual "
@@ -580,14 +585,48 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
     if converged:
         _check_contact(result, setup)
     if not converged:
-        hint = ("try scheme='iqn-ils' (the default) or a smaller relaxation, a static initial guess, or a "
-                "heavier/stiffer bridge model check (light bridges make the wheelset added-mass effect strong)")
+        hint = _non_convergence_hint(options, setup)
         text = (f"ISI did not converge ({record.message}); residuals per pass: "
                 + ", ".join(f"{e:.2e}" for e in record.force_residual) + f". {hint}")
         if options.on_failure == "raise":
             raise ConvergenceError(text, history=record)
         warnings.warn(text, TrainbridgeWarning, stacklevel=3)
     return result
+
+
+def _non_convergence_hint(options: ISIOptions, setup: _Setup) -> str:
+    """What to try, the option that converges where it applies first."""
+    tips = []
+    if not options.moving_masses and setup.bridge.supports_moving_masses:
+        tips.append("ISIOptions(moving_masses=True), which moves the wheelsets' rail-following mass and roll "
+                    "inertia to the bridge side: it removes the lagged added mass that stalls or blows up the "
+                    "iteration on light decks and on torsionally light (narrow) ones, where the wheelset roll "
+                    "inertia is the added mass")
+    if options.scheme != "iqn-ils":
+        tips.append("scheme='iqn-ils' (the default)")
+    tips.append("a smaller relaxation or a static initial guess")
+    return "Try " + "; or ".join(tips) + "."
+
+
+def _input_change2(first_input: np.ndarray, before: np.ndarray | None) -> float:
+    """‖x_1 − x_0‖² of the first bridge input: x_0 = 0 on the rigid bridge, the static loads after
+    a static initial guess (``before``, per wheelset)."""
+    flat = first_input.reshape(first_input.shape[0], -1)
+    if before is None:
+        return float(np.einsum("ij,ij->", flat, flat))
+    change = flat - before.reshape(1, -1)
+    return float(np.einsum("ij,ij->", change, change))
+
+
+def _divergence_message(k: int, why: str, record: IterationRecord, forces: np.ndarray, static: np.ndarray,
+                        setup: _Setup) -> str:
+    """The divergence report: the pass, why, the residuals so far, and where the force is largest."""
+    n, w, c, value = largest_dynamic_force(forces, static)
+    channel = ("P_left", "P_right", "H_left", "H_right")[c]
+    return (f"the iteration diverges at pass {k}: {why}; relative force residuals "
+            + ", ".join(f"{e:.3g}" for e in record.force_residual[-6:])
+            + f"; the largest dynamic wheel force is {value / 1e3:.4g} kN ({channel}, static "
+            f"{static[w, c] / 1e3:.4g} kN) on {setup.vehicles.describe_wheelset(w)} at t = {setup.time[n]:.4g} s")
 
 
 def _check_contact(result: Result, setup: _Setup) -> None:
