@@ -302,7 +302,9 @@ def dynamic_amplification(result, deck: DeckDescription | None = None) -> list[d
     """
     static = getattr(result, "static_node_displacement", None)
     if static is None:
-        raise InputError("dynamic_amplification: the result has no static_node_displacement (quasi-static pass)")
+        why = ((getattr(result, "metadata", None) or {}).get("static_pass") or "").strip()  # e.g. an external bridge
+        raise InputError("dynamic_amplification: the result has no static_node_displacement (quasi-static pass)"
+                         + (f": {why}" if why else ""))
     static = np.asarray(static, dtype=float)
     dyn = _require(result.node_displacement, "dynamic_amplification")
     if static.shape != dyn.shape:

@@ -394,6 +394,10 @@ class Scenario:
         result.metadata.update(self.metadata(speed, train, record))
         if not isinstance(bridge, Bridge):
             result.metadata["bridge_subsystem"] = self._subsystem_info()
+            result.metadata["static_pass"] = (
+                f"not computed: the bridge is a {external_bridges.KIND_NAMES[self.bridge_kind].split(' (')[0]}, "
+                f"solved by its own program, and the quasi-static pass needs our own FE model (a girder, a model "
+                f"file or bridge.matrices)")
         return result
 
     # ------------------------------------------------------------------ metadata

@@ -198,7 +198,9 @@ def _matrices(ctx: _Context, m: schema.MatricesSpec, spec: schema.BridgeSpec, na
             raise ctx.error("dof_map", text, "no dof_map with files that carry their own") from None
         if m.format is not None and any(s in text for s in ("no matrix files found", "a directory; the NetCDF",
                                                              "is missing")):
-            raise ctx.error("format", text, "the format of the files (or no format key: detected)") from None
+            where = source if m.path is not None else Path(next(iter(source.values()))).parent
+            raise ctx.error("format", f"no {m.format} matrix files found in {where} ({text})",
+                            "the format of the files (or no format key: detected)") from None
         raise ctx.relabel(err, keys, default, "matrix files in the format docs/external-bridges.md describes") from None
     labels, coordinates = matrix_set.node_labels, matrix_set.coordinates
     if m.nodes is not None:
@@ -349,17 +351,17 @@ def _batch(ctx: _Context, b: schema.BatchSpec, spec: schema.BridgeSpec, name: st
         command = list(b.command)
         for key, value in values.items():
             command = [arg.replace("{" + key + "}", value) for arg in command]
+    spans = span_pairs(spec.spans, lines[0].start_abscissa)
     try:
         bridge = BatchBridge(command, node_labels=labels.tolist(), coordinates=coordinates, track_lines=list(lines),
                              work_dir=work_dir, timeout=b.timeout, name=name, interpolation=b.interpolation,
-                             env={"TRAINBRIDGE_EXCHANGE": b.exchange})
+                             env={"TRAINBRIDGE_EXCHANGE": b.exchange}, spans=spans)
     except InputError as err:
         raise ctx.relabel(err, {"command": "command", "timeout": "timeout", "coordinates": "nodes",
                                 "node label": "nodes", "track line": "track_lines"}, "", "a batch bridge") from None
     except OSError as err:
         raise ctx.error("work_dir", f"cannot create {str(work_dir)!r}: {err.strerror or err}",
                         "a directory the run can write") from None
-    spans = span_pairs(spec.spans, lines[0].start_abscissa)
     return ExternalBridge("batch", bridge, lines, known, spans=spans)
 
 
