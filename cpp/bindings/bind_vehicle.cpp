@@ -198,7 +198,26 @@ void bind_vehicle(py::module_& m) {
       .def_property_readonly("has_creep", &VehicleModel::has_creep)
       .def_property_readonly("has_wheelset_yaw", &VehicleModel::has_wheelset_yaw)
       .def_property_readonly("floor_height", [](const VehicleModel& v) { return v.description().floor_height; })
-      .def_property_readonly("has_car_body", [](const VehicleModel& v) { return v.description().car_body >= 0; })
+      .def_property_readonly("has_car_body", &VehicleModel::has_car_body)
+      .def(
+          "full_matrices",
+          [](const VehicleModel& v, double speed) {
+            const FullMatrices f = v.full_matrices(speed);
+            py::dict d;
+            d["speed"] = f.speed;
+            d["M"] = copy_matrix(f.M);
+            d["C"] = copy_matrix(f.C);
+            d["K"] = copy_matrix(f.K);
+            d["dof_labels"] = f.dof_labels;
+            d["rail_dofs"] = f.rail_dofs;
+            d["car_body"] = f.car_body;
+            return d;
+          },
+          py::arg("speed"),
+          "The matrices before the rail-following DOFs are eliminated, at a speed (the creep damping"
+          " 2 f22 / V acts against a massless rail-lateral DOF per wheelset): a dict with M, C, K (n, n),"
+          " dof_labels, rail_dofs (per wheelset [z, roll, y] indices, -1 absent) and car_body ([Y, Z, U,"
+          " V, W] indices, -1 absent).")
       .def_property_readonly(
           "bodies",
           [](const VehicleModel& v) {
@@ -226,6 +245,40 @@ void bind_vehicle(py::module_& m) {
            " forcing maps; F_u, F_v (4 n_wheelsets, n), F_e (4 n_wheelsets, 9 n_wheelsets), F_yaw"
            " (4 n_wheelsets, n_wheelsets) wheel-force maps and P0 (4 n_wheelsets,) static forces.");
 
+  m.def(
+      "vehicle_from_matrices",
+      [](const std::string& name, const RowMatrix& M, const RowMatrix& C, const RowMatrix& K,
+         const std::vector<std::string>& dof_labels, const std::vector<double>& offsets, const std::vector<int>& z,
+         const std::vector<int>& roll, const std::vector<int>& y, const std::optional<RowMatrix>& static_wheel_loads,
+         double gravity, double half_contact_distance, double wheel_radius, double length,
+         const std::array<int, components_per_body>& car_body, double floor_height) {
+        const std::size_t nw = offsets.size();
+        TB_CHECK_SIZE("vehicle_from_matrices: z", nw, z.size());
+        TB_CHECK_SIZE("vehicle_from_matrices: roll", nw, roll.size());
+        TB_CHECK_SIZE("vehicle_from_matrices: y", nw, y.size());
+        LinearVehicleSpec spec;
+        spec.name = name;
+        spec.M = M;
+        spec.C = C;
+        spec.K = K;
+        spec.dof_labels = dof_labels;
+        for (std::size_t w = 0; w < nw; ++w) spec.wheelsets.push_back({offsets[w], z[w], roll[w], y[w]});
+        if (static_wheel_loads) spec.static_wheel_loads = *static_wheel_loads;
+        spec.gravity = gravity;
+        spec.half_contact_distance = half_contact_distance;
+        spec.wheel_radius = wheel_radius;
+        spec.length = length;
+        spec.car_body = car_body;
+        spec.floor_height = floor_height;
+        return VehicleModel::from_matrices(spec);
+      },
+      py::arg("name"), py::arg("M"), py::arg("C"), py::arg("K"), py::arg("dof_labels"), py::arg("offsets"),
+      py::arg("z"), py::arg("roll"), py::arg("y"), py::arg("static_wheel_loads"), py::arg("gravity"),
+      py::arg("half_contact_distance"), py::arg("wheel_radius"), py::arg("length"), py::arg("car_body"),
+      py::arg("floor_height"),
+      "A vehicle (kind 'matrices') from full M, C, K (n, n); per wheelset its offset and the 0-based DOF"
+      " indices that follow the rail (z required; roll, y -1 when absent); static_wheel_loads (n_wheelsets,"
+      " 2) or None (from gravity); car_body: [Y, Z, U, V, W] DOF indices (-1 absent).");
   m.def("four_axle_car", &four_axle_car, py::arg("p"), "4-axle car: 19 DOFs (+4 wheelset yaw, or 6 planar).");
   m.def("six_axle_car", &six_axle_car, py::arg("p"), "6-axle car: 21 DOFs (+6 wheelset yaw, or 6 planar).");
   m.def("sprung_masses", &sprung_masses, py::arg("p"), "One sprung mass per axle: one DOF per axle.");
@@ -292,7 +345,7 @@ void bind_vehicle(py::module_& m) {
           const auto view = excitation_view(excitations[k], model);
           new (&jobs[k].excitation) ConstStridedMap(view.data(), view.rows(), view.cols(), Eigen::OuterStride<>(view.cols()));
           new (&jobs[k].rail_yaw) Eigen::Map<const RowMatrix>(yaw_view(rail_yaw[k], model));
-          const bool has_floor = floor_points && model.description().car_body >= 0;
+          const bool has_floor = floor_points && model.has_car_body();
           jobs[k].options = make_options(initial, u0[k], v0[k], keep_dofs,
                                          has_floor ? floor_points : std::nullopt, check_wheel_loads, labels[k]);
         }
@@ -388,7 +441,7 @@ void bind_vehicle(py::module_& m) {
             sw.static_forces = Eigen::Map<const Vector>(static_forces->data() + force_channels * w0,
                                                         force_channels * nwk);
           }
-          const bool has_floor = floor_points && model.description().car_body >= 0;
+          const bool has_floor = floor_points && model.has_car_body();
           jobs[k].options = make_options(initial, std::nullopt, std::nullopt, keep_dofs,
                                          has_floor ? floor_points : std::nullopt, check_wheel_loads, labels[k]);
         }

@@ -237,7 +237,7 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
         // a0 from the equation of motion at t = 0.
         const Vector f0 = X * e0 +
                           (explicit_yaw ? Vector(terms_.X_yaw * yaw.row(0).transpose()) : Vector::Zero(n));
-        const Vector a0 = model_.mass().diagonal().cwiseInverse().cwiseProduct(f0 - terms_.C * v0 - terms_.K * u0);
+        const Vector a0 = model_.solve_mass(f0 - terms_.C * v0 - terms_.K * u0);
         Sb.row(0) << u0.transpose(), v0.transpose(), a0.transpose();
       } else {
         advance(prev_state.data(), prev_g.data(), &Gblk(0, 0), &Sb(0, 0));

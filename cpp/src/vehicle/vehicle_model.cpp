@@ -106,7 +106,7 @@ void VehicleModel::assemble() {
   const Index n_ws = n_wheelsets();
   dof_of_.assign(components_per_body * n_bodies, -1);
   dep_of_.assign(components_per_body * n_bodies, -1);
-  std::vector<int> dep_owner(2 * n_ws, -1);
+  std::vector<int> dep_owner(3 * n_ws, -1);
   for (int b = 0; b < n_bodies; ++b) {
     const RigidBody& body = d_.bodies[b];
     for (int c = 0; c < components_per_body; ++c) {
@@ -118,7 +118,7 @@ void VehicleModel::assemble() {
                      "': only Z and U can follow the rail");
         TB_CHECK_ARG(body.wheelset >= 0 && body.wheelset < n_ws, "vehicle '", d_.name, "': body '", body.name,
                      "' follows the rail but names no wheelset");
-        const int dep = 2 * body.wheelset + (c == comp_Z ? 0 : 1);
+        const int dep = 3 * body.wheelset + (c == comp_Z ? 0 : 1);
         TB_CHECK_ARG(dep_owner[dep] < 0, "vehicle '", d_.name, "': two bodies follow the rail of wheelset ",
                      body.wheelset + 1);
         dep_owner[dep] = b;
@@ -129,7 +129,7 @@ void VehicleModel::assemble() {
                  body.name, "' has mass but no vertical DOF, so its weight has no load path");
   }
   const Index n = n_dofs();
-  const Index nd = 2 * n_ws;
+  const Index nd = 3 * n_ws;
   const Index nf = n + nd;
   auto full_index = [&](int body, int c) -> int {
     const int i = dof_of_[components_per_body * body + c];
@@ -169,9 +169,15 @@ void VehicleModel::assemble() {
   C_ = Cf.topLeftCorner(n, n);
   K_id_ = Kf.topRightCorner(n, nd);
   C_id_ = Cf.topRightCorner(n, nd);
+  K_di_ = Kf.bottomLeftCorner(nd, n);
+  C_di_ = Cf.bottomLeftCorner(nd, n);
   K_dd_ = Kf.bottomRightCorner(nd, nd);
   C_dd_ = Cf.bottomRightCorner(nd, nd);
 
+  if (d_.car_body >= 0) {
+    has_car_body_ = true;
+    for (int c = 0; c < components_per_body; ++c) car_body_dofs_[c] = dof_index(d_.car_body, c);
+  }
   for (Index i = 0; i < n; ++i)
     TB_CHECK_ARG(M_(i, i) > 0.0, "vehicle '", d_.name, "': DOF ", labels_[i],
                  " has zero mass or inertia (give the body a positive mass and inertia)");
@@ -223,7 +229,7 @@ void VehicleModel::check_support() const {
 
 void VehicleModel::compute_static_loads() {
   const Index n = n_dofs(), n_ws = n_wheelsets();
-  Vector g_i = Vector::Zero(n), g_d = Vector::Zero(2 * n_ws);
+  Vector g_i = Vector::Zero(n), g_d = Vector::Zero(3 * n_ws);
   for (std::size_t b = 0; b < d_.bodies.size(); ++b) {
     const RigidBody& body = d_.bodies[b];
     const int i = dof_index(static_cast<int>(b), comp_Z);
@@ -239,12 +245,12 @@ void VehicleModel::compute_static_loads() {
     TB_CHECK_ARG(res <= 1e-8 * std::max(1.0, g_i.norm()), "vehicle '", d_.name,
                  "': the bodies' weight has no load path to the wheelsets (static residual ", res, " N)");
   }
-  const Vector reaction = K_id_.transpose() * q - g_d;  // generalised force the rail supplies
+  const Vector reaction = K_di_ * q - g_d;  // generalised force the rail supplies
   static_loads_.resize(n_ws, 2);
   const double b0 = d_.half_contact_distance;
   for (Index w = 0; w < n_ws; ++w) {
-    const double total = reaction[2 * w] + d_.wheelsets[w].extra_load;
-    const double diff = reaction[2 * w + 1] / b0;  // P_left - P_right
+    const double total = reaction[3 * w] + d_.wheelsets[w].extra_load;
+    const double diff = reaction[3 * w + 1] / b0;  // P_left - P_right
     static_loads_(w, 0) = 0.5 * (total + diff);
     static_loads_(w, 1) = 0.5 * (total - diff);
     TB_CHECK_ARG(static_loads_(w, 0) >= 0.0 && static_loads_(w, 1) >= 0.0, "vehicle '", d_.name,
@@ -260,6 +266,7 @@ Vector VehicleModel::wheelset_offsets() const {
 }
 
 double VehicleModel::total_mass() const {
+  if (d_.kind == "matrices") return total_mass_;
   double m = 0.0;
   for (const auto& b : d_.bodies) m += b.mass;
   double extra = 0.0;
@@ -288,11 +295,10 @@ SpeedTerms VehicleModel::speed_terms(double speed) const {
 
   // Dependent (rail-following) coordinates: forcing -K_id d - C_id d' and their reactions.
   auto dep_channel = [](Index dep, int derivative) {
-    const Index w = dep / 2;
-    const int base = (dep % 2 == 0) ? ch_z : ch_theta;
-    return excitation_channels * w + base + derivative;
+    static constexpr int base[3] = {ch_z, ch_theta, ch_y};
+    return excitation_channels * (dep / 3) + base[dep % 3] + derivative;
   };
-  for (Index j = 0; j < 2 * n_ws; ++j) {
+  for (Index j = 0; j < 3 * n_ws; ++j) {
     t.X.col(dep_channel(j, 0)) -= K_id_.col(j);
     t.X.col(dep_channel(j, 1)) -= C_id_.col(j);
   }
@@ -301,13 +307,14 @@ SpeedTerms VehicleModel::speed_terms(double speed) const {
     const WheelsetContact& c = d_.wheelsets[w];
     const Index e0 = excitation_channels * w;
     // Reactions of the rail on the dependent coordinates: R = M d'' + K_di q + K_dd d + C_di q' + C_dd d'.
-    Eigen::RowVectorXd Ru[2], Rv[2], Re[2];
-    for (int k = 0; k < 2; ++k) {
-      const Index j = 2 * w + k;
-      Ru[k] = K_id_.col(j).transpose();
-      Rv[k] = C_id_.col(j).transpose();
+    // (z, theta, y: the y reaction exists only for a model from matrices.)
+    Eigen::RowVectorXd Ru[3], Rv[3], Re[3];
+    for (int k = 0; k < 3; ++k) {
+      const Index j = 3 * w + k;
+      Ru[k] = K_di_.row(j);
+      Rv[k] = C_di_.row(j);
       Re[k] = Eigen::RowVectorXd::Zero(ne);
-      for (Index jj = 0; jj < 2 * n_ws; ++jj) {
+      for (Index jj = 0; jj < 3 * n_ws; ++jj) {
         Re[k][dep_channel(jj, 0)] += K_dd_(j, jj);
         Re[k][dep_channel(jj, 1)] += C_dd_(j, jj);
         Re[k][dep_channel(jj, 2)] += M_dd_(j, jj);
@@ -347,7 +354,10 @@ SpeedTerms VehicleModel::speed_terms(double speed) const {
       t.X(yaw, e0 + ch_theta) -= k * c.conicity;
       t.X(yaw, e0 + ch_y) += k * c.conicity / r0;
     }
-    // Wheel forces: P_l + P_r = P0 + R_z, b0 (P_l - P_r) = b0 dP0 + R_theta - r0 F_y, H_l = H_r = -F_y / 2.
+    // Wheel forces: P_l + P_r = P0 + R_z, b0 (P_l - P_r) = b0 dP0 + R_theta - r0 F_y,
+    // H_l = H_r = -(F_y + R_y) / 2.  A description has F_y (creep) and no R_y; a model from
+    // matrices has R_y (its creep, if any, is a unit at the contact point, whose lever r0 is
+    // already in R_theta) and no F_y.
     const Index r = force_channels * w;
     t.F_u.row(r + f_P_left) = 0.5 * Ru[0] + (0.5 / b0) * (Ru[1] - r0 * Fy_u);
     t.F_u.row(r + f_P_right) = 0.5 * Ru[0] - (0.5 / b0) * (Ru[1] - r0 * Fy_u);
@@ -358,9 +368,9 @@ SpeedTerms VehicleModel::speed_terms(double speed) const {
     t.F_yaw.row(r + f_P_left) = -(0.5 / b0) * r0 * Fy_yaw;
     t.F_yaw.row(r + f_P_right) = (0.5 / b0) * r0 * Fy_yaw;
     for (int h : {f_H_left, f_H_right}) {
-      t.F_u.row(r + h) = -0.5 * Fy_u;
-      t.F_v.row(r + h) = -0.5 * Fy_v;
-      t.F_e.row(r + h) = -0.5 * Fy_e;
+      t.F_u.row(r + h) = -0.5 * (Fy_u + Ru[2]);
+      t.F_v.row(r + h) = -0.5 * (Fy_v + Rv[2]);
+      t.F_e.row(r + h) = -0.5 * (Fy_e + Re[2]);
       t.F_yaw.row(r + h) = -0.5 * Fy_yaw;
     }
     t.P0[r + f_P_left] = static_loads_(w, 0);
@@ -370,13 +380,13 @@ SpeedTerms VehicleModel::speed_terms(double speed) const {
 }
 
 Matrix VehicleModel::floor_acceleration_map(const Eigen::Ref<const RowMatrix>& points) const {
-  TB_CHECK_ARG(d_.car_body >= 0, "vehicle '", d_.name, "' (", d_.kind, ") has no car body for floor accelerations");
+  TB_CHECK_ARG(has_car_body_, "vehicle '", d_.name, "' (", d_.kind, ") has no car body for floor accelerations");
   TB_CHECK_SIZE("floor points: columns (x, y)", Index(2), points.cols());
   TB_CHECK_ARG(points.allFinite(), "vehicle '", d_.name, "': floor points must be finite");
   const Index np = points.rows();
   Matrix map = Matrix::Zero(2 * np, n_dofs());
   auto put = [&](Index row, int component, double value) {
-    const int i = dof_index(d_.car_body, component);
+    const int i = car_body_dofs_[component];
     if (i >= 0) map(row, i) += value;
   };
   for (Index p = 0; p < np; ++p) {
@@ -389,6 +399,95 @@ Matrix VehicleModel::floor_acceleration_map(const Eigen::Ref<const RowMatrix>& p
     put(2 * p + 1, comp_V, -x);
   }
   return map;
+}
+
+}  // namespace trainbridge::vehicle
+
+namespace trainbridge::vehicle {
+
+Vector VehicleModel::solve_mass(const Vector& rhs) const {
+  // The same operation order as before full mass matrices existed, so descriptions stay bit-identical.
+  if (mass_diagonal_) return M_.diagonal().cwiseInverse().cwiseProduct(rhs);
+  return mass_llt_.solve(rhs);
+}
+
+FullMatrices VehicleModel::full_matrices(double speed) const {
+  TB_CHECK_ARG(std::isfinite(speed) && speed >= 0.0, "vehicle '", d_.name, "': speed must be >= 0, got ", speed);
+  if (d_.kind == "matrices") {
+    FullMatrices out = given_;
+    out.speed = speed;
+    return out;
+  }
+  TB_CHECK_ARG(speed > 0.0 || !has_creep_, "vehicle '", d_.name,
+               "': the full matrices hold the creep damping 2 f22 / V: speed must be > 0, got ", speed);
+  TB_CHECK_ARG(!(has_creep_ && has_yaw_), "vehicle '", d_.name,
+               "': creep with a wheelset yaw DOF acts against the rail yaw angle, which matrices of the rail "
+               "displacements cannot carry");
+  const Index n = n_dofs(), n_ws = n_wheelsets();
+  FullMatrices out;
+  out.speed = speed;
+  out.dof_labels = labels_;
+  out.car_body = car_body_dofs_;
+  // Which rail-following coordinates exist, and their labels.
+  std::vector<std::string> dep_label(3 * n_ws);
+  for (std::size_t b = 0; b < d_.bodies.size(); ++b)
+    for (int c : {comp_Z, comp_U}) {
+      const int j = dep_of_[components_per_body * b + c];
+      if (j >= 0) dep_label[j] = d_.bodies[b].name + "." + component_name(c);
+    }
+  std::vector<int> creep_y(n_ws, -1);  // independent lateral DOF held by creep / k_gy
+  for (Index w = 0; w < n_ws; ++w) {
+    const WheelsetContact& c = d_.wheelsets[w];
+    if (c.body < 0) continue;
+    const int y = dof_index(c.body, comp_Y);
+    if (y < 0 || (c.lateral_creep <= 0.0 && c.gravitational_stiffness <= 0.0)) continue;
+    creep_y[w] = y;
+    const std::string& body = d_.bodies[c.body].name;
+    if (dep_label[3 * w + 1].empty()) dep_label[3 * w + 1] = body + ".U";  // the creepage reads the rail roll
+    dep_label[3 * w + 2] = body + ".rail_Y";
+  }
+  std::vector<int> full_of(3 * n_ws, -1);
+  Index nf = n;
+  out.rail_dofs.assign(n_ws, {-1, -1, -1});
+  for (Index j = 0; j < 3 * n_ws; ++j) {
+    if (dep_label[j].empty()) continue;
+    full_of[j] = static_cast<int>(nf++);
+    out.rail_dofs[j / 3][j % 3] = full_of[j];
+    out.dof_labels.push_back(dep_label[j]);
+  }
+  out.M = Matrix::Zero(nf, nf);
+  out.C = Matrix::Zero(nf, nf);
+  out.K = Matrix::Zero(nf, nf);
+  out.M.topLeftCorner(n, n) = M_;
+  out.C.topLeftCorner(n, n) = C_;
+  out.K.topLeftCorner(n, n) = K_;
+  for (Index j = 0; j < 3 * n_ws; ++j) {
+    if (full_of[j] < 0) continue;
+    const Index fj = full_of[j];
+    out.K.block(0, fj, n, 1) = K_id_.col(j);
+    out.C.block(0, fj, n, 1) = C_id_.col(j);
+    out.K.block(fj, 0, 1, n) = K_di_.row(j);
+    out.C.block(fj, 0, 1, n) = C_di_.row(j);
+    for (Index jj = 0; jj < 3 * n_ws; ++jj) {
+      if (full_of[jj] < 0) continue;
+      out.M(fj, full_of[jj]) = M_dd_(j, jj);
+      out.C(fj, full_of[jj]) = C_dd_(j, jj);
+      out.K(fj, full_of[jj]) = K_dd_(j, jj);
+    }
+  }
+  // The creep as a unit at the contact point (r0 below the axle: it moves by Y_w + r0 U_w) against
+  // the rail: the same forces as SpeedTerms' F_y = -2 f22 xi_y - k_gy dy (no yaw DOF here).
+  for (Index w = 0; w < n_ws; ++w) {
+    if (creep_y[w] < 0) continue;
+    const WheelsetContact& c = d_.wheelsets[w];
+    Vector row = Vector::Zero(nf);
+    row[creep_y[w]] = 1.0;
+    row[full_of[3 * w + 1]] = d_.wheel_radius;
+    row[full_of[3 * w + 2]] = -1.0;
+    if (c.lateral_creep > 0.0) out.C.noalias() += (2.0 * c.lateral_creep / speed) * row * row.transpose();
+    out.K.noalias() += c.gravitational_stiffness * row * row.transpose();
+  }
+  return out;
 }
 
 }  // namespace trainbridge::vehicle

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include "trainbridge/common/types.hpp"
 
 namespace trainbridge::vehicle {
@@ -109,9 +111,46 @@ struct SpeedTerms {
   Vector P0;     // 4 n_wheelsets, static wheel loads (H = 0)
 };
 
+// A vehicle given by the linear matrices a multibody program exports (docs/conventions.md,
+// "Vehicles from matrices").  DOF indices are 0-based into the rows of M, C, K.
+struct MatrixWheelset {
+  double offset = 0.0;  // axle behind the vehicle's leading end [m]
+  int z = -1;           // required: the wheelset's vertical DOF at the track centre, follows z
+  int roll = -1;        // optional (-1): follows the track roll theta
+  int y = -1;           // optional (-1): lateral DOF at the contact points, follows y
+};
+
+struct LinearVehicleSpec {
+  std::string name = "vehicle";
+  Matrix M, C, K;                        // n x n, all DOFs (rail-following ones included)
+  std::vector<std::string> dof_labels;   // n labels, or empty: "dof_<i>"
+  std::vector<MatrixWheelset> wheelsets; // numbered from the front
+  RowMatrix static_wheel_loads;          // n_wheelsets x 2 [P_left, P_right] [N], or 0 rows: from gravity
+  double gravity = 9.81;                 // [m/s^2]
+  double half_contact_distance = 0.75;   // b0 [m]
+  double wheel_radius = 0.46;            // r0 [m]
+  double length = 0.0;                   // coupler to coupler [m]; every offset must lie in [0, length]
+  std::array<int, components_per_body> car_body{-1, -1, -1, -1, -1};  // Y Z U V W of the car body, -1 absent
+  double floor_height = 0.0;             // floor level relative to the car-body CG (+ up) [m]
+};
+
+// The matrices of a model BEFORE the rail-following DOFs are eliminated: what a multibody program
+// would export.  DOFs: the independent ones (dof_labels() order), then the rail-following ones.
+// With wheel-rail creep each wheelset gets a massless rail-lateral DOF "<wheelset>.rail_Y" that
+// the contact-point creep damper 2 f22 / V (and k_gy) acts against, so C is speed-specific.
+struct FullMatrices {
+  double speed = 0.0;
+  Matrix M, C, K;
+  std::vector<std::string> dof_labels;
+  std::vector<std::array<int, 3>> rail_dofs;  // per wheelset: z, roll, y indices (-1 absent)
+  std::array<int, components_per_body> car_body{-1, -1, -1, -1, -1};
+};
+
 class VehicleModel {
  public:
   explicit VehicleModel(VehicleDescription description);
+  // kind "matrices": the rail-following DOFs eliminated as for a description (see FullMatrices).
+  static VehicleModel from_matrices(const LinearVehicleSpec& spec);
 
   const std::string& name() const { return d_.name; }
   const std::string& kind() const { return d_.kind; }
@@ -133,6 +172,11 @@ class VehicleModel {
   double wheel_radius() const { return d_.wheel_radius; }
   double length() const { return d_.length; }
   double total_mass() const;
+  bool has_car_body() const { return has_car_body_; }
+  // M^-1 rhs on the independent DOFs (M is diagonal for a description, may be full from matrices).
+  Vector solve_mass(const Vector& rhs) const;
+  // The full matrices at a speed (> 0 with creep); creep with a wheelset yaw DOF is not representable.
+  FullMatrices full_matrices(double speed) const;
   bool has_creep() const { return has_creep_; }
   bool has_wheelset_yaw() const { return has_yaw_; }
 
@@ -147,6 +191,7 @@ class VehicleModel {
   Matrix floor_acceleration_map(const Eigen::Ref<const RowMatrix>& points) const;
 
  private:
+  VehicleModel() = default;
   void assemble();
   void check_support() const;
   void compute_static_loads();
@@ -154,11 +199,19 @@ class VehicleModel {
   VehicleDescription d_;
   std::vector<std::string> labels_;
   std::vector<int> dof_of_;     // per body and component: independent index or -1
-  std::vector<int> dep_of_;     // per body and component: dependent index (2 w + {0: z, 1: theta}) or -1
+  // per body and component: dependent index (3 w + {0: z, 1: theta, 2: y}) or -1
+  std::vector<int> dep_of_;
   Matrix M_, C_, K_;            // independent
-  Matrix K_id_, C_id_;          // independent x dependent (2 n_wheelsets)
+  Matrix K_id_, C_id_;          // independent x dependent (3 n_wheelsets)
+  Matrix K_di_, C_di_;          // dependent x independent (the transposes for a description)
   Matrix K_dd_, C_dd_, M_dd_;   // dependent x dependent
   RowMatrix static_loads_;
+  std::array<int, components_per_body> car_body_dofs_{-1, -1, -1, -1, -1};  // independent indices
+  bool has_car_body_ = false;
+  bool mass_diagonal_ = true;
+  Eigen::LLT<Matrix> mass_llt_;  // for a full M
+  double total_mass_ = 0.0;
+  FullMatrices given_;           // kind "matrices": the spec's matrices, for full_matrices()
   bool has_creep_ = false;
   bool has_yaw_ = false;
 };
