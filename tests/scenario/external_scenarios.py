@@ -65,3 +65,82 @@ def variant(path: Path, old: str, new: str, name: str) -> Path:
     out.write_text(text.replace(old, new).replace(f'name = "{path.stem}"', f'name = "{Path(name).stem}"'),
                    encoding="utf-8")
     return out
+
+
+# ------------------------------------------------------------------ broken scenarios
+def _edit(examples, kind, old, new, name="broken.toml"):
+    return variant(examples[kind], old, new, name)
+
+
+BROKEN = {
+    # name: (kind, old text, new text, key path, fragment of the message)
+    "two_kinds": ("matrices", 'matrices = { path = "box_girder_matrices", format = "matrix_market" }',
+                  'matrices = { path = "box_girder_matrices" }\nmodes = { path = "box_girder_modes", track_lines = '
+                  '[{ nodes = [0, 1] }] }', "bridge.modes", "given together with bridge.matrices"),
+    "girder_key_beside_matrices": ("matrices", 'track_type = "ballasted"', 'track_type = "ballasted"\nelements_per_span = 4',
+                                   "bridge.elements_per_span", "not allowed together with bridge.matrices"),
+    "missing_matrix_directory": ("matrices", 'path = "box_girder_matrices"', 'path = "no_such_dir"',
+                                 "bridge.matrices.path", "does not exist"),
+    "wrong_format": ("matrices", 'format = "matrix_market"', 'format = "harwell_boeing"',
+                     "bridge.matrices.format", "no harwell_boeing matrix files found"),
+    "unknown_format": ("matrices", 'format = "matrix_market"', 'format = "nastran"',
+                       "bridge.matrices.format", "one of"),
+    "bad_dof_map": ("matrices", 'format = "matrix_market"', 'format = "matrix_market", dof_map = "bad_dofs.csv"',
+                    "bridge.matrices.dof_map", "unknown DOF 'TEMP'"),
+    "short_dof_map": ("matrices", 'format = "matrix_market"', 'format = "matrix_market", dof_map = "short_dofs.csv"',
+                      "bridge.matrices.dof_map", "expected one DOF-map row per equation"),
+    "damping_beside_C": ("matrices", 'format = "matrix_market"', 'format = "matrix_market", damping = 0.02',
+                         "bridge.matrices.damping", "hold a damping matrix C"),
+    "fixed_unknown_node": ("matrices", 'format = "matrix_market"',
+                           'format = "matrix_market", fixed = [{ node = 77, dofs = "all" }]',
+                           "bridge.matrices.fixed[0].node", "node 77 has no equation"),
+    "matrices_track_node_unknown": ("matrices", 'format = "matrix_market"',
+                                    'format = "matrix_market", track_lines = [{ nodes = [0, 1, 99] }]',
+                                    "bridge.matrices.track_lines[0].nodes[2]", "node 99 is not a node"),
+    "missing_modal_table": ("modes", 'path = "box_girder_modes"', 'path = "modes_nowhere"', "bridge.modes.path",
+                            "does not exist"),
+    "modes_unknown_node": ("modes", "nodes = [0, 1, 2,", "nodes = [0, 1, 2, 500,",
+                           "bridge.modes.track_lines[0].nodes[3]", "node 500 is not a node"),
+    "too_many_modes": ("modes", 'path = "box_girder_modes"', 'path = "box_girder_modes"\nn_modes = 40',
+                       "bridge.modes.n_modes", "40 modes but the table holds 12"),
+    "bad_unit_eccentricity": ("modes", 'eccentricity = "2.5 m"', 'eccentricity = "2.5 kg"',
+                              "bridge.modes.track_lines[0].eccentricity", "is a mass; expected a length"),
+    "pairs_and_lengths": ("modes", 'spans = [["0 m", "32 m"], ["32 m", "64 m"], ["64 m", "96 m"]]',
+                          'spans = [["0 m", "32 m"], "32 m"]', "bridge.spans[1]", "a length in a list of"),
+    "overlapping_spans": ("modes", '["32 m", "64 m"]', '["30 m", "64 m"]', "bridge.spans[1]", "overlaps"),
+    "modes_with_analysis_modes": ("modes", 'method = "isi"', 'method = "isi"\nmodes = 4', "analysis.modes",
+                                  "not with bridge.modes"),
+    "coupled_with_modes": ("modes", 'method = "isi"', 'method = "coupled"', "analysis.method",
+                           "'coupled' with bridge.modes"),
+    "missing_script": ("opensees", "box_girder_model.py", "no_such_model.py", "bridge.opensees.script",
+                       "does not exist"),
+    "unknown_node_tag": ("opensees", "nodes = [100, 101, 102,", "nodes = [100, 101, 999,",
+                         "bridge.opensees.track_lines[0].nodes[2]", "names node 999"),
+    "record_node_off_the_deck": ("opensees", "record_nodes = [108, 208, 308]", "record_nodes = [108, 208, 3080]",
+                                 "output.record_nodes[2]", "node 3080 is not a node"),
+    "missing_batch_nodes": ("batch", 'nodes = "box_girder_batch_nodes.csv"', 'nodes = "nodes_nowhere.csv"',
+                            "bridge.batch.nodes", "does not exist"),
+    "batch_track_node_unknown": ("batch", "nodes = [100, 101, 102,", "nodes = [100, 101, 1020,",
+                                 "bridge.batch.track_lines[0].nodes[2]", "node 1020 is not a node"),
+    "batch_bad_timeout_unit": ("batch", 'timeout = "10 min"', 'timeout = "10 kg"', "bridge.batch.timeout",
+                               "is a mass; expected a time"),
+    "batch_empty_command": ("batch", 'command = ["{python}"', 'command = "  "\nxcommand = ["{python}"',
+                            "bridge.batch.command", "empty command"),
+}
+
+
+def broken_scenario(examples, name):
+    """The broken scenario ``name`` of :data:`BROKEN` (with its broken data file) beside the examples
+    (``examples``: kind -> scenario path, as :func:`copy_examples` gives); (path, key path, fragment)."""
+    kind, old, new, key, fragment = BROKEN[name]
+    directory = examples[kind].parent
+    if name == "bad_dof_map":
+        text = (directory / "box_girder_matrices" / "dofs.csv").read_text()
+        (directory / "bad_dofs.csv").write_text(text.replace("\n4,1,uy\n", "\n4,1,TEMP\n", 1))
+        assert "TEMP" in (directory / "bad_dofs.csv").read_text()
+    if name == "short_dof_map":
+        lines = (directory / "box_girder_matrices" / "dofs.csv").read_text().splitlines(True)
+        (directory / "short_dofs.csv").write_text("".join(lines[:-1]))
+    if name == "batch_empty_command":
+        new = new.replace("xcommand", "# xcommand")
+    return _edit(examples, kind, old, new, f"{name}.toml"), key, fragment

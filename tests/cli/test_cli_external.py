@@ -1,0 +1,175 @@
+"""``trainbridge info`` and ``trainbridge run --check`` on scenarios whose bridge comes from another
+program (examples/scenarios/box_girder_{imported,modal,opensees,batch}.toml), each in a temporary
+directory, and the broken ones with their key paths and exit code 2.
+
+Verification (docs/scenario.md "Bridges from other programs"):
+- imported matrices: the files are our own 16-element box girder exported with 17 significant
+  digits (tests/scenario/test_external_bridges.py checks the files are the generator's), so the
+  run must give the parametric scenario's peaks to 1e-9 of each peak (identical K, M, C; only the
+  round-off of two assemblies of the same factor differs, ~1e-13);
+- OpenSees: OpenSees' own elasticBeamColumn model of the same girder (examples/external/
+  box_girder_model.py) agrees with the imported matrices within 0.5 % on the deck peaks: the
+  models differ by design in the torsional inertia (lumped, first torsional frequency 0.23 %
+  lower) and in the Rayleigh coefficients (closed-form f1 and 4 f1 against the FE's first two
+  vertical frequencies), both well below 0.5 % in these peaks;
+- batch: the same OpenSees model run by examples/external/opensees_batch_job.py in its own
+  process gives the live OpenSees bridge's pass to the last bit (docs/external-bridges.md), so its
+  peaks equal the OpenSees scenario's to 1e-9;
+- every run of a bridge without a quasi-static pass exits 5 (checks incomplete: the dynamic
+  amplification is not evaluated, with its reason), never 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import trainbridge as tb
+from scenario.external_scenarios import BROKEN, broken_scenario, copy_examples, parametric, variant
+from trainbridge.cli import EXIT_CHECK_INCOMPLETE, EXIT_INPUT, main
+from trainbridge.results import Result
+from trainbridge.scenario import load_scenario
+
+
+def _import_ready() -> bool:
+    try:
+        import trainbridge.bridge_import  # noqa: F401
+    except ImportError:
+        return False
+    return hasattr(tb.Bridge, "from_matrices")
+
+
+needs_import = pytest.mark.skipif(not _import_ready(), reason="trainbridge.bridge_import (Bridge.from_matrices, "
+                                                               "DeckGeometry) is not in this tree yet")
+DECK_PEAKS = ("deck_acceleration", "deck_displacement", "deck_twist")
+
+
+@pytest.fixture(scope="module")
+def examples(tmp_path_factory):
+    return copy_examples(tmp_path_factory.mktemp("cli_external"))
+
+
+@pytest.fixture(scope="module")
+def runs(examples):
+    """Results of the command's runs, by name, computed once per module (kept in memory)."""
+    return {}
+
+
+def _run(examples, runs, name: str, path, capsys) -> tuple[int, Result, str]:
+    """``trainbridge run PATH --check -o <name>.nc -q`` in the examples' temporary directory."""
+    if name not in runs:
+        out = examples["matrices"].parent / f"{name}.nc"
+        code = main(["run", str(path), "--check", "-o", str(out), "-q"])
+        captured = capsys.readouterr()
+        runs[name] = (code, Result.load(out), captured.out)
+    return runs[name]
+
+
+# ------------------------------------------------------------------------------------ info
+@needs_import
+@pytest.mark.parametrize("kind", ["matrices", "modes", "opensees", "batch"])
+def test_info_tells_kind_files_and_what_the_model_knows(examples, kind, capsys):
+    """info exits 0 and prints the kind, the source files and the frequencies where the bridge
+    gives them (a batch program cannot tell); the first vertical frequency of the 32 m spans is
+    the Euler-Bernoulli closed form pi/(2 L^2) sqrt(EI/m) = 5.10 Hz within the mesh and model
+    differences (0.2 %)."""
+    if kind in ("opensees", "batch"):
+        pytest.importorskip("openseespy.opensees")
+    assert main(["info", str(examples[kind])]) == 0
+    text = capsys.readouterr().out
+    kinds = {"matrices": "imported matrices", "modes": "modal table", "opensees": "live OpenSeesPy model",
+             "batch": "batch program"}
+    assert f"kind: {kinds[kind]}" in text
+    files = {"matrices": "bridge.matrices.path/K.mtx", "modes": "bridge.modes.path/shapes.csv",
+             "opensees": "bridge.opensees.script", "batch": "bridge.batch.nodes"}
+    assert files[kind] in text
+    assert "spans: 32 m, 32 m, 32 m" in text
+    line = next(t for t in text.splitlines() if "lowest modes:" in t)
+    if kind == "batch":
+        assert "not known" in line
+    else:
+        first = float(line.split("lowest modes:")[1].split("Hz")[0])
+        closed_form = math.pi / (2 * 32.0**2) * math.sqrt(34.5e9 * 10.947 / (2500 * 8.8889 + 12000))
+        assert first == pytest.approx(closed_form, rel=2e-3)
+
+
+# ------------------------------------------------------------------------------------- run
+@needs_import
+def test_run_imported_matrices_gives_the_parametric_peaks(examples, runs, capsys):
+    """The imported-matrix scenario through the command: the same verdict (exit code) and every
+    peak of the parametric scenario of the girder it was exported from, to 1e-9 of the peak."""
+    own = load_scenario(parametric(examples["matrices"].parent))
+    reference = own.run(own.speeds[0])
+    report = tb.check_result(reference)
+    code, result, out = _run(examples, runs, "imported", examples["matrices"], capsys)
+    assert code == (0 if report.passed else (1 if report.failed else EXIT_CHECK_INCOMPLETE))
+    assert result.static_node_displacement is not None  # our own FE bridge: the quasi-static pass too
+    expected, got = tb.peaks(reference), tb.peaks(result)
+    for key, value in expected.items():
+        assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-15), key
+
+
+@needs_import
+def test_run_modal_table_exits_incomplete_with_the_reason(examples, runs, capsys):
+    """The modal-table scenario runs end to end; its check table says why the dynamic
+    amplification is not there, and the command exits 5 (nothing failed, something not evaluated).
+    Its peaks against analysis.modes are in tests/scenario/test_external_bridges.py."""
+    code, result, out = _run(examples, runs, "modal", examples["modes"], capsys)
+    assert code == EXIT_CHECK_INCOMPLETE, out
+    assert result.static_node_displacement is None
+    assert "not computed: the bridge is a modal table" in out
+    assert result.metadata["bridge_subsystem"]["kind"] == "modes"
+    assert math.isfinite(tb.peaks(result)["deck_acceleration"])
+
+
+@needs_import
+@pytest.mark.slow
+def test_run_opensees_agrees_with_the_imported_matrices(examples, runs, capsys):
+    """The live OpenSees model through the command, against the imported matrices of our own
+    girder under the same moving forces: deck peaks within 0.5 % (the two models' intended
+    differences, module docstring), exit 5 (no quasi-static pass)."""
+    pytest.importorskip("openseespy.opensees")
+    code, result, out = _run(examples, runs, "opensees", examples["opensees"], capsys)
+    assert code == EXIT_CHECK_INCOMPLETE, out
+    forces = variant(examples["matrices"], 'library = "ice3_8car"', 'library = "ice3_8car"\nmoving_forces = true',
+                     "box_girder_imported_forces.toml")
+    _, imported, _ = _run(examples, runs, "imported_forces", forces, capsys)
+    expected, got = tb.peaks(imported), tb.peaks(result)
+    for key in DECK_PEAKS:
+        assert got[key] == pytest.approx(expected[key], rel=5e-3), key
+
+
+@needs_import
+@pytest.mark.slow
+def test_run_batch_equals_the_live_opensees_model(examples, runs, capsys):
+    """The batch job (the same OpenSees model in its own process, exchanging NetCDF files)
+    through the command: the live OpenSees scenario's deck peaks to 1e-9 (the job's pass equals
+    the live pass to the last bit), one pass directory per bridge pass, exit 5."""
+    pytest.importorskip("openseespy.opensees")
+    code, result, out = _run(examples, runs, "batch", examples["batch"], capsys)
+    assert code == EXIT_CHECK_INCOMPLETE, out
+    assert (examples["batch"].parent / "box_girder_batch_runs" / "pass_1" / "response.nc").is_file()
+    _, live, _ = _run(examples, runs, "opensees", examples["opensees"], capsys)
+    expected, got = tb.peaks(live), tb.peaks(result)
+    for key in DECK_PEAKS:
+        assert got[key] == pytest.approx(expected[key], rel=1e-9), key
+
+
+# ------------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize("name", sorted(BROKEN))
+def test_broken_external_scenario_exits_2_naming_the_key(examples, name, capsys):
+    """Each broken external-bridge scenario (missing file, wrong format, bad DOF map, unknown node
+    tag, two kinds at once, bad unit, ...) is one error line naming the file and its key path, and
+    exit code 2, from `trainbridge info` as from `trainbridge run`."""
+    kind = BROKEN[name][0]
+    if kind in ("opensees", "batch"):
+        pytest.importorskip("openseespy.opensees")
+    if name == "record_node_off_the_deck" and not _import_ready():
+        pytest.skip("needs the built OpenSees deck")
+    path, key, fragment = broken_scenario(examples, name)
+    for command in (["info", str(path)], ["run", str(path), "-q", "-o", str(path.with_suffix(".nc"))]):
+        assert main(command) == EXIT_INPUT, command
+        err = capsys.readouterr().err.strip()
+        assert err.startswith(f"trainbridge: error: {path}: {key}: "), err
+        assert fragment in err and len(err.splitlines()) == 1, err
