@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import shlex
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -34,6 +34,7 @@ KIND_NAMES = {
     "opensees": "live OpenSeesPy model (trainbridge.external.OpenSeesBridge)",
     "batch": "batch program, one job per pass (trainbridge.external.BatchBridge)",
 }
+TRACK_LINE_FIELDS = {f.name for f in fields(TrackLine)}
 ONE_KIND = ("exactly one bridge kind: a parametric girder (spans with a [bridge.section]), model, matrices, modes, "
             "opensees or batch")
 
@@ -146,10 +147,25 @@ def _track_lines(specs, known: frozenset[int] | None, ctx: _Context, sub: str = 
                     raise ctx.error(f"{sub}[{k}].nodes[{j}]", f"node {node} is not a node of the bridge "
                                     f"({len(known)} nodes, labels {min(known)} ... {max(known)})",
                                     "the label of a node the files define")
-        lines.append(TrackLine(nodes=tuple(int(n) for n in line.nodes), start_abscissa=line.start_abscissa,
-                               eccentricity=line.eccentricity, height=line.height, half_gauge=line.half_gauge,
-                               name=line.name))
+        values = dict(nodes=tuple(int(n) for n in line.nodes), start_abscissa=line.start_abscissa,
+                      eccentricity=line.eccentricity, height=line.height, half_gauge=line.half_gauge, name=line.name)
+        if "interpolation" in TRACK_LINE_FIELDS:
+            values["interpolation"] = line.interpolation
+        elif line.interpolation != "hermite":
+            raise ctx.error(f"{sub}[{k}].interpolation", "this version interpolates track lines as beams only",
+                            "'hermite'")
+        lines.append(TrackLine(**values))
     return tuple(lines)
+
+
+def _one_interpolation(ctx: _Context, specs) -> str:
+    """The one interpolation of a program's track lines (its constructor takes one for all)."""
+    kinds = {line.interpolation for line in specs}
+    if len(kinds) > 1:
+        k = next(k for k, line in enumerate(specs) if line.interpolation != specs[0].interpolation)
+        raise ctx.error(f"track_lines[{k}].interpolation", f"{specs[k].interpolation!r} beside "
+                        f"{specs[0].interpolation!r} on track_lines[0]", "one interpolation for all the track lines")
+    return kinds.pop()
 
 
 def span_pairs(spans, start: float) -> list[list[float]] | None:
@@ -300,8 +316,8 @@ def _opensees(ctx: _Context, o: schema.OpenSeesSpec, spec: schema.BridgeSpec, na
     try:
         from trainbridge.external import OpenSeesBridge
 
-        bridge = OpenSeesBridge(str(script), list(lines), name=name, interpolation=o.interpolation, system=o.system,
-                                constraints=o.constraints)
+        bridge = OpenSeesBridge(str(script), list(lines), name=name, interpolation=_one_interpolation(ctx, o.track_lines),
+                                system=o.system, constraints=o.constraints)
     except InputError as err:
         raise _opensees_error(ctx, err, lines) from None
     except SolverError as err:
@@ -354,7 +370,8 @@ def _batch(ctx: _Context, b: schema.BatchSpec, spec: schema.BridgeSpec, name: st
     spans = span_pairs(spec.spans, lines[0].start_abscissa)
     try:
         bridge = BatchBridge(command, node_labels=labels.tolist(), coordinates=coordinates, track_lines=list(lines),
-                             work_dir=work_dir, timeout=b.timeout, name=name, interpolation=b.interpolation,
+                             work_dir=work_dir, timeout=b.timeout, name=name,
+                             interpolation=_one_interpolation(ctx, b.track_lines),
                              env={"TRAINBRIDGE_EXCHANGE": b.exchange}, spans=spans)
     except InputError as err:
         raise ctx.relabel(err, {"command": "command", "timeout": "timeout", "coordinates": "nodes",

@@ -186,6 +186,7 @@ class TranslationalStiffness(Table):
 
 
 NodeIndex = Annotated[StrictInt, Field(ge=0)]
+INTERPOLATIONS = ("hermite", "linear")  # trainbridge.bridge.TRACK_INTERPOLATIONS
 _STRICT = ConfigDict(strict=True, allow_inf_nan=False)
 _SPAN_LENGTH = TypeAdapter(PositiveLength, config=_STRICT)
 _SPAN_END = TypeAdapter(Length, config=_STRICT)
@@ -234,6 +235,9 @@ class DeckTrackLineSpec(Table):
     height: Length = Field(0.0, description="track centre height above the beam axis along local z (m)")
     half_gauge: Q(u.LENGTH, gt=0, le=2.0) = Field(
         0.75, description="half the distance between the rails' contact points b0 (m)")
+    interpolation: Literal[INTERPOLATIONS] = Field(
+        "hermite", description="the deck between the nodes: hermite (the beam's cubic, needs ry and rz at the nodes) "
+                               "or linear (translations and roll linear, for decks without rotations)")
     name: StrictStr = Field("", description="a label")
 
 
@@ -293,7 +297,6 @@ class ModesSpec(Table):
 
 
 OPENSEES_SYSTEMS = ("BandSPD", "UmfPack", "BandGeneral", "ProfileSPD", "SparseSYM")  # external.opensees.SYSTEMS
-INTERPOLATIONS = ("hermite", "linear")
 
 
 class OpenSeesSpec(Table):
@@ -303,8 +306,6 @@ class OpenSeesSpec(Table):
     script: StrictStr = Field(description="the OpenSeesPy script that builds the model when run as __main__")
     track_lines: Annotated[list[DeckTrackLineSpec], Field(min_length=1)] = Field(
         description="the deck track lines by OpenSees node tag")
-    interpolation: Literal[INTERPOLATIONS] = Field(
-        "hermite", description="the deck between the nodes: hermite (cubic in bending, as a beam element) or linear")
     system: Literal[OPENSEES_SYSTEMS] = Field("BandSPD", description="OpenSees' linear system of a pass")
     constraints: Literal["Plain", "Transformation"] = Field(
         "Plain", description="OpenSees' constraint handler: Plain (fix only) or Transformation (equalDOF, rigidLink)")
@@ -337,8 +338,6 @@ class BatchSpec(Table):
     nodes: StrictStr = Field(description="a CSV node,x,y,z of the program's nodes (m), at least every deck node")
     track_lines: Annotated[list[DeckTrackLineSpec], Field(min_length=1)] = Field(
         description="the deck track lines by node label")
-    interpolation: Literal[INTERPOLATIONS] = Field(
-        "hermite", description="the deck between the nodes: hermite (cubic in bending) or linear")
 
 
 class BridgeSpec(Table):
