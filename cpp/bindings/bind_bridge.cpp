@@ -25,11 +25,39 @@ using namespace trainbridge::bridge;
 
 namespace {
 
+// Triplets of an imported global matrix (full DOF numbering); its shape must be (6 n_nodes)^2.
+MatrixTriplets imported_triplets(const std::optional<SparseMatrix>& matrix, Index n_full, const char* what) {
+  MatrixTriplets out;
+  if (!matrix) return out;
+  TB_CHECK_ARG(matrix->rows() == n_full && matrix->cols() == n_full, what, ": expected shape (", n_full, ", ", n_full,
+               ") (6 DOFs per node), got (", matrix->rows(), ", ", matrix->cols(), ")");
+  out.rows.reserve(static_cast<std::size_t>(matrix->nonZeros()));
+  out.cols.reserve(out.rows.capacity());
+  out.values.reserve(out.rows.capacity());
+  for (Index c = 0; c < matrix->outerSize(); ++c)
+    for (SparseMatrix::InnerIterator it(*matrix, c); it; ++it) {
+      out.rows.push_back(static_cast<int>(it.row()));
+      out.cols.push_back(static_cast<int>(it.col()));
+      out.values.push_back(it.value());
+    }
+  return out;
+}
+
+TrackInterpolation interpolation_from_name(const std::string& name) {
+  if (name == "hermite") return TrackInterpolation::hermite;
+  if (name == "linear") return TrackInterpolation::linear;
+  throw InputError(detail::concat("track line interpolation: expected 'hermite' or 'linear', got '", name, "'"));
+}
+
 std::shared_ptr<BridgeModel> build_model(DoubleArray nodes, std::vector<SectionProperties> sections, IntArray elements,
                                          DoubleArray element_up, std::vector<SpringSpec> springs,
                                          std::vector<PointMassSpec> masses, IntArray fixed,
                                          std::vector<TrackLineSpec> track_lines, double rayleigh_mass,
-                                         double rayleigh_stiffness, bool lumped_mass) {
+                                         double rayleigh_stiffness, bool lumped_mass,
+                                         std::optional<SparseMatrix> imported_stiffness,
+                                         std::optional<SparseMatrix> imported_mass,
+                                         std::optional<SparseMatrix> imported_damping,
+                                         std::optional<std::vector<long long>> node_labels) {
   require_shape(nodes, {-1, 3}, "nodes");
   require_shape(elements, {-1, 3}, "elements (node_i, node_j, section)");
   require_shape(element_up, {elements.shape(0), 3}, "element_up");
@@ -51,6 +79,11 @@ std::shared_ptr<BridgeModel> build_model(DoubleArray nodes, std::vector<SectionP
   spec.track_lines = std::move(track_lines);
   spec.damping = {rayleigh_mass, rayleigh_stiffness};
   spec.lumped_mass = lumped_mass;
+  const Index n_full = dofs_per_node * static_cast<Index>(spec.nodes.size());
+  spec.imported_stiffness = imported_triplets(imported_stiffness, n_full, "imported_stiffness");
+  spec.imported_mass = imported_triplets(imported_mass, n_full, "imported_mass");
+  spec.imported_damping = imported_triplets(imported_damping, n_full, "imported_damping");
+  if (node_labels) spec.node_labels = std::move(*node_labels);
   py::gil_scoped_release release;
   return std::make_shared<BridgeModel>(spec);
 }
@@ -143,6 +176,30 @@ py::tuple contact_load_triplets(const BridgeModel& model, IntArray track_line, D
                         py::array_t<double>(n, values.data()));
 }
 
+py::array_t<double> contact_motion_from_histories_impl(const BridgeModel& model, IntArray track_line,
+                                                       DoubleArray position, DoubleArray speed,
+                                                       std::optional<DoubleArray> acceleration, DoubleArray u,
+                                                       DoubleArray v, DoubleArray a) {
+  require_shape(position, {-1, -1}, "position (n_samples, n_contacts)");
+  const py::ssize_t ns = position.shape(0), nc = position.shape(1);
+  require_shape(track_line, {nc}, "track_line (n_contacts,)");
+  require_shape(speed, {ns, nc}, "speed (n_samples, n_contacts)");
+  if (acceleration) require_shape(*acceleration, {ns, nc}, "acceleration (n_samples, n_contacts)");
+  const py::ssize_t nn = static_cast<py::ssize_t>(model.n_nodes());
+  require_shape(u, {ns, nn, 6}, "u (n_samples, n_nodes, 6)");
+  require_shape(v, {ns, nn, 6}, "v (n_samples, n_nodes, 6)");
+  require_shape(a, {ns, nn, 6}, "a (n_samples, n_nodes, 6)");
+  py::array_t<double> motion({ns, nc, py::ssize_t(9)});
+  double* out = motion.mutable_data();
+  const double* acc = acceleration ? acceleration->data() : nullptr;
+  {
+    py::gil_scoped_release release;
+    contact_motion_from_histories(model, ns, nc, track_line.data(), position.data(), speed.data(), acc, u.data(),
+                                  v.data(), a.data(), out);
+  }
+  return motion;
+}
+
 }  // namespace
 
 void bind_bridge(py::module_& m) {
@@ -180,13 +237,32 @@ void bind_bridge(py::module_& m) {
       .def_readwrite("eccentricity", &TrackLineSpec::eccentricity)
       .def_readwrite("height", &TrackLineSpec::height)
       .def_readwrite("half_gauge", &TrackLineSpec::half_gauge)
+      .def_property(
+          "interpolation",
+          [](const TrackLineSpec& self) {
+            return std::string(self.interpolation == TrackInterpolation::hermite ? "hermite" : "linear");
+          },
+          [](TrackLineSpec& self, const std::string& name) { self.interpolation = interpolation_from_name(name); },
+          "'hermite' (beam shape functions, needs ry, rz at the nodes) or 'linear' (chord; no rotations needed)")
       .def_readwrite("name", &TrackLineSpec::name);
 
   py::class_<BridgeModel, std::shared_ptr<BridgeModel>>(m, "BridgeModel")
       .def(py::init(&build_model), py::arg("nodes"), py::arg("sections"), py::arg("elements"), py::arg("element_up"),
            py::arg("springs"), py::arg("masses"), py::arg("fixed"), py::arg("track_lines"), py::arg("rayleigh_mass"),
-           py::arg("rayleigh_stiffness"), py::arg("lumped_mass"),
-           "Assemble from nodes (n,3), elements (e,3: node_i, node_j, section), element_up (e,3), fixed (f,2).")
+           py::arg("rayleigh_stiffness"), py::arg("lumped_mass"), py::arg("imported_stiffness") = py::none(),
+           py::arg("imported_mass") = py::none(), py::arg("imported_damping") = py::none(),
+           py::arg("node_labels") = py::none(),
+           "Assemble from nodes (n,3), elements (e,3: node_i, node_j, section; section -1 is a deck segment: "
+           "geometry only), element_up (e,3), fixed (f,2). imported_*: global matrices (6n, 6n) in the full DOF "
+           "numbering 6*node+component, added before the fixed DOFs are eliminated (damping joins the dashpots); "
+           "node_labels (n,): node numbers used in messages.")
+      .def_property_readonly("node_labels", [](const BridgeModel& self) {
+        std::vector<long long> labels(static_cast<std::size_t>(self.n_nodes()));
+        for (Index k = 0; k < self.n_nodes(); ++k) labels[static_cast<std::size_t>(k)] = self.node_label(static_cast<int>(k));
+        return labels;
+      }, "label of every node (the indices where none were given)")
+      .def_property_readonly("discrete_damping", [](const BridgeModel& self) { return self.discrete_damping(); },
+                             "dashpots and imported damping over the free DOFs (without Rayleigh)")
       .def_property_readonly("n_nodes", &BridgeModel::n_nodes)
       .def_property_readonly("n_free", &BridgeModel::n_free)
       .def_property_readonly("total_mass", &BridgeModel::total_mass)
@@ -272,6 +348,11 @@ void bind_bridge(py::module_& m) {
            "As BridgeIntegrator.run_pass, by modal superposition; moving_masses (n_contacts, 3, 3) adds inertia "
            "moving with the deck on the channels (z, roll, lateral).");
 
+  m.def("contact_motion_from_histories", &contact_motion_from_histories_impl, py::arg("model"), py::arg("track_line"),
+        py::arg("position"), py::arg("speed"), py::arg("acceleration"), py::arg("u"), py::arg("v"), py::arg("a"),
+        "Deck motion (n_samples, n_contacts, 9) under moving contacts from node histories u, v, a (n_samples, "
+        "n_nodes, 6) of a bridge solved elsewhere, exactly as a pass reports it (total time derivatives); fixed "
+        "DOFs read as zero.");
   m.def("contact_load_triplets", &contact_load_triplets, py::arg("model"), py::arg("track_line"), py::arg("position"),
         py::arg("forces"),
         "Nodal loads of wheel forces (n_samples, n_contacts, 4) at positions (n_samples, n_contacts) as triplets "

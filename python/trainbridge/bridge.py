@@ -96,9 +96,19 @@ class Section:
         return s
 
 
+TRACK_INTERPOLATIONS = ("hermite", "linear")
+
+
 @dataclass(frozen=True)
 class TrackLine:
-    """A rail line along a chain of nodes, in the direction of travel."""
+    """A rail line along a chain of nodes, in the direction of travel.
+
+    ``interpolation`` says how the deck motion is interpolated between two track nodes:
+    ``"hermite"`` (the beam's cubic shape functions; needs the rotations ry, rz at the nodes) or
+    ``"linear"`` (translations and roll linear between the nodes, the chord's slope, no curvature
+    within a segment: for imported decks whose nodes have no rotational DOFs, e.g. solid or shell
+    meshes). The wheel loads are distributed by the transpose of the same rule.
+    """
 
     nodes: tuple[int, ...]
     start_abscissa: float = 0.0
@@ -106,6 +116,12 @@ class TrackLine:
     height: float = 0.0
     half_gauge: float = 0.75
     name: str = ""
+    interpolation: str = "hermite"
+
+    def __post_init__(self):
+        if self.interpolation not in TRACK_INTERPOLATIONS:
+            raise InputError(f"track line {self.name!r}: interpolation must be one of {TRACK_INTERPOLATIONS}, "
+                             f"got {self.interpolation!r}")
 
 
 @dataclass(frozen=True)
@@ -307,12 +323,14 @@ class Bridge:
         self._changed()
 
     def add_track_line(self, nodes: Sequence[int], start_abscissa: float | None = None, eccentricity: float = 0.0,
-                       height: float = 0.0, half_gauge: float = 0.75, name: str = "") -> int:
+                       height: float = 0.0, half_gauge: float = 0.75, name: str = "",
+                       interpolation: str = "hermite") -> int:
         """A rail line along a node chain in the direction of travel.
 
         ``start_abscissa`` is the track abscissa s of the first node (default: its x coordinate);
         ``eccentricity`` (+ left) and ``height`` (above the beam axis) place the track centre;
-        ``half_gauge`` is half the distance between the rails' contact points.
+        ``half_gauge`` is half the distance between the rails' contact points; ``interpolation``
+        as in :class:`TrackLine`.
         """
         nodes = [int(n) for n in nodes]
         for n in nodes:
@@ -325,7 +343,7 @@ class Bridge:
         if not (math.isfinite(half_gauge) and half_gauge > 0):
             raise InputError(f"track line {name!r}: half_gauge must be > 0, got {half_gauge}")
         self._track_lines.append(TrackLine(tuple(nodes), float(start_abscissa), float(eccentricity), float(height),
-                                           float(half_gauge), name))
+                                           float(half_gauge), name, interpolation))
         self._changed()
         return len(self._track_lines) - 1
 
@@ -399,7 +417,7 @@ class Bridge:
         for t in self._track_lines:
             s = _core.bridge.TrackLineSpec()
             s.nodes, s.start_abscissa, s.eccentricity = list(t.nodes), t.start_abscissa, t.eccentricity
-            s.height, s.half_gauge, s.name = t.height, t.half_gauge, t.name
+            s.height, s.half_gauge, s.name, s.interpolation = t.height, t.half_gauge, t.name, t.interpolation
             lines.append(s)
         fixed = np.array(sorted(self._fixed), dtype=np.int32).reshape(-1, 2)
         return _core.bridge.BridgeModel(

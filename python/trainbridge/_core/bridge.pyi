@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import scipy.sparse
 import typing
-__all__: list[str] = ['BridgeIntegrator', 'BridgeModel', 'ModalBridgeIntegrator', 'PointMassSpec', 'SectionProperties', 'SpringSpec', 'StiffnessSolver', 'TrackLineSpec', 'check_supported', 'compute_modes', 'contact_load_triplets']
+__all__: list[str] = ['BridgeIntegrator', 'BridgeModel', 'ModalBridgeIntegrator', 'PointMassSpec', 'SectionProperties', 'SpringSpec', 'StiffnessSolver', 'TrackLineSpec', 'check_supported', 'compute_modes', 'contact_load_triplets', 'contact_motion_from_histories']
 class SectionProperties:
     name: str
     def __init__(self) -> None:
@@ -156,6 +156,14 @@ class TrackLineSpec:
     def height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def interpolation(self) -> str:
+        """
+        'hermite' (beam shape functions, needs ry, rz at the nodes) or 'linear' (chord; no rotations needed)
+        """
+    @interpolation.setter
+    def interpolation(self, arg1: str) -> None:
+        ...
+    @property
     def nodes(self) -> list[int]:
         ...
     @nodes.setter
@@ -168,9 +176,9 @@ class TrackLineSpec:
     def start_abscissa(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class BridgeModel:
-    def __init__(self, nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], sections: collections.abc.Sequence[SectionProperties], elements: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], element_up: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], springs: collections.abc.Sequence[SpringSpec], masses: collections.abc.Sequence[PointMassSpec], fixed: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], track_lines: collections.abc.Sequence[TrackLineSpec], rayleigh_mass: typing.SupportsFloat | typing.SupportsIndex, rayleigh_stiffness: typing.SupportsFloat | typing.SupportsIndex, lumped_mass: bool) -> None:
+    def __init__(self, nodes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], sections: collections.abc.Sequence[SectionProperties], elements: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], element_up: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], springs: collections.abc.Sequence[SpringSpec], masses: collections.abc.Sequence[PointMassSpec], fixed: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], track_lines: collections.abc.Sequence[TrackLineSpec], rayleigh_mass: typing.SupportsFloat | typing.SupportsIndex, rayleigh_stiffness: typing.SupportsFloat | typing.SupportsIndex, lumped_mass: bool, imported_stiffness: scipy.sparse.csc_matrix | None = None, imported_mass: scipy.sparse.csc_matrix | None = None, imported_damping: scipy.sparse.csc_matrix | None = None, node_labels: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] | None = None) -> None:
         """
-        Assemble from nodes (n,3), elements (e,3: node_i, node_j, section), element_up (e,3), fixed (f,2).
+        Assemble from nodes (n,3), elements (e,3: node_i, node_j, section; section -1 is a deck segment: geometry only), element_up (e,3), fixed (f,2). imported_*: global matrices (6n, 6n) in the full DOF numbering 6*node+component, added before the fixed DOFs are eliminated (damping joins the dashpots); node_labels (n,): node numbers used in messages.
         """
     def describe_free_dof(self, free: typing.SupportsInt | typing.SupportsIndex) -> str:
         ...
@@ -179,6 +187,11 @@ class BridgeModel:
     @property
     def damping(self) -> scipy.sparse.csc_matrix:
         ...
+    @property
+    def discrete_damping(self) -> scipy.sparse.csc_matrix:
+        """
+        dashpots and imported damping over the free DOFs (without Rayleigh)
+        """
     @property
     def dof_map(self) -> numpy.typing.NDArray[numpy.int32]:
         """
@@ -196,6 +209,11 @@ class BridgeModel:
     @property
     def n_track_lines(self) -> int:
         ...
+    @property
+    def node_labels(self) -> list[int]:
+        """
+        label of every node (the indices where none were given)
+        """
     @property
     def stiffness(self) -> scipy.sparse.csc_matrix:
         ...
@@ -272,4 +290,8 @@ def compute_modes(model: BridgeModel, n_modes: typing.SupportsInt | typing.Suppo
 def contact_load_triplets(model: BridgeModel, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], forces: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
     """
     Nodal loads of wheel forces (n_samples, n_contacts, 4) at positions (n_samples, n_contacts) as triplets (free DOF, sample, value), distributed as in a pass.
+    """
+def contact_motion_from_histories(model: BridgeModel, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], speed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], v: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Deck motion (n_samples, n_contacts, 9) under moving contacts from node histories u, v, a (n_samples, n_nodes, 6) of a bridge solved elsewhere, exactly as a pass reports it (total time derivatives); fixed DOFs read as zero.
     """
