@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import Sequence
 
@@ -132,10 +133,14 @@ class ModalBridge(BridgeSubsystem):
                                  f"expected a trainbridge.bridge.TrackLine of at least 2 nodes, got {line!r}")
             table.node_index(list(nodes), what=f"track line {getattr(line, 'name', '') or k}: node")
         interpolation = _interpolation(table)
+        if interpolation == "linear":  # the Hermite rule would read rotations the table does not have
+            track_lines = [replace(line, interpolation="linear") for line in track_lines]
+        if table.node_labels.dtype.kind not in "iu":
+            raise InputError(f"{table.source}: node labels must be integers for the deck "
+                             f"(got {table.node_labels[0]!r}, ...)")
         from trainbridge.bridge_import import DeckGeometry
 
-        geometry = DeckGeometry(node_labels=table.node_labels, coordinates=table.coordinates,
-                                track_lines=track_lines, interpolation=interpolation)
+        geometry = DeckGeometry(table.node_labels, table.coordinates, track_lines, name=name)
         self = cls.__new__(cls)
         self.bridge = None
         self.table = table
@@ -143,7 +148,7 @@ class ModalBridge(BridgeSubsystem):
         self.newmark = newmark or Newmark()
         self._name = name
         self.geometry = geometry
-        self.interpolation = interpolation
+        self.interpolation = "linear" if any(line.interpolation == "linear" for line in track_lines) else "hermite"
         self._spans = spans
         self._integrators = {}
         model = geometry.model

@@ -54,7 +54,7 @@ def test_imported_box_girder_equals_the_own_modal_bridge(box_girder, box_table_d
     and imported onto the deck skeleton give the pass of ModalBridge(bridge, 10) — the modal path of
     Bridge.run_moving_loads(modes=10) — to round-off, under moving forces and with the moving-mass
     option: 1e-10 of each channel's peak bounds the round trip of ω² through f = √(ω²)/2π and
-    the interpolation summed over other (zero) DOFs of the skeleton."""
+    the interpolation summed over other (zero) DOFs of the skeleton (measured: bit-identical)."""
     path = box_table_dir
     if layout == "nc":
         path = tmp_path / "modes.nc"
@@ -186,3 +186,27 @@ def test_deck_description_with_spans(small_table_dir):
     assert deck.spans == ((0.0, 20.0),) and deck.nodes == (0, 1, 2, 3, 4)
     assert deck.track_offsets == ((1.0,),) * 5
     np.testing.assert_array_equal(deck.frequencies, bridge.frequencies)
+
+
+@pytest.mark.slow
+def test_biggs_sprung_mass_on_translations_only(biggs_tables):
+    """A program that exports translations only (no rotation columns): the deck is interpolated
+    linearly between the 41 nodes (0.625 m apart), and the 1-mode Biggs case still meets the
+    reference within the note's tolerances (validation-cases.md §2a; Biggs 1964, Yang & Yau
+    1997): 1 % on the peak deflection, 3 % on the sprung-mass acceleration — the chord of a half
+    sine over 1/40 of the span differs from it by (π/40)²/8 ≈ 8e-4 of its amplitude, and the
+    contact spring sees the deck position, continuous under either rule (measured: -5e-4 and
+    -1.3e-3)."""
+    bridge, paths = biggs_tables
+    table = read_modes(paths[1])
+    with pytest.warns(tb.TrainbridgeWarning, match=r"no rx .*|no ry or rz"):
+        modal = ModalBridge.from_modes(table.frequencies, table.shapes[:, :, :3], table.damping,
+                                       node_labels=table.node_labels, coordinates=table.coordinates,
+                                       track_lines=[_track(bridge)], name="translations only")
+    assert modal.interpolation == "linear"
+    r = tb.simulate(modal, BIGGS_TRAIN, BIGGS["v"], dt=2e-4, approach=0.0, tail=0.0, record_nodes=[20],
+                    options=tb.ISIOptions(tolerance=1e-8))
+    assert r.iteration.converged
+    ref = sprung_mass_on_beam_reference(**BIGGS, n_modes=1)
+    assert -r.node_displacement[:, 0, 2].min() == pytest.approx(ref.peak("w_mid")[1], rel=1e-2)
+    assert np.abs(r.vehicles[0].a[:, 0]).max() == pytest.approx(abs(ref.peak("z_acc", absolute=True)[1]), rel=3e-2)
