@@ -16,8 +16,6 @@ from references.analytic import biggs_sprung_mass_case, sprung_mass_on_beam_refe
 
 from coupling.coupling_models import biggs_beam
 
-pytest.importorskip("trainbridge.bridge_import", reason="DeckGeometry (the deck skeleton) is not in this tree yet")
-
 
 def _track(bridge: tb.Bridge) -> TrackLine:
     """The bridge's own track line with its nodes given by label (= our node numbers)."""
