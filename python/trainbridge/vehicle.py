@@ -229,8 +229,143 @@ class Vehicle:
             raise InputError(f"{path}: no vehicle '{name}'; defined: {', '.join(vehicles) or 'none'}")
         return cls.from_spec(vehicles[name])
 
+    @classmethod
+    def from_matrices(cls, M, C, K, *, wheelsets: Sequence[Mapping[str, Any]], dof_labels: Sequence[str] | None = None,
+                      static_wheel_loads=None, gravity: float = 9.81, half_contact_distance: float = 0.75,
+                      wheel_radius: float = 0.46, car_body=None, floor_height: float = 0.0,
+                      length: float | None = None, name: str = "vehicle") -> Vehicle:
+        """A vehicle (kind ``"matrices"``) from the linear matrices a multibody program exports.
+
+        ``M, C, K`` ``(n, n)`` [SI] hold every DOF, the rail-following ones included; ``C`` and
+        ``K`` may hold linearised creep terms (``2 f22 / V``…), which makes them valid at the one
+        speed they were linearised for.  ``wheelsets``: per wheelset, front to rear, a dict
+        ``{"offset": m behind the leading end, "z": dof, "roll": dof or None, "y": dof or None}``
+        (a dof is an index or a label): ``z`` (required) is the wheelset's vertical DOF at the
+        track centre, ``roll`` its roll, ``y`` a lateral DOF at the contact points; each follows
+        the rail (excitation channels z, theta, y) and is eliminated, and the wheel forces are its
+        reactions (``docs/conventions.md``, "Vehicles from matrices").  ``static_wheel_loads``
+        ``(n_wheelsets, 2)`` [P_left, P_right] (N), or ``None``: from ``gravity`` acting on the
+        mass that a uniform rise of the rail lifts.  ``car_body``: the car-body DOFs for floor
+        accelerations, a dict with keys among ``"Y", "Z", "U", "V", "W"`` (or a sequence of five,
+        ``None`` where absent), or ``None``.  ``length`` defaults to the first axle's overhang
+        repeated behind the last.  The mass coupling of an independent DOF to a rail-following one
+        must be zero (the wheel forces have no acceleration map).
+        """
+        who = f"vehicle '{name}' (from matrices)"
+        mats = []
+        for key, value in (("M", M), ("C", C), ("K", K)):
+            try:
+                a = np.array(value, dtype=float)
+            except (TypeError, ValueError):
+                raise InputError(f"{who}: {key} must be a numeric (n, n) array, got {type(value).__name__}") from None
+            if a.ndim != 2:
+                raise InputError(f"{who}: {key}: expected a 2-D (n, n) array, got shape {a.shape}")
+            mats.append(np.ascontiguousarray(a))
+        n = mats[0].shape[0]
+        if dof_labels is None:
+            labels = [f"dof_{i}" for i in range(n)]
+        else:
+            labels = [str(lab) for lab in dof_labels]
+            if len(labels) != n:
+                raise InputError(f"{who}: dof_labels: expected {n} labels (rows of M), got {len(labels)}")
+        index_of = {lab: i for i, lab in enumerate(labels)}
+
+        def dof(value, where: str, optional: bool) -> int:
+            if value is None:
+                if optional:
+                    return -1
+                raise InputError(f"{who}: {where}: required (a DOF index or label)")
+            if isinstance(value, str):
+                if value not in index_of:
+                    raise InputError(f"{who}: {where}: no DOF labelled '{value}'; labels: {', '.join(labels)}")
+                return index_of[value]
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+                raise InputError(f"{who}: {where}: expected a DOF index or label, got {value!r}")
+            if not 0 <= int(value) < n:
+                raise InputError(f"{who}: {where}: DOF {int(value)} out of range: expected 0 .. {n - 1}")
+            return int(value)
+
+        if isinstance(wheelsets, Mapping) or not isinstance(wheelsets, Sequence) or len(wheelsets) == 0:
+            raise InputError(f"{who}: wheelsets: expected a non-empty list of dicts "
+                             f"{{'offset', 'z', 'roll', 'y'}}, got {wheelsets!r}")
+        offsets, z, roll, y = [], [], [], []
+        for w, ws in enumerate(wheelsets):
+            where = f"wheelsets[{w}]"
+            if not isinstance(ws, Mapping):
+                raise InputError(f"{who}: {where}: expected a dict with keys offset, z, roll, y; got {ws!r}")
+            unknown = set(ws) - {"offset", "z", "roll", "y"}
+            if unknown:
+                raise InputError(f"{who}: {where}: unknown key(s) {sorted(unknown)}; expected offset, z, roll, y")
+            if "offset" not in ws or not _is_number(ws["offset"]) or not math.isfinite(ws["offset"]):
+                raise InputError(f"{who}: {where}.offset: expected a finite number [m], got {ws.get('offset')!r}")
+            offsets.append(float(ws["offset"]))
+            z.append(dof(ws.get("z"), f"{where}.z", optional=False))
+            roll.append(dof(ws.get("roll"), f"{where}.roll", optional=True))
+            y.append(dof(ws.get("y"), f"{where}.y", optional=True))
+        components = ("Y", "Z", "U", "V", "W")
+        if car_body is None:
+            body = [-1] * 5
+        elif isinstance(car_body, Mapping):
+            unknown = set(car_body) - set(components)
+            if unknown:
+                raise InputError(f"{who}: car_body: unknown key(s) {sorted(unknown)}; expected among Y, Z, U, V, W")
+            body = [dof(car_body.get(c), f"car_body.{c}", optional=True) for c in components]
+        else:
+            if isinstance(car_body, str) or len(car_body) != 5:
+                raise InputError(f"{who}: car_body: expected a dict or 5 DOFs (Y, Z, U, V, W), got {car_body!r}")
+            body = [dof(v, f"car_body.{c}", optional=True) for c, v in zip(components, car_body)]
+        loads = None
+        if static_wheel_loads is not None:
+            loads = np.array(static_wheel_loads, dtype=float)
+            if loads.shape != (len(offsets), 2):
+                raise InputError(f"{who}: static_wheel_loads: expected shape ({len(offsets)}, 2) "
+                                 f"(n_wheelsets x [P_left, P_right]), got {loads.shape}")
+            if not np.all(np.isfinite(loads)) or np.any(loads < 0):
+                w, side = np.argwhere(~(loads >= 0))[0]
+                raise InputError(f"{who}: static_wheel_loads[{w}, {side}]: expected a finite load >= 0 N, "
+                                 f"got {loads[w, side]}")
+        for key, value in (("gravity", gravity), ("half_contact_distance", half_contact_distance),
+                           ("wheel_radius", wheel_radius), ("floor_height", floor_height)):
+            if not _is_number(value):
+                raise InputError(f"{who}: {key}: expected a number, got {value!r}")
+        if length is None:
+            length = max(offsets) + min(offsets)
+        elif not _is_number(length):
+            raise InputError(f"{who}: length: expected a number [m], got {length!r}")
+        model = _cv.vehicle_from_matrices(
+            name=str(name), M=mats[0], C=mats[1], K=mats[2], dof_labels=labels, offsets=offsets, z=z, roll=roll, y=y,
+            static_wheel_loads=loads, gravity=float(gravity), half_contact_distance=float(half_contact_distance),
+            wheel_radius=float(wheel_radius), length=float(length), car_body=body, floor_height=float(floor_height))
+        self = cls.__new__(cls)
+        self._kind = "matrices"
+        self._model = model
+        self._parameters = {}
+        self._given = {}
+        self.description = "from matrices"
+        self.sources = ()
+        self.assumed = {}
+        self._integrators = {}
+        return self
+
+    def full_matrices(self, speed: float = 0.0) -> dict[str, Any]:
+        """The matrices before the rail-following DOFs are eliminated, as :meth:`from_matrices`
+        takes them: a dict with ``M, C, K`` ``(n, n)``, ``dof_labels``, ``wheelsets`` (the
+        argument of :meth:`from_matrices`, DOFs as indices), ``car_body`` (dict) and ``speed``.
+        A model with wheel-rail creep has its creep damping ``2 f22 / V`` at ``speed`` (> 0) in
+        ``C``, acting against a massless rail-lateral DOF ``<wheelset>.rail_Y`` per wheelset."""
+        f = self._model.full_matrices(float(speed))
+        offsets = self.wheelset_offsets
+        wheelsets = [{"offset": float(offsets[w]), "z": int(d[0]), "roll": None if d[1] < 0 else int(d[1]),
+                      "y": None if d[2] < 0 else int(d[2])} for w, d in enumerate(f["rail_dofs"])]
+        car_body = {c: int(i) for c, i in zip(("Y", "Z", "U", "V", "W"), f["car_body"]) if i >= 0}
+        return {"M": f["M"], "C": f["C"], "K": f["K"], "dof_labels": list(f["dof_labels"]), "wheelsets": wheelsets,
+                "car_body": car_body or None, "speed": f["speed"]}
+
     def with_parameters(self, name: str | None = None, **changes) -> Vehicle:
         """A copy with some parameters changed (e.g. damping for a sensitivity study)."""
+        if self._kind == "matrices":
+            raise InputError(f"vehicle '{self.name}' was built from matrices (kind 'matrices'): it has no parameters "
+                             f"to change; build a new one with Vehicle.from_matrices")
         params = dict(self._given)
         params.update(changes)
         return Vehicle(self._kind, params, name=self.name if name is None else name,
@@ -254,7 +389,7 @@ class Vehicle:
 
     @property
     def parameters(self) -> dict[str, Any]:
-        """Every parameter of the model (given or default)."""
+        """Every parameter of the model (given or default); empty for a vehicle from matrices."""
         return dict(self._parameters)
 
     @property
@@ -369,7 +504,8 @@ class Vehicle:
         if keep.size == 0:
             return np.zeros(0), shapes
         K, M = self.K[np.ix_(keep, keep)], self.M[np.ix_(keep, keep)]
-        lam, vec = scipy.linalg.eigh(K, M)
+        # A K from matrices may be unsymmetric (linearised creep): the modes of its symmetric part.
+        lam, vec = scipy.linalg.eigh(0.5 * (K + K.T), M)
         lam = np.where(lam < 1e-9 * max(lam.max(), 1.0), 0.0, lam)
         shapes[keep, :] = vec
         return np.sqrt(lam) / (2.0 * math.pi), shapes
@@ -381,7 +517,7 @@ class Vehicle:
     def mode_table(self, wheelsets: str = "fixed") -> list[tuple[float, str]]:
         """``(frequency_hz, dominant DOF label)`` per mode, by kinetic-energy share."""
         f, shapes = self.modes(wheelsets)
-        energy = shapes**2 * np.diag(self.M)[:, None]
+        energy = shapes * (self.M @ shapes)  # M is full for a vehicle from matrices
         return [(float(fi), self.dof_labels[int(np.argmax(energy[:, k]))]) for k, fi in enumerate(f)]
 
     # --- linear stability ---------------------------------------------------------------------
@@ -392,8 +528,7 @@ class Vehicle:
         n = self.n_dofs
         if n == 0:
             return np.zeros(0, complex)
-        Minv = np.diag(1.0 / np.diag(M))
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-scipy.linalg.solve(M, K), -scipy.linalg.solve(M, C)]])
         lam = np.linalg.eigvals(A)
         return lam[np.argsort(-lam.real)]
 
