@@ -208,3 +208,15 @@ def test_biggs_sprung_mass_on_translations_only(biggs_tables):
     ref = sprung_mass_on_beam_reference(**BIGGS, n_modes=1)
     assert -r.node_displacement[:, 0, 2].min() == pytest.approx(ref.peak("w_mid")[1], rel=1e-2)
     assert np.abs(r.vehicles[0].a[:, 0]).max() == pytest.approx(abs(ref.peak("z_acc", absolute=True)[1]), rel=3e-2)
+
+
+def test_own_modal_bridge_bad_input():
+    from modal.conftest import small_girder
+
+    bridge = small_girder()
+    with pytest.raises(tb.InputError, match=r"ModalBridge: n_modes must be a positive integer, got 0"):
+        ModalBridge(bridge, 0)
+    with pytest.raises(tb.InputError, match=r"number of modes must be < the number of free DOFs"):
+        ModalBridge(bridge, 1000)
+    with pytest.raises(tb.InputError, match=r"ModalBridge: expected a trainbridge.Bridge, got str"):
+        ModalBridge("girder.csv", 3)
