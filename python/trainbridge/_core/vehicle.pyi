@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CarParameters', 'MovingForceParameters', 'SprungMassParameters', 'TwoAxleCarParameters', 'VehicleIntegrator', 'VehicleModel', 'WheelsetParameters', 'four_axle_car', 'moving_forces', 'run_train', 'run_train_on_track', 'single_wheelset', 'six_axle_car', 'sprung_masses', 'two_axle_car']
+__all__: list[str] = ['CarParameters', 'MovingForceParameters', 'SprungMassParameters', 'TwoAxleCarParameters', 'VehicleIntegrator', 'VehicleModel', 'WheelsetParameters', 'four_axle_car', 'moving_forces', 'run_train', 'run_train_on_track', 'single_wheelset', 'six_axle_car', 'sprung_masses', 'two_axle_car', 'vehicle_from_matrices']
 class CarParameters:
     """
     Parameters of a 4- or 6-axle car (see car_models.hpp).
@@ -529,6 +529,10 @@ class VehicleModel:
     """
     Immutable vehicle: constant matrices and wheel-rail maps.
     """
+    def full_matrices(self, speed: typing.SupportsFloat | typing.SupportsIndex) -> dict:
+        """
+        The matrices before the rail-following DOFs are eliminated, at a speed (the creep damping 2 f22 / V acts against a massless rail-lateral DOF per wheelset): a dict with M, C, K (n, n), dof_labels, rail_dofs (per wheelset [z, roll, y] indices, -1 absent) and car_body ([Y, Z, U, V, W] indices, -1 absent).
+        """
     def speed_terms(self, speed: typing.SupportsFloat | typing.SupportsIndex) -> dict:
         """
         Speed-dependent terms as a dict: C, K (n, n) with creep; X (n, 9 n_wheelsets) and X_yaw (n, n_wheelsets) forcing maps; F_u, F_v (4 n_wheelsets, n), F_e (4 n_wheelsets, 9 n_wheelsets), F_yaw (4 n_wheelsets, n_wheelsets) wheel-force maps and P0 (4 n_wheelsets,) static forces.
@@ -652,4 +656,8 @@ def sprung_masses(p: SprungMassParameters) -> VehicleModel:
 def two_axle_car(p: TwoAxleCarParameters) -> VehicleModel:
     """
     Two-axle half car: bounce and pitch.
+    """
+def vehicle_from_matrices(name: str, M: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], C: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], K: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], dof_labels: collections.abc.Sequence[str], offsets: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], z: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], roll: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], y: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], static_wheel_loads: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None, gravity: typing.SupportsFloat | typing.SupportsIndex, half_contact_distance: typing.SupportsFloat | typing.SupportsIndex, wheel_radius: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, car_body: typing.Annotated[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], "FixedSize(5)"], floor_height: typing.SupportsFloat | typing.SupportsIndex) -> VehicleModel:
+    """
+    A vehicle (kind 'matrices') from full M, C, K (n, n); per wheelset its offset and the 0-based DOF indices that follow the rail (z required; roll, y -1 when absent); static_wheel_loads (n_wheelsets, 2) or None (from gravity); car_body: [Y, Z, U, V, W] DOF indices (-1 absent).
     """
