@@ -205,11 +205,19 @@ class Bridge:
         self._track_lines: list[TrackLine] = []
         self._damping: tuple | None = None
         self.lumped_mass = False
+        # set by from_matrices: the other program's matrices (full DOF numbering) and node labels
+        self._imported: dict | None = None
+        self._node_labels: np.ndarray | None = None
         self._model = None
         self._modes_cache: dict[int, Modes] = {}
         self._integrators: dict[tuple, object] = {}
 
     # ------------------------------------------------------------------ building
+    def _check_editable(self, what: str) -> None:
+        if self._imported is not None:
+            raise InputError(f"bridge {self.name!r} was imported by Bridge.from_matrices: {what} cannot change "
+                             f"it (its structure is the imported matrices); build a new one with from_matrices")
+
     def _changed(self):
         self._model = None
         self._modes_cache.clear()
@@ -229,6 +237,7 @@ class Bridge:
 
     def add_nodes(self, coordinates) -> np.ndarray:
         """Add many nodes at once from an (n, 3) array; returns their indices."""
+        self._check_editable("add_node")
         xyz = np.asarray(coordinates, dtype=float)
         if xyz.ndim != 2 or xyz.shape[1] != 3:
             raise InputError(f"node coordinates: expected shape (n, 3), got {xyz.shape}")
@@ -255,6 +264,7 @@ class Bridge:
 
     def add_beams(self, connectivity, section: Section, up: Sequence[float] | None = None) -> np.ndarray:
         """Add many elements of one section from an (e, 2) array of node pairs."""
+        self._check_editable("add_beam")
         conn = np.asarray(connectivity)
         if conn.ndim != 2 or conn.shape[1] != 2:
             raise InputError(f"beam connectivity: expected shape (e, 2), got {conn.shape}")
@@ -294,6 +304,7 @@ class Bridge:
 
         ``stiffness``/``damping``: six values (ux..rz) or a dict such as ``{"uz": 2e9}``.
         """
+        self._check_editable("add_spring")
         self._check_node(node_i, "spring")
         if node_j is not None:
             self._check_node(node_j, "spring")
@@ -305,6 +316,7 @@ class Bridge:
 
     def add_mass(self, node: int, mass: float, rotary_inertia: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
         """Lumped mass [kg] with rotary inertias about global X, Y, Z [kg m²] at a node."""
+        self._check_editable("add_mass")
         self._check_node(node, "point mass")
         ri = np.asarray(rotary_inertia, dtype=float)
         if not (math.isfinite(mass) and mass >= 0) or ri.shape != (3,) or np.any(~np.isfinite(ri)) or np.any(ri < 0):
@@ -314,6 +326,7 @@ class Bridge:
 
     def fix(self, node: int, dofs: str | Iterable[str] = "all") -> None:
         """Fix DOFs of a node: ``"all"``, one name (``"uz"``) or several (``["uy", "uz", "rx"]``)."""
+        self._check_editable("fix")
         self._check_node(node, "fix")
         names = DOF_NAMES if dofs == "all" else ([dofs] if isinstance(dofs, str) else list(dofs))
         for name in names:
@@ -332,6 +345,7 @@ class Bridge:
         ``half_gauge`` is half the distance between the rails' contact points; ``interpolation``
         as in :class:`TrackLine`.
         """
+        self._check_editable("add_track_line")
         nodes = [int(n) for n in nodes]
         for n in nodes:
             self._check_node(n, f"track line {name or len(self._track_lines)}")
@@ -424,7 +438,8 @@ class Bridge:
             nodes=self._coordinates(), sections=[s._to_core() for s in self._sections],
             elements=np.concatenate(self._elements), element_up=np.concatenate(self._element_up),
             springs=springs, masses=masses, fixed=fixed, track_lines=lines,
-            rayleigh_mass=rayleigh_mass, rayleigh_stiffness=rayleigh_stiffness, lumped_mass=self.lumped_mass)
+            rayleigh_mass=rayleigh_mass, rayleigh_stiffness=rayleigh_stiffness, lumped_mass=self.lumped_mass,
+            **(self._imported or {}))
 
     @property
     def model(self):
@@ -460,6 +475,37 @@ class Bridge:
 
     def damping_matrix(self):
         return self.model.damping
+
+    @property
+    def node_labels(self) -> np.ndarray:
+        """The node label of every node index: the other program's node numbers for a bridge from
+        :meth:`from_matrices`, else the indices themselves."""
+        if self._node_labels is not None:
+            return self._node_labels.copy()
+        return np.arange(self.n_nodes)
+
+    def node_index(self, label: int) -> int:
+        """The node index (as in ``record_nodes``, ``reaction_nodes``) of a node label."""
+        labels = self.node_labels
+        hit = np.flatnonzero(labels == label) if isinstance(label, (int, np.integer)) else []
+        if len(hit) != 1:
+            raise InputError(f"bridge {self.name!r}: node {label!r} is not a node label of the model")
+        return int(hit[0])
+
+    def equation_map(self) -> np.ndarray:
+        """``(n_free, 2)`` int64: (node label, component 0..5 = ux..rz) of every free DOF, in the order of
+        :meth:`stiffness_matrix`, :meth:`mass_matrix` and :meth:`damping_matrix`.
+
+        With these, our own model exports as another program's equations:
+        ``Bridge.from_matrices(b.stiffness_matrix(), b.mass_matrix(), b.damping_matrix(),
+        dofs=b.equation_map(), nodes=..., node_labels=b.node_labels, ...)`` rebuilds it (fixed DOFs
+        are absent from the equations, hence held at zero).
+        """
+        dof_map = np.asarray(self.model.dof_map)
+        full = np.empty(self.model.n_free, dtype=np.int64)
+        free = dof_map >= 0
+        full[dof_map[free]] = np.flatnonzero(free)
+        return np.column_stack([self.node_labels[full // 6], full % 6]).astype(np.int64)
 
     def free_dof(self, node: int, dof: str) -> int:
         """Free DOF number of a node's DOF, -1 if it is fixed."""
@@ -683,6 +729,39 @@ class Bridge:
                                      track_line=track_line, **kwargs)
 
     # ------------------------------------------------------------------ generator
+    @classmethod
+    def from_matrices(cls, K, M, C=None, *, dofs, nodes, track_lines: Sequence[TrackLine], node_labels=None,
+                      fixed: Iterable[tuple[int, int]] = (), damping=None, name: str = "imported") -> "Bridge":
+        """A bridge from the global matrices of another FE program.
+
+        - ``K``, ``M``, ``C`` (optional): square scipy.sparse matrices or arrays over the other
+          program's ``n_eq`` equations; ``dofs`` ``(n_eq, 2)`` int: (node label, component 0..5 =
+          ux..rz, global axes) of each equation; ``nodes`` ``(n, 3)`` coordinates [m] and
+          ``node_labels`` ``(n,)`` their labels (default 0..n-1).
+        - DOFs no equation names are absent: held at zero. ``fixed``: (label, component) pairs of
+          equations to eliminate as supports (their reactions are available); constraints kept in
+          the matrices (penalty springs, unit rows) need nothing.
+        - ``track_lines``: :class:`TrackLine` objects with nodes by label (consecutive track nodes are
+          joined by deck segments, geometry only); ``interpolation="linear"`` for decks without
+          rotational DOFs.
+        - ``damping``: None (``C`` as given, or undamped), a ratio (Rayleigh at the first two
+          vertical modes), two (frequency [Hz], ratio) pairs, or ``{"mass_coefficient": a_m,
+          "stiffness_coefficient": a_k}``; with both ``C`` and a rule, ``C`` is added to the Rayleigh
+          matrix.
+
+        Every problem is an InputError naming the matrix, row/column and value: shapes vs ``dofs``,
+        repeated or unknown (node, component), non-finite or asymmetric entries (beyond 1e-9 of the
+        largest), no mass on a deck DOF the wheels load, a stiffness that is not positive definite
+        on the free DOFs (a mechanism, named by node label). The bridge then works as any other
+        (modes, passes, static loads, simulate, the coupled solver); the builder methods refuse to
+        change it. Node indices (``record_nodes``) follow ``nodes``; :attr:`node_labels` and
+        :meth:`node_index` translate.
+        """
+        from trainbridge.bridge_import import bridge_from_matrices
+
+        return bridge_from_matrices(cls, K, M, C, dofs=dofs, nodes=nodes, track_lines=track_lines,
+                                    node_labels=node_labels, fixed=fixed, damping=damping, name=name)
+
     @classmethod
     def girder(cls, spans: Sequence[float], elements_per_span: int = 20, section: Section | None = None,
                continuous: bool = False, bearing_stiffness: dict | None = None,

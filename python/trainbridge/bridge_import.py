@@ -19,7 +19,7 @@ import numpy as np
 
 from trainbridge import _core
 from trainbridge.bridge import TrackLine, contact_inputs
-from trainbridge.errors import InputError
+from trainbridge.errors import InputError, SolverError
 
 
 def checked_labels(node_labels, n_nodes: int, what: str = "node_labels") -> np.ndarray:
@@ -284,6 +284,176 @@ class DeckGeometry:
 
     def __repr__(self) -> str:
         return f"DeckGeometry({self.name!r}, nodes={self.n_nodes}, track_lines={self.n_track_lines})"
+
+
+# ---------------------------------------------------------------------- Bridge.from_matrices
+_SYMMETRY_TOLERANCE = 1e-9  # relative to the largest entry: exported matrices carry ~1e-15 noise, an
+# asymmetric formulation (a follower load, a typo in a file) is far above it
+
+
+def _square_sparse(matrix, n_eq: int, what: str):
+    import scipy.sparse as sparse
+
+    if matrix is None:
+        return None
+    if sparse.issparse(matrix):
+        a = sparse.csr_matrix(matrix, dtype=float)
+    else:
+        dense = np.asarray(matrix)
+        if dense.dtype == object or not (np.issubdtype(dense.dtype, np.number) or dense.dtype == bool):
+            raise InputError(f"{what}: expected a scipy.sparse matrix or a numeric array, got {type(matrix).__name__}")
+        a = sparse.csr_matrix(dense.astype(float))
+    if a.shape != (n_eq, n_eq):
+        raise InputError(f"{what}: expected a square matrix of size {n_eq} (one row per row of dofs), got shape {a.shape}")
+    a.sum_duplicates()
+    return a
+
+
+def _equation_name(labels, dofs, eq) -> str:
+    from trainbridge.bridge import DOF_NAMES
+
+    return f"node {int(dofs[eq, 0])} {DOF_NAMES[int(dofs[eq, 1])]}"
+
+
+def _check_matrix(a, what: str, dofs) -> None:
+    coo = a.tocoo()
+    bad = ~np.isfinite(coo.data)
+    if bad.any():
+        k = int(np.argmax(bad))
+        r, c = int(coo.row[k]), int(coo.col[k])
+        raise InputError(f"{what}: entry (row {r}, col {c}) ({_equation_name(None, dofs, r)}, "
+                         f"{_equation_name(None, dofs, c)}) is not finite: {coo.data[k]}")
+    peak = np.abs(coo.data).max() if coo.nnz else 0.0
+    diff = (a - a.T).tocoo()
+    if diff.nnz and peak > 0:
+        k = int(np.argmax(np.abs(diff.data)))
+        if abs(diff.data[k]) > _SYMMETRY_TOLERANCE * peak:
+            r, c = int(diff.row[k]), int(diff.col[k])
+            raise InputError(f"{what} is not symmetric: entry (row {r}, col {c}) = {a[r, c]:.6g} but (row {c}, col {r}) "
+                             f"= {a[c, r]:.6g} ({_equation_name(None, dofs, r)}, {_equation_name(None, dofs, c)}); the "
+                             f"difference is {abs(diff.data[k]) / peak:.2g} of the largest entry, more than "
+                             f"{_SYMMETRY_TOLERANCE:g}")
+
+
+def _damping_rule(bridge, damping) -> None:
+    if damping is None:
+        return
+    if isinstance(damping, dict):
+        unknown = set(damping) - {"mass_coefficient", "stiffness_coefficient"}
+        if unknown:
+            raise InputError(f"damping: unknown keys {sorted(unknown)}; expected 'mass_coefficient' and/or "
+                             f"'stiffness_coefficient'")
+        bridge.set_rayleigh_damping(mass_coefficient=float(damping.get("mass_coefficient", 0.0)),
+                                    stiffness_coefficient=float(damping.get("stiffness_coefficient", 0.0)))
+    elif isinstance(damping, (int, float, np.floating)) and not isinstance(damping, bool):
+        bridge.set_rayleigh_damping(ratio=float(damping))
+    else:
+        try:
+            (f1, z1), (f2, z2) = damping
+        except (TypeError, ValueError):
+            raise InputError(f"damping: expected None, a ratio, two (frequency, ratio) pairs or a dict of "
+                             f"Rayleigh coefficients, got {damping!r}") from None
+        bridge.set_rayleigh_damping((float(f1), float(z1)), (float(f2), float(z2)))
+
+
+def bridge_from_matrices(cls, K, M, C=None, *, dofs, nodes, track_lines, node_labels=None, fixed=(), damping=None,
+                         name: str = "imported"):
+    """The body of :meth:`trainbridge.Bridge.from_matrices` (see there)."""
+    import scipy.sparse as sparse
+
+    from trainbridge.bridge import DOF_NAMES
+
+    xyz = checked_coordinates(nodes, "from_matrices nodes")
+    n = len(xyz)
+    labels = checked_labels(np.arange(n) if node_labels is None else node_labels, n, "from_matrices node_labels")
+    index = label_index(labels)
+    dofs = np.asarray(dofs)
+    if dofs.ndim != 2 or dofs.shape[1] != 2:
+        raise InputError(f"dofs: expected shape (n_eq, 2) (node label, component 0..5), got {dofs.shape}")
+    if dofs.size and not np.issubdtype(dofs.dtype, np.integer):
+        raise InputError(f"dofs: expected integers (node label, component), got dtype {dofs.dtype}")
+    n_eq = len(dofs)
+    if n_eq == 0:
+        raise InputError("dofs: no equations")
+    bad = np.flatnonzero((dofs[:, 1] < 0) | (dofs[:, 1] > 5))
+    if bad.size:
+        raise InputError(f"dofs row {bad[0]}: component must be 0..5 (ux..rz), got {int(dofs[bad[0], 1])}")
+    unknown = [k for k, label in enumerate(dofs[:, 0]) if int(label) not in index]
+    if unknown:
+        raise InputError(f"dofs row {unknown[0]}: node {int(dofs[unknown[0], 0])} is not in node_labels")
+    node_of_eq = np.array([index[int(label)] for label in dofs[:, 0]], dtype=np.int64)
+    full_of_eq = 6 * node_of_eq + dofs[:, 1].astype(np.int64)
+    unique, first, counts = np.unique(full_of_eq, return_index=True, return_counts=True)
+    if np.any(counts > 1):
+        repeated = unique[np.argmax(counts > 1)]
+        rows = np.flatnonzero(full_of_eq == repeated)[:2]
+        raise InputError(f"dofs rows {rows[0]} and {rows[1]} both name {_equation_name(None, dofs, rows[0])}")
+    matrices = {}
+    for key, matrix in (("K", K), ("M", M), ("C", C)):
+        a = _square_sparse(matrix, n_eq, key)
+        if a is not None:
+            _check_matrix(a, key, dofs)
+        matrices[key] = a
+    if matrices["K"] is None or matrices["M"] is None:
+        raise InputError("from_matrices: K and M are required")
+
+    eq_of_full = np.full(6 * n, -1, dtype=np.int64)
+    eq_of_full[full_of_eq] = np.arange(n_eq)
+    fixed_full = set(np.flatnonzero(eq_of_full < 0).tolist())  # DOFs no equation names: held at zero
+    fixed_pairs = np.asarray(list(fixed), dtype=object).reshape(-1, 2) if len(fixed) else np.zeros((0, 2))
+    for k, (label, comp) in enumerate(fixed_pairs):
+        try:
+            full = 6 * index[int(label)] + int(comp)
+            ok = 0 <= int(comp) <= 5 and eq_of_full[full] >= 0
+        except (KeyError, TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise InputError(f"fixed row {k}: ({label!r}, {comp!r}) is not an equation of the matrices "
+                             f"(expected a (node label, component 0..5) pair listed in dofs)")
+        fixed_full.add(full)
+
+    by_index = track_lines_by_index(track_lines, index, "from_matrices track line")
+    if not by_index:
+        raise InputError("from_matrices: needs at least one track line")
+    mass_diagonal = matrices["M"].diagonal()
+    for k, line in enumerate(by_index):
+        label = repr(line.name) if line.name else str(k)
+        components = (1, 2, 3) + ((4, 5) if line.interpolation == "hermite" else ())
+        for node in dict.fromkeys(line.nodes):
+            eqs = eq_of_full[6 * node + np.arange(6)]
+            if line.interpolation == "hermite" and np.all(eqs[3:] < 0) and np.any(eqs[:3] >= 0):
+                raise InputError(f"track line {label}: node {labels[node]} has no rotational equations, but "
+                                 f"interpolation='hermite' needs ry and rz at the deck nodes; give the track line "
+                                 f"interpolation='linear'")
+            for comp in components:
+                eq = eqs[comp]
+                if eq >= 0 and 6 * node + comp not in fixed_full and not mass_diagonal[eq] > 0:
+                    raise InputError(f"M: missing mass: the diagonal at row {eq} (node {labels[node]} "
+                                     f"{DOF_NAMES[comp]}, a deck DOF the wheels load) is {mass_diagonal[eq]:g}, "
+                                     f"expected > 0")
+
+    def to_full(a):
+        if a is None:
+            return None
+        coo = a.tocoo()
+        return sparse.csc_matrix((coo.data, (full_of_eq[coo.row], full_of_eq[coo.col])), shape=(6 * n, 6 * n))
+
+    bridge = cls(name)
+    bridge._nodes = [xyz]
+    pairs = deck_segments(by_index, xyz)
+    bridge._elements = [np.column_stack([pairs, np.full(len(pairs), -1, np.int32)]).astype(np.int32)]
+    bridge._element_up = [np.zeros((len(pairs), 3))]
+    bridge._fixed = {(d // 6, d % 6) for d in fixed_full}
+    bridge._track_lines = by_index
+    bridge._node_labels = labels
+    bridge._imported = {"imported_stiffness": to_full(matrices["K"]), "imported_mass": to_full(matrices["M"]),
+                        "imported_damping": to_full(matrices["C"]), "node_labels": labels.tolist()}
+    _damping_rule(bridge, damping)
+    try:
+        bridge.model  # assembles and checks for a mechanism now, not at the first pass
+    except SolverError as err:
+        raise InputError(f"from_matrices {name!r}: K is not positive definite on the free DOFs: {err}") from err
+    return bridge
 
 
 __all__ = ["DeckGeometry", "NodalLoads"]

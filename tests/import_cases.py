@@ -1,0 +1,30 @@
+"""Shared cases of the imported-bridge tests (tests/bridge/test_deck_geometry.py,
+tests/bridge/test_from_matrices.py): the 3 x 32 m box girder of
+examples/scenarios/box_girder_ice3.toml and two moving wheelsets."""
+
+import numpy as np
+
+from trainbridge.bridge import Bridge, Section
+
+# The 32 m PC box of examples/scenarios/box_girder_ice3.toml (with its superimposed dead load)
+BOX = Section(E=34.5e9, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.65, rho=2500.0, added_mass=12e3,
+              added_polar_inertia=75e3, name="32 m PC box")
+ECCENTRICITY, HEIGHT, HALF_GAUGE = 2.5, 1.64, 0.75
+LABEL_OFFSET = 1000  # the "other program" numbers its nodes from 1000
+
+
+def box_girder(elements_per_span=10, damping=0.02):
+    return Bridge.girder([32.0, 32.0, 32.0], elements_per_span=elements_per_span, section=BOX,
+                         track_eccentricity=ECCENTRICITY, track_height=HEIGHT, half_gauge=HALF_GAUGE, damping=damping)
+
+
+def moving_wheelsets(dt, speed=83.0, tail=0.2):
+    """Two wheelsets with unequal rail loads and lateral forces, so every channel is excited."""
+    offsets = np.array([0.0, 17.5])
+    ns = int(round((96.0 + offsets[-1]) / speed / dt + tail / dt)) + 1
+    t = np.arange(ns) * dt
+    position = speed * t[:, None] - offsets
+    forces = np.empty((ns, 2, 4))
+    forces[...] = [80e3, 60e3, 6e3, 4e3]
+    forces[:, :, 2] *= np.sin(2 * np.pi * 1.3 * t)[:, None]  # a lateral force that changes sign
+    return position, np.full_like(position, speed), forces
