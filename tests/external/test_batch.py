@@ -158,7 +158,7 @@ def test_bad_construction(girder_model, tmp_path):
     with pytest.raises(InputError, match=r"timeout must be a positive number"):
         batch_bridge(girder_model, tmp_path, "true", timeout=0)
     line = track_line(girder_model, ELEMENTS)
-    with pytest.raises(InputError, match=r"node label 'a,b' cannot be a CSV column name"):
+    with pytest.raises(InputError, match=r"node_labels\[0\] is .a,b.; expected an integer node number"):
         BatchBridge("true", node_labels=["a,b"], coordinates=[[0, 0, 0]], track_lines=[line], work_dir=tmp_path)
     with pytest.raises(InputError, match=r"coordinates: expected finite values of shape \(2, 3\)"):
         BatchBridge("true", node_labels=[1, 2], coordinates=[[0, 0, 0]], track_lines=[line], work_dir=tmp_path)

@@ -54,7 +54,12 @@ class ExternalDeckBridge(BridgeSubsystem):
     deck_labels: list = []
     _geometry = None
 
-    def _make_geometry(self, labels, coordinates, track_lines, interpolation: str):
+    def _make_geometry(self, labels, coordinates, track_lines, interpolation: str | None):
+        if interpolation is not None:
+            if interpolation not in ("hermite", "linear"):
+                raise InputError(f"bridge subsystem {self.name!r}: interpolation {interpolation!r} unknown; expected "
+                                 f"'hermite' or 'linear'")
+            track_lines = [replace(line, interpolation=interpolation) for line in track_lines]
         self.deck_labels = list(labels)
         self.deck_coordinates = np.asarray(coordinates, dtype=float).reshape(-1, 3)
         self._geometry_args = (list(track_lines), interpolation)
@@ -67,9 +72,9 @@ class ExternalDeckBridge(BridgeSubsystem):
         if self._geometry is None:
             from trainbridge.bridge_import import DeckGeometry
 
-            track_lines, interpolation = self._geometry_args
+            track_lines, _ = self._geometry_args
             self._geometry = DeckGeometry(node_labels=self.deck_labels, coordinates=self.deck_coordinates,
-                                          track_lines=track_lines, interpolation=interpolation)
+                                          track_lines=track_lines, name=self.name)
         return self._geometry
 
     @property

@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import re
 import shlex
 import signal
 import subprocess
@@ -36,7 +35,6 @@ REQUEST_VERSION = 1
 # is far below any printed precision a program would use for time (>= 7 significant digits of a
 # value below 1e4 s at dt >= 1e-5 s) and far above float rounding.
 TIME_TOLERANCE = 1e-6
-_LABEL = re.compile(r"^[^,:\s\"]+$")
 
 
 class BatchBridge(ExternalDeckBridge):
@@ -47,7 +45,8 @@ class BatchBridge(ExternalDeckBridge):
       directory of the job and in the environment variable ``TRAINBRIDGE_PASS_DIR``.
     - ``node_labels`` (n,) and ``coordinates`` (n, 3) [m]: the program's nodes (at least every deck
       node); ``track_lines``: :class:`trainbridge.bridge.TrackLine` with ``nodes`` by those labels.
-      Labels are integers or strings without commas, colons, quotes or blanks.
+      Labels are integers (the node numbers of the FE program). ``interpolation``: as
+      :class:`~trainbridge.external.OpenSeesBridge`.
     - ``work_dir``: where the ``pass_<k>`` directories go (numbered on after any already there).
     - ``timeout`` [s] per job; ``env``: extra environment variables of the job.
     - ``supported`` (deck nodes held vertically: span ends), ``spans`` ([[s_start, s_end], ...]) and
@@ -55,7 +54,7 @@ class BatchBridge(ExternalDeckBridge):
     """
 
     def __init__(self, command: "str | Sequence[str]", *, node_labels, coordinates, track_lines, work_dir,
-                 timeout: float = 3600.0, name: str = "batch", interpolation: str = "hermite",
+                 timeout: float = 3600.0, name: str = "batch", interpolation: str | None = None,
                  env: dict | None = None, supported: Sequence = (), spans=None, frequencies=None):
         self.name = name
         self._deck_facts = dict(supported=tuple(supported), spans=spans,
@@ -78,11 +77,12 @@ class BatchBridge(ExternalDeckBridge):
         if coordinates.shape != (len(labels), 3) or not np.all(np.isfinite(coordinates)):
             raise InputError(f"bridge subsystem {name!r}: coordinates: expected finite values of shape "
                              f"({len(labels)}, 3), got {coordinates.shape}")
-        for label in labels:
-            if not _LABEL.match(str(label)):
-                raise InputError(f"bridge subsystem {name!r}: node label {label!r} cannot be a CSV column name; use "
-                                 f"labels without commas, colons, quotes or blanks")
-        if len(set(map(str, labels))) != len(labels):
+        for k, label in enumerate(labels):
+            if isinstance(label, bool) or not isinstance(label, (int, np.integer)):
+                raise InputError(f"bridge subsystem {name!r}: node_labels[{k}] is {label!r}; expected an integer node "
+                                 f"number")
+        labels = [int(n) for n in labels]
+        if len(set(labels)) != len(labels):
             raise InputError(f"bridge subsystem {name!r}: node_labels repeat a label")
         where = {label: k for k, label in enumerate(labels)}
         deck = deck_node_labels(lines)
@@ -185,14 +185,11 @@ class BatchBridge(ExternalDeckBridge):
 
 # ---------------------------------------------------------------------------------- files
 def _label_array(labels) -> np.ndarray:
-    """Node labels as a NetCDF coordinate: integers stay integers, anything else becomes text."""
-    if all(isinstance(n, (int, np.integer)) for n in labels):
-        return np.asarray(labels, dtype=np.int64)
-    return np.array([str(n) for n in labels], dtype=object)
+    return np.asarray(labels, dtype=np.int64)
 
 
 def _json_label(label):
-    return int(label) if isinstance(label, (int, np.integer)) else str(label)
+    return int(label)
 
 
 def _tail(path: Path, n_chars: int = 1500) -> str:

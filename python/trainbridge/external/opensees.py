@@ -55,7 +55,8 @@ class OpenSeesBridge(ExternalDeckBridge):
       node tags in the direction of travel, with ``eccentricity``, ``height``, ``half_gauge``;
       coordinates are read with ``nodeCoord``.
     - ``interpolation``: ``"hermite"`` (cubic in bending, as our beam) or ``"linear"`` between the
-      deck nodes (DeckGeometry).
+      deck nodes (DeckGeometry) for every track line; None (default): each line's own
+      ``TrackLine.interpolation``.
     - ``system``: OpenSees' linear system (:data:`SYSTEMS`); ``constraints``: ``"Plain"`` (fix
       commands only) or ``"Transformation"`` (equalDOF, rigidLink); ``numberer`` ``"RCM"``.
     - ``log_file``: where OpenSees writes its messages (default a temporary file); the tail is
@@ -63,7 +64,7 @@ class OpenSeesBridge(ExternalDeckBridge):
     """
 
     def __init__(self, model: "str | os.PathLike | Callable[[], object]", track_lines: "TrackLine | Sequence[TrackLine]",
-                 *, name: str = "opensees", interpolation: str = "hermite", system: str = "BandSPD",
+                 *, name: str = "opensees", interpolation: str | None = None, system: str = "BandSPD",
                  constraints: str = "Plain", numberer: str = "RCM", log_file: "str | os.PathLike | None" = None):
         self.name = f"opensees: {name}" if not name.startswith("opensees") else name
         if system not in SYSTEMS:
