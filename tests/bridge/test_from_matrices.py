@@ -166,3 +166,24 @@ def _set(matrix, row, col, value):
     out = sparse.lil_matrix(matrix)
     out[row, col] = value
     return out.tocsr()
+
+
+@pytest.mark.parametrize("method", ["isi", "coupled"])
+def test_simulate_on_the_imported_bridge_equals_the_own_model(girder, method):
+    """One ICE3-type car crossing at 80 m/s, by the inter-system iteration and by the coupled solver:
+    the wheel-rail forces and deck motion of the imported girder are those of the own one to 1e-9 of
+    their peaks (same matrices up to summation order, as above)."""
+    import trainbridge as tb
+
+    am, ak = girder.rayleigh_coefficients
+    data = exported(girder)
+    imported = Bridge.from_matrices(data["K"], data["M"], dofs=data["dofs"], nodes=data["nodes"],
+                                    node_labels=data["node_labels"], track_lines=data["track_lines"],
+                                    damping={"mass_coefficient": am, "stiffness_coefficient": ak})
+    train = tb.Train(tb.Train.from_library("ice3_8car").vehicles[:1])
+    with pytest.warns(tb.TrainbridgeWarning, match="time step"):  # 2 ms resolves 25 Hz: enough to compare
+        own = tb.simulate(girder, train, 80.0, dt=2e-3, method=method)
+        new = tb.simulate(imported, train, 80.0, dt=2e-3, method=method)
+    for key in ("forces", "deck_motion"):
+        reference = np.asarray(getattr(own, key))
+        assert np.abs(np.asarray(getattr(new, key)) - reference).max() <= 1e-9 * np.abs(reference).max(), key
