@@ -73,6 +73,9 @@ def _fields(struct_type) -> list[str]:
 
 def _build_struct(kind: str, name: str, parameters: Mapping[str, Any]):
     """Fill the C++ parameter struct of ``kind``; type errors name vehicle, parameter and value."""
+    if kind == "matrices":
+        raise InputError(f"vehicle '{name}': kind 'matrices' has no parameter set (a vehicle file cannot hold "
+                         f"matrices); build it with Vehicle.from_matrices(M, C, K, wheelsets=...)")
     if kind not in VEHICLE_KINDS:
         raise InputError(f"vehicle '{name}': unknown kind '{kind}'; expected one of {sorted(VEHICLE_KINDS)}")
     struct_type, _ = VEHICLE_KINDS[kind]
@@ -141,8 +144,8 @@ class Vehicle:
 
     Build one with a factory (:meth:`four_axle_car`, :meth:`six_axle_car`, :meth:`two_axle_car`,
     :meth:`sprung_masses`, :meth:`moving_forces`, :meth:`single_wheelset`), from a parameter set
-    (:meth:`from_parameters`), from the library (:meth:`from_library`) or from a TOML file
-    (:meth:`from_file`).  Parameters are SI and per suspension unit (per axle box, per side of a
+    (:meth:`from_parameters`), from the library (:meth:`from_library`), from a TOML file
+    (:meth:`from_file`) or from the matrices of a multibody program (:meth:`from_matrices`).  Parameters are SI and per suspension unit (per axle box, per side of a
     bogie); the symbols are those of ``docs/conventions.md`` ("Vehicle model").
     """
 

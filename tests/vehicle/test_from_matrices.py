@@ -105,10 +105,10 @@ def test_sprung_mass_from_matrices_reproduces_the_base_excitation_transmissibili
     TR = sqrt(1 + (2 zeta r)^2) / sqrt((1 - r^2)^2 + (2 zeta r)^2), r = w / w_n
     (Chopra, Dynamics of Structures, §3.6, Eq. 3.6.5); the static loads are m g / 2 per wheel.
 
-    Tolerance 2e-4: the transient of the static start decays as exp(-zeta w_n t) to 1e-5 by the
-    fitted window; the average-acceleration rule's period error (w dt)^2 / 12 ~ 2e-6 at this
-    dt moves TR by ~1e-5; the least-squares fit over whole periods at the known frequency is exact
-    for a sine."""
+    Tolerance 2e-4: the transient of the static start has decayed as exp(-zeta w_n t) below 1e-5
+    in the fitted window; the average-acceleration rule's period error (w dt)^2 / 12 = 3.4e-5 at
+    this dt shifts the amplitude by the same order (3.7e-5 measured); the least-squares fit over
+    whole periods at the known frequency is exact for a sine. 2e-4 leaves a factor 5."""
     m, k, zeta = 4.0e4, 1.6e6, 0.15
     wn = np.sqrt(k / m)
     c = 2 * zeta * wn * m
@@ -293,3 +293,9 @@ def test_bad_input_raises_input_errors_naming_the_problem():
     assert "car_body Z DOF wheelset_1.Z follows the rail" in _error(car_body={"Z": "wheelset_1.Z"})
     assert "offset must lie in [0, length=14]" in _error(length=14.0, wheelsets=[{"offset": 20.0, "z": 2},
                                                                                  {"offset": 1.0, "z": 3}])
+
+
+def test_kind_matrices_has_no_parameter_set():
+    """A parameter set (a vehicle file entry) of kind 'matrices' says where matrices come from."""
+    with pytest.raises(InputError, match="kind 'matrices' has no parameter set .*Vehicle.from_matrices"):
+        tb.Vehicle.from_parameters("matrices", {}, name="x")
