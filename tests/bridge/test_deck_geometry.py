@@ -119,3 +119,28 @@ def test_bad_deck_input_is_named():
         deck.nodal_loads(1e-3, np.zeros((2, 1)), np.zeros((2, 1, 4)), track_line=1)
     with pytest.raises(InputError, match="forces: expected shape"):
         deck.nodal_loads(1e-3, np.zeros((2, 1)), np.zeros((2, 4)))
+
+
+def test_skeleton_runs_a_modal_pass_of_imported_modes():
+    """DeckGeometry.model carries imported mode shapes (over its 6 n DOFs) through the modal
+    integrator: the girder's own 12 modes, restricted to the deck nodes, give the girder's own
+    modal pass (the same modal equations and the same interpolation: round-off, 1e-12 of the peak)."""
+    bridge = box_girder()
+    nodes, deck = deck_of(bridge)
+    modes = bridge.modes(12)
+    dof_map = np.asarray(bridge.model.dof_map).reshape(-1, 6)[nodes].ravel()  # deck node order, ux..rz
+    shapes = np.zeros((deck.model.n_free, 12))
+    shapes[dof_map >= 0] = modes.shapes[dof_map[dof_map >= 0]]
+    omega = 2 * np.pi * modes.frequencies
+    am, ak = bridge.rayleigh_coefficients
+    zeta = am / (2 * omega) + ak * omega / 2
+    dt = 2e-3
+    position, speed, forces = moving_wheelsets(dt)
+    own = bridge.run_moving_loads(dt, position, forces, speed=speed, modes=modes, check_dt=False)
+    integrator = _core.bridge.ModalBridgeIntegrator(
+        model=deck.model, omega_squared=omega**2, shapes=np.asfortranarray(shapes), damping_ratio=zeta, dt=dt,
+        beta=0.25, gamma=0.5, alpha=0.0)
+    out = integrator.run_pass(track_line=np.zeros(2, np.int32), position=position, speed=speed, acceleration=None,
+                              forces=forces, record_nodes=[], record_velocity=False, reaction_nodes=[])
+    peak = np.abs(own.contact_motion).max()
+    np.testing.assert_allclose(out["contact_motion"], own.contact_motion, rtol=0, atol=1e-12 * peak)
