@@ -30,7 +30,7 @@ def checked_labels(node_labels, n_nodes: int, what: str = "node_labels") -> np.n
     if n_nodes and not np.issubdtype(labels.dtype, np.integer):
         raise InputError(f"{what}: node labels must be integers, got dtype {labels.dtype}")
     labels = labels.astype(np.int64)
-    unique, first, counts = np.unique(labels, return_index=True, return_counts=True)
+    unique, counts = np.unique(labels, return_counts=True)
     if np.any(counts > 1):
         label = int(unique[np.argmax(counts > 1)])
         rows = np.flatnonzero(labels == label)[:2].tolist()
@@ -94,13 +94,6 @@ def deck_segments(track_lines: Sequence[TrackLine], coordinates: np.ndarray) -> 
     scale = 1.0 + np.linalg.norm(coordinates[pairs[:, 0]], axis=1)
     pairs = pairs[length > 1e-9 * scale]  # the C++ model's own test for coincident nodes
     return np.unique(np.sort(pairs, axis=1), axis=0).astype(np.int32)
-
-
-def _as_int_array(values, shape, what) -> np.ndarray:
-    arr = np.asarray(values)
-    if arr.shape != shape:
-        raise InputError(f"{what}: expected shape {shape}, got {arr.shape}")
-    return arr
 
 
 @dataclass(frozen=True)
@@ -309,7 +302,7 @@ def _square_sparse(matrix, n_eq: int, what: str):
     return a
 
 
-def _equation_name(labels, dofs, eq) -> str:
+def _equation_name(dofs, eq) -> str:
     from trainbridge.bridge import DOF_NAMES
 
     return f"node {int(dofs[eq, 0])} {DOF_NAMES[int(dofs[eq, 1])]}"
@@ -321,8 +314,8 @@ def _check_matrix(a, what: str, dofs) -> None:
     if bad.any():
         k = int(np.argmax(bad))
         r, c = int(coo.row[k]), int(coo.col[k])
-        raise InputError(f"{what}: entry (row {r}, col {c}) ({_equation_name(None, dofs, r)}, "
-                         f"{_equation_name(None, dofs, c)}) is not finite: {coo.data[k]}")
+        raise InputError(f"{what}: entry (row {r}, col {c}) ({_equation_name(dofs, r)}, "
+                         f"{_equation_name(dofs, c)}) is not finite: {coo.data[k]}")
     peak = np.abs(coo.data).max() if coo.nnz else 0.0
     diff = (a - a.T).tocoo()
     if diff.nnz and peak > 0:
@@ -330,7 +323,7 @@ def _check_matrix(a, what: str, dofs) -> None:
         if abs(diff.data[k]) > _SYMMETRY_TOLERANCE * peak:
             r, c = int(diff.row[k]), int(diff.col[k])
             raise InputError(f"{what} is not symmetric: entry (row {r}, col {c}) = {a[r, c]:.6g} but (row {c}, col {r}) "
-                             f"= {a[c, r]:.6g} ({_equation_name(None, dofs, r)}, {_equation_name(None, dofs, c)}); the "
+                             f"= {a[c, r]:.6g} ({_equation_name(dofs, r)}, {_equation_name(dofs, c)}); the "
                              f"difference is {abs(diff.data[k]) / peak:.2g} of the largest entry, more than "
                              f"{_SYMMETRY_TOLERANCE:g}")
 
@@ -383,11 +376,11 @@ def bridge_from_matrices(cls, K, M, C=None, *, dofs, nodes, track_lines, node_la
         raise InputError(f"dofs row {unknown[0]}: node {int(dofs[unknown[0], 0])} is not in node_labels")
     node_of_eq = np.array([index[int(label)] for label in dofs[:, 0]], dtype=np.int64)
     full_of_eq = 6 * node_of_eq + dofs[:, 1].astype(np.int64)
-    unique, first, counts = np.unique(full_of_eq, return_index=True, return_counts=True)
+    unique, counts = np.unique(full_of_eq, return_counts=True)
     if np.any(counts > 1):
         repeated = unique[np.argmax(counts > 1)]
         rows = np.flatnonzero(full_of_eq == repeated)[:2]
-        raise InputError(f"dofs rows {rows[0]} and {rows[1]} both name {_equation_name(None, dofs, rows[0])}")
+        raise InputError(f"dofs rows {rows[0]} and {rows[1]} both name {_equation_name(dofs, rows[0])}")
     matrices = {}
     for key, matrix in (("K", K), ("M", M), ("C", C)):
         a = _square_sparse(matrix, n_eq, key)
