@@ -236,7 +236,7 @@ class Vehicle:
     def from_matrices(cls, M, C, K, *, wheelsets: Sequence[Mapping[str, Any]], dof_labels: Sequence[str] | None = None,
                       static_wheel_loads=None, gravity: float = 9.81, half_contact_distance: float = 0.75,
                       wheel_radius: float = 0.46, car_body=None, floor_height: float = 0.0,
-                      length: float | None = None, name: str = "vehicle") -> Vehicle:
+                      length: float | None = None, name: str = "vehicle", speed: float | None = None) -> Vehicle:
         """A vehicle (kind ``"matrices"``) from the linear matrices a multibody program exports.
 
         ``M, C, K`` ``(n, n)`` [SI] hold every DOF, the rail-following ones included; ``C`` and
@@ -252,9 +252,15 @@ class Vehicle:
         accelerations, a dict with keys among ``"Y", "Z", "U", "V", "W"`` (or a sequence of five,
         ``None`` where absent), or ``None``.  ``length`` defaults to the first axle's overhang
         repeated behind the last.  The mass coupling of an independent DOF to a rail-following one
-        must be zero (the wheel forces have no acceleration map).
+        must be zero (the wheel forces have no acceleration map).  ``speed`` [m/s]: the speed the
+        creep terms in ``C``, ``K`` were linearised at; the vehicle then refuses to run at any other
+        speed (a run at another speed would be silently wrong); ``None``: the matrices hold no
+        speed-dependent terms and serve every speed.
         """
         who = f"vehicle '{name}' (from matrices)"
+        if speed is not None and not (_is_number(speed) and math.isfinite(speed) and speed > 0):
+            raise InputError(f"{who}: speed: expected the positive speed [m/s] the matrices were linearised at, or "
+                             f"None, got {speed!r}")
         mats = []
         for key, value in (("M", M), ("C", C), ("K", K)):
             try:
@@ -348,7 +354,15 @@ class Vehicle:
         self.sources = ()
         self.assumed = {}
         self._integrators = {}
+        self._linearised_speed = None if speed is None else float(speed)
         return self
+
+    def _check_speed(self, speed: float) -> None:
+        valid = getattr(self, "_linearised_speed", None)
+        if valid is not None and abs(float(speed) / valid - 1.0) > 1e-9:
+            raise InputError(f"vehicle '{self.name}': its matrices were linearised at {valid:g} m/s "
+                             f"({valid * 3.6:g} km/h; creep terms 2 f22 / V) and cannot run at {float(speed):g} m/s; "
+                             f"export them at this speed")
 
     def full_matrices(self, speed: float = 0.0) -> dict[str, Any]:
         """The matrices before the rail-following DOFs are eliminated, as :meth:`from_matrices`
@@ -486,6 +500,7 @@ class Vehicle:
         """All speed-dependent maps (see ``_core.vehicle.VehicleModel.speed_terms``):
         the forcing is ``X @ e + X_yaw @ psi`` with ``e`` the excitation of a step flattened to
         ``9 n_wheelsets``; wheel forces are ``P0 + F_u u + F_v v + F_e e + F_yaw psi``."""
+        self._check_speed(speed)
         return self._model.speed_terms(float(speed))
 
     def _sprung_indices(self, wheelsets: str) -> np.ndarray:
@@ -557,6 +572,7 @@ class Vehicle:
     def integrator(self, speed: float, dt: float, newmark: Newmark | None = None) -> _cv.VehicleIntegrator:
         """The (cached) integrator for ``speed`` and ``dt``: speed terms built and the Newmark
         matrix factorised once, reused by every pass (ISI iterations)."""
+        self._check_speed(speed)
         nm = newmark or Newmark()
         key = (float(speed), float(dt), nm.beta, nm.gamma, nm.alpha)
         integ = self._integrators.get(key)

@@ -299,3 +299,20 @@ def test_kind_matrices_has_no_parameter_set():
     """A parameter set (a vehicle file entry) of kind 'matrices' says where matrices come from."""
     with pytest.raises(InputError, match="kind 'matrices' has no parameter set .*Vehicle.from_matrices"):
         tb.Vehicle.from_parameters("matrices", {}, name="x")
+
+
+def test_matrices_linearised_at_one_speed_refuse_another():
+    """Creep damping 2 f22 / V makes exported matrices valid at one speed (Kalker's linear theory);
+    given that speed, a run at any other speed is an error instead of a silently wrong answer."""
+    native = tb.Vehicle.from_library("ice3_trailer")
+    speed = 300 / 3.6
+    f = native.full_matrices(speed)
+    v = tb.Vehicle.from_matrices(f["M"], f["C"], f["K"], wheelsets=f["wheelsets"], dof_labels=f["dof_labels"],
+                                 static_wheel_loads=native.static_wheel_loads, car_body=f["car_body"],
+                                 half_contact_distance=native.b0, speed=speed, name="ice3 at 300")
+    e = np.zeros((11, v.n_wheelsets, 9))
+    v.run(e, speed, 1e-3)  # the speed it was linearised at runs
+    with pytest.raises(InputError, match=r"linearised at 83.3333 m/s \(300 km/h.*cannot run at 84.1667 m/s"):
+        v.run(e, speed * 1.01, 1e-3)
+    with pytest.raises(InputError, match="speed: expected the positive speed"):
+        tb.Vehicle.from_matrices(f["M"], f["C"], f["K"], wheelsets=f["wheelsets"], speed=-1.0)
