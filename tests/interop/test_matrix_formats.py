@@ -14,6 +14,7 @@ References (docs/external-bridges.md, "Matrix formats", lists them with the layo
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -226,6 +227,40 @@ def test_imported_girder_has_the_original_frequencies(girder, tmp_path, format):
         # the matrices are identical, so only the eigensolver's convergence (1e-10 relative in
         # Spectra's default) separates the two
         assert back[kind] == pytest.approx(original[kind], rel=1e-9), kind
+
+
+@requires_import
+def test_relabelled_and_permuted_equations(girder, tmp_path):
+    """The girder's equations written in a shuffled order with the other program's node labels
+    (1000 + our number), as an FE program numbers them: the imported bridge still has the
+    original's frequencies, and exporting it again gives the labels and matrices back."""
+    original = bridge_matrix_set(girder)
+    order = np.random.default_rng(10).permutation(original.n_equations)
+    labels = original.node_labels + 1000
+    shuffled = MatrixSet(K=original.K[order][:, order], M=original.M[order][:, order],
+                         C=original.C[order][:, order], dofs=original.dofs[order] + [1000, 0],
+                         node_labels=labels, coordinates=original.coordinates,
+                         track_lines=[replace(line, nodes=tuple(n + 1000 for n in line.nodes))
+                                      for line in original.track_lines], source="shuffled")
+    write_matrices(shuffled, tmp_path / "shuffled", "matrix_market")
+    imported = load_bridge(tmp_path / "shuffled")
+    expected, back = _first_of_each_kind(girder), _first_of_each_kind(imported)
+    for kind in expected:
+        # the permutation changes only the elimination order: round-off of the eigensolver
+        assert back[kind] == pytest.approx(expected[kind], rel=1e-9), kind
+    again = bridge_matrix_set(imported)
+    assert set(map(tuple, again.dofs)) == set(map(tuple, shuffled.dofs))
+    assert again.track_lines[0].nodes == shuffled.track_lines[0].nodes
+
+
+@requires_import
+def test_load_bridge_refuses_what_it_cannot_use(girder, tmp_path):
+    export_bridge(girder, tmp_path / "g", "csv")
+    with pytest.raises(InputError, match=r"hold a damping matrix C; damping=0.02 would replace it"):
+        load_bridge(tmp_path / "g", damping=0.02)
+    (tmp_path / "g" / "nodes.csv").unlink()
+    with pytest.raises(InputError, match=r"no nodes; give nodes="):
+        load_bridge(tmp_path / "g")
 
 
 @requires_import

@@ -8,6 +8,7 @@ directions are the inverse of each other.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -59,21 +60,22 @@ def load_bridge(path_or_paths, format: str | None = None, dof_map=None, *, nodes
 
 def bridge_matrix_set(bridge) -> MatrixSet:
     """Our own bridge's free-DOF K, M, C (C only where the bridge is damped) with the DOF map, the
-    nodes (labels = our node numbers) and the track lines."""
+    nodes (labels: ``bridge.node_labels``, our node numbers for a bridge built here) and the track
+    lines (nodes by label)."""
+    coordinates = np.asarray(bridge.node_coordinates, dtype=float)
+    labels = np.asarray(bridge.node_labels if hasattr(bridge, "node_labels") else np.arange(len(coordinates)))
     if hasattr(bridge, "equation_map"):
         dofs = np.asarray(bridge.equation_map(), dtype=np.int64)
     else:
         free = np.asarray(bridge.model.dof_map)  # 6 node + component -> free DOF, -1 where fixed
         dofs = np.empty((int(bridge.model.n_free), 2), dtype=np.int64)
         numbered = np.flatnonzero(free >= 0)
-        dofs[free[numbered]] = np.column_stack([numbered // 6, numbered % 6])
+        dofs[free[numbered]] = np.column_stack([labels[numbered // 6], numbered % 6])
+    lines = tuple(replace(line, nodes=tuple(int(n) for n in labels[list(line.nodes)])) for line in bridge.track_lines)
     damping = bridge.damping_matrix()
-    coordinates = np.asarray(bridge.node_coordinates if hasattr(bridge, "node_coordinates")
-                             else bridge._coordinates(), dtype=float)
-    lines = bridge.track_lines if hasattr(bridge, "track_lines") else tuple(bridge._track_lines)
     return MatrixSet(K=bridge.stiffness_matrix(), M=bridge.mass_matrix(), C=damping if damping.nnz else None,
-                     dofs=dofs, node_labels=np.arange(len(coordinates)), coordinates=coordinates,
-                     track_lines=lines, source=bridge.name or "bridge")
+                     dofs=dofs, node_labels=labels, coordinates=coordinates, track_lines=lines,
+                     source=bridge.name or "bridge")
 
 
 def export_bridge(bridge, path, format: str) -> dict:
