@@ -81,11 +81,12 @@ from trainbridge.subsystems import (  # noqa: E402
     TrainSubsystem,
     VehicleSubsystem,
 )
+from trainbridge.bridge_import import DeckGeometry  # noqa: E402
 from trainbridge.modal_bridge import ModalBridge  # noqa: E402
 from trainbridge.isi import ISIOptions, plan_run, simulate  # noqa: E402
 from trainbridge.results import Result  # noqa: E402
 
-__all__ += ["BridgeLoad", "BridgeSubsystem", "FEBridge", "ISIOptions", "ModalBridge", "Result", "RunPlan", "SubsystemError",
+__all__ += ["BridgeLoad", "BridgeSubsystem", "DeckGeometry", "FEBridge", "ISIOptions", "ModalBridge", "Result", "RunPlan", "SubsystemError",
             "TrainSubsystem", "VehicleSubsystem", "plan_run", "simulate"]
 
 # --- issue 6: indices, results files, scenarios ---

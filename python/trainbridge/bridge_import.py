@@ -12,6 +12,7 @@ Nodes are named by the other program's labels (integers); components are ``0..5 
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -19,7 +20,7 @@ import numpy as np
 
 from trainbridge import _core
 from trainbridge.bridge import TrackLine, contact_inputs
-from trainbridge.errors import InputError, SolverError
+from trainbridge.errors import InputError, SolverError, TrainbridgeWarning
 
 
 def checked_labels(node_labels, n_nodes: int, what: str = "node_labels") -> np.ndarray:
@@ -409,6 +410,7 @@ def bridge_from_matrices(cls, K, M, C=None, *, dofs, nodes, track_lines, node_la
     if not by_index:
         raise InputError("from_matrices: needs at least one track line")
     mass_diagonal = matrices["M"].diagonal()
+    held: list[str] = []
     for k, line in enumerate(by_index):
         label = repr(line.name) if line.name else str(k)
         components = (1, 2, 3) + ((4, 5) if line.interpolation == "hermite" else ())
@@ -418,12 +420,23 @@ def bridge_from_matrices(cls, K, M, C=None, *, dofs, nodes, track_lines, node_la
                 raise InputError(f"track line {label}: node {labels[node]} has no rotational equations, but "
                                  f"interpolation='hermite' needs ry and rz at the deck nodes; give the track line "
                                  f"interpolation='linear'")
+            if line.interpolation == "hermite":
+                held += [f"{labels[node]} {DOF_NAMES[c]}" for c in (4, 5) if eqs[c] < 0]
             for comp in components:
                 eq = eqs[comp]
                 if eq >= 0 and 6 * node + comp not in fixed_full and not mass_diagonal[eq] > 0:
                     raise InputError(f"M: missing mass: the diagonal at row {eq} (node {labels[node]} "
                                      f"{DOF_NAMES[comp]}, a deck DOF the wheels load) is {mass_diagonal[eq]:g}, "
                                      f"expected > 0")
+
+    if held:
+        # An equation the other program left out is either a constraint (a clamped or guided node:
+        # its rotation is zero) or a DOF its element does not have; only the user can tell.
+        warnings.warn(f"from_matrices: {len(held)} deck rotations have no equation and are held at zero by the "
+                      f"Hermite interpolation of the track lines ({', '.join(held[:6])}"
+                      f"{', …' if len(held) > 6 else ''}): right for constrained DOFs; if the other program's "
+                      f"elements have no such DOF, give those track lines interpolation='linear'",
+                      TrainbridgeWarning, stacklevel=3)
 
     def to_full(a):
         if a is None:

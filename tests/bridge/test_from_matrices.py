@@ -187,3 +187,18 @@ def test_simulate_on_the_imported_bridge_equals_the_own_model(girder, method):
     for key in ("forces", "deck_motion"):
         reference = np.asarray(getattr(own, key))
         assert np.abs(np.asarray(getattr(new, key)) - reference).max() <= 1e-9 * np.abs(reference).max(), key
+
+
+def test_a_missing_deck_rotation_is_held_at_zero_and_said(girder):
+    """An equation the other program left out is held at zero. For a deck rotation that is right
+    for a constraint (a clamped node) and wrong for a DOF its elements lack; the Hermite rule
+    cannot tell which, so the import says which rotations it holds and how to choose the linear
+    rule. Here ry of deck node 1005 is dropped (rows and columns removed)."""
+    data = exported(girder)
+    keep = ~((data["dofs"][:, 0] == LABEL_OFFSET + 5) & (data["dofs"][:, 1] == 4))
+    assert keep.sum() == len(keep) - 1
+    for key in ("K", "M", "C"):
+        data[key] = data[key][keep][:, keep]
+    data["dofs"] = data["dofs"][keep]
+    with pytest.warns(UserWarning, match=r"1 deck rotations have no equation .*\(1005 ry\).*interpolation='linear'"):
+        Bridge.from_matrices(**data)

@@ -8,6 +8,15 @@ from trainbridge.interop.bridges import bridge_matrix_set, export_bridge, load_b
 from trainbridge.interop.formats import FORMATS, read_matrices, write_matrices  # noqa: E402
 from trainbridge.interop.matrices import MatrixSet  # noqa: E402
 # --- end matrix formats ---
+from trainbridge.interop.modal_table import (  # noqa: E402
+    ModalTable,
+    bridge_table,
+    export_modes,
+    nodal_mass_matrix,
+    read_modes,
+    write_modes,
+)
 
-__all__ = ["FORMATS", "MatrixSet", "bridge_matrix_set", "export_bridge", "load_bridge", "read_matrices",
-           "write_matrices"]
+__all__ = ["FORMATS", "MatrixSet", "ModalTable", "bridge_matrix_set", "bridge_table", "export_bridge",
+           "export_modes", "load_bridge", "nodal_mass_matrix", "read_matrices", "read_modes", "write_matrices",
+           "write_modes"]
