@@ -47,12 +47,11 @@ def deck_node_labels(track_lines: Sequence[TrackLine]) -> list:
 class ExternalDeckBridge(BridgeSubsystem):
     """Base of the bridges solved by another program: the deck geometry and the response assembly.
 
-    Subclasses set ``self.geometry`` (a DeckGeometry over ``self.deck_labels``) and implement
-    :meth:`deck_histories` (displacement, velocity, acceleration of the deck nodes and of the
-    extra record nodes over the pass)."""
+    Subclasses call :meth:`_make_geometry` with the deck nodes and their coordinates, and build
+    each pass's :class:`~trainbridge.bridge.BridgeResponse` by :meth:`response` from the deck node
+    histories their program computed."""
 
     deck_labels: list = []
-    _geometry = None
 
     def _make_geometry(self, labels, coordinates, track_lines, interpolation: str | None):
         if interpolation is not None:
@@ -60,22 +59,15 @@ class ExternalDeckBridge(BridgeSubsystem):
                 raise InputError(f"bridge subsystem {self.name!r}: interpolation {interpolation!r} unknown; expected "
                                  f"'hermite' or 'linear'")
             track_lines = [replace(line, interpolation=interpolation) for line in track_lines]
+        from trainbridge.bridge_import import DeckGeometry
+
         self.deck_labels = list(labels)
         self.deck_coordinates = np.asarray(coordinates, dtype=float).reshape(-1, 3)
-        self._geometry_args = (list(track_lines), interpolation)
-        self._geometry = None
+        self.track_lines = list(track_lines)
         self._deck_index = {label: k for k, label in enumerate(self.deck_labels)}
-
-    @property
-    def geometry(self):
-        """The :class:`trainbridge.bridge_import.DeckGeometry` of the deck nodes (built on first use)."""
-        if self._geometry is None:
-            from trainbridge.bridge_import import DeckGeometry
-
-            track_lines, _ = self._geometry_args
-            self._geometry = DeckGeometry(node_labels=self.deck_labels, coordinates=self.deck_coordinates,
-                                          track_lines=track_lines, name=self.name)
-        return self._geometry
+        #: the deck nodes' interpolation and consistent loads (trainbridge.bridge_import.DeckGeometry)
+        self.geometry = DeckGeometry(node_labels=self.deck_labels, coordinates=self.deck_coordinates,
+                                     track_lines=self.track_lines, name=self.name)
 
     @property
     def n_track_lines(self) -> int:
@@ -93,18 +85,10 @@ class ExternalDeckBridge(BridgeSubsystem):
         coordinates; ``supported``: deck nodes held vertically (the span ends), ``spans`` as given."""
         from trainbridge.deck import describe_track_lines
 
-        lines = self._geometry_args[0]
-        if all(isinstance(n, (int, np.integer)) for n in self.deck_labels):
-            # integer labels (OpenSees tags, most FE programs) are the node ids the record nodes use
-            coordinates = {int(n): xyz for n, xyz in zip(self.deck_labels, self.deck_coordinates)}
-            return describe_track_lines(lines, coordinates, name=self.name, spans=spans,
-                                        supported=[int(n) for n in supported if n in coordinates],
-                                        frequencies=frequencies)
-        # text labels: the deck nodes by their place in deck_labels
-        index = {label: k for k, label in enumerate(self.deck_labels)}
-        lines = [replace(line, nodes=tuple(index[n] for n in line.nodes)) for line in lines]
-        return describe_track_lines(lines, self.deck_coordinates, name=self.name, spans=spans,
-                                    supported=[index[n] for n in supported if n in index], frequencies=frequencies)
+        # the integer labels (OpenSees tags, an FE program's node numbers) are the record nodes' ids
+        coordinates = {int(n): xyz for n, xyz in zip(self.deck_labels, self.deck_coordinates)}
+        return describe_track_lines(self.track_lines, coordinates, name=self.name, spans=spans,
+                                    supported=[int(n) for n in supported if n in coordinates], frequencies=frequencies)
 
     def nodal_loads(self, load: BridgeLoad):
         """The consistent nodal loads of the pass (DeckGeometry.nodal_loads), all-zero columns dropped."""

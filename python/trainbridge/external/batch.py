@@ -91,7 +91,6 @@ class BatchBridge(ExternalDeckBridge):
             raise InputError(f"bridge subsystem {name!r}: the track lines name nodes {missing[:5]} that are not in "
                              f"node_labels")
         self._make_geometry(deck, coordinates[[where[n] for n in deck]], lines, interpolation)
-        self.track_lines = lines
         self.timings: list[dict] = []
         self.work_dir.mkdir(parents=True, exist_ok=True)
         done = [int(p.name[5:]) for p in self.work_dir.glob("pass_*") if p.name[5:].isdigit()]
