@@ -33,7 +33,7 @@ import trainbridge as tb  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))
-from cases import light_girder  # noqa: E402
+from cases import light_girder, narrow_light_girder  # noqa: E402
 
 SPEEDS_KMH = (160, 200, 240, 280, 320, 360, 420)
 SCHEMES = ("none", "relaxation", "aitken", "iqn-ils")
@@ -54,6 +54,7 @@ def bridges():
     for m in (22e3, 12e3, 6e3):
         yield light_girder(m, f1=3.0)
     yield light_girder(3e3, f1=2.0)
+    yield narrow_light_girder(6e3, polar_inertia=653.0)  # issue 10: torsionally light
 
 
 def main(speeds=SPEEDS_KMH, variants=VARIANTS, which=None) -> list[dict]:
@@ -85,7 +86,10 @@ def main(speeds=SPEEDS_KMH, variants=VARIANTS, which=None) -> list[dict]:
                            "converged": it.converged, "wall_s": time.perf_counter() - t0,
                            "vehicles_s": it.wall_time_vehicles, "bridge_s": it.wall_time_bridge,
                            "final_residual": it.force_residual[-1] if it.force_residual else math.nan,
-                           "final_deck_residual": it.deck_residual[-1] if it.deck_residual else math.nan}
+                           "final_deck_residual": it.deck_residual[-1] if it.deck_residual else math.nan,
+                           # the deck check that confirmed the stop is one bridge pass more
+                           "bridge_passes": it.passes + int(it.converged and it.message.startswith("deck residual")),
+                           "message": it.message[:300]}
                     if reference is not None and modes is None and it.converged:
                         row.update(deviation_from_coupled(r, reference))
                 except tb.TrainbridgeError as err:

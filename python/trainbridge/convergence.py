@@ -24,6 +24,11 @@ bridge amplifies than the last step was is not under-estimated, and reports
 The old criterion, the change ``‖d_k − d_{k−1}‖ = ‖B Δx_k‖``, is the same quantity one pass late
 (``Δx_k = r_{k−1}`` in the plain scheme), which is why no run could stop before pass 3.
 
+The gain on past steps is an estimate, not a bound (measured up to 4.6x low after a large
+quasi-Newton step, whose remaining residual lies in the lightly damped first bending mode), so the
+driver confirms a stop by one bridge pass under the returned forces, which gives ``B r_k`` exactly
+(``ISIOptions.verify_deck``).
+
 **Stop**: ``ε_F ≤ tol`` and ``ε_d ≤ tol`` at the same pass. Both are residuals of the fixed point
 ``x* = V(B x*)``; the distance to it is ``x_k − x* = −(I − J)⁻¹ r_k`` with ``J`` the Jacobian of
 ``V∘B`` — the residual scaled by ``1/|1 − λ|`` along an eigendirection of ``J`` (below 1 for the

@@ -30,7 +30,7 @@ from scipy.linalg.blas import daxpy as _daxpy
 
 from trainbridge import _core
 from trainbridge.bridge import Bridge, Newmark
-from trainbridge.convergence import DivergenceMonitor, StopTest, deck_norm2, largest_dynamic_force
+from trainbridge.convergence import DivergenceMonitor, StopTest, deck_norm2, largest_dynamic_force, ratio
 from trainbridge.errors import ConvergenceError, InputError, SolverError, TrainbridgeWarning
 from trainbridge.results import IterationRecord, Result
 from trainbridge.subsystems import (  # noqa: F401 - fade_in and DEFAULT_IRREGULARITY_RAMP re-exported
@@ -81,6 +81,12 @@ class ISIOptions:
       added mass that makes the plain iteration slow or divergent on light bridges (method.md §6
       item 2). Needs the modal bridge path (``simulate(..., modes=...)``) or the FE moving-mass
       pass of :mod:`trainbridge.coupled`.
+    - ``verify_deck``: when both residuals pass, confirm the deck residual, which the stop test
+      can only estimate from the bridge's gain on the iteration's past steps, by one bridge pass
+      under the returned forces (no vehicle pass): it measures the bridge's response to the force
+      residual exactly. If it is above the tolerance the iteration goes on from that pass (a plain
+      step, so the bridge pass is not lost). False trusts the estimate and saves that bridge pass;
+      the estimate was measured 4.6x low once (docs/subsystems.md "What converged means").
     """
 
     tolerance: float = 1e-4
@@ -93,6 +99,7 @@ class ISIOptions:
     on_failure: str = "raise"
     divergence_passes: int = 4
     moving_masses: bool = False
+    verify_deck: bool = True
 
     def validate(self) -> None:
         if not (isinstance(self.tolerance, (int, float)) and 0 < self.tolerance < 1):
@@ -110,6 +117,8 @@ class ISIOptions:
             raise InputError(f"ISI history must be a positive integer, got {self.history!r}")
         if self.on_failure not in ("raise", "flag"):
             raise InputError(f"ISI on_failure must be 'raise' or 'flag', got {self.on_failure!r}")
+        if not isinstance(self.verify_deck, bool):
+            raise InputError(f"ISI verify_deck must be True or False, got {self.verify_deck!r}")
         if not (isinstance(self.initial_guess, Result) or self.initial_guess in ("rigid", "static")):
             raise InputError(f"ISI initial_guess must be 'rigid', 'static' or a Result, got {self.initial_guess!r}")
 
@@ -527,8 +536,13 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
     n_samples = setup.n_samples
     divergence = DivergenceMonitor(options.divergence_passes, static2=n_samples * float(np.sum(static * static)))
     converged = False
+    verified_deck = None
+    checks: list[str] = []  # the deck checks made, for the record's message
     for k in range(1, options.max_passes + 1):
-        deck_new = passes.bridge(bridge_in, record=True, label=f"ISI pass {k}")
+        if verified_deck is not None:
+            deck_new, verified_deck = verified_deck, None  # the verification pass was this pass's bridge pass
+        else:
+            deck_new = passes.bridge(bridge_in, record=True, label=f"ISI pass {k}")
         target = scheme.output_buffer(bridge_in)
         residual = scheme.residual_buffer()
         # The residual sums are taken inside the vehicle pass, per vehicle while its histories are
@@ -551,13 +565,25 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
             record.message = (f"exact fixed point at pass {k}: the wheel forces do not change with the deck motion "
                               "(moving forces), so the next bridge pass would repeat this one")
         deck, forces_out = deck_new, forces_new
+        converged = math.isfinite(eps_f) and stop.converged(eps_f, eps_d)
+        if converged and options.verify_deck and residual2 > 0.0:
+            # The deck residual B r_k, measured: the bridge under the returned forces (the field).
+            kept = passes.last_bridge
+            verified_deck = passes.bridge(target, record=True, label=f"ISI pass {k}, deck check")
+            change2, norm2 = _deck_sums(verified_deck, deck_new)
+            eps_d = ratio(deck_norm2(change2, setup.half_gauge), deck_norm2(norm2, setup.half_gauge))
+            converged = stop.converged(eps_f, eps_d)
+            checks.append(f"pass {k}: {eps_d:.3g}")
+            if converged:
+                passes.last_bridge, verified_deck = kept, None
+                record.message = ("deck residual measured by a bridge pass under the returned forces after "
+                                  + ", ".join(checks) + " (one bridge pass more than vehicle passes)")
         record.force_residual.append(eps_f)
         record.deck_residual.append(eps_d)
         record.passes = k
         if progress is not None:
             progress(k, eps_f, eps_d)
-        if math.isfinite(eps_f) and stop.converged(eps_f, eps_d):
-            converged = True
+        if converged:
             break
         if not (math.isfinite(residual2) and math.isfinite(dynamic2)):
             record.message = f"the iteration produced non-finite histories at pass {k}"
@@ -570,6 +596,13 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
             break
         bridge_in, factor = scheme.update(bridge_in, target, residual, residual2)
         input_change2 = scheme.step2
+        if verified_deck is not None:
+            # go on from the deck check: its input was the returned forces, a plain step (the
+            # schemes' secant data are the passes' outputs and residuals, whatever the inputs were)
+            if bridge_in is not target:
+                np.copyto(bridge_in, target)
+            input_change2 = residual2
+            factor = 1.0
         record.relaxation.append(factor)
     else:
         record.message = (f"no convergence in {options.max_passes} passes: last force residual "
@@ -592,6 +625,13 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
             raise ConvergenceError(text, history=record)
         warnings.warn(text, TrainbridgeWarning, stacklevel=3)
     return result
+
+
+def _deck_sums(deck: np.ndarray, before: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per deck channel Σ (deck − before)² and Σ before²: the deck residual is relative to the deck
+    the run returns (``before``), as the estimate it checks."""
+    change = deck - before
+    return np.einsum("twc,twc->c", change, change), np.einsum("twc,twc->c", before, before)
 
 
 def _non_convergence_hint(options: ISIOptions, setup: _Setup) -> str:

@@ -2,6 +2,8 @@
 arrays with its residual sums, the residual and combination sweeps, and IQN-ILS in Gram form
 against the textbook least-squares update (Degroote, Bathe & Vierendeels 2009, eqs. 18-21)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -107,7 +109,7 @@ def test_iqn_ils_in_gram_form_follows_the_textbook_update(history):
     """On a linear contraction h(x) = A x + b in R^n (n = 3 x 4 x 4), the ring-buffer / Gram
     IQN-ILS of the driver produces the iterates of the textbook least-squares IQN-ILS to 1e-9
     (the Gram route squares the conditioning: 1e-9 of the iterate norm covers it over 6 passes),
-    also when the history is truncated to 2 differences."""
+    also when the history is truncated to 2 differences; the scheme's ``step2`` is ‖x_{k+1} − x_k‖²."""
     rng = np.random.default_rng(6)
     shape = (3, 4, 4)
     n = int(np.prod(shape))
@@ -128,6 +130,10 @@ def test_iqn_ils_in_gram_form_follows_the_textbook_update(history):
         target[...] = h(x.reshape(-1)).reshape(shape)
         residual = scheme.residual_buffer()
         np.subtract(target, x, out=residual)
+        before = x.copy()
         x, _ = scheme.update(x, target, residual)
         scale = np.linalg.norm(expected[k + 1])
         assert np.linalg.norm(x.reshape(-1) - expected[k + 1]) <= 1e-9 * scale, k
+        # the input change the stop test's bridge gain needs, formed from the Gram products without
+        # the overwritten input: equal to the difference of the iterates (1e-9 as above)
+        assert math.sqrt(scheme.step2) == pytest.approx(np.linalg.norm(x - before), rel=1e-9), k
