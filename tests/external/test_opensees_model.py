@@ -5,14 +5,17 @@ import math
 
 import numpy as np
 import pytest
-from opensees_helpers import first_of_kind, opensees_bridge, own_girder
+from opensees_helpers import MODEL_SCRIPT, first_of_kind, opensees_bridge, own_girder, track_line
 
 from references.analytic import simply_supported_bending_frequencies
 
 
 @pytest.fixture(scope="module")
 def live(girder_model):
-    bridge = opensees_bridge(girder_model)
+    """The example script itself, run as __main__ by OpenSeesBridge (16 elements per span)."""
+    from trainbridge.external import OpenSeesBridge
+
+    bridge = OpenSeesBridge(MODEL_SCRIPT, [track_line(girder_model)], name="box girder")
     yield bridge
     bridge.close()
 
@@ -99,3 +102,17 @@ def test_deck_description(live, girder_model):
     assert deck.node_span == tuple(k for k in range(3) for _ in range(17))
     assert all(offsets == (girder_model.TRACK_ECCENTRICITY,) for offsets in deck.track_offsets)
     np.testing.assert_allclose(deck.frequencies, live.frequencies(6), rtol=1e-12)
+
+
+def test_time_step_check(live):
+    """check_time_step warns below 20 steps per period of the EN 1990 A2 cut-off max(30 Hz,
+    1.5 f1, f3) (the rule of Bridge.check_time_step): 30 Hz here, so 1 ms passes and 2 ms warns."""
+    import warnings
+
+    from trainbridge.errors import TrainbridgeWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TrainbridgeWarning)
+        live.check_time_step(1e-3)
+    with pytest.warns(TrainbridgeWarning, match=r"time step 0.002 s resolves frequencies only up to 25 Hz"):
+        live.check_time_step(2e-3)
