@@ -145,7 +145,8 @@ t = np.arange(r['n_samples']) * r['dt']
 nodes = r['return']['nodes'][1:]
 z = np.zeros((t.size, len(nodes), 6))
 xr.Dataset({q: (('time', 'node', 'dof'), z) for q in r['return']['quantities']},
-           coords={'time': t, 'node': nodes, 'dof': r['return']['dofs']}).to_netcdf(d / 'response.nc', engine='h5netcdf')
+           coords={'time': t, 'node': nodes, 'dof': r['return']['dofs']}).to_netcdf(d / 'response.nc',
+                                                                             engine='h5netcdf')
 """
     bridge = batch_bridge(girder_model, tmp_path / "w", _job(tmp_path, body))
     with pytest.raises(InputError, match=r"response\.nc: missing nodes \[100\]"):

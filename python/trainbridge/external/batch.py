@@ -21,7 +21,7 @@ from typing import Sequence
 
 import numpy as np
 
-from trainbridge.bridge import DOF_NAMES, BridgeResponse, TrackLine
+from trainbridge.bridge import DOF_NAMES, BridgeResponse
 from trainbridge.errors import InputError, SubsystemError
 from trainbridge.external._deck import ExternalDeckBridge, check_track_lines, deck_node_labels, load_column_names
 from trainbridge.subsystems import BridgeLoad
@@ -62,12 +62,14 @@ class BatchBridge(ExternalDeckBridge):
         if isinstance(command, str):
             if not command.strip():
                 raise InputError(f"bridge subsystem {name!r}: command is empty")
-        elif not (isinstance(command, Sequence) and command and all(isinstance(a, (str, os.PathLike)) for a in command)):
+        elif not (isinstance(command, Sequence) and command
+                  and all(isinstance(a, (str, os.PathLike)) for a in command)):
             raise InputError(f"bridge subsystem {name!r}: command: expected a string or a non-empty list of arguments, "
                              f"got {command!r}")
         self.command = command if isinstance(command, str) else [os.fspath(a) for a in command]
         if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
-            raise InputError(f"bridge subsystem {name!r}: timeout must be a positive number of seconds, got {timeout!r}")
+            raise InputError(f"bridge subsystem {name!r}: timeout must be a positive number of seconds, got "
+                             f"{timeout!r}")
         self.timeout = float(timeout)
         self.env = {str(k): str(v) for k, v in (env or {}).items()}
         self.work_dir = Path(work_dir)
@@ -149,7 +151,8 @@ class BatchBridge(ExternalDeckBridge):
             "format": REQUEST_FORMAT, "version": REQUEST_VERSION, "pass": self._passes, "label": load.label,
             "dt": float(load.dt), "n_samples": int(load.n_samples), "time_end": float(t[-1]), "units": UNITS,
             "loads": {"csv": "loads.csv", "netcdf": "loads.nc", "columns": columns},
-            "return": {"nodes": [_json_label(n) for n in nodes], "dofs": list(DOF_NAMES), "quantities": list(QUANTITIES),
+            "return": {"nodes": [_json_label(n) for n in nodes], "dofs": list(DOF_NAMES),
+                       "quantities": list(QUANTITIES),
                        "netcdf": "response.nc", "csv": {q: f"{q}.csv" for q in QUANTITIES}},
         }
         (pass_dir / "request.json").write_text(json.dumps(request, indent=1))
@@ -228,7 +231,8 @@ def _check_time(time: np.ndarray, n_samples: int, dt: float, path: Path, where: 
 def _check_finite(values: np.ndarray, nodes: list, path: Path, quantity: str, where: str) -> None:
     if not np.all(np.isfinite(values)):
         n, k, c = np.argwhere(~np.isfinite(values))[0]
-        raise InputError(f"{where}: {path.name}: {quantity} of node {nodes[k]} {DOF_NAMES[c]} is {float(values[n, k, c])!r} at "
+        raise InputError(f"{where}: {path.name}: {quantity} of node {nodes[k]} {DOF_NAMES[c]} is "
+                         f"{float(values[n, k, c])!r} at "
                          f"time row {n}")
 
 
@@ -270,7 +274,8 @@ def _read_netcdf(path: Path, nodes: list, n_samples: int, dt: float, where: str)
         if q not in data:
             raise InputError(f"{where}: {path.name}: no variable {q!r} (it has {sorted(data.data_vars)})")
         if data[q].dims != ("time", "node", "dof"):
-            raise InputError(f"{where}: {path.name}: {q} has dimensions {data[q].dims}, expected ('time', 'node', 'dof')")
+            raise InputError(f"{where}: {path.name}: {q} has dimensions {data[q].dims}, expected "
+                             f"('time', 'node', 'dof')")
     for coord in ("time", "node", "dof"):
         if coord not in data.coords:
             raise InputError(f"{where}: {path.name}: no coordinate {coord!r}")

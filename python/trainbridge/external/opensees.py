@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from trainbridge.bridge import DOF_NAMES, TrackLine
+from trainbridge.bridge import BridgeResponse, TrackLine
 from trainbridge.errors import InputError, SubsystemError, TrainbridgeWarning
 from trainbridge.external._deck import ExternalDeckBridge, check_track_lines, deck_node_labels
 from trainbridge.subsystems import BridgeLoad, RunPlan
@@ -63,7 +63,8 @@ class OpenSeesBridge(ExternalDeckBridge):
       quoted in errors.
     """
 
-    def __init__(self, model: "str | os.PathLike | Callable[[], object]", track_lines: "TrackLine | Sequence[TrackLine]",
+    def __init__(self, model: "str | os.PathLike | Callable[[], object]",
+                 track_lines: "TrackLine | Sequence[TrackLine]",
                  *, name: str = "opensees", interpolation: str | None = None, system: str = "BandSPD",
                  constraints: str = "Plain", numberer: str = "RCM", log_file: "str | os.PathLike | None" = None):
         self.name = f"opensees: {name}" if not name.startswith("opensees") else name
@@ -237,7 +238,7 @@ class OpenSeesBridge(ExternalDeckBridge):
         ops.setTime(0.0)
         ops.reset()
 
-    def run_pass(self, load: BridgeLoad) -> "trainbridge.bridge.BridgeResponse":  # noqa: F821
+    def run_pass(self, load: BridgeLoad) -> BridgeResponse:
         if load.contact_mass is not None:
             raise InputError(f"{self.name}, {load.label or 'bridge pass'}: moving masses are not supported by an "
                              f"OpenSees bridge (ISIOptions.moving_masses=False)")
@@ -273,7 +274,10 @@ class OpenSeesBridge(ExternalDeckBridge):
         # stepping with nodeDisp/nodeVel/nodeAccel per step beats recorders to a file and their
         # parsing (bench/README.md, "External bridges") and keeps every bit
         for n in range(1, ns):
-            status = ops.analyze(1, dt)
+            try:
+                status = ops.analyze(1, dt)
+            except Exception:  # OpenSeesPy raises OpenSeesError on some failures instead of returning
+                status = "an OpenSees error"
             if status != 0:
                 self._clear_loads(ops)
                 raise SubsystemError(f"{self.name}, {label}: OpenSees' analyze failed (status {status}) at step {n}, "
