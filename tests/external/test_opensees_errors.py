@@ -3,7 +3,7 @@ pass (the house rule on bad input; docs/external-bridges.md, "OpenSees")."""
 
 import numpy as np
 import pytest
-from opensees_helpers import track_line
+from opensees_helpers import opensees_bridge, track_line
 
 from trainbridge.bridge import TrackLine
 from trainbridge.errors import InputError, SubsystemError
@@ -77,5 +77,24 @@ def test_failing_analysis_names_the_pass_and_the_step():
                                                  r"\(status -?\d+\) at step 1"):
             bridge.run_pass(load)
         assert bridge.at_rest()
+    finally:
+        bridge.close()
+
+
+def test_unknown_record_node_and_moving_masses_are_refused(girder_model):
+    from trainbridge.subsystems import BridgeLoad
+
+    bridge = opensees_bridge(girder_model, 2)
+    try:
+        position = np.full((3, 1), 10.0)
+        forces = np.zeros((3, 1, 4))
+        load = BridgeLoad.build(1e-3, position, forces, speed=np.zeros((3, 1)), record_nodes=(999,),
+                                label="ISI pass 4")
+        with pytest.raises(InputError, match=r"ISI pass 4: record node 999 does not exist in the model function"):
+            bridge.run_pass(load)
+        moving = BridgeLoad.build(1e-3, position, forces, speed=np.zeros((3, 1)), contact_mass=np.zeros((1, 4, 3)),
+                                  label="ISI pass 1")
+        with pytest.raises(InputError, match=r"moving masses are not supported"):
+            bridge.run_pass(moving)
     finally:
         bridge.close()
