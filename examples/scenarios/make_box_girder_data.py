@@ -26,7 +26,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ELEMENTS_PER_SPAN = 16
-N_MODES = 12  # up to 38 Hz: past the EN 1990 A2 cut-off max(30 Hz, 1.5 f1, f3) of these 32 m spans
+N_MODES = 21  # up to the third vertical frequency 45.9 Hz of the 32 m spans: the EN 1990 A2 cut-off
+#              max(30 Hz, 1.5 f1, f3) of the deck acceleration is then known from the table alone
 
 
 def parametric_text(elements_per_span: int = ELEMENTS_PER_SPAN) -> str:

@@ -8,21 +8,23 @@ Verification (docs/scenario.md "Bridges from other programs"):
   run must give the parametric scenario's peaks to 1e-9 of each peak (identical K, M, C; only the
   round-off of two assemblies of the same factor differs, ~1e-13);
 - OpenSees: OpenSees' own elasticBeamColumn model of the same girder (examples/external/
-  box_girder_model.py) agrees with the imported matrices within 0.5 % on the deck peaks: the
-  models differ by design in the torsional inertia (lumped, first torsional frequency 0.23 %
-  lower) and in the Rayleigh coefficients (closed-form f1 and 4 f1 against the FE's first two
-  vertical frequencies), both well below 0.5 % in these peaks;
+  box_girder_model.py with the companion torsional inertia, examples/scenarios/
+  box_girder_opensees_model.py) agrees with the imported matrices on the deck peaks to 1e-4
+  (measured 5e-7): the models differ only in the Rayleigh coefficients (closed-form f1 and 4 f1
+  against the FE's first two vertical frequencies, 1e-4 apart) and in OpenSees' own assembly;
 - batch: the same OpenSees model run by examples/external/opensees_batch_job.py in its own
   process gives the live OpenSees bridge's pass to the last bit (docs/external-bridges.md), so its
   peaks equal the OpenSees scenario's to 1e-9;
-- every run of a bridge without a quasi-static pass exits 5 (checks incomplete: the dynamic
-  amplification is not evaluated, with its reason), never 0.
+- a bridge without a quasi-static pass: `run --check` gives the verdict of its checks, and with a
+  dynamic-amplification limit (`trainbridge check --limit dynamic_amplification=...`) the check is
+  not evaluated, with its reason, and the command exits 5 (incomplete), never 0.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 import trainbridge as tb
@@ -32,17 +34,32 @@ from trainbridge.results import Result
 from trainbridge.scenario import load_scenario
 
 
-def _import_ready() -> bool:
+def _deck_ready() -> bool:
     try:
         import trainbridge.bridge_import  # noqa: F401
     except ImportError:
         return False
-    return hasattr(tb.Bridge, "from_matrices")
+    return True
 
 
-needs_import = pytest.mark.skipif(not _import_ready(), reason="trainbridge.bridge_import (Bridge.from_matrices, "
-                                                               "DeckGeometry) is not in this tree yet")
-DECK_PEAKS = ("deck_acceleration", "deck_displacement", "deck_twist")
+def _import_ready() -> bool:
+    return _deck_ready() and hasattr(tb.Bridge, "from_matrices")
+
+
+needs_deck = pytest.mark.skipif(not _deck_ready(), reason="trainbridge.bridge_import (DeckGeometry) is not in this "
+                                                          "tree yet")
+needs_import = pytest.mark.skipif(not _import_ready(), reason="Bridge.from_matrices is not in this tree yet")
+def _deck_peaks(result, like=None) -> dict[str, float]:
+    """Deck peaks of ``result``; the acceleration filtered at the EN 1990 A2 cut-off of ``like``
+    (default its own). An OpenSees model tells its frequencies without mode types, so its own
+    cut-off is the rule read on all modes (30 Hz here) where our girder's is its third vertical
+    frequency (45.9 Hz): to compare the dynamics, both are filtered alike."""
+    from trainbridge.indices import deck
+
+    cutoff = float(np.max(deck.deck_acceleration_cutoffs(like if like is not None else result)))
+    peaks = tb.peaks(result)
+    return {"deck_acceleration": float(np.nanmax(np.abs(deck.deck_acceleration(result, cutoff=cutoff)))),
+            "deck_displacement": peaks["deck_displacement"], "deck_twist": peaks["deck_twist"]}
 
 
 @pytest.fixture(scope="module")
@@ -57,13 +74,28 @@ def runs(examples):
 
 
 def _run(examples, runs, name: str, path, capsys) -> tuple[int, Result, str]:
-    """``trainbridge run PATH --check -o <name>.nc -q`` in the examples' temporary directory."""
+    """``trainbridge run PATH --check -o <name>.nc -q`` in the examples' temporary directory:
+    (exit code, the results file loaded, the check table)."""
     if name not in runs:
         out = examples["matrices"].parent / f"{name}.nc"
         code = main(["run", str(path), "--check", "-o", str(out), "-q"])
         captured = capsys.readouterr()
         runs[name] = (code, Result.load(out), captured.out)
     return runs[name]
+
+
+def _verdict(report) -> int:
+    return 0 if report.passed else (1 if report.failed else EXIT_CHECK_INCOMPLETE)
+
+
+def _no_static_pass(examples, name: str, result, capsys, why: str) -> None:
+    """`trainbridge check` with a dynamic-amplification limit on a run without a quasi-static pass:
+    exit 5 (nothing failed that could be evaluated... or 1 if something did) and the reason."""
+    report = tb.check_result(result, limits={"dynamic_amplification": 1.5})
+    code = main(["check", str(examples["matrices"].parent / f"{name}.nc"), "--limit", "dynamic_amplification=1.5"])
+    out = capsys.readouterr().out
+    assert code == _verdict(report) and code != 0, out
+    assert why in out
 
 
 # ------------------------------------------------------------------------------------ info
@@ -96,6 +128,7 @@ def test_info_tells_kind_files_and_what_the_model_knows(examples, kind, capsys):
 
 # ------------------------------------------------------------------------------------- run
 @needs_import
+@pytest.mark.slow
 def test_run_imported_matrices_gives_the_parametric_peaks(examples, runs, capsys):
     """The imported-matrix scenario through the command: the same verdict (exit code) and every
     peak of the parametric scenario of the girder it was exported from, to 1e-9 of the peak."""
@@ -103,22 +136,24 @@ def test_run_imported_matrices_gives_the_parametric_peaks(examples, runs, capsys
     reference = own.run(own.speeds[0])
     report = tb.check_result(reference)
     code, result, out = _run(examples, runs, "imported", examples["matrices"], capsys)
-    assert code == (0 if report.passed else (1 if report.failed else EXIT_CHECK_INCOMPLETE))
+    assert code == _verdict(report), out
     assert result.static_node_displacement is not None  # our own FE bridge: the quasi-static pass too
     expected, got = tb.peaks(reference), tb.peaks(result)
     for key, value in expected.items():
         assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-15), key
 
 
-@needs_import
-def test_run_modal_table_exits_incomplete_with_the_reason(examples, runs, capsys):
-    """The modal-table scenario runs end to end; its check table says why the dynamic
-    amplification is not there, and the command exits 5 (nothing failed, something not evaluated).
+@needs_deck
+@pytest.mark.slow
+def test_run_modal_table_says_why_the_amplification_is_missing(examples, runs, capsys):
+    """The modal-table scenario runs end to end with the verdict of its checks; checked with a
+    dynamic-amplification limit, the table says why the amplification is not there, and the command
+    does not exit 0.
     Its peaks against analysis.modes are in tests/scenario/test_external_bridges.py."""
     code, result, out = _run(examples, runs, "modal", examples["modes"], capsys)
-    assert code == EXIT_CHECK_INCOMPLETE, out
+    assert code == _verdict(tb.check_result(result)), out
     assert result.static_node_displacement is None
-    assert "not computed: the bridge is a modal table" in out
+    _no_static_pass(examples, "modal", result, capsys, "not computed: the bridge is a modal table")
     assert result.metadata["bridge_subsystem"]["kind"] == "modes"
     assert math.isfinite(tb.peaks(result)["deck_acceleration"])
 
@@ -127,32 +162,44 @@ def test_run_modal_table_exits_incomplete_with_the_reason(examples, runs, capsys
 @pytest.mark.slow
 def test_run_opensees_agrees_with_the_imported_matrices(examples, runs, capsys):
     """The live OpenSees model through the command, against the imported matrices of our own
-    girder under the same moving forces: deck peaks within 0.5 % (the two models' intended
-    differences, module docstring), exit 5 (no quasi-static pass)."""
+    girder under the same moving forces: deck peaks to 1e-4 (the two models' differences,
+    module docstring; the accelerations filtered alike, :func:`_deck_peaks`); no quasi-static
+    pass."""
     pytest.importorskip("openseespy.opensees")
     code, result, out = _run(examples, runs, "opensees", examples["opensees"], capsys)
-    assert code == EXIT_CHECK_INCOMPLETE, out
-    forces = variant(examples["matrices"], 'library = "ice3_8car"', 'library = "ice3_8car"\nmoving_forces = true',
-                     "box_girder_imported_forces.toml")
+    assert code == _verdict(tb.check_result(result)), out
+    _no_static_pass(examples, "opensees", result, capsys, "not computed: the bridge is a live OpenSeesPy model")
+    # the imported matrices under the OpenSees scenario's train, track and time grid
+    text = examples["opensees"].read_text()
+    head, rest = text.split("\n[bridge]", 1)
+    tail = rest.split("\n[train]", 1)[1].replace("record_nodes = [108, 208, 308]", "record_nodes = [8, 25, 42]")
+    bridge = examples["matrices"].read_text().split("\n[bridge]", 1)[1].split("\n[train]", 1)[0]
+    forces = examples["matrices"].with_name("box_girder_imported_forces.toml")
+    forces.write_text(head.replace('name = "box_girder_opensees"', 'name = "box_girder_imported_forces"')
+                      + "\n[bridge]" + bridge + "\n[train]" + tail)
     _, imported, _ = _run(examples, runs, "imported_forces", forces, capsys)
-    expected, got = tb.peaks(imported), tb.peaks(result)
-    for key in DECK_PEAKS:
-        assert got[key] == pytest.approx(expected[key], rel=5e-3), key
+    expected, got = _deck_peaks(imported), _deck_peaks(result, like=imported)
+    for key in expected:
+        # measured 5e-7; 1e-4 is how far the two Rayleigh coefficient pairs are apart (closed-form
+        # against FE frequencies), a bound on what they change (the brief's bound was 0.5 %)
+        assert got[key] == pytest.approx(expected[key], rel=1e-4), key
 
 
-@needs_import
+@needs_deck
 @pytest.mark.slow
 def test_run_batch_equals_the_live_opensees_model(examples, runs, capsys):
     """The batch job (the same OpenSees model in its own process, exchanging NetCDF files)
     through the command: the live OpenSees scenario's deck peaks to 1e-9 (the job's pass equals
-    the live pass to the last bit), one pass directory per bridge pass, exit 5."""
+    the live pass to the last bit), the job's pass directory kept; no quasi-static pass."""
     pytest.importorskip("openseespy.opensees")
     code, result, out = _run(examples, runs, "batch", examples["batch"], capsys)
-    assert code == EXIT_CHECK_INCOMPLETE, out
+    assert code == _verdict(tb.check_result(result)), out
+    _no_static_pass(examples, "batch", result, capsys, "not computed: the bridge is a batch program")
     assert (examples["batch"].parent / "box_girder_batch_runs" / "pass_1" / "response.nc").is_file()
     _, live, _ = _run(examples, runs, "opensees", examples["opensees"], capsys)
-    expected, got = tb.peaks(live), tb.peaks(result)
-    for key in DECK_PEAKS:
+    # a batch program tells no frequencies: its deck acceleration is filtered at the live model's cut-off
+    expected, got = _deck_peaks(live), _deck_peaks(result, like=live)
+    for key in expected:
         assert got[key] == pytest.approx(expected[key], rel=1e-9), key
 
 
@@ -165,7 +212,7 @@ def test_broken_external_scenario_exits_2_naming_the_key(examples, name, capsys)
     kind = BROKEN[name][0]
     if kind in ("opensees", "batch"):
         pytest.importorskip("openseespy.opensees")
-    if name == "record_node_off_the_deck" and not _import_ready():
+    if name == "record_node_off_the_deck" and not _deck_ready():
         pytest.skip("needs the built OpenSees deck")
     path, key, fragment = broken_scenario(examples, name)
     for command in (["info", str(path)], ["run", str(path), "-q", "-o", str(path.with_suffix(".nc"))]):

@@ -11,7 +11,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "examples" / "scenarios"
-EXTERNAL = ROOT / "examples" / "external"
 DATA = ("box_girder_matrices", "box_girder_modes", "box_girder_batch_nodes.csv")
 KINDS = {"matrices": "box_girder_imported.toml", "modes": "box_girder_modal.toml",
          "opensees": "box_girder_opensees.toml", "batch": "box_girder_batch.toml"}
@@ -27,15 +26,16 @@ def data_module():
 
 def copy_examples(directory: Path) -> dict[str, Path]:
     """The four external-bridge scenarios and their data in ``directory`` (the OpenSees script and
-    batch job named by absolute path, the batch runs kept in ``directory``); kind -> scenario path."""
+    the batch job named by their absolute paths, the batch runs kept in ``directory``); kind ->
+    scenario path."""
     for name in DATA:
         source = SCENARIOS / name
         (shutil.copytree if source.is_dir() else shutil.copy)(source, directory / name)
     out = {}
     for kind, name in KINDS.items():
         text = (SCENARIOS / name).read_text(encoding="utf-8")
-        text = text.replace('"../external/box_girder_model.py"', f'"{EXTERNAL / "box_girder_model.py"}"')
-        text = text.replace('"{scenario_dir}/../external/opensees_batch_job.py"', f'"{EXTERNAL / "opensees_batch_job.py"}"')
+        for script in ("box_girder_opensees_model.py", "{scenario_dir}/box_girder_batch_job.py"):  # they stay put
+            text = text.replace(f'"{script}"', f'"{SCENARIOS / Path(script).name}"')
         (directory / name).write_text(text, encoding="utf-8")
         out[kind] = directory / name
     return out
@@ -102,7 +102,7 @@ BROKEN = {
     "modes_unknown_node": ("modes", "nodes = [0, 1, 2,", "nodes = [0, 1, 2, 500,",
                            "bridge.modes.track_lines[0].nodes[3]", "node 500 is not a node"),
     "too_many_modes": ("modes", 'path = "box_girder_modes"', 'path = "box_girder_modes"\nn_modes = 40',
-                       "bridge.modes.n_modes", "40 modes but the table holds 12"),
+                       "bridge.modes.n_modes", "40 modes but the table holds 21"),
     "bad_unit_eccentricity": ("modes", 'eccentricity = "2.5 m"', 'eccentricity = "2.5 kg"',
                               "bridge.modes.track_lines[0].eccentricity", "is a mass; expected a length"),
     "pairs_and_lengths": ("modes", 'spans = [["0 m", "32 m"], ["32 m", "64 m"], ["64 m", "96 m"]]',

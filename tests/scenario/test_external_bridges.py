@@ -3,7 +3,7 @@
 
 Verification: the bundled data files are our own box girder exported (the generator is re-run
 here and its output compared byte for byte), so the modal-table scenario must reproduce
-``analysis.modes = 12`` on the parametric girder they came from, to round-off; the derived spans
+``analysis.modes = 21`` on the parametric girder they came from, to round-off; the derived spans
 are the girder's 3 x 32 m. The end-to-end runs through the command are in
 tests/cli/test_cli_external.py. Every bad input names its key path.
 """
@@ -26,16 +26,21 @@ def examples(tmp_path_factory):
     return copy_examples(tmp_path_factory.mktemp("external"))
 
 
-def _import_ready() -> bool:
+def _deck_ready() -> bool:
     try:
         import trainbridge.bridge_import  # noqa: F401
     except ImportError:
         return False
-    return hasattr(tb.Bridge, "from_matrices")
+    return True
 
 
-needs_import = pytest.mark.skipif(not _import_ready(), reason="trainbridge.bridge_import (Bridge.from_matrices, "
-                                                               "DeckGeometry) is not in this tree yet")
+def _import_ready() -> bool:
+    return _deck_ready() and hasattr(tb.Bridge, "from_matrices")
+
+
+needs_deck = pytest.mark.skipif(not _deck_ready(), reason="trainbridge.bridge_import (DeckGeometry) is not in this "
+                                                          "tree yet")
+needs_import = pytest.mark.skipif(not _import_ready(), reason="Bridge.from_matrices is not in this tree yet")
 
 
 # ------------------------------------------------------------------------------ provenance
@@ -59,7 +64,7 @@ def test_broken_external_bridge_names_its_key(examples, name):
     kind = BROKEN[name][0]
     if kind in ("opensees", "batch"):
         pytest.importorskip("openseespy.opensees")
-    if name == "record_node_off_the_deck" and not _import_ready():
+    if name == "record_node_off_the_deck" and not _deck_ready():
         pytest.skip("needs the built OpenSees deck")
     path, key, fragment = broken_scenario(examples, name)
     with pytest.raises(ScenarioError) as info:
@@ -114,7 +119,7 @@ def test_imported_matrices_load_as_our_own_bridge(examples):
     assert any(k.startswith("bridge.matrices.path/") for k in scenario.input_files())
 
 
-@needs_import
+@needs_deck
 def test_modal_table_loads_with_its_frequencies(examples):
     """The modal scenario tells the table's frequencies (the girder's own, 5.096 Hz first: the
     Euler-Bernoulli closed form pi/(2 L^2) sqrt(EI/m) = 5.10 Hz of a 32 m span), its given spans
@@ -131,15 +136,16 @@ def test_modal_table_loads_with_its_frequencies(examples):
     assert "modal table" in text and "bridge.modes.path" in text
 
 
-@needs_import
+@needs_deck
+@pytest.mark.slow
 def test_modal_table_run_equals_analysis_modes_on_the_girder(examples):
-    """The modal-table scenario and ``analysis.modes = 12`` on the parametric girder it was
-    exported from are the same modal superposition (the same 12 modes, to 17 digits, the same
+    """The modal-table scenario and ``analysis.modes = 21`` on the parametric girder it was
+    exported from are the same modal superposition (the same 21 modes, to 17 digits, the same
     Rayleigh ratio per mode): every peak agrees to 1e-9 of the peak (round-off of the two modal
     paths, summed over ~9000 steps, is ~1e-12), and the subsystem run has no static pass, so its
     dynamic amplification is not evaluated, with the reason."""
     modal = load_scenario(examples["modes"])
-    own = load_scenario(parametric(examples["modes"].parent, modes=12, name="box_girder_16_modes"))
+    own = load_scenario(parametric(examples["modes"].parent, modes=21, name="box_girder_16_modes"))
     ours, theirs = own.run(own.speeds[0]), modal.run(modal.speeds[0])
     assert theirs.static_node_displacement is None
     a, b = tb.peaks(ours), tb.peaks(theirs)
@@ -148,6 +154,7 @@ def test_modal_table_run_equals_analysis_modes_on_the_girder(examples):
             assert math.isnan(b[key]) and not math.isnan(a[key])
             continue
         assert b[key] == pytest.approx(a[key], rel=1e-9, abs=1e-15), key
-    report = tb.check_result(theirs)
+    # EN checks the amplification only against a given limit (e.g. Phi_2 of EN 1991-2)
+    report = tb.check_result(theirs, limits={"dynamic_amplification": 1.5})
     reason = next(v for k, v in report.skipped.items() if "amplification" in k)
     assert "not computed: the bridge is a modal table" in reason

@@ -437,14 +437,16 @@ class Scenario:
 
         external = self._external
         deck = bridge.deck()
-        if deck is None:
-            coordinates = _deck_coordinates(bridge, external)
+        if deck is None or external.spans is not None:
+            # the spans given in the scenario, each deck node placed in its span
+            known = deck if deck is not None else None
+            coordinates = (dict(zip(known.nodes, known.coordinates)) if known is not None and known.coordinates
+                           is not None else _deck_coordinates(bridge, external))
             deck = describe_track_lines(external.track_lines, coordinates, name=bridge.name,
-                                        spans=external.spans if external.spans is not None else (), **facts)
-        elif external.spans is not None and deck.spans != tuple(map(tuple, external.spans)):
-            deck = describe_track_lines(external.track_lines, dict(zip(deck.nodes, deck.coordinates)),
-                                        name=deck.name, spans=external.spans, frequencies=deck.frequencies,
-                                        mode_kinds=deck.mode_kinds, n_dofs=deck.n_dofs, **facts)
+                                        spans=external.spans if external.spans is not None else (),
+                                        frequencies=None if known is None else known.frequencies,
+                                        mode_kinds=None if known is None else known.mode_kinds,
+                                        n_dofs=None if known is None else known.n_dofs, **facts)
         if deck.frequencies is None:
             frequencies = _subsystem_frequencies(bridge)
             if frequencies is not None:

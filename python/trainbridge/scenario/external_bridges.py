@@ -124,7 +124,7 @@ class _Context:
     def file(self, sub: str, value: str, what: str, directory: bool = False) -> Path:
         """The path of ``value`` (relative to the scenario's directory), which must exist."""
         p = Path(value).expanduser()
-        p = p if p.is_absolute() else self.path.parent / p
+        p = (p if p.is_absolute() else self.path.parent / p).resolve()
         if not (p.exists() if directory else p.is_file()):
             raise self.error(sub, f"{str(p)!r} does not exist", f"{what} (relative paths start at the scenario's "
                                                                   f"directory)")
