@@ -195,7 +195,8 @@ def test_run_batch_equals_the_live_opensees_model(examples, runs, capsys):
     code, result, out = _run(examples, runs, "batch", examples["batch"], capsys)
     assert code == _verdict(tb.check_result(result)), out
     _no_static_pass(examples, "batch", result, capsys, "not computed: the bridge is a batch program")
-    assert (examples["batch"].parent / "box_girder_batch_runs" / "pass_1" / "response.nc").is_file()
+    # each case works in a directory of its own (the sweep's cases run in parallel)
+    assert (examples["batch"].parent / "box_girder_batch_runs" / "v0300.00kmh" / "pass_1" / "response.nc").is_file()
     _, live, _ = _run(examples, runs, "opensees", examples["opensees"], capsys)
     # a batch program tells no frequencies: its deck acceleration is filtered at the live model's cut-off
     expected, got = _deck_peaks(live), _deck_peaks(result, like=live)

@@ -367,6 +367,8 @@ class Scenario:
             raise self._error("analysis.speed", f"run speed {speed!r} is not a positive number", "a speed in m/s")
         speed = float(speed)
         bridge = self.build_bridge()
+        if self.bridge_kind == "batch":  # each case in a directory of its own (sweeps run cases in parallel)
+            bridge = self._external.subsystem_for_case(Case(speed, train, "").file_stem)
         train_obj = self.build_train(train)
         track = self.build_track(speed)
         record = self.record_nodes()

@@ -52,6 +52,15 @@ class ExternalBridge:
     node_labels: frozenset[int]
     files: dict[str, Path] = field(default_factory=dict)
     spans: list[list[float]] | None = None
+    for_work_dir: Callable[[Path], Any] | None = None  # batch: the same bridge working in another directory
+    work_dir: Path | None = None
+
+    def subsystem_for_case(self, case_stem: str):
+        """The subsystem of one case: a batch bridge works in ``<work_dir>/<case_stem>/`` so that
+        the cases of a sweep (several processes) never share a pass directory; the others as built."""
+        if self.for_work_dir is None:
+            return self.subsystem
+        return self.for_work_dir(self.work_dir / case_stem)
 
 
 def bridge_kind(bridge: schema.BridgeSpec) -> str:
@@ -368,18 +377,22 @@ def _batch(ctx: _Context, b: schema.BatchSpec, spec: schema.BridgeSpec, name: st
         for key, value in values.items():
             command = [arg.replace("{" + key + "}", value) for arg in command]
     spans = span_pairs(spec.spans, lines[0].start_abscissa)
+    interpolation = _one_interpolation(ctx, b.track_lines)
+
+    def make(directory: Path):
+        return BatchBridge(command, node_labels=labels.tolist(), coordinates=coordinates, track_lines=list(lines),
+                           work_dir=directory, timeout=b.timeout, name=name, interpolation=interpolation,
+                           env={"TRAINBRIDGE_EXCHANGE": b.exchange}, spans=spans)
+
     try:
-        bridge = BatchBridge(command, node_labels=labels.tolist(), coordinates=coordinates, track_lines=list(lines),
-                             work_dir=work_dir, timeout=b.timeout, name=name,
-                             interpolation=_one_interpolation(ctx, b.track_lines),
-                             env={"TRAINBRIDGE_EXCHANGE": b.exchange}, spans=spans)
+        bridge = make(work_dir)
     except InputError as err:
         raise ctx.relabel(err, {"command": "command", "timeout": "timeout", "coordinates": "nodes",
                                 "node label": "nodes", "track line": "track_lines"}, "", "a batch bridge") from None
     except OSError as err:
         raise ctx.error("work_dir", f"cannot create {str(work_dir)!r}: {err.strerror or err}",
                         "a directory the run can write") from None
-    return ExternalBridge("batch", bridge, lines, known, spans=spans)
+    return ExternalBridge("batch", bridge, lines, known, spans=spans, for_work_dir=make, work_dir=work_dir)
 
 
 __all__ = ["ExternalBridge", "KIND_NAMES", "bridge_kind", "build", "check_bridge_rules", "span_pairs"]

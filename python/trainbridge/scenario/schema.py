@@ -16,8 +16,10 @@ The file, table by table (``|`` separates alternatives; defaults in brackets)::
                 | matrices = {path | K, M, C, format, dof_map, nodes, track_lines | track_lines_file,
                   damping, fixed}  (imported K, M, C: trainbridge.interop.load_bridge)
                 | modes = {path, track_lines, n_modes, damping}  (a modal table: trainbridge.ModalBridge)
-                | opensees = {script, track_lines, interpolation, system, constraints}
-                | batch = {command, work_dir, timeout, exchange, nodes, track_lines, interpolation}
+                | opensees = {script, track_lines, system, constraints}
+                | batch = {command, work_dir, timeout, exchange, nodes, track_lines}
+                  (track_lines: [[bridge.<kind>.track_lines]] nodes by label, start_abscissa,
+                  eccentricity, height, half_gauge, interpolation, name)
                   (the four external kinds take name, track_type, rail_spacing and spans =
                   [length, ...] | [[s_start, s_end], ...] beside them)
                 | spans = [...], elements_per_span [16], continuous [false], track_eccentricity [0],
@@ -329,8 +331,8 @@ class BatchSpec(Table):
     command: Annotated[Any, BeforeValidator(_command)] = Field(
         description="the job: a list of arguments, or a string run by /bin/sh; {pass_dir} (the pass's work "
                     "directory), {scenario_dir}, {python} (this Python) and {exchange} are replaced")
-    work_dir: StrictStr = Field(description="the directory of the pass_<k> work directories, relative to the "
-                                            "scenario")
+    work_dir: StrictStr = Field(description="the directory of the work directories, relative to the scenario: "
+                                            "<work_dir>/<case>/pass_<k> (case e.g. v0300.00kmh), kept for inspection")
     timeout: Q(u.TIME, gt=0, le=1e6) = Field(3600.0, description="the longest a job may run (s)")
     exchange: Literal["netcdf", "csv"] = Field(
         "netcdf", description="the response files the program is asked to write (the job's {exchange} and "
