@@ -1,6 +1,7 @@
 """Passes to convergence of the ISI per acceleration scheme, over speeds 160–420 km/h, for the
 32 m box girder (22.2 t/m, f1 = 6.3 Hz) and light 24 m girders (22, 12, 6 t/m at f1 = 3 Hz and
-3 t/m at f1 = 2 Hz), an 8-car ICE3-type train on German low-disturbance irregularities
+3 t/m at f1 = 2 Hz; and the torsionally light 24 m, 6 t/m girder of issue 10 with a torsional mass
+inertia of 653 kg m²/m), an 8-car ICE3-type train on German low-disturbance irregularities
 (2–80 m, fixed seed; with 1–2 m wavelengths the rigidly rail-following wheelsets unload the
 wheels completely at 420 km/h), tolerance 1e-4, at most 60 passes: the cases of method.md §1.6.
 

@@ -2,7 +2,7 @@
 
 The vehicles and the bridge are each integrated over the whole run; they exchange the wheel–rail
 force histories (vehicles → bridge) and the deck motion under every wheelset (bridge → vehicles)
-until the change of both falls below a tolerance. This is a block Gauss–Seidel iteration on whole
+until the fixed-point residuals of both fall below a tolerance (:mod:`trainbridge.convergence`). This is a block Gauss–Seidel iteration on whole
 time histories (waveform relaxation): pass 0 runs the vehicles on a rigid bridge; every later pass
 runs the bridge under the current forces and the vehicles over irregularity + deck motion.
 

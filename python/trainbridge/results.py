@@ -78,9 +78,11 @@ _NETCDF3_SIGNATURES = (b"CDF\x01", b"CDF\x02", b"CDF\x05")
 class IterationRecord:
     """What the coupling iteration did.
 
-    ``force_residual[k]`` and ``deck_residual[k]`` are the relative changes of the dynamic wheel
-    forces and of the deck motion under the wheels at pass k+1; ``relaxation[k]`` the factor (or
-    the IQN-ILS step norm ratio) applied after it; wall times in seconds.
+    ``force_residual[k]`` and ``deck_residual[k]`` are the fixed-point residuals of pass k+1: of
+    the dynamic wheel forces, and of the deck motion under the wheels it implies (the bridge's
+    response to the force residual; docs/subsystems.md "What converged means");
+    ``relaxation[k]`` the factor (or the IQN-ILS step norm ratio) applied after it; wall times in
+    seconds.
     """
 
     method: str
