@@ -88,8 +88,14 @@ def main(elements_per_span: int = 8, n_cars: int = 2) -> list[dict]:
         batch = BatchBridge([sys.executable, str(JOB), "{pass_dir}", "--elements-per-span", str(elements_per_span)],
                             node_labels=live.deck_labels, coordinates=live.deck_coordinates, track_lines=[line],
                             work_dir=work, name="batch box girder")
-        for name, bridge in (("own FE (imported matrices)", imported), ("live OpenSees", live),
-                             ("batch OpenSees job", batch)):
+        from trainbridge.interop.modal_table import bridge_table
+
+        # the modal route: the imported model's 24 lowest modes (past the EN 1990 A2 cut-off of
+        # this deck, max(30 Hz, 1.5 f1, f3)) as a modal table at the deck nodes
+        modal = tb.ModalBridge.from_table(bridge_table(imported, 24), track_lines=[imported.track_lines[0]],
+                                          name="modal table (24 modes)")
+        for name, bridge in (("own FE (imported matrices)", imported), ("modal table, 24 modes", modal),
+                             ("live OpenSees", live), ("batch OpenSees job", batch)):
             t0 = time.perf_counter()
             result = tb.simulate(bridge, train, 300 / 3.6, **run)
             total = time.perf_counter() - t0
