@@ -112,7 +112,7 @@ BROKEN = {
                                   "not with bridge.modes"),
     "coupled_with_modes": ("modes", 'method = "isi"', 'method = "coupled"', "analysis.method",
                            "'coupled' with bridge.modes"),
-    "missing_script": ("opensees", "box_girder_model.py", "no_such_model.py", "bridge.opensees.script",
+    "missing_script": ("opensees", 'box_girder_opensees_model.py"', 'no_such_model.py"', "bridge.opensees.script",
                        "does not exist"),
     "unknown_node_tag": ("opensees", "nodes = [100, 101, 102,", "nodes = [100, 101, 999,",
                          "bridge.opensees.track_lines[0].nodes[2]", "names node 999"),

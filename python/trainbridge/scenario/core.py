@@ -187,13 +187,17 @@ class Scenario:
 
     def deck_nodes(self) -> list[int]:
         """Every track-line node, line by line, without repeats."""
-        external = self.external_bridge()
-        lines = external.track_lines if external is not None else self.build_bridge().track_lines
+        bridge = self.build_bridge()
+        # our own Bridge (also from matrices) numbers its nodes by index; a subsystem by its labels
+        lines = bridge.track_lines if isinstance(bridge, Bridge) else self.external_bridge().track_lines
         return list(dict.fromkeys(int(n) for line in lines for n in line.nodes))
 
     def record_nodes(self) -> list[int]:
         """The user's record nodes, then every deck track-line node not among them."""
         user = list(self.output.record_nodes)
+        if self.bridge_kind == "matrices":  # given by the other program's labels, recorded by index
+            bridge = self.build_bridge()
+            user = [bridge.node_index(n) for n in user]
         return user + [n for n in self.deck_nodes() if n not in user]
 
     # ------------------------------------------------------------------ train
@@ -908,8 +912,8 @@ def _check_built(scenario: Scenario) -> None:
                                       f"a node index in [0, {n})")
     else:
         # a subsystem returns the histories of its deck nodes (and the nodes it was told of) only
-        known = external.node_labels if scenario.bridge_kind in ("matrices", "modes") else \
-            frozenset(scenario.deck_nodes())
+        known = frozenset(int(n) for n in bridge.node_labels) if scenario.bridge_kind == "matrices" else (
+            external.node_labels if scenario.bridge_kind == "modes" else frozenset(scenario.deck_nodes()))
         for k, node in enumerate(scenario.output.record_nodes):
             if node not in known:
                 raise scenario._error(f"output.record_nodes[{k}]", f"node {node} is not a node of the "

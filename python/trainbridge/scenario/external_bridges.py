@@ -279,7 +279,7 @@ def _matrices(ctx: _Context, m: schema.MatricesSpec, spec: schema.BridgeSpec, na
     except (InputError, SolverError) as err:
         raise ctx.error("", str(err), "a supported structure (the exporting program's supports in K)") from None
     spans = span_pairs(spec.spans, lines[0].start_abscissa)
-    return ExternalBridge("matrices", bridge, lines, frozenset(range(bridge.n_nodes)) | known, spans=spans)
+    return ExternalBridge("matrices", bridge, lines, known, spans=spans)
 
 
 def _check_line_nodes(ctx: _Context, sub: str, lines, known: frozenset[int]) -> None:

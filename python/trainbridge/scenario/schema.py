@@ -627,7 +627,8 @@ class OutputSpec(Table):
     """[output]: what is recorded and how the results are written."""
 
     record_nodes: list[NodeIndex] = Field(
-        [], description="bridge nodes whose histories are recorded first (every deck node is recorded as well)")
+        [], description="bridge nodes whose histories are recorded first (every deck node is recorded as well); "
+                        "an external bridge's by their labels")
     floor_points: list[Annotated[list[Length], Field(min_length=2, max_length=2)]] = Field(
         [], description="car-body floor points [x, y] from the car-body CG (m, x forward, y left) whose "
                         "accelerations are recorded in every car")
