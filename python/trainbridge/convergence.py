@@ -48,6 +48,14 @@ import numpy as np
 #: iterate 100x above them is a blow-up, whatever its relative residual says.
 FORCE_LEVEL_LIMIT = 100.0
 
+#: how many times its smallest value the absolute force residual may grow to, for
+#: ``divergence_passes`` consecutive growing passes, before the iteration is called divergent: slow
+#: iterations on light girders grow transiently and then converge (measured on the 24 m, 3 t/m
+#: girder at 160 km/h with moving masses: the residual up to 1320x its smallest, the dynamic forces
+#: up to 16x the static level, converged at pass 57), a blow-up keeps its ratio (2.1-2.2 per pass
+#: on the narrow deck of issue 10) and is mostly caught first by :data:`FORCE_LEVEL_LIMIT`.
+RESIDUAL_GROWTH_LIMIT = 1e4
+
 
 def ratio(change2: float, reference2: float) -> float:
     """sqrt(change2 / reference2), inf for non-finite values, 0/0 = 0."""
@@ -112,9 +120,9 @@ class DivergenceMonitor:
     Divergent when either
     - the dynamic force level ‖o_k − F_static‖ exceeds :data:`FORCE_LEVEL_LIMIT` times the static
       one ‖F_static‖ over the run, or
-    - the absolute force residual ‖r_k‖ grew in ``passes`` consecutive passes (a geometric growth,
-      successive ratio > 1) and stands above 10x the smallest seen — a converging accelerated run
-      may overshoot for a pass or two, never that long that far."""
+    - the absolute force residual ‖r_k‖ grew in ``passes`` consecutive passes (successive ratio
+      > 1) and stands above :data:`RESIDUAL_GROWTH_LIMIT` times the smallest seen — a converging
+      run may grow transiently by three orders of magnitude, not by four."""
 
     passes: int
     static2: float  # ‖F_static‖² over the whole run
@@ -131,7 +139,8 @@ class DivergenceMonitor:
         if level > FORCE_LEVEL_LIMIT:
             return (f"the dynamic wheel forces grew to {level:.3g} times the static wheel loads (norms over the run; "
                     f"limit {FORCE_LEVEL_LIMIT:g})")
-        self.growing = self.growing + 1 if (previous is not None and norm > previous and norm > 10 * best) else 0
+        self.growing = (self.growing + 1 if (previous is not None and norm > previous
+                                             and norm > RESIDUAL_GROWTH_LIMIT * best) else 0)
         if self.growing >= self.passes:
             ratios = [b / a for a, b in zip(self.residual_norms[-self.growing - 1:-1], self.residual_norms[-self.growing:])
                       if a > 0]
@@ -148,4 +157,4 @@ def largest_dynamic_force(forces: np.ndarray, static: np.ndarray) -> tuple[int, 
     return int(n), int(w), int(c), float(forces[n, w, c] - static[w, c])
 
 
-__all__ = ["FORCE_LEVEL_LIMIT", "DivergenceMonitor", "StopTest", "deck_norm2", "largest_dynamic_force", "ratio"]
+__all__ = ["FORCE_LEVEL_LIMIT", "RESIDUAL_GROWTH_LIMIT", "DivergenceMonitor", "StopTest", "deck_norm2", "largest_dynamic_force", "ratio"]

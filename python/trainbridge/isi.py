@@ -73,7 +73,7 @@ class ISIOptions:
     - ``on_failure``: ``"raise"`` a :class:`ConvergenceError`, or ``"flag"`` the result
       (``result.iteration.converged`` is False and a warning is issued).
     - ``divergence_passes``: this many consecutive passes of growing absolute force residual, above
-      10x the smallest one, count as divergence; so does a dynamic force level of 100x the static
+      10^4 times the smallest one, count as divergence; so does a dynamic force level of 100x the static
       wheel loads at any pass (:class:`trainbridge.convergence.DivergenceMonitor`).
     - ``moving_masses``: move the wheelsets' rail-following inertia (mass, roll inertia) to the
       bridge side, where it moves with the deck and enters the bridge step implicitly; the vehicles

@@ -19,16 +19,16 @@ from cases import narrow_light_girder
 def test_monitor_catches_geometric_growth_with_a_levelled_relative_residual():
     """A blow-up x_k = (−2.2)^k x_0: residual and forces grow together, so the relative residual is
     constant (|1 − 1/λ| = 1.45) and says nothing; the absolute residual grows by 2.2 per pass and is
-    called divergent after 4 consecutive growths above 10x its smallest value."""
+    called divergent after 4 consecutive growths above 10^4 times its smallest value."""
     monitor = DivergenceMonitor(passes=4, static2=1.0)
     verdicts = []
-    for k in range(8):
-        level2 = (1e-3 * 2.2 ** k) ** 2  # still far below the static level: only growth can tell
+    for k in range(20):
+        level2 = (1e-7 * 2.2 ** k) ** 2  # below the static level throughout: only growth can tell
         verdicts.append(monitor.check(residual2=(1.45**2) * level2, dynamic2=level2))
     first = next(k for k, v in enumerate(verdicts) if v is not None)
-    # a growth counts once the residual stands above 10x the smallest: from k = 3 (2.2^3 = 10.6);
-    # the fourth such growth is k = 6
-    assert first == 6
+    # a growth counts once the residual stands above 10^4 x the smallest: from k = 12
+    # (2.2^12 = 1.3e4); the fourth such growth is k = 15
+    assert first == 15
     assert "grew for 4 passes" in verdicts[first] and "2.2" in verdicts[first]
 
 
@@ -38,6 +38,18 @@ def test_monitor_leaves_a_converging_alternating_iteration_alone():
     monitor = DivergenceMonitor(passes=4, static2=1.0)
     norms = [1e-2, 3e-2] + [3e-2 * 0.8**k for k in range(1, 40)]
     assert all(monitor.check(n * n, 0.04) is None for n in norms)
+
+
+def test_monitor_leaves_the_transient_growth_of_a_converging_iteration_alone():
+    """The residual norms of a run that converges after a transient growth, as measured (plain
+    scheme with moving masses on the 24 m, 3 t/m girder at 160 km/h, relative to the first pass:
+    down to 0.13, then up to 172, i.e. 1320x the smallest, with a dynamic force level up to 16x the
+    static one; it converged at pass 57): not flagged."""
+    growth = [1, 0.601, 0.328, 0.156, 0.13, 0.304, 0.734, 1.62, 3.28, 6.05, 10.3, 16.1, 23.7, 33, 44, 57.3, 73.2,
+              91.9, 112, 133, 151, 165, 172, 172, 166, 153, 137, 118, 98, 79, 62, 47, 35, 25, 17, 12, 8, 5, 3, 2, 1]
+    peak_level = 16.0
+    monitor = DivergenceMonitor(passes=4, static2=1.0)
+    assert all(monitor.check(g * g, (peak_level * g / max(growth)) ** 2) is None for g in growth)
 
 
 def test_monitor_catches_a_force_level_far_above_the_static_loads():
@@ -60,13 +72,13 @@ def case():
 def test_plain_scheme_blow_up_on_the_narrow_deck_is_reported_as_divergence(case):
     """Issue 10's case: the plain scheme at 300 km/h blows up (measured before: wheel forces of
     3e13 N with a relative residual levelled near 1.1, reported as 'no convergence in 30 passes').
-    It is now reported as divergence within 15 passes (measured: pass 11), with the pass, the
+    It is now reported as divergence within 16 passes (measured: pass 15, the force level), with the pass, the
     residuals, the force level and the wheelset, channel and time of the largest dynamic force."""
     bridge, train, _, kw = case
     with pytest.raises(ConvergenceError, match="diverges at pass") as err:
         tb.simulate(bridge, train, 300 / 3.6, options=ISIOptions(scheme="none", max_passes=30), **kw)
     history = err.value.history
-    assert history.passes <= 15
+    assert history.passes <= 16
     assert max(history.force_residual[-3:]) < 2.0  # the relative residual alone would not tell
     text = str(err.value)
     assert re.search(r"largest dynamic wheel force is [-0-9.e+]+ kN \(P_(left|right)", text)

@@ -81,6 +81,7 @@ def test_first_pass_after_a_rigid_start_cannot_stop(train, track):
     assert static.iteration.passes == 1 and math.isfinite(static.iteration.deck_residual[0])
 
 
+@pytest.mark.slow  # five runs and five bridge passes: 4 s idle, 27 s on the loaded 2-core machine
 def test_deck_residual_is_the_bridge_response_to_the_force_residual(train, track):
     """The quantity the stop test bounds, B r_k = B o_k − d_k, formed independently: one explicit
     bridge pass (Bridge.run_moving_loads) under the forces the run returns, minus the deck it
