@@ -158,3 +158,32 @@ def test_modal_table_run_equals_analysis_modes_on_the_girder(examples):
     report = tb.check_result(theirs, limits={"dynamic_amplification": 1.5})
     reason = next(v for k, v in report.skipped.items() if "amplification" in k)
     assert "not computed: the bridge is a modal table" in reason
+
+
+@needs_import
+def test_imported_labels_name_the_record_nodes(examples, tmp_path):
+    """Matrices whose node labels are not our indices (the girder's nodes renumbered 1000 + k, as
+    another program numbers them): output.record_nodes names nodes by label, the run records them by
+    index, and the first one is where the label says (node 1008: the first mid-span, x = 16 m =
+    half of the 32 m span); a label the files do not have is refused with its key."""
+    import dataclasses
+
+    from trainbridge.interop import read_matrices, write_matrices
+
+    matrices = read_matrices(SCENARIOS / "box_girder_matrices")
+    shift = 1000
+    renumbered = dataclasses.replace(
+        matrices, dofs=matrices.dofs + [shift, 0], node_labels=matrices.node_labels + shift,
+        track_lines=tuple(dataclasses.replace(t, nodes=tuple(n + shift for n in t.nodes)) for t in matrices.track_lines))
+    write_matrices(renumbered, tmp_path / "renumbered", "csv")
+    path = variant(examples["matrices"], 'matrices = { path = "box_girder_matrices", format = "matrix_market" }',
+                   f'matrices = {{ path = "{tmp_path / "renumbered"}" }}', "renumbered.toml")
+    path = variant(path, "record_nodes = [8, 25, 42]", "record_nodes = [1008, 1025, 1042]", "renumbered.toml")
+    scenario = load_scenario(path)
+    record = scenario.record_nodes()
+    assert record[:3] == [8, 25, 42]
+    assert scenario.bridge_info(record)["record_node_x"][0] == pytest.approx(16.0, abs=1e-12)
+    bad = variant(path, "record_nodes = [1008, 1025, 1042]", "record_nodes = [1008, 8]", "renumbered_bad.toml")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(bad)
+    assert info.value.key == "output.record_nodes[1]"
