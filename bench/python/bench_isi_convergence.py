@@ -133,7 +133,8 @@ def print_table(rows):
         for scheme in [v[0] for v in VARIANTS]:
             got = [x for x in rows if x["bridge"] == name and x["scheme"] == scheme and "error_forces" in x]
             if got:
-                print(f"  {scheme:24s} {max(x['error_forces'] for x in got):.2e} {max(x['error_deck'] for x in got):.2e}")
+                worst_forces, worst_deck = max(x["error_forces"] for x in got), max(x["error_deck"] for x in got)
+                print(f"  {scheme:24s} {worst_forces:.2e} {worst_deck:.2e}")
 
 
 if __name__ == "__main__":

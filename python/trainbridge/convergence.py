@@ -16,7 +16,9 @@ driver bounds it with the bridge's own gain measured on the last step it took::
     ‖B r_k‖ ≈ γ_k ‖r_k‖,   γ_k = ‖d_k − d_{k−1}‖ / ‖x_k − x_{k−1}‖ = ‖B Δx_k‖ / ‖Δx_k‖,
 
 a Rayleigh-type quotient of B along the last input change (``x_0 = 0, d_0 = 0`` on a rigid bridge:
-then ``γ_1 = ‖d_1‖ / ‖x_1‖``, the gain under the wheel loads themselves). The driver takes the largest
+then ``γ_1 = ‖d_1‖ / ‖x_1‖``, the quasi-static gain under the wheel loads themselves, which is not
+used, :attr:`StopTest.first_step_is_dynamic`; ``x_0`` = the static loads after a static initial
+guess). The driver takes the largest
 gain seen so far in the run, ``γ = max_j γ_j``, so that a residual richer in the frequencies the
 bridge amplifies than the last step was is not under-estimated, and reports
 ``ε_d = γ ‖r_k‖ / ‖d_k‖`` (deck channels z, b0·θ, y in metres, as the vehicles see them).
@@ -24,8 +26,8 @@ bridge amplifies than the last step was is not under-estimated, and reports
 The old criterion, the change ``‖d_k − d_{k−1}‖ = ‖B Δx_k‖``, is the same quantity one pass late
 (``Δx_k = r_{k−1}`` in the plain scheme), which is why no run could stop before pass 3.
 
-The gain on past steps is an estimate, not a bound (measured up to 4.6x low after a large
-quasi-Newton step, whose remaining residual lies in the lightly damped first bending mode), so the
+The gain on past steps is an estimate, not a bound (measured 5.2x low after a large quasi-Newton
+step, whose remaining residual the bridge amplifies about as much as a resonant mode), so the
 driver confirms a stop by one bridge pass under the returned forces, which gives ``B r_k`` exactly
 (``ISIOptions.verify_deck``).
 
@@ -142,8 +144,8 @@ class DivergenceMonitor:
         self.growing = (self.growing + 1 if (previous is not None and norm > previous
                                              and norm > RESIDUAL_GROWTH_LIMIT * best) else 0)
         if self.growing >= self.passes:
-            ratios = [b / a for a, b in zip(self.residual_norms[-self.growing - 1:-1], self.residual_norms[-self.growing:])
-                      if a > 0]
+            window = self.residual_norms[-self.growing - 1:]
+            ratios = [b / a for a, b in zip(window[:-1], window[1:]) if a > 0]
             return (f"the absolute force residual grew for {self.growing} passes (ratios "
                     + ", ".join(f"{q:.3g}" for q in ratios) + f") to {norm:.3g} N, {norm / best:.3g} times the "
                     f"smallest ({best:.3g} N)")
@@ -157,4 +159,5 @@ def largest_dynamic_force(forces: np.ndarray, static: np.ndarray) -> tuple[int, 
     return int(n), int(w), int(c), float(forces[n, w, c] - static[w, c])
 
 
-__all__ = ["FORCE_LEVEL_LIMIT", "RESIDUAL_GROWTH_LIMIT", "DivergenceMonitor", "StopTest", "deck_norm2", "largest_dynamic_force", "ratio"]
+__all__ = ["FORCE_LEVEL_LIMIT", "RESIDUAL_GROWTH_LIMIT", "DivergenceMonitor", "StopTest", "deck_norm2",
+           "largest_dynamic_force", "ratio"]

@@ -86,7 +86,7 @@ class ISIOptions:
       under the returned forces (no vehicle pass): it measures the bridge's response to the force
       residual exactly. If it is above the tolerance the iteration goes on from that pass (a plain
       step, so the bridge pass is not lost). False trusts the estimate and saves that bridge pass;
-      the estimate was measured 4.6x low once (docs/subsystems.md "What converged means").
+      the estimate was measured 5.2x low once (docs/subsystems.md "What converged means").
     """
 
     tolerance: float = 1e-4

@@ -3,9 +3,7 @@ girder of 6 t/m with a torsional mass inertia of 653 kg m²/m: the wheelset roll
 dominant added mass). References: the fully coupled solver (method="coupled") for the answer, and
 closed-form sequences for the monitor."""
 
-import math
 import re
-import warnings
 
 import numpy as np
 import pytest

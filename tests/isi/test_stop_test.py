@@ -133,3 +133,8 @@ def test_converged_means_within_tolerance_of_the_coupled_solver(train, track, na
     assert r.iteration.converged
     error_forces, error_deck = deviation(r, reference)
     assert error_forces <= TOLERANCE and error_deck <= TOLERANCE, (error_forces, error_deck, r.iteration.passes)
+
+
+def test_verify_deck_must_be_a_bool(train):
+    with pytest.raises(tb.InputError, match="verify_deck must be True or False, got 'yes'"):
+        tb.simulate(box_girder_32m(), train, 50.0, options=ISIOptions(verify_deck="yes"))
