@@ -80,7 +80,11 @@ def _run(examples, runs, name: str, path, capsys) -> tuple[int, Result, str]:
         out = examples["matrices"].parent / f"{name}.nc"
         code = main(["run", str(path), "--check", "-o", str(out), "-q"])
         captured = capsys.readouterr()
-        runs[name] = (code, Result.load(out), captured.out)
+        result = Result.load(out)
+        subsystem = result.metadata.get("bridge_subsystem")
+        if subsystem is not None:  # the command says which program's bridge ran, and without what
+            assert f"bridge {subsystem['name']!r}: {subsystem['description']}; not computed" in captured.err
+        runs[name] = (code, result, captured.out)
     return runs[name]
 
 

@@ -37,6 +37,10 @@ def command_run(args) -> int:
         else:
             state = f"{it.method} {'converged' if it.converged else 'NOT converged'} in {it.passes} passes"
         print(f"{case.label}: {state}, {it.wall_time_total:.2f} s", file=sys.stderr)
+    subsystem = (result.metadata or {}).get("bridge_subsystem")
+    if subsystem:  # a bridge of another program: say which, and what the run could not do
+        print(f"{case.label}: bridge {subsystem['name']!r}: {subsystem['description']}; "
+              f"{result.metadata.get('static_pass', '')}", file=sys.stderr)
     print(str(written))
     if args.check:
         return _print_report(_check_one(result, None, {}), as_json=False)
