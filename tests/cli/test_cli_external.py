@@ -51,9 +51,7 @@ needs_deck = pytest.mark.skipif(not _deck_ready(), reason="trainbridge.bridge_im
 needs_import = pytest.mark.skipif(not _import_ready(), reason="Bridge.from_matrices is not in this tree yet")
 def _deck_peaks(result, like=None) -> dict[str, float]:
     """Deck peaks of ``result``; the acceleration filtered at the EN 1990 A2 cut-off of ``like``
-    (default its own). An OpenSees model tells its frequencies without mode types, so its own
-    cut-off is the rule read on all modes (30 Hz here) where our girder's is its third vertical
-    frequency (45.9 Hz): to compare the dynamics, both are filtered alike."""
+    (default its own: a batch program tells no frequencies, so it is filtered at another run's)."""
     from trainbridge.indices import deck
 
     cutoff = float(np.max(deck.deck_acceleration_cutoffs(like if like is not None else result)))
@@ -182,7 +180,16 @@ def test_run_opensees_agrees_with_the_imported_matrices(examples, runs, capsys):
     forces.write_text(head.replace('name = "box_girder_opensees"', 'name = "box_girder_imported_forces"')
                       + "\n[bridge]" + bridge + "\n[train]" + tail)
     _, imported, _ = _run(examples, runs, "imported_forces", forces, capsys)
-    expected, got = _deck_peaks(imported), _deck_peaks(result, like=imported)
+    # the OpenSees deck knows its mode kinds (OpenSeesBridge.deck): the same EN cut-off, the third
+    # vertical frequency of a span (45.9 Hz), as our import of the same girder
+    from trainbridge.indices import deck
+
+    np.testing.assert_allclose(deck.deck_acceleration_cutoffs(result), deck.deck_acceleration_cutoffs(imported),
+                               rtol=1e-6)  # eigenvalues of one discrete model by two solvers
+    # f3 = 9 f1 of a simply supported 32 m span (Euler-Bernoulli; f1 = 5.10 Hz), not the 30 Hz floor;
+    # 2e-3: the 16-element mesh error of the third mode (45.87 Hz measured)
+    assert float(np.max(deck.deck_acceleration_cutoffs(result))) == pytest.approx(9 * 5.096, rel=2e-3)
+    expected, got = _deck_peaks(imported), _deck_peaks(result)
     for key in expected:
         # measured 5e-7; 1e-4 is how far the two Rayleigh coefficient pairs are apart (closed-form
         # against FE frequencies), a bound on what they change (the brief's bound was 0.5 %)

@@ -94,14 +94,19 @@ def test_exported_matrices_are_our_girder(girder_model):
 def test_deck_description(live, girder_model):
     """deck(): the three 32 m spans between the nodes whose uz the script fixes (the girder's
     geometry: (0, 32), (32, 64), (64, 96) m), every deck node by its OpenSees tag in its span, the
-    eccentric track offset, and the frequencies of ops.eigen (the first the closed-form f1 of
-    test_frequencies_eigen_and_imported_matrices_agree)."""
+    eccentric track offset, and the modes with their kinds from the model's own matrices: the
+    lowest six equal ops.eigen's (to 1e-9: two eigensolvers on one discrete model), the first three
+    vertical, and each span's third vertical frequency — the EN 1990 A2 cut-off f3 — is 9 f1
+    (Euler-Bernoulli, to the 16-element mesh error of the third mode, 2e-3)."""
     deck = live.deck()
     assert deck.spans == ((0.0, 32.0), (32.0, 64.0), (64.0, 96.0))
     assert deck.nodes == tuple(girder_model.deck_nodes(16))
     assert deck.node_span == tuple(k for k in range(3) for _ in range(17))
     assert all(offsets == (girder_model.TRACK_ECCENTRICITY,) for offsets in deck.track_offsets)
-    np.testing.assert_allclose(deck.frequencies, live.frequencies(6), rtol=1e-12)
+    np.testing.assert_allclose(deck.frequencies[:6], live.frequencies(6), rtol=1e-9)
+    assert deck.mode_kinds[:3] == ("vertical",) * 3
+    for span in deck.span_frequencies:
+        assert span[2] == pytest.approx(9 * span[0], rel=2e-3)
 
 
 def test_time_step_check(live):

@@ -166,11 +166,22 @@ class OpenSeesBridge(ExternalDeckBridge):
 
     def deck(self):
         """The deck as the indices read it: the track lines, spans between the deck nodes whose uz
-        the model fixes, and the six lowest frequencies (``ops.eigen``; their kinds unknown). Node
-        ids are the OpenSees tags."""
+        the model fixes, node ids the OpenSees tags; the lowest modes with their kinds (vertical,
+        lateral, torsional) and each simply supported span's vertical frequencies, which the
+        EN 1990 A2 deck-acceleration cut-off max(30 Hz, 1.5 f1, f3) needs, from the model's own
+        matrices as OpenSees assembles them (:meth:`export_matrices` on our engine: its frequencies
+        equal ``ops.eigen``'s to 1e-9, tests/external), since ``eigen`` alone does not tell a
+        vertical mode from a torsional one."""
+        from dataclasses import replace
+
+        from trainbridge.interop.bridges import load_bridge
+
         ops = self._ensure_domain()
         supported = [int(n) for n in ops.getFixedNodes() if 3 in list(ops.getFixedDOFs(int(n)))]
-        return self.describe_deck(supported=supported, frequencies=tuple(self.frequencies(6)))
+        base = self.describe_deck(supported=supported)
+        facts = load_bridge(self.export_matrices()).deck_description(spans=base.spans)
+        return replace(base, frequencies=facts.frequencies, mode_kinds=facts.mode_kinds,
+                       span_frequencies=facts.span_frequencies, n_dofs=facts.n_dofs, total_mass=facts.total_mass)
 
     def export_matrices(self):
         """K, M and C of the model as OpenSees assembles them (``system FullGeneral``,
