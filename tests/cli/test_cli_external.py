@@ -28,27 +28,12 @@ import numpy as np
 import pytest
 
 import trainbridge as tb
-from scenario.external_scenarios import BROKEN, broken_scenario, copy_examples, parametric, variant
+from scenario.external_scenarios import BROKEN, broken_scenario, copy_examples, parametric
 from trainbridge.cli import EXIT_CHECK_INCOMPLETE, EXIT_INPUT, main
 from trainbridge.results import Result
 from trainbridge.scenario import load_scenario
 
 
-def _deck_ready() -> bool:
-    try:
-        import trainbridge.bridge_import  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def _import_ready() -> bool:
-    return _deck_ready() and hasattr(tb.Bridge, "from_matrices")
-
-
-needs_deck = pytest.mark.skipif(not _deck_ready(), reason="trainbridge.bridge_import (DeckGeometry) is not in this "
-                                                          "tree yet")
-needs_import = pytest.mark.skipif(not _import_ready(), reason="Bridge.from_matrices is not in this tree yet")
 def _deck_peaks(result, like=None) -> dict[str, float]:
     """Deck peaks of ``result``; the acceleration filtered at the EN 1990 A2 cut-off of ``like``
     (default its own: a batch program tells no frequencies, so it is filtered at another run's)."""
@@ -101,15 +86,12 @@ def _no_static_pass(examples, name: str, result, capsys, why: str) -> None:
 
 
 # ------------------------------------------------------------------------------------ info
-@needs_import
 @pytest.mark.parametrize("kind", ["matrices", "modes", "opensees", "batch"])
 def test_info_tells_kind_files_and_what_the_model_knows(examples, kind, capsys):
     """info exits 0 and prints the kind, the source files and the frequencies where the bridge
     gives them (a batch program cannot tell); the first vertical frequency of the 32 m spans is
     the Euler-Bernoulli closed form pi/(2 L^2) sqrt(EI/m) = 5.10 Hz within the mesh and model
     differences (0.2 %)."""
-    if kind in ("opensees", "batch"):
-        pytest.importorskip("openseespy.opensees")
     assert main(["info", str(examples[kind])]) == 0
     text = capsys.readouterr().out
     kinds = {"matrices": "imported matrices", "modes": "modal table", "opensees": "live OpenSeesPy model",
@@ -129,7 +111,6 @@ def test_info_tells_kind_files_and_what_the_model_knows(examples, kind, capsys):
 
 
 # ------------------------------------------------------------------------------------- run
-@needs_import
 @pytest.mark.slow
 def test_run_imported_matrices_gives_the_parametric_peaks(examples, runs, capsys):
     """The imported-matrix scenario through the command: the same verdict (exit code) and every
@@ -145,7 +126,6 @@ def test_run_imported_matrices_gives_the_parametric_peaks(examples, runs, capsys
         assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-15), key
 
 
-@needs_deck
 @pytest.mark.slow
 def test_run_modal_table_says_why_the_amplification_is_missing(examples, runs, capsys):
     """The modal-table scenario runs end to end with the verdict of its checks; checked with a
@@ -160,14 +140,12 @@ def test_run_modal_table_says_why_the_amplification_is_missing(examples, runs, c
     assert math.isfinite(tb.peaks(result)["deck_acceleration"])
 
 
-@needs_import
 @pytest.mark.slow
 def test_run_opensees_agrees_with_the_imported_matrices(examples, runs, capsys):
     """The live OpenSees model through the command, against the imported matrices of our own
     girder under the same moving forces: deck peaks to 1e-4 (the two models' differences,
     module docstring; the accelerations filtered alike, :func:`_deck_peaks`); no quasi-static
     pass."""
-    pytest.importorskip("openseespy.opensees")
     code, result, out = _run(examples, runs, "opensees", examples["opensees"], capsys)
     assert code == _verdict(tb.check_result(result)), out
     _no_static_pass(examples, "opensees", result, capsys, "not computed: the bridge is a live OpenSeesPy model")
@@ -196,13 +174,11 @@ def test_run_opensees_agrees_with_the_imported_matrices(examples, runs, capsys):
         assert got[key] == pytest.approx(expected[key], rel=1e-4), key
 
 
-@needs_deck
 @pytest.mark.slow
 def test_run_batch_equals_the_live_opensees_model(examples, runs, capsys):
     """The batch job (the same OpenSees model in its own process, exchanging NetCDF files)
     through the command: the live OpenSees scenario's deck peaks to 1e-9 (the job's pass equals
     the live pass to the last bit), the job's pass directory kept; no quasi-static pass."""
-    pytest.importorskip("openseespy.opensees")
     code, result, out = _run(examples, runs, "batch", examples["batch"], capsys)
     assert code == _verdict(tb.check_result(result)), out
     _no_static_pass(examples, "batch", result, capsys, "not computed: the bridge is a batch program")
@@ -221,11 +197,6 @@ def test_broken_external_scenario_exits_2_naming_the_key(examples, name, capsys)
     """Each broken external-bridge scenario (missing file, wrong format, bad DOF map, unknown node
     tag, two kinds at once, bad unit, ...) is one error line naming the file and its key path, and
     exit code 2, from `trainbridge info` as from `trainbridge run`."""
-    kind = BROKEN[name][0]
-    if kind in ("opensees", "batch"):
-        pytest.importorskip("openseespy.opensees")
-    if name == "record_node_off_the_deck" and not _deck_ready():
-        pytest.skip("needs the built OpenSees deck")
     path, key, fragment = broken_scenario(examples, name)
     for command in (["info", str(path)], ["run", str(path), "-q", "-o", str(path.with_suffix(".nc"))]):
         assert main(command) == EXIT_INPUT, command

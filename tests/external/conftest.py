@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("openseespy.opensees")
+import openseespy.opensees  # noqa: E402,F401 - the real program (the test extra installs it)
 sys.path.insert(0, str(Path(__file__).parent))
 
 from opensees_helpers import girder_model as _girder_model  # noqa: E402

@@ -205,16 +205,11 @@ def test_own_csv_typed_full_matrix(tmp_path):
 
 
 # --------------------------------------------------------------------- end to end
-requires_import = pytest.mark.skipif(not hasattr(tb.Bridge, "from_matrices"),
-                                     reason="Bridge.from_matrices (trainbridge.bridge_import) not available yet")
-
-
 def _first_of_each_kind(bridge, n=12):
     modes = bridge.modes(n)
     return {kind: modes.frequencies[modes.kinds.index(kind)] for kind in ("vertical", "lateral", "torsional")}
 
 
-@requires_import
 @pytest.mark.parametrize("format", ["harwell_boeing", "netcdf"])
 def test_imported_girder_has_the_original_frequencies(girder, tmp_path, format):
     """The box girder exported and imported back by Bridge.from_matrices has the original's first
@@ -229,7 +224,6 @@ def test_imported_girder_has_the_original_frequencies(girder, tmp_path, format):
         assert back[kind] == pytest.approx(original[kind], rel=1e-9), kind
 
 
-@requires_import
 def test_relabelled_and_permuted_equations(girder, tmp_path):
     """The girder's equations written in a shuffled order with the other program's node labels
     (1000 + our number), as an FE program numbers them: the imported bridge still has the
@@ -253,7 +247,6 @@ def test_relabelled_and_permuted_equations(girder, tmp_path):
     assert again.track_lines[0].nodes == shuffled.track_lines[0].nodes
 
 
-@requires_import
 def test_load_bridge_refuses_what_it_cannot_use(girder, tmp_path):
     export_bridge(girder, tmp_path / "g", "csv")
     with pytest.raises(InputError, match=r"hold a damping matrix C; damping=0.02 would replace it"):
@@ -263,7 +256,6 @@ def test_load_bridge_refuses_what_it_cannot_use(girder, tmp_path):
         load_bridge(tmp_path / "g")
 
 
-@requires_import
 def test_isi_on_the_imported_girder_reproduces_the_original(girder, tmp_path):
     """An ISI run of two ICE3 cars (examples/isi_box_girder.py set-up, 1.6 ms steps) on the imported
     girder gives the original's deck deflection and wheel forces to 1e-9 of the peaks."""

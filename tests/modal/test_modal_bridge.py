@@ -175,7 +175,7 @@ def test_time_step_check_and_absent_rotations(small_table_dir, tmp_path):
 def test_deck_description_with_spans(small_table_dir):
     """deck(): None without spans (the table does not say where the supports are); with spans a
     DeckDescription of the track nodes, their eccentricities and the table's frequencies."""
-    deck_module = pytest.importorskip("trainbridge.deck")
+    from trainbridge import deck as deck_module
     line = TrackLine(nodes=(0, 1, 2, 3, 4), eccentricity=1.0)
     assert ModalBridge.from_file(small_table_dir, track_lines=[line]).deck() is None
     bridge = ModalBridge.from_file(small_table_dir, track_lines=[line], spans=[(0.0, 20.0)])

@@ -26,21 +26,6 @@ def examples(tmp_path_factory):
     return copy_examples(tmp_path_factory.mktemp("external"))
 
 
-def _deck_ready() -> bool:
-    try:
-        import trainbridge.bridge_import  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def _import_ready() -> bool:
-    return _deck_ready() and hasattr(tb.Bridge, "from_matrices")
-
-
-needs_deck = pytest.mark.skipif(not _deck_ready(), reason="trainbridge.bridge_import (DeckGeometry) is not in this "
-                                                          "tree yet")
-needs_import = pytest.mark.skipif(not _import_ready(), reason="Bridge.from_matrices is not in this tree yet")
 
 
 # ------------------------------------------------------------------------------ provenance
@@ -61,11 +46,6 @@ def test_bundled_data_are_what_the_generator_writes(tmp_path):
 def test_broken_external_bridge_names_its_key(examples, name):
     """Each broken file is one ScenarioError naming the file, the key path and the problem (the
     readers' own messages re-labelled with the key that named the file)."""
-    kind = BROKEN[name][0]
-    if kind in ("opensees", "batch"):
-        pytest.importorskip("openseespy.opensees")
-    if name == "record_node_off_the_deck" and not _deck_ready():
-        pytest.skip("needs the built OpenSees deck")
     path, key, fragment = broken_scenario(examples, name)
     with pytest.raises(ScenarioError) as info:
         load_scenario(path)
@@ -97,12 +77,11 @@ def test_schema_lists_match_the_library():
     from trainbridge.scenario import schema
 
     assert schema.MATRIX_FORMATS == FORMATS
-    opensees = pytest.importorskip("trainbridge.external.opensees")
+    from trainbridge.external import opensees
     assert schema.OPENSEES_SYSTEMS == opensees.SYSTEMS
 
 
 # ------------------------------------------------------------------------------ loading
-@needs_import
 def test_imported_matrices_load_as_our_own_bridge(examples):
     """The imported scenario is our own FE bridge: the DOF count of the 16-element girder
     (51 nodes x 6 - 21 restraints = 285, as box_girder_ice3.toml's hand count with 17 nodes per
@@ -119,7 +98,6 @@ def test_imported_matrices_load_as_our_own_bridge(examples):
     assert any(k.startswith("bridge.matrices.path/") for k in scenario.input_files())
 
 
-@needs_deck
 def test_modal_table_loads_with_its_frequencies(examples):
     """The modal scenario tells the table's frequencies (the girder's own, 5.096 Hz first: the
     Euler-Bernoulli closed form pi/(2 L^2) sqrt(EI/m) = 5.10 Hz of a 32 m span), its given spans
@@ -136,7 +114,6 @@ def test_modal_table_loads_with_its_frequencies(examples):
     assert "modal table" in text and "bridge.modes.path" in text
 
 
-@needs_deck
 @pytest.mark.slow
 def test_modal_table_run_equals_analysis_modes_on_the_girder(examples):
     """The modal-table scenario and ``analysis.modes = 21`` on the parametric girder it was
@@ -160,7 +137,6 @@ def test_modal_table_run_equals_analysis_modes_on_the_girder(examples):
     assert "not computed: the bridge is a modal table" in reason
 
 
-@needs_import
 def test_imported_labels_name_the_record_nodes(examples, tmp_path):
     """Matrices whose node labels are not our indices (the girder's nodes renumbered 1000 + k, as
     another program numbers them): output.record_nodes names nodes by label, the run records them by
