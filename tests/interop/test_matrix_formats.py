@@ -455,3 +455,35 @@ def test_writers_take_a_matrix_set_only(tmp_path, girder):
     with pytest.raises(InputError, match="expected a MatrixSet"):
         write_matrices(girder, tmp_path, "csv")
     assert bridge_matrix_set(girder).n_equations == girder.n_dofs
+
+
+def test_matrices_in_n_mm_t_are_converted_to_si(girder, tmp_path):
+    """Matrices and nodes written in N-mm-t (N, mm, tonne, s: a consistent system in which ANSYS and
+    Abaqus models are often built) read back with units="N-mm-t" give the SI model: the girder
+    converted by hand to N-mm-t (K on translation pairs in N/mm = 1e-3 N/m, mixed pairs in N,
+    rotation pairs in N mm = 1e-3 N m; M in t, t mm, t mm^2; coordinates in mm) is imported with
+    the original's matrices to round-off (the factors are powers of ten: a few ulp) and so its first
+    vertical frequency is the simply supported closed form of the original (Euler-Bernoulli,
+    f1 = pi / (2 L^2) sqrt(EI / mu), mu = rho A + ballast; 1e-4: the 16-element mesh error)."""
+    from trainbridge.interop import UNIT_SYSTEMS, write_matrices
+
+    si = bridge_matrix_set(girder)
+    rotation = si.dofs[:, 1] >= 3
+    to_force = sparse.diags(np.where(rotation, 1e3, 1.0))  # N m -> N mm; N -> N
+    to_length = sparse.diags(np.where(rotation, 1.0, 1e-3))  # mm -> m on the displacement side
+    mm = MatrixSet(K=to_force @ si.K @ to_length, M=to_force @ si.M @ to_length,
+                   C=None if si.C is None else to_force @ si.C @ to_length, dofs=si.dofs, node_labels=si.node_labels,
+                   coordinates=si.coordinates * 1e3, track_lines=si.track_lines, source="girder in N-mm-t")
+    write_matrices(mm, tmp_path / "mm", "matrix_market")
+    back = read_matrices(tmp_path / "mm", units="N-mm-t")
+    for role in ("K", "M"):
+        scale = abs(getattr(si, role)).max()
+        assert abs(getattr(back, role) - getattr(si, role)).max() <= 1e-14 * scale, role
+    np.testing.assert_allclose(back.coordinates, si.coordinates, rtol=0, atol=1e-12)
+    imported = load_bridge(tmp_path / "mm", units="N-mm-t")
+    mu = 2500.0 * 8.8889 + 12_000.0
+    f1 = math.pi / (2 * 32.0**2) * math.sqrt(34.5e9 * 10.947 / mu)
+    assert imported.frequencies(1)[0] == pytest.approx(f1, rel=1e-4)
+    assert set(UNIT_SYSTEMS) >= {"SI", "N-mm-t", "kN-m-t"}
+    with pytest.raises(InputError, match=r"mm: unit system 'N-cm-g' unknown; expected one of SI, N-mm-t"):
+        read_matrices(tmp_path / "mm", units="N-cm-g")

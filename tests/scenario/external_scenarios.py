@@ -85,6 +85,8 @@ BROKEN = {
                      "bridge.matrices.format", "no harwell_boeing matrix files found"),
     "unknown_format": ("matrices", 'format = "matrix_market"', 'format = "nastran"',
                        "bridge.matrices.format", "one of"),
+    "unknown_unit_system": ("matrices", 'format = "matrix_market"', 'format = "matrix_market", units = "N-cm-g"',
+                            "bridge.matrices.units", "one of"),
     "bad_dof_map": ("matrices", 'format = "matrix_market"', 'format = "matrix_market", dof_map = "bad_dofs.csv"',
                     "bridge.matrices.dof_map", "unknown DOF 'TEMP'"),
     "short_dof_map": ("matrices", 'format = "matrix_market"', 'format = "matrix_market", dof_map = "short_dofs.csv"',

@@ -73,10 +73,11 @@ def test_existing_span_messages_are_unchanged(tmp_path):
 
 def test_schema_lists_match_the_library():
     """The schema's literal lists are the library's (copied to keep the schema free of imports)."""
-    from trainbridge.interop import FORMATS
+    from trainbridge.interop import FORMATS, UNIT_SYSTEMS
     from trainbridge.scenario import schema
 
     assert schema.MATRIX_FORMATS == FORMATS
+    assert schema.MATRIX_UNIT_SYSTEMS == tuple(UNIT_SYSTEMS)
     from trainbridge.external import opensees
     assert schema.OPENSEES_SYSTEMS == opensees.SYSTEMS
 

@@ -6,7 +6,7 @@ See ``docs/external-bridges.md``.
 # --- matrix formats (issue 10: Matrix Market, Harwell-Boeing, Abaqus, own CSV/NetCDF) ---
 from trainbridge.interop.bridges import bridge_matrix_set, export_bridge, load_bridge  # noqa: E402
 from trainbridge.interop.formats import FORMATS, read_matrices, write_matrices  # noqa: E402
-from trainbridge.interop.matrices import MatrixSet  # noqa: E402
+from trainbridge.interop.matrices import UNIT_SYSTEMS, MatrixSet  # noqa: E402
 # --- end matrix formats ---
 from trainbridge.interop.modal_table import (  # noqa: E402
     ModalTable,
@@ -17,6 +17,6 @@ from trainbridge.interop.modal_table import (  # noqa: E402
     write_modes,
 )
 
-__all__ = ["FORMATS", "MatrixSet", "ModalTable", "bridge_matrix_set", "bridge_table", "export_bridge",
+__all__ = ["FORMATS", "MatrixSet", "UNIT_SYSTEMS", "ModalTable", "bridge_matrix_set", "bridge_table", "export_bridge",
            "export_modes", "load_bridge", "nodal_mass_matrix", "read_matrices", "read_modes", "write_matrices",
            "write_modes"]

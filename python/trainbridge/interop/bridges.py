@@ -15,12 +15,12 @@ import numpy as np
 
 from trainbridge.errors import InputError
 from trainbridge.interop.formats import read_matrices, write_matrices
-from trainbridge.interop.matrices import MatrixSet
+from trainbridge.interop.matrices import MatrixSet, unit_scales
 from trainbridge.interop.tables import read_nodes_csv, read_track_lines_csv
 
 
 def load_bridge(path_or_paths, format: str | None = None, dof_map=None, *, nodes=None, track_lines=None,
-                fixed=(), damping=None, name: str | None = None):
+                fixed=(), damping=None, name: str | None = None, units: str = "SI"):
     """A :class:`trainbridge.Bridge` from matrices another FE program exported.
 
     ``path_or_paths``, ``format``, ``dof_map``: as :func:`read_matrices` (or a :class:`MatrixSet`).
@@ -29,17 +29,23 @@ def load_bridge(path_or_paths, format: str | None = None, dof_map=None, *, nodes
     :class:`trainbridge.bridge.TrackLine` with node labels; by default the ones beside the matrices.
     ``fixed`` ((label, component) pairs still to eliminate) and ``damping`` (None, a ratio or two
     (frequency, ratio) pairs; only where the files hold no C) go to ``Bridge.from_matrices``.
+    ``units``: the consistent unit system of the matrices and of the node coordinates
+    (:data:`trainbridge.interop.matrices.UNIT_SYSTEMS`, e.g. ``"N-mm-t"``), converted to SI; track
+    lines are in SI (m).
     """
     from trainbridge.bridge import Bridge
 
     if not hasattr(Bridge, "from_matrices"):
         raise InputError("load_bridge needs Bridge.from_matrices (trainbridge.bridge_import), which this "
                          "installation lacks")
-    matrix_set = path_or_paths if isinstance(path_or_paths, MatrixSet) else read_matrices(path_or_paths, format,
-                                                                                          dof_map)
+    if isinstance(path_or_paths, MatrixSet):
+        matrix_set = path_or_paths.in_si(units)
+    else:
+        matrix_set = read_matrices(path_or_paths, format, dof_map, units=units)
     labels, coordinates = matrix_set.node_labels, matrix_set.coordinates
     if nodes is not None:
         labels, coordinates = read_nodes_csv(nodes) if isinstance(nodes, (str, Path)) else nodes
+        coordinates = np.asarray(coordinates, dtype=float) * unit_scales(units, str(nodes))[1]
     if coordinates is None:
         raise InputError(f"{matrix_set.source}: no nodes; give nodes= (a CSV node,x,y,z) or put nodes.csv beside "
                          f"the matrices")

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from trainbridge.errors import InputError
 from trainbridge.interop import abaqus, harwell_boeing, matrix_market, own_layout
-from trainbridge.interop.matrices import MatrixSet, checked_path
+from trainbridge.interop.matrices import MatrixSet, checked_path, unit_scales
 from trainbridge.interop.tables import read_dof_map_csv, write_dof_map_csv
 
 FORMATS = ("matrix_market", "harwell_boeing", "abaqus", "csv", "netcdf")
@@ -105,7 +105,7 @@ def _roles(path_or_paths) -> dict:
     return dict(zip(("K", "M", "C"), paths))
 
 
-def read_matrices(path_or_paths, format: str | None = None, dof_map=None) -> MatrixSet:
+def read_matrices(path_or_paths, format: str | None = None, dof_map=None, units: str = "SI") -> MatrixSet:
     """Read K, M (and C) with their DOF map, in any supported format.
 
     - ``path_or_paths``: a directory (the writers' file names, or Abaqus ``<job>_STIF1.mtx`` ...),
@@ -115,8 +115,16 @@ def read_matrices(path_or_paths, format: str | None = None, dof_map=None) -> Mat
       ANSYS ``.mapping``); by default ``dofs.csv`` (Matrix Market) or ``<K stem>.mapping`` (or the one
       ``*.mapping``) beside the K file. Abaqus files and our own layout carry their DOF map.
 
+    - ``units``: the consistent unit system the files are written in (:data:`UNIT_SYSTEMS`, e.g.
+      ``"N-mm-t"``); matrices and node coordinates are converted to SI.
+
     Nodes (``nodes.csv``) and track lines (``track_lines.csv``) beside the matrices are read too.
     """
+    unit_scales(units, str(path_or_paths))
+    return _read_matrices(path_or_paths, format, dof_map).in_si(units)
+
+
+def _read_matrices(path_or_paths, format: str | None, dof_map) -> MatrixSet:
     name = None if format is None else _format_name(format)
     if isinstance(path_or_paths, (str, Path)):
         path = Path(path_or_paths)

@@ -45,6 +45,28 @@ def dof_component(token, where: str) -> int:
                      f"(or UX, UY, UZ, ROTX, ROTY, ROTZ, or 1..6)")
 
 
+#: Consistent unit systems FE programs write their matrices in: per system, the size of its force
+#: and length units in N and m. Time is in seconds and the mass unit is force·s²/length (the tonne
+#: in N-mm-t and kN-m-t), so that K, M and C convert alike (:meth:`MatrixSet.in_si`).
+UNIT_SYSTEMS: dict[str, tuple[float, float]] = {
+    "SI": (1.0, 1.0),                     # N, m, kg, s
+    "N-mm-t": (1.0, 1e-3),                # N, mm, t, s (ANSYS, Abaqus users' common choice)
+    "kN-m-t": (1e3, 1.0),                 # kN, m, t, s (SOFiSTiK)
+    "kN-mm-kt": (1e3, 1e-3),              # kN, mm, 1000 t, s
+    "lbf-in-s": (4.4482216152605, 0.0254),   # lbf, in, lbf s²/in
+    "kip-in-s": (4448.2216152605, 0.0254),   # kip, in, kip s²/in
+    "lbf-ft-slug": (4.4482216152605, 0.3048),  # lbf, ft, slug
+}
+
+
+def unit_scales(units: str, where: str) -> tuple[float, float]:
+    """(force [N], length [m]) of one unit of the named system; InputError naming ``where`` if unknown."""
+    if not isinstance(units, str) or units not in UNIT_SYSTEMS:
+        raise InputError(f"{where}: unit system {units!r} unknown; expected one of {', '.join(UNIT_SYSTEMS)} "
+                         f"(consistent systems: force, length, mass = force s^2 / length, time in s)")
+    return UNIT_SYSTEMS[units]
+
+
 @dataclass
 class MatrixSet:
     """K, M and optionally C of a linear model, with the equation-to-DOF map.
@@ -110,6 +132,27 @@ class MatrixSet:
     @property
     def n_equations(self) -> int:
         return self.K.shape[0]
+
+    def in_si(self, units: str) -> "MatrixSet":
+        """The same model in SI units, from matrices and node coordinates written in the consistent
+        unit system ``units`` (:data:`UNIT_SYSTEMS`); track lines are taken as given (SI).
+
+        With ``Q = S_Q Q'`` the generalised forces (force, or moment = force·length, per equation)
+        and ``q = S_q q'`` the generalised displacements (length, or a rotation, unitless), a matrix
+        of ``Q' = A q'`` becomes ``A = S_Q A' S_q⁻¹``: ``f_F/f_L`` on translation pairs, ``f_F`` on
+        mixed pairs, ``f_F f_L`` on rotation pairs, for K, M and C alike in a consistent system."""
+        force, length = unit_scales(units, self.source)
+        if (force, length) == (1.0, 1.0):
+            return self
+        rotation = self.dofs[:, 1] >= 3
+        s_q = np.where(rotation, 1.0, length)
+        s_f = np.where(rotation, force * length, force)
+        scale = sparse.diags(s_f), sparse.diags(1.0 / s_q)
+        convert = (lambda a: None if a is None else sparse.csr_matrix(scale[0] @ a @ scale[1]))
+        return MatrixSet(K=convert(self.K), M=convert(self.M), C=convert(self.C), dofs=self.dofs,
+                         node_labels=self.node_labels,
+                         coordinates=None if self.coordinates is None else self.coordinates * length,
+                         track_lines=self.track_lines, source=f"{self.source} ({units})")
 
     def matrices(self) -> dict:
         """``{"K": K, "M": M, "C": C}`` without the missing ones."""

@@ -198,7 +198,7 @@ def build(path: Path, spec: schema.BridgeSpec, name: str) -> ExternalBridge:
 
 
 def _matrices(ctx: _Context, m: schema.MatricesSpec, spec: schema.BridgeSpec, name: str) -> ExternalBridge:
-    from trainbridge.interop import read_matrices
+    from trainbridge.interop import UNIT_SYSTEMS, read_matrices
     from trainbridge.interop.bridges import load_bridge
     from trainbridge.interop.tables import read_nodes_csv, read_track_lines_csv
     from trainbridge.scenario.model_file import apply_damping
@@ -215,7 +215,7 @@ def _matrices(ctx: _Context, m: schema.MatricesSpec, spec: schema.BridgeSpec, na
         keys = {str(dof_map): "dof_map", **keys}  # first: a DOF-map message names the K file as well
     default = "path" if m.path is not None else "K"
     try:
-        matrix_set = read_matrices(source, m.format, dof_map)
+        matrix_set = read_matrices(source, m.format, dof_map, units=m.units)
     except InputError as err:
         text = str(err)
         # files of another format than the one named are not found (or not recognised) at all
@@ -232,6 +232,7 @@ def _matrices(ctx: _Context, m: schema.MatricesSpec, spec: schema.BridgeSpec, na
         nodes_file = ctx.file("nodes", m.nodes, "a CSV node,x,y,z")
         try:
             labels, coordinates = read_nodes_csv(nodes_file)
+            coordinates = coordinates * UNIT_SYSTEMS[m.units][1]  # the nodes are in the matrices' units
         except InputError as err:
             raise ctx.error("nodes", str(err), "a CSV node,x,y,z (m)") from None
     if coordinates is None:

@@ -252,6 +252,8 @@ class FixedDofSpec(Table):
 
 
 MATRIX_FORMATS = ("matrix_market", "harwell_boeing", "abaqus", "csv", "netcdf")  # trainbridge.interop.FORMATS
+# trainbridge.interop.UNIT_SYSTEMS (a test checks that the two agree; the schema imports no reader)
+MATRIX_UNIT_SYSTEMS = ("SI", "N-mm-t", "kN-m-t", "kN-mm-kt", "lbf-in-s", "kip-in-s", "lbf-ft-slug")
 
 
 class MatricesSpec(Table):
@@ -269,8 +271,12 @@ class MatricesSpec(Table):
     dof_map: Optional[StrictStr] = Field(
         None, description="the DOF-map file (Matrix Market: CSV equation,node,dof; Harwell-Boeing: ANSYS .mapping); "
                           "absent: dofs.csv or <K>.mapping beside K")
+    units: Literal[MATRIX_UNIT_SYSTEMS] = Field(
+        "SI", description="the consistent unit system of the matrix files and the nodes (e.g. 'N-mm-t': N, mm, "
+                          "tonne, s), converted to SI; the track lines here are in SI")
     nodes: Optional[StrictStr] = Field(
-        None, description="a CSV node,x,y,z of the node coordinates (m); absent: nodes.csv beside the matrices")
+        None, description="a CSV node,x,y,z of the node coordinates (in units); absent: nodes.csv beside the "
+                          "matrices")
     track_lines: Optional[Annotated[list[DeckTrackLineSpec], Field(min_length=1)]] = Field(
         None, description="the track lines by node label; absent: track_lines_file, or track_lines.csv beside the "
                           "matrices")
