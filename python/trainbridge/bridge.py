@@ -238,12 +238,7 @@ class Bridge:
     def add_nodes(self, coordinates) -> np.ndarray:
         """Add many nodes at once from an (n, 3) array; returns their indices."""
         self._check_editable("add_node")
-        xyz = np.asarray(coordinates, dtype=float)
-        if xyz.ndim != 2 or xyz.shape[1] != 3:
-            raise InputError(f"node coordinates: expected shape (n, 3), got {xyz.shape}")
-        if not np.all(np.isfinite(xyz)):
-            bad = int(np.argwhere(~np.isfinite(xyz))[0, 0])
-            raise InputError(f"node coordinates: row {bad} is not finite: {xyz[bad].tolist()}")
+        xyz = checked_coordinates(coordinates, "node coordinates")
         first = self.n_nodes
         self._nodes.append(xyz)
         self._changed()
@@ -888,6 +883,17 @@ class Bridge:
         return describe_frame_bridge(self, vertical_supports=sorted(grounded), vertical_links=links,
                                      elements=elements, spans=spans, n_modes=n_modes, track_type=track_type,
                                      rail_spacing=rail_spacing, span_frequencies=span_frequencies)
+
+
+def checked_coordinates(coordinates, what: str = "coordinates") -> np.ndarray:
+    """(n, 3) finite node coordinates [m] as floats; InputError naming ``what`` and the row otherwise."""
+    xyz = np.asarray(coordinates, dtype=float)
+    if xyz.ndim != 2 or xyz.shape[1] != 3:
+        raise InputError(f"{what}: expected shape (n, 3), got {xyz.shape}")
+    if not np.all(np.isfinite(xyz)):
+        row = int(np.argwhere(~np.isfinite(xyz))[0, 0])
+        raise InputError(f"{what}: row {row} is not finite: {xyz[row].tolist()}")
+    return xyz
 
 
 def contact_inputs(dt, position, forces, speed=None, acceleration=None, track_line=0):

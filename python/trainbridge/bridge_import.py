@@ -19,7 +19,7 @@ from typing import Sequence
 import numpy as np
 
 from trainbridge import _core
-from trainbridge.bridge import TrackLine, contact_inputs
+from trainbridge.bridge import TrackLine, checked_coordinates, contact_inputs
 from trainbridge.errors import InputError, SolverError, TrainbridgeWarning
 
 
@@ -38,15 +38,6 @@ def checked_labels(node_labels, n_nodes: int, what: str = "node_labels") -> np.n
         raise InputError(f"{what}: label {label} appears more than once (rows {rows[0]} and {rows[1]})")
     return labels
 
-
-def checked_coordinates(coordinates, what: str = "coordinates") -> np.ndarray:
-    xyz = np.asarray(coordinates, dtype=float)
-    if xyz.ndim != 2 or xyz.shape[1] != 3:
-        raise InputError(f"{what}: expected shape (n, 3), got {xyz.shape}")
-    if not np.all(np.isfinite(xyz)):
-        row = int(np.argwhere(~np.isfinite(xyz))[0, 0])
-        raise InputError(f"{what}: row {row} is not finite: {xyz[row].tolist()}")
-    return xyz
 
 
 def label_index(labels: np.ndarray) -> dict[int, int]:
