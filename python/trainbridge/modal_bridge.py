@@ -201,7 +201,7 @@ class ModalBridge(BridgeSubsystem):
     def half_gauge(self, line: int) -> float:
         line = self._check_line(line)
         if self.table is None:
-            return float(self.bridge._track_lines[line].half_gauge)
+            return float(self.bridge.track_lines[line].half_gauge)
         return float(self.geometry.half_gauge(line))
 
     def check_time_step(self, dt: float) -> None:
@@ -224,23 +224,17 @@ class ModalBridge(BridgeSubsystem):
             return describe() if describe is not None else None
         if self._spans is None:
             return None
-        try:
-            from trainbridge.deck import DeckDescription
-        except ImportError:  # the deck description is not in this version
-            return None
+        from trainbridge.deck import describe_track_lines
+
         labels = self.table.node_labels
         if labels.dtype.kind not in "iu":
             return None  # the deck description numbers its nodes; text labels cannot be placed there
         lines = self.geometry_track_lines
         nodes = list(dict.fromkeys(int(n) for line in lines for n in line.nodes))
-        index = self.table.node_index(nodes)
-        offsets = {n: sorted({float(line.eccentricity) for line in lines if n in {int(m) for m in line.nodes}})
-                   for n in nodes}
-        return DeckDescription(name=self.name, spans=tuple(tuple(s) for s in self._spans), nodes=tuple(nodes),
-                               coordinates=self.table.coordinates[index],
-                               track_offsets=tuple(tuple(offsets[n]) for n in nodes),
-                               frequencies=tuple(self.frequencies.tolist()),
-                               mode_kinds=self.table.kinds, n_dofs=self.n_modes)
+        coordinates = dict(zip(nodes, self.table.coordinates[self.table.node_index(nodes)]))
+        # n_dofs stays unknown: the table holds modes, not the model they came from
+        return describe_track_lines(lines, coordinates, name=self.name, spans=self._spans,
+                                    frequencies=tuple(self.frequencies.tolist()), mode_kinds=self.table.kinds)
 
     @property
     def geometry_track_lines(self):

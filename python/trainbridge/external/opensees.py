@@ -67,7 +67,7 @@ class OpenSeesBridge(ExternalDeckBridge):
                  track_lines: "TrackLine | Sequence[TrackLine]",
                  *, name: str = "opensees", interpolation: str | None = None, system: str = "BandSPD",
                  constraints: str = "Plain", numberer: str = "RCM", log_file: "str | os.PathLike | None" = None):
-        self.name = f"opensees: {name}" if not name.startswith("opensees") else name
+        self.name = name if "opensees" in name.lower() else f"opensees: {name}"
         if system not in SYSTEMS:
             raise InputError(f"{self.name}: system {system!r} unknown; expected one of {SYSTEMS}")
         if constraints not in ("Plain", "Transformation"):

@@ -492,7 +492,7 @@ def bridge_table(bridge, n_modes: int, nodes: Sequence[int] | None = None) -> Mo
     from trainbridge.bridge import rayleigh_modal_damping
 
     if nodes is None:
-        nodes = list(dict.fromkeys(n for line in bridge._track_lines for n in line.nodes))
+        nodes = list(dict.fromkeys(n for line in bridge.track_lines for n in line.nodes))
     nodes = [int(n) for n in nodes]
     for n in nodes:
         bridge._check_node(n, "export_modes node")
@@ -503,7 +503,7 @@ def bridge_table(bridge, n_modes: int, nodes: Sequence[int] | None = None) -> Mo
     held = free >= 0
     shapes[:, held] = np.asarray(modes.shapes)[free[held]].T
     return ModalTable(modes.frequencies, rayleigh_modal_damping(bridge, modes.frequencies), shapes,
-                      np.asarray(nodes, dtype=np.int64), bridge._coordinates()[nodes], np.arange(1, n_modes + 1),
+                      np.asarray(nodes, dtype=np.int64), bridge.node_coordinates[nodes], np.arange(1, n_modes + 1),
                       tuple(modes.kinds), source=f"bridge {bridge.name!r}")
 
 
