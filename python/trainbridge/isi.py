@@ -6,8 +6,8 @@ until the fixed-point residuals of both fall below a tolerance (:mod:`trainbridg
 time histories (waveform relaxation): pass 0 runs the vehicles on a rigid bridge; every later pass
 runs the bridge under the current forces and the vehicles over irregularity + deck motion.
 
-The iteration acts on one field, the dynamic wheel-force histories F (method.md §6 item 3: relax
-one field, consistently). With H(F) = vehicles(bridge(F)), the schemes are
+The iteration acts on one field, the dynamic wheel-force histories F (relaxing one interface field
+consistently, as partitioned fluid–structure solvers do: Küttler & Wall, Comput. Mech. 43, 2008). With H(F) = vehicles(bridge(F)), the schemes are
 
 - ``"none"``: F ← H(F) (the paper's plain scheme);
 - ``"relaxation"``: F ← F + ω (H(F) − F) with a constant ω;
@@ -78,9 +78,10 @@ class ISIOptions:
     - ``moving_masses``: move the wheelsets' rail-following inertia (mass, roll inertia) to the
       bridge side, where it moves with the deck and enters the bridge step implicitly; the vehicles
       then send their forces without the inertia of the deck acceleration. This removes the lagged
-      added mass that makes the plain iteration slow or divergent on light bridges (method.md §6
-      item 2). Needs the modal bridge path (``simulate(..., modes=...)``) or the FE moving-mass
-      pass of :mod:`trainbridge.coupled`.
+      added mass that makes the plain iteration slow or divergent on light bridges (the added-mass
+      effect of partitioned schemes: Causin, Gerbeau & Nobile, CMAME 194, 2005). Needs a bridge
+      subsystem that carries moving masses (``supports_moving_masses``: our FE bridge, by the
+      moving-mass pass of :mod:`trainbridge.coupled`, and the modal bridge; not OpenSees or batch).
     - ``verify_deck``: when both residuals pass, confirm the deck residual, which the stop test
       can only estimate from the bridge's gain on the iteration's past steps, by one bridge pass
       under the returned forces (no vehicle pass): it measures the bridge's response to the force
