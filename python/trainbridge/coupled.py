@@ -13,7 +13,8 @@ point the ISI converges to, which makes it the reference for ISI convergence tes
 :func:`run_bridge_with_moving_masses` is a bridge pass (as :meth:`Bridge.run_moving_loads`) in
 which each contact also carries forces linear in the deck motion at the contact — for the ISI
 "moving mass" remedy of the added-mass effect (Causin, Gerbeau & Nobile, CMAME 194, 2005) the
-wheelset inertia moves with the deck on the bridge side: ``F = forces + contact_mass d'' + contact_damping d' + contact_stiffness d`` with
+wheelset inertia moves with the deck on the bridge side:
+``F = forces + contact_mass d'' + contact_damping d' + contact_stiffness d`` with
 ``d = (z, θ, y)`` at the contact.
 
 Sign conventions (docs/conventions.md): forces per wheelset ``[P_left, P_right, H_left, H_right]``,
