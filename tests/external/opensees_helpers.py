@@ -37,21 +37,10 @@ def opensees_bridge(model, elements_per_span=16, torsional_inertia="lumped", **k
                           [track_line(model, elements_per_span)], name="box girder", **kwargs)
 
 
-def own_girder(model, elements_per_span=16, damping=True):
-    """trainbridge.Bridge.girder with the section of examples/scenarios/box_girder_ice3.toml and the
-    example's Rayleigh coefficients."""
-    import trainbridge as tb
-
-    section = tb.Section(E=model.E, nu=model.NU, A=model.AREA, Iy=model.I_VERTICAL, Iz=model.I_LATERAL,
-                         J=model.TORSION, rho=model.RHO, added_mass=model.BALLAST_MASS,
-                         added_polar_inertia=model.BALLAST_POLAR)
-    bridge = tb.Bridge.girder(list(model.SPANS), elements_per_span=elements_per_span, section=section,
-                              track_eccentricity=model.TRACK_ECCENTRICITY, track_height=model.TRACK_HEIGHT,
-                              half_gauge=model.HALF_GAUGE, name="own box girder")
-    if damping:
-        a_m, a_k = model.rayleigh_coefficients()
-        bridge.set_rayleigh_damping(mass_coefficient=a_m, stiffness_coefficient=a_k)
-    return bridge
+def own_girder(model, elements_per_span=16):
+    """The worked example's twin of the model: trainbridge.Bridge.girder with the section of
+    examples/scenarios/box_girder_ice3.toml and the model's Rayleigh coefficients."""
+    return _load("opensees_box_girder").own_girder(model, elements_per_span)
 
 
 def first_of_kind(frequencies, kinds, kind):

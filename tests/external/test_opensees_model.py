@@ -58,7 +58,7 @@ def test_frequencies_against_own_girder(girder_model, torsional_inertia, torsion
         eigen = bridge.frequencies(9)
     finally:
         bridge.close()
-    own = own_girder(girder_model, damping=False).modes(9)
+    own = own_girder(girder_model).modes(9)  # Rayleigh damping leaves K and M, so the modes, alone
     kinds = own.kinds
     for kind in ("vertical", "lateral"):
         f_own = first_of_kind(own.frequencies, kinds, kind)
