@@ -133,6 +133,9 @@ def classify(err: BaseException) -> tuple[int, str]:
     from trainbridge.errors import InputError, SolverError
 
     text = str(err).strip() or type(err).__name__
+    extra = _missing_extra(err)
+    if extra is not None:  # an optional dependency the user has not installed: not a bug
+        return EXIT_INPUT, extra
     if isinstance(err, InputError):
         return EXIT_INPUT, text
     if isinstance(err, SolverError):
@@ -154,4 +157,20 @@ def classify(err: BaseException) -> tuple[int, str]:
     return EXIT_INTERNAL, f"{type(err).__name__}: {text}"
 
 
-__all__ = ["main", "build_parser", "classify"]
+# Optional dependencies (top-level module name -> the extra of pyproject.toml that installs it).
+OPTIONAL_EXTRAS = {"matplotlib": "plot", "dask": "dask", "distributed": "dask", "openseespy": "opensees"}
+
+
+def _missing_extra(err: BaseException) -> str | None:
+    """The message for an optional dependency that is not installed, else None."""
+    if not isinstance(err, ImportError) or not err.name:
+        return None
+    module = err.name.split(".")[0]
+    extra = OPTIONAL_EXTRAS.get(module)
+    if extra is None:
+        return None
+    return (f"this needs {module}, which is not installed; install the extra with "
+            f"pip install 'trainbridge[{extra}]' (or .venv/bin/pip install -e '.[{extra}]' in a clone)")
+
+
+__all__ = ["main", "build_parser", "classify", "OPTIONAL_EXTRAS"]

@@ -150,6 +150,7 @@ def command_plot(args) -> int:
     bad = [f for f in formats if f not in ("png", "pdf", "svg")]
     if bad or not formats:
         raise InputError(f"--format {args.format!r}: expected a comma list of png, pdf, svg")
+    import matplotlib  # noqa: F401 - before any work: a missing [plot] extra is reported (exit 2) by main
     path = args.results
     if path.is_dir() or _is_envelope(path):
         from trainbridge.cli.sweep import load_envelope

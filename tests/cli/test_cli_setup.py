@@ -1,0 +1,59 @@
+"""The command as a new user meets it: optional extras, the library listing, the README's claims."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from trainbridge.cli import main
+
+from cli.test_cli import _biggs_copy as _biggs  # the Biggs scenario in a clean directory, NetCDF output
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_plot_without_matplotlib_names_the_extra(tmp_path):
+    """`trainbridge plot` without matplotlib is a missing optional dependency, not a bug: exit 2
+    and the extra to install (it said "this is a bug" and exited 70). matplotlib is hidden in a
+    fresh interpreter by ``sys.modules['matplotlib'] = None`` (import then raises ImportError)."""
+    scenario = _biggs(tmp_path)
+    results = tmp_path / "biggs.nc"
+    assert main(["run", str(scenario), "-o", str(results), "-q"]) == 0
+    code = ("import sys; sys.modules['matplotlib'] = None; from trainbridge.cli import main; "
+            f"sys.exit(main(['plot', {str(results)!r}, '-o', {str(tmp_path / 'fig')!r}]))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2, done.stderr
+    assert "pip install 'trainbridge[plot]'" in done.stderr
+    assert "bug" not in done.stderr
+    assert not (tmp_path / "fig").exists()
+
+
+@pytest.mark.parametrize("module, extra", [("matplotlib.pyplot", "plot"), ("distributed", "dask"),
+                                           ("openseespy.opensees", "opensees")])
+def test_missing_optional_modules_map_to_their_extra(module, extra):
+    """Every optional dependency of pyproject.toml maps to the extra that installs it (exit 2)."""
+    import tomllib
+
+    from trainbridge.cli import EXIT_INPUT, classify
+
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    assert extra in extras
+    code, message = classify(ModuleNotFoundError(f"No module named {module!r}", name=module))
+    assert code == EXIT_INPUT and f"trainbridge[{extra}]" in message
+    code, _ = classify(ModuleNotFoundError("No module named 'nonexistent_dep'", name="nonexistent_dep"))
+    assert code == 70  # a module the package needs and does not have stays a bug
+
+
+def test_license_is_shipped_with_the_metadata():
+    """The BSD-3-Clause of the metadata is a LICENSE file that the wheel and sdist carry
+    (PEP 639 ``license-files``)."""
+    import tomllib
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert project["license"] == "BSD-3-Clause"
+    assert project["license-files"] == ["LICENSE"]
+    text = (ROOT / "LICENSE").read_text()
+    assert "BSD 3-Clause License" in text and "the trainbridge developers" in text
