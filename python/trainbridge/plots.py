@@ -120,34 +120,96 @@ def _no_data(ax, text: str) -> None:
     ax.tick_params(axis="x", bottom=False, labelbottom=False)  # not set_xticks: the x axis may be shared
 
 
-def _node_lines(fig, ax, result: Result, values: np.ndarray, scale: float, gid: str) -> None:
-    """One line per record node: a legend entry each when few, coloured by position when many."""
-    labels = _node_labels(result)
+def _node_lines(fig, ax, result: Result, values: np.ndarray, scale: float, gid: str,
+                columns: np.ndarray | None = None) -> None:
+    """One line per column of ``values``, the record nodes ``columns`` (default: all, in order): a
+    legend entry each when few, coloured by position when many."""
+    columns = np.arange(values.shape[1]) if columns is None else np.asarray(columns, dtype=int)
+    all_labels = _node_labels(result)
+    labels = [all_labels[c] for c in columns]
+    nodes = [result.record_nodes[c] for c in columns]
     n = values.shape[1]
     if n <= LEGEND_LINES:
         for k in range(n):
-            ax.plot(result.time, scale * values[:, k], lw=1.0, label=labels[k], gid=f"{gid}:{result.record_nodes[k]}")
+            ax.plot(result.time, scale * values[:, k], lw=1.0, label=labels[k], gid=f"{gid}:{nodes[k]}")
         return
     import matplotlib as mpl
 
-    xs = _record_node_x(result)
+    all_x = _record_node_x(result)
+    xs = all_x[columns] if all_x is not None else None
     placed = xs is not None and xs.size == n and bool(np.all(np.isfinite(xs)))
     key = xs if placed else np.arange(n, dtype=float)
     norm = mpl.colors.Normalize(key.min(), key.max() if key.max() > key.min() else key.min() + 1)
     cmap = mpl.colormaps["viridis"]
     for k in range(n):
         ax.plot(result.time, scale * values[:, k], lw=0.7, color=cmap(norm(key[k])), label=labels[k],
-                gid=f"{gid}:{result.record_nodes[k]}")
+                gid=f"{gid}:{nodes[k]}")
     bar = fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, pad=0.01)
     bar.set_label("node x [m]" if placed else "record node (order)")
 
 
+def check_report(result: Result):
+    """The :func:`trainbridge.indices.check_result` report of ``result`` with the code, limits and
+    line speed its metadata stores (what ``trainbridge run --check`` prints): the figures draw the
+    values and limits of its rows. None when the metadata's check settings are malformed (the
+    figures then draw without limits; ``check`` names the bad key)."""
+    from trainbridge.indices.checks import check_result
+
+    try:
+        return check_result(result)
+    except InputError:
+        return None
+
+
+def _check_row(report, name: str):
+    """The row ``name`` of ``report``, None when the report lacks it (not evaluated, not applicable,
+    not in the code's set)."""
+    if report is None:
+        return None
+    try:
+        return report[name]
+    except KeyError:
+        return None
+
+
+def _check_reason(report, name: str) -> str:
+    """Why the report has no row ``name`` (for the figure's note)."""
+    if report is None:
+        return "the result's check settings are malformed"
+    for table in (report.skipped, report.not_applicable):
+        if name in table:
+            return table[name]
+    return f"not in the {report.code} set of checks"
+
+
+def _limit_lines(ax, limit: float, gid: str, label: str, unit: str) -> None:
+    """±limit as red dashed lines (the checks compare a magnitude), named at the right end."""
+    for sign in (1, -1):
+        ax.axhline(sign * limit, color="tab:red", ls="--", lw=1.1, gid=f"{gid}:{sign:+d}",
+                   label=f"{label} ±{limit:.4g} {unit}" if sign > 0 else "_nolegend_")
+    ax.annotate(f"{label} ±{limit:.4g} {unit}", xy=(1.0, limit), xycoords=("axes fraction", "data"), ha="right",
+                va="bottom", fontsize="x-small", color="tab:red", xytext=(-2, 1), textcoords="offset points")
+
+
+def _mark_peak(ax, t: float, value: float, gid: str, text: str) -> None:
+    ax.plot(t, value, "o", color="tab:red", ms=5, zorder=5, gid=gid, label=text)
+    ax.annotate(text, xy=(t, value), xytext=(4, 4 if value >= 0 else -12), textcoords="offset points",
+                fontsize="x-small", color="tab:red")
+
+
 # ---------------------------------------------------------------------------------- result figures
-def deck_histories(result: Result):
+def deck_histories(result: Result, report=None):
     """Deck vertical displacement [mm] and acceleration [m/s²]: at the record nodes (top row, one
-    line per node; the quasi-static displacement dashed where the result has it; no such row
-    without record nodes) and under the wheels (bottom row: the front and the last wheelset, and
-    the range over all wheelsets)."""
+    line per node; no such row without record nodes) and under the wheels (bottom row: the front
+    and the last wheelset, and the range over all wheelsets).
+
+    The acceleration at the nodes is the quantity the deck-acceleration check evaluates
+    (:func:`trainbridge.indices.deck_acceleration`: at the track centre, low-pass filtered to the
+    EN 1990 A2.4.4.2.1 cut-off), with the check's limit as ±lines and its peak marked with its
+    value; ``report`` is the :func:`check_report` of ``result`` (computed when not given). When the
+    check cannot evaluate it (no frequencies in the metadata), the unfiltered beam-axis record is
+    drawn and the panel says so. The displacement panel has the quasi-static line (dashed) where
+    the result has the static pass."""
     nodes = bool(result.record_nodes) and result.node_displacement is not None
     fig, axes = _figure(2 if nodes else 1, 2, height=6.6 if nodes else 3.8, sharex=True)
     ax_wu, ax_wa = axes[-1]
@@ -166,11 +228,9 @@ def deck_histories(result: Result):
         elif result.static_node_displacement is not None:  # nodes by colour bar; say what the dashes are
             ax_u.legend(handles=_lines_with_gid(ax_u, "static_displacement"), fontsize="small", loc="lower right")
         ax_u.set_ylabel("vertical displacement uz [mm]")
-        ax_u.set_title("record nodes", fontsize="medium")
+        ax_u.set_title("record nodes, beam axis", fontsize="medium")
         if result.node_acceleration is not None:
-            _node_lines(fig, ax_a, result, result.node_acceleration[:, :, uz], 1.0, "node_acceleration")
-            ax_a.set_ylabel("vertical acceleration [m/s²]")
-            ax_a.set_title("record nodes (unfiltered)", fontsize="medium")
+            _checked_deck_acceleration(fig, ax_a, result, check_report(result) if report is None else report)
         else:
             _no_data(ax_a, "no record-node accelerations")
     n_ws = result.n_wheelsets
@@ -187,19 +247,73 @@ def deck_histories(result: Result):
     fig.legend(*ax_wu.get_legend_handles_labels(), loc="outside right lower", fontsize="small",
                title="under the wheels")
     ax_wu.set_title("under the wheels (track centre)", fontsize="medium")
-    ax_wa.set_title("under the wheels (track centre)", fontsize="medium")
+    ax_wa.set_title("under the wheels (track centre, unfiltered)", fontsize="medium")
     for ax in axes.ravel():
         ax.grid(True, lw=0.3)
     fig.suptitle(_title(result, "Deck response"))
     return fig
 
 
+def _cutoff_text(cutoffs: np.ndarray) -> str:
+    lo, hi = float(np.min(cutoffs)), float(np.max(cutoffs))
+    return f"{lo:.3g} Hz" if math.isclose(lo, hi, rel_tol=1e-9) else f"{lo:.3g}–{hi:.3g} Hz (per span)"
+
+
+def _checked_deck_acceleration(fig, ax, result: Result, report) -> None:
+    """The deck-acceleration panel: the check's quantity at the deck nodes, its limit and peak;
+    the unfiltered record when the check cannot evaluate it."""
+    from trainbridge.indices import deck as deck_indices
+
+    try:
+        checked = deck_indices.deck_acceleration(result)
+        cutoffs = deck_indices.deck_acceleration_cutoffs(result)
+        columns = deck_indices.deck_node_columns(result)
+    except InputError as err:
+        _node_lines(fig, ax, result, result.node_acceleration[:, :, NODE_UZ], 1.0, "node_acceleration")
+        ax.set_ylabel("vertical acceleration [m/s²]")
+        ax.set_title("record nodes, beam axis, unfiltered: NOT the checked quantity", fontsize="medium")
+        ax.annotate("\n".join(textwrap.wrap(f"deck-acceleration check not evaluated: {err}", 60)), xy=(0.01, 0.02),
+                    xycoords="axes fraction", fontsize="x-small", color="0.3", gid="deck_acceleration_not_checked")
+        return
+    if checked.shape[1] == 0:
+        _no_data(ax, "no deck node among the record nodes")
+        return
+    _node_lines(fig, ax, result, checked, 1.0, "deck_acceleration", columns=columns)
+    magnitude = np.abs(checked)
+    k, j = np.unravel_index(int(np.nanargmax(magnitude)), magnitude.shape)
+    node = result.record_nodes[columns[j]]
+    _mark_peak(ax, float(result.time[k]), float(checked[k, j]), "deck_acceleration_peak",
+               f"peak |a| = {magnitude[k, j]:.3g} m/s² (node {node}, t = {result.time[k]:.3g} s)")
+    row = _check_row(report, "deck_acceleration")
+    if row is not None:
+        _limit_lines(ax, row.limit, "deck_acceleration_limit", "limit", "m/s²")
+        ax.set_ylim(-1.12 * max(row.limit, magnitude[k, j]), 1.12 * max(row.limit, magnitude[k, j]))
+    else:
+        ax.annotate(f"no limit: {_check_reason(report, 'deck_acceleration')}", xy=(0.01, 0.02),
+                    xycoords="axes fraction", fontsize="x-small", color="0.3")
+    if len(columns) <= LEGEND_LINES and list(columns) != list(range(len(result.record_nodes))):
+        # the deck nodes are not the record nodes of the figure's legend: their own entries here
+        ax.legend(handles=[line for line in ax.get_lines() if (line.get_gid() or "").startswith("deck_acceleration:")],
+                  fontsize="x-small", loc="lower right")
+    ax.set_ylabel("vertical acceleration [m/s²]")
+    ax.set_title(f"deck nodes, track centre, low-pass {_cutoff_text(cutoffs)}\n(as checked: EN 1990 A2.4.4.2.1)",
+                 fontsize="medium")
+
+
 def wheel_forces(result: Result):
     """Vertical wheel loads P [kN] (top) and lateral wheelset forces H_left + H_right [kN]
     (bottom). Every wheel is drawn thin and grey; the wheelset with the largest wheel unloading
     (top) or lateral force (bottom) is highlighted with its static load, respectively the
-    Prud'homme limit 10 kN + P0/3 (EN 14363), as dashed lines."""
+    Prud'homme limit 10 kN + P0/3 (EN 14363), as dashed lines.
+
+    A train of moving forces has no wheel–rail forces to show (its loads are the static ones,
+    constant): InputError."""
+    from trainbridge.indices.checks import is_moving_force_run
     from trainbridge.vehicle import prudhomme_limit
+
+    if is_moving_force_run(result):
+        raise InputError("wheel_forces: the train runs as moving forces; its wheel loads are the static loads at "
+                         "every instant, so there is no wheel-rail force history to plot")
 
     fig, axes = _figure(2, 1, height=6.8, sharex=True)
     ax_p, ax_h = axes[:, 0]
@@ -212,7 +326,7 @@ def wheel_forces(result: Result):
         for side in (0, 1):
             ax_p.plot(t, 1e-3 * loads[:, w, side], color="0.75", lw=0.5, zorder=1,
                       label="all wheels" if w == 0 and side == 0 else "_nolegend_", gid=f"P:{w}:{side}")
-    car = f"car {int(result.wheelset_vehicle[worst]) + 1}"
+    car = f"vehicle {int(result.wheelset_vehicle[worst]) + 1}"
     for side, name in ((0, "left"), (1, "right")):
         ax_p.plot(t, 1e-3 * loads[:, worst, side], lw=1.1, zorder=3, label=f"wheelset {worst + 1} ({car}), {name} wheel",
                   gid=f"P_highlight:{name}")
@@ -234,7 +348,7 @@ def wheel_forces(result: Result):
         ax_h.plot(t, 1e-3 * lateral[:, w], color="0.75", lw=0.5, zorder=1,
                   label="all wheelsets" if w == 0 else "_nolegend_", gid=f"H:{w}")
     ax_h.plot(t, 1e-3 * lateral[:, worst_h], lw=1.1, zorder=3, gid="H_highlight",
-              label=f"wheelset {worst_h + 1} (car {int(result.wheelset_vehicle[worst_h]) + 1})")
+              label=f"wheelset {worst_h + 1} (vehicle {int(result.wheelset_vehicle[worst_h]) + 1})")
     limit = float(prudhomme_limit(static[worst_h].sum()))
     for sign in (1, -1):
         ax_h.axhline(sign * 1e-3 * limit, color="tab:red", ls="--", lw=1.0, gid=f"prudhomme:{sign:+d}",
@@ -259,55 +373,112 @@ def wheel_forces(result: Result):
     return fig
 
 
-def car_body_accelerations(result: Result):
-    """Car-body floor accelerations [m/s²], vertical (top) and lateral (bottom). With few floor
-    points (≤ 6 over all cars) each has its own line; with more, all are drawn thin and grey and
-    the one with the largest peak in that direction is highlighted (its peak marked)."""
+#: the check of each car-body direction (its row name in the check report)
+CAR_BODY_CHECKS = {"vertical": "car_body_acceleration_vertical", "lateral": "car_body_acceleration_lateral"}
+
+
+def _car_body_processing() -> str:
+    """How the car-body acceleration check processes the floor record: the default low-pass of
+    :func:`trainbridge.indices.car_body_acceleration`, which the check calls with its defaults
+    (read from the function, so this text follows the index's definition)."""
+    import inspect
+
+    from trainbridge.indices import comfort
+
+    lowpass = inspect.signature(comfort.car_body_acceleration).parameters["lowpass"].default
+    return "unweighted, unfiltered" if lowpass is None else f"unweighted, low-pass {lowpass:g} Hz"
+
+
+def _governing_floor_point(checked: list) -> tuple[float, int, int, int] | None:
+    """(|a| peak, vehicle, floor point, sample) of the largest magnitude over the vehicles' checked
+    accelerations (n_samples, k) (NaN outside their windows): the first vehicle in train order on a
+    tie, as the check takes it. None when nothing is finite."""
+    best = None
+    for v, values in enumerate(checked):
+        if values is None or not np.isfinite(values).any():
+            continue
+        magnitude = np.abs(values)
+        n, p = np.unravel_index(int(np.nanargmax(magnitude)), magnitude.shape)
+        if best is None or magnitude[n, p] > best[0]:
+            best = (float(magnitude[n, p]), v, int(p), int(n))
+    return best
+
+
+def car_body_accelerations(result: Result, report=None):
+    """Car-body floor accelerations [m/s²], vertical (top) and lateral (bottom), as the car-body
+    acceleration checks evaluate them (:func:`trainbridge.indices.car_body_acceleration`: each
+    vehicle while any of its wheelsets is on the bridge).
+
+    Every floor point's whole record is drawn thin and grey; the floor point that governs the
+    check (largest magnitude inside its vehicle's window, over all vehicles) is highlighted inside
+    that window, which is shaded, with its peak marked with its value and the check's limit as
+    ±lines (from ``report``, the :func:`check_report` of ``result``, computed when not given; a
+    direction the code sets no limit for says so)."""
+    from trainbridge.indices import comfort
+    from trainbridge.indices._common import vehicle_window
+
+    fig, axes = _figure(2, 1, height=6.6, sharex=True)
+    title = f"Car-body floor accelerations ({_car_body_processing()}, as checked)"
     rows = [(k, vh) for k, vh in enumerate(result.vehicles) if vh.floor_accelerations is not None
             and vh.floor_accelerations.shape[1] > 0]
-    fig, axes = _figure(2, 1, height=6.4, sharex=True)
     if not rows:
         for ax in axes[:, 0]:
             _no_data(ax, "no car-body floor points recorded")
-        fig.suptitle(_title(result, "Car-body accelerations"))
+        fig.suptitle(_title(result, title))
         return fig
+    report = check_report(result) if report is None else report
 
-    def label(k, vh, p):
+    def label(k, p):
+        vh = result.vehicles[k]
         x, y = vh.floor_points[p] if vh.floor_points is not None else (math.nan, math.nan)
-        return f"car {k + 1} ({vh.name}), x = {x:.3g} m, y = {y:.3g} m"
+        return f"vehicle {k + 1} ({vh.name}), floor point {p + 1} (x = {x:.3g} m, y = {y:.3g} m)"
 
     n_points = sum(vh.floor_accelerations.shape[1] for _, vh in rows)
-    few = n_points <= LEGEND_LINES
     t = result.time
     for ax, direction in zip(axes[:, 0], ("vertical", "lateral")):
         d = FLOOR_DIRECTIONS.index(direction)
-        if few:
-            for k, vh in rows:
-                for p in range(vh.floor_accelerations.shape[1]):
-                    ax.plot(t, vh.floor_accelerations[:, p, d], lw=0.9, gid=f"floor:{direction}:{k}:{p}",
-                            label=label(k, vh, p))
+        for k, vh in rows:
+            for p in range(vh.floor_accelerations.shape[1]):
+                ax.plot(t, vh.floor_accelerations[:, p, d], color="0.8", lw=0.5, zorder=1,
+                        gid=f"floor:{direction}:{k}:{p}",
+                        label=f"all {n_points} floor points, {len(rows)} vehicles, whole run"
+                        if (k, p) == (rows[0][0], 0) else "_nolegend_")
+        checked = comfort.car_body_acceleration(result, direction)
+        governing = _governing_floor_point(checked)
+        if governing is not None:
+            peak, v, p, n = governing
+            mask, window = vehicle_window(result, v)
+            on = np.flatnonzero(mask)
+            ax.axvspan(t[on[0]], t[on[-1]], color="tab:blue", alpha=0.08, zorder=0, gid=f"window:{direction}",
+                       label=f"window of vehicle {v + 1}: {window}")
+            ax.plot(t, checked[v][:, p], lw=1.1, zorder=3, color="tab:blue", gid=f"floor_checked:{direction}",
+                    label=label(v, p) + ", governing")
+            _mark_peak(ax, float(t[n]), float(checked[v][n, p]), f"floor_peak:{direction}",
+                       f"peak |a| = {peak:.3g} m/s² at t = {t[n]:.3g} s")
+            row = _check_row(report, CAR_BODY_CHECKS[direction])
+            if row is not None:
+                _limit_lines(ax, row.limit, f"limit:{direction}", "limit", "m/s²")
+            else:
+                ax.annotate("\n".join(textwrap.wrap(
+                    f"no limit: {_check_reason(report, CAR_BODY_CHECKS[direction])}", 90)), xy=(0.01, 0.03),
+                    xycoords="axes fraction", fontsize="x-small", color="0.3", gid=f"no_limit:{direction}")
         else:
-            best = (-1.0, 0, 0)
-            for k, vh in rows:
-                for p in range(vh.floor_accelerations.shape[1]):
-                    acc = vh.floor_accelerations[:, p, d]
-                    ax.plot(t, acc, color="0.78", lw=0.5, zorder=1, gid=f"floor:{direction}:{k}:{p}",
-                            label=f"all {n_points} floor points, {len(rows)} cars" if (k, p) == (rows[0][0], 0)
-                            else "_nolegend_")
-                    best = max(best, (float(np.max(np.abs(acc))), k, p))
-            _, k, p = best
-            acc = result.vehicles[k].floor_accelerations[:, p, d]
-            ax.plot(t, acc, lw=1.1, zorder=3, gid=f"floor_highlight:{direction}", label=label(k, result.vehicles[k], p))
-            n = int(np.argmax(np.abs(acc)))
-            ax.plot(t[n], acc[n], "o", color="tab:red", zorder=4, gid=f"floor_peak:{direction}",
-                    label=f"peak {acc[n]:.3g} m/s² at t = {t[n]:.3g} s")
+            ax.annotate("no floor point inside its vehicle's window", xy=(0.5, 0.5), xycoords="axes fraction",
+                        ha="center", color="0.4")
         ax.set_ylabel(f"{direction} acceleration [m/s²]")
         ax.set_title(f"car-body floor, {direction}", fontsize="medium")
         ax.grid(True, lw=0.3)
         ax.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
     axes[-1, 0].set_xlabel("time [s]")
-    fig.suptitle(_title(result, "Car-body accelerations (unweighted)"))
+    fig.suptitle(_title(result, title))
     return fig
+
+
+def _has_residuals(result: Result) -> bool:
+    """True when the iteration record has a positive residual to draw (not so for moving forces,
+    which are exact after one pass)."""
+    it = result.iteration
+    return it is not None and any(float(v) > 0 for v in list(it.force_residual) + list(it.deck_residual))
 
 
 def iteration_residuals(result: Result):
@@ -318,13 +489,20 @@ def iteration_residuals(result: Result):
     fig, axes = _figure(1, 1, width=7.5, height=4.6)
     ax = axes[0, 0]
     it = result.iteration
-    if it is None or not it.force_residual:
-        _no_data(ax, "no iteration record")
+    if it is None or not _has_residuals(result):
+        # nothing to draw on a log scale (e.g. moving forces: exact after one pass, residual 0)
+        why = "no iteration record" if it is None else (it.message or "no positive residual in the record")
+        _no_data(ax, "\n".join(textwrap.wrap(why, 60)))
         fig.suptitle(_title(result, "ISI residuals"))
         return fig
     passes = np.arange(1, len(it.force_residual) + 1)
-    ax.semilogy(passes, it.force_residual, "o-", label="wheel forces", gid="force_residual")
-    ax.semilogy(passes, it.deck_residual, "s--", label="deck motion under the wheels", gid="deck_residual")
+
+    def positive(values):  # a residual of exactly 0 (an exact pass) has no place on a log axis
+        values = np.asarray(values, dtype=float)
+        return np.where(values > 0, values, np.nan)
+
+    ax.semilogy(passes, positive(it.force_residual), "o-", label="wheel forces", gid="force_residual")
+    ax.semilogy(passes, positive(it.deck_residual), "s--", label="deck motion under the wheels", gid="deck_residual")
     if it.tolerance > 0:
         ax.axhline(it.tolerance, color="tab:red", ls=":", lw=1.2, label=f"tolerance {it.tolerance:g}", gid="tolerance")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
@@ -446,18 +624,25 @@ def _envelope_title(envelope, lo: float, hi: float) -> str:
 def save_figures(obj, directory, formats: Sequence[str] = ("png",)) -> list[Path]:
     """Write every figure that applies to ``obj`` into ``directory`` (created if missing), once per
     format (png, pdf, svg); each file atomically. A :class:`Result` gives deck_histories,
-    wheel_forces, car_body_accelerations (when it has floor points) and iteration_residuals (when
-    it has an iteration record); an envelope :class:`xarray.Dataset` gives sweep_envelope.
-    Returns the paths written."""
+    wheel_forces (not for a train of moving forces: its loads are the static ones),
+    car_body_accelerations (when it has floor points) and iteration_residuals (when its iteration
+    record has a positive residual: not moving forces, exact after one pass); the figures that
+    draw check values share one :func:`check_report`. An envelope :class:`xarray.Dataset` gives
+    sweep_envelope. Returns the paths written."""
     formats = tuple(str(f).lower().lstrip(".") for f in formats)
     bad = [f for f in formats if f not in FIGURE_FORMATS]
     if bad or not formats:
         raise InputError(f"figure formats {bad or list(formats)!r} unknown; expected some of {FIGURE_FORMATS}")
     if isinstance(obj, Result):
-        makers = [("deck_histories", deck_histories), ("wheel_forces", wheel_forces)]
+        from trainbridge.indices.checks import is_moving_force_run
+
+        report = check_report(obj)  # once for all the figures that draw its values and limits
+        makers = [("deck_histories", lambda r: deck_histories(r, report=report))]
+        if not is_moving_force_run(obj):  # moving forces: constant static loads, nothing to see
+            makers.append(("wheel_forces", wheel_forces))
         if any(vh.floor_accelerations is not None and vh.floor_accelerations.shape[1] for vh in obj.vehicles):
-            makers.append(("car_body_accelerations", car_body_accelerations))
-        if obj.iteration is not None and obj.iteration.force_residual:
+            makers.append(("car_body_accelerations", lambda r: car_body_accelerations(r, report=report)))
+        if _has_residuals(obj):
             makers.append(("iteration_residuals", iteration_residuals))
     elif hasattr(obj, "data_vars") and "speed" in getattr(obj, "dims", ()):
         makers = [("sweep_envelope", sweep_envelope)]
