@@ -3,99 +3,89 @@
 The bridge and the vehicles are solved separately over the whole run and coupled by the
 inter-system iteration of Zhang & Xia (Computers and Structures, 2013). Units are SI; axes and
 signs are defined in ``docs/conventions.md``.
+
+Every public name below is importable from the package (``from trainbridge import Bridge,
+simulate, Scenario``), but the module that defines it is imported on first use (PEP 562): a
+plain ``import trainbridge`` (and so the command line's start-up) does not pay for scipy,
+xarray, pydantic, matplotlib or the NetCDF/HDF5 readers it may never need.
 """
 
 from __future__ import annotations
 
+import importlib
+
 from trainbridge._threading import apply_thread_defaults
 
+# Before numpy (and its BLAS) is imported by anything: the thread defaults only act then.
 thread_settings = apply_thread_defaults()
 
-from trainbridge import errors  # noqa: E402
+from trainbridge import errors  # noqa: E402  (cheap; every module raises these)
 from trainbridge.errors import (  # noqa: E402
     ConvergenceError,
     InputError,
     SolverError,
+    SubsystemError,
     TrainbridgeError,
     TrainbridgeWarning,
 )
-from trainbridge import _core  # noqa: E402,F401
-from trainbridge.bridge import Bridge, BridgeResponse, Modes, Newmark, Section  # noqa: E402
 
-# --- vehicle exports (issue 3) ---
-from trainbridge import library  # noqa: E402
-from trainbridge.train import Train  # noqa: E402
-from trainbridge.vehicle import Vehicle, VehicleResponse, prudhomme_limit  # noqa: E402
-# --- end vehicle exports ---
+# Public name -> module that defines it, grouped by subject. A name equal to its module's last
+# component ("library", "indices", ...) is the submodule itself.
+_LAZY_EXPORTS: dict[str, tuple[str, ...]] = {
+    # bridge models: the finite-element girder builder, imported and modal bridges
+    "trainbridge.bridge": ("Bridge", "BridgeResponse", "Modes", "Newmark", "Section"),
+    "trainbridge.bridge_import": ("DeckGeometry",),
+    "trainbridge.modal_bridge": ("ModalBridge",),
+    # vehicles and trains, and the bundled library of both
+    "trainbridge.library": ("library",),
+    "trainbridge.train": ("Train",),
+    "trainbridge.vehicle": ("Vehicle", "VehicleResponse", "prudhomme_limit"),
+    # track irregularity: spectra, generated and measured profiles
+    "trainbridge.irregularity": ("irregularity", "ChineseSpectrum", "FRASpectrum", "GermanSpectrum",
+                                 "SpectrumSet", "TrackProfile", "generate_profile", "read_measured_profile"),
+    # the coupled simulation: subsystems, the inter-system iteration and its plan
+    "trainbridge.subsystems": ("BridgeLoad", "BridgeSubsystem", "FEBridge", "RunPlan", "TrainSubsystem",
+                               "VehicleSubsystem"),
+    "trainbridge.isi": ("ISIOptions", "plan_run", "simulate"),
+    # results files and the indices checked on them
+    "trainbridge.results": ("Result", "read_dataset", "write_dataset_atomic"),
+    "trainbridge.indices": ("indices", "Check", "CheckReport", "check_result", "peaks", "resonance_speeds",
+                            "sweep_envelope"),
+    # scenario files
+    "trainbridge.scenario": ("scenario", "Scenario", "ScenarioError", "load_scenario"),
+    # figures (matplotlib is imported when a figure is made)
+    "trainbridge.plots": ("plots",),
+}
+_MODULE_OF = {name: module for module, names in _LAZY_EXPORTS.items() for name in names}
 
-# --- irregularity exports (issue 4) ---
-from trainbridge import irregularity  # noqa: E402
-from trainbridge.irregularity import (  # noqa: E402
-    ChineseSpectrum,
-    FRASpectrum,
-    GermanSpectrum,
-    SpectrumSet,
-    TrackProfile,
-    generate_profile,
-    read_measured_profile,
-)
-# --- end irregularity exports ---
 
-__version__ = _core.__version__
+def __getattr__(name: str):
+    if name == "__version__":
+        from trainbridge import _core
+
+        value = _core.__version__
+    elif name in _MODULE_OF:
+        module = importlib.import_module(_MODULE_OF[name])
+        value = module if module.__name__.rpartition(".")[2] == name else getattr(module, name)
+    else:
+        raise AttributeError(f"module 'trainbridge' has no attribute {name!r}")
+    globals()[name] = value  # once resolved, a plain module attribute
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
 
 __all__ = [
-    "Bridge",
-    "BridgeResponse",
-    "Modes",
-    "Newmark",
-    "Section",
-    "library",
-    "Train",
-    "Vehicle",
-    "VehicleResponse",
-    "prudhomme_limit",
-    "irregularity",
-    "ChineseSpectrum",
-    "FRASpectrum",
-    "GermanSpectrum",
-    "SpectrumSet",
-    "TrackProfile",
-    "generate_profile",
-    "read_measured_profile",
+    "errors",
     "ConvergenceError",
     "InputError",
     "SolverError",
+    "SubsystemError",
     "TrainbridgeError",
     "TrainbridgeWarning",
-    "errors",
     "thread_settings",
     "__version__",
+    *_MODULE_OF,
 ]
-
-from trainbridge.errors import SubsystemError  # noqa: E402
-from trainbridge.subsystems import (  # noqa: E402
-    BridgeLoad,
-    BridgeSubsystem,
-    FEBridge,
-    RunPlan,
-    TrainSubsystem,
-    VehicleSubsystem,
-)
-from trainbridge.bridge_import import DeckGeometry  # noqa: E402
-from trainbridge.modal_bridge import ModalBridge  # noqa: E402
-from trainbridge.isi import ISIOptions, plan_run, simulate  # noqa: E402
-from trainbridge.results import Result  # noqa: E402
-
-__all__ += ["BridgeLoad", "BridgeSubsystem", "DeckGeometry", "FEBridge", "ISIOptions", "ModalBridge", "Result", "RunPlan", "SubsystemError",
-            "TrainSubsystem", "VehicleSubsystem", "plan_run", "simulate"]
-
-# --- issue 6: indices, results files, scenarios ---
-from trainbridge import indices  # noqa: E402
-from trainbridge.indices import Check, CheckReport, check_result, peaks, resonance_speeds, sweep_envelope  # noqa: E402
-from trainbridge.results import read_dataset, write_dataset_atomic  # noqa: E402
-from trainbridge import scenario  # noqa: E402
-from trainbridge import plots  # noqa: E402  (matplotlib is imported when a figure is made)
-from trainbridge.scenario import Scenario, ScenarioError, load_scenario  # noqa: E402
-
-__all__ += ["indices", "Check", "CheckReport", "check_result", "peaks", "resonance_speeds", "sweep_envelope",
-            "read_dataset", "write_dataset_atomic", "scenario", "Scenario", "ScenarioError", "load_scenario", "plots"]

@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy.linalg.blas import daxpy as _daxpy
 
 from trainbridge import _core
 from trainbridge.bridge import Bridge, Newmark
@@ -169,7 +168,9 @@ class _Constant(_Plain):
         # x + omega r in place (BLAS axpy: no temporary); x is the scheme's own buffer after pass 1
         if x is self._outputs[0] or not x.flags.writeable:
             x = x.copy()
-        _daxpy(residual.reshape(-1), x.reshape(-1), a=omega)
+        from scipy.linalg.blas import daxpy  # here, not at import: scipy.linalg costs start-up
+
+        daxpy(residual.reshape(-1), x.reshape(-1), a=omega)
         return x
 
     def update(self, x, target, residual, residual2=None):

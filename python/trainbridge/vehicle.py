@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 
 from trainbridge import _core
 from trainbridge import library as _library
@@ -522,6 +521,8 @@ class Vehicle:
         if keep.size == 0:
             return np.zeros(0), shapes
         K, M = self.K[np.ix_(keep, keep)], self.M[np.ix_(keep, keep)]
+        import scipy.linalg  # here, not at import: scipy.linalg costs start-up
+
         # A K from matrices may be unsymmetric (linearised creep): the modes of its symmetric part.
         lam, vec = scipy.linalg.eigh(0.5 * (K + K.T), M)
         lam = np.where(lam < 1e-9 * max(lam.max(), 1.0), 0.0, lam)
@@ -546,6 +547,8 @@ class Vehicle:
         n = self.n_dofs
         if n == 0:
             return np.zeros(0, complex)
+        import scipy.linalg  # here, not at import: scipy.linalg costs start-up
+
         A = np.block([[np.zeros((n, n)), np.eye(n)], [-scipy.linalg.solve(M, K), -scipy.linalg.solve(M, C)]])
         lam = np.linalg.eigvals(A)
         return lam[np.argsort(-lam.real)]
@@ -710,7 +713,7 @@ class VehicleResponse:
         i = labels.index(label)
         return self.u[:, i], self.v[:, i], self.a[:, i]
 
-    # --- running-safety indices (validation-cases.md §5c) -------------------------------------
+    # --- running-safety indices (TB 10621, EN 14363) -------------------------------------
     def wheel_unloading(self) -> np.ndarray:
         """Wheel-load reduction rate ``(P_static - P) / P_static`` per wheel ``(n_steps+1, n_ws, 2)``
         (limit 0.6, TB 10621 / EN 14363)."""

@@ -7,7 +7,6 @@ import math
 from typing import Any
 
 import numpy as np
-import scipy.signal
 
 from trainbridge.deck import DeckDescription
 from trainbridge.errors import InputError
@@ -99,6 +98,8 @@ def zero_phase_lowpass(signal, dt: float, cutoff: float, order: int = 4, axis: i
     design = cutoff * (math.sqrt(2.0) - 1.0) ** (-1.0 / (2 * order))
     if design >= 0.99 * nyquist:
         return x.copy()
+    import scipy.signal  # here, not at import: scipy.signal costs start-up
+
     sos = scipy.signal.butter(order, design, btype="low", fs=1.0 / dt, output="sos")
     n = x.shape[axis]
     padlen = min(3 * (2 * len(sos) + 1), n - 1)  # sosfiltfilt's default, shortened for short records

@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.signal
 
 from trainbridge.errors import InputError
 from trainbridge.indices._common import vehicle_window, zero_phase_lowpass
@@ -160,6 +159,8 @@ def sperling_index(acceleration, dt: float, direction: str = "vertical", band=SP
     if not (0.5 <= lo < hi):
         raise InputError(f"sperling band: expected 0.5 <= f_low < f_high [Hz], got {band!r}")
     n = x.size
+    import scipy.signal  # here, not at import: scipy.signal costs start-up
+
     window = scipy.signal.get_window("hann", n)  # periodic Hann: exact three-bin lobe for bin-centred lines
     spectrum = np.fft.rfft((x - x.mean()) * window)
     power = 2.0 * np.abs(spectrum) ** 2 / (n * np.sum(window**2))

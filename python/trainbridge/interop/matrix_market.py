@@ -15,7 +15,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import scipy.io
 import scipy.sparse as sparse
 
 from trainbridge.errors import InputError
@@ -26,6 +25,8 @@ _ACCEPTED_FIELDS = ("real", "integer", "double")
 
 def read_matrix(path) -> sparse.csr_matrix:
     """One symmetric real matrix of a Matrix Market file (a general one is checked for symmetry)."""
+    import scipy.io  # here, not at import: scipy.io costs start-up
+
     path = checked_path(path, "Matrix Market matrix")
     try:
         rows, cols, _, layout, value_field, symmetry = scipy.io.mminfo(str(path))
@@ -56,6 +57,8 @@ def read_matrix(path) -> sparse.csr_matrix:
 def write_matrix(path, matrix) -> Path:
     """A symmetric matrix as ``coordinate real symmetric`` (the lower triangle), every value to the
     shortest string that reads back to the same double (fast_matrix_market's default)."""
+    import scipy.io  # here, not at import: scipy.io costs start-up
+
     path = Path(path)
     scipy.io.mmwrite(str(path), sparse.coo_matrix(sparse.tril(matrix)), symmetry="symmetric")
     return path

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sparse
-import xarray as xr
 
 from trainbridge.errors import InputError
 from trainbridge.interop.matrices import (DOF_NAMES, MatrixSet, checked_path, format_value, lower_triangle,
@@ -116,6 +115,8 @@ def write_csv_directory(matrix_set: MatrixSet, directory) -> dict:
 
 # ------------------------------------------------------------------------------------- NetCDF
 def write_netcdf(matrix_set: MatrixSet, path) -> Path:
+    import xarray as xr  # here, not at import: xarray costs start-up
+
     path = Path(path)
     data = {
         "dof_node": (("equation",), matrix_set.dofs[:, 0], {"long_name": "node label of each equation"}),
@@ -164,6 +165,8 @@ def _variable(dataset, name: str, path: Path) -> np.ndarray:
 
 
 def read_netcdf(path) -> MatrixSet:
+    import xarray as xr  # here, not at import: xarray costs start-up
+
     path = checked_path(path, "NetCDF matrices")
     try:
         dataset = xr.load_dataset(path, engine="h5netcdf")

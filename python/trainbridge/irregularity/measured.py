@@ -17,7 +17,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from scipy import interpolate
 
 from trainbridge.errors import InputError, TrainbridgeWarning
 from trainbridge.irregularity.profile import SampledProfile, components_from_rails
@@ -322,6 +321,8 @@ def read_measured_profile(path, units: str | None = None, *, position_units: str
     if on_file_grid:
         resampled = comps.copy()
     else:
+        from scipy import interpolate  # here, not at import: scipy.interpolate costs start-up
+
         raw = interpolate.make_interp_spline(x, comps.T, k=degree if degree in (3, 5) else 3)
         resampled = raw(grid).T
     if band is not None:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from trainbridge.errors import InputError
 from trainbridge.irregularity.spectra import COMPONENTS, Spectrum, as_spectrum_set
@@ -27,6 +26,8 @@ def welch_psd(profile, component: str = "vertical", nperseg: int | None = None):
         lam_max = profile.band[1] if profile.band is not None else profile.length / 8
         nperseg = 1 << max(4, math.ceil(math.log2(4.0 * lam_max / profile.dx)))
     nperseg = int(min(nperseg, values.size))
+    from scipy import signal  # here, not at import: scipy.signal costs start-up
+
     f, s_f = signal.welch(values, fs=1.0 / profile.dx, window="hann", nperseg=nperseg,
                           noverlap=nperseg // 2, detrend="constant", scaling="density")
     return 2.0 * math.pi * f[1:], s_f[1:] / (2.0 * math.pi)

@@ -25,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import interpolate, signal
 
 from trainbridge.errors import InputError
 from trainbridge.irregularity.spectra import COMPONENTS
@@ -344,9 +343,11 @@ def _horner(x: np.ndarray, omega0: float, step: float, coeff, phase) -> np.ndarr
 
 
 @functools.lru_cache(maxsize=32)
-def _czt_plan(n_harmonics: int, block_len: int, w: complex) -> signal.CZT:
+def _czt_plan(n_harmonics: int, block_len: int, w: complex) -> "scipy.signal.CZT":
     """The chirp-z plan depends only on the sizes and the ratio: every wheelset row and every
     derivative order of one run share it (building it dominates a row's cost)."""
+    from scipy import signal  # here, not at import: scipy.signal costs start-up
+
     return signal.CZT(n_harmonics, block_len, w=w, a=1.0)
 
 
@@ -455,6 +456,8 @@ class SampledProfile(TrackProfile):
         self.degree = degree
         self.source = source
         self.spectra = spectra
+        from scipy import interpolate  # here, not at import: scipy.interpolate costs start-up
+
         spline = interpolate.make_interp_spline(x, comps.T, k=degree)
         self._splines = (spline, spline.derivative(1), spline.derivative(2))
 

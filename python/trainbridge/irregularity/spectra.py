@@ -32,7 +32,6 @@ from dataclasses import dataclass
 from typing import Iterator, Mapping
 
 import numpy as np
-from scipy import integrate
 
 from trainbridge.errors import InputError
 
@@ -176,6 +175,8 @@ class Spectrum:
         """Variance ``∫ S dOmega`` over a wavelength band (m), by adaptive quadrature (m²)."""
         omega_l, omega_u = self.check_band(band, allow_extrapolation)
         points = [b for b in self.breakpoints if omega_l < b < omega_u] or None
+        from scipy import integrate  # here, not at import: scipy.integrate costs start-up
+
         value, _ = integrate.quad(
             lambda w: float(self._psd(np.asarray(w))), omega_l, omega_u,
             points=points, epsabs=0.0, epsrel=1e-11, limit=500,
