@@ -1,5 +1,6 @@
 """An 8-car ICE3-type train over three 32 m box girders on a German low-disturbance track, by the
-inter-system iteration: the stand-in benchmark of method.md §5 end to end.
+inter-system iteration: the box girder and ICE3-type train of the published data set (R1, R2 of
+trainbridge/data/trains/ice3.toml) end to end.
 
 Prints the iteration record, the peak mid-span deflection and deck acceleration, the wheel
 unloading and derailment ratios, and the car-body accelerations of the leading car, and saves the

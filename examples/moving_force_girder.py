@@ -1,6 +1,7 @@
 """An 8-car ICE3-type train as moving axle loads over three 32 m simply supported box girders.
 
-The stand-in benchmark bridge of method.md §5 (PC box girder, 12 t/m superimposed dead load with
+The box girder of the published ICE3 train-bridge data set (R1, R2 of
+trainbridge/data/trains/ice3.toml: PC box girder, 12 t/m superimposed dead load with
 its polar inertia, track 2.5 m off the axis and 1.64 m above it, 2 % Rayleigh damping), crossed at
 300 km/h. Prints the lowest modes, the peak mid-span deflection and deck acceleration of each span
 and the dynamic amplification against a slow (quasi-static) crossing.
@@ -18,8 +19,8 @@ import trainbridge as tb
 
 
 def box_girder_bridge(elements_per_span: int = 16) -> tb.Bridge:
-    """3 x 32 m simply supported PC box girders (method.md §5 section, R1/R2 data)."""
-    ballast = 12_000.0  # kg/m superimposed dead load (method.md §5: about 12 t/m to reach f1 = 5.1 Hz)
+    """3 x 32 m simply supported PC box girders (section of R1/R2)."""
+    ballast = 12_000.0  # kg/m superimposed dead load (R1/R2: about 12 t/m to reach f1 = 5.1 Hz)
     section = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.650, rho=2500.0,
                          added_mass=ballast, added_polar_inertia=ballast * 2.5**2, name="32 m PC box")
     return tb.Bridge.girder([32.0, 32.0, 32.0], elements_per_span, section, track_eccentricity=2.5,

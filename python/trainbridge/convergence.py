@@ -55,7 +55,7 @@ FORCE_LEVEL_LIMIT = 100.0
 #: iterations on light girders grow transiently and then converge (measured on the 24 m, 3 t/m
 #: girder at 160 km/h with moving masses: the residual up to 1320x its smallest, the dynamic forces
 #: up to 16x the static level, converged at pass 57), a blow-up keeps its ratio (2.1-2.2 per pass
-#: on the narrow deck of issue 10) and is mostly caught first by :data:`FORCE_LEVEL_LIMIT`.
+#: on the narrow deck of tests/isi/test_divergence.py) and is mostly caught first by :data:`FORCE_LEVEL_LIMIT`.
 RESIDUAL_GROWTH_LIMIT = 1e4
 
 

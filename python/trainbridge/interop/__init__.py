@@ -3,7 +3,7 @@
 See ``docs/external-bridges.md``.
 """
 
-# --- matrix formats (issue 10: Matrix Market, Harwell-Boeing, Abaqus, own CSV/NetCDF) ---
+# --- matrix formats (Matrix Market, Harwell-Boeing, Abaqus, own CSV/NetCDF) ---
 from trainbridge.interop.bridges import bridge_matrix_set, export_bridge, load_bridge  # noqa: E402
 from trainbridge.interop.formats import FORMATS, read_matrices, write_matrices  # noqa: E402
 from trainbridge.interop.matrices import UNIT_SYSTEMS, MatrixSet  # noqa: E402
