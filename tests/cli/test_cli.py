@@ -24,6 +24,7 @@ import pytest
 
 from trainbridge.cli import main
 from trainbridge.cli import sweep as sweep_module
+from trainbridge.sweep import cases as sweep_cases
 from trainbridge.results import Result
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -153,7 +154,7 @@ def test_interrupted_sweep_resumes_without_loss_or_recomputation(tmp_path, monke
             raise KeyboardInterrupt
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(sweep_module, "run_case", interrupted)
+    monkeypatch.setattr(sweep_cases, "run_case", interrupted)
     argv = ["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "-o", str(out), "-q"]
     assert main(argv) == 130
     first = out / "v0080.00kmh.nc"
@@ -161,7 +162,7 @@ def test_interrupted_sweep_resumes_without_loss_or_recomputation(tmp_path, monke
     before = (_sha(first), first.stat().st_mtime_ns)
 
     calls.clear()
-    monkeypatch.setattr(sweep_module, "run_case", lambda *a, **k: (calls.append(a[1]), real(*a, **k))[1])
+    monkeypatch.setattr(sweep_cases, "run_case", lambda *a, **k: (calls.append(a[1]), real(*a, **k))[1])
     assert main(argv) == 0
     assert sorted(round(v * 3.6) for v in calls) == [100, 120]
     assert (_sha(first), first.stat().st_mtime_ns) == before
@@ -206,7 +207,7 @@ def test_failed_case_is_reported_and_the_others_go_on(tmp_path, monkeypatch, cap
             return {"status": "failed", "message": str(ConvergenceError("ISI diverged at pass 7")), "exit_code": 3}
         return real(path, speed, train, output, threads)
 
-    monkeypatch.setattr(sweep_module, "run_case", failing)
+    monkeypatch.setattr(sweep_cases, "run_case", failing)
     assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "-o", str(out), "-q"]) == 4
     err = capsys.readouterr().err
     assert "FAILED 100.00 km/h: ISI diverged at pass 7" in err

@@ -17,6 +17,7 @@ import pytest
 
 from trainbridge.cli import main
 from trainbridge.cli import sweep as sweep_module
+from trainbridge.sweep import cases as sweep_cases
 from trainbridge.results import read_dataset
 
 from cli.test_cli import EXAMPLES
@@ -162,7 +163,7 @@ def test_failed_case_keeps_the_sweep_check_from_passing(tmp_path, monkeypatch, c
             return {"status": "failed", "message": "ISI diverged at pass 7", "exit_code": 3}
         return real(path, speed, train, output, threads)
 
-    monkeypatch.setattr(sweep_module, "run_case", failing)
+    monkeypatch.setattr(sweep_cases, "run_case", failing)
     assert main(["sweep", str(scenario), "--speeds", "90,100", "--workers", "1", "-o", str(out), "-q"]) == 4
     capsys.readouterr()
     for target in (out, out / "envelope.nc"):
@@ -288,7 +289,7 @@ def test_scheduler_address_of_another_server_is_bad_input(tmp_path, monkeypatch,
     as a frame length of exabytes and reported as 'out of memory' (exit 3); one that accepts
     and stays silent made the sweep hang for ever (Dask's timeout ends at the connection)."""
     pytest.importorskip("distributed")
-    monkeypatch.setattr(sweep_module, "CONNECT_TIMEOUT", 3.0)
+    monkeypatch.setattr(sweep_cases, "CONNECT_TIMEOUT", 3.0)
     address, close = _server(reply)
     try:
         scenario = _biggs(tmp_path)
@@ -314,7 +315,7 @@ def test_unconverged_case_keeps_the_sweep_check_from_passing(tmp_path, monkeypat
             info["converged"] = False
         return info
 
-    monkeypatch.setattr(sweep_module, "run_case", unconverged)
+    monkeypatch.setattr(sweep_cases, "run_case", unconverged)
     assert main(["sweep", str(scenario), "--speeds", "90,100", "--workers", "1", "-o", str(out), "-q"]) == 0
     capsys.readouterr()
     assert main(["check", str(out), "--limit", "car_body_acceleration_vertical=1"]) == 5  # incomplete
