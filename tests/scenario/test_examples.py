@@ -369,10 +369,15 @@ def test_missing_or_unreadable_scenario_file(tmp_path):
 
 def test_one_track_sample_for_every_speed(scenarios):
     """The scenario's speeds share one irregularity sample, and a faster speed given later (a
-    command-line sweep) gets a longer profile that agrees with it where both are defined (the
-    harmonic period, 2.1 km for the 2-80 m band, exceeds both lengths)."""
+    command-line sweep) gets the same one: the profile extends over the harmonic period (2.1 km
+    for the 2-80 m band), which the runs of all these speeds fit in. It is the sample that
+    generate_profile draws for the shortest run's length (the period, hence the series, does not
+    depend on the length below it)."""
+    from trainbridge.irregularity import generate_profile
+
     s = scenarios["box_girder_ice3"]
     slow, fast = s.build_track(250 / 3.6), s.build_track(500 / 3.6)
-    assert slow is s.build_track(350 / 3.6) and fast.x_end > slow.x_end and fast.x_start == slow.x_start
-    x = np.linspace(slow.x_start, slow.x_end, 2001)
-    np.testing.assert_array_equal(slow.evaluate_components(x).as_array(), fast.evaluate_components(x).as_array())
+    assert slow is s.build_track(350 / 3.6) and fast is slow
+    short = generate_profile("german_low", length=600.0, dx=0.25, band=(2.0, 80.0), seed=2013, x_start=slow.x_start)
+    x = np.linspace(short.x_start, short.x_end, 2001)
+    np.testing.assert_array_equal(slow.evaluate_components(x).as_array(), short.evaluate_components(x).as_array())

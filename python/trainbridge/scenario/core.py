@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
@@ -53,18 +53,24 @@ class OutputSettings:
 
 @dataclass(frozen=True)
 class Case:
-    """One run of a sweep: a speed [m/s] and a train name (None: the scenario's only train).
-    ``label`` is for people ("hslm_a1 300.00 km/h"); ``file_stem`` names its results file
-    (zero-padded km/h, so that files sort by speed: "hslm_a1-v0300.00kmh")."""
+    """One run of a sweep: a speed [m/s], a train name (None: the scenario's only train) and the
+    seed of its irregularity sample (None: a smooth track or a measured profile).
+    ``label`` is for people ("hslm_a1 300.00 km/h", "300.00 km/h seed 7" when the scenario has
+    several samples); ``file_stem`` names its results file (zero-padded km/h, so that files sort
+    by speed: "hslm_a1-v0300.00kmh"; "v0300.00kmh-seed7" when the seed is named)."""
 
     speed: float
     train: str | None
     label: str
+    seed: int | None = None
+    #: the seed is part of the label and the file name (the scenario has several samples)
+    seed_in_name: bool = field(default=False, repr=False, compare=False)
 
     @property
     def file_stem(self) -> str:
         head = safe_file_name(self.train) + "-" if self.train else ""
-        return f"{head}v{self.speed / KMH:07.2f}kmh"
+        tail = f"-seed{self.seed}" if self.seed_in_name else ""
+        return f"{head}v{self.speed / KMH:07.2f}kmh{tail}"
 
 
 def safe_file_name(name: str) -> str:
@@ -77,7 +83,8 @@ class Scenario:
 
     Attributes: ``name``, ``path`` (absolute), ``text`` (the file as read), ``spec`` (the validated
     schema), ``speeds`` (m/s), ``train_names`` (the trains of a multi-train sweep, else one entry),
-    ``cases`` (trains x speeds), ``output`` (:class:`OutputSettings`), ``dt_rule``.
+    ``seeds`` (the irregularity samples' seeds, ``[None]`` for a smooth track or a measured
+    profile), ``cases`` (trains x speeds x seeds), ``output`` (:class:`OutputSettings`).
     """
 
     def __init__(self, path: Path, text: str, spec: schema.ScenarioSpec):
@@ -92,23 +99,28 @@ class Scenario:
         self._deck_cache = None
         self.bridge_kind = external_bridges.bridge_kind(spec.bridge)
         self._trains: dict[str | None, Any] = {}
-        self._tracks: dict[float, Any] = {}
+        self._tracks: dict[tuple, Any] = {}  # (seed, period or None for the shortest one) -> sample
         self._measured = None
         self.speeds = _speeds(path, spec.analysis)
         self.train_names: list[str | None] = list(spec.train.library) if spec.train.library else [None]
+        self.seeds: list[int | None] = _seeds(spec.track)
         self.output = _output(path, spec.output)
 
     # ------------------------------------------------------------------ cases
     @property
     def cases(self) -> list[Case]:
-        """Every (train, speed) of the scenario, train by train."""
+        """Every (train, speed, seed) of the scenario, train by train, then speed by speed."""
         return self.cases_at(self.speeds)
 
     def cases_at(self, speeds) -> list[Case]:
-        """Every (train, speed) for the given speeds [m/s] (e.g. a sweep's --speeds), train by train."""
+        """Every (train, speed, seed) for the given speeds [m/s] (e.g. a sweep's --speeds): trains x
+        speeds x seeds, train by train, then speed by speed (the samples of a speed together)."""
         several = len(self.train_names) > 1
-        return [Case(float(v), train if several else None, f"{train + ' ' if several else ''}{v / KMH:.2f} km/h")
-                for train in self.train_names for v in speeds]
+        samples = len(self.seeds) > 1
+        return [Case(float(v), train if several else None,
+                     f"{train + ' ' if several else ''}{v / KMH:.2f} km/h" + (f" seed {seed}" if samples else ""),
+                     seed, samples)
+                for train in self.train_names for v in speeds for seed in self.seeds]
 
     def _error(self, key: str, problem: str, expected: str = "") -> ScenarioError:
         return ScenarioError(self.path, key, problem, expected)
@@ -253,14 +265,17 @@ class Scenario:
         return train
 
     # ------------------------------------------------------------------ track
-    def build_track(self, speed: float | None = None):
-        """The irregularity profile (None for a smooth track). A generated sample covers the
-        approach, the bridge, the train and the run-out at ``speed`` or the scenario's fastest
-        speed, whichever is higher; it starts at the same abscissa for every speed, so the
-        scenario's speeds share one sample, and a faster one (e.g. given on the command line) gets
-        the same sample as long as the profile stays shorter than the harmonic period (at least
-        1024 harmonics, 2.1 km for a 2-80 m band)."""
+    def build_track(self, speed: float | None = None, seed: int | None = None):
+        """The irregularity profile (None for a smooth track) of sample ``seed`` (default the
+        first of :attr:`seeds`). A generated sample starts at the same abscissa for every speed
+        and covers the approach, the bridge, the train and the run-out at ``speed`` or the
+        scenario's fastest speed, whichever is higher. It is one object per seed, reused by every
+        speed whose run fits in it: the series does not repeat within its harmonic period (at
+        least 1024 harmonics, 2.1 km for a 2-80 m band), so the profile extends over that whole
+        period, and a faster run (e.g. given on the command line) gets the same sample. Only a run
+        longer than the period needs a longer period, hence another sample of that seed."""
         spec = self.spec.track
+        seed = self._check_seed(seed)
         if spec.profile is not None:
             if self._measured is None:
                 from trainbridge.irregularity import read_measured_profile
@@ -288,31 +303,58 @@ class Scenario:
         if name is None:
             return None
         speed = max(self.speeds) if speed is None else max(float(speed), max(self.speeds))
-        key = round(speed, 9)
-        if key not in self._tracks:
-            self._tracks[key] = self._make_track(name, speed)
-        return self._tracks[key]
+        x_start, x_end = self._track_extent(speed)
+        # The sample generate_profile draws for this run's length: the same series for every
+        # length up to its default period (the shortest), else one whose period is the length.
+        track = self._tracks.get((seed, None))
+        if track is None:  # drawn for the scenario's own fastest run, whatever is asked first
+            track = self._tracks[(seed, None)] = self._make_track(name, seed, *self._track_extent(max(self.speeds)))
+        if track.x_end < x_end:
+            key = (seed, round(x_end - x_start, 6))
+            if key not in self._tracks:
+                self._tracks[key] = self._make_track(name, seed, x_start, x_end)
+            track = self._tracks[key]
+        return track
 
-    def _make_track(self, name: str, speed: float):
-        from trainbridge.irregularity import generate_profile, spectrum_set
+    def _check_seed(self, seed) -> int | None:
+        """``seed`` as given to run/build_track: None -> the first of :attr:`seeds`."""
+        if seed is None:
+            return self.seeds[0]
+        if self.seeds == [None]:
+            raise self._error("track.seed", f"seed {seed!r} given, but the track has no spectrum sample "
+                              f"({'a measured profile' if self.spec.track.profile is not None else 'smooth'})",
+                              "no seed (seed=None)")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise self._error("track.seed", f"seed {seed!r} is not an integer >= 0", "an integer seed >= 0")
+        return int(seed)
+
+    def _track_extent(self, speed: float) -> tuple[float, float]:
+        """The abscissae [m] a sample must cover for a run at ``speed`` (the same start for every speed)."""
+        s0, s1 = self._track_line_extent()
+        train_length = max(self.build_train(n).length for n in self.train_names)
+        margin = 5.0  # m beyond the wheels' extreme positions
+        return (s0 - self.spec.analysis.approach - train_length - margin,
+                s1 + train_length + speed * self.spec.analysis.tail + margin)
+
+    def _make_track(self, name: str, seed: int, x_start: float, x_end: float):
+        from trainbridge.irregularity import HarmonicProfile, generate_profile, spectrum_set
 
         spec = self.spec.track
         spectra = spectrum_set(name)
         if spec.components is not None:
             spectra = spectra.without(*[c for c in ("vertical", "cross_level", "alignment", "gauge")
                                         if c not in spec.components])
-        s0, s1 = self._track_line_extent()
-        train_length = max(self.build_train(n).length for n in self.train_names)
-        margin = 5.0  # m beyond the wheels' extreme positions
-        x_start = s0 - self.spec.analysis.approach - train_length - margin
-        x_end = s1 + train_length + speed * self.spec.analysis.tail + margin
         band = None if spec.band is None else _band(self.path, spec.band)
         try:
-            return generate_profile(spectra, length=x_end - x_start, dx=spec.dx if spec.dx is not None else 0.25,
-                                    band=band, seed=spec.seed, x_start=x_start)
+            track = generate_profile(spectra, length=x_end - x_start, dx=spec.dx if spec.dx is not None else 0.25,
+                                     band=band, seed=seed, x_start=x_start)
         except InputError as err:
             key = "track.dx" if "'dx'" in str(err) else ("track.band" if "band" in str(err) else "track")
             raise self._error(key, str(err), "a track sample the spectra and the grid can give") from None
+        if track.period > track.length:  # the series is the same sample over its whole period
+            track = HarmonicProfile(track.harmonics, track.x_start, track.x_start + track.period, track.dx,
+                                    band=track.band, spectra=track.spectra, source=track.source, period=track.period)
+        return track
 
     def _track_line_extent(self) -> tuple[float, float]:
         bridge = self.build_bridge()
@@ -359,22 +401,24 @@ class Scenario:
 
     # ------------------------------------------------------------------ run
     def run(self, speed: float, progress: Callable | None = None, train: str | None = None,
-            threads: int | None = None):
+            threads: int | None = None, seed: int | None = None):
         """One crossing at ``speed`` [m/s] (of ``train``, for a multi-train scenario; default its
-        first train) by trainbridge.simulate; returns a Result with the deck nodes recorded, the
-        quasi-static pass (``static_node_displacement``) and the scenario's metadata.
-        ``progress(pass_number, force_residual, deck_residual)`` is passed on to simulate;
-        ``threads`` overrides analysis.threads (e.g. 1 per worker of a parallel sweep)."""
+        first train) over irregularity sample ``seed`` (default the first of :attr:`seeds`) by
+        trainbridge.simulate; returns a Result with the deck nodes recorded, the quasi-static pass
+        (``static_node_displacement``) and the scenario's metadata (with the ``seed`` and the
+        ``method`` used). ``progress(pass_number, force_residual, deck_residual)`` is passed on to
+        simulate; ``threads`` overrides analysis.threads (e.g. 1 per worker of a parallel sweep)."""
         from trainbridge import isi
 
         if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not (math.isfinite(speed) and speed > 0):
             raise self._error("analysis.speed", f"run speed {speed!r} is not a positive number", "a speed in m/s")
         speed = float(speed)
+        seed = self._check_seed(seed)
         bridge = self.build_bridge()
         if self.bridge_kind == "batch":  # each case in a directory of its own (sweeps run cases in parallel)
-            bridge = self._external.subsystem_for_case(Case(speed, train, "").file_stem)
+            bridge = self._external.subsystem_for_case(Case(speed, train, "", seed, len(self.seeds) > 1).file_stem)
         train_obj = self.build_train(train)
-        track = self.build_track(speed)
+        track = self.build_track(speed, seed)
         record = self.record_nodes()
         a = self.spec.analysis
         kwargs: dict[str, Any] = dict(
@@ -397,7 +441,7 @@ class Scenario:
                                                                       track_line=0, record_nodes=record)
         # else (modal table, OpenSees, batch): no static solve of the other program's structure, so
         # static_node_displacement stays None and the dynamic amplification is not evaluated
-        result.metadata.update(self.metadata(speed, train, record))
+        result.metadata.update(self.metadata(speed, train, record, seed=seed, method=a.method))
         if not isinstance(bridge, Bridge):
             result.metadata["bridge_subsystem"] = self._subsystem_info()
             result.metadata["static_pass"] = (
@@ -489,11 +533,16 @@ class Scenario:
             None if c.line_speed_kmh is None else c.line_speed_kmh * KMH)
         return {"code": c.code, "limits": c.limits.model_dump(exclude_none=True), "line_speed": line}
 
-    def metadata(self, speed: float, train: str | None = None, record: list[int] | None = None) -> dict[str, Any]:
-        """The metadata a run records (interface contract item 2)."""
+    def metadata(self, speed: float, train: str | None = None, record: list[int] | None = None, *,
+                 seed: int | None = None, method: str | None = None) -> dict[str, Any]:
+        """The metadata a run records: the scenario, the case (speed, train, ``seed`` of the
+        irregularity sample, None for a smooth track or a measured profile), the ``method`` used
+        ("isi" or "coupled"), the bridge, the train and the checks."""
+        seed = self._check_seed(seed)
         return {"scenario": self.text, "scenario_path": str(self.path),
                 "case": {"speed": float(speed), "speed_kmh": float(speed) / KMH,
-                         "train": self.build_train(train).name},
+                         "train": self.build_train(train).name, "seed": seed},
+                "seed": seed, "method": method or self.spec.analysis.method,
                 "bridge_info": self.bridge_info(record), "train_info": self.train_info(train),
                 "checks": self.checks_info()}
 
@@ -584,7 +633,8 @@ class Scenario:
         if name is None:
             return {"kind": "smooth"}
         track = self.build_track()
-        return {"kind": "spectrum", "spectrum": name, "seed": spec.seed, "band": list(track.band), "dx": track.dx,
+        return {"kind": "spectrum", "spectrum": name, "seed": self.seeds[0], "seeds": list(self.seeds),
+                "band": list(track.band), "dx": track.dx,
                 "components": list(spec.components or ("vertical", "cross_level", "alignment", "gauge"))}
 
     def summary_text(self) -> str:
@@ -600,11 +650,14 @@ class Scenario:
                          f"{t['mass'] / 1e3:.1f} t, axle loads {min(t['axle_loads']) / 1e3:.1f}-"
                          f"{max(t['axle_loads']) / 1e3:.1f} kN")
         tr = s["track"]
-        lines.append("track: " + {"smooth": "smooth (no irregularities)",
-                                  "measured": f"measured profile {tr.get('profile')}",
-                                  "spectrum": f"{tr.get('spectrum')} sample, seed {tr.get('seed')}, band "
-                                              f"{tr['band'][0]:g}-{tr['band'][1]:g} m, dx {tr.get('dx'):g} m"
-                                  if tr["kind"] == "spectrum" else ""}[tr["kind"]])
+        if tr["kind"] == "spectrum":
+            samples = (f"sample, seed {tr['seed']}" if len(tr["seeds"]) == 1 else
+                       f"{len(tr['seeds'])} samples, seeds {_seed_list(tr['seeds'])}")
+            lines.append(f"track: {tr['spectrum']} {samples}, band {tr['band'][0]:g}-{tr['band'][1]:g} m, "
+                         f"dx {tr['dx']:g} m")
+        else:
+            lines.append("track: " + ("smooth (no irregularities)" if tr["kind"] == "smooth" else
+                                      f"measured profile {tr.get('profile')}"))
         a = s["analysis"]
         speeds = a["speeds"]
         lines.append(f"analysis: {a['method']}{' with ' + str(a['modes']) + ' modes' if a['modes'] else ''}, "
@@ -727,6 +780,23 @@ def _speeds(path: Path, a: schema.AnalysisSpec) -> list[float]:
             raise ScenarioError(path, f"analysis.{key}[{k}]", f"{values[k] / KMH:g} km/h is listed twice (as "
                                 f"analysis.{key}[{stems.index(stem)}], to 0.01 km/h)", "distinct speeds")
     return values
+
+
+def _seed_list(seeds: list[int]) -> str:
+    """'7-31' for consecutive seeds, else the first ones listed."""
+    if seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(map(str, seeds[:5])) + (", ..." if len(seeds) > 5 else "")
+
+
+def _seeds(track: schema.TrackSpec) -> list[int | None]:
+    """The seeds of the scenario's irregularity samples (checked by _check_rules): ``seeds``, or
+    ``seed, seed + 1, ...`` (``samples`` of them, default 1); ``[None]`` without a spectrum."""
+    if track.profile is not None or track.spectrum is None or track.spectrum == "none":
+        return [None]
+    if track.seeds is not None:
+        return [int(s) for s in track.seeds]
+    return [int(track.seed) + k for k in range(track.samples or 1)]
 
 
 def _output(path: Path, o: schema.OutputSpec) -> OutputSettings:
@@ -855,24 +925,33 @@ def _check_rules(path: Path, spec: schema.ScenarioSpec) -> None:
             raise ScenarioError(path, "train.library", "a train is listed twice", "distinct train names")
     tr = spec.track
     if tr.profile is not None:
-        for key in ("spectrum", "track_class", "seed"):
+        for key in ("spectrum", "track_class", "seed", "samples", "seeds"):
             if getattr(tr, key) is not None:
                 name = "class" if key == "track_class" else key
                 raise ScenarioError(path, f"track.{name}", "not allowed with track.profile (a measured profile)",
                                     "either a measured profile or a spectrum sample")
     elif tr.spectrum is not None and tr.spectrum != "none":
         _spectrum_name(path, tr)
-        if tr.seed is None:
+        if tr.seeds is not None:
+            for key in ("seed", "samples"):
+                if getattr(tr, key) is not None:
+                    raise ScenarioError(path, f"track.{key}", "given together with track.seeds",
+                                        "either seeds = [...] or seed (and samples)")
+            for k, value in enumerate(tr.seeds):
+                if value in tr.seeds[:k]:
+                    raise ScenarioError(path, f"track.seeds[{k}]", f"seed {value} is listed twice (as "
+                                        f"track.seeds[{tr.seeds.index(value)}])", "distinct seeds")
+        elif tr.seed is None:
             raise ScenarioError(path, "track.seed", "missing value",
-                                "an integer seed, so that the sample can be reproduced")
+                                "an integer seed, so that the sample can be reproduced (or seeds = [...])")
         if tr.band is not None:
             _band(path, tr.band)
     else:
-        for key in ("track_class", "seed", "band", "dx", "components", "units"):
+        for key in ("track_class", "seed", "samples", "seeds", "band", "dx", "components", "units"):
             if getattr(tr, key) is not None:
                 name = "class" if key == "track_class" else key
                 raise ScenarioError(path, f"track.{name}", "given without track.spectrum or track.profile",
-                                    "a spectrum (with class, band, seed, dx) or a measured profile")
+                                    "a spectrum (with class, band, seed, samples, dx) or a measured profile")
     if tr.units is not None and tr.profile is None:
         raise ScenarioError(path, "track.units", "only with track.profile", "no units here")
     a = spec.analysis

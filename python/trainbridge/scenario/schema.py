@@ -33,8 +33,9 @@ The file, table by table (``|`` separates alternatives; defaults in brackets)::
                 | formation = [library vehicles], positions | file = "train.toml", train = name
                   name, moving_forces [false]
     [track]       (absent: smooth) spectrum = "german_low" | "german" + class = "low" | "fra" +
-                  class = 5 | "chinese_hsr" | "none", seed, band [the spectra's typical band],
-                  dx [0.25 m], components [all] | profile = "measured.csv", units, band, dx
+                  class = 5 | "chinese_hsr" | "none", seed, samples [1] | seeds = [...], band [the
+                  spectra's typical band], dx [0.25 m], components [all]
+                | profile = "measured.csv", units, band, dx
     [analysis]    speed | speeds | speed_range {start, stop, step} (m/s or with units)
                 | speed_kmh | speeds_kmh | speed_range_kmh (km/h numbers);
                   dt | time_step {max_travel [0.05 m], max_dt [1 ms]}; newmark {beta, gamma, alpha};
@@ -516,7 +517,13 @@ class TrackSpec(Table):
     spectrum: Optional[StrictStr] = Field(None, description="a spectrum set name such as 'german_low' or 'fra'")
     track_class: Optional[Any] = Field(None, alias="class", description="'low'/'high' (German) or 1-6 (FRA)")
     band: Optional[Any] = Field(None, description="[lambda_min, lambda_max] wavelengths or a band name")
-    seed: Optional[Annotated[StrictInt, Field(ge=0)]] = Field(None, description="an integer seed >= 0")
+    seed: Optional[Annotated[StrictInt, Field(ge=0)]] = Field(
+        None, description="an integer seed >= 0 (the first of track.samples seeds)")
+    samples: Optional[Annotated[StrictInt, Field(ge=1, le=100000)]] = Field(
+        None, description="this many irregularity samples, seeds seed, seed + 1, ... (default 1): every speed and "
+                          "train is run on each")
+    seeds: Optional[Annotated[list[Annotated[StrictInt, Field(ge=0)]], Field(min_length=1, max_length=100000)]] = Field(
+        None, description="the seeds of the irregularity samples, listed (instead of seed and samples)")
     dx: Optional[Q(u.LENGTH, gt=0, le=10.0)] = Field(
         None, description="the sample spacing along the track (m); absent: 0.25 for a spectrum sample, the "
                           "file's own spacing for a measured profile")
