@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -57,3 +58,35 @@ def test_license_is_shipped_with_the_metadata():
     assert project["license-files"] == ["LICENSE"]
     text = (ROOT / "LICENSE").read_text()
     assert "BSD 3-Clause License" in text and "the trainbridge developers" in text
+
+
+# ------------------------------------------------------------------------------------- list
+def test_list_shows_every_library_entry_with_its_sources(capsys):
+    """`trainbridge list` names every library train, vehicle and spectrum (the lists the package
+    itself uses: library.train_names(), vehicle_names(), SPECTRUM_NAMES), each with at least one
+    source, and the text fits 100 columns."""
+    from trainbridge import library
+    from trainbridge.irregularity.spectra import SPECTRUM_NAMES
+
+    assert main(["list", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    expected = {"trains": library.train_names(), "vehicles": library.vehicle_names(),
+                "spectra": list(SPECTRUM_NAMES)}
+    for kind, names in expected.items():
+        assert [e["name"] for e in data[kind]] == names
+        assert all(e["sources"] and all(s.strip() for s in e["sources"]) for e in data[kind]), kind
+    assert main(["list"]) == 0
+    text = capsys.readouterr().out
+    assert all(len(line) <= 100 for line in text.splitlines())
+    for names in expected.values():
+        assert all(f"  {name}:" in text for name in names)
+
+
+def test_list_of_one_part_and_a_bad_part(capsys):
+    assert main(["list", "spectra"]) == 0
+    out = capsys.readouterr().out
+    assert "german_low" in out and "ice3_8car" not in out
+    with pytest.raises(SystemExit) as exit_info:  # a usage error: argparse exits with our code 2
+        main(["list", "locomotives"])
+    assert exit_info.value.code == 2
+    assert "'locomotives': expected trains, vehicles or spectra" in capsys.readouterr().err

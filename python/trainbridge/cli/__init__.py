@@ -14,6 +14,7 @@ Exit codes (scripts may rely on them):
 ====  =====================================================================
 
 Errors are printed as one line ``trainbridge: error: ...``; ``--debug`` shows the traceback.
+Numbers a person reads count from 1 (span 1, vehicle 1, case 1), as ``docs/conventions.md`` says.
 """
 
 from __future__ import annotations
@@ -38,6 +39,13 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):
         self.print_usage(sys.stderr)
         self.exit(EXIT_INPUT, f"trainbridge: error: {message}\n")
+
+
+def _library_part(text: str) -> str:
+    """One argument of ``list`` (argparse's choices reject the empty default of nargs='*')."""
+    if text not in ("trains", "vehicles", "spectra"):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected trains, vehicles or spectra")
+    return text
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -96,6 +104,13 @@ def build_parser() -> argparse.ArgumentParser:
                                    "memory estimate of SCENARIO.")
     p.add_argument("scenario", type=Path, metavar="SCENARIO")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+    p = sub.add_parser("list", parents=[common], help="the bundled trains, vehicles and track spectra",
+                       description="The library shipped with the package, each entry with its sources and the "
+                                   "scenario key that names it.")
+    p.add_argument("what", nargs="*", type=_library_part, metavar="WHAT",
+                   help="trains, vehicles and/or spectra (default: all three)")
+    p.add_argument("--json", action="store_true", help="print the entries as JSON")
     return parser
 
 

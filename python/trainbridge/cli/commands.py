@@ -179,6 +179,15 @@ def command_info(args) -> int:
     return EXIT_OK
 
 
+# --------------------------------------------------------------------------------------- list
+def command_list(args) -> int:
+    from trainbridge.cli.listing import listing, listing_text
+
+    data = listing(list(dict.fromkeys(args.what)))
+    print(json.dumps(data, indent=2) if args.json else listing_text(data))
+    return EXIT_OK
+
+
 # ------------------------------------------------------------------------------------ helpers
 def _results_directory(scenario) -> Path:
     """[output] directory (resolved against the scenario's folder), else the working directory."""
@@ -234,4 +243,5 @@ def _is_envelope(path: Path) -> bool:
         return path.name.startswith("envelope") and path.suffix in (".nc", ".nc4", ".h5")
 
 
-__all__ = ["command_run", "command_sweep", "command_check", "command_plot", "command_info", "parse_speeds"]
+__all__ = ["command_run", "command_sweep", "command_check", "command_plot", "command_info", "command_list",
+           "parse_speeds"]
