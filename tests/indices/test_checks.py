@@ -8,6 +8,7 @@ import pytest
 
 from trainbridge import InputError
 from trainbridge.indices import LIMIT_NAMES, check_result, deck_acceleration
+from trainbridge.indices.checks import display_unit
 
 
 def hand_values(r):
@@ -40,7 +41,7 @@ def test_report_rows_by_hand_with_one_failing_and_one_passing_override(small_run
                                           "wheel_unloading": 2.0 * hand["wheel_unloading"]})
     assert rep.code == "EN" and not rep.skipped
     names = [r.name for r in rep.rows]
-    assert names == ["deck_acceleration", "deck_deflection", "deck_twist", "derailment_factor", "wheel_unloading",
+    assert names == ["deck_acceleration", "deck_displacement", "deck_twist", "derailment_factor", "wheel_unloading",
                      "wheelset_lateral_force", "contact_loss", "car_body_acceleration_vertical"]
     q = rep["derailment_factor"]
     assert q.value == pytest.approx(hand["derailment_factor"], rel=1e-12)
@@ -76,7 +77,9 @@ def test_table_is_aligned_and_says_pass_or_fail(small_run):
     col_limit_end = header.index("limit") + len("limit")
     for line, row in zip(body, rep.rows):
         assert line[col_result:col_result + 4] == ("PASS" if row.passed else "FAIL")
-        assert line[:col_limit_end].rstrip().endswith(f"{row.limit:.4g}")
+        unit, factor = display_unit(row.name, row.unit)  # deflection and twist shown in mm, SI in the rows
+        assert line[:col_limit_end].rstrip().endswith(f"{row.limit * factor:.4g}")
+        assert (unit == "mm") == (row.name in ("deck_displacement", "deck_twist"))
     assert lines[-1].startswith("overall: FAIL (8 checks, 1 failed")
     json.dumps(rep.as_dict())  # JSON-able
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from trainbridge import InputError
-from trainbridge.indices import PEAKS, design_values, peaks, sweep_envelope
+from trainbridge.indices import PEAKS, check_result, design_values, peaks, sweep_envelope
+from trainbridge.indices.sweep import CASE_LIMITS
 
 CONTRACT_PEAKS = {"deck_acceleration", "deck_displacement", "deck_twist", "dynamic_amplification",
                   "derailment_factor", "wheel_unloading", "wheelset_lateral_force", "prudhomme_utilisation",
@@ -19,12 +20,14 @@ def test_peaks_have_the_contract_names_and_hand_values(small_run):
     """All 15 names; spot values recomputed by hand from the arrays: the largest downward deck
     deflection, the amplification max dynamic / max static, and no contact loss."""
     p = peaks(small_run)
-    assert set(p) == CONTRACT_PEAKS == set(PEAKS)
+    assert CONTRACT_PEAKS == set(PEAKS)
+    assert set(p) == CONTRACT_PEAKS | {f"{name}_limit" for name in CASE_LIMITS}  # + each case's own limits
     assert all(math.isfinite(v) for v in p.values())
     assert p["deck_displacement"] == pytest.approx((-small_run.node_displacement[:, :, 2]).max(), rel=1e-12)
     hand = (-small_run.node_displacement[:, :, 2]).max() / (-small_run.static_node_displacement[:, :, 2]).max()
     assert p["dynamic_amplification"] == pytest.approx(hand, rel=1e-12)
-    assert p["contact_loss"] == 0.0
+    # contact loss: the largest unfiltered dP/P on the bridge (the check's value; loss at 1)
+    assert p["contact_loss"] == pytest.approx(check_result(small_run)["contact_loss"].value, rel=0) and 0 < p["contact_loss"] < 1
 
 
 def test_peaks_without_inputs_are_nan(synthetic):
@@ -45,7 +48,7 @@ def test_envelope_layout_limits_and_resonance_speeds(small_sweep):
     env = sweep_envelope(runs)
     np.testing.assert_allclose(env["speed"].values, np.array([200.0, 250.0, 300.0]) / 3.6)
     np.testing.assert_allclose(env["speed_kmh"].values, [200.0, 250.0, 300.0])
-    assert set(env.data_vars) == CONTRACT_PEAKS
+    assert set(env.data_vars) == CONTRACT_PEAKS | {f"{name}_limit" for name in CASE_LIMITS}
     for name in CONTRACT_PEAKS:
         assert {"limit", "unit", "standard"} <= set(env[name].attrs)
     for k, r in enumerate(small_sweep):

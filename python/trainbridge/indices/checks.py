@@ -2,8 +2,8 @@
 
 ``check_result(result, code=None, limits=None)`` evaluates the checks of a threshold set
 (``"EN"``: EN 1990 Annex A2, EN 14363, Prud'homme; ``"TB10621"``: the Chinese high-speed design
-code TB 10621-2014 with GB 5599-85, where validation-cases.md §3c/§5c documents it), with any
-limit overridden by name. Arguments override ``result.metadata["checks"]`` (``code``, ``limits``,
+code TB 10621-2014 with GB 5599-85), with any limit overridden by name. The indices, their
+limits and standards are those of the registry (:mod:`trainbridge.indices.registry`). Arguments override ``result.metadata["checks"]`` (``code``, ``limits``,
 ``line_speed``). Each :class:`Check` row gives value, limit, unit, utilisation = value/limit,
 pass/fail, the standard and where the governing value occurs; :meth:`CheckReport.table` prints
 them aligned.
@@ -12,86 +12,33 @@ them aligned.
 from __future__ import annotations
 
 import math
+import textwrap
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable
-
-import numpy as np
+from typing import Any
 
 from trainbridge.errors import InputError
-from trainbridge.indices import comfort, deck, safety
-from trainbridge.indices._common import nanmax_where, wheelset_window
+from trainbridge.indices.registry import (BY_NAME, CODES, INDICES, MOVING_FORCES_REASON, Evaluation, Index,
+                                          is_moving_force_run, parse_limit)
 
-CODES = ("EN", "TB10621")
-
-#: Overridable limit names: (quantity, unit, meaning of the value).
+#: Overridable limit names: (quantity, unit, meaning of the value), from the index registry.
 LIMIT_NAMES: dict[str, tuple[str, str, str]] = {
-    "deck_acceleration": ("peak deck vertical acceleration", "m/s2", "limit [m/s2]"),
-    "deck_deflection_ratio": ("peak deck deflection", "m", "n of the limit L/n"),
-    "deck_twist": ("deck twist over 3 m", "m", "limit [m per 3 m]"),
-    "dynamic_amplification": ("dynamic amplification", "-", "limit, e.g. EN 1991-2 Phi_2"),
-    "derailment_factor": ("derailment factor Q/P = Y/Q", "-", "limit"),
-    "wheel_unloading": ("wheel unloading dP/P", "-", "limit"),
-    "prudhomme_alpha": ("wheelset lateral force H", "N", "alpha of alpha (10 kN + P0/3)"),
-    "car_body_acceleration_vertical": ("car-body vertical acceleration", "m/s2", "limit [m/s2]"),
-    "car_body_acceleration_lateral": ("car-body lateral acceleration", "m/s2", "limit [m/s2]"),
-    "sperling_vertical": ("Sperling index Wz, vertical", "-", "limit"),
-    "sperling_lateral": ("Sperling index Wz, lateral", "-", "limit"),
-    "iso2631_vertical": ("ISO 2631-1 Wk weighted rms, vertical", "m/s2", "limit [m/s2]"),
-    "iso2631_lateral": ("ISO 2631-1 Wd weighted rms, lateral", "m/s2", "limit [m/s2]"),
-}
+    i.limit_name: (i.quantity, i.unit, i.limit_meaning) for i in INDICES if i.limit_name}
 
-#: Default threshold sets; None marks a limit that depends on the result (track type, span,
-#: speed) and is computed by its check. Names absent from a set are checked only when given.
+#: Default threshold sets, from the index registry; None marks a limit that depends on the result
+#: (track type, span, speed) and is computed by its check. Names absent from a set are checked
+#: only when given.
 THRESHOLDS: dict[str, dict[str, float | None]] = {
-    "EN": {
-        "deck_acceleration": None,  # 3.5 ballasted / 5.0 ballastless, EN 1990 A2.4.4.2.1
-        "deck_deflection_ratio": deck.EN_DEFLECTION_RATIO,
-        "deck_twist": None,  # 4.5 / 3.0 / 1.5 mm by line speed, EN 1990 A2.4.4.2.2
-        "derailment_factor": 0.8,
-        "wheel_unloading": 0.6,
-        "prudhomme_alpha": 1.0,
-        "car_body_acceleration_vertical": 1.0,  # EN 1990 A2.4.4.3 'very good'
-    },
-    "TB10621": {
-        "deck_acceleration": None,  # 0.35 g ballasted / 0.50 g ballastless
-        "deck_deflection_ratio": None,  # L/1600, L/1900, L/1500 by span length
-        "derailment_factor": 0.8,
-        "wheel_unloading": 0.6,
-        "prudhomme_alpha": 1.0,
-        "car_body_acceleration_vertical": 1.3,
-        "car_body_acceleration_lateral": 1.0,
-        "sperling_vertical": 2.75,  # GB 5599-85 grade 'good' (upper bound)
-        "sperling_lateral": 2.75,
-    },
-}
-
-_STANDARD = {
-    ("EN", "deck_acceleration"): "EN 1990 A2.4.4.2.1 (3.5 ballasted / 5 direct fastened)",
-    ("TB10621", "deck_acceleration"): "TB 10621-2014 (0.35 g ballasted / 0.50 g ballastless)",
-    ("EN", "deck_deflection_ratio"): "EN 1990 A2.4.4.2.3 L/600 (defined under LM71; here the real train, dynamic)",
-    ("TB10621", "deck_deflection_ratio"): "TB 10621-2014 L/1600-L/1900 (defined statically; here dynamic)",
-    ("EN", "deck_twist"): "EN 1990 A2.4.4.2.2 (defined under LM71; here the real train, dynamic)",
-    ("EN", "dynamic_amplification"): "EN 1991-2 6.4.6.5 (dynamic / static deflection)",
-    ("EN", "derailment_factor"): "EN 14363 Y/Q (R >= 250 m); unfiltered",
-    ("TB10621", "derailment_factor"): "TB 10621-2014 Q/P; unfiltered",
-    ("EN", "wheel_unloading"): "EN 14363 dQ/Q0; unfiltered",
-    ("TB10621", "wheel_unloading"): "TB 10621-2014 dP/P; unfiltered",
-    ("EN", "prudhomme_alpha"): "Prud'homme / EN 14363 (SumY)lim = alpha (10 kN + P0/3)",
-    ("TB10621", "prudhomme_alpha"): "TB 10621-2014 (Prud'homme 10 kN + P0/3)",
-    ("EN", "contact_loss"): "wheel load P > 0 (dP/P < 1)",
-    ("EN", "car_body_acceleration_vertical"): "EN 1990 A2.4.4.3 b_v (1.0 very good / 1.3 good / 2.0 acceptable)",
-    ("TB10621", "car_body_acceleration_vertical"): "TB 10621-2014 car-body vertical 1.3 m/s2",
-    ("TB10621", "car_body_acceleration_lateral"): "TB 10621-2014 car-body lateral 1.0 m/s2",
-    ("TB10621", "sperling_vertical"): "GB 5599-85 Sperling (2.5 excellent / 2.75 good / 3.0 acceptable)",
-    ("TB10621", "sperling_lateral"): "GB 5599-85 Sperling (2.5 excellent / 2.75 good / 3.0 acceptable)",
-    ("EN", "iso2631_vertical"): "ISO 2631-1 Wk weighted rms",
-    ("EN", "iso2631_lateral"): "ISO 2631-1 Wd weighted rms",
-}
+    code: {i.limit_name: i.defaults[code] for i in INDICES if i.limit_name and code in i.defaults} for code in CODES}
 
 _PROCESSING = ("raw", "EN14363")
 
+#: Former row names -> today's (the old names still find their row in a report).
+ROW_ALIASES = {alias: i.name for i in INDICES for alias in i.aliases}
 #: Row name of the checks whose limit name differs (the others use their limit name).
-ROW_NAMES = {"deck_deflection_ratio": "deck_deflection", "prudhomme_alpha": "wheelset_lateral_force"}
+ROW_NAMES = {i.limit_name: i.name for i in INDICES if i.limit_name and i.limit_name != i.name}
+
+#: Width of the check table [characters].
+TABLE_WIDTH = 100
 
 
 @dataclass
@@ -131,17 +78,37 @@ class CheckReport:
         return bool(self.rows) and not self.skipped and all(r.passed for r in self.rows)
 
     def __getitem__(self, name: str) -> Check:
+        name = ROW_ALIASES.get(name, name)  # e.g. deck_deflection, the former name of deck_displacement
         for row in self.rows:
             if row.name == name:
                 return row
         raise KeyError(f"no check {name!r} in the report; rows: {[r.name for r in self.rows]}")
 
-    def table(self) -> str:
-        """An aligned text table: check, value, limit, unit, utilisation, PASS/FAIL, standard, where;
-        then the checks not evaluated and the overall verdict."""
-        head = ("check", "value", "limit", "unit", "util.", "result", "standard", "where")
-        lines = [(r.name, f"{r.value:.4g}", f"{r.limit:.4g}", r.unit, f"{r.utilisation:.3f}",
-                  "PASS" if r.passed else "FAIL", r.standard, r.where) for r in self.rows]
+    @property
+    def verdict(self) -> str:
+        """PASS, FAIL, or INCOMPLETE (no row failed but a check was not evaluated)."""
+        if self.passed:
+            return "PASS"
+        return "INCOMPLETE" if self.skipped and all(r.passed for r in self.rows) else "FAIL"
+
+    def table(self, width: int = TABLE_WIDTH) -> str:
+        """A text table of at most ``width`` characters a line: check, value, limit, unit,
+        utilisation, PASS / FAIL / N/A, each row followed by where its value occurs and the
+        standard; then the checks not evaluated and the overall verdict. Deflections and twists
+        are shown in mm (the rows and the JSON keep SI)."""
+        head = ("check", "value", "limit", "unit", "util.", "result")
+        entries = []  # (registry position, line, notes): rows and not-applicable indices in one order
+        for r in self.rows:
+            unit, factor = display_unit(r.name, r.unit)
+            entries.append((_position(r.name), (r.name, f"{r.value * factor:.4g}", f"{r.limit * factor:.4g}", unit,
+                                                f"{r.utilisation:.3f}", "PASS" if r.passed else "FAIL"),
+                            [f"where: {r.where}", f"standard: {r.standard}"]))
+        for name, reason in self.not_applicable.items():
+            idx = BY_NAME.get(name)
+            entries.append((_position(name), (name, "-", "-", display_unit(name, idx.unit if idx else "")[0], "-", "N/A"),
+                            [f"not applicable: {reason}"]))
+        entries.sort(key=lambda e: e[0])
+        lines, notes = [e[1] for e in entries], [e[2] for e in entries]
         widths = [max(len(str(row[k])) for row in [head] + lines) for k in range(len(head))]
         right = {1, 2, 4}
 
@@ -150,18 +117,18 @@ class CheckReport:
             return "  ".join(cells).rstrip()
 
         out = [f"checks: code {self.code}", fmt(head), fmt(tuple("-" * w for w in widths))]
-        out += [fmt(row) for row in lines]
+        for row, texts in zip(lines, notes):
+            out.append(fmt(row))
+            for text in texts:
+                out += textwrap.wrap(text, width=width, initial_indent="    ", subsequent_indent="      ",
+                                     break_on_hyphens=False)
         for name, reason in self.skipped.items():
-            out.append(f"{name}: NOT EVALUATED ({reason})")
-        by_reason: dict[str, list[str]] = {}
-        for name, reason in self.not_applicable.items():
-            by_reason.setdefault(reason, []).append(name)
-        for reason, names in by_reason.items():
-            out.append(f"not applicable: {', '.join(names)} ({reason})")
-        verdict = "PASS" if self.passed else ("INCOMPLETE" if self.skipped and all(r.passed for r in self.rows)
-                                              else "FAIL")
+            out += textwrap.wrap(f"{name}: NOT EVALUATED ({reason})", width=width, subsequent_indent="    ",
+                                 break_on_hyphens=False)
         n_fail = sum(not r.passed for r in self.rows)
-        out.append(f"overall: {verdict} ({len(self.rows)} checks, {n_fail} failed, {len(self.skipped)} not evaluated)")
+        na = f", {len(self.not_applicable)} not applicable" if self.not_applicable else ""
+        out.append(f"overall: {self.verdict} ({len(self.rows)} checks, {n_fail} failed, {len(self.skipped)} not "
+                   f"evaluated{na})")
         return "\n".join(out)
 
     def __str__(self) -> str:
@@ -178,6 +145,19 @@ class CheckReport:
                 "rows": rows, "skipped": dict(self.skipped), "not_applicable": dict(self.not_applicable)}
 
 
+def _position(name: str) -> int:
+    idx = BY_NAME.get(name)
+    return INDICES.index(idx) if idx is not None else len(INDICES)
+
+
+def display_unit(name: str, unit: str) -> tuple[str, float]:
+    """The unit a person reads ``name`` in, and the factor from SI (deflections in mm)."""
+    idx = BY_NAME.get(name)
+    if idx is not None and idx.display is not None and unit == idx.unit:
+        return idx.display
+    return unit, 1.0
+
+
 # ---------------------------------------------------------------------- evaluation helpers
 def _row(name, quantity, value, limit, unit, standard, where, strict=False) -> Check:
     value, limit = float(value), float(limit)
@@ -186,202 +166,25 @@ def _row(name, quantity, value, limit, unit, standard, where, strict=False) -> C
     return Check(name, quantity, value, limit, unit, util, passed, standard, where)
 
 
-def _peak(values, what: str):
-    value, idx = nanmax_where(values)
-    if idx is None:
-        raise InputError(f"{what}: no finite value to check")
-    return value, idx
-
-
-def _wheel_where(result, index, window_text, wheel_axis=True) -> str:
-    k, w = index[0], index[1]
-    side = f" {'left' if index[2] == 0 else 'right'} wheel" if wheel_axis and len(index) > 2 else ""
-    x = float(result.wheelset_position[k, w])
-    return (f"wheelset {w} (vehicle {int(result.wheelset_vehicle[w])}){side}, t={result.time[k]:.3f} s, "
-            f"x={x:.2f} m; {window_text}")
-
-
-def _vehicle_peak(result, per_vehicle: list, absolute: bool = True) -> tuple[float, str]:
-    """Largest value over vehicles and floor points of per-vehicle arrays ((n_samples, k) or (k,))."""
-    best, where = -math.inf, ""
-    for v, arr in enumerate(per_vehicle):
-        if arr is None:
-            continue
-        a = np.abs(arr) if absolute else np.asarray(arr)
-        value, idx = nanmax_where(a)
-        if idx is None or not value > best:
-            continue
-        best = value
-        vh = result.vehicles[v]
-        point = idx[-1]
-        xy = vh.floor_points[point] if vh.floor_points is not None else (math.nan, math.nan)
-        when = f", t={result.time[idx[0]]:.3f} s" if a.ndim == 2 else ""
-        where = f"vehicle {v} ({vh.name}), floor point {point} (x={xy[0]:g}, y={xy[1]:g} m){when}"
-    if best == -math.inf:
-        raise InputError("no vehicle has floor accelerations (simulate(..., floor_points=...))")
-    return best, where
-
-
-def _line_speed(result, line_speed) -> tuple[float, str]:
-    if line_speed is not None:
-        return float(line_speed), f"line speed {3.6 * float(line_speed):g} km/h"
-    return float(result.speed), f"run speed {3.6 * result.speed:g} km/h (no line speed given)"
-
-
-# ---------------------------------------------------------------------- the checks
-def _check_deck_acceleration(result, code, limit, ctx):
-    acc = np.abs(deck.deck_acceleration(result))
-    value, (k, j) = _peak(acc, "deck acceleration")
-    cutoff = deck.deck_acceleration_cutoffs(result)[j]
-    if limit is None:
-        limit = deck.deck_acceleration_limit(result, code)
-    node = result.record_nodes[deck.deck_node_columns(result)[j]]
-    return _row("deck_acceleration", LIMIT_NAMES["deck_acceleration"][0], value, limit, "m/s2",
-                _STANDARD[(code, "deck_acceleration")],
-                f"node {node}, t={result.time[k]:.3f} s; low-pass {cutoff:.3g} Hz "
-                f"(max(30 Hz, 1.5 f1, f3)); track {deck.track_type(result)}")
-
-
-def _check_deck_deflection(result, code, ratio, ctx):
-    best = None
-    for entry in deck.span_deflections(result):
-        if entry["span"] < 0:
-            raise InputError("deck deflection limit L/n needs the spans (bridge_info.spans, record_node_span)")
-        limit = entry["length"] / ratio if ratio is not None else deck.deflection_limit(entry["length"], code)
-        util = entry["deflection"] / limit
-        if best is None or util > best[0]:
-            best = (util, entry, limit)
-    _, entry, limit = best
-    return _row("deck_deflection", LIMIT_NAMES["deck_deflection_ratio"][0], entry["deflection"], limit, "m",
-                _STANDARD[(code, "deck_deflection_ratio")],
-                f"span {entry['span']} (L={entry['length']:g} m, limit L/{entry['length'] / limit:.0f}), "
-                f"node {entry['node']}, t={entry['time']:.3f} s")
-
-
-def _check_deck_twist(result, code, limit, ctx):
-    twist, starts = deck.deck_twist(result)
-    value, (k, j) = _peak(np.abs(twist), "deck twist")
-    speed, speed_text = _line_speed(result, ctx["line_speed"])
-    if limit is None:
-        limit = deck.twist_limit(speed)
-    return _row("deck_twist", LIMIT_NAMES["deck_twist"][0], value, limit, "m",
-                _STANDARD[("EN", "deck_twist")],
-                f"x={starts[j]:.2f}..{starts[j] + 3.0:.2f} m, t={result.time[k]:.3f} s; {speed_text}")
-
-
-def _check_dynamic_amplification(result, code, limit, ctx):
-    entries = deck.dynamic_amplification(result)
-    top = max(entries, key=lambda e: e["amplification"])
-    span = f"span {top['span']}" if top["span"] >= 0 else "whole deck"
-    return _row("dynamic_amplification", LIMIT_NAMES["dynamic_amplification"][0], top["amplification"], limit, "-",
-                _STANDARD[("EN", "dynamic_amplification")],
-                f"{span}: dynamic {top['dynamic'] * 1e3:.4g} mm / static {top['static'] * 1e3:.4g} mm")
-
-
-def _safety_options(ctx, sliding: bool = False) -> dict:
-    """Keyword options of the safety indices for the report's processing; ``sliding`` for the
-    indices EN 14363 takes as 2 m means (Y/Q and ΣY)."""
-    if ctx["processing"] != "EN14363":
-        return {}
-    opts = {"lowpass": safety.EN14363_CUTOFF}
-    if sliding:
-        opts["sliding_mean_length"] = safety.EN14363_SLIDING_LENGTH
-    return opts
-
-
-def _standard_text(code, name, ctx):
-    text = _STANDARD.get((code, name), _STANDARD.get(("EN", name), ""))
-    if ctx["processing"] == "EN14363":
-        text = text.replace("unfiltered", "EN 14363 processing (20 Hz, 2 m mean)")
-    return text
-
-
-def _wheel_check(result, name, quantity, values, limit, standard, strict=False) -> Check:
-    """The row of a per-wheel index history (n_samples, n_wheelsets, 2) at its maximum."""
-    value, idx = _peak(values, f"{name} (no wheelset inside the evaluation window)")
-    _, text = wheelset_window(result)
-    return _row(name, quantity, value, limit, "-", standard, _wheel_where(result, idx, text), strict=strict)
-
-
-def _check_derailment(result, code, limit, ctx):
-    opts = _safety_options(ctx, sliding=True)
-    return _wheel_check(result, "derailment_factor", LIMIT_NAMES["derailment_factor"][0],
-                        safety.derailment_factor(result, **opts), limit, _standard_text(code, "derailment_factor", ctx))
-
-
-def _check_unloading(result, code, limit, ctx):
-    return _wheel_check(result, "wheel_unloading", LIMIT_NAMES["wheel_unloading"][0],
-                        safety.wheel_unloading(result, **_safety_options(ctx)), limit,
-                        _standard_text(code, "wheel_unloading", ctx))
-
-
-def _check_contact(result, code, limit, ctx):
-    # unfiltered whatever the processing: a lift-off is a lift-off; dP/P = 1 is P = 0
-    return _wheel_check(result, "contact_loss", "wheel unloading at contact loss dP/P", safety.wheel_unloading(result),
-                        1.0, _STANDARD[("EN", "contact_loss")], strict=True)
-
-
-def _check_prudhomme(result, code, alpha, ctx):
-    opts = _safety_options(ctx, sliding=True)
-    util = safety.prudhomme_utilisation(result, alpha=alpha, **opts)
-    _, idx = _peak(util, "wheelset_lateral_force (no wheelset inside the evaluation window)")
-    h = safety.wheelset_lateral_force(result, **opts)
-    limit = safety.wheelset_lateral_limit(result, alpha)[idx[1]]
-    _, text = wheelset_window(result)
-    return _row("wheelset_lateral_force", LIMIT_NAMES["prudhomme_alpha"][0], abs(h[idx]), limit, "N",
-                _standard_text(code, "prudhomme_alpha", ctx),
-                _wheel_where(result, idx, text, wheel_axis=False) + f"; alpha={alpha:g}")
-
-
-def _comfort_check(name, direction, func, unit):
-    def run(result, code, limit, ctx):
-        value, where = _vehicle_peak(result, func(result, direction))
-        std = _STANDARD.get((code, name), _STANDARD.get(("EN", name), _STANDARD.get(("TB10621", name), "")))
-        extra = ""
-        if name == "car_body_acceleration_vertical":
-            extra = f"; EN 1990 level: {comfort.en1990_comfort_level(value)}"
-        elif name.startswith("sperling"):
-            extra = f"; grade {comfort.sperling_grade(value)}"
-        return _row(name, LIMIT_NAMES[name][0], value, limit, unit, std, where + extra)
-    return run
-
-
-_CHECKS: dict[str, Callable] = {
-    "deck_acceleration": _check_deck_acceleration,
-    "deck_deflection_ratio": _check_deck_deflection,
-    "deck_twist": _check_deck_twist,
-    "dynamic_amplification": _check_dynamic_amplification,
-    "derailment_factor": _check_derailment,
-    "wheel_unloading": _check_unloading,
-    "prudhomme_alpha": _check_prudhomme,
-    "contact_loss": _check_contact,
-    "car_body_acceleration_vertical": _comfort_check("car_body_acceleration_vertical", "vertical",
-                                                     comfort.car_body_acceleration, "m/s2"),
-    "car_body_acceleration_lateral": _comfort_check("car_body_acceleration_lateral", "lateral",
-                                                    comfort.car_body_acceleration, "m/s2"),
-    "sperling_vertical": _comfort_check("sperling_vertical", "vertical", comfort.sperling, "-"),
-    "sperling_lateral": _comfort_check("sperling_lateral", "lateral", comfort.sperling, "-"),
-    "iso2631_vertical": _comfort_check("iso2631_vertical", "vertical", comfort.iso2631_rms, "m/s2"),
-    "iso2631_lateral": _comfort_check("iso2631_lateral", "lateral", comfort.iso2631_rms, "m/s2"),
-}
+def row_of(index: Index, evaluation: Evaluation, standard: str) -> Check:
+    """The check row of ``index`` evaluated as ``evaluation`` (the one row maker of case and sweep
+    checks)."""
+    return _row(index.name, index.quantity, evaluation.value, evaluation.limit, index.unit, standard,
+                evaluation.where, strict=index.strict)
 
 
 def thresholds(code: str = "EN", limits: dict | None = None) -> dict[str, float | None]:
     """The limit set of ``code`` updated by ``limits`` (None: computed from the result by its check).
 
-    Unknown codes or limit names, and non-positive or non-numeric limits, give an InputError that
-    names them and the valid ones.
+    A limit is a number in SI or a string with a unit (``"3.5 m/s2"``, ``"1.5 mm"``). Unknown codes
+    or limit names, and non-positive or non-numeric limits, give an InputError that names them
+    and the valid ones.
     """
     if code not in THRESHOLDS:
         raise InputError(f"checks code: unknown code {code!r}; expected one of {list(CODES)}")
     out = dict(THRESHOLDS[code])
     for name, value in (limits or {}).items():
-        if name not in LIMIT_NAMES:
-            raise InputError(f"checks limits: unknown limit {name!r}; valid names are {sorted(LIMIT_NAMES)}")
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
-            raise InputError(f"checks limits: {name}: expected a positive number ({LIMIT_NAMES[name][2]}), "
-                             f"got {value!r}")
-        out[name] = float(value)
+        out[name] = parse_limit(name, value)
     return out
 
 
@@ -389,64 +192,75 @@ def check_result(result, code: str | None = None, limits: dict | None = None, *,
                  safety_processing: str | None = None) -> CheckReport:
     """Evaluate the checks of ``code`` ("EN" or "TB10621") on ``result``.
 
-    ``code``, ``limits`` (overrides by name, see :data:`LIMIT_NAMES`) and ``line_speed`` [m/s]
-    default to ``result.metadata["checks"]``; the code to "EN". ``line_speed`` sets the twist
-    limit's speed class (default: the run speed). ``safety_processing``: ``"raw"`` (default; the
-    wheel forces as computed, conservative) or ``"EN14363"`` (20 Hz low-pass, 2 m sliding means of
-    Y/Q and ΣY; see :mod:`trainbridge.indices.safety`). Safety indices are evaluated while each
-    wheelset is on the bridge, comfort indices while the vehicle is. A check whose input the
-    result lacks (no record nodes, no floor points, no static pass, no metadata) is listed in
-    ``skipped`` with the reason, and the report does not pass; so is a result whose coupling
-    iteration did not converge (``skipped["iteration"]``).
+    ``code``, ``limits`` (overrides by name, see :data:`LIMIT_NAMES`; numbers in SI or strings
+    with a unit) and ``line_speed`` [m/s] default to ``result.metadata["checks"]``; the code to
+    "EN". ``line_speed`` sets the twist limit's speed class (default: the run speed).
+    ``safety_processing``: ``"raw"`` (default; the wheel forces as computed, conservative) or
+    ``"EN14363"`` (20 Hz low-pass, 2 m sliding means of Y/Q and ΣY; see
+    :mod:`trainbridge.indices.safety`). Safety indices are evaluated while each wheelset is on
+    the bridge, comfort indices while the vehicle is. A check whose input the result lacks (no
+    record nodes, no floor points, no static pass, no deck description) is listed in ``skipped``
+    with the reason, and the report does not pass; so is a result whose coupling iteration did
+    not converge (``skipped["iteration"]``). An index the model cannot produce (vehicle indices
+    of moving forces, lateral indices of planar vehicles) is listed in ``not_applicable``: it
+    neither passes nor blocks. Every row is made by the index registry
+    (:mod:`trainbridge.indices.registry`), as the peaks and the sweep check are.
     """
-    meta = (result.metadata or {}).get("checks") or {}
-    if not isinstance(meta, dict):
-        raise InputError(f"result metadata: checks must be a dict, got {type(meta).__name__}")
-    code = code if code is not None else meta.get("code", "EN")
-    merged = dict(meta.get("limits") or {})
-    merged.update(limits or {})
-    limit_set = thresholds(code, merged)
-    processing = safety_processing if safety_processing is not None else meta.get("safety_processing", "raw")
-    if processing not in _PROCESSING:
-        raise InputError(f"safety_processing: expected one of {list(_PROCESSING)}, got {processing!r}")
-    ctx = {"line_speed": line_speed if line_speed is not None else meta.get("line_speed"), "processing": processing}
-    names = list(limit_set)
-    if "prudhomme_alpha" in names:  # contact loss goes with the running-safety checks
-        names.insert(names.index("prudhomme_alpha") + 1, "contact_loss")
-    rows, skipped = [], {}
+    settings = run_settings(result, code, limits, line_speed, safety_processing)
+    rows, skipped, not_applicable = [], {}, {}
     it = result.iteration
     if it is not None and not it.converged:  # e.g. on_failure = "flag": the histories are not a solution
         last = f", last force residual {it.force_residual[-1]:.3g}" if it.force_residual else ""
         skipped["iteration"] = (f"the {it.method} iteration did not converge ({it.passes} passes{last}, tolerance "
                                 f"{it.tolerance:g}): the values below are not a solution")
-    not_applicable = {}
-    moving_forces = is_moving_force_run(result)
-    for name in names:
-        if moving_forces and name in VEHICLE_CHECKS:
-            not_applicable[ROW_NAMES.get(name, name)] = MOVING_FORCES_REASON
+    for idx in checked_indices(settings["code"], settings["limits"]):
+        reason = idx.applicable(result)
+        if reason is not None:
+            not_applicable[idx.name] = reason
             continue
         try:
-            rows.append(_CHECKS[name](result, code, limit_set.get(name), ctx))
+            evaluation = evaluate(idx, result, settings)
         except InputError as err:
-            skipped[ROW_NAMES.get(name, name)] = str(err)
-    return CheckReport(rows=rows, code=code, limits={k: v for k, v in limit_set.items() if v is not None},
+            skipped[idx.name] = str(err)
+            continue
+        rows.append(row_of(idx, evaluation, idx.standard(settings["code"], settings["processing"])))
+    limit_set = settings["limits"]
+    return CheckReport(rows=rows, code=settings["code"], limits={k: v for k, v in limit_set.items() if v is not None},
                        skipped=skipped, not_applicable=not_applicable)
+
+
+def run_settings(result, code=None, limits=None, line_speed=None, safety_processing=None) -> dict[str, Any]:
+    """The code, limit set, line speed and safety processing of a check of ``result``: the
+    arguments, else the result's ``metadata["checks"]``, else EN / raw."""
+    meta = (getattr(result, "metadata", None) or {}).get("checks") or {}
+    if not isinstance(meta, dict):
+        raise InputError(f"result metadata: checks must be a dict, got {type(meta).__name__}")
+    code = code if code is not None else meta.get("code", "EN")
+    merged = dict(meta.get("limits") or {})
+    merged.update(limits or {})
+    processing = safety_processing if safety_processing is not None else meta.get("safety_processing", "raw")
+    if processing not in _PROCESSING:
+        raise InputError(f"safety_processing: expected one of {list(_PROCESSING)}, got {processing!r}")
+    return {"code": code, "limits": thresholds(code, merged), "overrides": merged,
+            "line_speed": line_speed if line_speed is not None else meta.get("line_speed"), "processing": processing}
+
+
+def checked_indices(code: str, limit_set: dict) -> list[Index]:
+    """The indices a limit set checks, in the registry's order."""
+    return [i for i in INDICES if (i.limit_name in limit_set if i.limit_name else code in i.defaults)]
+
+
+def evaluate(idx: Index, result, settings: dict) -> Evaluation:
+    """``idx`` on ``result`` under ``settings`` (:func:`run_settings`)."""
+    parameter = settings["limits"].get(idx.limit_name) if idx.limit_name else None
+    return idx.evaluate(result, settings["code"], parameter, line_speed=settings["line_speed"],
+                        processing=settings["processing"])
 
 
 #: Checks of the vehicles (running safety, comfort): limit names of :data:`LIMIT_NAMES`, and
 #: "contact_loss".
-VEHICLE_CHECKS = ("derailment_factor", "wheel_unloading", "prudhomme_alpha", "contact_loss",
-                  "car_body_acceleration_vertical", "car_body_acceleration_lateral", "sperling_vertical",
-                  "sperling_lateral", "iso2631_vertical", "iso2631_lateral")
-MOVING_FORCES_REASON = ("the train runs as moving forces: its wheel loads are the static loads and it has no car "
-                        "body, so running safety and comfort are not assessed by this run")
+VEHICLE_CHECKS = tuple(i.limit_name or i.name for i in INDICES if "vehicle" in i.needs and (i.limit_name or i.defaults))
 
 
-def is_moving_force_run(result) -> bool:
-    """True when every vehicle of ``result`` is a set of moving forces (no vehicle DOF)."""
-    vehicles = getattr(result, "vehicles", None) or []
-    return bool(vehicles) and all(len(v.dof_labels) == 0 for v in vehicles)
-
-
-__all__ = ["CODES", "Check", "CheckReport", "LIMIT_NAMES", "THRESHOLDS", "VEHICLE_CHECKS", "check_result",
-           "is_moving_force_run", "thresholds"]
+__all__ = ["CODES", "Check", "CheckReport", "LIMIT_NAMES", "MOVING_FORCES_REASON", "THRESHOLDS", "VEHICLE_CHECKS",
+           "check_result", "is_moving_force_run", "thresholds"]

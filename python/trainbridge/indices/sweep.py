@@ -1,7 +1,8 @@
 """Peak values of one run and their envelope over a speed sweep.
 
 :func:`peaks` gives the peak of every index of one :class:`trainbridge.Result` under the names of
-the issue 6 contract; :func:`sweep_envelope` stacks them over the runs of a sweep into an
+the index registry (:mod:`trainbridge.indices.registry`), the values :func:`check_result` checks;
+:func:`sweep_envelope` stacks them over the runs of a sweep into an
 ``xarray.Dataset`` on the dimension ``speed`` [m/s] (coordinate ``speed_kmh`` too), each variable
 with its ``limit``, ``unit`` and ``standard`` attributes, the resonance speeds ``v_i = f0·D/i``
 and the speed margin 0.2 of EN 1991-2 6.4.6.2(1) (speeds up to 1.2 × the maximum line speed).
@@ -15,53 +16,58 @@ from pathlib import Path
 import numpy as np
 
 from trainbridge.errors import InputError
-from trainbridge.indices import checks, comfort, deck, safety
+from trainbridge.indices import checks, deck
 from trainbridge.indices._common import deck_of, train_info
+from trainbridge.indices.registry import BY_NAME, INDICES, is_moving_force_run
 
 #: EN 1991-2 6.4.6.2(1): the speeds analysed reach 1.2 × the maximum line speed.
 SPEED_MARGIN = 0.2
 
-#: Peak name -> (unit, what it is and the standard it refers to).
-PEAKS: dict[str, tuple[str, str]] = {
-    "deck_acceleration": ("m/s2", "EN 1990 A2.4.4.2.1, filtered to max(30 Hz, 1.5 f1, f3)"),
-    "deck_displacement": ("m", "max downward deflection; EN 1990 A2.4.4.2.3 L/600 (under LM71)"),
-    "deck_twist": ("m", "twist over 3 m; EN 1990 A2.4.4.2.2 (under LM71)"),
-    "dynamic_amplification": ("-", "max dynamic / max static deflection (EN 1991-2 6.4.6.5)"),
-    "derailment_factor": ("-", "Q/P = Y/Q (TB 10621, EN 14363), unfiltered"),
-    "wheel_unloading": ("-", "dP/P (TB 10621, GB 5599-85; EN 14363 dQ/Q0), unfiltered"),
-    "wheelset_lateral_force": ("N", "H = H_left + H_right (Prud'homme, EN 14363 SumY), unfiltered"),
-    "prudhomme_utilisation": ("-", "|H| / (alpha (10 kN + P0/3)), alpha = 1"),
-    "car_body_acceleration_vertical": ("m/s2", "EN 1990 A2.4.4.3 b_v; TB 10621"),
-    "car_body_acceleration_lateral": ("m/s2", "TB 10621"),
-    "sperling_vertical": ("-", "Sperling Wz (GB 5599-85)"),
-    "sperling_lateral": ("-", "Sperling Wz (GB 5599-85)"),
-    "iso2631_vertical": ("m/s2", "ISO 2631-1 Wk weighted rms"),
-    "iso2631_lateral": ("m/s2", "ISO 2631-1 Wd weighted rms"),
-    "contact_loss": ("-", "1 if any wheel load P <= 0 on the bridge"),
-}
+#: Peak name -> (unit, the standard it refers to), from the index registry.
+PEAKS: dict[str, tuple[str, str]] = {i.name: (i.unit, i.standard("EN")) for i in INDICES}
 
-
-#: The standards of :data:`PEAKS` that differ under the TB 10621 limit set.
-_TB_STANDARDS = {
-    "deck_acceleration": "TB 10621-2014 (0.35 g ballasted / 0.50 g ballastless), filtered to max(30 Hz, 1.5 f1, f3)",
-    "deck_displacement": "max downward deflection; TB 10621-2014 L/1600-L/1900 (defined statically)",
-}
-
-#: The limit name (checks.LIMIT_NAMES) of each peak a code's set can check.
-_LIMIT_OF = {"deck_displacement": "deck_deflection_ratio", "wheelset_lateral_force": "prudhomme_alpha",
-             "prudhomme_utilisation": "prudhomme_alpha", "contact_loss": "prudhomme_alpha"}
+#: Indices whose limit can differ between the cases of a sweep (the governing span or wheelset,
+#: the run speed's twist class): :func:`peaks` gives each case's ``<name>_limit`` too, and the
+#: envelope keeps it per speed.
+CASE_LIMITS = ("deck_displacement", "deck_twist", "wheelset_lateral_force")
 
 #: Peaks of the vehicles (running safety, comfort): not applicable to a train of moving forces.
-VEHICLE_PEAKS = tuple(name for name in PEAKS if _LIMIT_OF.get(name, name) in checks.VEHICLE_CHECKS)
+VEHICLE_PEAKS = tuple(i.name for i in INDICES if "vehicle" in i.needs)
 
 
 def _standard(name: str, code: str) -> str:
-    return (_TB_STANDARDS.get(name) if code == "TB10621" else None) or PEAKS[name][1]
+    return BY_NAME[name].standard(code)
 
 
-def _vehicles_max(per_vehicle) -> float:
-    values = [np.nanmax(np.abs(a)) for a in per_vehicle if a is not None and np.any(~np.isnan(a))]
-    return float(max(values)) if values else math.nan
+def _evaluations(result, code=None, limits=None, line_speed=None) -> dict:
+    """name -> Evaluation (None where the result lacks the input or the model cannot produce it)."""
+    settings = checks.run_settings(result, code, limits, line_speed)
+    out = {}
+    for idx in INDICES:
+        if idx.applicable(result) is not None:
+            out[idx.name] = None
+            continue
+        try:
+            out[idx.name] = checks.evaluate(idx, result, settings)
+        except InputError:
+            out[idx.name] = None
+    return out
+
+
+def peaks(result) -> dict[str, float]:
+    """Peak of every index of ``result``: the value :func:`~trainbridge.indices.check_result`
+    reports (the same evaluation, under the result's own ``metadata["checks"]``), NaN where the
+    result lacks the input (no record nodes, no floor points, no static pass, no deck description)
+    or where the model cannot produce the index (vehicle indices of moving forces, lateral indices
+    of planar vehicles: not applicable, never 0). For :data:`CASE_LIMITS` also ``<name>_limit``,
+    the limit that applies where the value occurs (NaN where none is known)."""
+    out, limits = {}, {}
+    for name, evaluation in _evaluations(result).items():
+        out[name] = math.nan if evaluation is None else float(evaluation.value)
+        if name in CASE_LIMITS:
+            limits[f"{name}_limit"] = math.nan if evaluation is None else float(evaluation.limit)
+    out.update(limits)
+    return out
 
 
 def _nanmax(a) -> float:
@@ -69,78 +75,39 @@ def _nanmax(a) -> float:
     return float(np.nanmax(a)) if a.size and np.any(~np.isnan(a)) else math.nan
 
 
-def peaks(result) -> dict[str, float]:
-    """Peak of every index of ``result`` (NaN where the result lacks the input: no record nodes,
-    no floor points, no static pass, no metadata). Deck quantities over the whole run; safety
-    while each wheelset is on the bridge; comfort while each vehicle is (see the index modules).
-    ``deck_displacement`` is the largest downward deflection over the deck nodes;
-    ``deck_twist`` the largest |twist| over 3 m; ``dynamic_amplification`` the largest over the
-    spans; ``contact_loss`` 1.0 if any wheel load is <= 0 on the bridge, else 0.0."""
-    def attempt(func):
-        try:
-            return func()
-        except InputError:
-            return math.nan
-
-    return {
-        "deck_acceleration": attempt(lambda: _nanmax(np.abs(deck.deck_acceleration(result)))),
-        "deck_displacement": attempt(lambda: _nanmax(deck.deck_displacement(result))),
-        "deck_twist": attempt(lambda: _nanmax(np.abs(deck.deck_twist(result)[0]))),
-        "dynamic_amplification": attempt(lambda: max(e["amplification"] for e in deck.dynamic_amplification(result))),
-        "derailment_factor": attempt(lambda: _nanmax(safety.derailment_factor(result))),
-        "wheel_unloading": attempt(lambda: _nanmax(safety.wheel_unloading(result))),
-        "wheelset_lateral_force": attempt(lambda: _nanmax(np.abs(safety.wheelset_lateral_force(result)))),
-        "prudhomme_utilisation": attempt(lambda: _nanmax(safety.prudhomme_utilisation(result))),
-        "car_body_acceleration_vertical": attempt(
-            lambda: _vehicles_max(comfort.car_body_acceleration(result, "vertical"))),
-        "car_body_acceleration_lateral": attempt(
-            lambda: _vehicles_max(comfort.car_body_acceleration(result, "lateral"))),
-        "sperling_vertical": attempt(lambda: _vehicles_max(comfort.sperling(result, "vertical"))),
-        "sperling_lateral": attempt(lambda: _vehicles_max(comfort.sperling(result, "lateral"))),
-        "iso2631_vertical": attempt(lambda: _vehicles_max(comfort.iso2631_rms(result, "vertical"))),
-        "iso2631_lateral": attempt(lambda: _vehicles_max(comfort.iso2631_rms(result, "lateral"))),
-        "contact_loss": attempt(lambda: _nanmax(safety.contact_loss(result))),
-    }
-
-
 def _limits_for(result, code: str, limits: dict | None, line_speed) -> dict[str, float]:
     """Limit of every peak for the envelope's attributes (NaN where the code sets none or the
-    result lacks what the limit depends on)."""
-    limit_set = checks.thresholds(code, limits)
-    out = {name: math.nan for name in PEAKS}
-
-    def attempt(name, func):
-        try:
-            out[name] = float(func())
-        except InputError:
-            pass
-
-    if "deck_acceleration" in limit_set:
-        value = limit_set["deck_acceleration"]
-        attempt("deck_acceleration", lambda: value if value is not None else deck.deck_acceleration_limit(result, code))
-    if "deck_deflection_ratio" in limit_set:
-        ratio = limit_set["deck_deflection_ratio"]
-        lengths = [b - a for a, b in deck.spans(result)]
-        if lengths:
-            out["deck_displacement"] = min(length / ratio if ratio is not None else deck.deflection_limit(length, code)
-                                           for length in lengths)
-    if "deck_twist" in limit_set:
-        value = limit_set["deck_twist"]
-        if value is not None:
-            out["deck_twist"] = value
-        elif line_speed is not None:
-            out["deck_twist"] = deck.twist_limit(line_speed)
-    for name in ("derailment_factor", "wheel_unloading", "car_body_acceleration_vertical",
-                 "car_body_acceleration_lateral", "sperling_vertical", "sperling_lateral", "iso2631_vertical",
-                 "iso2631_lateral", "dynamic_amplification"):
-        if limit_set.get(name) is not None:
-            out[name] = limit_set[name]
-    alpha = limit_set.get("prudhomme_alpha")
-    if alpha is not None:
-        out["prudhomme_utilisation"] = 1.0
-        attempt("wheelset_lateral_force", lambda: np.min(safety.wheelset_lateral_limit(result, alpha)))
-    out["contact_loss"] = 0.0
+    result lacks what the limit depends on), by the registry's evaluation on ``result``."""
+    out = {}
+    for name, evaluation in _evaluations(result, code, limits, line_speed).items():
+        out[name] = math.nan if evaluation is None else float(evaluation.limit)
     return out
+
+
+def _case_limits(rows, speeds, reference, code, limits, line_speed, name: str, reference_limit: float) -> np.ndarray:
+    """Per-case limits of a :data:`CASE_LIMITS` index: the ones the cases stored when the check is
+    the cases' own (same code and limits), else recomputed for ``code``/``limits``: the twist class
+    of each case's speed (or the line speed), Prud'homme scaled by the new alpha, the deflection
+    from ``reference``."""
+    own = checks.run_settings(reference)
+    asked = checks.run_settings(reference, code, limits, line_speed)
+    stored = np.array([float(row.get(f"{name}_limit", math.nan)) for row in rows])
+    same = own["code"] == asked["code"] and own["limits"] == asked["limits"] and own["line_speed"] == asked["line_speed"]
+    if same and np.isfinite(stored).all():
+        return stored
+    if name == "deck_twist":
+        if "deck_twist" not in asked["limits"]:
+            return np.full(len(rows), math.nan)
+        value, line = asked["limits"]["deck_twist"], asked["line_speed"]
+        if value is not None:
+            return np.full(len(rows), float(value))
+        return np.array([deck.twist_limit(line if line is not None else v) for v in speeds])
+    if name == "wheelset_lateral_force" and np.isfinite(stored).all() and own["limits"].get("prudhomme_alpha"):
+        new = asked["limits"].get("prudhomme_alpha")
+        if new is None:
+            return np.full(len(rows), math.nan)
+        return stored * float(new) / float(own["limits"]["prudhomme_alpha"])
+    return np.full(len(rows), reference_limit)
 
 
 def _first_vertical_frequency(deck) -> float | None:
@@ -205,15 +172,25 @@ def envelope_from_peaks(speeds, table, reference, code: str | None = None, limit
     merged.update(limits or {})
     line_speed = line_speed if line_speed is not None else meta.get("line_speed")
     limit_values = _limits_for(first, code, merged, line_speed)
-    checked = checks.thresholds(code, merged)
+    checked = {i.name for i in checks.checked_indices(code, checks.thresholds(code, merged))}
     data_vars = {}
-    for name, (unit, _) in PEAKS.items():
+    for idx in INDICES:
+        name = idx.name
         # checked: 1 if the code's set (with the overrides) checks this peak, so that a check of the
         # envelope reports it as not evaluated when the runs or the limit lack what it needs
-        data_vars[name] = xr.DataArray(np.array([float(row.get(name, math.nan)) for row in table], dtype=float),
-                                       dims=("speed",), attrs={"limit": limit_values[name], "unit": unit,
-                                                               "standard": _standard(name, code),
-                                                               "checked": int(_LIMIT_OF.get(name, name) in checked)})
+        attrs = {"limit": limit_values[name], "unit": idx.unit, "standard": idx.standard(code),
+                 "checked": int(name in checked), "quantity": idx.quantity, "evaluated_on": idx.evaluated_on}
+        reason = idx.applicable(first)
+        if reason is not None:  # NaN with its status, never 0 (docs/conventions.md)
+            attrs.update(status="not applicable", not_applicable=reason)
+        values = np.array([float(row.get(name, math.nan)) for row in table], dtype=float)
+        if name in CASE_LIMITS:
+            per_case = _case_limits(table, speeds, first, code, merged, line_speed, name, limit_values[name])
+            if np.isfinite(per_case).any():
+                attrs["limit"] = float(np.nanmin(per_case))  # the lowest, for a figure's limit line
+            data_vars[f"{name}_limit"] = xr.DataArray(per_case, dims=("speed",), attrs={
+                "unit": idx.unit, "long_name": f"limit of {name} where its value occurs, per speed"})
+        data_vars[name] = xr.DataArray(values, dims=("speed",), attrs=attrs)
     first_deck = deck_of(first)
     f0 = _first_vertical_frequency(first_deck)
     coach = train_info(first).get("coach_length")
@@ -223,7 +200,7 @@ def envelope_from_peaks(speeds, table, reference, code: str | None = None, limit
              "resonance_frequency": float(f0) if f0 else math.nan,
              "coach_length": float(coach) if coach else math.nan,
              "bridge": str(first_deck.name or ""), "train": str(train_info(first).get("name", "")),
-             "moving_forces": int(checks.is_moving_force_run(first))}
+             "moving_forces": int(is_moving_force_run(first))}
     if line_speed is not None:
         attrs["line_speed"] = float(line_speed)
         attrs["max_design_speed"] = (1.0 + SPEED_MARGIN) * float(line_speed)
@@ -245,7 +222,7 @@ def design_values(envelope, line_speed: float | None = None) -> dict[str, float]
         raise InputError(f"design_values: the sweep reaches {speeds.max() * 3.6:g} km/h, short of the maximum design "
                          f"speed 1.2 x {float(line_speed) * 3.6:g} = {top * 3.6:g} km/h (EN 1991-2 6.4.6.2)")
     keep = speeds <= top * (1 + 1e-9)
-    return {name: _nanmax(envelope[name].values[keep]) for name in PEAKS}
+    return {name: _nanmax(envelope[name].values[keep]) for name in PEAKS if name in envelope}
 
 
-__all__ = ["PEAKS", "SPEED_MARGIN", "VEHICLE_PEAKS", "design_values", "envelope_from_peaks", "peaks", "sweep_envelope"]
+__all__ = ["CASE_LIMITS", "PEAKS", "SPEED_MARGIN", "VEHICLE_PEAKS", "design_values", "envelope_from_peaks", "peaks", "sweep_envelope"]

@@ -1,0 +1,428 @@
+"""The index registry: one object per index, read by every place that shows or checks it.
+
+Each :class:`Index` holds its name (the check row, the peak, the envelope variable), the quantity
+it is, its SI unit (and the unit a person reads it in), what it is evaluated on, the standard's
+text and default limit per code, the name of its limit in ``[checks.limits]`` / ``--limit``, and
+how it is evaluated (:meth:`Index.evaluate`, giving the value, the limit that applies there and
+where it occurs). :func:`trainbridge.indices.check_result`, :func:`trainbridge.indices.peaks`,
+the sweep envelope and the check of a sweep all go through it, so a value, a limit or a name
+cannot differ between them.
+
+Numbering in the texts follows ``docs/conventions.md`` (counts from 1: "span 1", "wheelset 1",
+"vehicle 1"); bridge node numbers are the model's own node numbers, as the user gives them in
+``record_nodes``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from trainbridge.errors import InputError
+from trainbridge.indices import comfort, deck, safety
+from trainbridge.indices._common import nanmax_where, wheelset_window
+
+CODES = ("EN", "TB10621")
+
+#: What a person is told to give when a result lacks floor accelerations.
+FLOOR_POINTS_HINT = ("give floor points: [output] floor_points in the scenario, or "
+                     "trainbridge.simulate(..., floor_points=[[x, y], ...]) in Python")
+#: ... and when it lacks the deck description (spans, node positions, frequencies).
+DECK_HINT = ("run it from a scenario, or with trainbridge.simulate, which store the deck description "
+             "(result.metadata['bridge_info'])")
+
+MOVING_FORCES_REASON = ("the train runs as moving forces: its wheel loads are the static loads and it has no car "
+                        "body, so running safety and comfort are not assessed by this run")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """An index evaluated on one result: ``value`` [SI], the ``limit`` [SI] that applies where the
+    value occurs (NaN where no limit applies), and ``where`` (text for people). ``limit_base``:
+    for limits that scale with their parameter (Prud'homme α), the limit at parameter 1."""
+
+    value: float
+    limit: float
+    where: str
+    limit_base: float = math.nan
+
+
+@dataclass(frozen=True)
+class Index:
+    """One index. ``defaults[code]`` is the default of its limit parameter under that code (None:
+    computed from the result, e.g. by track type or span length); a code absent from ``defaults``
+    does not check the index unless a limit is given. ``limit_name`` is the parameter's name in
+    ``[checks.limits]`` and ``--limit`` (None: not overridable); ``limit_unit`` its unit and
+    ``limit_meaning`` what the number is. ``needs``: ``"vehicle"`` (not applicable to moving
+    forces), ``"lateral"`` (not applicable to planar vehicle models). ``strict``: passes only when
+    value < limit (contact loss at dP/P = 1). ``aliases``: former names, still accepted.
+    ``display``: (unit, factor) of the check table (values stay SI in the API and JSON)."""
+
+    name: str
+    quantity: str
+    unit: str
+    evaluated_on: str
+    standards: Mapping[str, str]
+    defaults: Mapping[str, float | None]
+    evaluator: Callable[..., Evaluation] = field(repr=False, compare=False)
+    limit_name: str | None = None
+    limit_unit: str = "-"
+    limit_meaning: str = "limit"
+    needs: frozenset = frozenset()
+    strict: bool = False
+    aliases: tuple[str, ...] = ()
+    display: tuple[str, float] | None = None
+
+    def standard(self, code: str, processing: str = "raw") -> str:
+        text = self.standards.get(code) or self.standards.get("EN") or next(iter(self.standards.values()), "")
+        if processing == "EN14363":
+            text = text.replace("unfiltered", "EN 14363 processing (20 Hz, 2 m mean)")
+        return text
+
+    def evaluate(self, result, code: str = "EN", parameter: float | None = None, *, line_speed: float | None = None,
+                 processing: str = "raw") -> Evaluation:
+        """Evaluate on ``result``; ``parameter`` the limit parameter (None: the code's default,
+        or computed from the result). InputError when the result lacks what it needs."""
+        if parameter is None:
+            parameter = self.defaults.get(code)
+        ctx = {"code": code, "line_speed": line_speed, "processing": processing,
+               "has_limit": self.checked_by(code, {} if parameter is None else {self.limit_name: parameter})}
+        return self.evaluator(result, parameter, ctx)
+
+    def checked_by(self, code: str, limits: Mapping[str, Any] | None = None) -> bool:
+        """True when the limit set of ``code`` with the overrides ``limits`` checks this index."""
+        return code in self.defaults or bool(self.limit_name and limits and self.limit_name in limits)
+
+    def applicable(self, result) -> str | None:
+        """None when ``result``'s model can produce this index, else the reason it cannot."""
+        if "vehicle" in self.needs and is_moving_force_run(result):
+            return MOVING_FORCES_REASON
+        if "lateral" in self.needs:
+            planar = planar_vehicles(result)
+            if planar:
+                return (f"the vehicle models are planar ({', '.join(planar)}: no lateral DOF), so they produce "
+                        "no lateral wheel force or car-body motion")
+        return None
+
+
+def is_moving_force_run(result) -> bool:
+    """True when every vehicle of ``result`` is a set of moving forces (no vehicle DOF)."""
+    vehicles = getattr(result, "vehicles", None) or []
+    return bool(vehicles) and all(len(v.dof_labels) == 0 for v in vehicles)
+
+
+def _lateral(labels) -> bool:
+    return any(str(label).rsplit(".", 1)[-1] in ("Y", "rail_Y") for label in labels)
+
+
+def planar_vehicles(result) -> list[str]:
+    """Names of the vehicles when **every** vehicle of ``result`` is a planar model (no lateral
+    DOF ``*.Y`` and no lateral wheel force in the run), else []. Moving forces count as planar."""
+    vehicles = getattr(result, "vehicles", None) or []
+    if not vehicles or any(_lateral(v.dof_labels) for v in vehicles):
+        return []
+    forces = np.asarray(getattr(result, "forces", np.zeros((0, 0, 4))), dtype=float)
+    if forces.size and np.any(forces[:, :, 2:4] != 0.0):  # a model with lateral forces under other labels
+        return []
+    names = []
+    for v in vehicles:
+        if v.name not in names:
+            names.append(str(v.name))
+    return names
+
+
+# ---------------------------------------------------------------------- where, in words
+def _node_text(result, column: int) -> str:
+    node = int(result.record_nodes[column])
+    x = _record_x(result, column)
+    return f"node {node}" + (f" (x={x:.2f} m)" if math.isfinite(x) else "")
+
+
+def _record_x(result, column: int) -> float:
+    info = (getattr(result, "metadata", None) or {}).get("bridge_info") or {}
+    xs = info.get("record_node_x")
+    try:
+        return float(xs[column])
+    except (TypeError, IndexError, ValueError):
+        return math.nan
+
+
+def wheel_text(result, index, wheel_axis: bool = True) -> str:
+    """'wheelset 3 (vehicle 1) left wheel, t=…, x=…' for a peak at ``index`` (sample, wheelset[,
+    wheel]); numbers count from 1 (docs/conventions.md)."""
+    k, w = index[0], index[1]
+    side = f" {'left' if index[2] == 0 else 'right'} wheel" if wheel_axis and len(index) > 2 else ""
+    x = float(result.wheelset_position[k, w])
+    _, window = wheelset_window(result)
+    return (f"wheelset {w + 1} (vehicle {int(result.wheelset_vehicle[w]) + 1}){side}, t={result.time[k]:.3f} s, "
+            f"x={x:.2f} m; {window}")
+
+
+def _peak(values, what: str):
+    value, idx = nanmax_where(values)
+    if idx is None:
+        raise InputError(f"{what}: no finite value to check")
+    return value, idx
+
+
+def _line_speed(result, line_speed) -> tuple[float, str]:
+    if line_speed is not None:
+        return float(line_speed), f"line speed {3.6 * float(line_speed):g} km/h"
+    return float(result.speed), f"run speed {3.6 * result.speed:g} km/h (no line speed given)"
+
+
+def _deck_needs(err: InputError) -> InputError:
+    """The deck functions' messages name metadata keys; say what the user can do."""
+    text = str(err)
+    if "bridge_info" in text or "record_node" in text:
+        return InputError(f"{text.split(':')[0]}: the result does not describe the deck (its spans, node positions "
+                          f"and frequencies); {DECK_HINT}")
+    return err
+
+
+# ---------------------------------------------------------------------- evaluators
+def _deck_acceleration(result, limit, ctx) -> Evaluation:
+    try:
+        acc = np.abs(deck.deck_acceleration(result))
+        cutoff_all = deck.deck_acceleration_cutoffs(result)
+    except InputError as err:
+        raise _deck_needs(err) from None
+    value, (k, j) = _peak(acc, "deck acceleration")
+    if limit is None:
+        limit = deck.deck_acceleration_limit(result, ctx["code"])
+    column = int(deck.deck_node_columns(result)[j])
+    return Evaluation(value, float(limit), f"{_node_text(result, column)}, t={result.time[k]:.3f} s; low-pass "
+                                           f"{cutoff_all[j]:.3g} Hz (max(30 Hz, 1.5 f1, f3)); track "
+                                           f"{deck.track_type(result)}")
+
+
+def _deck_displacement(result, ratio, ctx) -> Evaluation:
+    try:
+        entries = deck.span_deflections(result)
+    except InputError as err:
+        raise _deck_needs(err) from None
+    known = [e for e in entries if e["span"] >= 0]
+    if not known:  # the value without a limit: the spans are unknown
+        top = max(entries, key=lambda e: e["deflection"])
+        if ctx["has_limit"]:
+            raise InputError("deck_displacement: its limit L/n needs the span lengths, which the result does not "
+                             f"give; {DECK_HINT}")
+        return Evaluation(top["deflection"], math.nan, f"node {top['node']}, t={top['time']:.3f} s")
+    best = None
+    for entry in known:
+        length = entry["length"]
+        limit = length / ratio if ratio is not None else deck.deflection_limit(length, ctx["code"])
+        util = entry["deflection"] / limit
+        if best is None or util > best[0]:
+            best = (util, entry, limit)
+    _, entry, limit = best
+    column = list(result.record_nodes).index(entry["node"])
+    return Evaluation(entry["deflection"], limit,
+                      f"span {entry['span'] + 1} (L={entry['length']:g} m, limit L/{entry['length'] / limit:.0f}), "
+                      f"{_node_text(result, column)}, t={entry['time']:.3f} s", limit_base=entry["length"])
+
+
+def _deck_twist(result, limit, ctx) -> Evaluation:
+    try:
+        twist, starts = deck.deck_twist(result)
+    except InputError as err:
+        raise _deck_needs(err) from None
+    value, (k, j) = _peak(np.abs(twist), "deck twist")
+    speed, speed_text = _line_speed(result, ctx["line_speed"])
+    if limit is None:
+        limit = deck.twist_limit(speed) if ctx["has_limit"] else math.nan
+    return Evaluation(value, float(limit),
+                      f"x={starts[j]:.2f}..{starts[j] + 3.0:.2f} m, t={result.time[k]:.3f} s; {speed_text}")
+
+
+def _dynamic_amplification(result, limit, ctx) -> Evaluation:
+    entries = deck.dynamic_amplification(result)
+    top = max(entries, key=lambda e: e["amplification"])
+    span = f"span {top['span'] + 1}" if top["span"] >= 0 else "whole deck"
+    return Evaluation(top["amplification"], math.nan if limit is None else float(limit),
+                      f"{span}: dynamic {top['dynamic'] * 1e3:.4g} mm / static {top['static'] * 1e3:.4g} mm")
+
+
+def _safety_options(ctx, sliding: bool = False) -> dict:
+    """Keyword options of the safety indices for the processing; ``sliding`` for the indices
+    EN 14363 takes as 2 m means (Y/Q and ΣY)."""
+    if ctx["processing"] != "EN14363":
+        return {}
+    opts = {"lowpass": safety.EN14363_CUTOFF}
+    if sliding:
+        opts["sliding_mean_length"] = safety.EN14363_SLIDING_LENGTH
+    return opts
+
+
+def _derailment(result, limit, ctx) -> Evaluation:
+    values = safety.derailment_factor(result, **_safety_options(ctx, sliding=True))
+    value, idx = _peak(values, "derailment_factor (no wheelset inside the evaluation window)")
+    return Evaluation(value, math.nan if limit is None else float(limit), wheel_text(result, idx))
+
+
+def _unloading(result, limit, ctx) -> Evaluation:
+    values = safety.wheel_unloading(result, **_safety_options(ctx))
+    value, idx = _peak(values, "wheel_unloading (no wheelset inside the evaluation window)")
+    return Evaluation(value, math.nan if limit is None else float(limit), wheel_text(result, idx))
+
+
+def _contact(result, limit, ctx) -> Evaluation:
+    # unfiltered whatever the processing: a lift-off is a lift-off; dP/P = 1 is P = 0
+    value, idx = _peak(safety.wheel_unloading(result), "contact_loss (no wheelset inside the evaluation window)")
+    return Evaluation(value, 1.0, wheel_text(result, idx))
+
+
+def _lateral_force(result, alpha, ctx) -> Evaluation:
+    opts = _safety_options(ctx, sliding=True)
+    alpha = 1.0 if alpha is None else float(alpha)
+    util = safety.prudhomme_utilisation(result, alpha=alpha, **opts)
+    _, idx = _peak(util, "wheelset_lateral_force (no wheelset inside the evaluation window)")
+    h = safety.wheelset_lateral_force(result, **opts)
+    base = float(safety.wheelset_lateral_limit(result, 1.0)[idx[1]])
+    return Evaluation(abs(float(h[idx])), alpha * base, wheel_text(result, idx, wheel_axis=False) + f"; alpha={alpha:g}",
+                      limit_base=base)
+
+
+def _prudhomme_utilisation(result, limit, ctx) -> Evaluation:
+    util = safety.prudhomme_utilisation(result, **_safety_options(ctx, sliding=True))
+    value, idx = _peak(util, "prudhomme_utilisation (no wheelset inside the evaluation window)")
+    return Evaluation(value, math.nan, wheel_text(result, idx, wheel_axis=False) + "; alpha=1")
+
+
+def _vehicle_peak(result, per_vehicle: list) -> tuple[float, str]:
+    """Largest |value| over vehicles and floor points of per-vehicle arrays ((n_samples, k) or (k,))."""
+    best, where = -math.inf, ""
+    for v, arr in enumerate(per_vehicle):
+        if arr is None:
+            continue
+        a = np.abs(arr)
+        value, idx = nanmax_where(a)
+        if idx is None or not value > best:
+            continue
+        best = value
+        vh = result.vehicles[v]
+        point = idx[-1]
+        xy = vh.floor_points[point] if vh.floor_points is not None else (math.nan, math.nan)
+        when = f", t={result.time[idx[0]]:.3f} s" if a.ndim == 2 else ""
+        where = f"vehicle {v + 1} ({vh.name}), floor point {point + 1} (x={xy[0]:g}, y={xy[1]:g} m){when}"
+    if best == -math.inf:
+        raise InputError(f"no vehicle has floor accelerations; {FLOOR_POINTS_HINT}")
+    return best, where
+
+
+def _comfort(name, direction, func) -> Callable:
+    def run(result, limit, ctx) -> Evaluation:
+        value, where = _vehicle_peak(result, func(result, direction))
+        if name == "car_body_acceleration_vertical":
+            where += f"; EN 1990 level: {comfort.en1990_comfort_level(value)}"
+        elif name.startswith("sperling"):
+            where += f"; grade {comfort.sperling_grade(value)}"
+        return Evaluation(value, math.nan if limit is None else float(limit), where)
+    return run
+
+
+# ---------------------------------------------------------------------- the registry
+_VEH = frozenset({"vehicle"})
+_LAT = frozenset({"vehicle", "lateral"})
+
+INDICES: tuple[Index, ...] = (
+    Index("deck_acceleration", "peak deck vertical acceleration", "m/s2", "deck nodes, at the track centre",
+          {"EN": "EN 1990 A2.4.4.2.1 (3.5 ballasted / 5 direct fastened), filtered to max(30 Hz, 1.5 f1, f3)",
+           "TB10621": "TB 10621-2014 (0.35 g ballasted / 0.50 g ballastless), filtered to max(30 Hz, 1.5 f1, f3)"},
+          {"EN": None, "TB10621": None}, _deck_acceleration, limit_name="deck_acceleration", limit_unit="m/s2",
+          limit_meaning="limit [m/s2]"),
+    Index("deck_displacement", "peak deck deflection", "m", "deck nodes, per span",
+          {"EN": "EN 1990 A2.4.4.2.3 L/600 (defined under LM71; here the real train, dynamic)",
+           "TB10621": "TB 10621-2014 L/1600-L/1900 (defined statically; here dynamic)"},
+          {"EN": deck.EN_DEFLECTION_RATIO, "TB10621": None}, _deck_displacement, limit_name="deck_deflection_ratio",
+          limit_meaning="n of the limit L/n", aliases=("deck_deflection",), display=("mm", 1e3)),
+    Index("deck_twist", "deck twist over 3 m", "m", "deck nodes, over a 3 m base",
+          {"EN": "EN 1990 A2.4.4.2.2 (defined under LM71; here the real train, dynamic)"},
+          {"EN": None}, _deck_twist, limit_name="deck_twist", limit_unit="m", limit_meaning="limit [m per 3 m]",
+          display=("mm", 1e3)),
+    Index("dynamic_amplification", "dynamic amplification", "-", "deck nodes, per span",
+          {"EN": "EN 1991-2 6.4.6.5 (max dynamic / max static deflection)"}, {}, _dynamic_amplification,
+          limit_name="dynamic_amplification", limit_meaning="limit, e.g. EN 1991-2 Phi_2"),
+    Index("derailment_factor", "derailment factor Q/P = Y/Q", "-", "wheels, on the bridge",
+          {"EN": "EN 14363 Y/Q (R >= 250 m); unfiltered", "TB10621": "TB 10621-2014 Q/P; unfiltered"},
+          {"EN": 0.8, "TB10621": 0.8}, _derailment, limit_name="derailment_factor", needs=_LAT),
+    Index("wheel_unloading", "wheel unloading dP/P", "-", "wheels, on the bridge",
+          {"EN": "EN 14363 dQ/Q0; unfiltered", "TB10621": "TB 10621-2014 dP/P; unfiltered"},
+          {"EN": 0.6, "TB10621": 0.6}, _unloading, limit_name="wheel_unloading", needs=_VEH),
+    Index("wheelset_lateral_force", "wheelset lateral force H", "N", "wheelsets, on the bridge",
+          {"EN": "Prud'homme / EN 14363 (SumY)lim = alpha (10 kN + P0/3); unfiltered",
+           "TB10621": "TB 10621-2014 (Prud'homme 10 kN + P0/3); unfiltered"},
+          {"EN": 1.0, "TB10621": 1.0}, _lateral_force, limit_name="prudhomme_alpha",
+          limit_meaning="alpha of alpha (10 kN + P0/3)", needs=_LAT),
+    Index("contact_loss", "wheel unloading at contact loss dP/P", "-", "wheels, on the bridge",
+          {"EN": "wheel load P > 0 (dP/P < 1); unfiltered always"}, {"EN": 1.0, "TB10621": 1.0}, _contact,
+          needs=_VEH, strict=True),
+    Index("car_body_acceleration_vertical", "car-body vertical acceleration", "m/s2", "car-body floor points",
+          {"EN": "EN 1990 A2.4.4.3 b_v (1.0 very good / 1.3 good / 2.0 acceptable)",
+           "TB10621": "TB 10621-2014 car-body vertical 1.3 m/s2"}, {"EN": 1.0, "TB10621": 1.3},
+          _comfort("car_body_acceleration_vertical", "vertical", comfort.car_body_acceleration),
+          limit_name="car_body_acceleration_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_VEH),
+    Index("car_body_acceleration_lateral", "car-body lateral acceleration", "m/s2", "car-body floor points",
+          {"TB10621": "TB 10621-2014 car-body lateral 1.0 m/s2"}, {"TB10621": 1.0},
+          _comfort("car_body_acceleration_lateral", "lateral", comfort.car_body_acceleration),
+          limit_name="car_body_acceleration_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_LAT),
+    Index("sperling_vertical", "Sperling index Wz, vertical", "-", "car-body floor points",
+          {"TB10621": "GB 5599-85 Sperling (2.5 excellent / 2.75 good / 3.0 acceptable)"}, {"TB10621": 2.75},
+          _comfort("sperling_vertical", "vertical", comfort.sperling), limit_name="sperling_vertical", needs=_VEH),
+    Index("sperling_lateral", "Sperling index Wz, lateral", "-", "car-body floor points",
+          {"TB10621": "GB 5599-85 Sperling (2.5 excellent / 2.75 good / 3.0 acceptable)"}, {"TB10621": 2.75},
+          _comfort("sperling_lateral", "lateral", comfort.sperling), limit_name="sperling_lateral", needs=_LAT),
+    Index("iso2631_vertical", "ISO 2631-1 Wk weighted rms, vertical", "m/s2", "car-body floor points",
+          {"EN": "ISO 2631-1 Wk weighted rms"}, {}, _comfort("iso2631_vertical", "vertical", comfort.iso2631_rms),
+          limit_name="iso2631_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_VEH),
+    Index("iso2631_lateral", "ISO 2631-1 Wd weighted rms, lateral", "m/s2", "car-body floor points",
+          {"EN": "ISO 2631-1 Wd weighted rms"}, {}, _comfort("iso2631_lateral", "lateral", comfort.iso2631_rms),
+          limit_name="iso2631_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_LAT),
+    Index("prudhomme_utilisation", "Prud'homme utilisation |H| / (10 kN + P0/3)", "-", "wheelsets, on the bridge",
+          {"EN": "|H| / (alpha (10 kN + P0/3)), alpha = 1; reported, checked as wheelset_lateral_force"}, {},
+          _prudhomme_utilisation, needs=_LAT),
+)
+
+#: name -> Index, the aliases included.
+BY_NAME: dict[str, Index] = {i.name: i for i in INDICES}
+BY_NAME.update({alias: i for i in INDICES for alias in i.aliases})
+#: limit name -> Index.
+BY_LIMIT: dict[str, Index] = {i.limit_name: i for i in INDICES if i.limit_name}
+
+
+def index(name: str) -> Index:
+    """The index called ``name`` (or one of its former names)."""
+    try:
+        return BY_NAME[name]
+    except KeyError:
+        raise InputError(f"unknown index {name!r}; expected one of {[i.name for i in INDICES]}") from None
+
+
+def parse_limit(name: str, value) -> float:
+    """A limit override given as a number (SI) or a string with a unit like the scenario takes
+    (``"3.5 m/s2"``, ``"1.5 mm"``, ``"600"``), checked to be positive; InputError naming the
+    limit, the expected unit and the valid names."""
+    idx = BY_LIMIT.get(name)
+    if idx is None:
+        raise InputError(f"checks limits: unknown limit {name!r}; valid names are {sorted(BY_LIMIT)}")
+    if isinstance(value, str):
+        from trainbridge.scenario.units import ACCELERATION, DIMENSIONLESS, LENGTH, parse_quantity
+
+        import re
+
+        dimension = {"m/s2": ACCELERATION, "m": LENGTH}.get(idx.limit_unit, DIMENSIONLESS)
+        text = re.sub(r"([A-Za-z])([23])\b", r"\1^\2", value.strip())  # m/s2 -> m/s^2, as people write it
+        try:
+            value = parse_quantity(text, dimension)
+        except ValueError as err:
+            raise InputError(f"checks limits: {name}: {err} ({idx.limit_meaning})") from None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+        raise InputError(f"checks limits: {name}: expected a positive number ({idx.limit_meaning}), got {value!r}")
+    return float(value)
+
+
+__all__ = ["BY_LIMIT", "BY_NAME", "CODES", "DECK_HINT", "Evaluation", "FLOOR_POINTS_HINT", "INDICES", "Index",
+           "MOVING_FORCES_REASON", "index", "is_moving_force_run", "parse_limit", "planar_vehicles", "wheel_text"]
