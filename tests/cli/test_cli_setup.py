@@ -90,3 +90,26 @@ def test_list_of_one_part_and_a_bad_part(capsys):
         main(["list", "locomotives"])
     assert exit_info.value.code == 2
     assert "'locomotives': expected trains, vehicles or spectra" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------------- README
+def test_readme_lists_the_library_trains():
+    """The trains the README lists are exactly library.train_names() (it listed China Star and
+    Pioneer, which are single vehicles, not trains)."""
+    import re
+
+    from trainbridge import library
+
+    text = (ROOT / "README.md").read_text()
+    block = text[text.index("Library trains:"):text.index("The library also has")]
+    assert sorted(re.findall(r"`([a-z0-9_]+)`", block)) == sorted(library.train_names())
+    vehicles = text[text.index("The library also has"):]
+    vehicles = vehicles[:vehicles.index("\n\n")]
+    assert set(re.findall(r"`([a-z0-9_]+)`", vehicles)) <= set(library.vehicle_names())
+
+
+def test_readme_starts_with_the_one_prerequisite():
+    """The README's first command works on a minimal Debian 12, which has no make."""
+    text = (ROOT / "README.md").read_text()
+    first = text[text.index("```bash\n") + 8:].splitlines()[0]
+    assert first.startswith("apt-get update && apt-get install -y make")
