@@ -104,7 +104,7 @@ def test_readme_lists_the_library_trains():
     block = text[text.index("Library trains:"):text.index("The library also has")]
     assert sorted(re.findall(r"`([a-z0-9_]+)`", block)) == sorted(library.train_names())
     vehicles = text[text.index("The library also has"):]
-    vehicles = vehicles[:vehicles.index("\n\n")]
+    vehicles = vehicles[:vehicles.index("\n- ")]  # to the next item of the list
     assert set(re.findall(r"`([a-z0-9_]+)`", vehicles)) <= set(library.vehicle_names())
 
 
