@@ -241,11 +241,11 @@ def test_check_exit_codes_follow_the_limits(tmp_path, capsys):
     rows = {r["name"]: r for r in report["rows"]}
     r = Result.load(results)
     deck = r.metadata["bridge_info"]["deck_nodes"]
-    assert rows["deck_deflection"]["value"] == pytest.approx(-r.node_displacement[:, deck, 2].min(), rel=1e-12)
-    assert rows["deck_deflection"]["limit"] == pytest.approx(25.0 / 600)
+    assert rows["deck_displacement"]["value"] == pytest.approx(-r.node_displacement[:, deck, 2].min(), rel=1e-12)
+    assert rows["deck_displacement"]["limit"] == pytest.approx(25.0 / 600)
     assert main(["check", str(results), "--limit", "deck_deflection_ratio=30000"]) == 1  # L/30000 = 0.83 mm
     table = capsys.readouterr().out
-    assert "deck_deflection" in table and "FAIL" in table
+    assert "deck_displacement" in table and "FAIL" in table
 
 
 def test_plot_writes_figures_of_a_run_and_of_a_sweep(tmp_path, capsys):

@@ -15,8 +15,9 @@ from trainbridge.sweep.manifest import MANIFEST
 def check_sweep(path: Path, code=None, limits=None):
     """Check the envelope of a sweep directory (or an envelope file) against the limits.
 
-    ``code`` and ``limits`` (the names of :data:`trainbridge.indices.LIMIT_NAMES`, as for one
-    result) other than the sweep's own rebuild the envelope from the case files."""
+    ``code`` and ``limits`` (the names of :data:`trainbridge.indices.LIMIT_NAMES`, numbers in SI
+    or strings with a unit, as for one result) other than the sweep's own rebuild the envelope
+    from the peaks the manifest holds."""
     path = Path(path)
     envelope = load_envelope(path)
     if limits or (code is not None and code != envelope.attrs.get("code")):
@@ -36,20 +37,23 @@ def check_sweep(path: Path, code=None, limits=None):
 
 
 def check_envelope(envelope):
-    """A CheckReport of a sweep envelope: each index's maximum over the speeds up to the maximum
-    design speed 1.2 x line speed (EN 1991-2 6.4.6.2(1)) when the line speed is known (a sweep
-    that stops short of it leaves the checks unevaluated), else over all the speeds."""
+    """A CheckReport of a sweep envelope: each index's governing case over the speeds up to the
+    maximum design speed 1.2 x line speed (EN 1991-2 6.4.6.2(1)) when the line speed is known (a
+    sweep that stops short of it leaves the checks unevaluated), else over all the speeds.
+
+    The rows are those of :func:`trainbridge.indices.check_result` on the cases, made by the
+    same index registry: the same names, quantities, units and pass rules; the governing speed is
+    the one of the largest utilisation value/limit, with each case's own limit where it differs
+    between cases (``<name>_limit``: the governing span's L/n, the governing wheelset's
+    Prud'homme limit, the twist class of the run speed)."""
     import numpy as np
 
     from trainbridge.indices import CheckReport
-    from trainbridge.indices.checks import MOVING_FORCES_REASON, _row
-    from trainbridge.indices.sweep import VEHICLE_PEAKS
+    from trainbridge.indices.checks import row_of
+    from trainbridge.indices.registry import FLOOR_POINTS_HINT, INDICES, MOVING_FORCES_REASON, Evaluation
 
-    names = [str(v) for v in envelope.data_vars]
     not_applicable = {}
-    if int(envelope.attrs.get("moving_forces", 0)):
-        not_applicable = {n: MOVING_FORCES_REASON for n in names if n in VEHICLE_PEAKS}
-        names = [n for n in names if n not in VEHICLE_PEAKS]
+    moving_forces = bool(int(envelope.attrs.get("moving_forces", 0)))
     speeds = np.asarray(envelope["speed"].values, dtype=float)
     keep = np.ones(len(speeds), dtype=bool)
     span_text = "all speeds"
@@ -69,34 +73,49 @@ def check_envelope(envelope):
         labels = [str(x) for x in np.atleast_1d(envelope.attrs.get(key, [])) if str(x)]
         if labels:
             skipped[key] = (f"{len(labels)} case(s) {what}: {', '.join(labels[:8])}" + (" ..." if len(labels) > 8 else ""))
-    for name in names:
+    for idx in INDICES:
+        name = idx.name
+        if name not in envelope.data_vars:
+            continue
         var = envelope[name]
         limit = float(var.attrs.get("limit", math.nan))
-        values = np.asarray(var.values, dtype=float)[keep]
         checked = var.attrs.get("checked")
         if checked is None:  # an envelope written before the attribute: the variables with a limit
-            checked = np.isfinite(limit)
-        if int(checked) and not np.isfinite(values).any():
-            skipped[name] = "no case of the sweep gives it (e.g. no floor points, moving forces or no deck records)"
+            checked = np.isfinite(limit) and name != "prudhomme_utilisation"
+        if not int(checked):
             continue
-        if int(checked) and not np.isfinite(limit):
+        if str(var.attrs.get("status", "")) == "not applicable":
+            not_applicable[name] = str(var.attrs.get("not_applicable", "the model cannot produce it"))
+            continue
+        if moving_forces and "vehicle" in idx.needs:
+            not_applicable[name] = MOVING_FORCES_REASON
+            continue
+        values = np.asarray(var.values, dtype=float)[keep]
+        if f"{name}_limit" in envelope.data_vars:
+            limits = np.asarray(envelope[f"{name}_limit"].values, dtype=float)[keep]
+        else:
+            limits = np.full(values.shape, limit)
+        if not np.isfinite(values).any():
+            hint = f"; {FLOOR_POINTS_HINT}" if idx.evaluated_on == "car-body floor points" else ""
+            skipped[name] = f"no case of the sweep gives it (no deck records, floor points or static pass){hint}"
+            continue
+        usable = np.isfinite(values) & np.isfinite(limits)
+        if not usable.any():
             skipped[name] = {"deck_twist": "its limit depends on the line speed (EN 1990 A2.4.4.2.2): give "
                                            "[checks] line_speed_kmh in the scenario",
-                             "deck_displacement": "its limit L/n needs the spans, which the results lack"}.get(
+                             "deck_displacement": "its limit L/n needs the span lengths, which the results lack"}.get(
                 name, "its limit cannot be computed from the results")
             continue
-        if not np.isfinite(limit) or not np.isfinite(values).any():
-            continue
-        k = int(np.nanargmax(values))
-        value = float(values[k])
-        used[name] = limit
+        with np.errstate(divide="ignore", invalid="ignore"):
+            utilisation = np.where(usable, values / limits, -np.inf)
+        k = int(np.argmax(utilisation))
         governing = var.attrs.get("governing_train")
         where = f"at {speeds[keep][k] * 3.6:g} km/h ({span_text})"
         if governing is not None and len(np.atleast_1d(governing)) == len(speeds):
             where += f", train {np.atleast_1d(governing)[keep][k]}"
-        # In the envelope contact_loss is the 0/1 flag with limit 0, so "<=" holds for every row.
-        rows.append(_row(name, name.replace("_", " "), value, limit, str(var.attrs.get("unit", "")),
-                         str(var.attrs.get("standard", "")), where))
+        used[idx.limit_name or name] = float(limits[k])
+        rows.append(row_of(idx, Evaluation(float(values[k]), float(limits[k]), where),
+                           str(var.attrs.get("standard", "")) or idx.standard(str(envelope.attrs.get("code", "EN")))))
     return CheckReport(rows=rows, code=str(envelope.attrs.get("code", "EN")), limits=used, skipped=skipped,
                        not_applicable=not_applicable)
 
