@@ -10,25 +10,42 @@ Results files
 -------------
 :meth:`Result.save` picks the format by the suffix:
 
-- ``.nc``, ``.nc4``, ``.h5``: a self-describing, labelled :class:`xarray.Dataset`
-  (:meth:`Result.to_dataset`) written as NetCDF4/HDF5 through xarray's ``h5netcdf`` engine. Any
-  NetCDF4 or HDF5 reader sees the dimensions, coordinates, units and long names; the metadata is
-  JSON in the attribute ``metadata``, the scenario text in ``scenario``.
+- ``.nc``, ``.nc4``, ``.h5``: a self-describing, labelled NetCDF4/HDF5 file, the layout of
+  :meth:`Result.to_dataset` (written with h5py in NetCDF4's conventions, :mod:`trainbridge._netcdf`,
+  at about the cost of copying the arrays; read with xarray's ``h5netcdf`` engine). Any NetCDF4 or
+  HDF5 reader sees the dimensions, coordinates, units and long names; the metadata is JSON in the
+  attribute ``metadata``, the scenario text in ``scenario``.
 - ``.npz``: NumPy's zip of arrays with a JSON header (no labels, no extra dependency).
 
-Both keep every array bit for bit (dtype and shape). Every file is written atomically: under a
-hidden temporary name in the same directory (``.<name>.<pid>.<random>.partial``, which matches no
-results suffix), flushed to disk with ``fsync`` and renamed over the final name, so a crash never
-leaves a half-written file under the final name and an older file there stays intact until the
-new one is complete. :meth:`Result.load` recognises the format from the file's first bytes (the
-HDF5 or zip signature), not from its name, and turns a truncated, corrupt or foreign file into an
-:class:`~trainbridge.errors.InputError` that names the file.
+Both keep every array bit for bit (dtype and shape) at the default ``precision="float64"``. Every
+file is written atomically: under a hidden temporary name in the same directory
+(``.<name>.<pid>.<random>.partial``, which matches no results suffix), flushed to disk with
+``fsync`` and renamed over the final name, so a crash never leaves a half-written file under the
+final name and an older file there stays intact until the new one is complete. :meth:`Result.load`
+recognises the format from the file's first bytes (the HDF5 or zip signature), not from its name,
+and turns a truncated, corrupt or foreign file into an :class:`~trainbridge.errors.InputError` that
+names the file.
 
-Compression: NetCDF variables of 4 KiB or more are stored with the shuffle filter, zlib level 1
-and a Fletcher-32 checksum per chunk (HDF5 then reports a damaged chunk on reading instead of
-returning wrong numbers): files of 0.4-0.7 of the raw size for about 2-3x the write time of an
-uncompressed file (still about a second for a 56 MB run); level 1 gets nearly all of zlib's gain.
-``compress=False`` writes uncompressed. See :data:`COMPRESSION` for the measurement.
+What a file holds (:meth:`Result.save` options, also the scenario's ``[output]`` keys)
+--------------------------------------------------------------------------------------
+- ``channels``: the history groups of :data:`HISTORY_GROUPS` to keep (default all): ``"deck"``
+  (the record nodes' displacement, acceleration and quasi-static displacement: the deck checks),
+  ``"wheel_forces"`` (running safety), ``"contact"`` (deck motion and rail excitation under every
+  wheelset), ``"vehicles"`` (DOF histories and car-body floor accelerations: comfort),
+  ``"iteration"`` (residuals and relaxation factors per pass). Always kept: the time, the speed
+  and step, the wheelset positions, the static wheel forces, the record node ids, the vehicles'
+  names, DOF labels and floor points, the iteration's scalars and the metadata. A file with fewer
+  groups loads as a :class:`Result` whose missing arrays are None and whose ``omitted_histories``
+  names the groups; a check that needs one is not evaluated ("the results file holds no ...").
+- ``precision="float32"``: the history groups stored as float32 (half the bytes; 7 significant
+  digits, far finer than the model's accuracy); the axes, static forces and metadata stay
+  float64. The file says so (attribute ``precision``); :meth:`Result.load` gives float64 arrays
+  back (holding the float32 values) and ``Result.history_precision`` is then ``"float32"``.
+- ``compress=True``: NetCDF variables of 4 KiB or more stored with the shuffle filter, zlib level
+  1 and a Fletcher-32 checksum per chunk (HDF5 then reports a damaged chunk on reading instead of
+  returning wrong numbers): 0.4-0.7 of the raw size for several times the write time
+  (:data:`COMPRESSION`); ``.npz`` deflated. Off by default: an uncompressed file costs about what
+  copying its arrays in memory costs (bench/README.md "Writing results").
 """
 
 from __future__ import annotations
@@ -56,7 +73,22 @@ RESULT_SUFFIXES = NETCDF_SUFFIXES + (".npz",)
 FORMAT_NAME = "trainbridge.Result"
 FORMAT_VERSION = 2  # 1: the npz files before the labelled layout (still read)
 
-#: Encoding of the larger NetCDF variables (``compress=True``, the default). Measured on a typical
+#: The history groups a results file may hold (``channels``), with what each holds.
+HISTORY_GROUPS = {
+    "deck": "displacement, acceleration and quasi-static displacement of the record nodes (the deck checks)",
+    "wheel_forces": "wheel-rail forces of every wheelset (running safety)",
+    "contact": "deck motion and rail excitation under every wheelset",
+    "vehicles": "DOF histories u, v, a and car-body floor accelerations of every vehicle (comfort)",
+    "iteration": "residuals and relaxation factors per pass of the coupling iteration",
+}
+#: Result attributes of the groups held by the Result itself (the vehicles' arrays are per vehicle).
+_GROUP_ARRAYS = {"deck": ("node_displacement", "node_acceleration", "static_node_displacement"),
+                 "wheel_forces": ("forces",), "contact": ("deck_motion", "rail_excitation")}
+_VEHICLE_HISTORIES = ("u", "v", "a", "floor_accelerations")
+#: Storage precisions of the history groups.
+PRECISIONS = ("float64", "float32")
+
+#: Encoding of the larger NetCDF variables (``compress=True``; off by default). Measured on a typical
 #: run (24 m girder, 8-car ICE3 train at 250 km/h, 17 record nodes, 2 floor points per car, 56 MB
 #: of float64 histories; the simulation itself took 1.1 s): with a German low-disturbance track
 #: the file is 0.70 of the raw size (smooth track: 0.39) and takes 1.0 s to write against 0.34 s
@@ -161,27 +193,77 @@ class Result:
     iteration: IterationRecord | None = None
     metadata: dict[str, Any] = field(default_factory=dict)
     static_node_displacement: np.ndarray | None = None  # (n_samples, n_record, 6), quasi-static pass
+    #: history groups (HISTORY_GROUPS) the results file this Result was read from did not hold
+    omitted_histories: tuple[str, ...] = ()
+    #: precision the histories were stored at ("float32": loaded as float64, holding float32 values)
+    history_precision: str = "float64"
 
     # ------------------------------------------------------------------ views
     @property
     def n_wheelsets(self) -> int:
-        return int(self.forces.shape[1])
+        if self.forces is not None:
+            return int(self.forces.shape[1])
+        return int(np.size(self.wheelset_vehicle))
+
+    @property
+    def history_groups(self) -> tuple[str, ...]:
+        """The history groups this Result holds (all of :data:`HISTORY_GROUPS` but the omitted)."""
+        return tuple(g for g in HISTORY_GROUPS if g not in self.omitted_histories)
+
+    def missing_history(self, group: str) -> str | None:
+        """None when the Result holds the history group ``group``, else why not (for a check's
+        "not evaluated" reason): the results file it was read from did not keep the group."""
+        _groups([group])
+        if group not in self.omitted_histories:
+            return None
+        kept = ", ".join(self.history_groups) or "none"
+        return (f"the results file holds no {group} histories (written with channels = [{kept}]; "
+                f"write {group!r} too to evaluate this)")
+
+    def require_history(self, group: str, what: str) -> None:
+        """InputError ``"<what>: not evaluated: the results file holds no <group> ..."`` when the
+        Result lacks the history group ``group``."""
+        reason = self.missing_history(group)
+        if reason is not None:
+            raise InputError(f"{what}: not evaluated: {reason}")
 
     def force(self, channel: str) -> np.ndarray:
         """One wheel-force channel for every wheelset, (n_samples, n_wheelsets)."""
+        self.require_history("wheel_forces", f"wheel force {channel}")
         return self.forces[:, :, _index(channel, FORCE_CHANNELS)]
 
     def deck(self, channel: str) -> np.ndarray:
         """One deck-motion channel under every wheelset, (n_samples, n_wheelsets)."""
+        self.require_history("contact", f"deck motion {channel}")
         return self.deck_motion[:, :, _index(channel, DECK_CHANNELS)]
 
     @property
     def dynamic_forces(self) -> np.ndarray:
         """Wheel forces minus their static values."""
+        self.require_history("wheel_forces", "dynamic wheel forces")
         return self.forces - self.static_forces[None, :, :]
 
+    def to_dataframe(self, group: str = "deck"):
+        """One history group as a long :class:`pandas.DataFrame`, one row per sample and label.
+
+        ``"deck"`` (default): index (time, node, component), columns ``node_displacement``,
+        ``node_acceleration`` and, when computed, ``static_node_displacement``;
+        ``"wheel_forces"``: index (time, wheelset, wheel_force), column ``forces``;
+        ``"contact"``: index (time, wheelset, deck_channel), columns ``deck_motion``,
+        ``rail_excitation``. (``to_dataset().to_dataframe()`` would form the product of every
+        dimension of the run, and none at all when one is empty, as the DOFs of moving forces.)
+        """
+        if group not in _GROUP_ARRAYS:
+            raise InputError(f"to_dataframe: group {group!r}; expected one of {', '.join(_GROUP_ARRAYS)} "
+                             f"(the vehicles' histories: Result.to_dataset(), variables vehicle_<k>_*)")
+        self.require_history(group, "to_dataframe")
+        names = [n for n in _GROUP_ARRAYS[group] if getattr(self, n) is not None]
+        if not names:
+            raise InputError(f"to_dataframe: the result has no {group} histories (no record nodes)")
+        return self.to_dataset(channels=[group])[names].to_dataframe()
+
     # ------------------------------------------------------------------ labelled form
-    def to_dataset(self):
+    def to_dataset(self, *, channels=None, precision: str = "float64"):
         """The result as a self-describing, labelled :class:`xarray.Dataset`.
 
         Dimensions: ``time``; ``wheelset`` (with coordinate ``wheelset_vehicle``); ``wheel_force``
@@ -194,9 +276,29 @@ class Result:
         along a channel dimension carry ``units_by_<dim>`` (one unit per label) instead of ``units``.
         Dataset attributes: ``format``, ``format_version``, ``trainbridge_version``, ``metadata``
         (JSON), ``iteration`` (JSON of the iteration record's scalars) and, when
-        ``metadata["scenario"]`` is a string, ``scenario`` (the scenario text).
+        ``metadata["scenario"]`` is a string, ``scenario`` (the scenario text); ``history_groups``
+        and ``omitted_histories`` (the groups kept and left out) and ``precision``.
+
+        ``channels``: the history groups to keep (:data:`HISTORY_GROUPS`; None: all the Result
+        holds); ``precision``: ``"float64"`` or ``"float32"`` for the history groups (module
+        docstring).
         """
         import xarray as xr
+
+        coords, variables, attrs = self._labelled(channels, precision)
+        try:
+            return xr.Dataset(variables, coords=coords, attrs=attrs)
+        except ValueError as err:  # arrays whose shapes disagree with each other or with record_nodes
+            raise InputError(f"result: inconsistent array shapes ({err})") from None
+
+    def _labelled(self, channels=None, precision: str = "float64"):
+        """The labelled layout of :meth:`to_dataset` as plain (coords, variables, attrs) dicts of
+        ``name -> (dims, values, attrs)`` (the NetCDF writer takes them without xarray)."""
+        groups = _groups(channels)
+        kept = [g for g in groups if g not in self.omitted_histories]
+        if precision not in PRECISIONS:
+            raise InputError(f"precision: expected one of {', '.join(PRECISIONS)}, got {precision!r}")
+        cast = _caster(precision)
 
         n_vehicles = len(self.vehicles)
         coords: dict[str, Any] = {
@@ -227,21 +329,27 @@ class Result:
                                   {"units": "m", "long_name": "track abscissa of each wheelset"}),
             "static_forces": (("wheelset", "wheel_force"), self.static_forces,
                               {"units": "N", "long_name": "static wheel-rail forces"}),
-            "forces": (("time", "wheelset", "wheel_force"), self.forces,
-                       {"units": "N", "long_name": "wheel-rail forces, the wheel on the rail (P + down, H + left)"}),
-            "deck_motion": (("time", "wheelset", "deck_channel"), self.deck_motion,
-                            {"units_by_deck_channel": deck_units, "long_name": "deck motion under each wheelset"}),
-            "rail_excitation": (("time", "wheelset", "deck_channel"), self.rail_excitation,
-                                {"units_by_deck_channel": deck_units,
-                                 "long_name": "rail excitation under each wheelset (deck motion + irregularity)"}),
         }
+        if "wheel_forces" in kept:
+            variables["forces"] = (
+                ("time", "wheelset", "wheel_force"), cast(self.forces, "forces"),
+                {"units": "N", "long_name": "wheel-rail forces, the wheel on the rail (P + down, H + left)"})
+        if "contact" in kept:
+            variables["deck_motion"] = (("time", "wheelset", "deck_channel"), cast(self.deck_motion, "deck_motion"),
+                                        {"units_by_deck_channel": deck_units,
+                                         "long_name": "deck motion under each wheelset"})
+            variables["rail_excitation"] = (
+                ("time", "wheelset", "deck_channel"), cast(self.rail_excitation, "rail_excitation"),
+                {"units_by_deck_channel": deck_units,
+                 "long_name": "rail excitation under each wheelset (deck motion + irregularity)"})
         node_arrays = (("node_displacement", 0, "displacement of the record nodes"),
                        ("node_acceleration", 2, "acceleration of the record nodes"),
                        ("static_node_displacement", 0,
                         "displacement of the record nodes under the wheel loads applied statically"))
         for name, order, long_name in node_arrays:
-            value = getattr(self, name)
+            value = getattr(self, name) if "deck" in kept else None
             if value is not None:
+                value = cast(value, name)
                 units = [_unit(base, order) for base in ("m", "m", "m", "rad", "rad", "rad")]
                 variables[name] = (("time", "node", "component"), value,
                                    {"units_by_component": units, "long_name": long_name})
@@ -251,23 +359,26 @@ class Result:
                                {"long_name": f"DOF label of vehicle {k} ({vh.name})"})
             dof_base = ["rad" if label.rsplit(".", 1)[-1] in ("U", "V", "W") else "m" for label in vh.dof_labels]
             for key, order, what in (("u", 0, "displacement"), ("v", 1, "velocity"), ("a", 2, "acceleration")):
-                value = getattr(vh, key)
+                value = getattr(vh, key) if "vehicles" in kept else None
                 if value is not None:
                     variables[f"vehicle_{k}_{key}"] = (
-                        ("time", dof_dim), value,
+                        ("time", dof_dim), cast(value, f"vehicle {k} {key}"),
                         {"units_by_" + dof_dim: [_unit(b, order) for b in dof_base],
                          "long_name": f"DOF {what} of vehicle {k} ({vh.name}) from static equilibrium"})
             if vh.floor_points is not None:
                 variables[f"vehicle_{k}_floor_points"] = (
                     (floor_dim, "floor_coordinate"), vh.floor_points,
                     {"units": "m", "long_name": f"car-body floor points of vehicle {k} from its car-body CG"})
-            if vh.floor_accelerations is not None:
+            if vh.floor_accelerations is not None and "vehicles" in kept:
                 variables[f"vehicle_{k}_floor_acceleration"] = (
-                    ("time", floor_dim, "floor_direction"), vh.floor_accelerations,
+                    ("time", floor_dim, "floor_direction"), cast(vh.floor_accelerations, f"vehicle {k} floor accelerations"),
                     {"units": "m/s2", "long_name": f"car-body floor accelerations of vehicle {k} ({vh.name})"})
         attrs: dict[str, Any] = {"format": FORMAT_NAME, "format_version": FORMAT_VERSION,
                                  "trainbridge_version": _package_version(),
-                                 "title": _title(self)}
+                                 "title": _title(self), "history_groups": kept,
+                                 "omitted_histories": [g for g in HISTORY_GROUPS if g not in kept],
+                                 "precision": "float32" if "float32" in (precision, self.history_precision)
+                                 else "float64"}
         metadata = dict(self.metadata)
         if isinstance(metadata.get("scenario"), str):
             attrs["scenario"] = metadata.pop("scenario")
@@ -275,6 +386,7 @@ class Result:
         if self.iteration is not None:
             it = self.iteration.as_dict()
             attrs["iteration"] = _to_json({k: v for k, v in it.items() if k not in _ITERATION_LISTS}, "iteration")
+        if self.iteration is not None and "iteration" in kept:
             variables["iteration_force_residual"] = (
                 ("iteration_pass",), np.asarray(it["force_residual"], dtype=np.float64),
                 {"units": "1", "long_name": "relative change of the dynamic wheel forces per ISI pass"})
@@ -286,10 +398,9 @@ class Result:
                 {"units": "1", "long_name": "relaxation factor (IQN-ILS: step norm ratio) after each pass"})
             coords["iteration_pass"] = ("iteration_pass", np.arange(1, len(it["force_residual"]) + 1),
                                         {"long_name": "ISI pass number"})
-        try:
-            return xr.Dataset(variables, coords=coords, attrs=attrs)
-        except ValueError as err:  # arrays whose shapes disagree with each other or with record_nodes
-            raise InputError(f"result: inconsistent array shapes ({err})") from None
+        # arrays a Result made by hand may lack (e.g. no deck motion) are left out, as absent groups
+        variables = {name: v for name, v in variables.items() if v[1] is not None}
+        return coords, variables, attrs
 
     @classmethod
     def from_dataset(cls, ds, *, source: str = "dataset") -> "Result":
@@ -305,12 +416,20 @@ class Result:
             raise InputError(f"{source}: trainbridge result format version {version} is newer than this "
                              f"package reads ({FORMAT_VERSION}); update trainbridge")
 
-        def array(name: str, optional: bool = False):
+        omitted = _name_list(ds.attrs.get("omitted_histories"))
+        unknown = [g for g in omitted if g not in HISTORY_GROUPS]
+        if unknown:
+            raise InputError(f"{source}: attribute omitted_histories names unknown history groups {unknown}")
+        precision = str(ds.attrs.get("precision", "float64"))
+        if precision not in PRECISIONS:
+            raise InputError(f"{source}: attribute precision is {precision!r}; expected one of {PRECISIONS}")
+
+        def array(name: str, optional: bool = False, group: str | None = None):
             if name not in ds.variables:
-                if optional:
+                if optional or group in omitted:
                     return None
                 raise InputError(f"{source}: trainbridge result without the variable {name!r}")
-            return ds[name].values
+            return _as_float64(ds[name].values)
 
         def labels(name: str) -> list[str]:
             return [str(s) for s in array(name)]
@@ -322,7 +441,8 @@ class Result:
             iteration = None
             if "iteration" in ds.attrs:
                 scalars = json.loads(ds.attrs["iteration"])
-                lists = {key: array(f"iteration_{key}").tolist() for key in _ITERATION_LISTS}
+                lists = {key: [] if "iteration" in omitted else array(f"iteration_{key}").tolist()
+                         for key in _ITERATION_LISTS}
                 iteration = IterationRecord(**scalars, **lists)
         except (json.JSONDecodeError, TypeError) as err:
             raise InputError(f"{source}: unreadable metadata or iteration record ({err})") from None
@@ -334,55 +454,81 @@ class Result:
             vehicles.append(VehicleHistory(name, labels(f"vehicle_{k}_dof"), **kw))
         return cls(time=array("time"), speed=float(array("speed")), dt=float(array("dt")),
                    wheelset_position=array("wheelset_position"), wheelset_vehicle=array("wheelset_vehicle"),
-                   static_forces=array("static_forces"), forces=array("forces"), deck_motion=array("deck_motion"),
-                   rail_excitation=array("rail_excitation"), record_nodes=[int(n) for n in array("node")],
+                   static_forces=array("static_forces"), forces=array("forces", group="wheel_forces"),
+                   deck_motion=array("deck_motion", group="contact"),
+                   rail_excitation=array("rail_excitation", group="contact"),
+                   record_nodes=[int(n) for n in array("node")],
                    node_displacement=array("node_displacement", optional=True),
                    node_acceleration=array("node_acceleration", optional=True),
                    static_node_displacement=array("static_node_displacement", optional=True),
-                   vehicles=vehicles, iteration=iteration, metadata=metadata)
+                   vehicles=vehicles, iteration=iteration, metadata=metadata, omitted_histories=tuple(omitted),
+                   history_precision=precision)
 
     # ------------------------------------------------------------------ persistence
     _ARRAYS = ("time", "wheelset_position", "wheelset_vehicle", "static_forces", "forces", "deck_motion",
                "rail_excitation", "node_displacement", "node_acceleration", "static_node_displacement")
 
-    def save(self, path, *, compress: bool = True) -> Path:
+    def save(self, path, *, compress: bool = False, channels=None, precision: str = "float64") -> Path:
         """Write the result to ``path``, atomically; the format follows the suffix.
 
-        ``.nc``/``.nc4``/``.h5``: NetCDF4/HDF5 with the labelled layout of :meth:`to_dataset`
-        (``compress``: see :data:`COMPRESSION`); ``.npz``: NumPy zip with a JSON header,
-        uncompressed. Returns the path written.
+        ``.nc``/``.nc4``/``.h5``: NetCDF4/HDF5 with the labelled layout of :meth:`to_dataset`;
+        ``.npz``: NumPy zip with a JSON header. ``channels``: the history groups to keep
+        (:data:`HISTORY_GROUPS`; None: all); ``precision``: ``"float64"`` (bit for bit) or
+        ``"float32"`` for the history groups; ``compress``: zlib (NetCDF, :data:`COMPRESSION`) or
+        deflate (npz), off by default (the module docstring has what each costs). Returns the
+        path written.
         """
         path = Path(path)
         suffix = path.suffix.lower()
         if suffix in NETCDF_SUFFIXES:
-            return write_dataset_atomic(self.to_dataset(), path, compress=compress)
+            coords, variables, attrs = self._labelled(channels, precision)
+            return _write_labelled_atomic(path, coords, variables, attrs, compress=bool(compress))
         if suffix == ".npz":
-            arrays = self._npz_arrays()
-            return _write_atomic(path, lambda tmp: _write_npz(arrays, tmp))
+            arrays = self._npz_arrays(channels, precision)
+            return _write_atomic(path, lambda tmp: _write_npz(arrays, tmp, compress=bool(compress)))
         raise InputError(f"{path}: results file suffix {path.suffix!r} unknown; expected one of "
                          f"{', '.join(RESULT_SUFFIXES)}")
 
-    def _npz_arrays(self) -> dict[str, np.ndarray]:
-        arrays: dict[str, np.ndarray] = {k: getattr(self, k) for k in self._ARRAYS if getattr(self, k) is not None}
+    def _npz_arrays(self, channels=None, precision: str = "float64") -> dict[str, np.ndarray]:
+        kept = [g for g in _groups(channels) if g not in self.omitted_histories]
+        if precision not in PRECISIONS:
+            raise InputError(f"precision: expected one of {', '.join(PRECISIONS)}, got {precision!r}")
+        cast = _caster(precision)
+        group_of = {name: g for g, names in _GROUP_ARRAYS.items() for name in names}
+        arrays: dict[str, np.ndarray] = {}
+        for name in self._ARRAYS:
+            value, group = getattr(self, name), group_of.get(name)
+            if value is None or (group is not None and group not in kept):
+                continue
+            arrays[name] = value if group is None else cast(value, name)
         vehicles_meta = []
         for k, vh in enumerate(self.vehicles):
             meta = {"name": vh.name, "dof_labels": list(vh.dof_labels), "arrays": []}
             for key in _VEHICLE_ARRAYS:
                 value = getattr(vh, key)
-                if value is not None:
-                    arrays[f"vehicle{k}_{key}"] = value
+                history = key in _VEHICLE_HISTORIES
+                if value is not None and ("vehicles" in kept or not history):
+                    arrays[f"vehicle{k}_{key}"] = cast(value, f"vehicle {k} {key}") if history else value
                     meta["arrays"].append(key)
             vehicles_meta.append(meta)
+        iteration = None if self.iteration is None else self.iteration.as_dict()
+        if iteration is not None and "iteration" not in kept:
+            iteration.update({key: [] for key in _ITERATION_LISTS})
         header = {"format": FORMAT_NAME, "version": FORMAT_VERSION, "trainbridge_version": _package_version(),
                   "speed": self.speed, "dt": self.dt, "record_nodes": list(map(int, self.record_nodes)),
-                  "vehicles": vehicles_meta, "iteration": None if self.iteration is None else self.iteration.as_dict(),
-                  "metadata": self.metadata}
+                  "vehicles": vehicles_meta, "iteration": iteration, "metadata": self.metadata,
+                  "omitted_histories": [g for g in HISTORY_GROUPS if g not in kept],
+                  "precision": "float32" if "float32" in (precision, self.history_precision) else "float64"}
         arrays["header"] = np.frombuffer(_to_json(header, "metadata").encode(), dtype=np.uint8)
         return arrays
 
     @classmethod
     def load(cls, path) -> "Result":
-        """Read a results file written by :meth:`save`, recognising its format by its content."""
+        """Read a results file written by :meth:`save`, recognising its format by its content.
+
+        Histories stored as float32 come back as float64 arrays (holding the float32 values;
+        ``history_precision`` says ``"float32"``); groups the file does not hold are None and
+        named in ``omitted_histories``."""
         path = Path(path)
         kind = _sniff(path)
         if kind == "hdf5":
@@ -405,11 +551,21 @@ class Result:
                 if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
                     raise InputError(f"{path}: not a trainbridge result file (unexpected format "
                                      f"{header.get('format') if isinstance(header, dict) else header!r})")
-                arrays = {name: data[name] for name in data.files if name != "header"}
+                arrays = {name: _as_float64(data[name]) for name in data.files if name != "header"}
         except InputError:
             raise
         except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, UnicodeDecodeError) as err:
             raise InputError(f"{path}: corrupt or truncated .npz results file ({type(err).__name__}: {err})") from None
+        omitted = _name_list(header.get("omitted_histories"))
+        if any(g not in HISTORY_GROUPS for g in omitted):
+            raise InputError(f"{path}: header omitted_histories names unknown history groups {omitted}")
+        precision = str(header.get("precision", "float64"))
+        if precision not in PRECISIONS:
+            raise InputError(f"{path}: header precision is {precision!r}; expected one of {PRECISIONS}")
+
+        def history(name: str, group: str):
+            return arrays.get(name) if group in omitted else arrays[name]
+
         try:
             vehicles = []
             for k, meta in enumerate(header["vehicles"]):
@@ -419,29 +575,39 @@ class Result:
             return cls(
                 time=arrays["time"], speed=header["speed"], dt=header["dt"],
                 wheelset_position=arrays["wheelset_position"], wheelset_vehicle=arrays["wheelset_vehicle"],
-                static_forces=arrays["static_forces"], forces=arrays["forces"], deck_motion=arrays["deck_motion"],
-                rail_excitation=arrays["rail_excitation"], record_nodes=header["record_nodes"],
+                static_forces=arrays["static_forces"], forces=history("forces", "wheel_forces"),
+                deck_motion=history("deck_motion", "contact"),
+                rail_excitation=history("rail_excitation", "contact"), record_nodes=header["record_nodes"],
                 node_displacement=arrays.get("node_displacement"), node_acceleration=arrays.get("node_acceleration"),
                 static_node_displacement=arrays.get("static_node_displacement"), vehicles=vehicles,
-                iteration=None if it is None else IterationRecord(**it), metadata=header["metadata"])
+                iteration=None if it is None else IterationRecord(**it), metadata=header["metadata"],
+                omitted_histories=tuple(omitted), history_precision=precision)
         except (KeyError, TypeError) as err:
             raise InputError(f"{path}: incomplete trainbridge .npz results file (missing {err})") from None
 
 
 # ---------------------------------------------------------------------------------- datasets
-def write_dataset_atomic(ds, path, *, compress: bool = True) -> Path:
-    """Write an :class:`xarray.Dataset` to ``path`` (``.nc``, ``.nc4`` or ``.h5``) as NetCDF4/HDF5
-    with the ``h5netcdf`` engine, atomically (temporary file in the same directory, fsync, rename).
+def write_dataset_atomic(ds, path, *, compress: bool = False) -> Path:
+    """Write an :class:`xarray.Dataset` to ``path`` (``.nc``, ``.nc4`` or ``.h5``) as NetCDF4/HDF5,
+    atomically (temporary file in the same directory, fsync, rename).
 
-    Attribute values NetCDF cannot hold (dicts, None, booleans, nested lists) are stored as JSON
-    and listed in the attribute ``json_attributes``; :func:`read_dataset` decodes them. The
-    attribute ``trainbridge_version`` is added when missing. With ``compress``, variables of 4 KiB
-    or more are compressed (:data:`COMPRESSION`). Returns the path written.
+    Written with h5py in NetCDF4's layout (:mod:`trainbridge._netcdf`) when every variable holds
+    numbers, booleans or strings; otherwise (dates, complex numbers, mixed objects) with xarray's
+    ``h5netcdf`` engine. Attribute values NetCDF cannot hold (dicts, None, booleans, nested
+    lists) are stored as JSON and listed in the attribute ``json_attributes``; :func:`read_dataset`
+    decodes them. The attribute ``trainbridge_version`` is added when missing. With ``compress``,
+    variables of 4 KiB or more are compressed (:data:`COMPRESSION`). Returns the path written.
     """
+    from trainbridge import _netcdf
+
     path = Path(path)
     if path.suffix.lower() not in NETCDF_SUFFIXES:
         raise InputError(f"{path}: dataset file suffix {path.suffix!r} unknown; expected one of "
                          f"{', '.join(NETCDF_SUFFIXES)}")
+    if all(_netcdf.writable(var.values) for var in ds.variables.values()):
+        coords = {name: (var.dims, var.values, var.attrs) for name, var in ds.coords.items()}
+        variables = {name: (var.dims, var.values, var.attrs) for name, var in ds.data_vars.items()}
+        return _write_labelled_atomic(path, coords, variables, dict(ds.attrs), compress=compress)
     out = ds.copy(deep=False)
     out.attrs = _encode_attrs(ds.attrs)
     out.attrs.setdefault("trainbridge_version", _package_version())
@@ -455,6 +621,23 @@ def write_dataset_atomic(ds, path, *, compress: bool = True) -> Path:
                 enc.update(COMPRESSION)
         encoding[name] = enc
     return _write_atomic(path, lambda tmp: out.to_netcdf(tmp, engine="h5netcdf", encoding=encoding))
+
+
+def _write_labelled_atomic(path: Path, coords: dict, variables: dict, attrs: dict, *, compress: bool) -> Path:
+    """Write the plain labelled layout (``name -> (dims, values, attrs)``; coords as in
+    :meth:`Result._labelled`) to ``path`` with :func:`trainbridge._netcdf.write_netcdf4`."""
+    from trainbridge import _netcdf
+
+    merged: dict[str, Any] = {}
+    for name, (dims, values, var_attrs) in list(coords.items()) + list(variables.items()):
+        dims = (dims,) if isinstance(dims, str) else tuple(dims)
+        merged[name] = (dims, np.asarray(values), _encode_attrs(dict(var_attrs)))
+    _netcdf.dimension_sizes(merged)  # inconsistent shapes: an InputError before any file is made
+    extra = tuple(name for name in coords if merged[name][0] != (name,))
+    root = _encode_attrs(dict(attrs))
+    root.setdefault("trainbridge_version", _package_version())
+    return _write_atomic(path, lambda tmp: _netcdf.write_netcdf4(tmp, merged, root, coordinates=extra,
+                                                                 compress=compress, version=_package_version()))
 
 
 def read_dataset(path):
@@ -519,10 +702,60 @@ def _write_atomic(path: Path, write: Callable[[Path], Any]) -> Path:
     return path
 
 
-def _write_npz(arrays: dict[str, np.ndarray], tmp: Path) -> None:
+def _write_npz(arrays: dict[str, np.ndarray], tmp: Path, compress: bool = False) -> None:
     with open(tmp, "wb") as handle:
-        np.savez(handle, **arrays)
+        (np.savez_compressed if compress else np.savez)(handle, **arrays)
         handle.flush()
+
+
+def _groups(channels) -> tuple[str, ...]:
+    """The history groups ``channels`` names (None: all), in the order of HISTORY_GROUPS."""
+    if channels is None:
+        return tuple(HISTORY_GROUPS)
+    names = [channels] if isinstance(channels, str) else channels
+    try:
+        names = list(names)
+    except TypeError:
+        raise InputError(f"channels: expected a list of history groups ({', '.join(HISTORY_GROUPS)}), "
+                         f"got {channels!r}") from None
+    unknown = [n for n in names if n not in HISTORY_GROUPS]
+    if unknown:
+        raise InputError(f"channels: unknown history group(s) {', '.join(map(repr, unknown))}; expected some of "
+                         f"{', '.join(HISTORY_GROUPS)}")
+    return tuple(g for g in HISTORY_GROUPS if g in names)
+
+
+def _caster(precision: str) -> Callable[[np.ndarray, str], np.ndarray]:
+    """The storage cast of a history for ``precision``: the array itself for float64; for float32 a
+    float32 copy, refusing values beyond float32's range (they would become infinities)."""
+    if precision == "float64":
+        return lambda value, name: value
+
+    def to_float32(value, name):
+        if value is None or np.asarray(value).dtype.kind != "f":
+            return value
+        with np.errstate(over="ignore"):
+            out = np.asarray(value).astype(np.float32)
+        if not np.array_equal(np.isfinite(out), np.isfinite(value)):
+            raise InputError(f"precision float32: {name} holds values beyond float32's range (|x| > 3.4e38); "
+                             f"write it with precision float64")
+        return out
+
+    return to_float32
+
+
+def _as_float64(value: np.ndarray) -> np.ndarray:
+    """float32 arrays (histories written with precision float32) as float64; anything else as is."""
+    return value.astype(np.float64) if value.dtype == np.float32 else value
+
+
+def _name_list(value) -> list[str]:
+    """An attribute holding a list of names (a list, an array or one string) as a list of str."""
+    if value is None:
+        return []
+    if isinstance(value, (str, bytes)):
+        return [value.decode() if isinstance(value, bytes) else value] if value else []
+    return [v.decode() if isinstance(v, bytes) else str(v) for v in np.asarray(value).reshape(-1)]
 
 
 def _sniff(path: Path) -> str:
@@ -636,5 +869,5 @@ def _index(channel: str, names: tuple[str, ...]) -> int:
 
 
 __all__ = ["COMPRESSION", "DECK_CHANNELS", "FLOOR_COORDINATES", "FLOOR_DIRECTIONS", "FORCE_CHANNELS",
-           "IterationRecord", "NODE_COMPONENTS", "RESULT_SUFFIXES", "Result", "VehicleHistory", "json_default",
-           "read_dataset", "write_dataset_atomic"]
+           "HISTORY_GROUPS", "IterationRecord", "NODE_COMPONENTS", "PRECISIONS", "RESULT_SUFFIXES", "Result",
+           "VehicleHistory", "json_default", "read_dataset", "write_dataset_atomic"]

@@ -15,6 +15,7 @@ import xarray as xr
 
 import trainbridge as tb
 from results.result_case import FLOOR_POINTS, RECORD_NODES, SCENARIO_TEXT
+from trainbridge import _netcdf
 from trainbridge.errors import InputError
 from trainbridge.results import (DECK_CHANNELS, FORCE_CHANNELS, NODE_COMPONENTS, Result, read_dataset,
                                  write_dataset_atomic)
@@ -93,8 +94,9 @@ def test_dataset_labels_select_the_right_numbers(run):
 def test_netcdf_layout_seen_by_plain_h5py(tmp_path, run):
     """An independent reader (h5py, no xarray) finds the labelled layout: every dimension a
     dimension scale with its labels, variables attached to them in order, units and long names,
-    the scenario text, the package version, the metadata as JSON, checksummed compressed data."""
-    path = run.save(tmp_path / "run.nc")
+    the scenario text, the package version, the metadata as JSON, checksummed compressed data
+    (asked for: files are uncompressed by default)."""
+    path = run.save(tmp_path / "run.nc", compress=True)
     with h5py.File(path, "r") as f:
         assert f.attrs["format"] == "trainbridge.Result"
         assert f.attrs["trainbridge_version"] == tb.__version__
@@ -168,14 +170,14 @@ def _half_writer(real_bytes: bytes, error=OSError("simulated crash: disk full"))
 
 @pytest.mark.parametrize("suffix", [".nc", ".npz"])
 def test_crash_during_write_keeps_the_old_file(tmp_path, run, monkeypatch, suffix):
-    """The writer fails half-way (xarray's to_netcdf, numpy's savez replaced by one that writes
+    """The writer fails half-way (the NetCDF4 writer, numpy's savez replaced by one that writes
     half a file and raises): the call raises, the file already under the final name is intact
     byte for byte, and no temporary file is left."""
     final = tmp_path / f"run{suffix}"
     old = run.save(final).read_bytes()
     half = _half_writer(old)
     if suffix == ".nc":
-        monkeypatch.setattr(xr.Dataset, "to_netcdf", lambda self, path, **kw: half(path))
+        monkeypatch.setattr(_netcdf, "write_netcdf4", lambda path, *args, **kw: half(path))
     else:
         monkeypatch.setattr(np, "savez", lambda handle, **kw: half(handle.name))
     with pytest.raises(OSError, match="disk full"):
@@ -186,7 +188,8 @@ def test_crash_during_write_keeps_the_old_file(tmp_path, run, monkeypatch, suffi
 
 def test_crash_on_first_write_leaves_no_file(tmp_path, run, monkeypatch):
     """Interrupted (KeyboardInterrupt) before a first file exists: nothing under the final name."""
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", lambda self, path, **kw: _half_writer(b"x" * 100, KeyboardInterrupt())(path))
+    monkeypatch.setattr(_netcdf, "write_netcdf4",
+                        lambda path, *args, **kw: _half_writer(b"x" * 100, KeyboardInterrupt())(path))
     with pytest.raises(KeyboardInterrupt):
         run.save(tmp_path / "run.nc")
     assert list(tmp_path.iterdir()) == []
@@ -197,19 +200,20 @@ def test_killed_process_leaves_only_a_hidden_partial_that_is_never_a_result(tmp_
     leaves no file under the final name, only a hidden ``.<name>.*.partial`` that no results glob
     matches and that Result.load refuses as a truncated file."""
     script = textwrap.dedent(f"""
-        import os, numpy as np, xarray as xr
+        import os, numpy as np
         import trainbridge as tb
+        from trainbridge import _netcdf
         n = 2000
         r = tb.Result(time=np.arange(n) * 1e-3, speed=50.0, dt=1e-3, wheelset_position=np.zeros((n, 2)),
                       wheelset_vehicle=np.zeros(2, dtype=np.int64), static_forces=np.ones((2, 4)),
                       forces=np.ones((n, 2, 4)), deck_motion=np.zeros((n, 2, 9)), rail_excitation=np.zeros((n, 2, 9)))
-        real = xr.Dataset.to_netcdf
-        def dying(self, path, **kw):
-            real(self, path, **kw)
+        real = _netcdf.write_netcdf4
+        def dying(path, *args, **kw):
+            real(path, *args, **kw)
             with open(path, "r+b") as handle:
                 handle.truncate(os.path.getsize(path) // 2)
             os._exit(3)
-        xr.Dataset.to_netcdf = dying
+        _netcdf.write_netcdf4 = dying
         r.save({str(tmp_path / "case.nc")!r})
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
