@@ -211,8 +211,21 @@ class Bridge:
         self._model = None
         self._modes_cache: dict[int, Modes] = {}
         self._integrators: dict[tuple, object] = {}
+        self._block_counts: dict[str, tuple[int, int, int]] = {}
 
     # ------------------------------------------------------------------ building
+    # Nodes and elements are kept as a list of appended blocks (one per add_nodes/add_beams call),
+    # so that adding is O(block). Their counts are summed incrementally, and the blocks are joined
+    # into one on first read of the coordinates: building a girder of N spans stays O(N).
+    def _count(self, attribute: str) -> int:
+        blocks = getattr(self, attribute)
+        key, seen, total = self._block_counts.get(attribute, (id(blocks), 0, 0))
+        if key != id(blocks) or seen > len(blocks):  # the list was replaced (Bridge.from_matrices)
+            seen, total = 0, 0
+        total += sum(len(block) for block in blocks[seen:])
+        self._block_counts[attribute] = (id(blocks), len(blocks), total)
+        return total
+
     def _check_editable(self, what: str) -> None:
         if self._imported is not None:
             raise InputError(f"bridge {self.name!r} was imported by Bridge.from_matrices: {what} cannot change "
@@ -225,11 +238,11 @@ class Bridge:
 
     @property
     def n_nodes(self) -> int:
-        return sum(len(block) for block in self._nodes)
+        return self._count("_nodes")
 
     @property
     def n_elements(self) -> int:
-        return sum(len(block) for block in self._elements)
+        return self._count("_elements")
 
     def add_node(self, x: float, y: float = 0.0, z: float = 0.0) -> int:
         """Add a node at (x, y, z) [m]; returns its index."""
@@ -341,9 +354,7 @@ class Bridge:
         as in :class:`TrackLine`.
         """
         self._check_editable("add_track_line")
-        nodes = [int(n) for n in nodes]
-        for n in nodes:
-            self._check_node(n, f"track line {name or len(self._track_lines)}")
+        nodes = self._checked_nodes(nodes, f"track line {name or len(self._track_lines)}")
         if start_abscissa is None:
             start_abscissa = float(self._coordinates()[nodes[0], 0]) if nodes else 0.0
         for key, value in (("eccentricity", eccentricity), ("height", height), ("start_abscissa", start_abscissa)):
@@ -387,8 +398,25 @@ class Bridge:
         if not isinstance(node, (int, np.integer)) or not (0 <= node < self.n_nodes):
             raise InputError(f"{what}: node index must be an integer in [0, {self.n_nodes}), got {node!r}")
 
+    def _checked_nodes(self, nodes, what: str) -> list[int]:
+        """Node indices as a list of ints, all checked at once (one pass, whatever their number)."""
+        index = np.asarray(list(nodes) if not isinstance(nodes, np.ndarray) else nodes)
+        if index.size == 0:
+            return []
+        integral = np.issubdtype(index.dtype, np.integer) or (
+            np.issubdtype(index.dtype, np.floating) and np.all(np.isfinite(index)) and np.all(index == np.round(index)))
+        if index.ndim != 1 or not integral:
+            raise InputError(f"{what}: node indices must be integers, got {nodes!r}"[:400])
+        bad = np.flatnonzero((index < 0) | (index >= self.n_nodes))
+        if bad.size:
+            raise InputError(f"{what}: node index must be an integer in [0, {self.n_nodes}), "
+                             f"got {index[bad[0]].item()!r} (list entry {int(bad[0]) + 1}, counting from 1)")
+        return index.astype(np.int64).tolist()
+
     def _coordinates(self) -> np.ndarray:
-        return np.concatenate(self._nodes) if self._nodes else np.zeros((0, 3))
+        if len(self._nodes) > 1:  # join the blocks once: later reads cost nothing
+            self._nodes = [np.concatenate(self._nodes)]
+        return self._nodes[0] if self._nodes else np.zeros((0, 3))
 
     # ------------------------------------------------------------------ model
     def _rayleigh(self) -> tuple[float, float]:
@@ -796,7 +824,7 @@ class Bridge:
         ne = int(elements_per_span)
         x = x0
         track_nodes: list[int] = []
-        supports: list[tuple[int, bool, bool]] = []  # (node, longitudinally fixed, interior)
+        supports: list[tuple[int, float, bool, bool]] = []  # (node, x, longitudinally fixed, interior)
         previous_end = None
         for k, length in enumerate(spans):
             xs = x + length * np.arange(ne + 1) / ne
@@ -807,21 +835,20 @@ class Bridge:
             bridge.add_beams(np.column_stack([ids[:-1], ids[1:]]), section)
             if continuous:
                 if previous_end is None:
-                    supports.append((int(ids[0]), True, False))
-                supports.append((int(ids[-1]), False, k < len(spans) - 1))
+                    supports.append((int(ids[0]), float(xs[0]), True, False))
+                supports.append((int(ids[-1]), float(xs[-1]), False, k < len(spans) - 1))
                 track_nodes.extend(ids[1:].tolist() if track_nodes else ids.tolist())
             else:
-                supports.append((int(ids[0]), True, k > 0))
-                supports.append((int(ids[-1]), False, k < len(spans) - 1))
+                supports.append((int(ids[0]), float(xs[0]), True, k > 0))
+                supports.append((int(ids[-1]), float(xs[-1]), False, k < len(spans) - 1))
                 track_nodes.extend(ids.tolist())
             previous_end = int(ids[-1])
             x += length
         pier_tops: dict[float, int] = {}
-        for node, longitudinal, interior in supports:
+        for node, xn, longitudinal, interior in supports:
             restrained = ["uy", "uz"] + (["ux"] if longitudinal else [])
             bridge.fix(node, "rx")  # fork support: no twist at the bearing
             if pier and interior:
-                xn = float(bridge._coordinates()[node, 0])
                 top = pier_tops.get(round(xn, 9))
                 if top is None:
                     top = bridge.add_node(xn, 0.0, 0.0)

@@ -527,7 +527,16 @@ def _segment_spans(line, coordinates, spans) -> np.ndarray:
     if not spans:
         return np.full(s.size, -1, dtype=int)
     bounds = np.asarray(spans, dtype=float)
-    inside = (mid[:, None] >= bounds[None, :, 0]) & (mid[:, None] <= bounds[None, :, 1])
+    start, end = bounds[:, 0], bounds[:, 1]
+    if np.all(start[1:] > start[:-1]) and np.all(start[1:] >= end[:-1]):
+        # ordered spans that do not overlap (every derived set): a binary search per node, O(n log m)
+        # instead of the (n_nodes, n_spans) table; on a shared end the first span holds it, as below
+        k = np.searchsorted(start, mid, side="right") - 1
+        previous = np.maximum(k - 1, 0)
+        k = np.where((k > 0) & (mid <= end[previous]), previous, k)
+        holds = (k >= 0) & (mid <= end[np.maximum(k, 0)])
+        return np.where(holds, k, -1)
+    inside = (mid[:, None] >= start[None, :]) & (mid[:, None] <= end[None, :])
     return np.where(inside.any(axis=1), np.argmax(inside, axis=1), -1)
 
 
