@@ -2,7 +2,7 @@
 resonance speeds.
 
 The deck is a :class:`trainbridge.deck.DeckDescription`: the one a scenario run stores in
-``Result.metadata["bridge_info"]`` (issue 6 contract: ``deck_nodes``, indices into
+``Result.metadata["bridge_info"]`` (``deck_nodes``, indices into
 ``Result.record_nodes`` of the track-line nodes in x order, ``record_node_x``,
 ``record_node_span``, ``spans``, ``frequencies``/``mode_kinds``, ``span_frequencies`` per simply
 supported span, ``record_node_track_offsets``, ``track_type``, ``rail_spacing``), read by
@@ -13,8 +13,7 @@ Without ``deck_nodes`` every record node is taken as a deck node. Node displacem
 
 References: EN 1990:2002/A1:2005 Annex A2 (A2.4.4.2.1 deck acceleration, A2.4.4.2.2 twist,
 A2.4.4.2.3 vertical deformation), EN 1991-2:2003 6.4.4–6.4.6 (dynamic analysis, resonance speeds,
-dynamic factors Φ), TB 10621-2014 (Chinese high-speed railway design code), as summarised in
-validation-cases.md §3c.
+dynamic factors Φ), TB 10621-2014 (Chinese high-speed railway design code).
 """
 
 from __future__ import annotations
@@ -47,9 +46,17 @@ def _recorded(result, deck: DeckDescription) -> np.ndarray:
     return deck.recorded(result.record_nodes)
 
 
-def _require(array, what: str) -> np.ndarray:
+def _require(result, name: str, what: str) -> np.ndarray:
+    """The record-node history ``name`` of ``result`` as floats; InputError when the results file
+    did not keep the deck histories or no bridge node was recorded."""
+    missing = getattr(result, "missing_history", None)
+    reason = missing("deck") if missing is not None else None
+    if reason is not None:
+        raise InputError(f"{what}: not evaluated: {reason}")
+    array = getattr(result, name, None)
     if array is None or np.size(array) == 0:
-        raise InputError(f"{what}: the result has no recorded bridge nodes (record_nodes=[])")
+        raise InputError(f"{what}: the result has no recorded bridge nodes (record_nodes=[]; scenario "
+                         f"[output] record = \"deck\" records them)")
     return np.asarray(array, dtype=float)
 
 
@@ -139,7 +146,7 @@ def deck_acceleration(result, cutoff: float | None = None, deck: DeckDescription
     e, so the extreme tracks bound the others). Results without the key (older files): the beam
     axis (e = 0).
     """
-    acc = _require(result.node_acceleration, "deck_acceleration")
+    acc = _require(result, "node_acceleration", "deck_acceleration")
     d = deck_of(result, deck)
     cols = deck_node_columns(result, d)
     cutoffs = np.full(cols.size, float(cutoff)) if cutoff is not None else deck_acceleration_cutoffs(result, d)
@@ -171,7 +178,7 @@ def deck_acceleration_limit(result, code: str = "EN", deck: DeckDescription | No
 # ---------------------------------------------------------------------- deflection
 def deck_displacement(result, deck: DeckDescription | None = None) -> np.ndarray:
     """Downward deck displacement [m] (``−uz``) at the deck nodes, ``(n_samples, n_deck)``."""
-    disp = _require(result.node_displacement, "deck_displacement")
+    disp = _require(result, "node_displacement", "deck_displacement")
     return -disp[:, deck_node_columns(result, deck), 2]
 
 
@@ -225,7 +232,7 @@ def span_deflections(result, deck: DeckDescription | None = None) -> list[dict]:
     "time"}`` (``node``: the record node, ``time`` [s]) over the deck nodes of each span
     (metadata ``record_node_span``); one entry for the whole deck when spans are unknown
     (``span`` -1, ``length`` NaN)."""
-    disp = _require(result.node_displacement, "deck_displacement")
+    disp = _require(result, "node_displacement", "deck_displacement")
     d = deck_of(result, deck)
     bounds = spans(result, d)
     out = []
@@ -268,7 +275,7 @@ def deck_twist(result, base: float = 3.0, rail_spacing: float | None = None,
     """
     if not (base > 0):
         raise InputError(f"deck_twist: base must be > 0 m, got {base!r}")
-    disp = _require(result.node_displacement, "deck_twist")
+    disp = _require(result, "node_displacement", "deck_twist")
     d = deck_of(result, deck)
     if d.coordinates is None:
         raise InputError("deck_twist: the result metadata has no bridge_info.record_node_x (deck node positions)")
@@ -285,9 +292,20 @@ def deck_twist(result, base: float = 3.0, rail_spacing: float | None = None,
         raise InputError(f"deck_twist: the recorded deck ({hi - lo:g} m) is shorter than the base {base:g} m")
     starts = np.unique(np.concatenate([x, x - base]))
     starts = starts[(starts >= lo - 1e-9) & (starts + base <= hi + 1e-9)]
-    t_start = np.stack([np.interp(starts, x, row) for row in theta])
-    t_end = np.stack([np.interp(starts + base, x, row) for row in theta])
-    return s * (t_end - t_start), starts
+    return s * (_interpolate(theta, x, starts + base) - _interpolate(theta, x, starts)), starts
+
+
+def _interpolate(values: np.ndarray, x: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """``np.interp(at, x, row)`` for every row of ``values`` (n_samples, n_nodes) at once: each
+    point ``at[j]`` lies in the node interval [x[i], x[i+1]] found once for all samples, and every
+    sample's value there is ``(1 - w) v[i] + w v[i+1]`` (a matrix of two non-zeros per row, applied
+    by two gathers). ``x`` ascending; at a joint (two nodes at one x) the later node's value is
+    taken, as np.interp does; points outside [x[0], x[-1]] take the end values."""
+    at = np.clip(at, x[0], x[-1])
+    left = np.clip(np.searchsorted(x, at, side="right") - 1, 0, x.size - 2)
+    width = x[left + 1] - x[left]
+    weight = np.divide(at - x[left], width, out=np.zeros_like(at), where=width > 0)
+    return values[:, left] * (1.0 - weight) + values[:, left + 1] * weight
 
 
 # ---------------------------------------------------------------------- dynamic amplification
@@ -300,13 +318,13 @@ def dynamic_amplification(result, deck: DeckDescription | None = None) -> list[d
     spans are unknown). This is the ratio 1 + φ of EN 1991-2 6.4.6.5 for the real train; an
     amplification above Φ2/Φ3 (:func:`phi_dynamic_factor`) means the dynamic analysis governs.
     """
+    dyn = _require(result, "node_displacement", "dynamic_amplification")
     static = getattr(result, "static_node_displacement", None)
     if static is None:
         why = ((getattr(result, "metadata", None) or {}).get("static_pass") or "").strip()  # e.g. an external bridge
         raise InputError("dynamic_amplification: the result has no static_node_displacement (quasi-static pass)"
                          + (f": {why}" if why else ""))
     static = np.asarray(static, dtype=float)
-    dyn = _require(result.node_displacement, "dynamic_amplification")
     if static.shape != dyn.shape:
         raise InputError(f"dynamic_amplification: static_node_displacement {static.shape} and node_displacement "
                          f"{dyn.shape} differ")
