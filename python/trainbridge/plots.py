@@ -192,9 +192,10 @@ def _limit_lines(ax, limit: float, gid: str, label: str, unit: str) -> None:
 
 
 def _mark_peak(ax, t: float, value: float, gid: str, text: str) -> None:
+    """A red dot at the peak, its value in the panel's upper left corner (in red, as the dot)."""
     ax.plot(t, value, "o", color="tab:red", ms=5, zorder=5, gid=gid, label=text)
-    ax.annotate(text, xy=(t, value), xytext=(4, 4 if value >= 0 else -12), textcoords="offset points",
-                fontsize="x-small", color="tab:red")
+    ax.text(0.01, 0.97, text, transform=ax.transAxes, ha="left", va="top", fontsize="x-small", color="tab:red",
+            gid=f"{gid}:text", zorder=6, bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1})
 
 
 # ---------------------------------------------------------------------------------- result figures
@@ -516,9 +517,19 @@ def iteration_residuals(result: Result):
 
 
 # ---------------------------------------------------------------------------------- sweep envelope
+#: suffixes of the companions of an index in a sweep dataset (contract item 4), not panels of their own
+COMPANION_SUFFIXES = ("_x", "_time", "_limit", "_mean", "_std", "_characteristic", "_governing_train")
+NOT_APPLICABLE = "not applicable"
+
+
+def _is_companion(ds, name: str) -> bool:
+    return any(name.endswith(s) and name[: -len(s)] in ds.data_vars for s in COMPANION_SUFFIXES)
+
+
 def _envelope_variables(ds, variables):
     if variables is None:
-        return [name for name, var in ds.data_vars.items() if var.dims == ("speed",)]
+        return [name for name, var in ds.data_vars.items() if var.dims == ("speed",) and var.dtype.kind in "fiub"
+                and not _is_companion(ds, name)]
     missing = [v for v in variables if v not in ds.data_vars]
     if missing:
         raise InputError(f"sweep envelope: no variable {missing[0]!r}; it has {sorted(ds.data_vars)}")
@@ -533,15 +544,120 @@ def _finite(value) -> float | None:
     return value if math.isfinite(value) else None
 
 
+def _not_applicable(envelope, name: str) -> str | None:
+    """Why the index ``name`` is not applicable to the sweep's runs (None when it is): the
+    variable's ``status`` attribute "not applicable" (with its ``reason``), or an index of the
+    vehicles in a sweep of moving forces (attribute ``moving_forces``), whose values are NaN."""
+    var = envelope[name]
+    status = str(var.attrs.get("status", "")).strip().lower()
+    values = np.asarray(var.values, dtype=float)
+    if status == NOT_APPLICABLE:
+        return str(var.attrs.get("reason") or var.attrs.get("not_applicable") or NOT_APPLICABLE)
+    if int(_finite(envelope.attrs.get("moving_forces")) or 0) and not np.isfinite(values).any():
+        from trainbridge.indices.sweep import VEHICLE_PEAKS
+
+        if name in VEHICLE_PEAKS:
+            return "the trains run as moving forces (no vehicle model)"
+    return None
+
+
+def _envelope_over_trains(ds):
+    """A dataset with a ``train`` dimension (per-train peaks, e.g. ``sweep.nc``: indices on
+    (train, speed[, sample])) as an envelope on ``speed``: the maximum over trains (and samples)
+    per index, with ``<index>_governing_train`` the train of that maximum ("" where none is
+    finite). A dataset without ``train`` is returned as it is."""
+    import xarray as xr
+
+    if "train" not in ds.dims:
+        return ds
+    trains = [str(t) for t in np.atleast_1d(ds["train"].values)] if "train" in ds.coords else \
+        [f"train {k + 1}" for k in range(ds.sizes["train"])]
+    out = {}
+    for name, var in ds.data_vars.items():
+        if "speed" not in var.dims or var.dtype.kind not in "fiub" or _is_companion(ds, name):
+            continue
+        other = [d for d in var.dims if d not in ("train", "speed")]
+        values = var.max(dim=other, skipna=True) if other else var  # samples: their largest
+        values = np.asarray(values.transpose("train", "speed").values, dtype=float)
+        finite = np.isfinite(values).any(axis=0)
+        peak = np.full(values.shape[1], np.nan)
+        governing = np.full(values.shape[1], "", dtype=object)
+        if finite.any():
+            best = np.nanargmax(np.where(np.isfinite(values[:, finite]), values[:, finite], -np.inf), axis=0)
+            peak[finite] = values[best, np.flatnonzero(finite)]
+            governing[finite] = [trains[b] for b in best]
+        out[name] = xr.DataArray(peak, dims=("speed",), attrs=dict(var.attrs))
+        out[f"{name}_governing_train"] = xr.DataArray(governing.astype(str), dims=("speed",))
+    coords = {"speed": ds["speed"].values}
+    if "speed_kmh" in ds.coords:
+        coords["speed_kmh"] = ("speed", np.asarray(ds["speed_kmh"].values))
+    attrs = {k: v for k, v in ds.attrs.items() if k != "train"}  # a per-train attribute has no meaning here
+    attrs.setdefault("trains", trains)
+    return xr.Dataset(out, coords=coords, attrs=attrs)
+
+
+def _governing_trains(envelope, name: str, n: int) -> list[str] | None:
+    """The train that governs ``name`` at each speed: the variable ``<name>_governing_train``, or
+    the attribute ``governing_train`` of a combined envelope; None when neither is there (one
+    train)."""
+    if f"{name}_governing_train" in envelope.data_vars:
+        values = [str(v) for v in np.atleast_1d(envelope[f"{name}_governing_train"].values)]
+    else:
+        values = [str(v) for v in np.atleast_1d(envelope[name].attrs.get("governing_train", []))]
+    return values if len(values) == n and any(values) else None
+
+
+def _train_colours(envelope, names: list[str]) -> dict[str, object]:
+    """One colour per train, the same in every panel (in the order of the attribute ``trains``)."""
+    import matplotlib as mpl
+
+    order = [str(t) for t in np.atleast_1d(envelope.attrs.get("trains", []))]
+    seen = list(dict.fromkeys(order + sorted({t for t in names if t and t not in order})))
+    cmap = mpl.colormaps["tab10" if len(seen) <= 10 else "tab20"]
+    return {t: cmap(k % cmap.N) for k, t in enumerate(seen)}
+
+
+def _statistics(ax, envelope, name: str, kmh: np.ndarray, order: np.ndarray) -> None:
+    """The statistics over the samples, where the envelope has them: mean ± 1 std as a band, the
+    mean and the characteristic value (attribute ``rule``) as lines."""
+    have = {s: f"{name}_{s}" in envelope.data_vars for s in ("mean", "std", "characteristic")}
+    x = kmh[order]
+    if have["mean"]:
+        mean = np.asarray(envelope[f"{name}_mean"].values, dtype=float)[order]
+        if have["std"]:
+            std = np.asarray(envelope[f"{name}_std"].values, dtype=float)[order]
+            ax.fill_between(x, mean - std, mean + std, color="tab:blue", alpha=0.15, lw=0, gid=f"band:{name}",
+                            label="mean ± 1 std over samples")
+        ax.plot(x, mean, "-", color="tab:blue", lw=0.9, alpha=0.8, gid=f"mean:{name}", label="mean over samples")
+    if have["characteristic"]:
+        var = envelope[f"{name}_characteristic"]
+        rule = var.attrs.get("rule")
+        ax.plot(x, np.asarray(var.values, dtype=float)[order], "--", color="tab:orange", lw=1.1,
+                gid=f"characteristic:{name}", label=f"characteristic ({rule})" if rule else "characteristic")
+
+
 def sweep_envelope(envelope, variables: Sequence[str] | None = None):
-    """Peak value against speed [km/h], one panel per variable of the envelope Dataset (dimension
+    """Peak value against speed [km/h], one panel per index of the envelope Dataset (dimension
     ``speed`` in m/s, coordinate ``speed_kmh``): each variable's ``limit`` attribute as a red
     line (points above it red), the resonance speeds of the attribute ``resonance_speeds`` [m/s]
-    as dotted vertical lines, and, with the attribute ``line_speed`` [m/s], the line speed and
-    its ±``speed_margin`` (default 20 %) band."""
+    (orders ``resonance_orders``) as dash-dotted vertical lines, and, with the attribute
+    ``line_speed`` [m/s], the line speed and its ±``speed_margin`` (default 20 %) band.
+
+    Over several trains (``<index>_governing_train`` per speed, the attribute ``governing_train``,
+    or a dataset with a ``train`` dimension, whose maximum over trains is drawn) each point has the
+    colour of the train that governs there. Over samples, ``<index>_mean`` ± ``<index>_std`` is a
+    band and ``<index>_characteristic`` a line. An index that does not apply to the runs (NaN,
+    ``status`` "not applicable", or a vehicle index of moving forces) is left out and named under
+    the panels; asked for in ``variables``, its panel says "not applicable" and draws nothing. The
+    companions of an index (``_x``, ``_time``, ``_mean``, ...) are not panels of their own."""
     if "speed" not in envelope.dims:
         raise InputError(f"sweep envelope: expected a dimension 'speed', got {tuple(envelope.dims)}")
+    envelope = _envelope_over_trains(envelope)
+    asked = variables is not None
     names = _envelope_variables(envelope, variables)
+    inapplicable = {name: why for name in names if (why := _not_applicable(envelope, name)) is not None}
+    if not asked:
+        names = [name for name in names if name not in inapplicable]
     speed = np.asarray(envelope["speed"].values, dtype=float)
     kmh = np.asarray(envelope["speed_kmh"].values, dtype=float) if "speed_kmh" in envelope.variables else 3.6 * speed
     order = np.argsort(kmh)
@@ -556,23 +672,17 @@ def sweep_envelope(envelope, variables: Sequence[str] | None = None):
     line_speed = _finite(envelope.attrs.get("line_speed"))
     margin = _finite(envelope.attrs.get("speed_margin")) or 0.2
     lo, hi = kmh.min(initial=math.inf), kmh.max(initial=-math.inf)
+    governing = {name: _governing_trains(envelope, name, kmh.size) for name in names}
+    colours = _train_colours(envelope, [t for g in governing.values() if g for t in g])
     for ax, name in zip(axes.ravel(), names):
         var = envelope[name]
         values = np.asarray(var.values, dtype=float)[order]
         unit = _display_unit(var.attrs.get("unit") or var.attrs.get("units") or "–")
-        ax.plot(kmh[order], values, "o-", ms=3, lw=1.0, label="peak", gid=f"peak:{name}")
-        if not np.isfinite(values).any():
-            ax.text(0.5, 0.5, "not evaluated in these runs", transform=ax.transAxes, ha="center", va="center",
-                    color="0.4", gid=f"no_data:{name}", bbox={"facecolor": "white", "edgecolor": "none"})
-        limit = _finite(var.attrs.get("limit"))
-        if limit is not None:
-            ax.axhline(limit, color="tab:red", ls="--", lw=1.2, gid=f"limit:{name}", label=f"limit {limit:.4g}")
-            ax.annotate(f"limit {limit:.3g}", xy=(1.0, limit), xycoords=("axes fraction", "data"), ha="right",
-                        va="bottom", fontsize="x-small", color="tab:red", xytext=(-2, 1), textcoords="offset points")
-            over = values > limit
-            if over.any():
-                ax.plot(kmh[order][over], values[over], "o", color="tab:red", ms=4, gid=f"exceeds:{name}",
-                        label="above the limit")
+        if name in inapplicable:
+            ax.text(0.5, 0.5, "\n".join(textwrap.wrap(f"{NOT_APPLICABLE}: {inapplicable[name]}", 40)),
+                    transform=ax.transAxes, ha="center", va="center", color="0.4", gid=f"not_applicable:{name}")
+        else:
+            _envelope_panel(ax, envelope, name, kmh, order, values, governing[name], colours)
         shown = [(k, v, i) for k, (v, i) in enumerate(resonances) if lo <= v <= hi]
         for k, v, i in shown:
             ax.axvline(v, color="tab:purple", ls="-.", lw=1.0, gid=f"resonance:{k}",
@@ -598,13 +708,68 @@ def sweep_envelope(envelope, variables: Sequence[str] | None = None):
     for ax in axes.ravel()[:len(names)]:  # one legend for all panels: every kind of line once
         for handle, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label.split(" ")[0] if label.startswith("limit") else label, (handle, label))
+    left_out = {name: why for name, why in inapplicable.items() if name not in names}
+    note = None
+    if left_out:  # said under the panels, in the legend's title (the layout makes room for it)
+        by_reason: dict[str, list[str]] = {}
+        for name, why in left_out.items():
+            by_reason.setdefault(why, []).append(name.replace("_", " "))
+        note = "\n".join(line for why, n in by_reason.items()
+                         for line in textwrap.wrap(f"{NOT_APPLICABLE}, not drawn: {', '.join(n)} ({why})",
+                                                   40 + 45 * cols))
     if handles:
         entries = [(h, "limit (per panel)" if key == "limit" else label) for key, (h, label) in handles.items()]
-        fig.legend(*zip(*entries), loc="outside lower center", ncol=min(len(entries), 6), fontsize="small")
+        legend = fig.legend(*zip(*entries), loc="outside lower center", ncol=min(len(entries), 2 * cols),
+                            fontsize="small", title=note, title_fontsize="x-small")
+        legend.set_gid("legend")
+    elif note:
+        fig.supxlabel(note, fontsize="x-small", color="0.3")
     if lo < hi:
         axes.ravel()[0].set_xlim(lo - 0.02 * (hi - lo), hi + 0.02 * (hi - lo))
     fig.suptitle(_envelope_title(envelope, lo, hi))
     return fig
+
+
+def _envelope_panel(ax, envelope, name, kmh, order, values, governing, colours) -> None:
+    """One index's peaks against speed: the line, the points coloured by governing train, the
+    statistics over samples, the limit and the points above it."""
+    x = kmh[order]
+    if governing is None:
+        ax.plot(x, values, "o-", ms=3, lw=1.0, label="peak", gid=f"peak:{name}")
+    else:
+        ax.plot(x, values, "-", color="0.45", lw=0.9, label="peak (envelope over trains)", gid=f"peak:{name}")
+        by_train = np.asarray(governing, dtype=object)[order]
+        for train in colours:
+            at = (by_train == train) & np.isfinite(values)
+            if at.any():
+                ax.plot(x[at], values[at], "o", ms=4, color=colours[train], gid=f"governing:{name}:{train}",
+                        label=f"governing: {train}")
+    _statistics(ax, envelope, name, kmh, order)
+    if not np.isfinite(values).any():
+        ax.text(0.5, 0.5, "not evaluated in these runs", transform=ax.transAxes, ha="center", va="center",
+                color="0.4", gid=f"no_data:{name}", bbox={"facecolor": "white", "edgecolor": "none"})
+    limit = _finite(envelope[name].attrs.get("limit"))
+    per_speed = None
+    if f"{name}_limit" in envelope.data_vars:  # the limit where each case's value occurs
+        per_speed = np.asarray(envelope[f"{name}_limit"].values, dtype=float)[order]
+        finite = per_speed[np.isfinite(per_speed)]
+        if finite.size == 0 or np.ptp(finite) <= 1e-12 * np.max(np.abs(finite)):
+            limit, per_speed = (float(finite[0]) if finite.size else limit), None  # one value: a plain line
+    if per_speed is not None:
+        ax.plot(x, per_speed, "--", drawstyle="steps-mid", color="tab:red", lw=1.2, gid=f"limit:{name}",
+                label="limit (per speed)")
+        over = values > per_speed
+        if over.any():
+            ax.plot(x[over], values[over], "o", mfc="none", mec="tab:red", ms=7, gid=f"exceeds:{name}",
+                    label="above the limit")
+    elif limit is not None:
+        ax.axhline(limit, color="tab:red", ls="--", lw=1.2, gid=f"limit:{name}", label=f"limit {limit:.4g}")
+        ax.annotate(f"limit {limit:.3g}", xy=(1.0, limit), xycoords=("axes fraction", "data"), ha="right",
+                    va="bottom", fontsize="x-small", color="tab:red", xytext=(-2, 1), textcoords="offset points")
+        over = values > limit
+        if over.any():
+            ax.plot(x[over], values[over], "o", mfc="none", mec="tab:red", ms=7, gid=f"exceeds:{name}",
+                    label="above the limit")
 
 
 def _display_unit(unit: str) -> str:
