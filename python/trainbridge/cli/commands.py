@@ -6,6 +6,7 @@ import json
 import math
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from trainbridge.cli import EXIT_CASES_FAILED, EXIT_CHECK_FAILED, EXIT_CHECK_INCOMPLETE, EXIT_INPUT, EXIT_OK
@@ -20,16 +21,26 @@ def command_run(args) -> int:
     from trainbridge.cli.sweep import run_one, select_case
     from trainbridge.scenario import load_scenario
 
+    started = time.perf_counter()
     scenario = load_scenario(args.scenario)
     case = select_case(scenario, args.speed, args.train)
     output = args.output or _results_directory(scenario) / f"{scenario.name}.{_default_suffix(scenario)}"
     _check_result_suffix(output)
+    wall = {"set-up": time.perf_counter() - started}
     with _progress.ISIProgress(f"{case.label}", quiet=args.quiet) as bar:
         try:
+            started = time.perf_counter()
             result = run_one(scenario, case, progress=bar.update)
+            wall["simulation"] = time.perf_counter() - started
         except SolverError as err:  # say which case: a sweep's failures are read case by case
             raise type(err)(f"{scenario.path.name} at {case.label}: {err}") from None
-    written = Path(result.save(output)).resolve()
+    started = time.perf_counter()
+    report = _check_one(result, None, {}) if args.check else None
+    if report is not None:
+        wall["checks"] = time.perf_counter() - started
+    started = time.perf_counter()
+    written = Path(result.save(output, **scenario.output.save_options)).resolve()
+    wall["file"] = time.perf_counter() - started
     it = result.iteration
     if it is not None:
         if it.method == "coupled":
@@ -37,13 +48,17 @@ def command_run(args) -> int:
         else:
             state = f"{it.method} {'converged' if it.converged else 'NOT converged'} in {it.passes} passes"
         print(f"{case.label}: {state}, {it.wall_time_total:.2f} s", file=sys.stderr)
+    # where the wall time went (process start and imports before the scenario was read not included)
+    size = written.stat().st_size / 1e6
+    print(f"{case.label}: wall time " + ", ".join(f"{k} {v:.2f} s" for k, v in wall.items())
+          + f" ({size:.1f} MB written)", file=sys.stderr)
     subsystem = (result.metadata or {}).get("bridge_subsystem")
     if subsystem:  # a bridge of another program: say which, and what the run could not do
         print(f"{case.label}: bridge {subsystem['name']!r}: {subsystem['description']}; "
               f"{result.metadata.get('static_pass', '')}", file=sys.stderr)
     print(str(written))
-    if args.check:
-        return _print_report(_check_one(result, None, {}), as_json=False)
+    if report is not None:
+        return _print_report(report, as_json=False)
     return EXIT_OK
 
 

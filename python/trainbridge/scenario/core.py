@@ -42,13 +42,30 @@ class OutputSettings:
     """[output] resolved: results ``format`` ("netcdf"|"npz") and its file ``suffix``; ``directory``
     (None: the caller decides, e.g. ``<scenario name>_results`` in the working directory; a path
     given in the file is resolved against the scenario's directory); ``record_nodes`` the user's
-    nodes (a run records these plus every deck track-line node); ``floor_points`` (k, 2) [m]."""
+    nodes, recorded first; ``record`` the nodes recorded after them: ``"deck"`` (every deck
+    track-line node, the default the deck checks need), ``"none"`` or a tuple of nodes;
+    ``floor_points`` (k, 2) [m]; how results files are written: ``channels`` (the history groups,
+    None: all), ``precision``, ``compress`` (:attr:`save_options`, for ``Result.save``); what a
+    sweep writes as results files: ``histories`` ("governing" | "all" | "none") and
+    ``history_speeds`` [m/s] (``[output] history_speeds_kmh``)."""
 
     format: str
     suffix: str
     directory: Path | None
     record_nodes: tuple[int, ...]
     floor_points: tuple[tuple[float, float], ...]
+    record: str | tuple[int, ...] = "deck"
+    channels: tuple[str, ...] | None = None
+    precision: str = "float64"
+    compress: bool = False
+    histories: str = "governing"
+    history_speeds: tuple[float, ...] = ()
+
+    @property
+    def save_options(self) -> dict[str, Any]:
+        """The keyword arguments of ``Result.save`` these settings ask for."""
+        return {"compress": self.compress, "channels": None if self.channels is None else list(self.channels),
+                "precision": self.precision}
 
 
 @dataclass(frozen=True)
@@ -205,12 +222,17 @@ class Scenario:
         return list(dict.fromkeys(int(n) for line in lines for n in line.nodes))
 
     def record_nodes(self) -> list[int]:
-        """The user's record nodes, then every deck track-line node not among them."""
+        """The nodes a run records: the user's ``record_nodes``, then those of ``[output] record``
+        not among them (default "deck": every deck track-line node; "none": no other)."""
         user = list(self.output.record_nodes)
+        record = self.output.record
+        chosen = self.deck_nodes() if record == "deck" else [] if record == "none" else list(record)
         if self.bridge_kind == "matrices":  # given by the other program's labels, recorded by index
             bridge = self.build_bridge()
             user = [bridge.node_index(n) for n in user]
-        return user + [n for n in self.deck_nodes() if n not in user]
+            if not isinstance(record, str):
+                chosen = [bridge.node_index(n) for n in chosen]
+        return user + [n for n in chosen if n not in user]
 
     # ------------------------------------------------------------------ train
     def build_train(self, name: str | None = None):
@@ -804,8 +826,22 @@ def _output(path: Path, o: schema.OutputSpec) -> OutputSettings:
     if o.directory is not None:
         d = Path(o.directory).expanduser()
         directory = d if d.is_absolute() else path.parent / d
+    for key, values in (("record", [] if isinstance(o.record, str) else o.record), ("channels", o.channels or [])):
+        for k, value in enumerate(values):
+            if value in values[:k]:
+                raise ScenarioError(path, f"output.{key}[{k}]", f"{value!r} is listed twice (as output.{key}"
+                                    f"[{values.index(value)}])", "distinct entries")
+    stems = [f"{v:07.2f}" for v in o.history_speeds_kmh]  # the resolution of the case file names
+    for k, stem in enumerate(stems):
+        if stem in stems[:k]:
+            raise ScenarioError(path, f"output.history_speeds_kmh[{k}]", f"{o.history_speeds_kmh[k]:g} km/h is "
+                                f"listed twice (to 0.01 km/h)", "distinct speeds")
     return OutputSettings(format=o.format, suffix=RESULT_SUFFIX[o.format], directory=directory,
-                          record_nodes=tuple(o.record_nodes), floor_points=tuple(tuple(p) for p in o.floor_points))
+                          record_nodes=tuple(o.record_nodes), floor_points=tuple(tuple(p) for p in o.floor_points),
+                          record=o.record if isinstance(o.record, str) else tuple(o.record),
+                          channels=None if o.channels is None else tuple(o.channels), precision=o.precision,
+                          compress=o.compress, histories=o.histories,
+                          history_speeds=tuple(float(v) * KMH for v in o.history_speeds_kmh))
 
 
 def _band(path: Path, band: Any) -> Any:
@@ -979,23 +1015,30 @@ def _check_rules(path: Path, spec: schema.ScenarioSpec) -> None:
                             "one line speed")
 
 
+def _listed_nodes(output: OutputSettings):
+    """(key, position, node) of every node [output] names: record_nodes and a record list."""
+    yield from (("record_nodes", k, node) for k, node in enumerate(output.record_nodes))
+    if not isinstance(output.record, str):
+        yield from (("record", k, node) for k, node in enumerate(output.record))
+
+
 def _check_built(scenario: Scenario) -> None:
     """Build the bridge, the trains and the track once, so that their errors show at load time."""
     bridge = scenario.build_bridge()
     external = scenario.external_bridge()
     if external is None:
         n = bridge.n_nodes
-        for k, node in enumerate(scenario.output.record_nodes):
+        for key, k, node in _listed_nodes(scenario.output):
             if node >= n:
-                raise scenario._error(f"output.record_nodes[{k}]", f"node {node} does not exist",
+                raise scenario._error(f"output.{key}[{k}]", f"node {node} does not exist",
                                       f"a node index in [0, {n})")
     else:
         # a subsystem returns the histories of its deck nodes (and the nodes it was told of) only
         known = frozenset(int(n) for n in bridge.node_labels) if scenario.bridge_kind == "matrices" else (
             external.node_labels if scenario.bridge_kind == "modes" else frozenset(scenario.deck_nodes()))
-        for k, node in enumerate(scenario.output.record_nodes):
+        for key, k, node in _listed_nodes(scenario.output):
             if node not in known:
-                raise scenario._error(f"output.record_nodes[{k}]", f"node {node} is not a node of the "
+                raise scenario._error(f"output.{key}[{k}]", f"node {node} is not a node of the "
                                       f"{scenario.bridge_kind} bridge", "a deck node label "
                                       f"({', '.join(map(str, sorted(known)[:5]))}, ...)")
     modes = scenario.spec.analysis.modes

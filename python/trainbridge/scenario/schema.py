@@ -636,12 +636,53 @@ SPEED_KEYS = ("speed", "speeds", "speed_range", "speed_kmh", "speeds_kmh", "spee
 
 
 # ----------------------------------------------------------------------------------------- output
+#: The history groups of a results file ([output] channels; trainbridge.results.HISTORY_GROUPS).
+HistoryGroup = Literal["deck", "wheel_forces", "contact", "vehicles", "iteration"]
+
+
+def _record_choice(value: Any) -> Any:
+    """[output] record: "deck", "none" or a list of node indices, checked here in full so that a
+    wrong value gets one message (not one per member of the union)."""
+    expected = 'expected "deck", "none" or a list of node indices'
+    if isinstance(value, str):
+        if value not in ("deck", "none"):
+            raise ValueError(f"got {value!r}; {expected}")
+        return value
+    if not isinstance(value, list):
+        raise ValueError(f"got {value!r}; {expected}")
+    for k, node in enumerate(value):
+        if isinstance(node, bool) or not isinstance(node, int) or node < 0:
+            raise ValueError(f"entry {k} is {node!r}; expected a node index >= 0")
+    return value
+
+
 class OutputSpec(Table):
     """[output]: what is recorded and how the results are written."""
 
     record_nodes: list[NodeIndex] = Field(
-        [], description="bridge nodes whose histories are recorded first (every deck node is recorded as well); "
-                        "an external bridge's by their labels")
+        [], description="bridge nodes whose histories are recorded first (then those of record); an external "
+                        "bridge's by their labels")
+    record: Annotated[Literal["deck", "none"] | list[NodeIndex], BeforeValidator(_record_choice)] = Field(
+        "deck", description="the bridge nodes recorded after record_nodes: \"deck\" every deck (track-line) node, "
+                            "as the deck checks need; \"none\" no other node; or a list of nodes (the deck "
+                            "checks then see only the deck nodes listed)")
+    channels: Optional[list[HistoryGroup]] = Field(
+        None, description="the history groups a results file keeps (absent: all): deck (record-node histories, "
+                          "the deck checks), wheel_forces (running safety), contact (deck motion and rail "
+                          "excitation under the wheels), vehicles (DOF histories and floor accelerations, comfort), "
+                          "iteration (residuals per pass); a check whose group is left out is not evaluated")
+    precision: Literal["float64", "float32"] = Field(
+        "float64", description="storage precision of the histories: float64 keeps every bit, float32 halves the "
+                               "file (7 significant digits; read back as float64)")
+    compress: StrictBool = Field(
+        False, description="zlib-compress the NetCDF variables (deflate the .npz): 0.4-0.7 of the size for several "
+                           "times the write time")
+    histories: Literal["governing", "all", "none"] = Field(
+        "governing", description="the cases whose histories `trainbridge sweep` writes as results files: the case "
+                                 "that governs each check, every case, or none (the sweep dataset holds the peaks "
+                                 "of every case)")
+    history_speeds_kmh: list[KMH] = Field(
+        [], description="speeds (km/h) whose cases a sweep writes as results files too, whatever histories says")
     floor_points: list[Annotated[list[Length], Field(min_length=2, max_length=2)]] = Field(
         [], description="car-body floor points [x, y] from the car-body CG (m, x forward, y left) whose "
                         "accelerations are recorded in every car")
