@@ -500,11 +500,15 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
         result = _simulate_coupled(setup, record_nodes, floor_points, t_start)
         if progress is not None:
             progress(0, 0.0, 0.0)
-        return result
-    try:
-        return _simulate_isi(setup, options, record_nodes, t_start, progress)
-    finally:
-        setup.bridge.close()
+    else:
+        try:
+            result = _simulate_isi(setup, options, record_nodes, t_start, progress)
+        finally:
+            setup.bridge.close()
+    from trainbridge.indices._common import store_deck_description
+
+    store_deck_description(result, setup.bridge)  # spans, node positions, frequencies: what the checks read
+    return result
 
 
 def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, progress=None) -> Result:

@@ -1,5 +1,6 @@
 """Helpers shared by the index modules: evaluation windows, zero-phase filtering, sliding means
-and the metadata a scenario run stores in ``Result.metadata`` (see the issue 6 contract)."""
+and the metadata a run stores in ``Result.metadata`` (``bridge_info``: the deck description of
+:class:`trainbridge.deck.DeckDescription`; ``train_info``; ``checks``)."""
 
 from __future__ import annotations
 
@@ -25,6 +26,24 @@ def deck_of(result, deck: DeckDescription | None = None) -> DeckDescription:
         return deck
     return DeckDescription.from_metadata(getattr(result, "metadata", None),
                                          list(getattr(result, "record_nodes", None) or []))
+
+
+def store_deck_description(result, subsystem) -> None:
+    """Store the deck description of the bridge ``subsystem`` a run used in
+    ``result.metadata["bridge_info"]`` (for its record nodes), so that a result made through the
+    Python API is checked as fully as a scenario's: spans, node positions, frequencies. Left as it
+    is when the metadata has one already, or when the subsystem cannot describe its deck (the
+    checks then say what is missing)."""
+    metadata = result.metadata if isinstance(result.metadata, dict) else None
+    if metadata is None or metadata.get("bridge_info"):
+        return
+    describe = getattr(subsystem, "deck", None)
+    try:
+        description = describe() if describe is not None else None
+    except InputError:
+        return
+    if isinstance(description, DeckDescription):
+        metadata["bridge_info"] = description.to_metadata(list(result.record_nodes or []))
 
 
 def train_info(result) -> dict[str, Any]:
@@ -62,7 +81,7 @@ def wheelset_window(result, window="bridge") -> tuple[np.ndarray, str]:
             raise InputError(f"window: expected 'bridge', 'all' or (x_start, x_end), got {window!r}")
         extent = bridge_extent(result)
         if extent is None:
-            return np.ones(position.shape, bool), "whole run (bridge extent unknown: no bridge_info.spans)"
+            return np.ones(position.shape, bool), "whole run (the result does not give the bridge's spans)"
         x0, x1 = extent
         return (position >= x0) & (position <= x1), f"on the bridge (x in [{x0:g}, {x1:g}] m)"
     try:

@@ -92,6 +92,38 @@ class Index:
                "has_limit": self.checked_by(code, {} if parameter is None else {self.limit_name: parameter})}
         return self.evaluator(result, parameter, ctx)
 
+    def limit_for(self, result, code: str = "EN", parameter: float | None = None, *,
+                  line_speed: float | None = None) -> float:
+        """The limit from ``result``'s metadata and static loads alone, without its histories (the
+        reference of a sweep): the code's number, or the lowest over the places it depends on (the
+        spans' L/n, the wheelsets' Prud'homme limits; each case's own limit at its governing place
+        is :meth:`evaluate`'s). NaN where the code sets none or the result lacks what it needs."""
+        if parameter is None:
+            parameter = self.defaults.get(code)
+        if not self.checked_by(code, {} if parameter is None else {self.limit_name: parameter}):
+            return math.nan
+        try:
+            if self.name == "deck_acceleration":
+                return float(parameter) if parameter is not None else deck.deck_acceleration_limit(result, code)
+            if self.name == "deck_displacement":
+                lengths = [b - a for a, b in deck.spans(result)]
+                if not lengths:
+                    return math.nan
+                return min(length / parameter if parameter is not None else deck.deflection_limit(length, code)
+                           for length in lengths)
+            if self.name == "deck_twist":
+                if parameter is not None:
+                    return float(parameter)
+                return deck.twist_limit(line_speed if line_speed is not None else float(result.speed))
+            if self.name == "wheelset_lateral_force":
+                base = safety.wheelset_lateral_limit(result, 1.0)
+                return float(parameter if parameter is not None else 1.0) * float(np.min(base)) if base.size else math.nan
+            if self.name == "contact_loss":
+                return 1.0
+        except InputError:
+            return math.nan
+        return math.nan if parameter is None else float(parameter)
+
     def checked_by(self, code: str, limits: Mapping[str, Any] | None = None) -> bool:
         """True when the limit set of ``code`` with the overrides ``limits`` checks this index."""
         return code in self.defaults or bool(self.limit_name and limits and self.limit_name in limits)

@@ -76,12 +76,12 @@ def _nanmax(a) -> float:
 
 
 def _limits_for(result, code: str, limits: dict | None, line_speed) -> dict[str, float]:
-    """Limit of every peak for the envelope's attributes (NaN where the code sets none or the
-    result lacks what the limit depends on), by the registry's evaluation on ``result``."""
-    out = {}
-    for name, evaluation in _evaluations(result, code, limits, line_speed).items():
-        out[name] = math.nan if evaluation is None else float(evaluation.limit)
-    return out
+    """Limit of every peak for the envelope's attributes from ``result``'s metadata and static
+    loads (:meth:`~trainbridge.indices.registry.Index.limit_for`; NaN where the code sets none
+    or the result lacks what the limit depends on)."""
+    settings = checks.run_settings(result, code, limits, line_speed)
+    return {i.name: i.limit_for(result, settings["code"], settings["limits"].get(i.limit_name) if i.limit_name else None,
+                                line_speed=settings["line_speed"]) for i in INDICES}
 
 
 def _case_limits(rows, speeds, reference, code, limits, line_speed, name: str, reference_limit: float) -> np.ndarray:
