@@ -178,6 +178,9 @@ def describe(annotation, meta=()) -> tuple[str, str, list[str]]:
     if schema._kmh in validators:
         unit = "km/h"
     origin = typing.get_origin(base)
+    if origin in (typing.Union, types.UnionType):  # e.g. "deck" / "none" or a list of nodes
+        parts = [describe(a) for a in typing.get_args(base) if a is not type(None)]
+        return " or ".join(p[0] for p in parts), next((p[1] for p in parts if p[1]), ""), [r for p in parts for r in p[2]]
     if base is float:
         kind = "quantity" if unit and unit != "km/h" else "number"
         return kind, unit, [r for r in [_bounds(meta, unit)] if r]
