@@ -142,3 +142,16 @@ def test_limits_accept_units_like_the_scenario():
         thresholds("EN", {"deck_acceleration": "3.5 mm"})
     with pytest.raises(InputError, match="unknown limit 'deck_deflection'"):
         thresholds("EN", {"deck_deflection": 600})
+
+
+def test_the_limit_option_takes_units():
+    """`--limit NAME=VALUE` (trainbridge check) through the same parser: units as the scenario
+    takes them, a bare number in SI, and a one-line InputError naming the option."""
+    from trainbridge.indices.registry import parse_limit_option
+
+    assert parse_limit_option("deck_acceleration=3.5m/s2") == ("deck_acceleration", 3.5)
+    assert parse_limit_option("deck_twist=1.5mm") == ("deck_twist", pytest.approx(1.5e-3, rel=1e-12))
+    assert parse_limit_option("prudhomme_alpha=0.85") == ("prudhomme_alpha", 0.85)
+    for bad in ("deck_acceleration", "deck_acceleration=", "deck_acceleration=3.5mm", "nope=1"):
+        with pytest.raises(InputError, match=f"--limit '{bad}'"):
+            parse_limit_option(bad)

@@ -145,16 +145,9 @@ def _print_report(report, as_json: bool) -> int:
 
 
 def _parse_limits(items: list[str]) -> dict[str, float]:
-    limits = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        try:
-            if not sep or not name.strip():
-                raise ValueError
-            limits[name.strip()] = float(value)
-        except ValueError:
-            raise InputError(f"--limit {item!r}: expected NAME=VALUE with a number in SI units") from None
-    return limits
+    from trainbridge.indices.registry import parse_limit_option  # NAME=VALUE, the value in SI or with a unit
+
+    return dict(parse_limit_option(item) for item in items)
 
 
 # --------------------------------------------------------------------------------------- plot

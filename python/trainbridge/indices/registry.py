@@ -456,5 +456,24 @@ def parse_limit(name: str, value) -> float:
     return float(value)
 
 
+def parse_limit_option(item: str) -> tuple[str, float]:
+    """``NAME=VALUE`` of a ``--limit`` option: the limit name and its SI value, the value a number
+    in SI or with a unit (``deck_acceleration=3.5m/s2``, ``deck_twist=1.5mm``); InputError naming
+    the option otherwise."""
+    name, sep, value = str(item).partition("=")
+    if not sep or not name.strip() or not value.strip():
+        raise InputError(f"--limit {item!r}: expected NAME=VALUE, e.g. deck_acceleration=3.5m/s2 (names: "
+                         f"{', '.join(sorted(BY_LIMIT))})")
+    text = value.strip()
+    try:
+        number: float | str = float(text)
+    except ValueError:
+        number = text
+    try:
+        return name.strip(), parse_limit(name.strip(), number)
+    except InputError as err:
+        raise InputError(f"--limit {item!r}: {str(err).removeprefix('checks limits: ')}") from None
+
+
 __all__ = ["BY_LIMIT", "BY_NAME", "CODES", "DECK_HINT", "Evaluation", "FLOOR_POINTS_HINT", "INDICES", "Index",
-           "MOVING_FORCES_REASON", "index", "is_moving_force_run", "parse_limit", "planar_vehicles", "wheel_text"]
+           "MOVING_FORCES_REASON", "index", "is_moving_force_run", "parse_limit", "parse_limit_option", "planar_vehicles", "wheel_text"]
