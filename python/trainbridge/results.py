@@ -217,15 +217,14 @@ class Result:
         if group not in self.omitted_histories:
             return None
         kept = ", ".join(self.history_groups) or "none"
-        return (f"the results file holds no {group} histories (written with channels = [{kept}]; "
-                f"write {group!r} too to evaluate this)")
+        return f"the results file holds no {group} histories (written with channels = [{kept}])"
 
     def require_history(self, group: str, what: str) -> None:
-        """InputError ``"<what>: not evaluated: the results file holds no <group> ..."`` when the
+        """InputError ``"<what>: the results file holds no <group> histories ..."`` when the
         Result lacks the history group ``group``."""
         reason = self.missing_history(group)
         if reason is not None:
-            raise InputError(f"{what}: not evaluated: {reason}")
+            raise InputError(f"{what}: {reason}")
 
     def force(self, channel: str) -> np.ndarray:
         """One wheel-force channel for every wheelset, (n_samples, n_wheelsets)."""

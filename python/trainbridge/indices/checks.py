@@ -218,6 +218,10 @@ def check_result(result, code: str | None = None, limits: dict | None = None, *,
         if reason is not None:
             not_applicable[idx.name] = reason
             continue
+        missing = _missing_history(result, idx)
+        if missing is not None:  # a results file written without the histories this check reads
+            skipped[idx.name] = missing
+            continue
         try:
             evaluation = evaluate(idx, result, settings)
         except InputError as err:
@@ -227,6 +231,18 @@ def check_result(result, code: str | None = None, limits: dict | None = None, *,
     limit_set = settings["limits"]
     return CheckReport(rows=rows, code=settings["code"], limits={k: v for k, v in limit_set.items() if v is not None},
                        skipped=skipped, not_applicable=not_applicable)
+
+
+#: The history group of a results file (trainbridge.results.HISTORY_GROUPS) each kind of check
+#: reads, by the first word of Index.evaluated_on.
+_HISTORY_READ = {"deck": "deck", "wheels,": "wheel_forces", "wheelsets,": "wheel_forces", "car-body": "vehicles"}
+
+
+def _missing_history(result, idx: Index) -> str | None:
+    """Why ``idx`` cannot be evaluated on ``result`` read from a file without its history group."""
+    group = _HISTORY_READ.get(idx.evaluated_on.split(" ", 1)[0])
+    missing = getattr(result, "missing_history", None)
+    return None if group is None or missing is None else missing(group)
 
 
 def run_settings(result, code=None, limits=None, line_speed=None, safety_processing=None) -> dict[str, Any]:

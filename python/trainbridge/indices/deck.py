@@ -52,7 +52,7 @@ def _require(result, name: str, what: str) -> np.ndarray:
     missing = getattr(result, "missing_history", None)
     reason = missing("deck") if missing is not None else None
     if reason is not None:
-        raise InputError(f"{what}: not evaluated: {reason}")
+        raise InputError(f"{what}: {reason}")
     array = getattr(result, name, None)
     if array is None or np.size(array) == 0:
         raise InputError(f"{what}: the result has no recorded bridge nodes (record_nodes=[]; scenario "
