@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -168,3 +169,12 @@ def test_every_registered_index_has_one_name_unit_and_standard():
         assert idx.unit in ("m", "m/s2", "N", "-")
         for code in idx.defaults:
             assert idx.standard(code), (idx.name, code)
+
+
+def test_conventions_list_every_index_and_the_numbering():
+    """docs/conventions.md states the numbering from 1 and lists every index of the registry."""
+    text = (Path(__file__).resolve().parents[2] / "docs" / "conventions.md").read_text()
+    assert "## Numbering for people" in text and '"span 1" is the first span' in text
+    table = text.split("## Indices, limits and checks", 1)[1]
+    for idx in INDICES:
+        assert f"`{idx.name}`" in table, idx.name

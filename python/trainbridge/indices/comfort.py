@@ -6,7 +6,7 @@ VehicleResponse; floor points are ``VehicleHistory.floor_points``, x forward of 
 y left). Indices per vehicle come as lists over the vehicles, ``None`` for a vehicle without floor
 points.
 
-References (formulas and constants as summarised in validation-cases.md §5a/§5b):
+References (the published standards; the formulas and constants as used here):
 
 - Sperling ride index Wz (Sperling; GB 5599-85 form ``W = 7.08 (A³ F(f)/f)^0.1`` with A in g,
   equivalently ``0.896 (a³ F(f)/f)^0.1`` with a in cm/s², used here), band form
@@ -42,7 +42,7 @@ SPERLING_GRADES_LOCOMOTIVE = (("excellent", 2.75), ("good", 3.10), ("acceptable"
 #: 26 Hz F = 1 in both directions, so content there counts fully).
 SPERLING_BAND = (0.5, 40.0)
 
-# ISO 2631-1 Annex A / EN 12299 filter parameters (validation-cases.md §5b):
+# ISO 2631-1:1997 Annex A (Table A.2) / EN 12299:2009 filter parameters:
 # (f3, f4, Q4, f5, Q5, f6, Q6, gain); f5 = None: no upward step.
 _WEIGHTINGS = {
     "Wk": (12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91, 1.0),
@@ -90,7 +90,7 @@ def car_body_acceleration(result, direction: str = "vertical", window="bridge",
     vehicle's window (default: while any of its wheelsets is on the bridge; ``"all"``: whole run).
 
     ``lowpass`` [Hz]: zero-phase Butterworth filtering first (half power at the cut-off). Neither
-    EN 1990 A2.4.4.3 nor TB 10621 (as summarised in validation-cases.md) prescribes a filter, so
+    EN 1990 A2.4.4.3 nor TB 10621-2014 prescribes a filter, so
     the default is none: the peaks include all the content the model resolves.
     """
     def evaluate(a, mask):
@@ -112,7 +112,7 @@ def en1990_comfort_level(vertical_acceleration: float) -> str:
 
 # ---------------------------------------------------------------------- Sperling
 def sperling_weighting(frequency, direction: str = "vertical") -> np.ndarray:
-    """Sperling frequency-weighting factor F(f) (validation-cases.md §5a table).
+    """Sperling frequency-weighting factor F(f) (Sperling; the GB 5599-85 table).
 
     Vertical: 0.325 f² (0.5–5.9 Hz), 400/f² (5.9–20 Hz), 1 (> 20 Hz); lateral: 0.8 f² (0.5–5.4 Hz),
     650/f² (5.4–26 Hz), 1 (> 26 Hz). Below 0.5 Hz the weighting is not defined: NaN.

@@ -413,7 +413,7 @@ INDICES: tuple[Index, ...] = (
     Index("iso2631_lateral", "ISO 2631-1 Wd weighted rms, lateral", "m/s2", "car-body floor points",
           {"EN": "ISO 2631-1 Wd weighted rms"}, {}, _comfort("iso2631_lateral", "lateral", comfort.iso2631_rms),
           limit_name="iso2631_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_LAT),
-    Index("prudhomme_utilisation", "Prud'homme utilisation |H| / (10 kN + P0/3)", "-", "wheelsets, on the bridge",
+    Index("prudhomme_utilisation", "Prud'homme utilisation abs(H) / (10 kN + P0/3)", "-", "wheelsets, on the bridge",
           {"EN": "|H| / (alpha (10 kN + P0/3)), alpha = 1; reported, checked as wheelset_lateral_force"}, {},
           _prudhomme_utilisation, needs=_LAT),
 )

@@ -103,9 +103,9 @@ def wheelset_lateral_force(result, window="bridge", lowpass: float | None = None
     """Wheelset lateral force ``H = H_left + H_right`` [N], ``(n_samples, n_wheelsets)``.
 
     The sum of the lateral forces of the axle's two wheels on the rails (the track-shift force ΣY
-    of EN 14363; validation-cases.md §5c writes it ``Y_left − Y_right`` in a convention where each
-    wheel's force is counted towards its own flange; with conventions.md both are + to the left,
-    so the axle force is the sum). Options as EN 14363 for ΣY: ``lowpass=20.0`` [Hz] and
+    of EN 14363, often written ``Y_left − Y_right`` in a convention where each wheel's force is
+    counted towards its own flange; with docs/conventions.md both are + to the left, so the axle
+    force is the sum). Options as EN 14363 for ΣY: ``lowpass=20.0`` [Hz] and
     ``sliding_mean_length=2.0`` [m] (the (ΣY)_2m value; same approximation as
     :func:`derailment_factor`: every sample kept, maximum instead of the 99.85 % percentile).
     """
