@@ -6,19 +6,28 @@ the functions are safe in scripts, in worker processes and in Jupyter (a returne
 there as usual). matplotlib is imported only when a figure is made, so ``import trainbridge``
 does not need it (it is the ``plot`` extra).
 
-- :func:`deck_histories`: deck displacement and acceleration at the record nodes and under the
-  wheels (with the quasi-static displacement where the result has it).
-- :func:`wheel_forces`: vertical wheel loads with their static values and the lateral wheelset
-  forces with the Prud'homme limit.
-- :func:`car_body_accelerations`: vertical and lateral accelerations at the car-body floor points.
+A figure shows the quantity its check evaluates, computed by the same index function, with the
+check's limit and its peak marked with its value (the report of :func:`check_report`, which is
+what ``trainbridge run --check`` prints):
+
+- :func:`deck_histories`: deck displacement at the record nodes and, as the deck-acceleration
+  check has it, the acceleration at the track centre low-pass filtered to the EN 1990 A2 cut-off;
+  the deck motion under the wheels.
+- :func:`wheel_forces`: vertical wheel loads and lateral wheelset forces, the wheelsets that
+  govern the wheel-unloading and Prud'homme checks highlighted with those checks' limits and
+  points (not for a train of moving forces, whose loads are constant).
+- :func:`car_body_accelerations`: the car-body floor accelerations, the governing vehicle's inside
+  its on-bridge window, as the car-body checks take them.
 - :func:`iteration_residuals`: the ISI residuals per pass against the tolerance.
-- :func:`sweep_envelope`: peak values against speed with limits, resonance speeds and the line
-  speed's ±20 % margin.
+- :func:`sweep_envelope`: peak values against speed with limits, resonance speeds, the line
+  speed's ±20 % margin, the governing train at each speed and the statistics over samples;
+  indices that do not apply are left out and named.
 - :func:`save_figures`: all the figures that apply to a result or an envelope, written to files.
 
 Titles name the train, the speed and the bridge (from the result's metadata, see the contract of
-:mod:`trainbridge.results`); axes carry their units. Displacements are drawn in mm and forces in
-kN for readability; the data stay SI.
+:mod:`trainbridge.results`); axes carry their units; people's counts start at 1 ("wheelset 1",
+"vehicle 1", docs/conventions.md). Displacements are drawn in mm and forces in kN for
+readability; the data stay SI.
 """
 
 from __future__ import annotations
@@ -301,32 +310,63 @@ def _checked_deck_acceleration(fig, ax, result: Result, report) -> None:
                  fontsize="medium")
 
 
-def wheel_forces(result: Result):
+def _safety_settings(result) -> tuple[dict, dict, str, float]:
+    """How the running-safety checks of ``result`` evaluate the wheel forces (its check settings,
+    :func:`trainbridge.indices.checks.run_settings`): the keyword options of the safety indices
+    for the wheel loads and for ΣY (EN 14363 processing: 20 Hz low-pass, 2 m sliding mean of ΣY),
+    a text, and the Prud'homme factor α."""
+    from trainbridge.indices import safety
+    from trainbridge.indices.checks import run_settings
+
+    try:
+        settings = run_settings(result)
+    except InputError:
+        settings = {"processing": "raw", "limits": {}}
+    alpha = settings["limits"].get("prudhomme_alpha")
+    alpha = 1.0 if alpha is None else float(alpha)
+    if settings["processing"] != "EN14363":
+        return {}, {}, "unfiltered", alpha
+    loads = {"lowpass": safety.EN14363_CUTOFF}
+    return (loads, {**loads, "sliding_mean_length": safety.EN14363_SLIDING_LENGTH},
+            f"EN 14363 processing ({safety.EN14363_CUTOFF:g} Hz, {safety.EN14363_SLIDING_LENGTH:g} m mean of ΣY)", alpha)
+
+
+def wheel_forces(result: Result, report=None):
     """Vertical wheel loads P [kN] (top) and lateral wheelset forces H_left + H_right [kN]
-    (bottom). Every wheel is drawn thin and grey; the wheelset with the largest wheel unloading
-    (top) or lateral force (bottom) is highlighted with its static load, respectively the
-    Prud'homme limit 10 kN + P0/3 (EN 14363), as dashed lines.
+    (bottom), every wheel thin and grey, with what the running-safety checks evaluate: the wheel
+    that governs the wheel-unloading check (largest ΔP/P̄ while its wheelset is on the bridge,
+    :func:`trainbridge.indices.wheel_unloading`) highlighted with its static load and the load at
+    the check's limit, P̄ (1 − limit), its checked point marked; the wheelset that governs the
+    Prud'homme check (largest |ΣY| / limit on the bridge) highlighted with the check's limit
+    ±α (10 kN + P0/3) and its checked point marked. The on-bridge window of each highlighted
+    wheelset is shaded. ``report``: the :func:`check_report` of ``result`` (computed when not given).
 
     A train of moving forces has no wheel–rail forces to show (its loads are the static ones,
     constant): InputError."""
+    from trainbridge.indices import safety
     from trainbridge.indices.checks import is_moving_force_run
-    from trainbridge.vehicle import prudhomme_limit
 
     if is_moving_force_run(result):
         raise InputError("wheel_forces: the train runs as moving forces; its wheel loads are the static loads at "
                          "every instant, so there is no wheel-rail force history to plot")
-
+    report = check_report(result) if report is None else report
+    load_options, lateral_options, processing, alpha = _safety_settings(result)
     fig, axes = _figure(2, 1, height=6.8, sharex=True)
     ax_p, ax_h = axes[:, 0]
     t = result.time
     loads = result.forces[:, :, :2]
     static = result.static_forces[:, :2]
-    ratio = np.where(static > 0, loads / np.where(static > 0, static, 1.0), np.inf)
-    worst = int(np.unravel_index(np.argmin(np.min(ratio, axis=0)), static.shape)[0])
     for w in range(result.n_wheelsets):
         for side in (0, 1):
             ax_p.plot(t, 1e-3 * loads[:, w, side], color="0.75", lw=0.5, zorder=1,
                       label="all wheels" if w == 0 and side == 0 else "_nolegend_", gid=f"P:{w}:{side}")
+    unloading = safety.wheel_unloading(result, **load_options)
+    if np.isfinite(unloading).any():
+        k, worst, side_u = np.unravel_index(int(np.nanargmax(unloading)), unloading.shape)
+    else:  # no wheelset on the bridge: the smallest load of the run
+        ratio = np.where(static > 0, loads / np.where(static > 0, static, 1.0), np.inf)
+        k, worst, side_u = None, int(np.unravel_index(np.argmin(np.min(ratio, axis=0)), static.shape)[0]), 0
+    worst = int(worst)
     car = f"vehicle {int(result.wheelset_vehicle[worst]) + 1}"
     for side, name in ((0, "left"), (1, "right")):
         ax_p.plot(t, 1e-3 * loads[:, worst, side], lw=1.1, zorder=3, label=f"wheelset {worst + 1} ({car}), {name} wheel",
@@ -338,22 +378,45 @@ def wheel_forces(result: Result):
         for side, style in ((0, "--"), (1, ":")):
             ax_p.axhline(1e-3 * static[worst, side], color="k", ls=style, lw=1.0, zorder=4, gid=f"static:{side}",
                          label=f"static P0 {'left' if side == 0 else 'right'} = {1e-3 * static[worst, side]:.4g} kN")
+    mean_static = 0.5 * float(static[worst].sum())
+    row = _check_row(report, "wheel_unloading")
+    if row is not None:  # the check's limit as the load it allows: P = P̄ (1 − limit)
+        ax_p.axhline(1e-3 * mean_static * (1 - row.limit), color="tab:red", ls="--", lw=1.1, gid="unloading_limit",
+                     label=f"wheel-unloading limit ΔP/P̄ = {row.limit:.3g}: {1e-3 * mean_static * (1 - row.limit):.4g} kN")
+    if k is not None:
+        value = float(unloading[k, worst, side_u])
+        _mark_peak(ax_p, float(t[k]), 1e-3 * mean_static * (1 - value), "unloading_peak",
+                   f"checked: ΔP/P̄ = {value:.3g} at t = {t[k]:.3g} s ({processing})")
     _shade_on_bridge(ax_p, result, worst)
     ax_p.set_ylabel("vertical wheel load P [kN]")
     ax_p.set_title("vertical wheel–rail forces (+ pressing on the rail)", fontsize="medium")
     ax_p.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
 
     lateral = result.forces[:, :, 2] + result.forces[:, :, 3]
-    worst_h = int(np.argmax(np.max(np.abs(lateral), axis=0)))
     for w in range(result.n_wheelsets):
         ax_h.plot(t, 1e-3 * lateral[:, w], color="0.75", lw=0.5, zorder=1,
                   label="all wheelsets" if w == 0 else "_nolegend_", gid=f"H:{w}")
+    limits = safety.wheelset_lateral_limit(result, alpha)
+    checked = safety.wheelset_lateral_force(result, **lateral_options)
+    utilisation = np.abs(checked) / limits[None, :]
+    k = None
+    if np.isfinite(utilisation).any():
+        k, worst_h = np.unravel_index(int(np.nanargmax(utilisation)), utilisation.shape)
+        worst_h = int(worst_h)
+    else:
+        worst_h = int(np.argmax(np.max(np.abs(lateral), axis=0)))
     ax_h.plot(t, 1e-3 * lateral[:, worst_h], lw=1.1, zorder=3, gid="H_highlight",
               label=f"wheelset {worst_h + 1} (vehicle {int(result.wheelset_vehicle[worst_h]) + 1})")
-    limit = float(prudhomme_limit(static[worst_h].sum()))
+    if lateral_options:  # the check evaluates the processed force: draw it too
+        ax_h.plot(t, 1e-3 * checked[:, worst_h], lw=1.1, zorder=3, gid="H_checked", label=f"as checked ({processing})")
+    limit = float(limits[worst_h])
     for sign in (1, -1):
         ax_h.axhline(sign * 1e-3 * limit, color="tab:red", ls="--", lw=1.0, gid=f"prudhomme:{sign:+d}",
-                     label=f"Prud'homme ±{1e-3 * limit:.3g} kN" if sign > 0 else "_nolegend_")
+                     label=f"Prud'homme ±{1e-3 * limit:.4g} kN (α = {alpha:.3g})" if sign > 0 else "_nolegend_")
+    if k is not None:
+        _mark_peak(ax_h, float(t[k]), 1e-3 * float(checked[k, worst_h]), "lateral_peak",
+                   f"checked: |ΣY| = {1e-3 * abs(float(checked[k, worst_h])):.4g} kN at t = {t[k]:.3g} s ({processing})")
+    _shade_on_bridge(ax_h, result, worst_h)
     ax_h.axhline(0.0, color="k", lw=0.6, gid="static_lateral", label="static (0)")
     # the limit is usually far above the forces: keep the forces readable, and say where it is
     peak = 1e-3 * float(np.max(np.abs(lateral)))
@@ -362,7 +425,7 @@ def wheel_forces(result: Result):
                       color="0.4")
     elif 1e-3 * limit > 4 * peak:
         ax_h.set_ylim(-1.6 * peak, 1.6 * peak)
-        ax_h.annotate(f"Prud'homme limit ±{1e-3 * limit:.3g} kN off scale", xy=(0.01, 0.04),
+        ax_h.annotate(f"Prud'homme limit ±{1e-3 * limit:.4g} kN off scale", xy=(0.01, 0.04),
                       xycoords="axes fraction", fontsize="small", color="tab:red")
     ax_h.set_ylabel("wheelset lateral force ΣH [kN]")
     ax_h.set_xlabel("time [s]")
@@ -804,7 +867,7 @@ def save_figures(obj, directory, formats: Sequence[str] = ("png",)) -> list[Path
         report = check_report(obj)  # once for all the figures that draw its values and limits
         makers = [("deck_histories", lambda r: deck_histories(r, report=report))]
         if not is_moving_force_run(obj):  # moving forces: constant static loads, nothing to see
-            makers.append(("wheel_forces", wheel_forces))
+            makers.append(("wheel_forces", lambda r: wheel_forces(r, report=report)))
         if any(vh.floor_accelerations is not None and vh.floor_accelerations.shape[1] for vh in obj.vehicles):
             makers.append(("car_body_accelerations", lambda r: car_body_accelerations(r, report=report)))
         if _has_residuals(obj):
@@ -825,5 +888,5 @@ def save_figures(obj, directory, formats: Sequence[str] = ("png",)) -> list[Path
     return written
 
 
-__all__ = ["car_body_accelerations", "deck_histories", "iteration_residuals", "save_figures", "sweep_envelope",
-           "wheel_forces"]
+__all__ = ["car_body_accelerations", "check_report", "deck_histories", "iteration_residuals", "save_figures",
+           "sweep_envelope", "wheel_forces"]

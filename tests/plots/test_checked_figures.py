@@ -225,15 +225,44 @@ def test_moving_force_run_figures_without_warnings(hslm, tmp_path):
     fig.savefig(tmp_path / "residuals.png")
 
 
-# ---------------------------------------------------------------------------------- numbering
-def test_wheel_force_labels_count_from_one(run):
-    """The highlighted wheelset of the lateral panel is the one with the largest |H|, named
-    "wheelset w+1 (vehicle v+1)" (docs/conventions.md: counts from 1); no label says "car"."""
-    fig = plots.wheel_forces(run)
+# ---------------------------------------------------------------------------------- wheel forces
+def test_wheel_force_figure_is_the_checked_quantity(run):
+    """The highlighted wheelsets are those the checks find, computed here by hand from the forces
+    (the largest ΔP/P̄ = (P̄ − P)/P̄ and the largest |H_l + H_r| / (10 kN + P0/3), Prud'homme, while
+    the wheelset is on the deck), named counting from 1 as the check names them; the marked
+    points are the check's values; the limits drawn are the check's (Prud'homme ±limit, and the
+    wheel-unloading limit as the load P̄ (1 − limit)); no label says "car"."""
+    report = check_result(run)
+    fig = plots.wheel_forces(run, report=report)
+    x = np.asarray(run.wheelset_position)
+    on = (x >= BRIDGE[0]) & (x <= BRIDGE[1])
+    p_mean = 0.5 * (run.static_forces[:, 0] + run.static_forces[:, 1])
+    unloading = np.where(on[:, :, None], (p_mean[None, :, None] - run.forces[:, :, :2]) / p_mean[None, :, None], np.nan)
+    _, w_u, _ = np.unravel_index(int(np.nanargmax(unloading)), unloading.shape)
+    row = report["wheel_unloading"]
+    assert np.nanmax(unloading) == pytest.approx(row.value, rel=RTOL)
+    (left, right) = lines(fig, "P_highlight:")
+    assert left.get_label().startswith(f"wheelset {w_u + 1} (vehicle {int(run.wheelset_vehicle[w_u]) + 1})")
+    assert f"wheelset {w_u + 1} (vehicle {int(run.wheelset_vehicle[w_u]) + 1})" in row.where
+    (mark,) = lines(fig, "unloading_peak")
+    assert mark.get_ydata()[0] == pytest.approx(1e-3 * p_mean[w_u] * (1 - row.value), rel=RTOL)
+    (level,) = lines(fig, "unloading_limit")
+    assert level.get_ydata()[0] == pytest.approx(1e-3 * p_mean[w_u] * (1 - row.limit), rel=RTOL)
+
     lateral = run.forces[:, :, 2] + run.forces[:, :, 3]
-    w = int(np.argmax(np.max(np.abs(lateral), axis=0)))
+    limit = 10e3 + (run.static_forces[:, 0] + run.static_forces[:, 1]) / 3.0  # Prud'homme, alpha = 1
+    utilisation = np.where(on, np.abs(lateral) / limit[None, :], np.nan)
+    k, w = np.unravel_index(int(np.nanargmax(utilisation)), utilisation.shape)
+    row = report["wheelset_lateral_force"]
+    assert abs(lateral[k, w]) == pytest.approx(row.value, rel=RTOL)
     (line,) = lines(fig, "H_highlight")
     assert line.get_label() == f"wheelset {w + 1} (vehicle {int(run.wheelset_vehicle[w]) + 1})"
+    assert line.get_label() in row.where
+    (mark,) = lines(fig, "lateral_peak")
+    assert abs(mark.get_ydata()[0]) == pytest.approx(1e-3 * row.value, rel=RTOL)
+    assert sorted(line.get_ydata()[0] for line in lines(fig, "prudhomme:")) == pytest.approx(
+        [-1e-3 * row.limit, 1e-3 * row.limit], rel=RTOL)
+    assert row.limit == pytest.approx(limit[w], rel=RTOL)
     labels = [line.get_label() for ax in fig.axes for line in ax.get_lines()]
     assert not any(re.search(r"\bcar \d", label) for label in labels)
 
