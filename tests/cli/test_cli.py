@@ -104,7 +104,8 @@ def test_sweep_with_two_workers_equals_single_runs(tmp_path, capsys):
     envelope's peak deflection at each speed is the maximum of that case's record node history."""
     scenario = _biggs_copy(tmp_path)
     out = tmp_path / "sweep"
-    assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "2", "-o", str(out), "-q"]) == 0
+    assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "2", "--histories", "all", "-o", str(out),
+                 "-q"]) == 0
     files = _case_files(out)
     assert [f.name for f in files] == ["v0080.00kmh.nc", "v0100.00kmh.nc", "v0120.00kmh.nc"]
     manifest = json.loads((out / "sweep.json").read_text())
@@ -131,9 +132,9 @@ def test_sweep_on_a_dask_local_cluster(tmp_path):
     scenario = _biggs_copy(tmp_path)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         assert main(["sweep", str(scenario), "--speeds", "90,110", "--scheduler", cluster.scheduler_address,
-                     "-o", str(tmp_path / "dask"), "-q"]) == 0
-    assert main(["sweep", str(scenario), "--speeds", "90,110", "--workers", "1", "-o", str(tmp_path / "local"),
-                 "-q"]) == 0
+                     "--histories", "all", "-o", str(tmp_path / "dask"), "-q"]) == 0
+    assert main(["sweep", str(scenario), "--speeds", "90,110", "--workers", "1", "--histories", "all",
+                 "-o", str(tmp_path / "local"), "-q"]) == 0
     for name in ("v0090.00kmh.nc", "v0110.00kmh.nc"):
         a = Result.load(tmp_path / "dask" / name)
         b = Result.load(tmp_path / "local" / name)
@@ -155,7 +156,7 @@ def test_interrupted_sweep_resumes_without_loss_or_recomputation(tmp_path, monke
         return real(*args, **kwargs)
 
     monkeypatch.setattr(sweep_cases, "run_case", interrupted)
-    argv = ["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "-o", str(out), "-q"]
+    argv = ["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "--histories", "all", "-o", str(out), "-q"]
     assert main(argv) == 130
     first = out / "v0080.00kmh.nc"
     assert _case_files(out) == [first]
@@ -175,7 +176,8 @@ def test_killed_sweep_keeps_finished_cases(tmp_path):
     results under final names; the re-run finishes the rest and every file loads."""
     scenario = _biggs_copy(tmp_path)
     out = tmp_path / "sweep"
-    argv = [str(TRAINBRIDGE), "sweep", str(scenario), "--speeds", "70:110:10", "--workers", "1", "-o", str(out), "-q"]
+    argv = [str(TRAINBRIDGE), "sweep", str(scenario), "--speeds", "70:110:10", "--workers", "1", "--histories", "all",
+            "-o", str(out), "-q"]
     proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120  # a case takes ~1 s here; 120 s only guards against a hang
     while time.monotonic() < deadline and len(_case_files(out)) < 2:
@@ -200,15 +202,16 @@ def test_failed_case_is_reported_and_the_others_go_on(tmp_path, monkeypatch, cap
     out = tmp_path / "sweep"
     real = sweep_module.run_case
 
-    def failing(path, speed, train, output, threads=None):
+    def failing(path, speed, train, output, threads=None, **kwargs):
         if round(speed * 3.6) == 100:
             from trainbridge.errors import ConvergenceError
 
             return {"status": "failed", "message": str(ConvergenceError("ISI diverged at pass 7")), "exit_code": 3}
-        return real(path, speed, train, output, threads)
+        return real(path, speed, train, output, threads, **kwargs)
 
     monkeypatch.setattr(sweep_cases, "run_case", failing)
-    assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "-o", str(out), "-q"]) == 4
+    assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "--histories", "all", "-o", str(out),
+                 "-q"]) == 4
     err = capsys.readouterr().err
     assert "FAILED 100.00 km/h: ISI diverged at pass 7" in err
     assert [f.name for f in _case_files(out)] == ["v0080.00kmh.nc", "v0120.00kmh.nc"]
@@ -357,7 +360,8 @@ def test_check_of_a_moving_force_run_leaves_the_vehicle_checks_out(tmp_path, mon
     assert main(["run", str(EXAMPLES / "hslm_15m.toml"), "--train", "hslm_a1", "--speed", "200", "--check", "-q"]) == 0
     text = capsys.readouterr().out
     assert "not applicable: derailment_factor, wheel_unloading" in text and "overall: PASS" in text
-    assert not any(line.startswith("derailment_factor") for line in text.splitlines())
+    rows = [line for line in text.splitlines() if line.startswith("derailment_factor")]
+    assert rows and all(line.rstrip().endswith("N/A") for line in rows)  # shown as N/A, never PASS
 
 
 def test_resuming_ignores_comments_and_accepts_more_speeds(tmp_path, capsys):

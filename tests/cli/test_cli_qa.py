@@ -158,10 +158,10 @@ def test_failed_case_keeps_the_sweep_check_from_passing(tmp_path, monkeypatch, c
     out = tmp_path / "sweep"
     real = sweep_module.run_case
 
-    def failing(path, speed, train, output, threads=None):
+    def failing(path, speed, train, output, threads=None, **kwargs):
         if round(speed * 3.6) == 100:
             return {"status": "failed", "message": "ISI diverged at pass 7", "exit_code": 3}
-        return real(path, speed, train, output, threads)
+        return real(path, speed, train, output, threads, **kwargs)
 
     monkeypatch.setattr(sweep_cases, "run_case", failing)
     assert main(["sweep", str(scenario), "--speeds", "90,100", "--workers", "1", "-o", str(out), "-q"]) == 4
@@ -309,8 +309,8 @@ def test_unconverged_case_keeps_the_sweep_check_from_passing(tmp_path, monkeypat
     out = tmp_path / "sweep"
     real = sweep_module.run_case
 
-    def unconverged(path, speed, train, output, threads=None):
-        info = real(path, speed, train, output, threads)
+    def unconverged(path, speed, train, output, threads=None, **kwargs):
+        info = real(path, speed, train, output, threads, **kwargs)
         if round(speed * 3.6) == 100:
             info["converged"] = False
         return info

@@ -69,10 +69,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="print the checks of the result after the run")
 
     p = sub.add_parser("sweep", parents=[common], help="run a scenario over speeds (and trains), resumable",
-                       description="Run every case of SCENARIO (each speed, each train) into a directory, one "
-                                   "atomically written results file per case. A re-run skips finished cases; a "
-                                   "failed case is reported and the others go on. At the end the envelope over "
-                                   "speeds is written (envelope.nc) and checked.")
+                       description="Run every case of SCENARIO (each train, speed and irregularity sample) into "
+                                   "a directory. Each finished case is kept in sweep.json, so a re-run skips "
+                                   "finished cases; a failed case is reported and the others go on. At the end "
+                                   "the sweep dataset (sweep.nc: every case's peaks, where and when, statistics "
+                                   "over samples), the envelope over speeds (envelope.nc) and a per-speed "
+                                   "summary (summary.csv) are written, and the envelope is checked.")
     p.add_argument("scenario", type=Path, metavar="SCENARIO")
     p.add_argument("--speeds", metavar="START:STOP:STEP",
                    help="speeds in km/h, STOP included (e.g. 160:420:10) or a comma list; default: the scenario's")
@@ -83,6 +85,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run on a Dask distributed cluster (e.g. tcp://host:8786); the output directory must "
                         "be on a file system the workers share")
     p.add_argument("--retry-failed", action="store_true", help="run again the cases that failed before")
+    p.add_argument("--trains", metavar="NAMES", help="comma list of the scenario's trains to run (default: all)")
+    p.add_argument("--samples", type=int, metavar="N", help="the first N irregularity samples (default: all)")
+    p.add_argument("--histories", choices=("governing", "all", "none"),
+                   help="results files (histories) written: the governing case of each check (default), "
+                        "every case, or none; the sweep dataset sweep.nc holds every case's peaks")
+    p.add_argument("--history-speeds", metavar="KMH",
+                   help="speeds whose cases get their results files too (as --speeds)")
+    p.add_argument("--solver", choices=("auto", "modal", "fe"),
+                   help="moving forces on our own bridge: the modal kernel (auto, when available) or the "
+                        "time-stepping FE path")
+    p.add_argument("--characteristic", metavar="RULE",
+                   help="characteristic value over samples: 'en1990' (default, mean + k_n std, EN 1990 D.7.2), "
+                        "'mean + K std' or 'quantile Q'")
+    p.add_argument("--summary-csv", type=Path, metavar="PATH",
+                   help="also copy the per-speed summary (summary.csv in the sweep directory) to PATH")
 
     p = sub.add_parser("check", parents=[common], help="indices against their limits: a pass/fail table",
                        description="Check a results file (one case) or a sweep directory / envelope file.")

@@ -64,20 +64,38 @@ def command_run(args) -> int:
 
 # -------------------------------------------------------------------------------------- sweep
 def command_sweep(args) -> int:
-    from trainbridge.cli.sweep import run_sweep
     from trainbridge.scenario import load_scenario
+    from trainbridge.sweep import run_sweep
+    from trainbridge.sweep.summary import summary_table
 
     scenario = load_scenario(args.scenario)
     speeds = parse_speeds(args.speeds) if args.speeds else None
     output = args.output or _results_directory(scenario) / f"{scenario.name}-sweep"
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers: expected a positive number of processes, got {args.workers}")
+    history_speeds = parse_speeds(args.history_speeds) if getattr(args, "history_speeds", None) else None
+    trains = [t.strip() for t in args.trains.split(",") if t.strip()] if getattr(args, "trains", None) else None
     summary = run_sweep(scenario, output, speeds=speeds, workers=args.workers, scheduler=args.scheduler,
-                        quiet=args.quiet, retry_failed=args.retry_failed)
+                        quiet=args.quiet, retry_failed=args.retry_failed, trains=trains,
+                        samples=getattr(args, "samples", None), histories=getattr(args, "histories", None),
+                        history_speeds=history_speeds, solver=getattr(args, "solver", None),
+                        characteristic=getattr(args, "characteristic", None))
     print(f"{output}: {summary.done} cases done ({summary.computed} computed now, {summary.skipped} kept "
-          f"from before), {len(summary.failed)} failed", file=sys.stderr)
+          f"from before), {len(summary.failed)} failed; solver {summary.solver}, {summary.seconds:.2f} s",
+          file=sys.stderr)
     for label, message in summary.failed.items():
         print(f"  FAILED {label}: {message}", file=sys.stderr)
+    if summary.envelope is not None:
+        print(summary_table(summary.envelope))
+        if summary.report is not None:
+            verdict = "PASS" if summary.report.passed else "FAIL" if summary.report.failed else "INCOMPLETE"
+            print(f"check of the sweep: {verdict} (details: trainbridge check {output})")
+    if summary.summary_path is not None:
+        if getattr(args, "summary_csv", None) is not None:
+            import shutil
+
+            shutil.copyfile(summary.summary_path, args.summary_csv)
+        print(str(summary.dataset_path))
     if summary.envelope_path is not None:
         print(str(summary.envelope_path))
     return EXIT_CASES_FAILED if summary.failed else EXIT_OK

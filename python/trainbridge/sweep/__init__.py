@@ -2,7 +2,9 @@
 here), resume from the sweep directory, the envelope over speeds and its check.
 
 The submodules: :mod:`.cases` (cases, workers, the lock, :func:`run_sweep`), :mod:`.manifest`
-(``sweep.json``), :mod:`.envelope` (``envelope.nc``), :mod:`.check` (the check of an envelope).
+(``sweep.json``), :mod:`.peaks` (a case's peaks, where and when), :mod:`.statistics` (over the
+irregularity samples), :mod:`.dataset` (``sweep.nc``), :mod:`.envelope` (``envelope.nc``),
+:mod:`.summary` (the per-speed table a person reads), :mod:`.check` (the check of an envelope).
 Names are imported on first use, so that ``import trainbridge.sweep`` costs nothing.
 """
 
@@ -12,7 +14,13 @@ import importlib
 
 _NAMES = {
     "run_sweep": "cases", "SweepSummary": "cases", "run_one": "cases", "run_case": "cases", "cases_of": "cases",
-    "select_case": "cases", "scenario_trains": "cases", "CONNECT_TIMEOUT": "cases",
+    "select_case": "cases", "scenario_trains": "cases", "scenario_seeds": "cases", "CONNECT_TIMEOUT": "cases",
+    "HISTORIES": "cases", "SOLVERS": "cases", "case_record": "cases", "kernel_applies": "cases",
+    "kernel_available": "cases", "write_reference": "cases",
+    "SWEEP_DATASET": "dataset", "build_sweep": "dataset", "load_reference": "dataset",
+    "case_peaks": "peaks", "sample_statistics": "statistics", "en1990_kn": "statistics",
+    "write_sweep_files": "envelope",
+    "SUMMARY_CSV": "summary", "summary_table": "summary", "write_summary_csv": "summary",
     "MANIFEST": "manifest",
     "ENVELOPE": "envelope", "build_envelope": "envelope", "combine_envelopes": "envelope",
     "load_envelope": "envelope", "write_envelope": "envelope",

@@ -1,10 +1,17 @@
-"""Cases of a sweep and their execution: trains x speeds, run on a local process pool, on a Dask
-cluster or here, each finished case kept in the sweep directory (its results file and its entry in
-the manifest ``sweep.json``) so that a re-run resumes; one sweep per directory at a time (a lock).
+"""Cases of a sweep and their execution: trains x speeds x irregularity samples, run on a local
+process pool (started once for the whole sweep; each worker loads the scenario once), on a Dask
+cluster or here, or, for moving forces on our own linear bridge, all at once by the modal
+moving-force kernel. Each finished case is kept durably in the manifest ``sweep.json`` (its state,
+its peaks and where and when they occur) so that a killed sweep loses no finished case and a
+re-run resumes; results files (histories) are written only where asked (``histories``). One
+sweep per directory at a time (a lock). At the end the sweep dataset ``sweep.nc`` and the
+envelope ``envelope.nc`` are written, both from the manifest alone, so that a resumed sweep gives
+the same files as an uninterrupted one.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import time
@@ -13,13 +20,25 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from trainbridge.errors import InputError
-from trainbridge.sweep.envelope import write_envelope
 from trainbridge.sweep.manifest import _open_manifest, _write_manifest
+
+#: What a sweep writes as results files (histories): the governing case of each check, every
+#: case (the behaviour before the sweep dataset) or none; speeds listed in ``history_speeds``
+#: are written in every mode.
+HISTORIES = ("governing", "all", "none")
+
+#: Solvers of a moving-force sweep on our own linear bridge: the modal kernel (all cases in one
+#: call) or the time-stepping FE path, case by case.
+SOLVERS = ("auto", "modal", "fe")
+
 
 # ---------------------------------------------------------------------------------------- cases
 def run_one(scenario, case, progress=None, threads: int | None = None):
     """Run one :class:`trainbridge.scenario.Case` of ``scenario``."""
-    return scenario.run(case.speed, progress=progress, train=case.train, threads=threads)
+    seed = getattr(case, "seed", None)
+    if seed is None:
+        return scenario.run(case.speed, progress=progress, train=case.train, threads=threads)
+    return scenario.run(case.speed, progress=progress, train=case.train, threads=threads, seed=seed)
 
 
 def scenario_trains(scenario) -> list[str] | None:
@@ -28,13 +47,42 @@ def scenario_trains(scenario) -> list[str] | None:
     return names if len(names) > 1 else None
 
 
-def cases_of(scenario, speeds=None):
+def scenario_seeds(scenario) -> list:
+    """The seeds of the scenario's irregularity samples ([None]: one deterministic sample)."""
+    return list(getattr(scenario, "seeds", None) or [None])
+
+
+def cases_of(scenario, speeds=None, trains=None, samples=None):
+    """The cases trains x speeds x samples of ``scenario`` (its speeds, trains and seeds by
+    default). ``trains``: names among the scenario's; ``samples``: a number N (the first N seeds)
+    or a list of seeds among the scenario's."""
     speeds = list(scenario.speeds if speeds is None else speeds)
     if not speeds:
         raise InputError(f"{scenario.path}: analysis: no speeds given; expected a speed or a speed list")
-    return scenario.cases_at(speeds)
-
-
+    cases = scenario.cases_at(speeds)
+    if trains is not None:
+        known = scenario_trains(scenario) or [n for n in scenario.train_names if n is not None]
+        trains = [trains] if isinstance(trains, str) else list(trains)
+        unknown = [t for t in trains if t not in known]
+        if unknown or not trains:
+            raise InputError(f"trains {unknown or trains!r}: expected names among the scenario's trains {known}")
+        if scenario_trains(scenario) is not None:
+            cases = [c for c in cases if c.train in trains]
+    if samples is not None:
+        seeds = scenario_seeds(scenario)
+        if isinstance(samples, bool):
+            raise InputError(f"samples {samples!r}: expected a number of samples or a list of seeds")
+        if isinstance(samples, int):
+            if not (1 <= samples <= len(seeds)):
+                raise InputError(f"samples {samples}: expected 1 to {len(seeds)} (the scenario's irregularity samples)")
+            chosen = seeds[:samples]
+        else:
+            chosen = list(samples)
+            unknown = [s for s in chosen if s not in seeds]
+            if unknown or not chosen:
+                raise InputError(f"samples {unknown or chosen!r}: expected seeds among the scenario's {seeds}")
+        cases = [c for c in cases if getattr(c, "seed", None) in chosen]
+    return cases
 
 
 def select_case(scenario, speed_kmh: float | None, train: str | None):
@@ -60,34 +108,56 @@ def select_case(scenario, speed_kmh: float | None, train: str | None):
     return _one_case(scenario, float(speeds[0]), train)
 
 
-def _one_case(scenario, speed: float, train: str | None):
-    return next(c for c in scenario.cases_at([speed]) if c.train == train)
+def _one_case(scenario, speed: float, train: str | None, seed=None):
+    cases = [c for c in scenario.cases_at([speed]) if c.train == train]
+    return next((c for c in cases if getattr(c, "seed", None) == seed), cases[0])
 
 
 # ------------------------------------------------------------------------------------ the worker
 _SCENARIOS: dict[str, object] = {}
 
 
-def run_case(scenario_path: str, speed: float, train: str | None, output: str, threads: int | None = None) -> dict:
-    """Run one case in a worker and write its results file; never raises (the error is returned).
+def _text_digest(scenario) -> str:
+    return hashlib.sha256(scenario.text.encode()).hexdigest()
 
-    The scenario is loaded once per worker process and kept.
+
+def _worker_scenario(scenario_path: str, digest: str | None):
+    """The scenario of this worker, loaded once and kept; loaded again when the file's text is not
+    the one the sweep started from (an edit during the sweep is then refused, not mixed in)."""
+    from trainbridge.scenario import load_scenario
+
+    scenario = _SCENARIOS.get(scenario_path)
+    if scenario is None or (digest is not None and _text_digest(scenario) != digest):
+        scenario = _SCENARIOS[scenario_path] = load_scenario(scenario_path)
+    if digest is not None and _text_digest(scenario) != digest:
+        raise InputError(f"{scenario_path}: the scenario file changed after the sweep started; its cases would "
+                         "mix two scenarios (run the sweep again)")
+    return scenario
+
+
+def run_case(scenario_path: str, speed: float, train: str | None, output: str | None, threads: int | None = None,
+             *, seed=None, reference: str | None = None, digest: str | None = None) -> dict:
+    """Run one case in a worker; never raises (the error is returned).
+
+    Returns the case's manifest entry: ``status``, ``peaks`` (finite index values) and ``where``
+    (name -> [x, time] where known), ``passes``/``converged``/``method`` of the coupling, and
+    ``file`` when its results file was written to ``output`` (None: no histories asked for).
+    ``reference``: also write there the case's reference file (its metadata and one step, for the
+    limits and attributes of the sweep dataset). The scenario is loaded once per worker process.
     """
     t0 = time.perf_counter()
     try:
-        from trainbridge.scenario import load_scenario
-
-        scenario = _SCENARIOS.get(scenario_path)
-        if scenario is None:
-            scenario = _SCENARIOS[scenario_path] = load_scenario(scenario_path)
-        case = _one_case(scenario, speed, train)
+        scenario = _worker_scenario(scenario_path, digest)
+        case = _one_case(scenario, speed, train, seed)
         result = run_one(scenario, case, threads=threads)
-        result.save(output)
-        info = {"status": "done", "file": Path(output).name, "seconds": time.perf_counter() - t0}
-        it = result.iteration
-        if it is not None:
-            info.update(passes=it.passes, converged=bool(it.converged))
-        info["peaks"] = _peaks(result)
+        info = {"status": "done", "seconds": 0.0}
+        if output is not None:
+            _save(result, output)
+            info["file"] = Path(output).name
+        if reference is not None:
+            write_reference(result, reference)
+        info.update(case_record(result))
+        info["seconds"] = time.perf_counter() - t0
         return info
     except Exception as err:  # reported, the sweep goes on
         from trainbridge.cli import EXIT_INTERNAL, classify
@@ -99,33 +169,133 @@ def run_case(scenario_path: str, speed: float, train: str | None, output: str, t
         return info
 
 
-def _peaks(result) -> dict:
+def case_record(result) -> dict:
+    """The durable record of a finished case (strict JSON: only finite numbers): ``peaks``,
+    ``where`` and the coupling's ``passes``, ``converged`` and ``method``."""
+    from trainbridge.sweep.peaks import case_peaks
+
+    record: dict = {}
+    it = result.iteration
+    if it is not None:
+        record.update(passes=int(it.passes), converged=bool(it.converged), method=str(it.method))
+    method = (result.metadata or {}).get("method")
+    if method and "method" not in record:
+        record["method"] = str(method)
+    located = case_peaks(result)
+    record["peaks"] = {k: v for k, (v, _, _) in located.items() if math.isfinite(v)}
+    record["where"] = {k: [x if math.isfinite(x) else None, t if math.isfinite(t) else None]
+                       for k, (v, x, t) in located.items()
+                       if math.isfinite(v) and (math.isfinite(x) or math.isfinite(t))}
+    return record
+
+
+def _save(result, path) -> None:
+    """The results file, uncompressed (the cost of a memory copy) where the package supports it."""
     try:
-        from trainbridge.indices import peaks
-    except ImportError:  # pragma: no cover - the package ships the indices
-        return {}
-    # only the finite ones (the manifest stays strict JSON); a missing name is NaN in the envelope
-    return {k: float(v) for k, v in peaks(result).items() if math.isfinite(v)}
+        result.save(path, compress=False)
+    except TypeError:  # a Result.save without the keyword
+        result.save(path)
+
+
+#: Time steps kept in a reference file (its metadata, static loads and vehicle layout are what is read).
+REFERENCE_STEPS = 2
+
+
+def write_reference(result, path) -> Path:
+    """Write ``result`` cut to its first :data:`REFERENCE_STEPS` time steps (the metadata, the
+    record nodes, the static wheel loads and the vehicles' DOF labels are what the sweep dataset
+    reads of it: the limits and the attributes of the envelope)."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    def cut(a):
+        return None if a is None else np.ascontiguousarray(np.asarray(a)[:REFERENCE_STEPS])
+
+    vehicles = [replace(v, u=cut(v.u), v=cut(v.v), a=cut(v.a), floor_accelerations=cut(v.floor_accelerations))
+                for v in result.vehicles]
+    short = replace(result, time=cut(result.time), wheelset_position=cut(result.wheelset_position),
+                    forces=cut(result.forces), deck_motion=cut(result.deck_motion),
+                    rail_excitation=cut(result.rail_excitation), node_displacement=cut(result.node_displacement),
+                    node_acceleration=cut(result.node_acceleration),
+                    static_node_displacement=cut(result.static_node_displacement), vehicles=vehicles)
+    path = Path(path)
+    if not path.exists():  # first writer wins: every case of a train gives the same reference content
+        _save(short, path)
+    return path
 
 
 # ----------------------------------------------------------------------------------- the sweep
 @dataclass
 class SweepSummary:
+    """What :func:`run_sweep` did: cases ``done`` (of the cases asked for), ``computed`` now,
+    ``skipped`` (finished before), ``failed`` (label -> message), the files written (``dataset_path``
+    ``sweep.nc``, ``envelope_path`` ``envelope.nc``, ``history_files``), the ``solver`` used
+    ("fe" or "modal"), the ``dataset`` and ``envelope`` themselves and the ``report`` of the check
+    of the envelope (None when no case finished)."""
+
     directory: Path
     done: int = 0
     computed: int = 0
     skipped: int = 0
     failed: dict[str, str] = field(default_factory=dict)
     envelope_path: Path | None = None
+    dataset_path: Path | None = None
+    summary_path: Path | None = None
+    history_files: list[Path] = field(default_factory=list)
+    solver: str = "fe"
+    dataset: object = None
+    envelope: object = None
+    report: object = None
+    seconds: float = 0.0
 
 
-def run_sweep(scenario, directory: Path, speeds=None, workers: int | None = None, scheduler: str | None = None,
-              quiet: bool = False, retry_failed: bool = False) -> SweepSummary:
-    directory = Path(directory)
-    cases = cases_of(scenario, speeds)
+def run_sweep(scenario, directory, speeds=None, workers: int | None = None, scheduler: str | None = None,
+              quiet: bool = True, retry_failed: bool = False, *, trains=None, samples=None,
+              histories: str | None = None, history_speeds=None, solver: str | None = None,
+              characteristic: str | None = None) -> SweepSummary:
+    """Run the cases trains x speeds x samples of ``scenario`` (a :class:`trainbridge.scenario.Scenario`
+    or the path of a scenario file) into ``directory``, resumably.
+
+    ``speeds`` [m/s] (default the scenario's), ``trains`` (names; default all), ``samples`` (a
+    number N of the scenario's irregularity samples, or a list of seeds; default all).
+    ``workers``: local processes (default the number of cores; 1 runs here); ``scheduler``: the
+    address of a Dask scheduler instead. ``histories``: "governing" (default; the governing case of
+    each check gets its results file), "all" or "none"; ``history_speeds`` [m/s]: speeds whose
+    cases get their results files in every mode. ``solver``: "auto" (default; the modal kernel for
+    moving forces on our own linear bridge when the package has it), "modal" or "fe".
+    ``characteristic``: the rule of the characteristic value over samples (see
+    :mod:`trainbridge.sweep.statistics`). Returns a :class:`SweepSummary`.
+    """
+    from trainbridge.sweep import statistics
+
+    if isinstance(scenario, (str, os.PathLike)):
+        from trainbridge.scenario import load_scenario
+
+        scenario = load_scenario(scenario)
+    t0 = time.perf_counter()
+    directory = Path(directory).resolve()  # workers (Dask) resolve relative paths against their own directory
+    output = getattr(scenario, "output", None)
+    histories = histories if histories is not None else getattr(output, "histories", None) or "governing"
+    if histories not in HISTORIES:
+        raise InputError(f"histories {histories!r}: expected one of {', '.join(HISTORIES)}")
+    if history_speeds is None:
+        kmh = getattr(output, "history_speeds_kmh", None) or ()
+        history_speeds = [v / 3.6 for v in kmh]
+    solver = solver if solver is not None else (getattr(getattr(scenario.spec, "analysis", None),
+                                                        "moving_force_solver", None) or "auto")
+    if solver not in SOLVERS:
+        raise InputError(f"solver {solver!r}: expected one of {', '.join(SOLVERS)}")
+    statistics.parse_rule(characteristic)
+    if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
+        raise InputError(f"workers: expected a positive number of processes, got {workers!r}")
+    cases = cases_of(scenario, speeds, trains, samples)
     directory.mkdir(parents=True, exist_ok=True)
     with _SweepLock(directory):
-        return _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_failed)
+        summary = _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_failed,
+                              histories, [float(v) for v in history_speeds], solver, characteristic)
+    summary.seconds = time.perf_counter() - t0
+    return summary
 
 
 class _SweepLock:
@@ -154,110 +324,256 @@ class _SweepLock:
         return False
 
 
-def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_failed) -> SweepSummary:
+def _same_speed(a: float, b: float) -> bool:
+    return f"{a * 3.6:07.2f}" == f"{b * 3.6:07.2f}"  # the resolution of the case file names
+
+
+def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_failed, histories, history_speeds,
+                solver, rule) -> SweepSummary:
     from trainbridge.cli.progress import CaseProgress
+    from trainbridge.sweep.dataset import reference_path
+    from trainbridge.sweep.envelope import write_sweep_files
 
     manifest = _open_manifest(directory, scenario)
+    order = manifest.setdefault("trains", [])
+    for name in scenario.train_names:  # the trains' order of the dataset (that of the scenario)
+        if name not in order:
+            order.append(name)
     suffix = ".npz" if getattr(getattr(scenario, "output", None), "format", "netcdf") == "npz" else ".nc"
     summary = SweepSummary(directory)
     todo = []
     for case in cases:
         entry = manifest["cases"].get(case.file_stem)
         path = directory / (case.file_stem + suffix)
-        if path.exists():
+        if path.exists() and (entry is None or entry.get("status") != "done"):
+            # a file from before the manifest entry (a sweep killed between the two): done
             summary.skipped += 1
-            if entry is None or entry.get("status") != "done":  # a file from before the manifest entry
-                manifest["cases"][case.file_stem] = {"status": "done", "file": path.name, "label": case.label,
-                                                     "speed": case.speed, "train": case.train}
+            manifest["cases"][case.file_stem] = {"status": "done", "file": path.name, "label": case.label,
+                                                 "speed": case.speed, "train": case.train,
+                                                 "seed": getattr(case, "seed", None)}
+            continue
+        if entry is not None and entry.get("status") == "done":
+            summary.skipped += 1
             continue
         if entry is not None and entry.get("status") == "failed" and not retry_failed:
             summary.failed[case.label] = entry.get("message", "failed before") + " (from an earlier run; --retry-failed)"
             continue
-        todo.append((case, path))
+        todo.append(case)
     _write_manifest(directory, manifest)
 
+    def wants_history(case) -> bool:
+        return histories == "all" or any(_same_speed(case.speed, v) for v in history_speeds)
+
+    modal = _use_kernel(scenario, solver)
+    summary.solver = "modal" if modal else "fe"
+    digest = _text_digest(scenario)
     bar = CaseProgress(len(cases), initial=len(cases) - len(todo), quiet=quiet)
+    runner = _Runner(scenario, workers, scheduler, len(todo))
     try:
-        for case, info in _execute(scenario, todo, workers, scheduler):
-            info.update(label=case.label, speed=case.speed, train=case.train)
+        def record(case, info):
+            info.update(label=case.label, speed=case.speed, train=case.train, seed=getattr(case, "seed", None))
             manifest["cases"][case.file_stem] = info
-            _write_manifest(directory, manifest)
             if info["status"] == "done":
                 summary.computed += 1
+                if info.get("file"):
+                    summary.history_files.append(directory / info["file"])
             else:
                 summary.failed[case.label] = info["message"]
             bar.done(case.label, info["status"] == "done")
+
+        if modal and todo:
+            for case, info in _run_kernel(scenario, todo):
+                record(case, info)
+            _write_manifest(directory, manifest)
+            todo_fe = [c for c in todo if wants_history(c)]  # histories of the kernel's cases: the FE path
+        else:
+            todo_fe = []
+            items = []
+            wanted_reference = {c.train for c in todo if not reference_path(directory, c.train).exists()}
+            for case in todo:
+                reference = None
+                if case.train in wanted_reference:
+                    reference = str(reference_path(directory, case.train))
+                    wanted_reference.discard(case.train)
+                out = str(directory / (case.file_stem + suffix)) if wants_history(case) else None
+                items.append((case, dict(output=out, seed=getattr(case, "seed", None), reference=reference,
+                                         digest=digest)))
+            for case, info in runner.run(items):
+                record(case, info)
+                _write_manifest(directory, manifest)
+        # results files of the kernel's cases asked for, and the governing case of each check
+        extra = [(c, directory / (c.file_stem + suffix)) for c in todo_fe]
+        if histories == "governing":
+            extra += [(c, directory / (c.file_stem + suffix)) for c in _governing_cases(scenario, manifest, cases)]
+        _write_histories(scenario, directory, manifest, runner, extra, digest, summary)
+        _ensure_references(scenario, directory, manifest, runner, cases, digest)
     finally:
+        runner.close()
         bar.close()
         _write_manifest(directory, manifest)
     summary.done = sum(1 for c in cases if manifest["cases"].get(c.file_stem, {}).get("status") == "done")
     # over every finished case of the directory (earlier runs' other --speeds too), as check_sweep
-    summary.envelope_path = write_envelope(directory, manifest, None)
+    written = write_sweep_files(directory, manifest, None, rule=rule, attrs={"solver": summary.solver})
+    if written is not None:
+        summary.dataset_path, summary.envelope_path, summary.dataset, summary.envelope = written
+        from trainbridge.sweep.summary import SUMMARY_CSV, write_summary_csv
+
+        summary.summary_path = write_summary_csv(summary.envelope, directory / SUMMARY_CSV)
+        try:
+            from trainbridge.sweep.check import check_envelope
+
+            summary.report = check_envelope(summary.envelope)
+        except InputError:
+            summary.report = None
     return summary
 
 
-def _execute(scenario, todo, workers, scheduler):
-    """Yield (case, info) as cases finish, on Dask, on a process pool, or here (one worker)."""
-    if not todo:
-        return
-    path = str(Path(scenario.path).resolve())
-    if scheduler:
-        yield from _execute_dask(path, todo, scheduler)
-        return
-    cores = os.cpu_count() or 1
-    workers = min(workers or cores, len(todo))
-    if workers == 1:
-        for case, out in todo:
-            yield case, run_case(path, case.speed, case.train, str(out))
-        return
-    import concurrent.futures as cf
-    import multiprocessing
+def _write_histories(scenario, directory, manifest, runner, wanted, digest, summary) -> None:
+    """Run again (the same case gives the same numbers) the finished cases in ``wanted`` that have
+    no results file yet, writing it; the manifest entry keeps its peaks and gains ``file``."""
+    items, seen = [], set()
+    for case, path in wanted:
+        entry = manifest["cases"].get(case.file_stem, {})
+        if entry.get("status") != "done" or case.file_stem in seen:
+            continue
+        seen.add(case.file_stem)
+        if entry.get("file") and (directory / entry["file"]).is_file():
+            continue
+        items.append((case, dict(output=str(path), seed=getattr(case, "seed", None), reference=None, digest=digest)))
+    for case, info in runner.run(items):
+        entry = manifest["cases"][case.file_stem]
+        if info.get("status") == "done" and info.get("file"):
+            entry["file"] = info["file"]
+            summary.history_files.append(directory / info["file"])
+        _write_manifest(directory, manifest)
 
-    # Spawned workers inherit the environment: one OpenMP/CHOLMOD thread share per worker,
-    # set before they import the core (it reads the variables when it is loaded).
-    share = str(max(1, cores // workers))
-    saved = {k: os.environ.get(k) for k in ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS")}
-    os.environ["OMP_THREAD_LIMIT"] = share
-    os.environ["OMP_NUM_THREADS"] = share
-    try:
-        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-    futures = {}
-    try:
-        for case, out in todo:
-            futures[pool.submit(run_case, path, case.speed, case.train, str(out), int(share))] = case
-        for fut in cf.as_completed(futures):
-            case = futures[fut]
+
+def _ensure_references(scenario, directory, manifest, runner, cases, digest) -> None:
+    """A reference file for every train with a finished case: from one of its results files, or by
+    running one of its cases again."""
+    from trainbridge.results import Result
+    from trainbridge.sweep.dataset import reference_path
+
+    items = []
+    for train in {e.get("train") for e in manifest["cases"].values() if e.get("status") == "done"}:
+        path = reference_path(directory, train)
+        if path.exists():
+            continue
+        entries = sorted((stem, e) for stem, e in manifest["cases"].items()
+                         if e.get("train") == train and e.get("status") == "done")
+        with_file = [(s, e) for s, e in entries if e.get("file") and (directory / e["file"]).is_file()]
+        if with_file:
+            write_reference(Result.load(directory / with_file[0][1]["file"]), path)
+            continue
+        stem, entry = entries[0]
+        case = next((c for c in cases if c.file_stem == stem), None)
+        if case is None:
+            case = _one_case(scenario, float(entry["speed"]), train, entry.get("seed"))
+        items.append((case, dict(output=None, seed=getattr(case, "seed", None), reference=str(path), digest=digest)))
+    for _case, _info in runner.run(items):
+        pass
+
+
+def _governing_cases(scenario, manifest, cases) -> list:
+    """The finished cases that govern a checked index (its largest value over the sweep's cases, at
+    the speeds up to 1.2 x the line speed when the scenario gives one, EN 1991-2 6.4.6.2(1))."""
+    import numpy as np
+
+    from trainbridge.indices import PEAKS
+
+    checks = scenario.checks_info() if hasattr(scenario, "checks_info") else {}
+    line_speed = checks.get("line_speed")
+    top = 1.2 * float(line_speed) * (1 + 1e-9) if line_speed else math.inf
+    entries = [(c, manifest["cases"].get(c.file_stem, {})) for c in cases]
+    entries = [(c, e) for c, e in entries if e.get("status") == "done" and e.get("peaks") and c.speed <= top]
+    chosen, stems = [], set()
+    for name in PEAKS:
+        values = np.array([float(e["peaks"].get(name, math.nan)) for _, e in entries])
+        if not np.isfinite(values).any():
+            continue
+        case = entries[int(np.nanargmax(values))][0]
+        if case.file_stem not in stems:
+            stems.add(case.file_stem)
+            chosen.append(case)
+    return chosen
+
+
+# -------------------------------------------------------------------------------- execution
+class _Runner:
+    """Runs items (case, run_case keywords) and yields (case, info) as they finish: here (one
+    worker), on a local process pool or on Dask, the pool or client made on first use and kept
+    for the whole sweep (the workers start once and load the scenario once)."""
+
+    def __init__(self, scenario, workers, scheduler, n_cases: int):
+        self.path = str(Path(scenario.path).resolve())
+        self.scheduler = scheduler
+        cores = os.cpu_count() or 1
+        self.workers = max(1, min(workers or cores, max(1, n_cases)))
+        self.share = max(1, cores // self.workers)
+        self.pool = None
+        self.client = None
+
+    def run(self, items):
+        if not items:
+            return
+        if self.scheduler:
+            yield from self._dask(items)
+        elif self.workers == 1:
+            for case, kw in items:
+                yield case, run_case(self.path, case.speed, case.train, kw.pop("output"), **kw)
+        else:
+            yield from self._pool(items)
+
+    def _pool(self, items):
+        import concurrent.futures as cf
+
+        if self.pool is None:
+            import multiprocessing
+
+            # Spawned workers inherit the environment: one OpenMP/CHOLMOD thread share per worker,
+            # set before they import the core (it reads the variables when it is loaded).
+            saved = {k: os.environ.get(k) for k in ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS")}
+            os.environ["OMP_THREAD_LIMIT"] = os.environ["OMP_NUM_THREADS"] = str(self.share)
             try:
-                info = fut.result()
-            except Exception as err:  # the worker process died (e.g. killed, out of memory)
-                info = {"status": "failed", "message": f"worker process lost: {type(err).__name__}: {err}",
-                        "exit_code": 3}
-            yield case, info
-    except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
-
-
-def _execute_dask(path: str, todo, scheduler: str):
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise InputError("--scheduler: Dask distributed is not installed; pip install 'trainbridge[dask]'") from None
-    client = _connect(Client, scheduler)
-    try:
+                self.pool = cf.ProcessPoolExecutor(max_workers=self.workers,
+                                                   mp_context=multiprocessing.get_context("spawn"))
+            finally:
+                for k, v in saved.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+                    else:
+                        os.environ[k] = v
         futures = {}
-        for case, out in todo:
-            fut = client.submit(run_case, path, case.speed, case.train, str(out), 1, pure=False,
-                                key=f"trainbridge-{case.file_stem}-{os.getpid()}-{time.time_ns()}")
+        try:
+            for case, kw in items:
+                futures[self.pool.submit(run_case, self.path, case.speed, case.train, kw.pop("output"), self.share,
+                                         **kw)] = case
+            for fut in cf.as_completed(futures):
+                case = futures[fut]
+                try:
+                    info = fut.result()
+                except Exception as err:  # the worker process died (e.g. killed, out of memory)
+                    info = {"status": "failed", "message": f"worker process lost: {type(err).__name__}: {err}",
+                            "exit_code": 3}
+                yield case, info
+        except BaseException:
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            self.pool = None
+            raise
+
+    def _dask(self, items):
+        try:
+            from distributed import Client, as_completed
+        except ImportError:
+            raise InputError("--scheduler: Dask distributed is not installed; pip install 'trainbridge[dask]'") from None
+        if self.client is None:
+            self.client = _connect(Client, self.scheduler)
+        futures = {}
+        for case, kw in items:
+            fut = self.client.submit(run_case, self.path, case.speed, case.train, kw.pop("output"), 1, pure=False,
+                                     key=f"trainbridge-{case.file_stem}-{os.getpid()}-{time.time_ns()}", **kw)
             futures[fut] = case
-        for fut in as_completed(list(futures), loop=client.loop):  # not the default client
+        for fut in as_completed(list(futures), loop=self.client.loop):  # not the default client
             case = futures[fut]
             try:
                 info = fut.result()
@@ -265,8 +581,87 @@ def _execute_dask(path: str, todo, scheduler: str):
                 info = {"status": "failed", "message": f"dask worker lost: {type(err).__name__}: {err}",
                         "exit_code": 3}
             yield case, info
-    finally:
-        client.close()
+
+    def close(self):
+        if self.pool is not None:
+            self.pool.shutdown(wait=True)
+            self.pool = None
+        if self.client is not None:
+            self.client.close()
+            self.client = None
+
+
+# ------------------------------------------------------------------ the modal moving-force kernel
+def kernel_available() -> bool:
+    """True when the package has the modal moving-force kernel."""
+    import importlib.util
+
+    try:
+        return importlib.util.find_spec("trainbridge.moving_force") is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def kernel_applies(scenario) -> str | None:
+    """None when the modal moving-force kernel can compute the scenario's cases (moving forces on
+    our own linear bridge), else why not."""
+    check = getattr(scenario, "moving_force_kernel_applies", None)
+    if callable(check):
+        answer = check()
+        if answer is True or answer is None:
+            return None
+        return str(answer) if answer else "the scenario is not moving forces on our own linear bridge"
+    if not getattr(scenario.spec.train, "moving_forces", False):
+        return "the train is not run as moving forces ([train] moving_forces = true)"
+    if getattr(scenario, "bridge_kind", None) not in ("girder", "model", "matrices"):
+        return "the bridge is not our own FE model"
+    return None
+
+
+def _use_kernel(scenario, solver: str) -> bool:
+    if solver == "fe":
+        return False
+    reason = kernel_applies(scenario)
+    if solver == "modal":
+        if reason is not None:
+            raise InputError(f"{scenario.path}: solver 'modal': {reason}")
+        if not kernel_available():
+            raise InputError("solver 'modal': this build of trainbridge has no modal moving-force kernel "
+                             "(trainbridge.moving_force)")
+        return True
+    return reason is None and kernel_available()
+
+
+def _run_kernel(scenario, todo):
+    """(case, info) of every case in ``todo``, all computed by one call of
+    :func:`trainbridge.moving_force.moving_force_sweep` (trains x speeds)."""
+    import numpy as np
+
+    from trainbridge import moving_force
+
+    trains = {}
+    for case in todo:
+        if case.train not in trains:
+            trains[case.train] = scenario.build_train(case.train)
+    speeds = sorted({case.speed for case in todo})
+    t0 = time.perf_counter()
+    peaks = moving_force.moving_force_sweep(scenario.build_bridge(), {str(k): v for k, v in trains.items()},
+                                            np.asarray(speeds, dtype=float))
+    seconds = (time.perf_counter() - t0) / max(1, len(todo))
+    names = [str(v) for v in peaks.data_vars if not str(v).endswith(("_x", "_time"))]
+    for case in todo:
+        at = peaks.sel(train=str(case.train), speed=case.speed, method="nearest")
+        record = {"status": "done", "method": "modal", "seconds": seconds, "peaks": {}, "where": {}}
+        for name in names:
+            value = float(at[name].values)
+            if math.isfinite(value):
+                record["peaks"][name] = value
+                x = float(at[f"{name}_x"].values) if f"{name}_x" in peaks else math.nan
+                t = float(at[f"{name}_time"].values) if f"{name}_time" in peaks else math.nan
+                if math.isfinite(x) or math.isfinite(t):
+                    record["where"][name] = [x if math.isfinite(x) else None, t if math.isfinite(t) else None]
+        record["n_modes"] = int(peaks.attrs.get("n_modes", 0))
+        yield case, record
 
 
 #: Seconds to reach a Dask scheduler and complete its handshake before a sweep gives up.
@@ -334,5 +729,6 @@ def _probe_scheduler(scheduler: str, timeout: float = 5.0) -> None:
 
 
 
-__all__ = ["run_one", "cases_of", "select_case", "scenario_trains", "run_case", "run_sweep", "SweepSummary",
-           "CONNECT_TIMEOUT"]
+__all__ = ["CONNECT_TIMEOUT", "HISTORIES", "SOLVERS", "SweepSummary", "case_record", "cases_of", "kernel_applies",
+           "kernel_available", "run_case", "run_one", "run_sweep", "scenario_seeds", "scenario_trains", "select_case",
+           "write_reference"]

@@ -1,5 +1,6 @@
 """The envelope of a sweep over speeds (``envelope.nc``; per train ``envelope-<train>.nc`` and the
-maximum over the trains), built from the peaks the manifest holds, and its loading."""
+maximum over the trains), built with the sweep dataset from the peaks the manifest holds
+(:mod:`trainbridge.sweep.dataset`), and its loading."""
 
 from __future__ import annotations
 
@@ -10,54 +11,55 @@ from trainbridge.scenario.core import safe_file_name
 
 ENVELOPE = "envelope.nc"
 
-
-def _done_files(directory: Path, manifest: dict, cases=None) -> dict[str | None, list[tuple[Path, dict]]]:
-    """The finished cases' files and manifest entries, by train (of ``cases``, or every case of the
-    manifest)."""
-    stems = list(manifest["cases"]) if cases is None else [c.file_stem for c in cases]
-    groups: dict[str | None, list[tuple[Path, dict]]] = {}
-    for stem in stems:
-        entry = manifest["cases"].get(stem, {})
-        if entry.get("status") == "done":
-            groups.setdefault(entry.get("train"), []).append((directory / entry["file"], entry))
-    return groups
+#: Suffixes of the statistics variables over samples (``<index>_<suffix>``).
+STATISTICS = ("mean", "std", "characteristic")
 
 
 def write_envelope(directory: Path, manifest: dict, cases, code: str | None = None,
-                   limits: dict | None = None) -> Path | None:
+                   limits: dict | None = None, rule: str | None = None) -> Path | None:
     """The envelope over the finished cases (of ``cases``, or every case of the manifest), written
-    atomically to ``envelope.nc``; for several trains also ``envelope-<train>.nc`` per train, and
-    ``envelope.nc`` is the maximum over the trains at each speed (the EN 1991-2 HSLM envelope)."""
-    from trainbridge.results import write_dataset_atomic
+    atomically to ``envelope.nc``, with the sweep dataset ``sweep.nc``; for several trains also
+    ``envelope-<train>.nc`` per train, and ``envelope.nc`` is the maximum over the trains at each
+    speed (the EN 1991-2 HSLM envelope). None when no case finished."""
+    paths = write_sweep_files(directory, manifest, cases, code, limits, rule)
+    return None if paths is None else paths[1]
 
-    combined, envelopes = build_envelope(directory, manifest, cases, code, limits)
-    if combined is None:
+
+def write_sweep_files(directory: Path, manifest: dict, cases=None, code=None, limits=None, rule=None,
+                      references=None, attrs=None):
+    """Build and write ``sweep.nc``, ``envelope.nc`` (and ``envelope-<train>.nc``); returns
+    (dataset path, envelope path, dataset, envelope), or None when no case finished. ``attrs``: more
+    dataset attributes (e.g. the solver used)."""
+    from trainbridge.results import write_dataset_atomic
+    from trainbridge.sweep.dataset import SWEEP_DATASET, build_sweep
+
+    directory = Path(directory)
+    dataset, combined, envelopes = build_sweep(directory, manifest, cases, code, limits, rule, references)
+    if dataset is None:
         return None
+    if attrs:
+        dataset.attrs.update(attrs)
+        combined.attrs.update(attrs)
     if list(envelopes) != [None]:
         for train, env in envelopes.items():
             write_dataset_atomic(env, directory / f"envelope-{safe_file_name(train)}.nc")
-    return write_dataset_atomic(combined, directory / ENVELOPE)
+    envelope_path = write_dataset_atomic(combined, directory / ENVELOPE)
+    dataset_path = write_dataset_atomic(dataset, directory / SWEEP_DATASET)
+    return dataset_path, envelope_path, dataset, combined
 
 
 _ALL = object()  # _mark_incomplete: the cases of every train
 
 
-def build_envelope(directory: Path, manifest: dict, cases=None, code=None, limits=None):
+def build_envelope(directory: Path, manifest: dict, cases=None, code=None, limits=None, rule=None):
     """(envelope, {train: envelope}) of the finished cases, (None, {}) if none. Attributes
     ``failed_cases`` and ``unconverged_cases`` (labels) list the manifest's cases that failed or
     whose iteration did not converge (``on_failure = "flag"``), which a check must not pass."""
-    groups = _done_files(directory, manifest, cases)
-    if not groups:
+    from trainbridge.sweep.dataset import build_sweep
+
+    _, combined, envelopes = build_sweep(directory, manifest, cases, code, limits, rule)
+    if combined is None:
         return None, {}
-    envelopes = {train: _envelope_of(entries, code, limits) for train, entries in groups.items()}
-    if list(envelopes) == [None]:
-        _mark_incomplete(envelopes[None], manifest, cases, None)
-        return envelopes[None], envelopes
-    for train, env in envelopes.items():
-        env.attrs["train"] = train
-        _mark_incomplete(env, manifest, cases, train)
-    combined = combine_envelopes(envelopes)
-    _mark_incomplete(combined, manifest, cases, _ALL)
     return combined, envelopes
 
 
@@ -65,7 +67,8 @@ def _mark_incomplete(envelope, manifest: dict, cases, train) -> None:
     stems = set(manifest["cases"]) if cases is None else {c.file_stem for c in cases}
     failed, unconverged = [], []
     for stem, entry in sorted(manifest["cases"].items(), key=lambda item: (str(item[1].get("train")),
-                                                                            item[1].get("speed", 0.0))):
+                                                                            item[1].get("speed", 0.0),
+                                                                            str(item[1].get("seed")))):
         if stem not in stems or (train is not _ALL and entry.get("train") != train):
             continue
         label = str(entry.get("label", stem))
@@ -79,35 +82,57 @@ def _mark_incomplete(envelope, manifest: dict, cases, train) -> None:
             envelope.attrs[key] = labels
 
 
-def _envelope_of(entries: list[tuple[Path, dict]], code, limits):
-    """The envelope from the peaks the workers stored in the manifest (one results file is read,
-    for the metadata and the limits), or from the files where a peak row is missing."""
-    from trainbridge.indices import envelope_from_peaks, sweep_envelope
-    from trainbridge.results import Result
+def _governing(values):
+    """Index of the train of the largest finite value at each speed (-1 where none)."""
+    import numpy as np
 
-    if all(entry.get("peaks") for _, entry in entries):
-        return envelope_from_peaks([entry["speed"] for _, entry in entries], [entry["peaks"] for _, entry in entries],
-                                   Result.load(entries[0][0]), code=code, limits=limits)
-    return sweep_envelope([path for path, _ in entries], code=code, limits=limits)
+    governing = np.full(values.shape[1], -1)
+    finite = np.isfinite(values).any(axis=0)
+    governing[finite] = np.nanargmax(np.where(np.isfinite(values[:, finite]), values[:, finite], -np.inf), axis=0)
+    return governing
 
 
 def combine_envelopes(envelopes: dict):
     """Maximum over trains at each speed (speeds that some train lacks are taken from the others);
-    limits and units from the first train; ``resonance_speeds`` the union; attr ``trains``."""
+    limits and units from the first train; ``resonance_speeds`` the union; attr ``trains``.
+
+    Each index gets ``<index>_governing_train`` (and the attribute ``governing_train``): the train
+    of the largest value at each speed ("" where none); a per-case ``<index>_limit`` is that
+    train's; the statistics over samples (``<index>_mean``, ``_std``, ``_characteristic``) are
+    those of the train whose characteristic value is the largest."""
     import numpy as np
     import xarray as xr
 
     names = list(envelopes)
     stacked = xr.concat([envelopes[n] for n in names], dim="train", join="outer", combine_attrs="drop_conflicts")
-    combined = stacked.max(dim="train", skipna=True, keep_attrs=True)
     first = envelopes[names[0]]
-    for var in combined.data_vars:
-        combined[var].attrs = dict(first[var].attrs)
-        values = stacked[var].values
-        governing = np.full(values.shape[1], -1)
-        finite = np.isfinite(values).any(axis=0)
-        governing[finite] = np.nanargmax(np.where(np.isfinite(values[:, finite]), values[:, finite], -np.inf), axis=0)
-        combined[var].attrs["governing_train"] = [names[g] if g >= 0 else "" for g in governing]
+    derived = {f"{v}_{s}" for v in first.data_vars for s in STATISTICS + ("limit", "governing_train")}
+    base = [str(v) for v in stacked.data_vars if str(v) not in derived]
+    out = {}
+    picked = np.arange(stacked.sizes["speed"])
+    for var in base:
+        values = np.asarray(stacked[var].values, dtype=float)
+        governing = _governing(values)
+        with np.errstate(invalid="ignore"):
+            out[var] = xr.DataArray(np.where(governing >= 0, values[np.maximum(governing, 0), picked], np.nan),
+                                    dims=("speed",), attrs=dict(first[var].attrs))
+        trains = np.array([str(names[g]) if g >= 0 else "" for g in governing], dtype=object)
+        out[var].attrs["governing_train"] = [str(t) for t in trains]
+        out[f"{var}_governing_train"] = xr.DataArray(trains, dims=("speed",), attrs={
+            "long_name": f"the train whose case gives the envelope of {var} at this speed", "of": var})
+        if f"{var}_limit" in stacked.data_vars:
+            limits = np.asarray(stacked[f"{var}_limit"].values, dtype=float)
+            out[f"{var}_limit"] = xr.DataArray(np.where(governing >= 0, limits[np.maximum(governing, 0), picked],
+                                                        np.nan), dims=("speed",),
+                                               attrs=dict(first[f"{var}_limit"].attrs))
+        if f"{var}_characteristic" in stacked.data_vars:
+            chosen = _governing(np.asarray(stacked[f"{var}_characteristic"].values, dtype=float))
+            for what in STATISTICS:
+                column = np.asarray(stacked[f"{var}_{what}"].values, dtype=float)
+                out[f"{var}_{what}"] = xr.DataArray(np.where(chosen >= 0, column[np.maximum(chosen, 0), picked],
+                                                             np.nan), dims=("speed",),
+                                                    attrs=dict(first[f"{var}_{what}"].attrs))
+    combined = xr.Dataset(out, coords={"speed": stacked["speed"]})
     pairs = set()  # (speed, order i of v = f0 D / i); an envelope without orders lists i = 1, 2, ...
     for env in envelopes.values():
         speeds = [float(v) for v in np.atleast_1d(env.attrs.get("resonance_speeds", []))]
@@ -119,8 +144,10 @@ def combine_envelopes(envelopes: dict):
         combined.attrs.pop(key, None)
     combined.attrs.update(resonance_speeds=[v for v, _ in pairs], resonance_orders=[i for _, i in pairs],
                           trains=[str(n) for n in names])
-    if "speed_kmh" not in combined.coords:
-        combined = combined.assign_coords(speed_kmh=("speed", 3.6 * combined["speed"].values))
+    if "max_design_speed" in combined.attrs:  # the union of the trains' speeds
+        combined.attrs["covers_design_speed"] = int(float(combined["speed"].max()) >=
+                                                    float(combined.attrs["max_design_speed"]) * (1 - 1e-9))
+    combined = combined.assign_coords(speed_kmh=("speed", 3.6 * combined["speed"].values))
     return combined
 
 
@@ -142,4 +169,5 @@ def load_envelope(path: Path):
     return envelope
 
 
-__all__ = ["ENVELOPE", "build_envelope", "combine_envelopes", "load_envelope", "write_envelope"]
+__all__ = ["ENVELOPE", "STATISTICS", "build_envelope", "combine_envelopes", "load_envelope", "write_envelope",
+           "write_sweep_files"]
