@@ -575,9 +575,13 @@ class TrainSubsystem(VehicleSubsystem):
         self._first = [sl.start for sl in self.vehicle_slices]
 
     def rigid_track_excitation(self, plan: RunPlan, profile) -> np.ndarray:
-        excitations = self.train.rigid_track_excitations(plan.speed, plan.dt, plan.n_steps, profile=profile,
-                                                         x_front=plan.front_at_t0)
-        return np.concatenate(excitations, axis=1)
+        # the whole train at once: a series profile evaluates each grid of wheelset rows once
+        from trainbridge.vehicle import train_excitation_on_rigid_track
+
+        b0 = np.concatenate([np.full(sl.stop - sl.start, v.b0) for sl, v in zip(self.vehicle_slices,
+                                                                                 self.train.vehicles)])
+        return train_excitation_on_rigid_track(plan.front_at_t0 - self._offsets, b0, plan.speed, plan.dt,
+                                               plan.n_steps, profile)
 
     def contact_inertia(self, plan: RunPlan) -> np.ndarray:
         # the columns of F_e on the rail accelerations (z'', roll'', y'') of each wheelset

@@ -660,6 +660,31 @@ def excitation_on_rigid_track(offsets, b0: float, speed: float, dt: float, n_ste
     return e
 
 
+def train_excitation_on_rigid_track(starts, b0, speed: float, dt: float, n_steps: int, profile=None) -> np.ndarray:
+    """Excitation ``(n_steps+1, n_wheelsets, 9)`` of a whole train on a rigid track: wheelset w at
+    ``starts[w] + speed t_n`` (m, t_n = n dt) with contact half-distance ``b0[w]`` (m), channels as
+    :meth:`Vehicle.rigid_track_excitation`. A profile with ``on_grid`` (every
+    :class:`trainbridge.irregularity.TrackProfile`) is evaluated along the wheelsets' rows at
+    once, a series profile on grids it keeps for later runs (the wheelsets whose positions differ
+    by whole steps share one, and so do the runs of every speed at the same travel per step);
+    another object by ``evaluate_components``."""
+    starts = np.asarray(starts, dtype=float).reshape(-1)
+    b0 = np.broadcast_to(np.asarray(b0, dtype=float), starts.shape)
+    if not (speed >= 0 and dt > 0 and int(n_steps) >= 0):
+        raise InputError(f"need speed >= 0, dt > 0, n_steps >= 0; got {speed}, {dt}, {n_steps}")
+    count = int(n_steps) + 1
+    if profile is None:
+        return np.zeros((count, starts.size, 9))
+    if not hasattr(profile, "on_grid") or speed == 0:
+        return np.concatenate([excitation_on_rigid_track([0.0], b, speed, dt, n_steps, profile, x)
+                               for x, b in zip(starts, b0)], axis=1)
+    e = profile.on_grid(starts, speed * dt, count, 3)  # vertical, cross-level, alignment (gauge excites nothing)
+    e[:, :, 1::3] *= speed
+    e[:, :, 2::3] *= speed * speed
+    e[:, :, 3:6] /= 2.0 * b0[None, :, None]
+    return e
+
+
 @dataclass(frozen=True)
 class VehicleResponse:
     """Result of a vehicle pass.
@@ -744,5 +769,6 @@ __all__ = [
     "Vehicle",
     "VehicleResponse",
     "excitation_on_rigid_track",
+    "train_excitation_on_rigid_track",
     "prudhomme_limit",
 ]

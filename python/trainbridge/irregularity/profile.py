@@ -20,8 +20,8 @@ Two kinds exist:
 from __future__ import annotations
 
 import functools
-
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +41,8 @@ _CZT_BLOCK = 4096
 # A row of positions within this distance (m) of an exact uniform grid is evaluated as lying on it;
 # the resulting error is below 1e-9 m × |r'|, far under any physical effect.
 _UNIFORM_TOLERANCE_M = 1e-9
+#: Columns of :meth:`TrackProfile.on_grid`: column 3 c + d is the d-th x-derivative of component c.
+GRID_COLUMNS: tuple[str, ...] = tuple(f"{c}{''.join(chr(39) * d)}" for c in COMPONENTS for d in range(3))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -113,6 +115,18 @@ def _check_positive(value, name: str) -> float:
     if not math.isfinite(value) or value <= 0.0:
         raise InputError(f"parameter {name!r} must be finite and > 0 m, got {value}")
     return value
+
+
+def _check_rows(starts, h, count, n_components) -> tuple[np.ndarray, float, int, int]:
+    starts = np.asarray(starts, dtype=float).reshape(-1)
+    if starts.size == 0 or not np.all(np.isfinite(starts)):
+        raise InputError("parameter 'starts' must hold at least one finite position (m)")
+    h = _check_positive(h, "h")
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise InputError(f"parameter 'count' must be a positive integer, got {count!r}")
+    if n_components not in (1, 2, 3, 4) or isinstance(n_components, bool):
+        raise InputError(f"parameter 'n_components' must be 1, 2, 3 or 4, got {n_components!r}")
+    return starts, h, int(count), int(n_components)
 
 
 def _uniform_grid(x_start: float, length: float, dx: float) -> np.ndarray:
@@ -210,6 +224,23 @@ class TrackProfile:
         meets the full irregularity at once; see :class:`TaperedProfile`.
         """
         return TaperedProfile(self, ramp_in, ramp_out)
+
+    def on_grid(self, starts, h: float, count: int, n_components: int = 4) -> np.ndarray:
+        """The components and their first two x-derivatives along rows of uniformly spaced
+        positions ``x = starts[w] + n h`` (m), n = 0 … count − 1: an array
+        ``(count, len(starts), 3 n_components)`` whose column ``3 c + d`` is the d-th derivative of
+        component c (vertical, cross_level, alignment, gauge; :data:`GRID_COLUMNS`), the first
+        ``n_components`` of them (3: what a vehicle's rail excitation needs). The rows of the
+        wheelsets of a run at constant speed (``h`` = speed × dt). A series profile evaluates each
+        grid once and keeps it (:meth:`HarmonicProfile.on_grid`); this generic version evaluates the
+        positions."""
+        starts, h, count, n_components = _check_rows(starts, h, count, n_components)
+        x = self._check_x(np.ascontiguousarray(starts[:, None] + h * np.arange(count)[None, :]))
+        out = np.empty((count, starts.size, 3 * n_components))
+        for d in range(3):
+            values = self._components(x, d)[:n_components]  # (n_components, rows, count)
+            out[:, :, d::3] = values.transpose(2, 1, 0)
+        return out
 
     def grid(self) -> np.ndarray:
         """The analysis grid ``x_start + i dx``, i = 0 … n, with n the largest for which the
@@ -342,13 +373,35 @@ def _horner(x: np.ndarray, omega0: float, step: float, coeff, phase) -> np.ndarr
     return out
 
 
+class _ChirpZ:
+    """The chirp-z transform y_k = Σ_{j<n} u_j e^{i θ j k}, k < m, on the unit circle, by
+    Bluestein's convolution (j k = (j² + k² − (k − j)²)/2) with numpy's FFT of a length
+    L ≥ n + m − 1: y = e^{iθk²/2} · IFFT(FFT(u e^{iθj²/2}) · FFT(e^{−iθ(·)²/2})). Rows of ``u``
+    are transformed together (numpy's FFT, no scipy.signal at run time)."""
+
+    def __init__(self, n: int, m: int, theta: float):
+        self.n, self.m = n, m
+        self.length = 1 << max(1, (n + m - 2).bit_length())
+        j = np.arange(max(n, m), dtype=float)
+        half = np.exp(0.5j * theta * (j * j))  # j² exact in float64 below 2^53
+        self.chirp_in = half[:n]
+        self.chirp_out = half[:m]
+        kernel = np.zeros(self.length, dtype=complex)
+        kernel[:m] = np.conj(half[:m])
+        kernel[self.length - n + 1:] = np.conj(half[1:n])[::-1]
+        self.kernel_spectrum = np.fft.fft(kernel)
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:
+        spectrum = np.fft.fft(u * self.chirp_in, n=self.length, axis=-1)
+        spectrum *= self.kernel_spectrum
+        return np.fft.ifft(spectrum, axis=-1)[..., :self.m] * self.chirp_out
+
+
 @functools.lru_cache(maxsize=32)
-def _czt_plan(n_harmonics: int, block_len: int, w: complex) -> "scipy.signal.CZT":
+def _czt_plan(n_harmonics: int, block_len: int, theta: float) -> _ChirpZ:
     """The chirp-z plan depends only on the sizes and the ratio: every wheelset row and every
     derivative order of one run share it (building it dominates a row's cost)."""
-    from scipy import signal  # here, not at import: scipy.signal costs start-up
-
-    return signal.CZT(n_harmonics, block_len, w=w, a=1.0)
+    return _ChirpZ(n_harmonics, block_len, theta)
 
 
 def _czt_row(x0: float, h: float, count: int, omega, step, coeff, phase) -> np.ndarray:
@@ -359,9 +412,8 @@ def _czt_row(x0: float, h: float, count: int, omega, step, coeff, phase) -> np.n
     """
     out = np.empty(count)
     c = coeff * np.exp(1j * phase)
-    w = np.exp(1j * step * h)
     block_len = min(count, _CZT_BLOCK)
-    transform = _czt_plan(omega.size, block_len, complex(w))
+    transform = _czt_plan(omega.size, block_len, float(step * h))
     j_block = np.arange(block_len)
     carrier = np.exp(1j * omega[0] * h * j_block)
     for start in range(0, count, block_len):
@@ -370,6 +422,61 @@ def _czt_row(x0: float, h: float, count: int, omega, step, coeff, phase) -> np.n
         n = min(block_len, count - start)
         out[start:start + n] = (carrier[:n] * spectrum[:n]).real
     return out
+
+
+class _SeriesGrid:
+    """A series profile's four components and their first two derivatives on the grid
+    ``x_k = origin + k h`` (every integer k), evaluated block by block as rows ask for them and
+    kept. Block b holds k in [b B, (b + 1) B) with B = 4096, each evaluated alone by one chirp-z
+    transform of its 12 series (the same operations whoever asks first), so that a value does not
+    depend on which runs came before: a sweep resumed in a fresh process gives the same bits."""
+
+    def __init__(self, profile: "HarmonicProfile", origin: float, h: float):
+        self.profile = profile
+        self.origin = origin
+        self.h = h
+        self.blocks: dict[int, np.ndarray] = {}
+
+    @property
+    def nbytes(self) -> int:
+        return sum(b.nbytes for b in self.blocks.values())
+
+    def take(self, k0: int, out: np.ndarray) -> None:
+        """``out[n] = grid[k0 + n, :out.shape[1]]`` for n < len(out) (``out`` a (count, 3 m) view)."""
+        count, columns = out.shape
+        n = 0
+        while n < count:
+            k = k0 + n
+            b, offset = divmod(k, _CZT_BLOCK)
+            block = self.blocks.get(b)
+            if block is None:
+                block = self.blocks[b] = self._evaluate(b)
+            m = min(count - n, _CZT_BLOCK - offset)
+            out[n:n + m] = block[offset:offset + m, :columns]
+            n += m
+
+    def _evaluate(self, b: int) -> np.ndarray:
+        a = self.origin + (b * _CZT_BLOCK) * self.h  # the block's first position
+        block = np.zeros((_CZT_BLOCK, 4 * 3))
+        for c, name in enumerate(COMPONENTS):
+            series = self.profile.harmonics[name]
+            if series.omega.size == 0:
+                continue
+            omega = series.omega
+            # d-th derivative of Σ a cos(Ωx + φ) = Re Σ a (iΩ)^d e^{iφ} e^{iΩx}
+            base = series.amplitude * np.exp(1j * series.phase)
+            coefficients = np.stack([base, base * (1j * omega), base * (-omega * omega)])
+            step = series._uniform_step()
+            if step is None:  # harmonics off a lattice: the direct sum
+                x = a + self.h * np.arange(_CZT_BLOCK)
+                for d in range(3):
+                    block[:, 3 * c + d] = _direct(x, omega, np.abs(coefficients[d]), np.angle(coefficients[d]))
+                continue
+            transform = _czt_plan(omega.size, _CZT_BLOCK, float(step * self.h))
+            carrier = np.exp(1j * omega[0] * self.h * np.arange(_CZT_BLOCK))
+            values = transform(coefficients * np.exp(1j * omega * a)) * carrier
+            block[:, 3 * c:3 * c + 3] = values.real.T
+        return block
 
 
 class HarmonicProfile(TrackProfile):
@@ -420,6 +527,48 @@ class HarmonicProfile(TrackProfile):
     def variance(self) -> dict[str, float]:
         """Mean square of each component over one period of the series (m²)."""
         return {c: h.variance for c, h in self.harmonics.items()}
+
+    #: Bytes of evaluated grids a profile keeps (the least recently used grid goes first); one
+    #: run of an 8-car train over 3 x 32 m at 0.05 m per step uses about 4 MB.
+    grid_cache_bytes: int = 64 << 20
+
+    def on_grid(self, starts, h: float, count: int, n_components: int = 4) -> np.ndarray:
+        """As :meth:`TrackProfile.on_grid`, exact (the series), each grid evaluated once.
+
+        The rows of a run whose starts differ by whole steps h lie on one grid ``x_start + φ + k h``
+        (φ in [0, h)): it is evaluated once, in blocks of 4096 points, for all of them, and kept for
+        later runs with the same step, as the runs of every speed at a fixed travel per step are
+        (dt = 0.05 m / speed). A row is placed on its grid to within 1 nm (step and phase rounded to
+        14 digits and 0.1 nm, so that the grid is a function of the row alone); where that is not
+        possible the row is evaluated directly."""
+        starts, h, count, n_components = _check_rows(starts, h, count, n_components)
+        self._check_x(np.array([starts.min(), starts.max() + h * (count - 1)]))
+        out = np.empty((count, starts.size, 3 * n_components))
+        step = float(f"{h:.13e}")  # the grid's step: the run's to 14 digits
+        for w, s0 in enumerate(starts):
+            k = math.floor((s0 - self.x_start) / step)
+            phase = round(s0 - self.x_start - k * step, 10) + 0.0
+            if phase >= step:
+                k, phase = k + 1, round(phase - step, 10) + 0.0
+            drift = abs(self.x_start + phase + k * step - s0) + abs(h - step) * count
+            if drift > _UNIFORM_TOLERANCE_M:  # pragma: no cover - a row far from any grid (huge h or count)
+                out[:, w, :] = TrackProfile.on_grid(self, [s0], h, count, n_components)[:, 0, :]
+                continue
+            self._grid(step, phase).take(k, out[:, w, :])
+        return out
+
+    def _grid(self, step: float, phase: float) -> _SeriesGrid:
+        grids = self.__dict__.setdefault("_grids", OrderedDict())
+        key = (step, phase)
+        grid = grids.get(key)
+        if grid is None:
+            grid = grids[key] = _SeriesGrid(self, self.x_start + phase, step)
+        grids.move_to_end(key)
+        total = sum(g.nbytes for g in grids.values())
+        while total > self.grid_cache_bytes and len(grids) > 1:
+            _, dropped = grids.popitem(last=False)
+            total -= dropped.nbytes
+        return grid
 
 
 # ---------------------------------------------------------------------------------------------
