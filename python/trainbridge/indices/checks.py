@@ -106,7 +106,7 @@ class CheckReport:
         for name, reason in self.not_applicable.items():
             idx = BY_NAME.get(name)
             entries.append((_position(name), (name, "-", "-", display_unit(name, idx.unit if idx else "")[0], "-", "N/A"),
-                            [f"not applicable: {reason}"]))
+                            []))
         entries.sort(key=lambda e: e[0])
         lines, notes = [e[1] for e in entries], [e[2] for e in entries]
         widths = [max(len(str(row[k])) for row in [head] + lines) for k in range(len(head))]
@@ -122,6 +122,12 @@ class CheckReport:
             for text in texts:
                 out += textwrap.wrap(text, width=width, initial_indent="    ", subsequent_indent="      ",
                                      break_on_hyphens=False)
+        by_reason: dict[str, list[str]] = {}
+        for name, reason in self.not_applicable.items():
+            by_reason.setdefault(reason, []).append(name)
+        for reason, names in by_reason.items():
+            out += textwrap.wrap(f"N/A, not applicable: {', '.join(names)} ({reason})", width=width,
+                                 subsequent_indent="    ", break_on_hyphens=False)
         for name, reason in self.skipped.items():
             out += textwrap.wrap(f"{name}: NOT EVALUATED ({reason})", width=width, subsequent_indent="    ",
                                  break_on_hyphens=False)

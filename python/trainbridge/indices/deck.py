@@ -55,8 +55,8 @@ def _require(result, name: str, what: str) -> np.ndarray:
         raise InputError(f"{what}: {reason}")
     array = getattr(result, name, None)
     if array is None or np.size(array) == 0:
-        raise InputError(f"{what}: the result has no recorded bridge nodes (record_nodes=[]; scenario "
-                         f"[output] record = \"deck\" records them)")
+        raise InputError(f"{what}: the result has no recorded bridge nodes (none were recorded; the scenario "
+                         f"key [output] record = \"deck\" records the deck nodes)")
     return np.asarray(array, dtype=float)
 
 
@@ -333,7 +333,7 @@ def dynamic_amplification(result, deck: DeckDescription | None = None) -> list[d
         w_dyn = float(np.max(-dyn[:, cols, 2]))
         w_static = float(np.max(-static[:, cols, 2]))
         if w_static <= 0:
-            raise InputError(f"dynamic_amplification: span {key}: the static pass has no downward deflection")
+            raise InputError(f"dynamic_amplification: span {key + 1}: the static pass has no downward deflection")
         out.append({"span": key, "amplification": w_dyn / w_static, "dynamic": w_dyn, "static": w_static})
     return out
 

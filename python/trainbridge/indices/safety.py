@@ -92,7 +92,7 @@ def wheel_unloading(result, window="bridge", lowpass: float | None = None) -> np
     mean_static = 0.5 * (static[:, 0] + static[:, 1])  # (n_wheelsets,)
     if np.any(mean_static <= 0):
         bad = int(np.argmax(mean_static <= 0))
-        raise InputError(f"wheel_unloading: wheelset {bad} has a static wheel load <= 0 ({mean_static[bad]} N)")
+        raise InputError(f"wheel_unloading: wheelset {bad + 1} has a static wheel load <= 0 ({mean_static[bad]} N)")
     unloading = (mean_static[None, :, None] - f[:, :, 0:2]) / mean_static[None, :, None]
     mask, _ = wheelset_window(result, window)
     return masked(unloading, mask)
