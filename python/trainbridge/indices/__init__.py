@@ -5,7 +5,9 @@ factor Q/P = Y/Q, wheel unloading ΔP/P̄, wheelset lateral force against Prud'h
 ride comfort (:mod:`.comfort`: car-body accelerations, Sperling Wz, ISO 2631-1 / EN 12299
 weightings, EN 12299 N_MV), the bridge deck (:mod:`.deck`: EN 1990 A2 deck acceleration,
 deflection, twist, dynamic amplification, resonance speeds); code checks by threshold set
-(:mod:`.checks`: ``check_result``); peaks and sweep envelopes (:mod:`.sweep`).
+(:mod:`.checks`: ``check_result``); peaks and sweep envelopes (:mod:`.sweep`). Every index is
+defined once, in the registry (:mod:`.registry`: ``INDICES``, one :class:`Index` object each),
+which all of these read.
 """
 
 from trainbridge.indices.checks import CODES, LIMIT_NAMES, THRESHOLDS, Check, CheckReport, check_result, thresholds
@@ -46,9 +48,11 @@ from trainbridge.indices.safety import (
     wheelset_lateral_force,
     wheelset_lateral_limit,
 )
+from trainbridge.indices.registry import INDICES, Evaluation, Index, parse_limit
 from trainbridge.indices.sweep import PEAKS, SPEED_MARGIN, design_values, envelope_from_peaks, peaks, sweep_envelope
 
 __all__ = [
+    "INDICES", "Evaluation", "Index", "parse_limit",
     "CODES", "LIMIT_NAMES", "PEAKS", "SPEED_MARGIN", "THRESHOLDS", "Check", "CheckReport", "car_body_acceleration",
     "check_result", "comfort_index_nmv", "contact_loss", "deck_acceleration", "deck_acceleration_cutoff", "deck_acceleration_cutoffs",
     "deck_acceleration_limit", "deck_displacement", "deck_twist", "deflection_limit", "derailment_factor",
