@@ -178,3 +178,16 @@ def test_conventions_list_every_index_and_the_numbering():
     table = text.split("## Indices, limits and checks", 1)[1]
     for idx in INDICES:
         assert f"`{idx.name}`" in table, idx.name
+
+
+def test_an_envelope_written_before_the_registry_still_checks(small_sweep):
+    """An old envelope: contact_loss as the 0/1 flag with limit 0 and no per-case limits; no loss
+    (flag 0) passes, a loss (flag 1) fails — not every row a FAIL because 0 < 0 is false."""
+    env = sweep_envelope([copy.deepcopy(r) for r in small_sweep])
+    env = env.drop_vars([v for v in env.data_vars if str(v).endswith("_limit")])
+    env["contact_loss"] = env["contact_loss"] * 0.0
+    env["contact_loss"].attrs.update(limit=0.0, checked=1, unit="-")
+    assert check_envelope(env)["contact_loss"].passed
+    env["contact_loss"].values[1] = 1.0
+    row = check_envelope(env)["contact_loss"]
+    assert not row.passed and row.value == 1.0

@@ -49,7 +49,7 @@ def check_envelope(envelope):
     import numpy as np
 
     from trainbridge.indices import CheckReport
-    from trainbridge.indices.checks import row_of
+    from trainbridge.indices.checks import _row, row_of
     from trainbridge.indices.registry import FLOOR_POINTS_HINT, INDICES, MOVING_FORCES_REASON, Evaluation
 
     not_applicable = {}
@@ -107,15 +107,19 @@ def check_envelope(envelope):
                 name, "its limit cannot be computed from the results")
             continue
         with np.errstate(divide="ignore", invalid="ignore"):
-            utilisation = np.where(usable, values / limits, -np.inf)
+            ratio = np.where(limits > 0, values / limits, np.where(values > 0, np.inf, 0.0))  # limit 0: a flag
+            utilisation = np.where(usable, ratio, -np.inf)
         k = int(np.argmax(utilisation))
         governing = var.attrs.get("governing_train")
         where = f"at {speeds[keep][k] * 3.6:g} km/h ({span_text})"
         if governing is not None and len(np.atleast_1d(governing)) == len(speeds):
             where += f", train {np.atleast_1d(governing)[keep][k]}"
         used[idx.limit_name or name] = float(limits[k])
-        rows.append(row_of(idx, Evaluation(float(values[k]), float(limits[k]), where),
-                           str(var.attrs.get("standard", "")) or idx.standard(str(envelope.attrs.get("code", "EN")))))
+        standard = str(var.attrs.get("standard", "")) or idx.standard(str(envelope.attrs.get("code", "EN")))
+        if name == "contact_loss" and float(limits[k]) == 0.0:  # an envelope written before: the 0/1 flag, limit 0
+            rows.append(_row(name, idx.quantity, float(values[k]), 0.0, idx.unit, standard, where))
+            continue
+        rows.append(row_of(idx, Evaluation(float(values[k]), float(limits[k]), where), standard))
     return CheckReport(rows=rows, code=str(envelope.attrs.get("code", "EN")), limits=used, skipped=skipped,
                        not_applicable=not_applicable)
 
