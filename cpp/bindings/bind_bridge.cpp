@@ -12,6 +12,7 @@
 #include "trainbridge/bridge/bridge_model.hpp"
 #include "trainbridge/bridge/modal_analysis.hpp"
 #include "trainbridge/bridge/modal_integrator.hpp"
+#include "trainbridge/bridge/modal_moving_force.hpp"
 #include "trainbridge/bridge/newmark_integrator.hpp"
 #include "trainbridge/bridge/sparse_solver.hpp"
 #include "trainbridge/bridge/track_kinematics.hpp"
@@ -40,6 +41,96 @@ MatrixTriplets imported_triplets(const std::optional<SparseMatrix>& matrix, Inde
       out.cols.push_back(static_cast<int>(it.col()));
       out.values.push_back(it.value());
     }
+  return out;
+}
+
+// The modal moving-force kernel: every train at every speed, peaks and the modal histories of the
+// cases asked for (trainbridge.moving_force validates and lays out the arguments).
+py::dict moving_force_cases(std::shared_ptr<BridgeModel> model, int track_line, const Matrix& shapes,
+                            const Vector& omega, const Vector& zeta, const RowMatrix& displacement_rows,
+                            std::vector<int> displacement_group, int n_groups, const RowMatrix& acceleration_rows,
+                            std::vector<int> acceleration_filter, std::vector<py::tuple> filters,
+                            const RowMatrix& twist_rows, std::vector<Index> train_first,
+                            std::vector<double> axle_offset, DoubleArray axle_channel, std::vector<double> speed,
+                            std::vector<double> dt, std::vector<double> front_at_t0, std::vector<Index> n_samples,
+                            std::vector<Index> history_cases, int threads) {
+  MovingForceModel mf;
+  mf.model = std::move(model);
+  mf.track_line = track_line;
+  mf.shapes = shapes;
+  mf.omega = omega;
+  mf.zeta = zeta;
+  mf.displacement_rows = displacement_rows;
+  mf.displacement_group = std::move(displacement_group);
+  mf.n_groups = n_groups;
+  mf.acceleration_rows = acceleration_rows;
+  mf.acceleration_filter = std::move(acceleration_filter);
+  mf.twist_rows = twist_rows;
+  for (const py::tuple& f : filters) {
+    TB_CHECK_ARG(f.size() == 3, "filters: expected (sos, zi, padlen) tuples");
+    ZeroPhaseFilter z;
+    z.sos = f[0].cast<RowMatrix>();
+    z.zi = f[1].cast<RowMatrix>();
+    z.padlen = f[2].cast<Index>();
+    mf.filters.push_back(std::move(z));
+  }
+  require_shape(axle_channel, {static_cast<py::ssize_t>(axle_offset.size()), 3}, "axle_channel (n_axles, 3)");
+  MovingForceCases cases;
+  cases.train_first = std::move(train_first);
+  cases.axle_offset = std::move(axle_offset);
+  cases.axle_channel.assign(axle_channel.data(), axle_channel.data() + axle_channel.size());
+  cases.speed = std::move(speed);
+  cases.dt = std::move(dt);
+  cases.front_at_t0 = std::move(front_at_t0);
+  cases.n_samples = std::move(n_samples);
+  TB_CHECK_ARG(cases.train_first.size() >= 2, "train_first: expected n_trains + 1 >= 2 entries");
+  const Index nt = cases.n_trains(), nv = cases.n_speeds(), m = omega.size(), ng = std::max(n_groups, 1);
+  TB_CHECK_SIZE("n_samples (n_trains x n_speeds)", nt * nv, static_cast<Index>(cases.n_samples.size()));
+  using IndexArray = py::array_t<Index>;
+  py::array_t<double> disp({nt, nv, static_cast<Index>(ng)}), acc({nt, nv}), twist({nt, nv});
+  IndexArray disp_row({nt, nv, static_cast<Index>(ng)}), disp_sample({nt, nv, static_cast<Index>(ng)});
+  IndexArray acc_row({nt, nv}), acc_sample({nt, nv}), twist_row({nt, nv}), twist_sample({nt, nv});
+  MovingForcePeaks peaks;
+  peaks.displacement = disp.mutable_data();
+  peaks.displacement_row = disp_row.mutable_data();
+  peaks.displacement_sample = disp_sample.mutable_data();
+  peaks.acceleration = acc.mutable_data();
+  peaks.acceleration_row = acc_row.mutable_data();
+  peaks.acceleration_sample = acc_sample.mutable_data();
+  peaks.twist = twist.mutable_data();
+  peaks.twist_row = twist_row.mutable_data();
+  peaks.twist_sample = twist_sample.mutable_data();
+  py::dict q_hist, a_hist;
+  if (!history_cases.empty()) {
+    peaks.modal_displacement.assign(static_cast<std::size_t>(nt * nv), nullptr);
+    peaks.modal_acceleration.assign(static_cast<std::size_t>(nt * nv), nullptr);
+    const Index nf = static_cast<Index>(mf.filters.size());
+    for (Index c : history_cases) {
+      TB_CHECK_ARG(c >= 0 && c < nt * nv, "history_cases: case ", c, " outside [0, ", nt * nv, ")");
+      const Index n = cases.n_samples[static_cast<std::size_t>(c)];
+      py::array_t<double> qh({n, m}), ah({nf, n, m});
+      peaks.modal_displacement[static_cast<std::size_t>(c)] = qh.mutable_data();
+      peaks.modal_acceleration[static_cast<std::size_t>(c)] = ah.mutable_data();
+      q_hist[py::int_(c)] = qh;
+      a_hist[py::int_(c)] = ah;
+    }
+  }
+  {
+    py::gil_scoped_release release;
+    run_moving_force_cases(mf, cases, peaks, threads);
+  }
+  py::dict out;
+  out["displacement"] = disp;
+  out["displacement_row"] = disp_row;
+  out["displacement_sample"] = disp_sample;
+  out["acceleration"] = acc;
+  out["acceleration_row"] = acc_row;
+  out["acceleration_sample"] = acc_sample;
+  out["twist"] = twist;
+  out["twist_row"] = twist_row;
+  out["twist_sample"] = twist_sample;
+  out["modal_displacement"] = q_hist;
+  out["modal_acceleration"] = a_hist;
   return out;
 }
 
@@ -348,6 +439,59 @@ void bind_bridge(py::module_& m) {
            "As BridgeIntegrator.run_pass, by modal superposition; moving_masses (n_contacts, 3, 3) adds inertia "
            "moving with the deck on the channels (z, roll, lateral).");
 
+  m.def("moving_force_cases", &moving_force_cases, py::arg("model"), py::arg("track_line"), py::arg("shapes"),
+        py::arg("omega"), py::arg("zeta"), py::arg("displacement_rows"), py::arg("displacement_group"),
+        py::arg("n_groups"), py::arg("acceleration_rows"), py::arg("acceleration_filter"), py::arg("filters"),
+        py::arg("twist_rows"), py::arg("train_first"), py::arg("axle_offset"), py::arg("axle_channel"),
+        py::arg("speed"), py::arg("dt"), py::arg("front_at_t0"), py::arg("n_samples"), py::arg("history_cases"),
+        py::arg("threads"),
+        "Modal moving-force response of every train at every speed by the exact per-mode propagator: peaks "
+        "(displacement per group, filtered acceleration, twist) with their row and sample, and for "
+        "history_cases the modal q (n_samples, m) and filtered q'' (n_filters, n_samples, m).");
+  m.def("exact_step", [](double omega, double zeta, double dt) {
+        const ExactStep e = exact_step(omega, zeta, dt);
+        return py::make_tuple(e.a, e.b, e.c, e.d, e.ad, e.bd, e.cd, e.dd);
+      }, py::arg("omega"), py::arg("zeta"), py::arg("dt"),
+      "Coefficients (a, b, c, d, ad, bd, cd, dd) of the exact step of q'' + 2 zeta omega q' + omega^2 q = p, p "
+      "linear over the step: q1 = a q0 + b v0 + c p0 + d p1, v1 = ad q0 + bd v0 + cd p0 + dd p1.");
+  m.def("zero_phase_filter", [](DoubleArray x, const RowMatrix& sos, const RowMatrix& zi, Index padlen) {
+        require_shape(x, {-1}, "x (n,)");
+        TB_CHECK_ARG(sos.cols() == 6 && zi.rows() == sos.rows() && zi.cols() == 2 && sos.rows() <= 16,
+                     "zero_phase_filter: sos (n, 6) and zi (n, 2), n <= 16");
+        ZeroPhaseFilter f{sos, zi, padlen};
+        py::array_t<double> y(x.size());
+        std::copy(x.data(), x.data() + x.size(), y.mutable_data());
+        std::vector<double> scratch(static_cast<std::size_t>(x.size() + 2 * std::max<Index>(padlen, 0)));
+        zero_phase_filter(f, y.mutable_data(), x.size(), 1, scratch.data());
+        return y;
+      }, py::arg("x"), py::arg("sos"), py::arg("zi"), py::arg("padlen"),
+      "The kernel's zero-phase filter on one signal (as scipy.signal.sosfiltfilt with padtype='odd').");
+  m.def("static_influence_peaks",
+        [](std::shared_ptr<BridgeModel> model, int track_line, const Matrix& influence, std::vector<int> group,
+           int n_groups, std::vector<Index> train_first, std::vector<double> axle_offset, DoubleArray axle_channel,
+           std::vector<double> front_start, std::vector<double> spacing, std::vector<Index> n_positions) {
+          require_shape(axle_channel, {static_cast<py::ssize_t>(axle_offset.size()), 3}, "axle_channel (n_axles, 3)");
+          TB_CHECK_ARG(train_first.size() >= 2, "train_first: expected n_trains + 1 >= 2 entries");
+          MovingForceCases cases;
+          cases.train_first = std::move(train_first);
+          cases.axle_offset = std::move(axle_offset);
+          cases.axle_channel.assign(axle_channel.data(), axle_channel.data() + axle_channel.size());
+          const Index nt = cases.n_trains(), ng = std::max(n_groups, 1);
+          py::array_t<double> peak({nt, ng});
+          py::array_t<Index> row({nt, ng}), position({nt, ng});
+          {
+            py::gil_scoped_release release;
+            static_influence_peaks(*model, track_line, influence, group, n_groups, cases, front_start, spacing,
+                                   n_positions, peak.mutable_data(), row.mutable_data(), position.mutable_data());
+          }
+          return py::make_tuple(peak, row, position);
+        },
+        py::arg("model"), py::arg("track_line"), py::arg("influence"), py::arg("group"), py::arg("n_groups"),
+        py::arg("train_first"), py::arg("axle_offset"), py::arg("axle_channel"), py::arg("front_start"),
+        py::arg("spacing"), py::arg("n_positions"),
+        "Quasi-static pass of the trains' axle loads: the largest influence read-out per group over the train "
+        "front positions front_start + j spacing (j < n_positions), per train: (peak, row, position) (n_trains, "
+        "n_groups).");
   m.def("contact_motion_from_histories", &contact_motion_from_histories_impl, py::arg("model"), py::arg("track_line"),
         py::arg("position"), py::arg("speed"), py::arg("acceleration"), py::arg("u"), py::arg("v"), py::arg("a"),
         "Deck motion (n_samples, n_contacts, 9) under moving contacts from node histories u, v, a (n_samples, "
