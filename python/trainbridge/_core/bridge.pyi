@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import scipy.sparse
 import typing
-__all__: list[str] = ['BridgeIntegrator', 'BridgeModel', 'ModalBridgeIntegrator', 'PointMassSpec', 'SectionProperties', 'SpringSpec', 'StiffnessSolver', 'TrackLineSpec', 'check_supported', 'compute_modes', 'contact_load_triplets', 'contact_motion_from_histories']
+__all__: list[str] = ['BridgeIntegrator', 'BridgeModel', 'ModalBridgeIntegrator', 'PointMassSpec', 'SectionProperties', 'SpringSpec', 'StiffnessSolver', 'TrackLineSpec', 'check_supported', 'compute_modes', 'contact_load_triplets', 'contact_motion_from_histories', 'exact_step', 'moving_force_cases', 'static_influence_peaks', 'zero_phase_filter']
 class SectionProperties:
     name: str
     def __init__(self) -> None:
@@ -294,4 +294,20 @@ def contact_load_triplets(model: BridgeModel, track_line: typing.Annotated[numpy
 def contact_motion_from_histories(model: BridgeModel, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], speed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], v: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
     """
     Deck motion (n_samples, n_contacts, 9) under moving contacts from node histories u, v, a (n_samples, n_nodes, 6) of a bridge solved elsewhere, exactly as a pass reports it (total time derivatives); fixed DOFs read as zero.
+    """
+def exact_step(omega: typing.SupportsFloat | typing.SupportsIndex, zeta: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float, float, float, float, float, float, float]:
+    """
+    Coefficients (a, b, c, d, ad, bd, cd, dd) of the exact step of q'' + 2 zeta omega q' + omega^2 q = p, p linear over the step: q1 = a q0 + b v0 + c p0 + d p1, v1 = ad q0 + bd v0 + cd p0 + dd p1.
+    """
+def moving_force_cases(model: BridgeModel, track_line: typing.SupportsInt | typing.SupportsIndex, shapes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], omega: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], zeta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], displacement_rows: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], displacement_group: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], n_groups: typing.SupportsInt | typing.SupportsIndex, acceleration_rows: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], acceleration_filter: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], filters: collections.abc.Sequence[tuple], twist_rows: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], train_first: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], axle_offset: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], axle_channel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], speed: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], dt: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], front_at_t0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], n_samples: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], history_cases: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], threads: typing.SupportsInt | typing.SupportsIndex) -> dict:
+    """
+    Modal moving-force response of every train at every speed by the exact per-mode propagator: peaks (displacement per group, filtered acceleration, twist) with their row and sample, and for history_cases the modal q (n_samples, m) and filtered q'' (n_filters, n_samples, m).
+    """
+def static_influence_peaks(model: BridgeModel, track_line: typing.SupportsInt | typing.SupportsIndex, influence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], group: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], n_groups: typing.SupportsInt | typing.SupportsIndex, train_first: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], axle_offset: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], axle_channel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], front_start: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], spacing: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], n_positions: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int64], numpy.typing.NDArray[numpy.int64]]:
+    """
+    Quasi-static pass of the trains' axle loads: the largest influence read-out per group over the train front positions front_start + j spacing (j < n_positions), per train: (peak, row, position) (n_trains, n_groups).
+    """
+def zero_phase_filter(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], sos: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], zi: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], padlen: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    The kernel's zero-phase filter on one signal (as scipy.signal.sosfiltfilt with padtype='odd').
     """
