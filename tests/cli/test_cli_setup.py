@@ -113,3 +113,27 @@ def test_readme_starts_with_the_one_prerequisite():
     text = (ROOT / "README.md").read_text()
     first = text[text.index("```bash\n") + 8:].splitlines()[0]
     assert first.startswith("apt-get update && apt-get install -y make")
+
+
+# ------------------------------------------------------------------------------------- info
+def test_info_estimates_disk_to_the_written_file(tmp_path, capsys):
+    """`info` estimates a case's results file from Scenario.memory_estimate (float64 histories):
+    the Biggs case's written NetCDF file is within 5 % of it (the estimate leaves out the HDF5
+    headers, the metadata and the scenario text, about 0.2 % here), and the run time is estimated
+    from a calibration pass (positive, finite)."""
+    scenario = _biggs(tmp_path)
+    assert main(["info", str(scenario), "--json"]) == 0
+    estimates = json.loads(capsys.readouterr().out)["estimates"]
+    (case,) = estimates["cases"]
+    assert case["n_samples"] == 4501  # 0.9 s crossing (25 m at 100 km/h) at 0.2 ms, both ends included
+    assert 0 < case["seconds"] < 3600
+    calibration = next(iter(estimates["calibration"].values()))
+    assert calibration["bridge_s_per_step"] > 0 and calibration["vehicle_s_per_step"] > 0
+    results = tmp_path / "biggs.nc"
+    assert main(["run", str(scenario), "-o", str(results), "-q"]) == 0
+    assert results.stat().st_size == pytest.approx(case["file_bytes"], rel=0.05)
+    assert main(["info", str(scenario)]) == 0
+    text = capsys.readouterr().out
+    assert "estimates" in text and "results file" in text
+    assert all(len(line) <= 100 for line in text.splitlines()[text.splitlines().index(
+        "estimates (rough: the machine, its load and the passes needed change them):"):])

@@ -193,15 +193,18 @@ def command_plot(args) -> int:
 
 # --------------------------------------------------------------------------------------- info
 def command_info(args) -> int:
+    from trainbridge.cli.estimate import estimate, estimate_lines
     from trainbridge.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    summary = scenario.summary()
+    estimates = estimate(scenario)
     if args.json:
         from trainbridge.results import json_default
 
-        print(json.dumps(scenario.summary(), indent=2, default=json_default))
+        print(json.dumps({**summary, "estimates": estimates}, indent=2, default=json_default))
     else:
-        print(scenario.summary_text())
+        print("\n".join([scenario.summary_text(), *estimate_lines(estimates)]))
     return EXIT_OK
 
 
