@@ -203,8 +203,10 @@ def _limit_lines(ax, limit: float, gid: str, label: str, unit: str) -> None:
 def _mark_peak(ax, t: float, value: float, gid: str, text: str) -> None:
     """A red dot at the peak, its value in the panel's upper left corner (in red, as the dot)."""
     ax.plot(t, value, "o", color="tab:red", ms=5, zorder=5, gid=gid, label=text)
-    ax.text(0.01, 0.97, text, transform=ax.transAxes, ha="left", va="top", fontsize="x-small", color="tab:red",
-            gid=f"{gid}:text", zorder=6, bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1})
+    note = ax.text(0.01, 0.97, text, transform=ax.transAxes, ha="left", va="top", fontsize="x-small",
+                   color="tab:red", gid=f"{gid}:text", zorder=6,
+                   bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1})
+    note.set_in_layout(False)  # inside the axes; a long text must not push the colour bar away
 
 
 # ---------------------------------------------------------------------------------- result figures
@@ -235,12 +237,16 @@ def deck_histories(result: Result, report=None):
         if len(result.record_nodes) <= LEGEND_LINES:  # the same nodes in both panels: one legend
             fig.legend(*ax_u.get_legend_handles_labels(), loc="outside right upper", fontsize="small",
                        title="record nodes")
-        elif result.static_node_displacement is not None:  # nodes by colour bar; say what the dashes are
-            ax_u.legend(handles=_lines_with_gid(ax_u, "static_displacement"), fontsize="small", loc="lower right")
         ax_u.set_ylabel("vertical displacement uz [mm]")
-        ax_u.set_title("record nodes, beam axis", fontsize="medium")
+        title = "record nodes, beam axis"
+        if len(result.record_nodes) > LEGEND_LINES and result.static_node_displacement is not None:
+            # nodes by colour bar, no legend: the title says what the dashes are (a legend would hide data)
+            title += f"\n(dashed: quasi-static, {_node_labels(result)[worst]})"
+        ax_u.set_title(title, fontsize="medium")
+        report = check_report(result) if report is None else report
+        _checked_deflection(ax_u, result, report)
         if result.node_acceleration is not None:
-            _checked_deck_acceleration(fig, ax_a, result, check_report(result) if report is None else report)
+            _checked_deck_acceleration(fig, ax_a, result, report)
         else:
             _no_data(ax_a, "no record-node accelerations")
     n_ws = result.n_wheelsets
@@ -262,6 +268,34 @@ def deck_histories(result: Result, report=None):
         ax.grid(True, lw=0.3)
     fig.suptitle(_title(result, "Deck response"))
     return fig
+
+
+def _checked_deflection(ax, result: Result, report) -> None:
+    """The deflection check's point on the displacement panel (uz = −deflection), its span and
+    limit; the limit line where it is in the panel's range, else said to be off scale."""
+    from trainbridge.indices import deck as deck_indices
+
+    row = _check_row(report, "deck_displacement")
+    if row is None:
+        return
+    try:
+        entries = deck_indices.span_deflections(result)
+    except InputError:
+        return
+    match = [e for e in entries if e["deflection"] == row.value]  # the same function: the same number
+    if not match:
+        return
+    entry = match[0]
+    span = f", span {entry['span'] + 1}" if entry["span"] >= 0 else ""
+    limit = row.limit
+    shown = math.isfinite(limit) and limit <= 4 * row.value  # L/600 under a real train is usually far below
+    text = f"checked: deflection {1e3 * row.value:.3g} mm{span}"
+    if math.isfinite(limit):
+        text += f"\nlimit {1e3 * limit:.3g} mm" + ("" if shown else " (off scale)")
+    _mark_peak(ax, entry["time"], -1e3 * row.value, "deflection_peak", text)
+    if shown:
+        ax.axhline(-1e3 * limit, color="tab:red", ls="--", lw=1.1, gid="deflection_limit",
+                   label=f"deflection limit {1e3 * limit:.4g} mm")
 
 
 def _cutoff_text(cutoffs: np.ndarray) -> str:

@@ -128,6 +128,22 @@ def test_deck_acceleration_panel_is_the_checked_quantity(run):
     assert f"low-pass {cutoff}" in ax.get_title() and "track centre" in ax.get_title()
 
 
+def test_deflection_mark_is_the_checked_value(run):
+    """The displacement panel marks the deflection check's value (uz = −deflection, in mm) with the
+    span counted from 1 as the check names it, and its limit (off scale here: L/600 = 26.7 mm
+    against 0.1 mm, so said rather than drawn)."""
+    row = check_result(run)["deck_displacement"]
+    fig = plots.deck_histories(run)
+    (mark,) = lines(fig, "deflection_peak")
+    assert mark.get_ydata()[0] == pytest.approx(-1e3 * row.value, rel=RTOL)
+    drawn = [line for line in lines(fig, "node_displacement:")]
+    assert min(float(np.min(line.get_ydata())) for line in drawn) == pytest.approx(-1e3 * row.value, rel=RTOL)
+    text = texts(fig)["deflection_peak:text"]
+    span = re.search(r"span (\d+)", row.where).group(0)
+    assert span in text and f"limit {1e3 * row.limit:.3g} mm (off scale)" in text
+    assert not lines(fig, "deflection_limit")
+
+
 def test_deck_acceleration_panel_of_a_moving_force_run(hslm):
     """The same on the HSLM run (its check fails: the peak above 3.5 m/s² is drawn as it is)."""
     _, result = hslm
