@@ -82,7 +82,7 @@ def test_masses_by_hand(scenarios):
 
 def test_speeds_and_cases(scenarios):
     """Speeds in km/h convert by 1/3.6; a range includes its stop; HSLM sweeps trains x speeds."""
-    assert scenarios["box_girder_ice3"].speeds == pytest.approx([250 / 3.6, 300 / 3.6, 350 / 3.6], rel=1e-15)
+    assert scenarios["box_girder_ice3"].speeds == pytest.approx([250 / 3.6, 300 / 3.6, 360 / 3.6], rel=1e-15)
     hslm = scenarios["hslm_15m"]
     assert hslm.speeds == pytest.approx([v / 3.6 for v in range(140, 421, 20)], rel=1e-12)
     assert len(hslm.cases) == 10 * 15
