@@ -59,7 +59,9 @@ class Index:
     ``limit_meaning`` what the number is. ``needs``: ``"vehicle"`` (not applicable to moving
     forces), ``"lateral"`` (not applicable to planar vehicle models). ``strict``: passes only when
     value < limit (contact loss at dP/P = 1). ``aliases``: former names, still accepted.
-    ``display``: (unit, factor) of the check table (values stay SI in the API and JSON)."""
+    ``display``: (unit, factor) of the check table (values stay SI in the API and JSON).
+    ``reference_limit(result, parameter, ctx)``: the limit from the metadata and static loads
+    alone (:meth:`limit_for`), for limits that are not the parameter itself."""
 
     name: str
     quantity: str
@@ -75,6 +77,7 @@ class Index:
     strict: bool = False
     aliases: tuple[str, ...] = ()
     display: tuple[str, float] | None = None
+    reference_limit: Callable[..., float] | None = field(default=None, repr=False, compare=False)
 
     def standard(self, code: str, processing: str = "raw") -> str:
         text = self.standards.get(code) or self.standards.get("EN") or next(iter(self.standards.values()), "")
@@ -102,27 +105,12 @@ class Index:
             parameter = self.defaults.get(code)
         if not self.checked_by(code, {} if parameter is None else {self.limit_name: parameter}):
             return math.nan
+        if self.reference_limit is None:
+            return math.nan if parameter is None else float(parameter)
         try:
-            if self.name == "deck_acceleration":
-                return float(parameter) if parameter is not None else deck.deck_acceleration_limit(result, code)
-            if self.name == "deck_displacement":
-                lengths = [b - a for a, b in deck.spans(result)]
-                if not lengths:
-                    return math.nan
-                return min(length / parameter if parameter is not None else deck.deflection_limit(length, code)
-                           for length in lengths)
-            if self.name == "deck_twist":
-                if parameter is not None:
-                    return float(parameter)
-                return deck.twist_limit(line_speed if line_speed is not None else float(result.speed))
-            if self.name == "wheelset_lateral_force":
-                base = safety.wheelset_lateral_limit(result, 1.0)
-                return float(parameter if parameter is not None else 1.0) * float(np.min(base)) if base.size else math.nan
-            if self.name == "contact_loss":
-                return 1.0
+            return float(self.reference_limit(result, parameter, {"code": code, "line_speed": line_speed}))
         except InputError:
             return math.nan
-        return math.nan if parameter is None else float(parameter)
 
     def checked_by(self, code: str, limits: Mapping[str, Any] | None = None) -> bool:
         """True when the limit set of ``code`` with the overrides ``limits`` checks this index."""
@@ -356,6 +344,29 @@ def _comfort(name, direction, func) -> Callable:
     return run
 
 
+# ---------------------------------------------------------------------- limits without the histories
+def _deck_acceleration_limit(result, parameter, ctx) -> float:
+    return float(parameter) if parameter is not None else deck.deck_acceleration_limit(result, ctx["code"])
+
+
+def _deflection_limit(result, ratio, ctx) -> float:
+    lengths = [b - a for a, b in deck.spans(result)]
+    if not lengths:
+        return math.nan
+    return min(length / ratio if ratio is not None else deck.deflection_limit(length, ctx["code"]) for length in lengths)
+
+
+def _twist_limit(result, parameter, ctx) -> float:
+    if parameter is not None:
+        return float(parameter)
+    return deck.twist_limit(ctx["line_speed"] if ctx["line_speed"] is not None else float(result.speed))
+
+
+def _prudhomme_limit(result, alpha, ctx) -> float:
+    base = safety.wheelset_lateral_limit(result, 1.0)
+    return (1.0 if alpha is None else float(alpha)) * float(np.min(base)) if base.size else math.nan
+
+
 # ---------------------------------------------------------------------- the registry
 _VEH = frozenset({"vehicle"})
 _LAT = frozenset({"vehicle", "lateral"})
@@ -365,16 +376,17 @@ INDICES: tuple[Index, ...] = (
           {"EN": "EN 1990 A2.4.4.2.1 (3.5 ballasted / 5 direct fastened), filtered to max(30 Hz, 1.5 f1, f3)",
            "TB10621": "TB 10621-2014 (0.35 g ballasted / 0.50 g ballastless), filtered to max(30 Hz, 1.5 f1, f3)"},
           {"EN": None, "TB10621": None}, _deck_acceleration, limit_name="deck_acceleration", limit_unit="m/s2",
-          limit_meaning="limit [m/s2]"),
+          limit_meaning="limit [m/s2]", reference_limit=_deck_acceleration_limit),
     Index("deck_displacement", "peak deck deflection", "m", "deck nodes, per span",
           {"EN": "EN 1990 A2.4.4.2.3 L/600 (defined under LM71; here the real train, dynamic)",
            "TB10621": "TB 10621-2014 L/1600-L/1900 (defined statically; here dynamic)"},
           {"EN": deck.EN_DEFLECTION_RATIO, "TB10621": None}, _deck_displacement, limit_name="deck_deflection_ratio",
-          limit_meaning="n of the limit L/n", aliases=("deck_deflection",), display=("mm", 1e3)),
+          limit_meaning="n of the limit L/n", aliases=("deck_deflection",), display=("mm", 1e3),
+          reference_limit=_deflection_limit),
     Index("deck_twist", "deck twist over 3 m", "m", "deck nodes, over a 3 m base",
           {"EN": "EN 1990 A2.4.4.2.2 (defined under LM71; here the real train, dynamic)"},
           {"EN": None}, _deck_twist, limit_name="deck_twist", limit_unit="m", limit_meaning="limit [m per 3 m]",
-          display=("mm", 1e3)),
+          display=("mm", 1e3), reference_limit=_twist_limit),
     Index("dynamic_amplification", "dynamic amplification", "-", "deck nodes, per span",
           {"EN": "EN 1991-2 6.4.6.5 (max dynamic / max static deflection)"}, {}, _dynamic_amplification,
           limit_name="dynamic_amplification", limit_meaning="limit, e.g. EN 1991-2 Phi_2"),
@@ -388,7 +400,7 @@ INDICES: tuple[Index, ...] = (
           {"EN": "Prud'homme / EN 14363 (SumY)lim = alpha (10 kN + P0/3); unfiltered",
            "TB10621": "TB 10621-2014 (Prud'homme 10 kN + P0/3); unfiltered"},
           {"EN": 1.0, "TB10621": 1.0}, _lateral_force, limit_name="prudhomme_alpha",
-          limit_meaning="alpha of alpha (10 kN + P0/3)", needs=_LAT),
+          limit_meaning="alpha of alpha (10 kN + P0/3)", needs=_LAT, reference_limit=_prudhomme_limit),
     Index("contact_loss", "wheel unloading at contact loss dP/P", "-", "wheels, on the bridge",
           {"EN": "wheel load P > 0 (dP/P < 1); unfiltered always"}, {"EN": 1.0, "TB10621": 1.0}, _contact,
           needs=_VEH, strict=True),
