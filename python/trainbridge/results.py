@@ -733,12 +733,12 @@ def _caster(precision: str) -> Callable[[np.ndarray, str], np.ndarray]:
     def to_float32(value, name):
         if value is None or np.asarray(value).dtype.kind != "f":
             return value
-        with np.errstate(over="ignore"):
-            out = np.asarray(value).astype(np.float32)
-        if not np.array_equal(np.isfinite(out), np.isfinite(value)):
+        try:
+            with np.errstate(over="raise"):  # a finite value beyond float32's range: an error, in the same pass
+                return np.asarray(value).astype(np.float32)
+        except FloatingPointError:
             raise InputError(f"precision float32: {name} holds values beyond float32's range (|x| > 3.4e38); "
-                             f"write it with precision float64")
-        return out
+                             f"write it with precision float64") from None
 
     return to_float32
 
