@@ -62,6 +62,11 @@ class OutputSettings:
     history_speeds: tuple[float, ...] = ()
 
     @property
+    def history_speeds_kmh(self) -> tuple[float, ...]:
+        """``history_speeds`` in km/h, as the scenario gives them."""
+        return tuple(v / KMH for v in self.history_speeds)
+
+    @property
     def save_options(self) -> dict[str, Any]:
         """The keyword arguments of ``Result.save`` these settings ask for."""
         return {"compress": self.compress, "channels": None if self.channels is None else list(self.channels),
