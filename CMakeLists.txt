@@ -27,6 +27,11 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_subdirectory(cpp)
 
+# The Makefile's ctest and bench targets run in this one tree; say where it is.
+if(SKBUILD)
+  file(WRITE "${CMAKE_CURRENT_SOURCE_DIR}/build/core-tree" "${CMAKE_BINARY_DIR}\n")
+endif()
+
 if(TRAINBRIDGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)

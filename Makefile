@@ -1,17 +1,32 @@
 # The two README commands: `make demo` and `make test`.  Both set up a fresh
 # Debian 12 machine (as root) on the first run and are fast afterwards.
+#
+# One CMake tree serves everything: the editable install builds the module
+# trainbridge._core in scikit-build-core's tree (build/<wheel tag>, named in
+# build/core-tree); `make test` builds the GoogleTest programs in that same tree
+# and runs ctest there, `make bench` adds the benchmark programs.  The core
+# library is compiled once.  The build prints ninja's progress, [done/total].
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 APT_PACKAGES := build-essential cmake ninja-build pkg-config python3-venv python3-dev libeigen3-dev libsuitesparse-dev \
 	libopenblas-dev libspectra-dev libgtest-dev libbenchmark-dev
-CPP_BUILD := build/cpp
+# Written by CMakeLists.txt at configure time: the directory of the one build tree.
+CORE_TREE_FILE := build/core-tree
 # Safe threading for CHOLMOD/OpenMP/OpenBLAS on small machines (docs/threading in README).
 export OPENBLAS_NUM_THREADS ?= 1
 export OMP_THREAD_LIMIT ?= $(shell nproc)
 
-.PHONY: demo test test-cpp test-python setup system-packages venv install cpp bench stubs clean
+# What the build tree holds besides the module: the tests for the test targets,
+# the benchmarks for `make bench` only.
+BUILD_TESTS ?= OFF
+BUILD_BENCH ?= OFF
+test test-cpp test-python: BUILD_TESTS := ON
+bench: BUILD_TESTS := ON
+bench: BUILD_BENCH := ON
+
+.PHONY: demo test test-cpp test-python setup system-packages venv deps install bench stubs clean
 
 DEMO_SCENARIO := examples/scenarios/box_girder_ice3.toml
 
@@ -20,6 +35,7 @@ demo: install
 	$(VENV)/bin/trainbridge info $(DEMO_SCENARIO)
 	$(VENV)/bin/trainbridge run $(DEMO_SCENARIO) --speed 300 -o build/demo/box_girder_ice3_300kmh.nc --check
 	$(VENV)/bin/trainbridge plot build/demo/box_girder_ice3_300kmh.nc -o build/demo/figures
+	@echo "The command is $(VENV)/bin/trainbridge (or 'source $(VENV)/bin/activate', then trainbridge)."
 
 test: test-cpp test-python
 
@@ -41,21 +57,34 @@ $(VENV)/.created: | system-packages
 
 venv: system-packages $(VENV)/.created
 
-install: venv
-	$(PY) -m pip install -q --no-build-isolation -e ".[test]"
+# The Python dependencies (and the test extra) once, again only when pyproject.toml changes;
+# the editable install below then builds the core without resolving them again.
+$(VENV)/.deps: pyproject.toml | venv
+	@echo "installing the Python dependencies of pyproject.toml (with the [test] extra)"
+	$(PY) -c 'import tomllib; p = tomllib.load(open("pyproject.toml", "rb"))["project"]; \
+	  print("\n".join(p["dependencies"] + p["optional-dependencies"]["test"]))' > $(VENV)/requirements.txt
+	$(PY) -m pip install -q --progress-bar off -r $(VENV)/requirements.txt
+	touch $@
 
-cpp: system-packages
-	cmake -S . -B $(CPP_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-	cmake --build $(CPP_BUILD)
+deps: $(VENV)/.deps
 
-test-cpp: cpp
-	ctest --test-dir $(CPP_BUILD) --output-on-failure
+# pip -v shows the build as it goes (CMake's configure, then ninja's [done/total] lines);
+# the first build of the core takes minutes, a rebuild after a change seconds.
+install: deps
+	@echo "building the C++ core and installing trainbridge in editable mode (tests $(BUILD_TESTS), benchmarks $(BUILD_BENCH))"
+	$(PY) -m pip install -v --no-deps --no-build-isolation -e . \
+	  -Ccmake.define.TRAINBRIDGE_BUILD_TESTS=$(BUILD_TESTS) -Ccmake.define.TRAINBRIDGE_BUILD_BENCH=$(BUILD_BENCH) \
+	  2>&1 | grep --line-buffered -vE '^(Looking in |  Checking if build backend|  changing mode of )' ; \
+	  exit $${PIPESTATUS[0]}
+
+test-cpp: install
+	ctest --test-dir "$$(cat $(CORE_TREE_FILE))" --output-on-failure
 
 test-python: install
 	$(PY) -m pytest
 
-bench: cpp install
-	$(PY) bench/run_benchmarks.py
+bench: install
+	TRAINBRIDGE_BENCH_DIR="$$(cat $(CORE_TREE_FILE))/bench/cpp" $(PY) bench/run_benchmarks.py
 
 # Type stubs of the compiled core (python/trainbridge/_core/*.pyi) from the freshly built module;
 # run after changing cpp/bindings and commit them (tests/test_stubs.py compares).

@@ -14,7 +14,9 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-BUILD = ROOT / "build" / "cpp" / "bench" / "cpp"
+# the benchmark programs: in the one build tree of `make bench` (it passes the directory), else
+# a developer's own CMake tree build/cpp
+BUILD = Path(os.environ.get("TRAINBRIDGE_BENCH_DIR") or ROOT / "build" / "cpp" / "bench" / "cpp")
 RESULTS = ROOT / "bench" / "results"
 
 
