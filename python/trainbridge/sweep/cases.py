@@ -385,6 +385,10 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
             for case, info in _run_kernel(scenario, todo):
                 record(case, info)
             _write_manifest(directory, manifest)
+            for case in todo:
+                path = reference_path(directory, case.train)
+                if not path.exists():
+                    write_reference(moving_force_reference(scenario, case), path)
             todo_fe = [c for c in todo if wants_history(c)]  # histories of the kernel's cases: the FE path
         else:
             todo_fe = []
@@ -475,8 +479,9 @@ def _ensure_references(scenario, directory, manifest, runner, cases, digest) -> 
 
 
 def _governing_cases(scenario, manifest, cases) -> list:
-    """The finished cases that govern a checked index (its largest value over the sweep's cases, at
-    the speeds up to 1.2 x the line speed when the scenario gives one, EN 1991-2 6.4.6.2(1))."""
+    """The finished cases that govern an index (its largest value over the sweep's cases, at the
+    speeds up to 1.2 x the line speed when the scenario gives one, EN 1991-2 6.4.6.2(1)); an index
+    that no case gives, or that is 0 in every case (e.g. the twist of a centred load), has none."""
     import numpy as np
 
     from trainbridge.indices import PEAKS
@@ -489,7 +494,7 @@ def _governing_cases(scenario, manifest, cases) -> list:
     chosen, stems = [], set()
     for name in PEAKS:
         values = np.array([float(e["peaks"].get(name, math.nan)) for _, e in entries])
-        if not np.isfinite(values).any():
+        if not np.isfinite(values).any() or np.nanmax(values) == 0.0:  # no case gives it: nothing to show
             continue
         case = entries[int(np.nanargmax(values))][0]
         if case.file_stem not in stems:
@@ -634,7 +639,8 @@ def _use_kernel(scenario, solver: str) -> bool:
 
 def _run_kernel(scenario, todo):
     """(case, info) of every case in ``todo``, all computed by one call of
-    :func:`trainbridge.moving_force.moving_force_sweep` (trains x speeds)."""
+    :func:`trainbridge.moving_force.moving_force_sweep` (trains x speeds; the samples of an
+    irregularity do not change moving forces, so every seed of a (train, speed) gets its peaks)."""
     import numpy as np
 
     from trainbridge import moving_force
@@ -644,24 +650,62 @@ def _run_kernel(scenario, todo):
         if case.train not in trains:
             trains[case.train] = scenario.build_train(case.train)
     speeds = sorted({case.speed for case in todo})
+    a = scenario.spec.analysis
+    options = dict(dt=scenario.time_step, approach=a.approach, tail=a.tail)
+    deck = getattr(scenario, "_deck", None)
+    if callable(deck):
+        options["deck"] = deck()
     t0 = time.perf_counter()
     peaks = moving_force.moving_force_sweep(scenario.build_bridge(), {str(k): v for k, v in trains.items()},
-                                            np.asarray(speeds, dtype=float))
+                                            np.asarray(speeds, dtype=float), **options)
     seconds = (time.perf_counter() - t0) / max(1, len(todo))
     names = [str(v) for v in peaks.data_vars if not str(v).endswith(("_x", "_time"))]
+    table = {name: np.asarray(peaks[name].values, dtype=float) for name in peaks.data_vars}
+    row_of = {str(t): k for k, t in enumerate(peaks["train"].values)}
+    column_of = {_speed_text(v): k for k, v in enumerate(np.asarray(peaks["speed"].values, dtype=float))}
     for case in todo:
-        at = peaks.sel(train=str(case.train), speed=case.speed, method="nearest")
-        record = {"status": "done", "method": "modal", "seconds": seconds, "peaks": {}, "where": {}}
+        i, j = row_of[str(case.train)], column_of[_speed_text(case.speed)]
+        record = {"status": "done", "method": "modal", "seconds": seconds, "peaks": {}, "where": {},
+                  "n_modes": int(peaks.attrs.get("n_modes", 0))}
         for name in names:
-            value = float(at[name].values)
+            value = float(table[name][i, j])
             if math.isfinite(value):
                 record["peaks"][name] = value
-                x = float(at[f"{name}_x"].values) if f"{name}_x" in peaks else math.nan
-                t = float(at[f"{name}_time"].values) if f"{name}_time" in peaks else math.nan
+                x = float(table[f"{name}_x"][i, j]) if f"{name}_x" in table else math.nan
+                t = float(table[f"{name}_time"][i, j]) if f"{name}_time" in table else math.nan
                 if math.isfinite(x) or math.isfinite(t):
                     record["where"][name] = [x if math.isfinite(x) else None, t if math.isfinite(t) else None]
-        record["n_modes"] = int(peaks.attrs.get("n_modes", 0))
         yield case, record
+
+
+def _speed_text(speed: float) -> str:
+    return f"{float(speed) * 3.6:07.2f}"
+
+
+def moving_force_reference(scenario, case):
+    """The reference Result of a moving-force case without running it: its metadata, record
+    nodes, static wheel loads (each axle load shared by its two wheels, no lateral force, as the
+    moving-force vehicle applies them) and vehicles without DOFs, over one time step: what the
+    sweep dataset reads for the limits and the attributes of the envelope."""
+    import numpy as np
+
+    from trainbridge.results import Result, VehicleHistory
+
+    train = scenario.build_train(case.train)
+    loads = np.asarray(train.axle_loads, dtype=float)
+    n = loads.size
+    static = np.zeros((n, 4))
+    static[:, 0] = static[:, 1] = 0.5 * loads
+    wheelset_vehicle = np.concatenate([np.full(len(p), k, dtype=np.int64)
+                                       for k, p in enumerate(train.wheelset_positions())])
+    record = list(scenario.record_nodes())
+    metadata = scenario.metadata(case.speed, case.train, record)
+    metadata["method"] = "modal"
+    return Result(time=np.zeros(1), speed=float(case.speed), dt=float(scenario.time_step(case.speed)),
+                  wheelset_position=np.zeros((1, n)), wheelset_vehicle=wheelset_vehicle, static_forces=static,
+                  forces=np.broadcast_to(static, (1, n, 4)).copy(), deck_motion=np.zeros((1, n, 9)),
+                  rail_excitation=np.zeros((1, n, 9)), record_nodes=record,
+                  vehicles=[VehicleHistory(str(v.name), []) for v in train.vehicles], metadata=metadata)
 
 
 #: Seconds to reach a Dask scheduler and complete its handshake before a sweep gives up.

@@ -43,7 +43,9 @@ STATUSES = ("done", "not converged", "failed", "not run")
 
 def reference_path(directory: Path, train: str | None) -> Path:
     """The reference file of ``train``'s cases in a sweep directory."""
-    return Path(directory) / (f".reference-{safe_file_name(train)}.nc" if train else ".reference.nc")
+    # npz: a reference is small and read at every build of the dataset; NumPy's zip reads and writes
+    # it in milliseconds, where a NetCDF file costs tens of them
+    return Path(directory) / (f".reference-{safe_file_name(train)}.npz" if train else ".reference.npz")
 
 
 def _speed_key(speed: float) -> str:
@@ -202,20 +204,22 @@ def build_sweep(directory: Path, manifest: dict, cases=None, code=None, limits=N
     for k, train in enumerate(grid.trains):
         env = per_train[train]
         at = np.array([grid.speed_index[_speed_key(v)] for v in env["speed"].values], dtype=int)
+        added = {}
         for name in names:
             if name not in env.data_vars:
                 continue
             unit = str(env[name].attrs.get("unit", ""))
             for what, array in zip(("mean", "std", "characteristic"), stats[name]):
-                env[f"{name}_{what}"] = ("speed", array[k, at], _stat_attrs(name, what, unit, rule_text))
+                added[f"{name}_{what}"] = ("speed", array[k, at], _stat_attrs(name, what, unit, rule_text))
+        env = per_train[train] = env.assign(added)  # one merge (a variable at a time costs one each)
         env.attrs["train"] = labels[k] if train is not None else env.attrs.get("train", labels[k])
     if list(per_train) == [None]:
         envelope = per_train[None]
         _mark_incomplete(envelope, manifest, cases, None)
-        for name in names:
-            if name in envelope.data_vars:
-                governing = np.where(np.isfinite(envelope[name].values), labels[0], "")
-                envelope[f"{name}_governing_train"] = ("speed", governing.astype(object), _governing_attrs(name))
+        envelope = envelope.assign({f"{name}_governing_train": (
+            "speed", np.where(np.isfinite(envelope[name].values), labels[0], "").astype(object), _governing_attrs(name))
+            for name in names if name in envelope.data_vars})
+        per_train[None] = envelope
     else:
         for train, env in per_train.items():
             _mark_incomplete(env, manifest, cases, train)
