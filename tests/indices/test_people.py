@@ -155,3 +155,16 @@ def test_the_limit_option_takes_units():
     for bad in ("deck_acceleration", "deck_acceleration=", "deck_acceleration=3.5mm", "nope=1"):
         with pytest.raises(InputError, match=f"--limit '{bad}'"):
             parse_limit_option(bad)
+
+
+def test_a_vehicle_without_car_body_has_no_car_body_check(synthetic):
+    """A sprung mass (the Biggs vehicle: one DOF ``mass_1.Z``): the car-body checks are not
+    applicable (it has no car body, so no floor points can be given), not NOT EVALUATED asking for
+    floor points; with the lateral indices N/A as well, the wheel unloading and contact loss decide."""
+    r = synthetic(n_wheelsets=1, spans=((-100.0, 100.0),))
+    r.vehicles = [VehicleHistory("biggs_sprung_mass", ["mass_1.Z"])]
+    rep = check_result(r)
+    assert "car_body_acceleration_vertical" in rep.not_applicable
+    assert set(rep.skipped) == {"deck_acceleration", "deck_displacement", "deck_twist"}  # the synthetic has no deck
+    assert "no vehicle model has a car body" in rep.not_applicable["car_body_acceleration_vertical"]
+    assert {row.name for row in rep.rows} == {"wheel_unloading", "contact_loss"}

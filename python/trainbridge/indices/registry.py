@@ -57,7 +57,8 @@ class Index:
     does not check the index unless a limit is given. ``limit_name`` is the parameter's name in
     ``[checks.limits]`` and ``--limit`` (None: not overridable); ``limit_unit`` its unit and
     ``limit_meaning`` what the number is. ``needs``: ``"vehicle"`` (not applicable to moving
-    forces), ``"lateral"`` (not applicable to planar vehicle models). ``strict``: passes only when
+    forces), ``"car_body"`` (not applicable to vehicle models without a car body: sprung masses,
+    single wheelsets), ``"lateral"`` (not applicable to planar vehicle models). ``strict``: passes only when
     value < limit (contact loss at dP/P = 1). ``aliases``: former names, still accepted.
     ``display``: (unit, factor) of the check table (values stay SI in the API and JSON).
     ``reference_limit(result, parameter, ctx)``: the limit from the metadata and static loads
@@ -120,6 +121,11 @@ class Index:
         """None when ``result``'s model can produce this index, else the reason it cannot."""
         if "vehicle" in self.needs and is_moving_force_run(result):
             return MOVING_FORCES_REASON
+        if "car_body" in self.needs:
+            bodiless = vehicles_without_car_body(result)
+            if bodiless:
+                return (f"no vehicle model has a car body ({', '.join(bodiless)}), so there are no car-body "
+                        "accelerations to assess")
         if "lateral" in self.needs:
             planar = planar_vehicles(result)
             if planar:
@@ -136,6 +142,16 @@ def is_moving_force_run(result) -> bool:
 
 def _lateral(labels) -> bool:
     return any(str(label).rsplit(".", 1)[-1] in ("Y", "rail_Y") for label in labels)
+
+
+def vehicles_without_car_body(result) -> list[str]:
+    """Names of the vehicles when **no** vehicle of ``result`` has a car body (no ``car_body.*``
+    DOF and no floor accelerations: sprung masses, single wheelsets, moving forces), else []."""
+    vehicles = getattr(result, "vehicles", None) or []
+    if not vehicles or any(any(str(label).startswith("car_body.") for label in v.dof_labels)
+                           or v.floor_accelerations is not None for v in vehicles):
+        return []
+    return list(dict.fromkeys(str(v.name) for v in vehicles))
 
 
 def planar_vehicles(result) -> list[str]:
@@ -370,6 +386,8 @@ def _prudhomme_limit(result, alpha, ctx) -> float:
 # ---------------------------------------------------------------------- the registry
 _VEH = frozenset({"vehicle"})
 _LAT = frozenset({"vehicle", "lateral"})
+_BODY = frozenset({"vehicle", "car_body"})
+_BODY_LAT = frozenset({"vehicle", "car_body", "lateral"})
 
 INDICES: tuple[Index, ...] = (
     Index("deck_acceleration", "peak deck vertical acceleration", "m/s2", "deck nodes, at the track centre",
@@ -408,23 +426,23 @@ INDICES: tuple[Index, ...] = (
           {"EN": "EN 1990 A2.4.4.3 b_v (1.0 very good / 1.3 good / 2.0 acceptable)",
            "TB10621": "TB 10621-2014 car-body vertical 1.3 m/s2"}, {"EN": 1.0, "TB10621": 1.3},
           _comfort("car_body_acceleration_vertical", "vertical", comfort.car_body_acceleration),
-          limit_name="car_body_acceleration_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_VEH),
+          limit_name="car_body_acceleration_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY),
     Index("car_body_acceleration_lateral", "car-body lateral acceleration", "m/s2", "car-body floor points",
           {"TB10621": "TB 10621-2014 car-body lateral 1.0 m/s2"}, {"TB10621": 1.0},
           _comfort("car_body_acceleration_lateral", "lateral", comfort.car_body_acceleration),
-          limit_name="car_body_acceleration_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_LAT),
+          limit_name="car_body_acceleration_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY_LAT),
     Index("sperling_vertical", "Sperling index Wz, vertical", "-", "car-body floor points",
           {"TB10621": "GB 5599-85 Sperling (2.5 excellent / 2.75 good / 3.0 acceptable)"}, {"TB10621": 2.75},
-          _comfort("sperling_vertical", "vertical", comfort.sperling), limit_name="sperling_vertical", needs=_VEH),
+          _comfort("sperling_vertical", "vertical", comfort.sperling), limit_name="sperling_vertical", needs=_BODY),
     Index("sperling_lateral", "Sperling index Wz, lateral", "-", "car-body floor points",
           {"TB10621": "GB 5599-85 Sperling (2.5 excellent / 2.75 good / 3.0 acceptable)"}, {"TB10621": 2.75},
-          _comfort("sperling_lateral", "lateral", comfort.sperling), limit_name="sperling_lateral", needs=_LAT),
+          _comfort("sperling_lateral", "lateral", comfort.sperling), limit_name="sperling_lateral", needs=_BODY_LAT),
     Index("iso2631_vertical", "ISO 2631-1 Wk weighted rms, vertical", "m/s2", "car-body floor points",
           {"EN": "ISO 2631-1 Wk weighted rms"}, {}, _comfort("iso2631_vertical", "vertical", comfort.iso2631_rms),
-          limit_name="iso2631_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_VEH),
+          limit_name="iso2631_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY),
     Index("iso2631_lateral", "ISO 2631-1 Wd weighted rms, lateral", "m/s2", "car-body floor points",
           {"EN": "ISO 2631-1 Wd weighted rms"}, {}, _comfort("iso2631_lateral", "lateral", comfort.iso2631_rms),
-          limit_name="iso2631_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_LAT),
+          limit_name="iso2631_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY_LAT),
     Index("prudhomme_utilisation", "Prud'homme utilisation abs(H) / (10 kN + P0/3)", "-", "wheelsets, on the bridge",
           {"EN": "|H| / (alpha (10 kN + P0/3)), alpha = 1; reported, checked as wheelset_lateral_force"}, {},
           _prudhomme_utilisation, needs=_LAT),
@@ -488,4 +506,5 @@ def parse_limit_option(item: str) -> tuple[str, float]:
 
 
 __all__ = ["BY_LIMIT", "BY_NAME", "CODES", "DECK_HINT", "Evaluation", "FLOOR_POINTS_HINT", "INDICES", "Index",
-           "MOVING_FORCES_REASON", "index", "is_moving_force_run", "parse_limit", "parse_limit_option", "planar_vehicles", "wheel_text"]
+           "MOVING_FORCES_REASON", "index", "is_moving_force_run", "parse_limit", "parse_limit_option",
+           "vehicles_without_car_body", "planar_vehicles", "wheel_text"]
