@@ -9,6 +9,7 @@ DOFs ``ux, uy, uz, rx, ry, rz``).
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 from dataclasses import dataclass, field, replace
 from typing import Iterable, Sequence
@@ -16,10 +17,25 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from trainbridge import _core
-from trainbridge.errors import InputError, TrainbridgeWarning
+from trainbridge.errors import InputError, SolverError, TrainbridgeWarning
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 _DOF_INDEX = {name: k for k, name in enumerate(DOF_NAMES)}
+
+# Plausible ranges (low, high, unit) of the section properties in SI units; the upper bounds and those
+# of E, G, A, I, J are the scenario file's [bridge.section] ones. Wide enough for any structure
+# (elastomer to steel and beyond, a wire to a 1000 m² caisson), narrow enough that the matrices stay
+# within what double-precision solvers separate: a value of 1e-300 or 1e300 reached the eigen solver
+# as a bare failure. The properties of SECTION_ZERO_ALLOWED may also be 0 (absent: no such mass, or
+# Euler-Bernoulli bending for the shear areas).
+SECTION_RANGES: dict[str, tuple[float, float, str]] = {
+    "E": (1e3, 1e13, "Pa"), "G": (1e3, 1e13, "Pa"), "A": (1e-8, 1e3, "m²"),
+    "Iy": (1e-16, 1e5, "m⁴"), "Iz": (1e-16, 1e5, "m⁴"), "J": (1e-16, 1e5, "m⁴"),
+    "rho": (1e-2, 1e5, "kg/m³"), "polar_inertia": (1e-6, 1e9, "kg m²/m"), "added_mass": (1e-6, 1e6, "kg/m"),
+    "added_polar_inertia": (1e-6, 1e9, "kg m²/m"), "shear_area_y": (1e-8, 1e3, "m²"),
+    "shear_area_z": (1e-8, 1e3, "m²"),
+}
+SECTION_ZERO_ALLOWED = ("rho", "polar_inertia", "added_mass", "added_polar_inertia", "shear_area_y", "shear_area_z")
 
 
 @dataclass(frozen=True)
@@ -27,11 +43,23 @@ class Section:
     """Beam cross-section, material and distributed masses (SI units).
 
     ``Iy`` bends about the element's local y axis (vertical bending of a horizontal girder),
-    ``Iz`` about local z (lateral bending), ``J`` is the torsion constant. ``polar_inertia`` is the
-    structural section's mass moment of inertia per length about the axis [kg m²/m]; by default
-    ``rho·(Iy + Iz)``. ``added_mass`` and ``added_polar_inertia`` describe superimposed dead load
-    (ballast, track, barriers) with its own torsional inertia. Give ``shear_area_y``/``shear_area_z``
-    (or ``shear_factor``) for shear-deformable (Timoshenko) bending with rotary inertia.
+    ``Iz`` about local z (lateral bending), ``J`` is the torsion constant. ``added_mass`` and
+    ``added_polar_inertia`` describe superimposed dead load (ballast, track, barriers) with its own
+    torsional inertia. Give ``shear_area_y``/``shear_area_z`` (or ``shear_factor``) for
+    shear-deformable (Timoshenko) bending with rotary inertia.
+
+    ``polar_inertia`` is the structural section's mass moment of inertia per length about the beam
+    axis [kg m²/m]. **Give it.** When it is absent it is derived as ``rho·(Iy + Iz)`` (the polar
+    second moment of area times the density), which is right only if ``rho`` is the material's
+    density and ``Iy``, ``Iz`` are the real section's; a section whose ``A`` (and with it ``rho``)
+    was chosen to give a mass per length gets a torsional inertia that can be several times too
+    small, and with it a torsional frequency too high and a coupled run that does not converge.
+    A bridge that uses such a section warns (:class:`trainbridge.TrainbridgeWarning`, a
+    ``UserWarning``) with the value derived (:attr:`polar_inertia_note`).
+
+    Every property must be a finite real number in :data:`SECTION_RANGES` (positive for ``E``,
+    ``G``, ``A``, ``Iy``, ``Iz``, ``J``), with a positive mass and torsional mass inertia per
+    length; anything else is an :class:`~trainbridge.InputError` naming the property and the value.
     """
 
     E: float
@@ -51,24 +79,47 @@ class Section:
 
     def __post_init__(self):
         label = f"section {self.name!r}" if self.name else "section"
+        if not isinstance(self.name, str):
+            raise InputError(f"section name: expected a string, got {self.name!r}")
+        optional = ("G", "nu", "polar_inertia")
+        for key in ("E", "A", "Iy", "Iz", "J", "rho", "added_mass", "added_polar_inertia", "shear_area_y",
+                    "shear_area_z") + optional:
+            value = getattr(self, key)
+            if value is None and key in optional:
+                continue
+            # numpy scalars are numbers too; a bool or a string is a mistake, not 1.0 or a value to parse
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise InputError(f"{label}: {key} must be a number, got {value!r}")
+            object.__setattr__(self, key, float(value))
         if self.G is None:
             if self.nu is None:
                 raise InputError(f"{label}: give the shear modulus G or Poisson's ratio nu")
             if not (-1.0 < self.nu < 0.5):
                 raise InputError(f"{label}: nu must lie in (-1, 0.5), got {self.nu}")
-            object.__setattr__(self, "G", self.E / (2.0 * (1.0 + self.nu)))
+            if math.isfinite(self.E):
+                object.__setattr__(self, "G", self.E / (2.0 * (1.0 + self.nu)))
         for key in ("E", "G", "A", "Iy", "Iz", "J"):
             value = getattr(self, key)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if not (math.isfinite(value) and value > 0):
                 raise InputError(f"{label}: {key} must be a positive finite number, got {value!r}")
-        for key in ("rho", "added_mass", "added_polar_inertia", "shear_area_y", "shear_area_z"):
+        for key in ("rho", "added_mass", "added_polar_inertia", "shear_area_y", "shear_area_z", "polar_inertia"):
             value = getattr(self, key)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            if value is not None and not (math.isfinite(value) and value >= 0):
                 raise InputError(f"{label}: {key} must be >= 0 and finite, got {value!r}")
-        if self.polar_inertia is not None and not (math.isfinite(self.polar_inertia) and self.polar_inertia >= 0):
-            raise InputError(f"{label}: polar_inertia must be >= 0 and finite, got {self.polar_inertia!r}")
+        for key, (low, high, unit) in SECTION_RANGES.items():
+            value = getattr(self, key)
+            if value is not None and not (low <= value <= high) and not (value == 0 and key in SECTION_ZERO_ALLOWED):
+                derived = " (from E and nu)" if key == "G" and self.nu is not None else ""
+                raise InputError(f"{label}: {key} = {value:g} {unit}{derived} is outside the plausible range "
+                                 f"[{low:g}, {high:g}] {unit}; is it in SI units?")
         if self.mass_per_length <= 0:
-            raise InputError(f"{label}: mass per length rho*A + added_mass must be > 0")
+            raise InputError(f"{label}: mass per length rho*A + added_mass must be > 0, got rho = {self.rho:g} "
+                             f"kg/m³, A = {self.A:g} m², added_mass = {self.added_mass:g} kg/m")
+        if self.polar_inertia_per_length <= 0:
+            how = (f"polar_inertia = {self.polar_inertia:g}" if self.polar_inertia is not None
+                   else f"derived rho (Iy + Iz) with rho = {self.rho:g} kg/m³")
+            raise InputError(f"{label}: the torsional mass inertia per length must be > 0, got {how} and "
+                             f"added_polar_inertia = {self.added_polar_inertia:g} kg m²/m; give polar_inertia")
 
     @property
     def mass_per_length(self) -> float:
@@ -80,6 +131,21 @@ class Section:
         """Total mass moment of inertia per length about the axis [kg m²/m]."""
         own = self.rho * (self.Iy + self.Iz) if self.polar_inertia is None else self.polar_inertia
         return own + self.added_polar_inertia
+
+    @property
+    def polar_inertia_note(self) -> str | None:
+        """How the torsional mass inertia was derived, with its value, when ``polar_inertia`` is not
+        given (None when it is): the text of the warning a bridge gives for this section."""
+        if self.polar_inertia is not None:
+            return None
+        label = f"section {self.name!r}" if self.name else "section"
+        own = self.rho * (self.Iy + self.Iz)
+        note = (f"{label}: polar_inertia not given: the torsional mass inertia is derived as rho (Iy + Iz) = "
+                f"{self.rho:g} kg/m³ × ({self.Iy:g} + {self.Iz:g}) m⁴ = {own:.4g} kg m²/m, right only if rho is "
+                f"the material density and Iy, Iz the real section's (rho A = {self.rho * self.A:.4g} kg/m)")
+        if self.added_mass > 0 and self.added_polar_inertia == 0:
+            note += f"; the added mass {self.added_mass:g} kg/m carries no torsional inertia (added_polar_inertia = 0)"
+        return note + "; give polar_inertia (and added_polar_inertia) to state them"
 
     def timoshenko(self, shear_factor: float) -> "Section":
         """The same section with shear areas ``shear_factor·A`` in both bending planes."""
@@ -264,6 +330,9 @@ class Bridge:
         if key not in self._section_index:
             self._section_index[key] = len(self._sections)
             self._sections.append(section)
+            note = section.polar_inertia_note
+            if note is not None:  # once per section and bridge: the value the model will use
+                warnings.warn(f"bridge {self.name!r}: {note}", TrainbridgeWarning, stacklevel=4)
         return self._section_index[key]
 
     def add_beam(self, node_i: int, node_j: int, section: Section, up: Sequence[float] | None = None) -> int:
@@ -388,7 +457,14 @@ class Bridge:
         else:
             if len(pairs) != 2:
                 raise InputError(f"Rayleigh damping: expected two (frequency, ratio) pairs, got {len(pairs)}")
-            (f1, z1), (f2, z2) = pairs
+            try:
+                (f1, z1), (f2, z2) = pairs
+                ok = all(_is_real(v) and math.isfinite(v) for v in (f1, z1, f2, z2))
+            except (TypeError, ValueError):
+                ok = False
+            if not ok:
+                raise InputError(f"Rayleigh damping: expected two (frequency [Hz], ratio) pairs of finite numbers, "
+                                 f"got {pairs!r}")
             if not (f1 > 0 and f2 > 0 and f1 != f2) or not (0 <= z1 < 1 and 0 <= z2 < 1):
                 raise InputError(f"Rayleigh damping: need two distinct positive frequencies and ratios in [0, 1), got {pairs}")
             self._damping = ("coefficients",) + rayleigh_coefficients(f1, z1, f2, z2)
@@ -736,12 +812,21 @@ class Bridge:
         offsets = np.atleast_1d(np.asarray(axle_offsets, dtype=float))
         if loads.shape != offsets.shape:
             raise InputError(f"axle_loads and axle_offsets: expected equal lengths, got {loads.shape} and {offsets.shape}")
+        if not (np.all(np.isfinite(loads)) and np.all(np.isfinite(offsets))):
+            raise InputError(f"axle_loads and axle_offsets: expected finite values, got {loads.tolist()} and "
+                             f"{offsets.tolist()}"[:400])
         if not (math.isfinite(speed) and speed > 0):
             raise InputError(f"speed must be > 0 m/s, got {speed}")
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+            raise InputError(f"time step dt must be a positive number, got {dt!r}")
         s0, s1 = self.model.track_line_extent(track_line)
         start = s0 if start is None else start
+        if not math.isfinite(start):
+            raise InputError(f"start: expected a finite track abscissa [m], got {start!r}")
         if duration is None:
             duration = (s1 - start + offsets.max()) / speed
+        if not (math.isfinite(duration) and duration >= 0):
+            raise InputError(f"duration: expected a finite time >= 0 [s], got {duration!r}")
         ns = int(math.floor(duration / dt + 1e-9)) + 1
         t = np.arange(ns) * dt
         position = start + speed * t[:, None] - offsets[None, :]
@@ -807,17 +892,36 @@ class Bridge:
         - One track line along the whole girder at ``track_eccentricity`` (+ left) and
           ``track_height`` above the axis.
         - ``damping``: a ratio (at the first two vertical modes) or two (frequency, ratio) pairs.
+        - ``section``: one :class:`Section` for every element. Give its torsional mass inertia
+          ``polar_inertia`` (and ``added_polar_inertia`` for ballast and track): when absent it is
+          derived as ``rho·(Iy + Iz)`` and the girder warns with the value (see :class:`Section`).
+
+        A value that is not a number, not finite or not positive where a length or a stiffness
+        must be is an :class:`~trainbridge.InputError` naming the parameter and the value.
         """
-        spans = [float(s) for s in np.atleast_1d(spans)]
+        raw = np.atleast_1d(np.asarray(spans, dtype=object))
+        if spans is None or raw.ndim != 1 or not all(_is_real(s) for s in raw):
+            raise InputError(f"spans: expected a list of span lengths [m], got {spans!r}")
+        spans = [float(s) for s in raw]
         if not spans or any(not (math.isfinite(s) and s > 0) for s in spans):
             raise InputError(f"spans: expected positive lengths [m], got {spans}")
-        if not isinstance(elements_per_span, (int, np.integer)) or elements_per_span < 1:
+        if isinstance(elements_per_span, bool) or not isinstance(elements_per_span, (int, np.integer)) \
+                or elements_per_span < 1:
             raise InputError(f"elements_per_span: expected a positive integer, got {elements_per_span!r}")
         if section is None:
             raise InputError("girder: a section is required")
+        for key, value in (("x0", x0), ("track_eccentricity", track_eccentricity), ("track_height", track_height),
+                           ("half_gauge", half_gauge)):
+            if not (_is_real(value) and math.isfinite(value)):
+                raise InputError(f"girder {key}: expected a finite number [m], got {value!r}")
         bridge = cls(name)
-        bearing = {k: float(v) for k, v in (bearing_stiffness or {}).items()}
-        pier = {k: float(v) for k, v in (pier_stiffness or {}).items()}
+        bearing, pier = {}, {}
+        for what, given, out in (("bearing_stiffness", bearing_stiffness, bearing), ("pier_stiffness", pier_stiffness, pier)):
+            for key, value in (given or {}).items():
+                if not (_is_real(value) and math.isfinite(value) and value > 0):
+                    raise InputError(f"girder {what}[{key!r}]: expected a positive finite stiffness [N/m], got {value!r} "
+                                     f"(leave the key out for a rigid restraint)")
+                out[key] = float(value)
         for key in list(bearing) + list(pier):
             if key not in ("ux", "uy", "uz"):
                 raise InputError(f"bearing/pier stiffness: unknown key {key!r}; expected 'ux', 'uy' or 'uz'")
@@ -867,8 +971,10 @@ class Bridge:
         bridge.add_track_line(track_nodes, start_abscissa=x0, eccentricity=track_eccentricity, height=track_height,
                               half_gauge=half_gauge, name="track")
         if damping is not None:
-            if isinstance(damping, (int, float)):
+            if _is_real(damping):
                 bridge.set_rayleigh_damping(ratio=float(damping))
+            elif isinstance(damping, (str, bytes)) or not hasattr(damping, "__len__"):
+                raise InputError(f"girder damping: expected a ratio or two (frequency [Hz], ratio) pairs, got {damping!r}")
             else:
                 bridge.set_rayleigh_damping(*damping)
         return bridge
@@ -910,6 +1016,11 @@ class Bridge:
         return describe_frame_bridge(self, vertical_supports=sorted(grounded), vertical_links=links,
                                      elements=elements, spans=spans, n_modes=n_modes, track_type=track_type,
                                      rail_spacing=rail_spacing, span_frequencies=span_frequencies)
+
+
+def _is_real(value) -> bool:
+    """A real number (numpy scalars included), not a bool or a string."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
 def checked_coordinates(coordinates, what: str = "coordinates") -> np.ndarray:
@@ -959,7 +1070,16 @@ def rayleigh_coefficients(f1: float, zeta1: float, f2: float, zeta2: float) -> t
 
 
 def _modes_of(model, n: int) -> Modes:
-    omega2, shapes, energy = _core.bridge.compute_modes(model=model, n_modes=int(n))
+    try:
+        omega2, shapes, energy = _core.bridge.compute_modes(model=model, n_modes=int(n))
+    except RuntimeError as err:
+        if isinstance(err, SolverError):
+            raise
+        # the eigen solver's own failure (e.g. "TridiagEigen: eigen decomposition failed") says nothing
+        # of the model: a stiffness or mass spanning more orders of magnitude than it can separate
+        raise SolverError(f"the eigen solution of the bridge failed ({err}) for {n} modes of {model.n_free} free "
+                          f"DOFs: the stiffnesses or masses span too many orders of magnitude; check the "
+                          f"section properties, springs and point masses for a value in the wrong unit") from err
     freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * math.pi)
     return Modes(frequencies=freqs, shapes=shapes, component_energy=energy)
 

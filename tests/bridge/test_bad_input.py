@@ -141,3 +141,152 @@ def test_hht_alpha_needs_its_own_beta_and_gamma():
     with pytest.raises(InputError, match=r"HHT alpha = -0.1 needs beta = \(1 - alpha\)\^2/4 = 0.3025"):
         bridge.integrator(1e-3, tb.Newmark(alpha=-0.1))
     bridge.integrator(1e-3, tb.Newmark.hht(-0.1))
+
+
+# --- absurd sections and girders: an InputError naming the parameter and the value ------------------
+GOOD = dict(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.65, rho=2500.0, polar_inertia=2.4e5)
+
+
+@pytest.mark.parametrize("field, value, message", [
+    # zero, negative, NaN and infinite values of the properties that must be positive
+    ("A", 0.0, "A must be a positive finite number, got 0.0"),
+    ("A", -8.0, "A must be a positive finite number, got -8.0"),
+    ("Iy", 0.0, "Iy must be a positive finite number, got 0.0"),
+    ("Iz", -1.0, "Iz must be a positive finite number, got -1.0"),
+    ("J", math.inf, "J must be a positive finite number, got inf"),
+    ("E", 0.0, "E must be a positive finite number, got 0.0"),
+    ("E", -math.inf, "E must be a positive finite number, got -inf"),
+    ("G", math.nan, "G must be a positive finite number, got nan"),
+    # properties that may be zero but not negative or non-finite
+    ("rho", -2500.0, "rho must be >= 0 and finite, got -2500.0"),
+    ("rho", math.nan, "rho must be >= 0 and finite, got nan"),
+    ("added_mass", math.inf, "added_mass must be >= 0 and finite, got inf"),
+    ("polar_inertia", -1.0, "polar_inertia must be >= 0 and finite, got -1.0"),
+    ("shear_area_z", math.nan, "shear_area_z must be >= 0 and finite, got nan"),
+    # finite and positive but absurd: these reached the eigen solver as a bare RuntimeError
+    # ("TridiagEigen: eigen decomposition failed") before
+    ("E", 1e300, r"E = 1e\+300 Pa is outside the plausible range \[1000, 1e\+13\] Pa"),
+    ("Iy", 1e-300, r"Iy = 1e-300 m⁴ is outside the plausible range \[1e-16, 100000\] m⁴"),
+    ("rho", 1e-300, r"rho = 1e-300 kg/m³ is outside the plausible range"),
+    ("added_mass", 1e300, r"added_mass = 1e\+300 kg/m is outside the plausible range"),
+    ("shear_area_y", 1e-300, r"shear_area_y = 1e-300 m² is outside the plausible range"),
+    ("G", 1e-300, r"G = 1e-300 Pa is outside the plausible range"),
+    # not numbers at all: these were a TypeError from the arithmetic before
+    ("E", "34.5 GPa", "E must be a number, got '34.5 GPa'"),
+    ("nu", "0.2", "nu must be a number, got '0.2'"),
+    ("polar_inertia", "5", "polar_inertia must be a number, got '5'"),
+    ("A", True, "A must be a number, got True"),
+    ("Iz", None, "Iz must be a number, got None"),
+])
+def test_absurd_section_property_names_the_property_and_the_value(field, value, message):
+    kwargs = dict(GOOD, name="deck")
+    kwargs[field] = value
+    if field == "G":
+        kwargs.pop("nu")
+    with pytest.raises(InputError, match=f"section 'deck': {message}"):
+        tb.Section(**kwargs)
+
+
+def test_section_without_mass_or_torsional_inertia():
+    with pytest.raises(InputError, match=r"section 'deck': mass per length rho\*A \+ added_mass must be > 0, got "
+                                         r"rho = 0 kg/m³, A = 8.8889 m², added_mass = 0 kg/m"):
+        tb.Section(**dict(GOOD, rho=0.0), name="deck")
+    # all mass superimposed, none of it with a torsional inertia: the C++ core refused this as "section 0"
+    with pytest.raises(InputError, match=r"section 'deck': the torsional mass inertia per length must be > 0, got "
+                                         r"derived rho \(Iy \+ Iz\) with rho = 0 kg/m³"):
+        tb.Section(**dict(GOOD, rho=0.0, polar_inertia=None, added_mass=1.2e4), name="deck")
+
+
+def test_numpy_scalars_are_numbers():
+    section = tb.Section(E=np.float32(3.45e10), nu=0.2, A=np.int64(8), Iy=np.float64(10.947), Iz=86.216, J=22.65,
+                         rho=np.float32(2500.0), polar_inertia=np.int64(240000))
+    assert isinstance(section.A, float) and section.A == 8.0 and section.polar_inertia == 2.4e5
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"spans": [0.0]}, r"spans: expected positive lengths \[m\], got \[0.0\]"),
+    ({"spans": [20.0, -5.0]}, r"spans: expected positive lengths \[m\], got \[20.0, -5.0\]"),
+    ({"spans": [math.nan]}, r"spans: expected positive lengths \[m\], got \[nan\]"),
+    ({"spans": [math.inf]}, r"spans: expected positive lengths \[m\], got \[inf\]"),
+    ({"spans": []}, r"spans: expected positive lengths \[m\], got \[\]"),
+    ({"spans": None}, r"spans: expected a list of span lengths \[m\], got None"),
+    ({"spans": [[20.0, 20.0]]}, r"spans: expected a list of span lengths \[m\], got \[\[20.0, 20.0\]\]"),
+    ({"spans": ["20 m"]}, r"spans: expected a list of span lengths \[m\], got \['20 m'\]"),
+    ({"elements_per_span": 0}, "elements_per_span: expected a positive integer, got 0"),
+    ({"elements_per_span": True}, "elements_per_span: expected a positive integer, got True"),
+    ({"elements_per_span": 2.5}, "elements_per_span: expected a positive integer, got 2.5"),
+    ({"x0": math.nan}, r"girder x0: expected a finite number \[m\], got nan"),
+    ({"half_gauge": "0.75"}, r"girder half_gauge: expected a finite number \[m\], got '0.75'"),
+    ({"track_height": math.inf}, r"girder track_height: expected a finite number \[m\], got inf"),
+    ({"bearing_stiffness": {"uz": 0.0}}, r"girder bearing_stiffness\['uz'\]: expected a positive finite stiffness "
+                                         r"\[N/m\], got 0.0"),
+    ({"bearing_stiffness": {"uz": "stiff"}}, r"girder bearing_stiffness\['uz'\]: .* got 'stiff'"),
+    ({"pier_stiffness": {"ux": -1e8}}, r"girder pier_stiffness\['ux'\]: .* got -100000000.0"),
+    ({"pier_stiffness": {"uz": math.nan}}, r"girder pier_stiffness\['uz'\]: .* got nan"),
+    ({"damping": "0.02"}, r"girder damping: expected a ratio or two \(frequency \[Hz\], ratio\) pairs, got '0.02'"),
+    ({"damping": math.nan}, r"Rayleigh damping ratio must lie in \[0, 1\), got nan"),
+    ({"damping": ((math.inf, 0.02), (5.0, 0.02))}, r"Rayleigh damping: expected two \(frequency \[Hz\], ratio\) "
+                                                   r"pairs of finite numbers"),
+    ({"section": None}, "girder: a section is required"),
+    ({"section": "box"}, "section: expected a trainbridge.Section, got str"),
+])
+def test_absurd_girder_names_the_parameter_and_the_value(kwargs, message):
+    arguments = dict(spans=[20.0, 20.0, 20.0], elements_per_span=4, section=tb.Section(**GOOD))
+    arguments.update(kwargs)
+    with pytest.raises(InputError, match=message):
+        tb.Bridge.girder(**arguments)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"duration": -1.0}, r"duration: expected a finite time >= 0 \[s\], got -1.0"),
+    ({"duration": math.nan}, r"duration: expected a finite time >= 0 \[s\], got nan"),
+    ({"axle_offsets": [math.nan]}, "axle_loads and axle_offsets: expected finite values"),
+    ({"start": math.inf}, r"start: expected a finite track abscissa \[m\], got inf"),
+    ({"dt": 0.0}, "time step dt must be a positive number, got 0.0"),
+])
+def test_absurd_moving_forces(kwargs, message):
+    """These were a bare ValueError / OverflowError from the sample count before."""
+    bridge = tb.Bridge.girder([20.0], 4, tb.Section(**GOOD))
+    arguments = dict(axle_loads=[1e5], axle_offsets=[0.0], speed=50.0, dt=1e-3, check_dt=False)
+    arguments.update(kwargs)
+    with pytest.raises(InputError, match=message):
+        bridge.run_moving_forces(**arguments)
+
+
+def test_eigen_failure_is_a_solver_error_that_says_what_to_check():
+    """A point mass of 1e300 kg (no range applies to point masses) breaks the eigen solver; the error
+    is the package's SolverError (CLI exit 3), not the solver's bare RuntimeError."""
+    bridge = tb.Bridge.girder([20.0], 4, tb.Section(**GOOD))
+    bridge.add_mass(2, 1e300)
+    with pytest.raises(SolverError, match="eigen solution of the bridge failed .* check the section properties, "
+                                          "springs and point masses"):
+        bridge.frequencies(2)
+
+
+# --- the torsional mass inertia: given, or derived with a warning that says how -----------------------
+def test_derived_torsional_inertia_warns_with_the_value_and_how():
+    """rho (Iy + Iz) = 2500 x (10.947 + 86.216) = 242 907.5 kg m²/m, worked by hand; the added mass
+    without an added polar inertia is named too. The warning is a UserWarning (TrainbridgeWarning)."""
+    section = tb.Section(**dict(GOOD, polar_inertia=None, added_mass=1.2e4), name="box")
+    assert section.polar_inertia_per_length == pytest.approx(242907.5, rel=1e-12)
+    with pytest.warns(UserWarning) as caught:
+        tb.Bridge.girder([20.0, 20.0], 4, section, name="viaduct")
+    (warning,) = [w for w in caught if "polar_inertia" in str(w.message)]  # once per section and bridge
+    assert issubclass(warning.category, TrainbridgeWarning)
+    text = str(warning.message)
+    assert text.startswith("bridge 'viaduct': section 'box': polar_inertia not given")
+    assert "rho (Iy + Iz) = 2500 kg/m³ × (10.947 + 86.216) m⁴ = 2.429e+05 kg m²/m" in text
+    assert "the added mass 12000 kg/m carries no torsional inertia" in text
+    assert warning.filename == __file__  # points at the caller's line, not into the package
+
+
+def test_given_torsional_inertia_does_not_warn():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        bridge = tb.Bridge.girder([20.0], 4, tb.Section(**GOOD))
+    assert tb.Section(**GOOD).polar_inertia_note is None
+    # the value given is the value the model uses: the rx rotary mass of an element is Ip L / 3 at
+    # each end (consistent mass of a bar in torsion), so the rx-rx entry of an inner node is 2 Ip L / 3
+    node, L = 2, 5.0
+    rx = bridge.free_dof(node, "rx")
+    assert bridge.mass_matrix()[rx, rx] == pytest.approx(2 * 2.4e5 * L / 3, rel=1e-12)
