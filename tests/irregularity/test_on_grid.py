@@ -107,3 +107,20 @@ def test_train_excitation_equals_the_vehicle_by_vehicle_one(profile):
     assert new.shape == old.shape == (n_steps + 1, 32, 9)
     _close(new, old)
     np.testing.assert_array_equal(train_excitation_on_rigid_track(front - offsets, b0, v, dt, n_steps, None), 0.0)
+
+
+def test_the_kept_grids_stay_within_the_budget(monkeypatch):
+    """Over many steps (every speed below 180 km/h has a step of its own) the grids kept by all
+    profiles stay within GRID_CACHE_BYTES plus the grid in use, and a grid evaluated again after
+    it was dropped gives the same bits."""
+    from trainbridge.irregularity import profile as module
+
+    monkeypatch.setattr(module, "GRID_CACHE_BYTES", 2 * 4096 * 12 * 8)  # two blocks
+    p = generate_profile("german_low", length=500.0, dx=0.25, band=(2.0, 80.0), seed=4, x_start=0.0)
+    first = p.on_grid([10.0], 0.04, 100)
+    for k in range(6):
+        p.on_grid([10.0], 0.041 + 0.001 * k, 100)
+        kept = sum(g.nbytes for g in p._grids.values())
+        assert kept <= 3 * 4096 * 12 * 8
+    assert (0.04, 0.0) not in p._grids
+    np.testing.assert_array_equal(p.on_grid([10.0], 0.04, 100), first)

@@ -350,12 +350,15 @@ def test_checks_metadata_reaches_the_indices(tmp_path):
                          ids=["coupled", "modal", "hht"])
 def test_biggs_by_other_analysis_options(tmp_path, analysis):
     """analysis.method = "coupled", analysis.modes and an HHT-alpha integrator reach simulate: each
-    reproduces the Biggs peak 2.4073 mm (validation-cases.md §2a) within 1 % (the note's tolerance;
-    HHT's damping of alpha = -0.05 acts on the > 100 Hz modes, not on the 4.8 Hz response)."""
+    reproduces the Biggs peak 2.4073 mm (Biggs 1964, the sprung mass of Yang & Yau 1997) within 1 %
+    (HHT's damping of alpha = -0.05 acts on the > 100 Hz modes, not on the 4.8 Hz response). The
+    default method "auto" takes the coupled solver for this own FE beam and sprung mass, the
+    modal bridge the ISI."""
     path = _biggs_variant(tmp_path, {"[analysis]\n": f"[analysis]\n{analysis}\n"})
     s = load_scenario(path)
     result = s.run(s.speeds[0])
-    assert result.iteration.method == ("coupled" if "coupled" in analysis else "isi")
+    assert result.iteration.method == ("isi" if "modes" in analysis else "coupled")
+    assert result.metadata["method"] == result.iteration.method
     assert -result.node_displacement[:, 0, 2].min() == pytest.approx(2.4073e-3, rel=1e-2)
 
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import functools
 import math
+import weakref
 from collections import OrderedDict
 from dataclasses import dataclass
 
@@ -528,10 +529,6 @@ class HarmonicProfile(TrackProfile):
         """Mean square of each component over one period of the series (m²)."""
         return {c: h.variance for c, h in self.harmonics.items()}
 
-    #: Bytes of evaluated grids a profile keeps (the least recently used grid goes first); one
-    #: run of an 8-car train over 3 x 32 m at 0.05 m per step uses about 4 MB.
-    grid_cache_bytes: int = 64 << 20
-
     def on_grid(self, starts, h: float, count: int, n_components: int = 4) -> np.ndarray:
         """As :meth:`TrackProfile.on_grid`, exact (the series), each grid evaluated once.
 
@@ -558,17 +555,41 @@ class HarmonicProfile(TrackProfile):
         return out
 
     def _grid(self, step: float, phase: float) -> _SeriesGrid:
-        grids = self.__dict__.setdefault("_grids", OrderedDict())
+        grids = self.__dict__.get("_grids")
+        if grids is None:
+            grids = self._grids = {}
+            weakref.finalize(self, _forget_grids, id(self))
         key = (step, phase)
         grid = grids.get(key)
         if grid is None:
             grid = grids[key] = _SeriesGrid(self, self.x_start + phase, step)
-        grids.move_to_end(key)
-        total = sum(g.nbytes for g in grids.values())
-        while total > self.grid_cache_bytes and len(grids) > 1:
-            _, dropped = grids.popitem(last=False)
-            total -= dropped.nbytes
+        _GRID_USE[(id(self), key)] = grids
+        _GRID_USE.move_to_end((id(self), key))
+        _trim_grids(keep=(id(self), key))
         return grid
+
+
+#: Bytes of evaluated grids kept over all profiles of the process (the least recently used grid
+#: goes first): one run of an 8-car train over 3 x 32 m at 0.05 m per step uses about 4 MB, so a
+#: sweep worker keeps the grids of about 30 samples at every speed of that step.
+GRID_CACHE_BYTES = 128 << 20
+_GRID_USE: "OrderedDict[tuple, dict]" = OrderedDict()  # (profile id, grid key) -> the profile's grids
+
+
+def _trim_grids(keep) -> None:
+    total = sum(grids[key].nbytes for (_, key), grids in _GRID_USE.items() if key in grids)
+    while total > GRID_CACHE_BYTES and len(_GRID_USE) > 1:
+        (owner, key), grids = next(iter(_GRID_USE.items()))
+        if (owner, key) == keep:  # pragma: no cover - the grid in use is the most recent one
+            break
+        del _GRID_USE[(owner, key)]
+        dropped = grids.pop(key, None)
+        total -= 0 if dropped is None else dropped.nbytes
+
+
+def _forget_grids(owner: int) -> None:
+    for entry in [e for e in _GRID_USE if e[0] == owner]:
+        del _GRID_USE[entry]
 
 
 # ---------------------------------------------------------------------------------------------

@@ -234,7 +234,8 @@ class GermanSpectrum(Spectrum):
     contact points is the height difference divided by ``2 b0``.
 
     Source: W. Zhai, *Vehicle–Track Coupled Dynamics*, Science Press/Springer 2020, and the
-    Xia/Zhang papers; values as in ``validation-cases.md`` §4a (PUB-VERIFIED there).
+    Xia/Zhang papers (e.g. Zhang & Xia, "Dynamic analysis of coupled train–bridge system based on
+    inter-system iteration method", Comput. Struct. 114–115, 2013), whose values are those above.
     Validity: the rational model is used in the literature for wavelengths from about 0.5–1 m up
     to 80–200 m; this class accepts bands within 0.5–200 m. Typical band 1–80 m.
     """
@@ -302,10 +303,11 @@ class FRASpectrum(Spectrum):
         cross-level  S_c = 4 k A_v Ω_c² / ((Ω² + Ω_c²)(Ω² + Ω_s²))   (height difference)
         gauge        S_g = S_c
 
-    Ω_c = 0.8245 rad/m; A_v, A_a, Ω_s per class as in the table of ``validation-cases.md`` §4b.
-    Sources: A_v and Ω_c PUB-VERIFIED (several open codes; STEM documentation citing Lei & Noda
-    2002); A_a and Ω_s PUB-UNCONFIRMED (Hamid & Yang 1981; Garg & Dukkipati 1984). The gauge
-    spectrum reuses the cross-level formula as in Garg & Dukkipati; treat it as PUB-UNCONFIRMED.
+    Ω_c = 0.8245 rad/m; A_v, A_a, Ω_s per class as in the table ``_FRA_CLASSES`` above.
+    Sources: A_v and Ω_c as in several open codes and the STEM documentation citing Lei & Noda
+    2002; A_a and Ω_s from Hamid & Yang 1981 and Garg & Dukkipati 1984, not confirmed against a
+    second source. The gauge
+    spectrum reuses the cross-level formula as in Garg & Dukkipati; treat it as unconfirmed.
     Validity: wavelengths 1.5–304.8 m (about 5–1000 ft). Typical band 1.5–300 m.
     """
 
@@ -362,12 +364,12 @@ class ChineseSpectrum(Spectrum):
 
         S(f) = A / f**n   [mm²/(1/m)],   valid for f = 0.005–0.5 1/m (wavelengths 2–200 m),
 
-    with the breakpoints and (A, n) per segment of ``validation-cases.md`` §4c. Converted here to
+    with the breakpoints and (A, n) per segment of the table ``_CHINESE`` above. Converted here to
     ``S(Ω) = 1e-6 · S(Ω/2π) / 2π`` in m²/(rad/m). The cross-level spectrum is that of the height
     difference between the rails (mm in the standard).
 
-    Source: TB/T 3352-2014; the coefficients are PUB-VERIFIED in the reference note (three open
-    implementations agree and the segments join continuously at the breakpoints) but were not
+    Source: TB/T 3352-2014; the coefficients agree between three open implementations and the
+    segments join continuously at the breakpoints, but they were not
     checked against the text of the standard itself, which was not available here; the statement
     that cross-level is a height (not an angle) spectrum follows those implementations.
     Validity: wavelengths 2–200 m, which is also the typical band.

@@ -426,6 +426,28 @@ class Scenario:
         return plan_run(self.build_bridge(), self.build_train(train), speed, self.time_step(speed),
                         approach=a.approach, tail=a.tail).n_samples
 
+    def method(self, train: str | None = None) -> str:
+        """The solver a run of ``train`` uses: analysis.method when it is "isi" or "coupled", else
+        ("auto", the default) the one measured faster for the case
+        (bench/python/bench_interaction_sweep.py, one core per case as in a sweep):
+
+        - "coupled" for our own FE bridge (a girder, a model file, bridge.matrices) crossed by
+          vehicles with DOFs: one coupled pass against the ISI's 4 to 9 bridge and vehicle passes
+          (ICE3 over 3 x 32 m: 0.8x the ISI's time; the Biggs sprung mass: 0.15x);
+        - "isi" otherwise: moving forces (their ISI is exact after one bridge pass: 0.65x the
+          coupled solver's time on the HSLM 15 m example), analysis.modes or
+          analysis.isi.moving_masses (options of the iteration), an external bridge (the coupled
+          solver needs our own FE model in every step)."""
+        chosen = self.spec.analysis.method
+        if chosen != "auto":
+            return chosen
+        a = self.spec.analysis
+        if not self.own_bridge or a.modes is not None or a.isi.moving_masses:
+            return "isi"
+        if all(v.kind == "moving_forces" for v in self.build_train(train).vehicles):
+            return "isi"
+        return "coupled"
+
     # ------------------------------------------------------------------ run
     def run(self, speed: float, progress: Callable | None = None, train: str | None = None,
             threads: int | None = None, seed: int | None = None):
@@ -448,8 +470,9 @@ class Scenario:
         track = self.build_track(speed, seed)
         record = self.record_nodes()
         a = self.spec.analysis
+        method = self.method(train)
         kwargs: dict[str, Any] = dict(
-            track=track, dt=self.time_step(speed), method=a.method, options=self.isi_options(),
+            track=track, dt=self.time_step(speed), method=method, options=self.isi_options(),
             newmark=self.newmark(), approach=a.approach, tail=a.tail, record_nodes=record,
             irregularity_ramp=self.spec.track.ramp if self.spec.track is not None else None,
             floor_points=np.asarray(self.output.floor_points, dtype=float) if self.output.floor_points else None,
@@ -468,7 +491,7 @@ class Scenario:
                                                                       track_line=0, record_nodes=record)
         # else (modal table, OpenSees, batch): no static solve of the other program's structure, so
         # static_node_displacement stays None and the dynamic amplification is not evaluated
-        result.metadata.update(self.metadata(speed, train, record, seed=seed, method=a.method))
+        result.metadata.update(self.metadata(speed, train, record, seed=seed, method=method))
         if not isinstance(bridge, Bridge):
             result.metadata["bridge_subsystem"] = self._subsystem_info()
             result.metadata["static_pass"] = (
@@ -569,7 +592,7 @@ class Scenario:
         return {"scenario": self.text, "scenario_path": str(self.path),
                 "case": {"speed": float(speed), "speed_kmh": float(speed) / KMH,
                          "train": self.build_train(train).name, "seed": seed},
-                "seed": seed, "method": method or self.spec.analysis.method,
+                "seed": seed, "method": method or self.method(train),
                 "bridge_info": self.bridge_info(record), "train_info": self.train_info(train),
                 "checks": self.checks_info()}
 
@@ -596,7 +619,7 @@ class Scenario:
         n_c = sum(1 for v in t.vehicles if v.has_car_body)
         n_f = len(self.output.floor_points)
         options = self.spec.analysis.isi
-        h = options.history if options.scheme == "iqn-ils" and self.spec.analysis.method == "isi" else 0
+        h = options.history if options.scheme == "iqn-ils" and self.method(train) == "isi" else 0
         samples = self.n_samples(speed, train) * BYTES_PER_VALUE
         result = samples * (23 * n_w + 1 + 18 * n_r + 3 * n_q + 2 * n_f * n_c)
         return {"result": int(result), "peak": int(result + samples * (39 * n_w + 8 * h * n_w))}
@@ -618,7 +641,7 @@ class Scenario:
             "bridge": self._bridge_summary(),
             "trains": trains,
             "track": self._track_summary(),
-            "analysis": {"method": a.method, "modes": a.modes, "n_speeds": len(self.speeds),
+            "analysis": {"method": self.method(), "method_given": a.method, "modes": a.modes, "n_speeds": len(self.speeds),
                          "speeds": list(self.speeds), "n_cases": len(self.cases), "approach": a.approach,
                          "tail": a.tail, "newmark": dataclasses.asdict(self.newmark()), "cases": cases,
                          "memory_formula": MEMORY_FORMULA},
@@ -687,7 +710,8 @@ class Scenario:
                                       f"measured profile {tr.get('profile')}"))
         a = s["analysis"]
         speeds = a["speeds"]
-        lines.append(f"analysis: {a['method']}{' with ' + str(a['modes']) + ' modes' if a['modes'] else ''}, "
+        lines.append(f"analysis: {a['method']}{' (auto)' if a['method_given'] == 'auto' else ''}"
+                     f"{' with ' + str(a['modes']) + ' modes' if a['modes'] else ''}, "
                      f"{a['n_speeds']} speed(s) {min(speeds) / KMH:g}-{max(speeds) / KMH:g} km/h, {a['n_cases']} case(s)")
         for v in sorted({c["speed"] for c in a["cases"]}):
             group = [c for c in a["cases"] if c["speed"] == v]

@@ -39,7 +39,7 @@ The file, table by table (``|`` separates alternatives; defaults in brackets)::
     [analysis]    speed | speeds | speed_range {start, stop, step} (m/s or with units)
                 | speed_kmh | speeds_kmh | speed_range_kmh (km/h numbers);
                   dt | time_step {max_travel [0.05 m], max_dt [1 ms]}; newmark {beta, gamma, alpha};
-                  method ["isi"] | "coupled"; modes; approach [50 m]; tail [1 s]; threads [0];
+                  method ["auto"] | "isi" | "coupled"; modes; approach [50 m]; tail [1 s]; threads [0];
                   [analysis.isi] tolerance, max_passes, scheme, relaxation, aitken_bounds, history,
                   initial_guess, on_failure, divergence_passes, moving_masses (trainbridge.ISIOptions)
     [output]      record_nodes (every deck node is recorded as well), floor_points [[x, y], ...],
@@ -618,8 +618,10 @@ class AnalysisSpec(Table):
     time_step: Optional[TimeStepRule] = Field(
         None, description="dt = min(max_dt, max_travel / speed); absent (and no dt): 0.05 m and 1 ms")
     newmark: NewmarkSpec = Field(NewmarkSpec(), description="the time integrator (absent: average acceleration)")
-    method: Literal["isi", "coupled"] = Field(
-        "isi", description="isi: the inter-system iteration; coupled: the fully coupled reference solver")
+    method: Literal["auto", "isi", "coupled"] = Field(
+        "auto", description="auto: coupled for our own FE bridge (a girder, a model file, bridge.matrices) with "
+                            "vehicles that have DOFs, else isi (moving forces, analysis.modes, isi.moving_masses, "
+                            "an external bridge); isi: the inter-system iteration; coupled: the fully coupled solver")
     modes: Optional[Annotated[StrictInt, Field(ge=1, le=100000)]] = Field(
         None, description="bridge by modal superposition of this many modes (method isi only); absent: the "
                           "full FE bridge")
