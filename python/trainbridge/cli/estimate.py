@@ -33,7 +33,7 @@ CALIBRATION_STEPS = 400
 def _method(scenario) -> str:
     if getattr(scenario.spec.train, "moving_forces", False):
         return "moving_forces"
-    return scenario.spec.analysis.method
+    return scenario.method()  # "auto" resolved: the solver the run takes
 
 
 def calibrate(scenario, speed: float, train: str | None) -> tuple[float, float]:
