@@ -141,13 +141,15 @@ class CheckReport:
         return self.table()
 
     def as_dict(self) -> dict[str, Any]:
-        """JSON-able: code, passed, limits, rows (dicts; non-finite numbers as None), skipped."""
+        """JSON-able: code, passed, verdict (PASS / FAIL / INCOMPLETE), limits, rows (dicts; values
+        in SI; non-finite numbers as None), skipped (not evaluated, with the reason) and
+        not_applicable (with the reason)."""
         def clean(value):
             if isinstance(value, float) and not math.isfinite(value):
                 return None
             return value
         rows = [{k: clean(v) for k, v in asdict(r).items()} for r in self.rows]
-        return {"code": self.code, "passed": self.passed, "limits": {k: clean(float(v)) for k, v in self.limits.items()},
+        return {"code": self.code, "passed": self.passed, "verdict": self.verdict, "limits": {k: clean(float(v)) for k, v in self.limits.items()},
                 "rows": rows, "skipped": dict(self.skipped), "not_applicable": dict(self.not_applicable)}
 
 
