@@ -297,3 +297,48 @@ def test_killed_and_resumed_sweep_gives_the_same_dataset_bit_for_bit(tmp_path):
         for var in a.variables:
             assert a[var].values.tobytes() == b[var].values.tobytes(), (name, var)
     assert (killed / "summary.csv").read_bytes() == (whole / "summary.csv").read_bytes()
+
+
+# -------------------------------------------------------------------------- the modal kernel
+def test_moving_force_sweep_through_the_modal_kernel_equals_the_fe_path(tmp_path):
+    """solver "modal" (one call of trainbridge.moving_force.moving_force_sweep for every train and
+    speed) against solver "fe" (each case time-stepped): the same envelope within 0.5 % (the goal
+    of the kernel against the FE path), the same governing trains, and the dataset names the
+    solver and each case's method. dt = 0.5 ms so that the FE path resolves the cut-off
+    f3 = 48.6 Hz of the 15 m span with 41 steps per period (Newmark's period error about 0.2 %
+    there, far less at f1 = 5.4 Hz, which governs the deflection)."""
+    pytest.importorskip("trainbridge.moving_force", reason="the modal moving-force kernel is not in this build")
+    path = _scenario(tmp_path, speeds=(250, 300))
+    path.write_text(path.read_text().replace('dt = "2 ms"', 'dt = "0.5 ms"'))
+    modal = run_sweep(path, tmp_path / "modal", solver="modal", histories="none")
+    fe = run_sweep(path, tmp_path / "fe", solver="fe", workers=1, histories="none")
+    assert (modal.solver, fe.solver) == ("modal", "fe")
+    a, b = read_dataset(tmp_path / "modal" / "sweep.nc"), read_dataset(tmp_path / "fe" / "sweep.nc")
+    assert a.attrs["solver"] == "modal" and set(np.ravel(a["method"].values)) == {"modal"}
+    assert set(np.ravel(b["method"].values)) == {"isi"}
+    for name in ("deck_displacement", "deck_acceleration"):
+        assert np.allclose(a[name].values, b[name].values, rtol=5e-3, atol=0), name
+        assert list(a[f"{name}_governing_train"].values) == list(b[f"{name}_governing_train"].values)
+    ea, eb = read_dataset(tmp_path / "modal" / "envelope.nc"), read_dataset(tmp_path / "fe" / "envelope.nc")
+    assert ea["deck_displacement"].attrs["limit"] == eb["deck_displacement"].attrs["limit"]
+    assert ea.attrs["moving_forces"] == eb.attrs["moving_forces"] == 1
+
+
+def test_command_line_prints_the_per_speed_summary_and_the_verdict(tmp_path, capsys):
+    """`trainbridge sweep` prints one line per speed with the governing value and train of each
+    check, the verdict of the sweep check, and copies summary.csv where --summary-csv says."""
+    from trainbridge.cli import main
+
+    path = _scenario(tmp_path, speeds=(250, 300))
+    out = tmp_path / "sweep"
+    assert main(["sweep", str(path), "--solver", "fe", "--workers", "1", "--histories", "none",
+                 "--summary-csv", str(tmp_path / "copy.csv"), "-o", str(out), "-q"]) == 0
+    text = capsys.readouterr().out
+    env = read_dataset(out / "envelope.nc")
+    lines = [line for line in text.splitlines() if line.strip().startswith(("250.00", "300.00"))]
+    assert len(lines) == 2
+    for k, line in enumerate(lines):
+        assert f"{env['deck_acceleration'].values[k]:.4g} {env['deck_acceleration_governing_train'].values[k]}" in line
+    assert "check of the sweep: " in text and str(out / "sweep.nc") in text
+    assert (tmp_path / "copy.csv").read_bytes() == (out / "summary.csv").read_bytes()
+    assert not list(out.glob("*kmh*.nc"))  # histories = none
