@@ -48,7 +48,7 @@ def test_missing_optional_modules_map_to_their_extra(module, extra):
     assert code == 70  # a module the package needs and does not have stays a bug
 
 
-def test_license_is_shipped_with_the_metadata():
+def test_license_is_shipped_with_the_metadata(tmp_path):
     """The BSD-3-Clause of the metadata is a LICENSE file that the wheel and sdist carry
     (PEP 639 ``license-files``)."""
     import tomllib
@@ -58,6 +58,16 @@ def test_license_is_shipped_with_the_metadata():
     assert project["license-files"] == ["LICENSE"]
     text = (ROOT / "LICENSE").read_text()
     assert "BSD 3-Clause License" in text and "the trainbridge developers" in text
+    pytest.importorskip("scikit_build_core")  # the build backend writes the wheel's metadata
+    code = ("import sys; from scikit_build_core import build; "
+            "print(build.prepare_metadata_for_build_wheel(sys.argv[1]))")
+    done = subprocess.run([sys.executable, "-c", code, str(tmp_path)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    info = tmp_path / done.stdout.strip().splitlines()[-1]
+    metadata = (info / "METADATA").read_text()
+    assert "License-Expression: BSD-3-Clause" in metadata and "License-File: LICENSE" in metadata
+    assert (info / "licenses" / "LICENSE").read_text() == text
 
 
 # ------------------------------------------------------------------------------------- list
