@@ -43,8 +43,8 @@ What a file holds (:meth:`Result.save` options, also the scenario's ``[output]``
   back (holding the float32 values) and ``Result.history_precision`` is then ``"float32"``.
 - ``compress=True``: NetCDF variables of 4 KiB or more stored with the shuffle filter, zlib level
   1 and a Fletcher-32 checksum per chunk (HDF5 then reports a damaged chunk on reading instead of
-  returning wrong numbers): 0.4-0.7 of the raw size for several times the write time
-  (:data:`COMPRESSION`); ``.npz`` deflated. Off by default: an uncompressed file costs about what
+  returning wrong numbers): 0.4-0.7 of the raw size for an order of magnitude more write time
+  (:data:`COMPRESSION`; 15x on the bundled ICE3 example, bench/README.md); ``.npz`` deflated. Off by default: an uncompressed file costs about what
   copying its arrays in memory costs (bench/README.md "Writing results").
 """
 
@@ -97,7 +97,8 @@ PRECISIONS = ("float64", "float32")
 #: level 9 1 % for 4x the time: the noise in the low bits of the doubles is what limits every
 #: level. Fletcher-32 costs about 5 % and turns a damaged chunk into a read error instead of
 #: wrong numbers. Variables under 4 KiB stay contiguous and unfiltered (chunking costs more than
-#: it saves there).
+#: it saves there). Measured again on the bundled ICE3 example (124 MB of histories, written with
+#: h5py, bench/README.md "Writing results"): 0.62 of the size for 15x the uncompressed write time.
 COMPRESSION = {"zlib": True, "complevel": 1, "shuffle": True, "fletcher32": True}
 _COMPRESS_MIN_BYTES = 4096
 

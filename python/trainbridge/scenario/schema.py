@@ -677,8 +677,8 @@ class OutputSpec(Table):
         "float64", description="storage precision of the histories: float64 keeps every bit, float32 halves the "
                                "file (7 significant digits; read back as float64)")
     compress: StrictBool = Field(
-        False, description="zlib-compress the NetCDF variables (deflate the .npz): 0.4-0.7 of the size for several "
-                           "times the write time")
+        False, description="zlib-compress the NetCDF variables (deflate the .npz): 0.4-0.7 of the size for an order "
+                           "of magnitude more write time")
     histories: Literal["governing", "all", "none"] = Field(
         "governing", description="the cases whose histories `trainbridge sweep` writes as results files: the case "
                                  "that governs each check, every case, or none (the sweep dataset holds the peaks "
