@@ -53,8 +53,11 @@ py::dict moving_force_cases(std::shared_ptr<BridgeModel> model, int track_line, 
                             const RowMatrix& twist_rows, std::vector<Index> train_first,
                             std::vector<double> axle_offset, DoubleArray axle_channel, std::vector<double> speed,
                             std::vector<double> dt, std::vector<double> front_at_t0, std::vector<Index> n_samples,
-                            std::vector<Index> history_cases, int threads) {
+                            std::vector<Index> history_cases, int threads,
+                            std::optional<Matrix> displacement_residual, std::optional<Matrix> twist_residual) {
   MovingForceModel mf;
+  if (displacement_residual) mf.displacement_residual = *displacement_residual;
+  if (twist_residual) mf.twist_residual = *twist_residual;
   mf.model = std::move(model);
   mf.track_line = track_line;
   mf.shapes = shapes;
@@ -444,10 +447,12 @@ void bind_bridge(py::module_& m) {
         py::arg("n_groups"), py::arg("acceleration_rows"), py::arg("acceleration_filter"), py::arg("filters"),
         py::arg("twist_rows"), py::arg("train_first"), py::arg("axle_offset"), py::arg("axle_channel"),
         py::arg("speed"), py::arg("dt"), py::arg("front_at_t0"), py::arg("n_samples"), py::arg("history_cases"),
-        py::arg("threads"),
+        py::arg("threads"), py::arg("displacement_residual") = py::none(), py::arg("twist_residual") = py::none(),
         "Modal moving-force response of every train at every speed by the exact per-mode propagator: peaks "
         "(displacement per group, filtered acceleration, twist) with their row and sample, and for "
-        "history_cases the modal q (n_samples, m) and filtered q'' (n_filters, n_samples, m).");
+        "history_cases the modal q (n_samples, m) and filtered q'' (n_filters, n_samples, m). "
+        "displacement_residual (n_free, n_d) / twist_residual (n_free, n_t): residual influence vectors of the "
+        "modes left out, added quasi-statically to those read-outs.");
   m.def("exact_step", [](double omega, double zeta, double dt) {
         const ExactStep e = exact_step(omega, zeta, dt);
         return py::make_tuple(e.a, e.b, e.c, e.d, e.ad, e.bd, e.cd, e.dd);

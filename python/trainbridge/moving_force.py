@@ -12,9 +12,11 @@ How it computes the same quantities:
 - **Modes**: those of the bridge (our own :class:`~trainbridge.Bridge`: its FE modes, each with
   the damping ratio its Rayleigh damping gives it, so that the modal and the FE path solve the
   same classically damped equations; a :class:`~trainbridge.ModalBridge`: its modes), by default
-  every mode up to the EN 1990 A2.4.4.2.1 cut-off max(30 Hz, 1.5 f1, f3) of the deck-acceleration
-  check (:func:`trainbridge.indices.deck.deck_acceleration_cutoffs`, the check's own definition,
-  per span for a chain of simply supported spans; the largest of them here). Modes the loads
+  every mode up to :data:`CUT_OFF_MARGIN` × the EN 1990 A2.4.4.2.1 cut-off max(30 Hz, 1.5 f1, f3)
+  of the deck-acceleration check (:func:`trainbridge.indices.deck.deck_acceleration_cutoffs`, the
+  check's own definition, per span for a chain of simply supported spans; the largest of them
+  here): the check's filter is a Butterworth, not a brick wall, so the modes just above the
+  cut-off still reach the filtered record of the time-stepping path. Modes the loads
   cannot excite (no motion of the loaded deck channels along the track line: lateral and
   torsional modes of a centred track under vertical loads) are left out: their response is zero.
 - **Time**: every mode by the exact discrete propagator for a load piecewise linear in time
@@ -36,7 +38,11 @@ How it computes the same quantities:
   exactly filtering the node records.
 - **Deck displacement** and **twist**: :func:`~trainbridge.indices.deck.deck_displacement` and
   :func:`~trainbridge.indices.deck.deck_twist` evaluated on the mode shapes (both are linear in
-  the node displacements), giving read-out rows applied to the modal coordinates.
+  the node displacements), giving read-out rows applied to the modal coordinates, plus, for our
+  own FE bridge, the quasi-static response of the modes left out (the mode-acceleration method:
+  the static read-out of the current loads by the FE stiffness minus its part in the modes kept),
+  without which a twist read on the torsional modes below the cut-off misses 6 % (the static
+  twist converges like 1/n² in the modes).
 - **Dynamic amplification**: per span, the largest dynamic over the largest static downward
   deflection (:func:`~trainbridge.indices.deck.dynamic_amplification`); the static one by
   :meth:`trainbridge.Bridge.run_static_loads` (the quasi-static pass of the FE path) on a grid of
@@ -57,6 +63,14 @@ import numpy as np
 
 from trainbridge.errors import InputError
 
+#: Modes are kept up to this multiple of the EN 1990 A2 cut-off. The check's Butterworth is not a
+#: brick wall: the time-stepping path's record carries every mode, and at 1.5 × the cut-off the
+#: zero-phase order-4 filter still passes 1/(1 + (1.5/1.116)^8) = 8.6 % of a mode's acceleration;
+#: the modes just above the cut-off also respond dynamically in the twist. Measured on 2 × 20 m
+#: spans (f1 = 5 Hz, track 1.5 m off the axis, HSLM-A1 at 300 km/h, against the FE path at
+#: dt = 0.5 ms): modes up to the cut-off 45 Hz read the filtered acceleration 0.40 % high and the
+#: twist 0.73 % low; up to 1.5 × the cut-off, 0.05 % and 0.12 %.
+CUT_OFF_MARGIN = 1.5
 #: Order of the deck-acceleration filter of :func:`trainbridge.indices._common.zero_phase_lowpass`.
 FILTER_ORDER = 4
 #: A mode is left out when its motion on the loaded deck channels along the track is below this
@@ -114,8 +128,9 @@ def _bridge_modes(bridge, n_modes, deck, track_line: int) -> tuple[_Modal, float
         raise InputError(f"moving_force_sweep: track_line: expected an index in [0, {n_lines}), got {track_line!r}")
     cutoffs = _node_cutoffs(deck)
     cutoff = float(np.max(cutoffs))
+    highest = CUT_OFF_MARGIN * cutoff
     if own is not None:
-        count = n_modes if n_modes is not None else _modes_below(own, cutoff)
+        count = n_modes if n_modes is not None else _modes_below(own, highest)
         modes = own.modes(int(count))
         frequencies = np.asarray(modes.frequencies, dtype=float)
         modal = _Modal(own.model, frequencies, np.asarray(modes.shapes, dtype=float),
@@ -125,7 +140,7 @@ def _bridge_modes(bridge, n_modes, deck, track_line: int) -> tuple[_Modal, float
         frequencies = np.asarray(bridge.frequencies, dtype=float)
         keep = np.argsort(frequencies, kind="stable")
         if n_modes is None:
-            keep = keep[frequencies[keep] <= cutoff * (1 + 1e-12)]
+            keep = keep[frequencies[keep] <= highest * (1 + 1e-12)]
         else:
             if n_modes > frequencies.size:
                 raise InputError(f"moving_force_sweep: n_modes: expected at most {frequencies.size} (the table's "
@@ -135,7 +150,8 @@ def _bridge_modes(bridge, n_modes, deck, track_line: int) -> tuple[_Modal, float
                        np.asarray(bridge.damping_ratios, dtype=float)[keep], deck, None,
                        float(bridge.half_gauge(track_line)), bridge.name)
     if modal.frequencies.size == 0:
-        raise InputError(f"moving_force_sweep: no mode of {modal.name!r} lies below the cut-off {cutoff:.4g} Hz")
+        raise InputError(f"moving_force_sweep: no mode of {modal.name!r} lies below {highest:.4g} Hz "
+                         f"({CUT_OFF_MARGIN:g} x the EN 1990 A2 cut-off {cutoff:.4g} Hz)")
     if np.any(modal.frequencies <= 0):
         raise InputError(f"moving_force_sweep: the modes of {modal.name!r} include a rigid-body mode (frequency "
                          f"{modal.frequencies.min():.3g} Hz): a moving-force response needs a supported structure")
@@ -234,6 +250,38 @@ def _readout(modal: _Modal, cutoffs: np.ndarray, dt: float, rail_spacing):
         displacement=disp_rows, group=group_of, n_groups=n_groups, span_keys=span_keys, x=x,
         acceleration=np.ascontiguousarray(acceleration), acceleration_node=np.concatenate(acc_node),
         acceleration_filter=np.concatenate(acc_filter), filters=filters, twist=twist_rows, twist_x=starts)
+
+
+def _influence(modal: _Modal, rows, rail_spacing):
+    """The FE model's exact static read-outs and the modal part of them, for the mode-acceleration
+    form of the displacement and twist read-outs: returns ``(psi_d, rho_d, rho_t)``, ``psi_d`` the
+    influence vectors K⁻¹ L_r of the downward deflection of every deck node (the quasi-static
+    pass), ``rho`` = K⁻¹ L − Φ Ω⁻² Φᵀ L the static response of the modes left out, per
+    displacement and twist row (L_r: the row's functional of the free DOFs; the twist's from
+    :func:`~trainbridge.indices.deck.deck_twist` on a unit roll at each deck node). None without
+    our own FE model (imported modes: the plain modal sum)."""
+    from trainbridge import _core
+    from trainbridge.indices.deck import deck_twist
+
+    if modal.static_bridge is None:
+        return None, None, None
+    model, deck = modal.model, modal.deck
+    n_free, nodes = model.n_free, np.asarray(deck.nodes, dtype=int)
+    dof_map = np.asarray(model.dof_map)
+    uz, rx = dof_map[6 * nodes + 2], dof_map[6 * nodes + 3]
+    held = uz >= 0
+    functional = np.zeros((n_free, nodes.size + rows.twist.shape[0]))
+    functional[uz[held], np.flatnonzero(held)] = -1.0  # downward deflection = -uz
+    if rows.twist.shape[0]:
+        unit = np.zeros((nodes.size, nodes.size, 6))
+        unit[np.arange(nodes.size), np.arange(nodes.size), 3] = 1.0
+        weights, _ = deck_twist(_deck_view(deck, unit), rail_spacing=rail_spacing, deck=deck)  # (n_deck, n_t)
+        rolled = rx >= 0
+        functional[rx[rolled], nodes.size:] = weights[rolled]
+    psi = _core.bridge.StiffnessSolver(model=model).solve(np.asfortranarray(functional))
+    omega2 = (2 * math.pi * modal.frequencies) ** 2
+    rho = psi - modal.shapes @ ((modal.shapes.T @ functional) / omega2[:, None])
+    return psi[:, :nodes.size], rho[:, :nodes.size], rho[:, nodes.size:]
 
 
 def _filter(cutoff: float, dt: float):
@@ -348,7 +396,8 @@ def moving_force_sweep(bridge, trains: Mapping, speeds, *, n_modes: int | None =
 
     - ``bridge``: our own :class:`~trainbridge.Bridge` or a :class:`~trainbridge.ModalBridge`
       (imported modes: it needs a deck description, i.e. ``spans``, or ``deck=``);
-    - ``n_modes``: the lowest modes to superpose (default: every mode up to the EN 1990 A2 cut-off);
+    - ``n_modes``: the lowest modes to superpose (default: every mode up to :data:`CUT_OFF_MARGIN` ×
+      the EN 1990 A2 cut-off);
     - ``dt`` [s]: one value, one per speed, or a rule ``dt(speed)``; default the time-stepping
       path's :func:`~trainbridge.subsystems.default_time_step`;
     - ``approach`` [m], ``tail`` [s], ``track_line``: the run as :func:`trainbridge.plan_run` lays it out;
@@ -358,9 +407,10 @@ def moving_force_sweep(bridge, trains: Mapping, speeds, *, n_modes: int | None =
 
     Returns an :class:`xarray.Dataset` on dims ``(train, speed)`` with ``deck_acceleration``
     [m/s²], ``deck_displacement`` [m], ``deck_twist`` [m per 3 m], ``dynamic_amplification``,
-    each with ``<name>_x`` [m] and ``<name>_time`` [s]; attributes ``n_modes`` (modes solved),
-    ``n_modes_below_cut_off``, ``cut_off_frequency`` [Hz] (the largest of the deck's) and
-    ``frequencies`` [Hz] of the modes solved.
+    each with ``<name>_x`` [m] and ``<name>_time`` [s]; attributes ``n_modes`` (modes solved, the
+    unloaded ones left out), ``n_modes_below_cut_off`` (of those), ``cut_off_frequency`` [Hz] (the
+    largest of the deck's) and ``frequencies`` [Hz] of the modes solved. A peak a model cannot
+    give (no twist without deck coordinates, no amplification without a static model) is NaN.
     """
     return _sweep(bridge, trains, speeds, n_modes=n_modes, dt=dt, approach=approach, tail=tail,
                   track_line=track_line, deck=deck, rail_spacing=rail_spacing, threads=threads)[0]
@@ -408,7 +458,7 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
     if isinstance(threads, bool) or not (isinstance(threads, (int, np.integer)) and threads >= 1):
         raise InputError(f"moving_force_sweep: threads: expected an integer >= 1, got {threads!r}")
     modal, cutoff, cutoffs = _bridge_modes(bridge, n_modes, deck, track_line)
-    n_below = modal.frequencies.size
+    n_below = int(np.sum(modal.frequencies <= cutoff * (1 + 1e-12)))
     axles = [_axle_channels(t, modal.half_gauge) for t in trains.values()]
     loads = np.concatenate([c for _, c in axles])
     keep = _loaded_modes(modal, loads, track_line)
@@ -425,15 +475,17 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
     omega = 2 * math.pi * modal.frequencies
     out = {key: np.full((nt, nv), math.nan) for key in ("acceleration", "twist")}
     rows_by_dt = {}
+    spacing_of_rails = rail_spacing if rail_spacing is not None else modal.deck.rail_spacing
     index = {}
     groups = None
     extra = None
     for h in np.unique(steps):  # the filter depends on dt: one kernel call per distinct step
         sel = np.flatnonzero(steps == h)
-        rows = _readout(modal, cutoffs, float(h), rail_spacing if rail_spacing is not None else modal.deck.rail_spacing)
+        rows = _readout(modal, cutoffs, float(h), spacing_of_rails)
         rows_by_dt[float(h)] = rows
         if groups is None:
             groups = rows
+            psi, rho_d, rho_t = _influence(modal, rows, spacing_of_rails)
             for key in ("displacement",):
                 out[key] = np.full((nt, nv, rows.n_groups), math.nan)
                 out[key + "_row"] = np.full((nt, nv, rows.n_groups), -1, dtype=np.int64)
@@ -450,7 +502,9 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
             train_first=train_first.tolist(), axle_offset=offsets.tolist(), axle_channel=np.ascontiguousarray(loads),
             speed=speeds[sel].tolist(), dt=[float(h)] * sel.size,
             front_at_t0=[plans[0][j].front_at_t0 for j in sel], n_samples=n_samples.tolist(),
-            history_cases=list(range(nt * sel.size)) if histories else [], threads=int(threads))
+            history_cases=list(range(nt * sel.size)) if histories else [], threads=int(threads),
+            displacement_residual=None if rho_d is None else np.asfortranarray(rho_d),
+            twist_residual=None if rho_t is None or not rho_t.shape[1] else np.asfortranarray(rho_t))
         for key, value in result.items():
             if key in out:
                 out[key][:, sel] = value
@@ -486,7 +540,7 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
     amp_sample = np.zeros((nt, nv), dtype=np.int64)
     n_spans = len(groups.span_keys)
     if modal.static_bridge is not None and n_spans:
-        static = _static_peaks(modal, groups, train_first, offsets, loads, plans, int(track_line))
+        static = _static_peaks(modal, groups, psi, train_first, offsets, loads, plans, int(track_line))
         for k in range(nt):
             ratio = disp[k, :, :n_spans] / static[k][None, :]
             best = np.nanargmax(np.where(np.isnan(ratio), -np.inf, ratio), axis=1)
@@ -503,7 +557,7 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
     return ds, extra
 
 
-def _static_peaks(modal: _Modal, rows, train_first, offsets, loads, plans, track_line: int) -> np.ndarray:
+def _static_peaks(modal: _Modal, rows, influence, train_first, offsets, loads, plans, track_line: int) -> np.ndarray:
     """(n_trains, n_span_groups) largest static downward deflection of each train's static wheel
     loads over the deck nodes of each span: the FE path's quasi-static pass (``K u = f``, loads
     distributed as in a pass) by reciprocity, u_r = ψ_r · f with the influence vectors ψ_r = K⁻¹ e_r
@@ -514,12 +568,6 @@ def _static_peaks(modal: _Modal, rows, train_first, offsets, loads, plans, track
     from trainbridge import _core
 
     model = modal.model
-    dof_map = np.asarray(model.dof_map)
-    uz = dof_map[6 * np.asarray(modal.deck.nodes, dtype=int) + 2]
-    unit = np.zeros((model.n_free, uz.size))
-    held = uz >= 0
-    unit[uz[held], np.flatnonzero(held)] = 1.0
-    influence = -_core.bridge.StiffnessSolver(model=model).solve(unit)  # downward deflection per unit load vector
     s0, s1 = model.track_line_extent(track_line)
     n_trains = len(train_first) - 1
     spacing = [min(p.speed * p.dt for p in plans[k]) for k in range(n_trains)]
@@ -534,4 +582,4 @@ def _static_peaks(modal: _Modal, rows, train_first, offsets, loads, plans, track
     return peak[:, :len(rows.span_keys)]
 
 
-__all__ = ["PEAK_NAMES", "moving_force_history", "moving_force_sweep"]
+__all__ = ["CUT_OFF_MARGIN", "PEAK_NAMES", "moving_force_history", "moving_force_sweep"]

@@ -169,34 +169,81 @@ struct AxleLoads {
   }
 };
 
+// The loads of all the axles at train front `front`, with a fresh segment search per axle (for
+// read-outs evaluated at samples out of order). Returns false when no axle is on the line.
+bool add_loads_at(const SegmentTable& table, const double* offset, const double* channel, Index na, double front,
+                  double* p) {
+  const Index m = table.m;
+  std::fill(p, p + m, 0.0);
+  bool any = false;
+  for (Index a = 0; a < na; ++a) {
+    const double s = front - offset[a];
+    if (!(s >= table.s_begin && s <= table.s_end)) continue;
+    any = true;
+    const auto it = std::upper_bound(table.s_start.begin(), table.s_start.end(), s);
+    const Index g = std::max<Index>(0, static_cast<Index>(it - table.s_start.begin()) - 1);
+    const double xi = std::clamp((s - table.s_start[static_cast<std::size_t>(g)]) / table.length[static_cast<std::size_t>(g)], 0.0, 1.0);
+    for (int ch = 0; ch < 3; ++ch) {
+      const double f = channel[3 * a + ch];
+      if (f == 0.0) continue;
+      const double* c = table.coef.data() + ((g * 3 + ch) * 4) * m;
+      for (Index i = 0; i < m; ++i) p[i] += f * (c[i] + xi * (c[m + i] + xi * (c[2 * m + i] + xi * c[3 * m + i])));
+    }
+  }
+  return any;
+}
+
+// An upper bound of |p_i| over all positions of the train's axles: sum over axles and channels of
+// |load| x max over segments of sum_k |c_k| (|xi^k| <= 1 on a segment).
+double load_bound(const SegmentTable& table, const double* channel, Index na) {
+  const Index m = table.m, nseg = static_cast<Index>(table.s_start.size());
+  double per_channel[3] = {0.0, 0.0, 0.0};
+  for (Index g = 0; g < nseg; ++g)
+    for (int ch = 0; ch < 3; ++ch)
+      for (Index i = 0; i < m; ++i) {
+        const double* c = table.coef.data() + ((g * 3 + ch) * 4) * m + i;
+        per_channel[ch] = std::max(per_channel[ch], std::abs(c[0]) + std::abs(c[m]) + std::abs(c[2 * m]) + std::abs(c[3 * m]));
+      }
+  double bound = 0.0;
+  for (Index a = 0; a < na; ++a)
+    for (int ch = 0; ch < 3; ++ch) bound += std::abs(channel[3 * a + ch]) * per_channel[ch];
+  return bound;
+}
+
 struct Workspace {
   std::vector<double> q_hist, qdd_hist, filtered, norm, filter_scratch;
-  std::vector<double> p0, p1, q, v;
+  std::vector<double> p0, p1, q, v, disp_extra, twist_extra;
   std::vector<Index> cursor;
-  Workspace(Index max_samples, Index m, Index max_axles, Index max_pad)
+  Workspace(Index max_samples, Index m, Index max_axles, Index max_pad, Index n_disp = 0, Index n_twist = 0)
       : q_hist(static_cast<std::size_t>(max_samples * m)), qdd_hist(static_cast<std::size_t>(max_samples * m)),
         filtered(static_cast<std::size_t>(max_samples * m)), norm(static_cast<std::size_t>(max_samples)),
         filter_scratch(static_cast<std::size_t>(max_samples + 2 * max_pad)), p0(static_cast<std::size_t>(m)),
         p1(static_cast<std::size_t>(m)), q(static_cast<std::size_t>(m)), v(static_cast<std::size_t>(m)),
+        disp_extra(static_cast<std::size_t>(n_disp)), twist_extra(static_cast<std::size_t>(n_twist)),
         cursor(static_cast<std::size_t>(std::max<Index>(max_axles, 1))) {}
 };
 
-// Largest value (or magnitude) of rows[r] . X[n] over r in `subset` and all samples n, pruned by
-// |rows[r] . X[n]| <= |rows[r]| |X[n]|: samples whose bound cannot beat the best are skipped.
+// Largest value (or magnitude) of rows[r] . X[t] (+ extra(t)[r]) over r in `subset` and all samples
+// t, pruned by |rows[r] . X[t] + extra| <= |rows[r]| |X[t]| + extra_bound: samples whose bound
+// cannot beat the best are skipped. `extra(t)` returns the residual read-outs at sample t (all
+// rows) or null for none.
+template <class Extra>
 void row_peak(const RowMatrix& rows, const std::vector<Index>& subset, const double* X, const double* norm, Index n,
-              Index m, bool magnitude, double& best, Index& best_row, Index& best_sample) {
+              Index m, bool magnitude, Extra&& extra, double extra_bound, double& best, Index& best_row,
+              Index& best_sample) {
   if (subset.empty() || n == 0) return;
   double rmax = 0.0;
   for (Index r : subset) rmax = std::max(rmax, rows.row(r).norm());
-  if (rmax == 0.0) {  // rows that read nothing (e.g. the twist of modes without roll): exactly zero
+  if (rmax == 0.0 && extra_bound == 0.0) {  // rows that read nothing (e.g. the twist of modes without roll)
     if (best_row < 0 || 0.0 > best) best = 0.0, best_row = subset.front(), best_sample = 0;
     return;
   }
   const auto eval = [&](Index t) {
     const double* x = X + t * m;
+    const double* e = extra(t);
     for (Index r : subset) {
       const double* w = rows.data() + r * m;
-      double s = 0.0;
+      double s = e ? e[r] : 0.0;
       for (Index i = 0; i < m; ++i) s += w[i] * x[i];
       if (magnitude) s = std::abs(s);
       if (s > best || best_row < 0) best = s, best_row = r, best_sample = t;
@@ -205,10 +252,11 @@ void row_peak(const RowMatrix& rows, const std::vector<Index>& subset, const dou
   const Index first = static_cast<Index>(std::max_element(norm, norm + n) - norm);
   eval(first);
   for (Index t = 0; t < n; ++t)
-    if (norm[t] * rmax > best && t != first) eval(t);
+    if (norm[t] * rmax + extra_bound > best && t != first) eval(t);
 }
 
-void run_case(const MovingForceModel& mf, const SegmentTable& table, const std::vector<ExactStep>& steps_all,
+void run_case(const MovingForceModel& mf, const SegmentTable& table, const SegmentTable* disp_residual,
+              const SegmentTable* twist_residual, const std::vector<ExactStep>& steps_all,
               const MovingForceCases& cases, Index train, Index speed, const std::vector<std::vector<Index>>& groups,
               const std::vector<std::vector<Index>>& by_filter, const std::vector<Index>& twist_all,
               MovingForcePeaks& out, Workspace& w) {
@@ -256,6 +304,20 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const std::
     std::swap(p0, p1);
   }
 
+  // residual (quasi-static) read-outs of the modes left out, evaluated only where a peak may be
+  const auto no_extra = [](Index) -> const double* { return nullptr; };
+  const auto residual_at = [&](const SegmentTable* table_r, std::vector<double>& buffer) {
+    return [&, table_r](Index t) -> const double* {
+      if (table_r == nullptr) return nullptr;
+      add_loads_at(*table_r, offset, channel, na, front0 + V * (static_cast<double>(t) * dt), buffer.data());
+      return buffer.data();
+    };
+  };
+  const auto disp_extra = residual_at(disp_residual, w.disp_extra);
+  const auto twist_extra = residual_at(twist_residual, w.twist_extra);
+  const double disp_bound = disp_residual ? load_bound(*disp_residual, channel, na) : 0.0;
+  const double twist_bound = twist_residual ? load_bound(*twist_residual, channel, na) : 0.0;
+
   // peaks on q: displacement per group, twist
   for (Index t = 0; t < n; ++t) {
     const double* x = Q + t * m;
@@ -266,8 +328,8 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const std::
   for (int g = 0; g < mf.n_groups; ++g) {
     double best = -std::numeric_limits<double>::infinity();
     Index row = -1, sample = -1;
-    row_peak(mf.displacement_rows, groups[static_cast<std::size_t>(g)], Q, w.norm.data(), n, m, false, best, row,
-             sample);
+    row_peak(mf.displacement_rows, groups[static_cast<std::size_t>(g)], Q, w.norm.data(), n, m, false, disp_extra,
+             disp_bound, best, row, sample);
     out.displacement[cs * mf.n_groups + g] = row >= 0 ? best : std::numeric_limits<double>::quiet_NaN();
     out.displacement_row[cs * mf.n_groups + g] = row;
     out.displacement_sample[cs * mf.n_groups + g] = sample;
@@ -275,7 +337,7 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const std::
   {
     double best = 0.0;
     Index row = -1, sample = -1;
-    row_peak(mf.twist_rows, twist_all, Q, w.norm.data(), n, m, true, best, row, sample);
+    row_peak(mf.twist_rows, twist_all, Q, w.norm.data(), n, m, true, twist_extra, twist_bound, best, row, sample);
     out.twist[cs] = row >= 0 ? best : std::numeric_limits<double>::quiet_NaN();
     out.twist_row[cs] = row;
     out.twist_sample[cs] = sample;
@@ -302,7 +364,7 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const std::
       for (Index i = 0; i < m; ++i) s += x[i] * x[i];
       w.norm[static_cast<std::size_t>(t)] = std::sqrt(s);
     }
-    row_peak(mf.acceleration_rows, by_filter[f], F, w.norm.data(), n, m, true, best, row, sample);
+    row_peak(mf.acceleration_rows, by_filter[f], F, w.norm.data(), n, m, true, no_extra, 0.0, best, row, sample);
   }
   out.acceleration[cs] = row >= 0 ? best : std::numeric_limits<double>::quiet_NaN();
   out.acceleration_row[cs] = row;
@@ -374,6 +436,19 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
                "moving-force kernel: one modal acceleration history pointer per case");
 
   const SegmentTable table = tabulate(model, mf.track_line, mf.shapes);
+  const bool has_disp_res = mf.displacement_residual.cols() > 0, has_twist_res = mf.twist_residual.cols() > 0;
+  if (has_disp_res) {
+    TB_CHECK_SIZE("displacement residual rows (free DOFs)", model.n_free(), mf.displacement_residual.rows());
+    TB_CHECK_SIZE("displacement residual columns (rows)", mf.displacement_rows.rows(), mf.displacement_residual.cols());
+  }
+  if (has_twist_res) {
+    TB_CHECK_SIZE("twist residual rows (free DOFs)", model.n_free(), mf.twist_residual.rows());
+    TB_CHECK_SIZE("twist residual columns (rows)", mf.twist_rows.rows(), mf.twist_residual.cols());
+  }
+  const SegmentTable disp_table = has_disp_res ? tabulate(model, mf.track_line, mf.displacement_residual) : SegmentTable{};
+  const SegmentTable twist_table = has_twist_res ? tabulate(model, mf.track_line, mf.twist_residual) : SegmentTable{};
+  const SegmentTable* disp_res = has_disp_res ? &disp_table : nullptr;
+  const SegmentTable* twist_res = has_twist_res ? &twist_table : nullptr;
   std::vector<std::vector<Index>> groups(static_cast<std::size_t>(mf.n_groups));
   for (Index r = 0; r < mf.displacement_rows.rows(); ++r)
     groups[static_cast<std::size_t>(mf.displacement_group[static_cast<std::size_t>(r)])].push_back(r);
@@ -390,17 +465,17 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
 
   const int workers = std::max(1, std::min<int>(threads, static_cast<int>(n_cases)));
   if (workers == 1) {
-    Workspace w(max_samples, m, max_axles, max_pad);
-    for (Index c = 0; c < n_cases; ++c) run_case(mf, table, steps, cases, c / nv, c % nv, groups, by_filter, twist_all, out, w);
+    Workspace w(max_samples, m, max_axles, max_pad, mf.displacement_rows.rows(), mf.twist_rows.rows());
+    for (Index c = 0; c < n_cases; ++c) run_case(mf, table, disp_res, twist_res, steps, cases, c / nv, c % nv, groups, by_filter, twist_all, out, w);
     return;
   }
   // Cases are independent; each worker has its own scratch. The inputs were validated above, so
   // nothing inside the parallel region throws.
 #pragma omp parallel num_threads(workers)
   {
-    Workspace w(max_samples, m, max_axles, max_pad);
+    Workspace w(max_samples, m, max_axles, max_pad, mf.displacement_rows.rows(), mf.twist_rows.rows());
 #pragma omp for schedule(dynamic, 1)
-    for (Index c = 0; c < n_cases; ++c) run_case(mf, table, steps, cases, c / nv, c % nv, groups, by_filter, twist_all, out, w);
+    for (Index c = 0; c < n_cases; ++c) run_case(mf, table, disp_res, twist_res, steps, cases, c / nv, c % nv, groups, by_filter, twist_all, out, w);
   }
 }
 

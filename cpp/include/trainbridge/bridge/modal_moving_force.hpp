@@ -64,6 +64,13 @@ struct MovingForceModel {
   std::vector<int> acceleration_filter;   // n_a, index into filters
   std::vector<ZeroPhaseFilter> filters;
   RowMatrix twist_rows;                   // n_t x m on q
+  // Optional (0 columns: none): the static response of the modes left out, per read-out row, as
+  // residual influence vectors (n_free x n_d, n_free x n_t): rho_r = K^-1 L_r^T - Phi W^-2 Phi^T L_r^T
+  // for the row's functional L_r of the displacements. The displacement and twist read-outs are
+  // then R_r q + rho_r . f(t) (the mode-acceleration method: the modes kept respond dynamically,
+  // the others quasi-statically), which removes the truncation error of the static part.
+  Matrix displacement_residual;
+  Matrix twist_residual;
 };
 
 // The cases: every train at every speed. Axle data concatenated train by train.
