@@ -615,7 +615,7 @@ def iteration_residuals(result: Result):
 
 # ---------------------------------------------------------------------------------- sweep envelope
 #: suffixes of the companions of an index in a sweep dataset (contract item 4), not panels of their own
-COMPANION_SUFFIXES = ("_x", "_time", "_limit", "_mean", "_std", "_characteristic", "_governing_train")
+COMPANION_SUFFIXES = ("_x", "_time", "_limit", "_mean", "_std", "_characteristic", "_envelope", "_governing_train")
 NOT_APPLICABLE = "not applicable"
 
 
@@ -623,10 +623,16 @@ def _is_companion(ds, name: str) -> bool:
     return any(name.endswith(s) and name[: -len(s)] in ds.data_vars for s in COMPANION_SUFFIXES)
 
 
+def _is_index(ds, name: str) -> bool:
+    """An index of the sweep (a panel): numbers with a ``unit`` attribute (contract item 4), not the
+    companion of another index; a case's bookkeeping (status, passes, method) has no unit."""
+    var = ds[name]
+    return var.dtype.kind in "fiub" and "unit" in var.attrs and not _is_companion(ds, name)
+
+
 def _envelope_variables(ds, variables):
     if variables is None:
-        return [name for name, var in ds.data_vars.items() if var.dims == ("speed",) and var.dtype.kind in "fiub"
-                and not _is_companion(ds, name)]
+        return [name for name, var in ds.data_vars.items() if var.dims == ("speed",) and _is_index(ds, name)]
     missing = [v for v in variables if v not in ds.data_vars]
     if missing:
         raise InputError(f"sweep envelope: no variable {missing[0]!r}; it has {sorted(ds.data_vars)}")
@@ -671,7 +677,7 @@ def _envelope_over_trains(ds):
         [f"train {k + 1}" for k in range(ds.sizes["train"])]
     out = {}
     for name, var in ds.data_vars.items():
-        if "speed" not in var.dims or var.dtype.kind not in "fiub" or _is_companion(ds, name):
+        if "speed" not in var.dims or not _is_index(ds, name):
             continue
         other = [d for d in var.dims if d not in ("train", "speed")]
         values = var.max(dim=other, skipna=True) if other else var  # samples: their largest
@@ -714,22 +720,36 @@ def _train_colours(envelope, names: list[str]) -> dict[str, object]:
     return {t: cmap(k % cmap.N) for k, t in enumerate(seen)}
 
 
-def _statistics(ax, envelope, name: str, kmh: np.ndarray, order: np.ndarray) -> None:
-    """The statistics over the samples, where the envelope has them: mean ± 1 std as a band, the
-    mean and the characteristic value (attribute ``rule``) as lines."""
+def _over_samples(envelope, name: str) -> bool:
+    """True when the envelope's statistics of ``name`` are over more than one sample (attribute
+    ``samples``, else a positive std somewhere): with one sample they repeat the peak."""
+    samples = _finite(envelope.attrs.get("samples"))
+    if samples is not None:
+        return samples > 1
+    if f"{name}_std" not in envelope.data_vars:
+        return f"{name}_mean" in envelope.data_vars or f"{name}_characteristic" in envelope.data_vars
+    std = np.asarray(envelope[f"{name}_std"].values, dtype=float)
+    return bool(np.any(std[np.isfinite(std)] > 0))
+
+
+def _statistics(ax, envelope, name: str, kmh: np.ndarray, order: np.ndarray, scale: float = 1.0) -> None:
+    """The statistics over the samples, where the envelope has them over more than one: mean ±
+    1 std as a band, the mean and the characteristic value (attribute ``rule``) as lines."""
+    if not _over_samples(envelope, name):
+        return
     have = {s: f"{name}_{s}" in envelope.data_vars for s in ("mean", "std", "characteristic")}
     x = kmh[order]
     if have["mean"]:
-        mean = np.asarray(envelope[f"{name}_mean"].values, dtype=float)[order]
+        mean = scale * np.asarray(envelope[f"{name}_mean"].values, dtype=float)[order]
         if have["std"]:
-            std = np.asarray(envelope[f"{name}_std"].values, dtype=float)[order]
+            std = scale * np.asarray(envelope[f"{name}_std"].values, dtype=float)[order]
             ax.fill_between(x, mean - std, mean + std, color="tab:blue", alpha=0.15, lw=0, gid=f"band:{name}",
                             label="mean ± 1 std over samples")
         ax.plot(x, mean, "-", color="tab:blue", lw=0.9, alpha=0.8, gid=f"mean:{name}", label="mean over samples")
     if have["characteristic"]:
         var = envelope[f"{name}_characteristic"]
         rule = var.attrs.get("rule")
-        ax.plot(x, np.asarray(var.values, dtype=float)[order], "--", color="tab:orange", lw=1.1,
+        ax.plot(x, scale * np.asarray(var.values, dtype=float)[order], "--", color="tab:orange", lw=1.1,
                 gid=f"characteristic:{name}", label=f"characteristic ({rule})" if rule else "characteristic")
 
 
@@ -773,13 +793,14 @@ def sweep_envelope(envelope, variables: Sequence[str] | None = None):
     colours = _train_colours(envelope, [t for g in governing.values() if g for t in g])
     for ax, name in zip(axes.ravel(), names):
         var = envelope[name]
-        values = np.asarray(var.values, dtype=float)[order]
-        unit = _display_unit(var.attrs.get("unit") or var.attrs.get("units") or "–")
+        unit, scale = _reading_unit(name, str(var.attrs.get("unit") or var.attrs.get("units") or "–"))
+        values = scale * np.asarray(var.values, dtype=float)[order]
+        unit = _display_unit(unit)
         if name in inapplicable:
             ax.text(0.5, 0.5, "\n".join(textwrap.wrap(f"{NOT_APPLICABLE}: {inapplicable[name]}", 40)),
                     transform=ax.transAxes, ha="center", va="center", color="0.4", gid=f"not_applicable:{name}")
         else:
-            _envelope_panel(ax, envelope, name, kmh, order, values, governing[name], colours)
+            _envelope_panel(ax, envelope, name, kmh, order, values, governing[name], colours, scale)
         shown = [(k, v, i) for k, (v, i) in enumerate(resonances) if lo <= v <= hi]
         for k, v, i in shown:
             ax.axvline(v, color="tab:purple", ls="-.", lw=1.0, gid=f"resonance:{k}",
@@ -815,7 +836,8 @@ def sweep_envelope(envelope, variables: Sequence[str] | None = None):
                          for line in textwrap.wrap(f"{NOT_APPLICABLE}, not drawn: {', '.join(n)} ({why})",
                                                    40 + 45 * cols))
     if handles:
-        entries = [(h, "limit (per panel)" if key == "limit" else label) for key, (h, label) in handles.items()]
+        entries = [(h, "limit (per panel)" if key == "limit" else "\n".join(textwrap.wrap(label, 48)))
+                   for key, (h, label) in handles.items()]
         legend = fig.legend(*zip(*entries), loc="outside lower center", ncol=min(len(entries), 2 * cols),
                             fontsize="small", title=note, title_fontsize="x-small")
         legend.set_gid("legend")
@@ -827,9 +849,10 @@ def sweep_envelope(envelope, variables: Sequence[str] | None = None):
     return fig
 
 
-def _envelope_panel(ax, envelope, name, kmh, order, values, governing, colours) -> None:
-    """One index's peaks against speed: the line, the points coloured by governing train, the
-    statistics over samples, the limit and the points above it."""
+def _envelope_panel(ax, envelope, name, kmh, order, values, governing, colours, scale=1.0) -> None:
+    """One index's peaks against speed (``values``, already times ``scale``, the factor from SI to
+    the unit shown): the line, the points coloured by governing train, the statistics over
+    samples, the limit and the points above it."""
     x = kmh[order]
     if governing is None:
         ax.plot(x, values, "o-", ms=3, lw=1.0, label="peak", gid=f"peak:{name}")
@@ -841,14 +864,15 @@ def _envelope_panel(ax, envelope, name, kmh, order, values, governing, colours) 
             if at.any():
                 ax.plot(x[at], values[at], "o", ms=4, color=colours[train], gid=f"governing:{name}:{train}",
                         label=f"governing: {train}")
-    _statistics(ax, envelope, name, kmh, order)
+    _statistics(ax, envelope, name, kmh, order, scale)
     if not np.isfinite(values).any():
         ax.text(0.5, 0.5, "not evaluated in these runs", transform=ax.transAxes, ha="center", va="center",
                 color="0.4", gid=f"no_data:{name}", bbox={"facecolor": "white", "edgecolor": "none"})
     limit = _finite(envelope[name].attrs.get("limit"))
+    limit = None if limit is None else scale * limit
     per_speed = None
     if f"{name}_limit" in envelope.data_vars:  # the limit where each case's value occurs
-        per_speed = np.asarray(envelope[f"{name}_limit"].values, dtype=float)[order]
+        per_speed = scale * np.asarray(envelope[f"{name}_limit"].values, dtype=float)[order]
         finite = per_speed[np.isfinite(per_speed)]
         if finite.size == 0 or np.ptp(finite) <= 1e-12 * np.max(np.abs(finite)):
             limit, per_speed = (float(finite[0]) if finite.size else limit), None  # one value: a plain line
@@ -867,6 +891,14 @@ def _envelope_panel(ax, envelope, name, kmh, order, values, governing, colours) 
         if over.any():
             ax.plot(x[over], values[over], "o", mfc="none", mec="tab:red", ms=7, gid=f"exceeds:{name}",
                     label="above the limit")
+
+
+def _reading_unit(name: str, unit: str) -> tuple[str, float]:
+    """The unit a person reads the index ``name`` in and the factor from SI, as the check table
+    shows it (deflections and twist in mm)."""
+    from trainbridge.indices.checks import display_unit
+
+    return display_unit(name, unit)
 
 
 def _display_unit(unit: str) -> str:

@@ -16,6 +16,7 @@ Sweep envelopes are built by hand (the layout of the sweep dataset and its envel
 
 import math
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -223,22 +224,24 @@ def test_car_body_figure_is_the_checked_quantity(run, code):
 
 
 # ---------------------------------------------------------------------------------- moving forces
-@pytest.mark.filterwarnings("error")
 def test_moving_force_run_figures_without_warnings(hslm, tmp_path):
-    """A moving-force result plots with every warning an error: only the deck figure is written
-    (no flat wheel-force figure, no residual figure of zeros); asked for directly, the wheel
-    forces are an InputError saying why, and the residual figure draws the iteration's message
-    on a plain axis instead of an empty log axis."""
+    """A moving-force result plots with every warning an error (while plotting; the run's own
+    warnings about its input are not the figures'): only the deck figure is written (no flat
+    wheel-force figure, no residual figure of zeros); asked for directly, the wheel forces are an
+    InputError saying why, and the residual figure draws the iteration's message on a plain axis
+    instead of an empty log axis."""
     _, result = hslm
-    written = plots.save_figures(result, tmp_path, formats=("png", "svg"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        written = plots.save_figures(result, tmp_path, formats=("png", "svg"))
+        with pytest.raises(InputError, match="moving forces"):
+            plots.wheel_forces(result)
+        fig = plots.iteration_residuals(result)
+        fig.savefig(tmp_path / "residuals.png")
     assert sorted(p.name for p in written) == ["deck_histories.png", "deck_histories.svg"]
-    with pytest.raises(InputError, match="moving forces"):
-        plots.wheel_forces(result)
-    fig = plots.iteration_residuals(result)
     ax = fig.axes[0]
     assert ax.get_yscale() == "linear" and not ax.get_lines()
     assert "moving forces" in " ".join(t.get_text() for t in ax.texts).replace("\n", " ")
-    fig.savefig(tmp_path / "residuals.png")
 
 
 # ---------------------------------------------------------------------------------- wheel forces
@@ -326,7 +329,8 @@ def test_envelope_leaves_out_indices_that_do_not_apply():
 
 def test_envelope_companions_are_not_panels_and_per_speed_limits_are_drawn():
     """``_x``, ``_time`` and ``_limit`` go with their index; a limit that differs per speed
-    (``<index>_limit``) is drawn at each speed's value, the points above it marked."""
+    (``<index>_limit``) is drawn at each speed's value (in mm, the unit the check table reads a
+    twist in), the points above it marked."""
     n = SPEEDS_KMH.size
     limit = np.where(SPEEDS_KMH <= 250, 3e-3, 1.5e-3)  # the twist class changes at 250 km/h here
     twist = np.full(n, 2e-3)
@@ -337,7 +341,7 @@ def test_envelope_companions_are_not_panels_and_per_speed_limits_are_drawn():
     fig = plots.sweep_envelope(ds)
     assert [line.get_gid() for line in lines(fig, "peak:")] == ["peak:deck_twist"]
     (drawn,) = lines(fig, "limit:deck_twist")
-    np.testing.assert_array_equal(drawn.get_ydata(), limit)
+    np.testing.assert_allclose(drawn.get_ydata(), 1e3 * limit, rtol=RTOL)  # twist read in mm, as checked
     (over,) = lines(fig, "exceeds:deck_twist")
     np.testing.assert_array_equal(over.get_xdata(), SPEEDS_KMH[twist > limit])
 
@@ -373,9 +377,16 @@ def test_envelope_governing_train_derived_from_per_train_peaks():
     b = np.array([[2.0, 1.0, 2.5, 4.0, 0.0, 2.0, np.nan]])  # train B
     c = np.array([[0.5, 0.5, 0.5, 0.5, 9.0, 0.5, np.nan]])  # train C
     values = np.stack([np.concatenate([x, x - 0.1]) for x in (a, b, c)])  # (train, sample, speed)
-    ds = xr.Dataset({"deck_acceleration": (("train", "sample", "speed"), values, {"limit": 3.5, "unit": "m/s2"})},
+    dims = ("train", "sample", "speed")
+    ds = xr.Dataset({"deck_acceleration": (dims, values, {"limit": 3.5, "unit": "m/s2"}),
+                     # companions and a case's bookkeeping, as sweep.nc has them: not panels
+                     "deck_acceleration_x": (dims, np.zeros_like(values), {"unit": "m"}),
+                     "deck_acceleration_envelope": ("speed", np.nanmax(values, axis=(0, 1)), {"unit": "m/s2"}),
+                     "status": (dims, np.full(values.shape, "done")),
+                     "passes": (dims, np.ones(values.shape, dtype=int), {"long_name": "coupling passes"})},
                     coords={"train": ["A", "B", "C"], "speed": speeds(), "speed_kmh": ("speed", SPEEDS_KMH)})
     fig = plots.sweep_envelope(ds)
+    assert [line.get_gid() for line in lines(fig, "peak:")] == ["peak:deck_acceleration"]
     (peak,) = lines(fig, "peak:deck_acceleration")
     expected = [2.0, 3.0, 2.5, 5.0, 9.0, 2.0, np.nan]  # by hand: the larger of the three rows
     np.testing.assert_array_equal(peak.get_ydata(), expected)
@@ -404,12 +415,26 @@ def test_envelope_statistics_over_samples():
     assert [line.get_gid() for line in lines(fig, "peak:")] == ["peak:deck_acceleration"]
 
 
-@pytest.mark.filterwarnings("error")
-def test_hslm_envelope_of_real_runs(hslm):
+def test_envelope_statistics_of_one_sample_are_not_drawn():
+    """With one sample (attribute samples = 1, or std 0 everywhere) mean and characteristic are the
+    peak itself: no band or extra lines."""
+    n = SPEEDS_KMH.size
+    peak = np.linspace(1.0, 2.0, n)
+    for attrs in ({"samples": 1}, {}):
+        ds = base_envelope(deck_acceleration=acc(peak), deck_acceleration_mean=("speed", peak),
+                           deck_acceleration_std=("speed", np.zeros(n)),
+                           deck_acceleration_characteristic=("speed", peak, {"rule": "mean + 2 std"}))
+        ds.attrs.update(attrs)
+        fig = plots.sweep_envelope(ds)
+        assert not lines(fig, "mean:") and not lines(fig, "characteristic:")
+        assert not [c for ax in fig.axes for c in ax.collections if (c.get_gid() or "").startswith("band:")]
+
+
+def test_hslm_envelope_of_real_runs(hslm, tmp_path):
     """Two HSLM trains at three speeds, each run's peaks by :func:`trainbridge.indices.peaks`:
     the envelope over the per-train dataset draws the larger deck acceleration at each speed
     marked with its train, the vehicle indices of moving forces are not drawn (at 0 or at all),
-    and nothing warns."""
+    and plotting warns of nothing."""
     from trainbridge.indices import envelope_from_peaks
 
     scenario, _ = hslm
@@ -419,7 +444,10 @@ def test_hslm_envelope_of_real_runs(hslm):
         per_train[train] = (rows, envelope_from_peaks([v / 3.6 for v in (200.0, 260.0, 320.0)], rows,
                                                       scenario.run(200 / 3.6, train=train)))
     ds = xr.concat([env for _, env in per_train.values()], dim="train").assign_coords(train=list(per_train))
-    fig = plots.sweep_envelope(ds)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = plots.sweep_envelope(ds)
+        fig.savefig(tmp_path / "envelope.png")
     values = {t: [row["deck_acceleration"] for row in rows] for t, (rows, _) in per_train.items()}
     expected = {v: max(values, key=lambda t: values[t][k]) for k, v in enumerate((200.0, 260.0, 320.0))}
     assert governing_points(fig, "deck_acceleration") == expected

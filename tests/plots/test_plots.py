@@ -147,7 +147,11 @@ def test_sweep_envelope():
     fig = plots.sweep_envelope(ds)
     assert_not_blank(fig)
     assert len(lines(fig, "peak:")) == 3
-    assert [line.get_ydata()[0] for line in lines(fig, "limit:")] == [3.5, 24.0 / 600.0]
+    # deflections are read in mm, as the check table shows them
+    assert [line.get_ydata()[0] for line in lines(fig, "limit:")] == [3.5, pytest.approx(1e3 * 24.0 / 600.0)]
+    np.testing.assert_allclose(lines(fig, "peak:deck_displacement")[0].get_ydata(),
+                               1e3 * ds.deck_displacement.values, rtol=1e-12)
+    assert fig.axes[1].get_ylabel() == "deck displacement [mm]"
     assert len(lines(fig, "exceeds:deck_acceleration")) == 1
     np.testing.assert_allclose(lines(fig, "peak:deck_acceleration")[0].get_xdata(), ds.speed_kmh.values)
     inside = [3.6 * v for v in ds.attrs["resonance_speeds"] if 160 <= 3.6 * v <= 420]
