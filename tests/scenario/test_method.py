@@ -84,3 +84,18 @@ def test_method_values(tmp_path):
         load(tmp_path, analysis='method = "fastest"')
     with pytest.raises(ScenarioError, match=r"analysis\.modes: the coupled method"):
         load(tmp_path, analysis='method = "coupled"\nmodes = 4')
+
+
+def test_the_kept_static_pass_is_the_static_pass_of_each_run(tmp_path):
+    """The quasi-static pass a run returns (kept over runs at the same travel per step) equals
+    Bridge.run_static_loads on that run's own positions (the direct solve) to round-off, at a
+    first speed and at a second one that takes it from the kept blocks."""
+    s = load(tmp_path, analysis='method = "isi"\n[analysis.time_step]\nmax_travel = 0.05\nmax_dt = 0.002')
+    bridge, record = s.build_bridge(), s.record_nodes()
+    for kmh in (200.0, 230.0):
+        result = s.run(kmh / 3.6)
+        forces = np.broadcast_to(result.static_forces[None], result.forces.shape)
+        direct = bridge.run_static_loads(result.wheelset_position, forces, track_line=0, record_nodes=record)
+        # positions on the grid to 1 nm: the displacement moves by < 1e-9 m x slope, far below 1e-10 of the peak
+        np.testing.assert_allclose(result.static_node_displacement, direct, rtol=0, atol=1e-10 * np.abs(direct).max())
+    assert len(s._static_blocks) == 1  # one grid served both speeds

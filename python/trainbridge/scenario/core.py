@@ -486,9 +486,7 @@ class Scenario:
             raise self._error(where, str(err), "inputs the simulation accepts") from None
         if isinstance(bridge, Bridge):
             # the quasi-static pass: the same wheel loads at the same positions, applied statically
-            static_forces = np.broadcast_to(result.static_forces[None, :, :], result.forces.shape)
-            result.static_node_displacement = bridge.run_static_loads(result.wheelset_position, static_forces,
-                                                                      track_line=0, record_nodes=record)
+            result.static_node_displacement = self._static_pass(bridge, train_obj, result, record)
         # else (modal table, OpenSees, batch): no static solve of the other program's structure, so
         # static_node_displacement stays None and the dynamic amplification is not evaluated
         result.metadata.update(self.metadata(speed, train, record, seed=seed, method=method))
@@ -499,6 +497,47 @@ class Scenario:
                 f"solved by its own program, and the quasi-static pass needs our own FE model (a girder, a model "
                 f"file or bridge.matrices)")
         return result
+
+    #: time steps per block of the kept quasi-static pass (:meth:`_static_pass`), and the grids kept
+    STATIC_BLOCK = 4096
+    STATIC_GRIDS_KEPT = 4
+
+    def _static_pass(self, bridge: Bridge, train, result, record: list[int]) -> np.ndarray:
+        """The quasi-static pass of ``result``: the record nodes' displacements under the static
+        wheel loads at every step's positions. It depends on the speed only through the travel per
+        step h = speed x dt, the same for every speed at a fixed travel per step (0.05 m above
+        180 km/h), so it is computed on the positions front + n h - offsets in blocks of
+        :attr:`STATIC_BLOCK` steps at fixed n, kept, and each run takes its first steps: every
+        block is a function of its own positions alone (the same bits whatever ran before, as a
+        resumed sweep needs). A run whose positions are not on that grid to 1 nm (a step of its
+        own) is solved as it is."""
+        positions = result.wheelset_position
+        n_samples = positions.shape[0]
+        static = result.static_forces
+        h = float(f"{result.speed * result.dt:.13e}")
+        offsets = positions[0, 0] - positions[0]
+        front = float(positions[0, 0] + offsets[0])
+        grid = front + h * np.arange(n_samples)[:, None] - offsets[None, :]
+        if np.abs(grid - positions).max() > 1e-9:  # pragma: no cover - positions off their own grid
+            forces = np.broadcast_to(static[None, :, :], positions.shape + (4,))
+            return bridge.run_static_loads(positions, forces, track_line=0, record_nodes=record)
+        key = (id(bridge), id(train), h, front, tuple(np.round(offsets, 12)), tuple(record))
+        kept = self.__dict__.setdefault("_static_blocks", {})
+        blocks = kept.pop(key, {})
+        kept[key] = blocks  # the most recent last; a few grids kept (a block of 33 nodes is 6.5 MB)
+        while len(kept) > self.STATIC_GRIDS_KEPT:
+            del kept[next(iter(kept))]
+        out = np.empty((n_samples, len(record), 6))
+        for b in range(-(-n_samples // self.STATIC_BLOCK)):
+            if b not in blocks:
+                n = b * self.STATIC_BLOCK + np.arange(self.STATIC_BLOCK)
+                where = front + h * n[:, None] - offsets[None, :]
+                forces = np.broadcast_to(static[None, :, :], where.shape + (4,))
+                blocks[b] = bridge.run_static_loads(where, forces, track_line=0, record_nodes=record)
+            first = b * self.STATIC_BLOCK
+            rows = min(self.STATIC_BLOCK, n_samples - first)
+            out[first:first + rows] = blocks[b][:rows]
+        return out
 
     # ------------------------------------------------------------------ metadata
     def bridge_info(self, record: list[int] | None = None) -> dict[str, Any]:
