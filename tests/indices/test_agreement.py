@@ -46,6 +46,7 @@ Iy = "3.0 m^4"
 Iz = "30.0 m^4"
 J = "6.0 m^4"
 rho = "2500 kg/m^3"
+polar_inertia = 82500.0
 added_mass = "6 t/m"
 added_polar_inertia = 20000.0
 
@@ -191,3 +192,20 @@ def test_an_envelope_written_before_the_registry_still_checks(small_sweep):
     env["contact_loss"].values[1] = 1.0
     row = check_envelope(env)["contact_loss"]
     assert not row.passed and row.value == 1.0
+
+
+def test_peak_places_are_where_the_checked_value_is(case_and_sweep):
+    """indices.sweep.peak_places gives the check's value with its place and time: for the lateral
+    force, the abscissa and time of the governing wheelset's sample, read here from the arrays."""
+    from trainbridge.indices.sweep import peak_places
+
+    r = Result.load(case_and_sweep / "case.nc")
+    places = peak_places(r)
+    rep = check_result(r)
+    for row in rep.rows:
+        assert places[row.name][0] == row.value, row.name
+    value, x, t = places["wheelset_lateral_force"]
+    k = int(np.argmin(np.abs(r.time - t)))
+    w = int(rep["wheelset_lateral_force"].where.split()[1]) - 1  # "wheelset N (vehicle M)", N from 1
+    assert (x, t) == (r.wheelset_position[k, w], r.time[k])
+    assert abs(r.forces[k, w, 2] + r.forces[k, w, 3]) == pytest.approx(value, rel=1e-12)

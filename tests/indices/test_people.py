@@ -37,7 +37,7 @@ def test_wheelsets_and_vehicles_count_from_one(synthetic):
 def two_span_run():
     """One ICE3 trailer over 2 x 12 m simply supported spans through trainbridge.simulate (the
     Python API, no scenario), deck nodes recorded on the **second** span only, two floor points."""
-    section = tb.Section(E=3.45e10, nu=0.2, A=4.0, Iy=3.0, Iz=30.0, J=6.0, rho=2500.0)
+    section = tb.Section(E=3.45e10, nu=0.2, A=4.0, Iy=3.0, Iz=30.0, J=6.0, rho=2500.0, polar_inertia=82500.0)
     bridge = tb.Bridge.girder([12.0, 12.0], elements_per_span=6, section=section, damping=0.02)
     train = tb.Train([tb.Vehicle.from_library("ice3_trailer")])
     profile = tb.generate_profile("german_low", 200.0, 0.1, band=(2.0, 80.0), seed=5, x_start=-80.0)

@@ -42,12 +42,16 @@ MOVING_FORCES_REASON = ("the train runs as moving forces: its wheel loads are th
 class Evaluation:
     """An index evaluated on one result: ``value`` [SI], the ``limit`` [SI] that applies where the
     value occurs (NaN where no limit applies), and ``where`` (text for people). ``limit_base``:
-    for limits that scale with their parameter (Prud'homme α), the limit at parameter 1."""
+    for limits that scale with their parameter (Prud'homme α), the limit at parameter 1. ``x``
+    [m, track abscissa] and ``time`` [s]: where and when the value occurs (NaN where it has no
+    place or time: an rms over the crossing, a ratio of peaks)."""
 
     value: float
     limit: float
     where: str
     limit_base: float = math.nan
+    x: float = math.nan
+    time: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -232,7 +236,8 @@ def _deck_acceleration(result, limit, ctx) -> Evaluation:
     column = int(deck.deck_node_columns(result)[j])
     return Evaluation(value, float(limit), f"{_node_text(result, column)}, t={result.time[k]:.3f} s; low-pass "
                                            f"{cutoff_all[j]:.3g} Hz (max(30 Hz, 1.5 f1, f3)); track "
-                                           f"{deck.track_type(result)}")
+                                           f"{deck.track_type(result)}", x=_record_x(result, column),
+                      time=float(result.time[k]))
 
 
 def _deck_displacement(result, ratio, ctx) -> Evaluation:
@@ -246,7 +251,9 @@ def _deck_displacement(result, ratio, ctx) -> Evaluation:
         if ctx["has_limit"]:
             raise InputError("deck_displacement: its limit L/n needs the span lengths, which the result does not "
                              f"give; {DECK_HINT}")
-        return Evaluation(top["deflection"], math.nan, f"node {top['node']}, t={top['time']:.3f} s")
+        column = list(result.record_nodes).index(top["node"])
+        return Evaluation(top["deflection"], math.nan, f"{_node_text(result, column)}, t={top['time']:.3f} s",
+                          x=_record_x(result, column), time=top["time"])
     best = None
     for entry in known:
         length = entry["length"]
@@ -258,7 +265,8 @@ def _deck_displacement(result, ratio, ctx) -> Evaluation:
     column = list(result.record_nodes).index(entry["node"])
     return Evaluation(entry["deflection"], limit,
                       f"span {entry['span'] + 1} (L={entry['length']:g} m, limit L/{entry['length'] / limit:.0f}), "
-                      f"{_node_text(result, column)}, t={entry['time']:.3f} s", limit_base=entry["length"])
+                      f"{_node_text(result, column)}, t={entry['time']:.3f} s", limit_base=entry["length"],
+                      x=_record_x(result, column), time=entry["time"])
 
 
 def _deck_twist(result, limit, ctx) -> Evaluation:
@@ -271,15 +279,18 @@ def _deck_twist(result, limit, ctx) -> Evaluation:
     if limit is None:
         limit = deck.twist_limit(speed) if ctx["has_limit"] else math.nan
     return Evaluation(value, float(limit),
-                      f"x={starts[j]:.2f}..{starts[j] + 3.0:.2f} m, t={result.time[k]:.3f} s; {speed_text}")
+                      f"x={starts[j]:.2f}..{starts[j] + 3.0:.2f} m, t={result.time[k]:.3f} s; {speed_text}",
+                      x=float(starts[j]), time=float(result.time[k]))
 
 
 def _dynamic_amplification(result, limit, ctx) -> Evaluation:
     entries = deck.dynamic_amplification(result)
     top = max(entries, key=lambda e: e["amplification"])
     span = f"span {top['span'] + 1}" if top["span"] >= 0 else "whole deck"
+    spans = deck.spans(result)
+    middle = 0.5 * sum(spans[top["span"]]) if 0 <= top["span"] < len(spans) else math.nan  # a ratio of peaks
     return Evaluation(top["amplification"], math.nan if limit is None else float(limit),
-                      f"{span}: dynamic {top['dynamic'] * 1e3:.4g} mm / static {top['static'] * 1e3:.4g} mm")
+                      f"{span}: dynamic {top['dynamic'] * 1e3:.4g} mm / static {top['static'] * 1e3:.4g} mm", x=middle)
 
 
 def _safety_options(ctx, sliding: bool = False) -> dict:
@@ -296,19 +307,19 @@ def _safety_options(ctx, sliding: bool = False) -> dict:
 def _derailment(result, limit, ctx) -> Evaluation:
     values = safety.derailment_factor(result, **_safety_options(ctx, sliding=True))
     value, idx = _peak(values, "derailment_factor (no wheelset inside the evaluation window)")
-    return Evaluation(value, math.nan if limit is None else float(limit), wheel_text(result, idx))
+    return Evaluation(value, math.nan if limit is None else float(limit), wheel_text(result, idx), **_at(result, idx))
 
 
 def _unloading(result, limit, ctx) -> Evaluation:
     values = safety.wheel_unloading(result, **_safety_options(ctx))
     value, idx = _peak(values, "wheel_unloading (no wheelset inside the evaluation window)")
-    return Evaluation(value, math.nan if limit is None else float(limit), wheel_text(result, idx))
+    return Evaluation(value, math.nan if limit is None else float(limit), wheel_text(result, idx), **_at(result, idx))
 
 
 def _contact(result, limit, ctx) -> Evaluation:
     # unfiltered whatever the processing: a lift-off is a lift-off; dP/P = 1 is P = 0
     value, idx = _peak(safety.wheel_unloading(result), "contact_loss (no wheelset inside the evaluation window)")
-    return Evaluation(value, 1.0, wheel_text(result, idx))
+    return Evaluation(value, 1.0, wheel_text(result, idx), **_at(result, idx))
 
 
 def _lateral_force(result, alpha, ctx) -> Evaluation:
@@ -319,18 +330,25 @@ def _lateral_force(result, alpha, ctx) -> Evaluation:
     h = safety.wheelset_lateral_force(result, **opts)
     base = float(safety.wheelset_lateral_limit(result, 1.0)[idx[1]])
     return Evaluation(abs(float(h[idx])), alpha * base, wheel_text(result, idx, wheel_axis=False) + f"; alpha={alpha:g}",
-                      limit_base=base)
+                      limit_base=base, **_at(result, idx))
 
 
 def _prudhomme_utilisation(result, limit, ctx) -> Evaluation:
     util = safety.prudhomme_utilisation(result, **_safety_options(ctx, sliding=True))
     value, idx = _peak(util, "prudhomme_utilisation (no wheelset inside the evaluation window)")
-    return Evaluation(value, math.nan, wheel_text(result, idx, wheel_axis=False) + "; alpha=1")
+    return Evaluation(value, math.nan, wheel_text(result, idx, wheel_axis=False) + "; alpha=1", **_at(result, idx))
 
 
-def _vehicle_peak(result, per_vehicle: list) -> tuple[float, str]:
-    """Largest |value| over vehicles and floor points of per-vehicle arrays ((n_samples, k) or (k,))."""
-    best, where = -math.inf, ""
+def _at(result, idx) -> dict:
+    """x [m] and time [s] of a wheel or wheelset peak at ``idx`` (sample, wheelset[, wheel])."""
+    k, w = idx[0], idx[1]
+    return {"x": float(result.wheelset_position[k, w]), "time": float(result.time[k])}
+
+
+def _vehicle_peak(result, per_vehicle: list) -> tuple[float, str, dict]:
+    """Largest |value| over vehicles and floor points of per-vehicle arrays ((n_samples, k) or (k,)),
+    where it is in words, and its place (x of the vehicle's first wheelset) and time."""
+    best, where, place = -math.inf, "", {}
     for v, arr in enumerate(per_vehicle):
         if arr is None:
             continue
@@ -344,19 +362,23 @@ def _vehicle_peak(result, per_vehicle: list) -> tuple[float, str]:
         xy = vh.floor_points[point] if vh.floor_points is not None else (math.nan, math.nan)
         when = f", t={result.time[idx[0]]:.3f} s" if a.ndim == 2 else ""
         where = f"vehicle {v + 1} ({vh.name}), floor point {point + 1} (x={xy[0]:g}, y={xy[1]:g} m){when}"
+        place = {}
+        first = np.flatnonzero(np.asarray(result.wheelset_vehicle) == v)
+        if a.ndim == 2 and first.size:
+            place = {"x": float(result.wheelset_position[idx[0], first[0]]), "time": float(result.time[idx[0]])}
     if best == -math.inf:
         raise InputError(f"no vehicle has floor accelerations; {FLOOR_POINTS_HINT}")
-    return best, where
+    return best, where, place
 
 
 def _comfort(name, direction, func) -> Callable:
     def run(result, limit, ctx) -> Evaluation:
-        value, where = _vehicle_peak(result, func(result, direction))
+        value, where, place = _vehicle_peak(result, func(result, direction))
         if name == "car_body_acceleration_vertical":
             where += f"; EN 1990 level: {comfort.en1990_comfort_level(value)}"
         elif name.startswith("sperling"):
             where += f"; grade {comfort.sperling_grade(value)}"
-        return Evaluation(value, math.nan if limit is None else float(limit), where)
+        return Evaluation(value, math.nan if limit is None else float(limit), where, **place)
     return run
 
 

@@ -75,6 +75,21 @@ def _nanmax(a) -> float:
     return float(np.nanmax(a)) if a.size and np.any(~np.isnan(a)) else math.nan
 
 
+def peak_places(result) -> dict[str, tuple[float, float, float]]:
+    """name -> (value, x [m], time [s]) of every index of ``result``: the value of :func:`peaks`
+    and where (track abscissa) and when it occurs, from the same evaluation (the governing place
+    of the check: for the wheelset lateral force the wheelset of the largest Prud'homme
+    utilisation, for the deflection the span of the largest L/n utilisation). NaN where the index
+    is not applicable, the result lacks its input, or it has no place or time (rms, ratios)."""
+    out = {}
+    for name, evaluation in _evaluations(result).items():
+        if evaluation is None:
+            out[name] = (math.nan, math.nan, math.nan)
+        else:
+            out[name] = (float(evaluation.value), float(evaluation.x), float(evaluation.time))
+    return out
+
+
 def _limits_for(result, code: str, limits: dict | None, line_speed) -> dict[str, float]:
     """Limit of every peak for the envelope's attributes from ``result``'s metadata and static
     loads (:meth:`~trainbridge.indices.registry.Index.limit_for`; NaN where the code sets none
@@ -225,4 +240,4 @@ def design_values(envelope, line_speed: float | None = None) -> dict[str, float]
     return {name: _nanmax(envelope[name].values[keep]) for name in PEAKS if name in envelope}
 
 
-__all__ = ["CASE_LIMITS", "PEAKS", "SPEED_MARGIN", "VEHICLE_PEAKS", "design_values", "envelope_from_peaks", "peaks", "sweep_envelope"]
+__all__ = ["CASE_LIMITS", "PEAKS", "peak_places", "SPEED_MARGIN", "VEHICLE_PEAKS", "design_values", "envelope_from_peaks", "peaks", "sweep_envelope"]
