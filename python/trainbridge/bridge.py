@@ -983,7 +983,7 @@ class Bridge:
         return (f"Bridge({self.name!r}, nodes={self.n_nodes}, elements={self.n_elements}, "
                 f"track_lines={len(self._track_lines)})")
 
-    # ------------------------------------------------------------------ deck description (issue 10)
+    # ------------------------------------------------------------------ deck description
     @property
     def track_lines(self) -> tuple[TrackLine, ...]:
         """The track lines, by index (``add_track_line`` returns the index)."""
@@ -1088,7 +1088,7 @@ __all__ = ["Bridge", "BridgeResponse", "DOF_NAMES", "Modes", "Newmark", "Section
            "rayleigh_coefficients"]
 
 
-# --- modal path, shared with trainbridge.modal_bridge (issue 10) ---
+# --- modal path, shared with trainbridge.modal_bridge ---
 def contact_channel_mass(contact_mass, half_gauge) -> np.ndarray:
     """The moving-mass matrices of the modal pass, (n_contacts, 3, 3) C-contiguous, from
     ``contact_mass`` (n_contacts, 4, 3): per contact the change of its wheel forces (P_left,

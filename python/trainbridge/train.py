@@ -22,7 +22,7 @@ _OVERLAP_TOL = 1e-9  # m: positions typed as sums of lengths may round
 
 def hslm_a_axle_positions(N: int, D: float, d: float) -> np.ndarray:
     """Axle positions (m from the first axle) of an HSLM-A train of EN 1991-2 (Table 6.3,
-    Figure 6.12; validation-cases.md §3a): ``N`` intermediate coaches of length ``D``, bogie axle
+    Figure 6.12): ``N`` intermediate coaches of length ``D``, bogie axle
     spacing ``d``."""
     if int(N) != N or N < 1 or not (D > 0 and d > 0):
         raise InputError(f"HSLM-A needs integer N >= 1, D > 0, d > 0; got N={N}, D={D}, d={d}")

@@ -22,8 +22,9 @@ def _first_of_kind(bridge, kind, n_modes=12, count=1):
 
 
 def test_simply_supported_vertical_lateral_torsion_frequencies(box_section):
-    """Simply supported (fork-supported) girder vs the closed forms of validation-cases.md §7f:
-    f_n = n² π/(2L²) √(EI/μ) in both bending planes, f_Tn = n/(2L) √(GJ/ρI_p).
+    """Simply supported (fork-supported) girder vs the closed forms of the pinned-pinned beam and
+    the end-restrained torsion shaft (R. D. Blevins, Formulas for Natural Frequency and Mode Shape,
+    1979): f_n = n² π/(2L²) √(EI/μ) in both bending planes, f_Tn = n/(2L) √(GJ/ρI_p).
 
     20 cubic elements give bending frequencies within 2e-5 (the consistent Hermite element's
     error grows like (n h)⁴: 4e-7 for mode 1 and 16 times that for mode 2 at this mesh) and
@@ -81,7 +82,7 @@ def test_lumped_mass_loses_torsional_inertia(box_section):
 
 def test_added_polar_inertia_lowers_torsion_frequency(box_section):
     """Superimposed dead load with its own polar inertia (ballast): the torsion frequency follows
-    √(GJ/(ρI_p + I_added))/(2L) (validation-cases.md §7f with the total polar inertia), to the
+    √(GJ/(ρI_p + I_added))/(2L) (the torsion shaft of Blevins 1979 with the total polar inertia), to the
     (πh/L)²/24 = 1.03e-3 mesh error of linear torsion elements at 20 elements."""
     from dataclasses import replace
 
@@ -151,7 +152,7 @@ def test_continuous_girder_lateral_and_torsion_frequencies():
     """Continuous girder over [24, 32, 24] m: lateral bending vs the exact multi-span
     characteristic equation with EI_z (tests/references), and torsion: with the twist fixed at
     every support (fork bearings) the spans are torsionally independent, so the lowest torsion
-    frequency is the longest span's √(GJ/ρI_p)/(2L) (validation-cases.md §7f). Tolerances: 1e-5
+    frequency is the longest span's √(GJ/ρI_p)/(2L) (torsion shaft, Blevins 1979). Tolerances: 1e-5
     for cubic bending elements, (πh/L)²/24 ≈ 1.03e-3 for linear torsion elements at 20 per span."""
     sec = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=30.0, J=22.650, rho=2500.0)
     spans = [24.0, 32.0, 24.0]

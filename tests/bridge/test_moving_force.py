@@ -1,4 +1,5 @@
-"""Moving constant forces on simply supported girders vs Frýba's closed form (validation-cases.md §1),
+"""Moving constant forces on simply supported girders vs Frýba's closed form (L. Frýba, Vibration of
+Solids and Structures under Moving Loads, 3rd ed., 1999, ch. 1),
 eccentric and lateral forces vs the torsion and lateral-bending closed forms, and reactions."""
 
 import math
@@ -50,8 +51,8 @@ def test_peer_baseline_peak_with_rayleigh_damping():
 @pytest.mark.parametrize("zeta", [0.0, 0.02])
 def test_moving_force_daf_matches_fryba(alpha, zeta):
     """DAF = peak midspan deflection / (PL³/48EI) vs Frýba's modal series for speed parameters
-    α = v/(2 f1 L) from 0.1 to 1 (validation-cases.md §1: within 0.5 % with ≥ 20 elements and
-    dt ≤ T1/200). Both are evaluated on the same time grid, so peak sampling does not enter;
+    α = v/(2 f1 L) from 0.1 to 1 (within 0.5 % with ≥ 20 elements and dt ≤ T1/200). Both are
+    evaluated on the same time grid, so peak sampling does not enter;
     Rayleigh damping gives the reference the same per-mode ratios as the model. The whole history
     must agree too: max |w_FE − w_ref| ≤ 0.5 % of the peak."""
     v = alpha * 2 * F1[0] * L
@@ -85,9 +86,9 @@ def test_train_of_forces_superposes():
 
 
 def test_eccentric_force_twists_the_girder_as_the_torsion_closed_form():
-    """A vertical force at eccentricity e = 2.5 m (method.md §5 track eccentricity) is a moving
+    """A vertical force at eccentricity e = 2.5 m (a double-track deck's track eccentricity) is a moving
     torque Mx = −e P (conventions.md) on a fork-supported beam: twist vs the modal closed form for
-    a moving torque (validation-cases.md §7f frequencies, same kernel as Frýba). The twist series
+    a moving torque (torsion-shaft frequencies, Blevins 1979; the same kernel as Frýba's). The twist series
     converges like n⁻² near the load, so the peak is compared within 1 %; the vertical rail motion
     under the load is z = w + e θ (rigid offset), compared with the two closed forms within 1 % of
     its peak. Under the load itself the linear twist element cannot follow the kink of the exact
@@ -117,7 +118,7 @@ def test_eccentric_force_twists_the_girder_as_the_torsion_closed_form():
 
 def test_lateral_force_bends_the_girder_laterally():
     """A lateral wheel force H (+Y) at rail-head height 0 bends the girder about its vertical axis:
-    lateral displacement vs Frýba's series with EI_z (validation-cases.md §1), within 0.5 % of the
+    lateral displacement vs Frýba's series (1999, ch. 1) with EI_z, within 0.5 % of the
     peak; the vertical response stays zero (the planes decouple for a symmetric section)."""
     v = 200 / 3.6
     bridge = girder()
@@ -148,7 +149,7 @@ def test_reactions_carry_the_load_at_low_speed():
 
 def test_deck_velocity_includes_the_convective_term():
     """The reported deck velocity/acceleration under a moving contact are total time derivatives
-    (N q̇ + V N′ q, N q̈ + 2V N′ q̇ + V² N″ q; method.md §4.1). Checked against central differences
+    (N q̇ + V N′ q, N q̈ + 2V N′ q̇ + V² N″ q: the chain rule along the moving contact). Checked against central differences
     of the reported displacement history, an independent O(dt²) estimate: within 0.5 % of the
     peak for the velocity and 3 % for the acceleration at dt = T1/1000. The entry of the force
     excites the high modes, whose Newmark acceleration is not the second difference of the
