@@ -7,13 +7,14 @@ sweep writes one such file per case when ``[output] histories = "all"``; with ``
 default) or ``"none"`` it keeps fewer history files, so the sweep figure is an upper bound.
 
 Run time, from a calibration run on this machine, now: a bridge pass of :data:`CALIBRATION_STEPS`
-time steps under the train's axle loads (the scenario's bridge, time step and modes; timed after
-a first run that factorises and sets up) gives the bridge's seconds per step t_b, and a pass of the train over
-a rigid track of as many steps the vehicles' t_v. A case of n time steps then takes about
-``n (passes (t_b + t_v) + t_b)``: ``passes`` bridge and vehicle passes (:data:`ISI_PASSES` assumed
-for the inter-system iteration, 1 for the coupled solver and for moving forces) and the
-quasi-static bridge pass. The number of passes the iteration needs, the output and the checks
-are not in it: on the bundled examples it was within the factor the README states.
+time steps under the train's axle loads (the scenario's bridge, time step, modes and recorded
+nodes; timed after a first run that factorises and sets up) gives the bridge's seconds per step
+t_b, and a pass of the train over a rigid track of as many steps the vehicles' t_v. A case of n
+time steps then takes about ``n (passes (t_b + t_v) + t_b)``: ``passes`` bridge and vehicle
+passes (:data:`ISI_PASSES` assumed for the inter-system iteration, 1 for the coupled solver and
+for moving forces) and the quasi-static bridge pass. The passes the iteration really needs, the
+set-up, the output and the checks are not in it: on five bundled cases the run took 0.96 to 2.6
+times the estimate (README, "Set-up times").
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ def calibrate(scenario, speed: float, train: str | None) -> tuple[float, float]:
     duration = CALIBRATION_STEPS * dt
     modes = scenario.spec.analysis.modes
     extra = {"modes": modes} if modes else {}
+    extra["record_nodes"] = scenario.record_nodes()  # a run records them all: a large share of its cost
     args = (built.axle_loads, built.axle_positions, speed, dt)
     bridge.run_moving_forces(*args, duration=duration, **extra)  # factorises (cached per model and dt)
     t0 = time.perf_counter()
