@@ -458,12 +458,12 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
     if isinstance(threads, bool) or not (isinstance(threads, (int, np.integer)) and threads >= 1):
         raise InputError(f"moving_force_sweep: threads: expected an integer >= 1, got {threads!r}")
     modal, cutoff, cutoffs = _bridge_modes(bridge, n_modes, deck, track_line)
-    n_below = int(np.sum(modal.frequencies <= cutoff * (1 + 1e-12)))
     axles = [_axle_channels(t, modal.half_gauge) for t in trains.values()]
     loads = np.concatenate([c for _, c in axles])
     keep = _loaded_modes(modal, loads, track_line)
     modal.frequencies, modal.shapes, modal.damping = (modal.frequencies[keep], modal.shapes[:, keep],
                                                       modal.damping[keep])
+    n_below = int(np.sum(modal.frequencies <= cutoff * (1 + 1e-12)))
     extent = modal.model.track_line_extent(int(track_line))
     names = list(trains)
     nt, nv = len(names), speeds.size

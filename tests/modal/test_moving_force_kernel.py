@@ -1,0 +1,171 @@
+"""The modal moving-force kernel (trainbridge.moving_force) against independent references:
+
+- its zero-phase filter against scipy.signal.sosfiltfilt as the deck-acceleration check calls it
+  (trainbridge.indices._common.zero_phase_lowpass);
+- a single moving force on a simply supported beam against Frýba's closed form (Frýba, Vibration
+  of Solids and Structures under Moving Loads, 1972, ch. 1; tests/references/analytic.py);
+- HSLM-A trains (EN 1991-2 Annex E) on 2 x 20 m simply supported spans against the FE
+  time-stepping path (trainbridge.simulate with moving forces, peaks by trainbridge.indices.peaks):
+  deflection, filtered deck acceleration, dynamic amplification and twist within 0.5 %, at a
+  resonance speed too;
+- bad input: InputError naming the argument, "expected N, got M".
+
+The exact propagator itself is checked against the closed-form SDOF responses in
+tests/cpp/test_modal_moving_force.cpp.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import trainbridge as tb
+from trainbridge import _core
+from trainbridge.bridge import rayleigh_coefficients
+from trainbridge.errors import InputError
+from trainbridge.indices import peaks
+from trainbridge.indices._common import zero_phase_lowpass
+from trainbridge.moving_force import _filter, moving_force_history, moving_force_sweep
+from tests.references.analytic import Rayleigh, moving_force_response
+
+E = 3.45e10
+
+
+def girder(spans, f1=5.0, mass=15e3, elements=20, eccentricity=0.0, damping=0.02):
+    """Simply supported spans of mass ``mass`` [kg/m] tuned to the first vertical frequency f1 [Hz]
+    of a span of spans[0] (EI = (2 f1 L²/π)² m)."""
+    span = spans[0]
+    EI = (f1 * 2 * span**2 / math.pi) ** 2 * mass
+    section = tb.Section(E=E, nu=0.2, A=mass / 2500.0, Iy=EI / E, Iz=20 * EI / E, J=EI / E, rho=2500.0,
+                         polar_inertia=2500.0 * 21 * EI / E)
+    return tb.Bridge.girder(spans, elements, section, damping=damping, track_eccentricity=eccentricity), EI
+
+
+# ---------------------------------------------------------------------------------- the filter
+@pytest.mark.parametrize("dt, cutoff", [(1e-3, 45.0), (5e-4, 30.0), (2e-4, 60.0), (1e-2, 45.0)])
+def test_kernel_filter_is_the_deck_checks_filter(dt, cutoff):
+    """The kernel's C++ cascade with the coefficients of _filter equals zero_phase_lowpass (scipy's
+    sosfiltfilt, odd padding, steady-state initial conditions) on a record with a step, noise and a
+    trend; dt = 10 ms puts the cut-off above Nyquist, where both leave the record unfiltered.
+    Tolerance 1e-12 of the record's scale: the same operations in another order."""
+    rng = np.random.default_rng(7)
+    n = 3001
+    x = rng.standard_normal(n) + np.linspace(0.0, 3.0, n) + (np.arange(n) > n // 3)
+    sos, zi, padlen = _filter(cutoff, dt)
+    mine = _core.bridge.zero_phase_filter(x, sos, zi, padlen)
+    reference = zero_phase_lowpass(x, dt, cutoff)
+    assert np.max(np.abs(mine - reference)) <= 1e-12 * np.max(np.abs(x))
+    if dt == 1e-2:
+        assert np.array_equal(mine, x)
+
+
+# ---------------------------------------------------------------------------------- Frýba
+def test_single_moving_force_against_fryba():
+    """One 100 kN force crosses a 20 m simply supported span (f1 = 5 Hz, 15 t/m, 2 % Rayleigh
+    damping at the first two vertical modes) at 100 m/s (speed parameter α = v/(2 f1 L) = 0.5).
+    The midspan deflection history of the kernel against Frýba's series (200 modes with the
+    quasi-static correction: the exact beam to 1e-8). Tolerance 0.2 % of the peak: the kernel keeps
+    the modes up to 1.5 x the cut-off dynamically and the rest quasi-statically, and its beam is
+    the 20-element FE model (Hermite elements: the static deflection exact at the nodes, the
+    first three frequencies within 1e-5 of the continuous beam's). The peak over the deck nodes
+    and its place (midspan) too."""
+    L, v, P = 20.0, 100.0, 1e5
+    bridge, EI = girder([L], elements=20)
+    train = tb.Train([tb.Vehicle.moving_forces(name="P", offsets=[0.0], axle_loads=[P], length=1.0)], name="P")
+    history = moving_force_history(bridge, train, v, approach=0.0, tail=0.3)
+    mid = int(np.argmin(np.abs(history["x"].values - L / 2)))
+    t = history["time"].values
+    modes = bridge.modes(12)
+    f1, f2 = modes.frequencies[np.asarray(modes.kinds) == "vertical"][:2]
+    am, ak = rayleigh_coefficients(f1, 0.02, f2, 0.02)  # the girder's rule: 2 % at the first two vertical modes
+    reference = moving_force_response(L, EI, 15e3, P, v, L / 2, t, damping=Rayleigh(am, ak))
+    kernel = history["deck_displacement"].values[:, mid]
+    peak = np.max(np.abs(reference))
+    assert np.max(np.abs(kernel - reference)) <= 2e-3 * peak
+    ds = moving_force_sweep(bridge, {"P": train}, [v], approach=0.0, tail=0.3)
+    assert float(ds["deck_displacement"][0, 0]) == pytest.approx(float(np.max(reference)), rel=2e-3)
+    assert float(ds["deck_displacement_x"][0, 0]) == pytest.approx(L / 2)
+
+
+# ---------------------------------------------------------------------------------- FE path
+def _fe_peaks(bridge, train, speed, dt):
+    """Peaks of the time-stepping path as a scenario run gives them: record every deck node, the
+    deck description in the metadata, the quasi-static pass of the same loads."""
+    deck = bridge.deck_description()
+    record = list(deck.nodes)
+    result = tb.simulate(bridge, train, speed, dt=dt, record_nodes=record)
+    result.metadata["bridge_info"] = deck.to_metadata(record)
+    forces = np.broadcast_to(result.static_forces[None], result.forces.shape)
+    result.static_node_displacement = bridge.run_static_loads(result.wheelset_position, forces, record_nodes=record)
+    return peaks(result)
+
+
+# f1 = 5 Hz and HSLM-A1 (D = 18 m): resonance at v = f1 D = 90 m/s = 324 km/h
+FE_CASES = [(0.0, 180.0), (0.0, 300.0), (0.0, 324.0), (1.5, 300.0)]
+
+
+@pytest.mark.parametrize("eccentricity, kmh", FE_CASES)
+def test_hslm_against_the_fe_path(eccentricity, kmh):
+    """HSLM-A1 on 2 x 20 m simply supported spans (f1 = 5 Hz, 15 t/m, 2 % Rayleigh damping, 20
+    elements per span), below, near and at the resonance 324 km/h, and with the track 1.5 m off
+    the axis (torsion: twist and the eccentric deck acceleration). Both at dt = 0.5 ms: the FE
+    path (average acceleration) is converged there (halving dt moved its peaks by < 0.1 %:
+    0.07 % of the filtered acceleration at 180 km/h, 1e-5 of the deflection), the kernel is exact
+    in time and shares the FE model's mesh and modes, so what is compared is the modal truncation
+    and the filter on modal records. Tolerance 0.5 % (the design-sweep requirement); measured
+    within 0.36 % for the deflection and acceleration and 0.12 % for the twist."""
+    speed, dt = kmh / 3.6, 5e-4
+    bridge, _ = girder([20.0, 20.0], eccentricity=eccentricity)
+    train = tb.Train.hslm_a(1)
+    fe = _fe_peaks(bridge, train, speed, dt)
+    ds = moving_force_sweep(bridge, {"A1": train}, [speed], dt=dt)
+    for name in ("deck_displacement", "deck_acceleration", "dynamic_amplification"):
+        assert float(ds[name][0, 0]) == pytest.approx(fe[name], rel=5e-3), name
+    if eccentricity:
+        assert fe["deck_twist"] > 1e-4
+        assert float(ds["deck_twist"][0, 0]) == pytest.approx(fe["deck_twist"], rel=5e-3)
+    else:  # a centred track does not twist the deck: both give zero (FE to rounding)
+        assert float(ds["deck_twist"][0, 0]) < 1e-12 and fe["deck_twist"] < 1e-12
+    assert ds.attrs["cut_off_frequency"] == pytest.approx(45.0, rel=1e-3)  # f3 = 9 f1 of each span
+
+
+def test_where_and_when_the_peaks_are():
+    """The deflection peak of a resonant crossing is at a midspan node (x = 10 or 30 m) while the
+    train is on the bridge, the acceleration's on a deck node, times inside the run."""
+    bridge, _ = girder([20.0, 20.0])
+    trains = {"A1": tb.Train.hslm_a(1), "A3": tb.Train.hslm_a(3)}
+    speeds = np.array([250.0, 324.0]) / 3.6
+    ds = moving_force_sweep(bridge, trains, speeds)
+    assert ds["deck_displacement"].dims == ("train", "speed")
+    assert set(np.unique(ds["deck_displacement_x"].values)) <= {10.0, 30.0}
+    x_nodes = bridge.node_coordinates[list(bridge.deck_description().nodes), 0]
+    assert np.all(np.isin(ds["deck_acceleration_x"].values, x_nodes))
+    for k, train in enumerate(trains.values()):
+        for j, v in enumerate(speeds):
+            t_on = (50.0 + 0.0) / v  # the front reaches the bridge after the approach
+            t_off = (50.0 + 40.0 + train.axle_positions.max()) / v
+            assert t_on <= float(ds["deck_displacement_time"][k, j]) <= t_off + 1.0
+    assert ds.attrs["n_modes"] >= 6 and ds.attrs["n_modes_below_cut_off"] == 6
+
+
+# ---------------------------------------------------------------------------------- bad input
+def test_bad_input_names_the_argument():
+    bridge, _ = girder([20.0])
+    train = tb.Train.hslm_a(1)
+    cases = [
+        (dict(bridge="girder", trains={"A1": train}, speeds=[80.0]), "bridge: expected a trainbridge.Bridge"),
+        (dict(bridge=bridge, trains=[train], speeds=[80.0]), "trains: expected a non-empty mapping"),
+        (dict(bridge=bridge, trains={"A1": "hslm"}, speeds=[80.0]), "trains['A1']: expected a trainbridge.Train"),
+        (dict(bridge=bridge, trains={"A1": train}, speeds=[]), "speeds: expected at least 1 speed, got 0"),
+        (dict(bridge=bridge, trains={"A1": train}, speeds=[80.0, -1.0]), "speeds[1]: expected a positive speed"),
+        (dict(bridge=bridge, trains={"A1": train}, speeds=[80.0, 90.0], dt=[1e-3] * 3),
+         "dt: expected 1 or 2 values (one per speed), got 3"),
+        (dict(bridge=bridge, trains={"A1": train}, speeds=[80.0], n_modes=0), "n_modes: expected a positive integer"),
+        (dict(bridge=bridge, trains={"A1": train}, speeds=[80.0], track_line=3),
+         "track_line: expected an index in [0, 1), got 3"),
+        (dict(bridge=bridge, trains={"A1": train}, speeds=[80.0], threads=0), "threads: expected an integer >= 1"),
+    ]
+    for kwargs, message in cases:
+        with pytest.raises(InputError) as info:
+            moving_force_sweep(kwargs.pop("bridge"), kwargs.pop("trains"), kwargs.pop("speeds"), **kwargs)
+        assert message in str(info.value), (message, str(info.value))
