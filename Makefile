@@ -52,7 +52,7 @@ system-packages:
 
 $(VENV)/.created: | system-packages
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade "scikit-build-core>=1.0" "pybind11>=3.0" numpy scipy
+	$(PY) -m pip install -q --upgrade "pip>=23.1" "scikit-build-core>=1.0" "pybind11>=3.0" numpy scipy
 	touch $@
 
 venv: system-packages $(VENV)/.created
@@ -73,7 +73,8 @@ deps: $(VENV)/.deps
 install: deps
 	@echo "building the C++ core and installing trainbridge in editable mode (tests $(BUILD_TESTS), benchmarks $(BUILD_BENCH))"
 	$(PY) -m pip install -v --no-deps --no-build-isolation -e . \
-	  -Ccmake.define.TRAINBRIDGE_BUILD_TESTS=$(BUILD_TESTS) -Ccmake.define.TRAINBRIDGE_BUILD_BENCH=$(BUILD_BENCH) \
+	  --config-settings=cmake.define.TRAINBRIDGE_BUILD_TESTS=$(BUILD_TESTS) \
+	  --config-settings=cmake.define.TRAINBRIDGE_BUILD_BENCH=$(BUILD_BENCH) \
 	  2>&1 | grep --line-buffered -vE '^(Looking in |  Checking if build backend|  changing mode of )' ; \
 	  exit $${PIPESTATUS[0]}
 
