@@ -191,6 +191,25 @@ def _check_reason(report, name: str) -> str:
     return f"not in the {report.code} set of checks"
 
 
+def _not_applicable_to(result: Result, name: str) -> str | None:
+    """Why the index ``name`` cannot be produced by ``result``'s models (moving forces, planar
+    vehicles, no car body), None when it can: the index registry's definition, which the checks
+    and envelopes use (docs/conventions.md: not applicable is not 0)."""
+    from trainbridge.indices.registry import index
+
+    try:
+        return index(name).applicable(result)
+    except (InputError, KeyError):
+        return None
+
+
+def _not_applicable_panel(ax, reason: str, gid: str) -> None:
+    """A panel that says why its quantity does not apply instead of drawing zeros."""
+    ax.text(0.5, 0.5, "\n".join(textwrap.wrap(f"not applicable: {reason}", 70)), transform=ax.transAxes,
+            ha="center", va="center", color="0.4", gid=gid)
+    ax.set_yticks([])
+
+
 def _limit_lines(ax, limit: float, gid: str, label: str, unit: str) -> None:
     """±limit as red dashed lines (the checks compare a magnitude), named at the right end."""
     for sign in (1, -1):
@@ -426,6 +445,14 @@ def wheel_forces(result: Result, report=None):
     ax_p.set_title("vertical wheel–rail forces (+ pressing on the rail)", fontsize="medium")
     ax_p.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
 
+    reason = _not_applicable_to(result, "wheelset_lateral_force")
+    if reason is not None:  # planar models: no lateral force at all, which is not a force of 0
+        _not_applicable_panel(ax_h, reason, "not_applicable:lateral")
+        ax_h.set_title("lateral forces", fontsize="medium")
+        ax_h.set_xlabel("time [s]")
+        ax_p.grid(True, lw=0.3)
+        fig.suptitle(_title(result, "Wheel–rail forces"))
+        return fig
     lateral = result.forces[:, :, 2] + result.forces[:, :, 3]
     for w in range(result.n_wheelsets):
         ax_h.plot(t, 1e-3 * lateral[:, w], color="0.75", lw=0.5, zorder=1,
@@ -535,6 +562,11 @@ def car_body_accelerations(result: Result, report=None):
     t = result.time
     for ax, direction in zip(axes[:, 0], ("vertical", "lateral")):
         d = FLOOR_DIRECTIONS.index(direction)
+        reason = _not_applicable_to(result, CAR_BODY_CHECKS[direction])
+        if reason is not None:  # e.g. planar models: their lateral record is 0, which is not a value
+            _not_applicable_panel(ax, reason, f"not_applicable:{direction}")
+            ax.set_title(f"car-body floor, {direction}", fontsize="medium")
+            continue
         for k, vh in rows:
             for p in range(vh.floor_accelerations.shape[1]):
                 ax.plot(t, vh.floor_accelerations[:, p, d], color="0.8", lw=0.5, zorder=1,

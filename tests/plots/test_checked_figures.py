@@ -286,6 +286,27 @@ def test_wheel_force_figure_is_the_checked_quantity(run):
     assert not any(re.search(r"\bcar \d", label) for label in labels)
 
 
+def test_lateral_panels_of_planar_vehicles_say_not_applicable(tmp_path):
+    """Planar vehicle models (no lateral DOF) produce no lateral force or car-body motion: the
+    lateral panels say "not applicable" with the reason and draw nothing (not a line at 0), while
+    the vertical panels still draw the checked quantities."""
+    path = tmp_path / "planar.toml"
+    path.write_text(SCENARIO.replace('formation = ["ice3_motor", "ice3_trailer"]',
+                                     'formation = ["pioneer_motor", "pioneer_trailer"]'))
+    result = load_scenario(path).run(300 / 3.6)
+    report = check_result(result)
+    assert "wheelset_lateral_force" in report.not_applicable
+    car = plots.car_body_accelerations(result, report=report)
+    assert "planar" in texts(car)["not_applicable:lateral"]
+    assert not lines(car, "floor:lateral:") and not lines(car, "floor_checked:lateral")
+    assert drawn_peak(lines(car, "floor_checked:vertical")) == pytest.approx(
+        report["car_body_acceleration_vertical"].value, rel=RTOL)
+    forces = plots.wheel_forces(result, report=report)
+    assert "planar" in texts(forces)["not_applicable:lateral"]
+    assert not lines(forces, "H:") and not lines(forces, "prudhomme:")
+    assert lines(forces, "unloading_peak")
+
+
 # ---------------------------------------------------------------------------------- envelopes
 SPEEDS_KMH = np.arange(200.0, 321.0, 20.0)
 
