@@ -20,7 +20,8 @@ export OMP_THREAD_LIMIT ?= $(shell nproc)
 
 # What the build tree holds besides the module: the tests for the test targets,
 # the benchmarks for `make bench` only.
-BUILD_TESTS ?= OFF
+# A tree that has the tests keeps them (they are up to date; dropping them would reconfigure).
+BUILD_TESTS ?= $(if $(shell grep -s 'TRAINBRIDGE_BUILD_TESTS:BOOL=ON' "$$(cat $(CORE_TREE_FILE) 2>/dev/null)/CMakeCache.txt"),ON,OFF)
 BUILD_BENCH ?= OFF
 test test-cpp test-python: BUILD_TESTS := ON
 bench: BUILD_TESTS := ON
