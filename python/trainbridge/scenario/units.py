@@ -12,6 +12,8 @@ import math
 import re
 from functools import lru_cache
 
+from trainbridge.scenario import common_units
+
 # Dimensions as pint reports them (base dimension -> exponent), with the words used in messages.
 LENGTH = {"[length]": 1}
 AREA = {"[length]": 2}
@@ -93,6 +95,11 @@ def parse_quantity(text: str, dimension: dict[str, int]) -> float:
             return magnitude
         raise ValueError(f"{text!r} has no unit; expected {want}: a number (in {example}) or a string with "
                          f"a unit such as '{magnitude:g} {example}'")
+    known = common_units.lookup(unit_text)  # the usual units without pint's start-up (checked against pint)
+    if known is not None:
+        if known[1] != dimension:
+            raise ValueError(f"{text!r} is {describe(known[1])}; expected {want}")
+        return _finite(magnitude * known[0], text, want)
     try:
         units = registry().parse_units(unit_text.replace("·", "*").replace("²", "^2").replace("³", "^3"))
         quantity = registry().Quantity(magnitude, units)
@@ -106,6 +113,10 @@ def parse_quantity(text: str, dimension: dict[str, int]) -> float:
         raise ValueError(f"{text!r}: unknown unit {unit_text!r}; expected {want} in a unit such as {example}") from None
     except Exception:  # pint's parser raises many kinds on malformed units
         raise ValueError(f"{text!r}: unknown unit {unit_text!r}; expected {want} in a unit such as {example}") from None
+    return _finite(value, text, want)
+
+
+def _finite(value: float, text: str, want: str) -> float:
     if not math.isfinite(value):
         raise ValueError(f"{text!r} is not finite; expected a finite {want[2:] if want.startswith('a ') else want}")
     return value
