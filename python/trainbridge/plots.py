@@ -380,8 +380,8 @@ def _safety_settings(result) -> tuple[dict, dict, str, float]:
     if settings["processing"] != "EN14363":
         return {}, {}, "unfiltered", alpha
     loads = {"lowpass": safety.EN14363_CUTOFF}
-    return (loads, {**loads, "sliding_mean_length": safety.EN14363_SLIDING_LENGTH},
-            f"EN 14363 processing ({safety.EN14363_CUTOFF:g} Hz, {safety.EN14363_SLIDING_LENGTH:g} m mean of ΣY)", alpha)
+    text = f"EN 14363 processing ({safety.EN14363_CUTOFF:g} Hz, {safety.EN14363_SLIDING_LENGTH:g} m mean of ΣY)"
+    return loads, {**loads, "sliding_mean_length": safety.EN14363_SLIDING_LENGTH}, text, alpha
 
 
 def wheel_forces(result: Result, report=None):
@@ -422,8 +422,8 @@ def wheel_forces(result: Result, report=None):
     worst = int(worst)
     car = f"vehicle {int(result.wheelset_vehicle[worst]) + 1}"
     for side, name in ((0, "left"), (1, "right")):
-        ax_p.plot(t, 1e-3 * loads[:, worst, side], lw=1.1, zorder=3, label=f"wheelset {worst + 1} ({car}), {name} wheel",
-                  gid=f"P_highlight:{name}")
+        ax_p.plot(t, 1e-3 * loads[:, worst, side], lw=1.1, zorder=3, gid=f"P_highlight:{name}",
+                  label=f"wheelset {worst + 1} ({car}), {name} wheel")
     if math.isclose(static[worst, 0], static[worst, 1], rel_tol=1e-9):
         ax_p.axhline(1e-3 * static[worst, 0], color="k", ls="--", lw=1.0, zorder=4, gid="static:both",
                      label=f"static P0 = {1e-3 * static[worst, 0]:.4g} kN")
@@ -434,8 +434,9 @@ def wheel_forces(result: Result, report=None):
     mean_static = 0.5 * float(static[worst].sum())
     row = _check_row(report, "wheel_unloading")
     if row is not None:  # the check's limit as the load it allows: P = P̄ (1 − limit)
-        ax_p.axhline(1e-3 * mean_static * (1 - row.limit), color="tab:red", ls="--", lw=1.1, gid="unloading_limit",
-                     label=f"wheel-unloading limit ΔP/P̄ = {row.limit:.3g}: {1e-3 * mean_static * (1 - row.limit):.4g} kN")
+        allowed = 1e-3 * mean_static * (1 - row.limit)
+        ax_p.axhline(allowed, color="tab:red", ls="--", lw=1.1, gid="unloading_limit",
+                     label=f"wheel-unloading limit ΔP/P̄ = {row.limit:.3g}: {allowed:.4g} kN")
     if k is not None:
         value = float(unloading[k, worst, side_u])
         _mark_peak(ax_p, float(t[k]), 1e-3 * mean_static * (1 - value), "unloading_peak",
@@ -475,8 +476,9 @@ def wheel_forces(result: Result, report=None):
         ax_h.axhline(sign * 1e-3 * limit, color="tab:red", ls="--", lw=1.0, gid=f"prudhomme:{sign:+d}",
                      label=f"Prud'homme ±{1e-3 * limit:.4g} kN (α = {alpha:.3g})" if sign > 0 else "_nolegend_")
     if k is not None:
-        _mark_peak(ax_h, float(t[k]), 1e-3 * float(checked[k, worst_h]), "lateral_peak",
-                   f"checked: |ΣY| = {1e-3 * abs(float(checked[k, worst_h])):.4g} kN at t = {t[k]:.3g} s ({processing})")
+        force = 1e-3 * float(checked[k, worst_h])
+        _mark_peak(ax_h, float(t[k]), force, "lateral_peak",
+                   f"checked: |ΣY| = {abs(force):.4g} kN at t = {t[k]:.3g} s ({processing})")
     _shade_on_bridge(ax_h, result, worst_h)
     ax_h.axhline(0.0, color="k", lw=0.6, gid="static_lateral", label="static (0)")
     # the limit is usually far above the forces: keep the forces readable, and say where it is

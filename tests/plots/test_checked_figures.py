@@ -286,6 +286,28 @@ def test_wheel_force_figure_is_the_checked_quantity(run):
     assert not any(re.search(r"\bcar \d", label) for label in labels)
 
 
+def test_wheel_force_figure_with_en14363_processing(run):
+    """With the run's checks set to EN 14363 processing (20 Hz low-pass, 2 m sliding mean of ΣY)
+    the lateral panel also draws the processed force, and the marked point and the wheel-unloading
+    mark are the processed check values (which differ from the raw ones here)."""
+    from dataclasses import replace
+
+    processed = replace(run, metadata={**run.metadata, "checks": {**(run.metadata.get("checks") or {}),
+                                                                  "safety_processing": "EN14363"}})
+    report, raw = check_result(processed), check_result(run)
+    assert report["wheelset_lateral_force"].value < 0.95 * raw["wheelset_lateral_force"].value
+    fig = plots.wheel_forces(processed)
+    (mark,) = lines(fig, "lateral_peak")
+    assert abs(mark.get_ydata()[0]) == pytest.approx(1e-3 * report["wheelset_lateral_force"].value, rel=RTOL)
+    (line,) = lines(fig, "H_checked")
+    assert drawn_peak([line]) == pytest.approx(1e-3 * report["wheelset_lateral_force"].value, rel=RTOL)
+    assert "EN 14363 processing" in texts(fig)["lateral_peak:text"]
+    (mark,) = lines(fig, "unloading_peak")
+    p_mean = 0.5 * run.static_forces[:, :2].sum(axis=1)
+    value = report["wheel_unloading"].value
+    assert any(mark.get_ydata()[0] == pytest.approx(1e-3 * p * (1 - value), rel=RTOL) for p in p_mean)
+
+
 def test_lateral_panels_of_planar_vehicles_say_not_applicable(tmp_path):
     """Planar vehicle models (no lateral DOF) produce no lateral force or car-body motion: the
     lateral panels say "not applicable" with the reason and draw nothing (not a line at 0), while
