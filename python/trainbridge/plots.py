@@ -735,13 +735,17 @@ def _envelope_over_trains(ds):
 
 def _governing_trains(envelope, name: str, n: int) -> list[str] | None:
     """The train that governs ``name`` at each speed: the variable ``<name>_governing_train``, or
-    the attribute ``governing_train`` of a combined envelope; None when neither is there (one
-    train)."""
+    the attribute ``governing_train`` of a combined envelope; None when neither is there or the
+    sweep has one train (attribute ``trains``, else the distinct names)."""
     if f"{name}_governing_train" in envelope.data_vars:
         values = [str(v) for v in np.atleast_1d(envelope[f"{name}_governing_train"].values)]
     else:
         values = [str(v) for v in np.atleast_1d(envelope[name].attrs.get("governing_train", []))]
-    return values if len(values) == n and any(values) else None
+    if len(values) != n or not any(values):
+        return None
+    trains = np.atleast_1d(envelope.attrs.get("trains", []))
+    several = len(trains) > 1 if len(trains) else len({v for v in values if v}) > 1
+    return values if several else None  # a sweep of one train: nothing to tell apart
 
 
 def _train_colours(envelope, names: list[str]) -> dict[str, object]:

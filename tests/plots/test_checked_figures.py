@@ -410,6 +410,9 @@ def test_envelope_governing_train_from_the_variable():
     labels = fig.legends[0].get_texts()
     assert {"governing: HSLM-A1", "governing: HSLM-A7"} <= {t.get_text() for t in labels}
     assert [line.get_gid() for line in lines(fig, "peak:")] == ["peak:deck_acceleration"]  # not a panel
+    one = ds.assign(deck_acceleration_governing_train=("speed", np.full(SPEEDS_KMH.size, "ICE3")))
+    one.attrs["trains"] = ["ICE3"]
+    assert not lines(plots.sweep_envelope(one), "governing:")  # one train: nothing to tell apart
 
 
 def test_envelope_governing_train_derived_from_per_train_peaks():
