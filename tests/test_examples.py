@@ -60,12 +60,23 @@ SCENARIOS = EXAMPLES / "scenarios"
 CHECKED_EXAMPLES = [
     ("biggs_sprung_mass", []),
     ("hslm_15m", ["--speed", "360", "--train", "hslm_a1"]),
+    ("hslm_2x20m", ["--speed", "380", "--train", "hslm_a1"]),
     pytest.param("box_girder_ice3", ["--speed", "360"], marks=pytest.mark.slow),
     pytest.param("box_girder_imported", [], marks=pytest.mark.slow),
     pytest.param("box_girder_modal", [], marks=pytest.mark.slow),
     pytest.param("box_girder_opensees", [], marks=pytest.mark.slow),
     pytest.param("box_girder_batch", [], marks=pytest.mark.slow),
 ]
+
+
+def test_every_bundled_scenario_states_its_verdict():
+    """Each scenario file of examples/scenarios (a file with an [analysis] table; the others are
+    train files) is run by the verdict test below and says in its comment what --check gives."""
+    names = {p.stem for p in SCENARIOS.glob("*.toml") if "\n[analysis]" in p.read_text()}
+    listed = {case.values[0] if hasattr(case, "values") else case[0] for case in CHECKED_EXAMPLES}
+    assert names == listed
+    for name in names:
+        stated_verdict(SCENARIOS / f"{name}.toml")
 
 
 def stated_verdict(path):
