@@ -261,11 +261,23 @@ def test_statistics_over_samples_in_the_dataset_and_envelope(fe_sweep, tmp_path)
 
 # -------------------------------------------------------------------------- kill and resume
 def _done(directory: Path) -> int:
+    """Finished cases of a running sweep: those of its manifest and of its journal (appended as
+    each case finishes)."""
+    cases = {}
     try:
-        manifest = json.loads((directory / "sweep.json").read_text())
-    except (OSError, ValueError):
-        return 0
-    return sum(1 for e in manifest["cases"].values() if e.get("status") == "done")
+        cases.update(json.loads((directory / "sweep.json").read_text())["cases"])
+    except (OSError, ValueError, KeyError):
+        pass
+    try:
+        for line in (directory / ".sweep.journal").read_bytes().splitlines():
+            try:
+                stem, entry = json.loads(line)
+            except ValueError:
+                continue
+            cases[stem] = entry
+    except OSError:
+        pass
+    return sum(1 for e in cases.values() if e.get("status") == "done")
 
 
 def test_killed_and_resumed_sweep_gives_the_same_dataset_bit_for_bit(tmp_path):

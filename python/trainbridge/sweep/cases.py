@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from trainbridge.errors import InputError
-from trainbridge.sweep.manifest import _open_manifest, _write_manifest
+from trainbridge.sweep.manifest import _open_manifest, _write_manifest, journal_case
 
 #: What a sweep writes as results files (histories): the governing case of each check, every
 #: case (the behaviour before the sweep dataset) or none; speeds listed in ``history_speeds``
@@ -384,7 +384,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
         if modal and todo:
             for case, info in _run_kernel(scenario, todo):
                 record(case, info)
-            _write_manifest(directory, manifest)
+            _write_manifest(directory, manifest)  # all at once: one manifest, no journal
             for case in todo:
                 path = reference_path(directory, case.train)
                 if not path.exists():
@@ -404,7 +404,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
                                          digest=digest)))
             for case, info in runner.run(items):
                 record(case, info)
-                _write_manifest(directory, manifest)
+                journal_case(directory, case.file_stem, info)
         # results files of the kernel's cases asked for, and the governing case of each check
         extra = [(c, directory / (c.file_stem + suffix)) for c in todo_fe]
         if histories == "governing":
@@ -449,7 +449,7 @@ def _write_histories(scenario, directory, manifest, runner, wanted, digest, summ
         if info.get("status") == "done" and info.get("file"):
             entry["file"] = info["file"]
             summary.history_files.append(directory / info["file"])
-        _write_manifest(directory, manifest)
+            journal_case(directory, case.file_stem, entry)
 
 
 def _ensure_references(scenario, directory, manifest, runner, cases, digest) -> None:

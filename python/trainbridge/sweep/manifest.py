@@ -64,17 +64,66 @@ def _open_manifest(directory: Path, scenario) -> dict:
         if changed:
             raise InputError(f"{directory}: holds a sweep made with other contents of {', '.join(changed)}; its results "
                              "would mix with this one's: use another -o or delete the directory")
+        _replay_journal(directory, manifest)
         return manifest
     return {"format": "trainbridge.sweep", "version": 1, "scenario": str(scenario.path), "scenario_sha256": digest,
             "content_sha256": content, "input_files": inputs, "cases": {}}
 
 
 def _write_manifest(directory: Path, manifest: dict) -> None:
+    """Write the manifest atomically (temporary file, fsync, rename); the journal it now holds
+    is removed. One line of JSON: the C encoder writes a thousand cases in milliseconds, where an
+    indented dump takes the pure-Python one, about a hundred times slower."""
     path = directory / MANIFEST
     tmp = path.with_name(f".{MANIFEST}.{os.getpid()}.tmp")
+    text = json.dumps(manifest, sort_keys=True, separators=(",", ":"))
     with open(tmp, "w") as handle:
-        json.dump(manifest, handle, indent=1, sort_keys=True)
+        handle.write(text)
+        handle.write("\n")
         handle.flush()
         os.fsync(handle.fileno())
     os.replace(tmp, path)
+    (directory / JOURNAL).unlink(missing_ok=True)
+
+
+#: The journal of the cases finished since the manifest was last written: one JSON line
+#: ``[stem, entry]`` per case, appended as each case finishes (so a sweep of n cases writes O(n)
+#: bytes instead of n manifests of O(n)), replayed into the manifest when the directory is opened
+#: again. A line cut short by a kill is not JSON and is left out (that case runs again).
+JOURNAL = ".sweep.journal"
+
+#: Seconds between two fsyncs of the journal: a killed process loses nothing that it wrote (the
+#: data is in the kernel's page cache); a machine that stops loses at most this much.
+JOURNAL_SYNC_SECONDS = 1.0
+
+_last_sync = [0.0]
+
+
+def journal_case(directory: Path, stem: str, entry: dict) -> None:
+    """Append a finished case's entry to the journal of ``directory``."""
+    import time
+
+    line = (json.dumps([stem, entry], sort_keys=True, separators=(",", ":")) + "\n").encode()
+    flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0)
+    fd = os.open(directory / JOURNAL, flags, 0o644)
+    try:
+        os.write(fd, line)
+        if time.monotonic() - _last_sync[0] >= JOURNAL_SYNC_SECONDS:
+            os.fsync(fd)
+            _last_sync[0] = time.monotonic()
+    finally:
+        os.close(fd)
+
+
+def _replay_journal(directory: Path, manifest: dict) -> None:
+    path = directory / JOURNAL
+    if not path.is_file():
+        return
+    for line in path.read_bytes().splitlines():
+        try:
+            stem, entry = json.loads(line)
+        except (ValueError, TypeError):  # the line a kill cut short
+            continue
+        if isinstance(stem, str) and isinstance(entry, dict):
+            manifest["cases"][stem] = entry
 

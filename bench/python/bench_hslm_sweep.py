@@ -1,0 +1,154 @@
+"""HSLM sweep end to end: HSLM-A1...A10 x 101 speeds (150-400 km/h) on 2 x 20 m simply supported
+spans as moving forces, EN deck checks and envelope, through `trainbridge sweep` (process start
+included): examples/scenarios/hslm_2x20m.toml.
+
+Three contenders, interleaved in one run (the machine's load is printed with each):
+
+1. **sweep**: `trainbridge sweep hslm_2x20m.toml` (the modal moving-force kernel for every case in
+   one call, histories "none"): wall time of the whole command, median of ``--repeat`` runs.
+   Goal: <= 2 s on the 2-core machine.
+2. **fe**: the same sweep on the time-stepping FE path (``--solver fe``) on a subset of speeds,
+   every train: its peaks against the kernel's (goal: within 0.5 %), and its seconds per case.
+3. **head**: the path before the sweep dataset (a results file per case, the peaks from the
+   files; the package at ``--head-commit``, run from a copy of that commit's Python sources
+   with the installed compiled core) on a subset of cases: seconds per case, and the ratio to
+   the kernel sweep's wall time per case.
+
+Run: ``.venv/bin/python bench/python/bench_hslm_sweep.py [--repeat 3] [--fe-speeds 150,250,320,350,400]
+[--head-cases 6] [--head-commit b701c36]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = ROOT / "examples" / "scenarios" / "hslm_2x20m.toml"
+TRAINBRIDGE = Path(sys.executable).with_name("trainbridge")
+
+
+def load() -> str:
+    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip().split("load average:")[-1].strip()
+
+
+def timed(argv, env=None) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    done = subprocess.run(argv, capture_output=True, text=True, env=env)
+    wall = time.perf_counter() - t0
+    if done.returncode not in (0, 1, 4, 5):
+        raise SystemExit(f"{' '.join(map(str, argv))} failed ({done.returncode}):\n{done.stderr}")
+    return wall, done
+
+
+def sweep_once(work: Path, extra=()) -> tuple[float, Path]:
+    out = work / f"sweep-{time.time_ns()}"
+    wall, _ = timed([str(TRAINBRIDGE), "sweep", str(SCENARIO), "-o", str(out), "-q", *extra])
+    return wall, out
+
+
+def head_tree(commit: str, work: Path) -> Path:
+    """The Python sources of ``commit`` with the installed compiled core linked in."""
+    tree = work / f"head-{commit}"
+    if not tree.exists():
+        tree.mkdir()
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", commit, "python"], capture_output=True, check=True)
+        subprocess.run(["tar", "-x", "-C", str(tree)], input=archive.stdout, check=True)
+        import trainbridge._core as core
+
+        so = Path(core.__file__)
+        (tree / "python" / "trainbridge" / so.name).symlink_to(so)
+    return tree / "python"
+
+
+def head_env(python_path: Path) -> dict:
+    import _editable_skbc_trainbridge as editable  # the editable install's finder: step aside for the copy
+
+    env = dict(os.environ)
+    finder = next((f for f in sys.meta_path if type(f).__module__ == editable.__name__), None)
+    build = getattr(finder, "path", None) or ""
+    env["SKBUILD_EDITABLE_SKIP"] = build
+    env["PYTHONPATH"] = str(python_path)
+    return env
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--fe-speeds", default="150,250,320,350,400")
+    parser.add_argument("--head-cases", type=int, default=6, help="cases of the HEAD path (hslm_a1..: first speeds)")
+    parser.add_argument("--head-commit", default="b701c36")
+    args = parser.parse_args()
+    from trainbridge.results import read_dataset
+
+    work = Path(tempfile.mkdtemp(prefix="bench_hslm_"))
+    try:
+        print(f"machine: {os.cpu_count()} cores; scenario {SCENARIO.relative_to(ROOT)}")
+        walls, outs = [], []
+        head_seconds = []
+        fe_out = None
+        head_python = head_tree(args.head_commit, work) if args.head_cases else None
+        for k in range(args.repeat):
+            print(f"[load {load()}]")
+            wall, out = sweep_once(work)
+            walls.append(wall)
+            outs.append(out)
+            print(f"  sweep (modal kernel, 1010 cases): {wall:.2f} s wall")
+            if k == 0:
+                print(f"[load {load()}]")
+                wall, fe_out = sweep_once(work, ["--solver", "fe", "--speeds", args.fe_speeds, "--workers", "2"])
+                n_fe = 10 * len(args.fe_speeds.split(","))
+                print(f"  fe path, {n_fe} cases on 2 workers: {wall:.2f} s wall, {wall / n_fe:.3f} s per case")
+            if head_python is not None:
+                print(f"[load {load()}]")
+                head_out = work / f"head-{k}"
+                scenario = work / "head_scenario.toml"
+                text = SCENARIO.read_text().replace('histories = "none"', "")
+                scenario.write_text(text)
+                speeds = ",".join(f"{150 + 2.5 * j:g}" for j in range(max(1, args.head_cases // 2)))
+                scenario.write_text(text.replace('library = ["hslm_a1", "hslm_a2", "hslm_a3", "hslm_a4", "hslm_a5",\n'
+                                                 '           "hslm_a6", "hslm_a7", "hslm_a8", "hslm_a9", "hslm_a10"]',
+                                                 'library = ["hslm_a1", "hslm_a2"]'))
+                wall, _ = timed([sys.executable, "-m", "trainbridge", "sweep", str(scenario), "--speeds", speeds,
+                                 "--workers", "1", "-o", str(head_out), "-q"], env=head_env(head_python))
+                n = 2 * len(speeds.split(","))
+                manifest = json.loads((head_out / "sweep.json").read_text())
+                per_case = [e["seconds"] for e in manifest["cases"].values()]
+                head_seconds.append(wall / n)
+                print(f"  HEAD {args.head_commit} path, {n} cases (hslm_a1, hslm_a2 x {speeds} km/h), 1 worker: "
+                      f"{wall:.2f} s wall = {wall / n:.2f} s per case (in the worker: "
+                      f"{statistics.median(per_case):.2f} s median)")
+        print(f"[load {load()}]")
+        median = statistics.median(walls)
+        print(f"\nsweep, end to end: median {median:.2f} s of {walls} (goal <= 2 s)")
+        if head_seconds:
+            per_case_new = median / 1010
+            ratio = statistics.median(head_seconds) / per_case_new
+            print(f"per case: HEAD {statistics.median(head_seconds):.3f} s, sweep {per_case_new * 1e3:.2f} ms "
+                  f"(process start included): {ratio:.0f}x")
+        modal = read_dataset(outs[0] / "sweep.nc")
+        fe = read_dataset(fe_out / "sweep.nc")
+        subset = modal.sel(speed=fe["speed"].values, method="nearest")
+        for name in ("deck_displacement", "deck_acceleration"):
+            a, b = subset[name].values, fe[name].values
+            rel = np.abs(a - b) / np.abs(b)
+            print(f"{name}: kernel vs FE over {b.size} cases: max relative difference {np.nanmax(rel) * 100:.3f} % "
+                  f"(goal 0.5 %)")
+        env = read_dataset(outs[0] / "envelope.nc")
+        print("envelope maxima:", {n: float(env[n].max()) for n in ("deck_acceleration", "deck_displacement")})
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
