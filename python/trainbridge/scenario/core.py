@@ -428,13 +428,15 @@ class Scenario:
 
     def method(self, train: str | None = None) -> str:
         """The solver a run of ``train`` uses: analysis.method when it is "isi" or "coupled", else
-        ("auto", the default) the one measured faster for the case
-        (bench/python/bench_interaction_sweep.py, one core per case as in a sweep):
+        ("auto", the default) the one measured faster for the case (one thread per case as in a
+        sweep, both solvers interleaved in one process, load average 9-11 on 2 cores; see
+        bench/python/bench_interaction_sweep.py and bench/README.md):
 
         - "coupled" for our own FE bridge (a girder, a model file, bridge.matrices) crossed by
-          vehicles with DOFs: one coupled pass against the ISI's 4 to 9 bridge and vehicle passes
-          (ICE3 over 3 x 32 m: 0.8x the ISI's time; the Biggs sprung mass: 0.15x);
-        - "isi" otherwise: moving forces (their ISI is exact after one bridge pass: 0.65x the
+          vehicles with DOFs: one coupled run against the ISI's 4 to 9 bridge and vehicle passes
+          (ICE3 over 3 x 32 m, 250 and 350 km/h: 0.58-0.93x the ISI's time; the Biggs sprung
+          mass: 0.15-0.19x);
+        - "isi" otherwise: moving forces (their ISI is exact after one bridge pass: 0.56-0.65x the
           coupled solver's time on the HSLM 15 m example), analysis.modes or
           analysis.isi.moving_masses (options of the iteration), an external bridge (the coupled
           solver needs our own FE model in every step)."""
