@@ -354,3 +354,38 @@ def test_command_line_prints_the_per_speed_summary_and_the_verdict(tmp_path, cap
     assert "check of the sweep: " in text and str(out / "sweep.nc") in text
     assert (tmp_path / "copy.csv").read_bytes() == (out / "summary.csv").read_bytes()
     assert not list(out.glob("*kmh*.nc"))  # histories = none
+
+
+def test_irregularity_samples_of_a_real_sweep(tmp_path):
+    """The Biggs sprung mass (examples/scenarios/biggs_sprung_mass.toml) over a German low-
+    disturbance track, three irregularity samples (seeds 11, 12, 13) at one speed: sweep.nc holds
+    the three cases on the sample dimension with their seeds, each equal to that sample run alone
+    (Scenario.run(seed=...) and trainbridge.indices.peaks), and the statistics over them equal
+    numpy on those three per-case peaks (mean; std with n - 1; mean + k_3 std, k_3 = 3.37 of
+    EN 1990 Table D1)."""
+    import shutil
+
+    from trainbridge.indices import peaks
+
+    root = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
+    for name in ("biggs_sprung_mass.toml", "biggs_vehicle.toml"):
+        shutil.copy(root / name, tmp_path / name)
+    path = tmp_path / "biggs_sprung_mass.toml"
+    text = path.read_text().replace('format = "npz"', 'format = "netcdf"').replace(
+        "[analysis]", '[track]\nspectrum = "german"\nclass = "low"\nband = ["2 m", "80 m"]\nseed = 11\nsamples = 3\n\n'
+        "[analysis]")
+    path.write_text(text)
+    scenario = load_scenario(path)
+    assert scenario.seeds == [11, 12, 13]
+    run_sweep(scenario, tmp_path / "sweep", workers=1, histories="none")
+    ds = read_dataset(tmp_path / "sweep" / "sweep.nc")
+    assert ds.sizes == {"train": 1, "speed": 1, "sample": 3} and list(ds["seed"].values) == [11, 12, 13]
+    for name in ("deck_acceleration", "wheel_unloading"):
+        values = ds[name].values[0, 0]
+        assert np.unique(values).size == 3, values  # the samples differ
+        alone = peaks(scenario.run(scenario.speeds[0], seed=12))[name]
+        assert values[1] == alone
+        assert float(ds[f"{name}_mean"].values[0, 0]) == pytest.approx(np.mean(values), rel=1e-14)
+        assert float(ds[f"{name}_std"].values[0, 0]) == pytest.approx(np.std(values, ddof=1), rel=1e-12)
+        assert float(ds[f"{name}_characteristic"].values[0, 0]) == pytest.approx(
+            np.mean(values) + en1990_kn(3) * np.std(values, ddof=1), rel=1e-12)
