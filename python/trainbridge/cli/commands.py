@@ -11,7 +11,6 @@ from pathlib import Path
 
 from trainbridge.cli import EXIT_CASES_FAILED, EXIT_CHECK_FAILED, EXIT_CHECK_INCOMPLETE, EXIT_INPUT, EXIT_OK
 from trainbridge.errors import InputError, SolverError
-from trainbridge.results import RESULT_SUFFIXES
 
 
 
@@ -235,6 +234,8 @@ def _default_suffix(scenario) -> str:
 
 def _check_result_suffix(path: Path) -> None:
     """Refuse, before a run, an output it could not write (the run's work would be lost)."""
+    from trainbridge.results import RESULT_SUFFIXES  # here: `list` and `--help` need no numpy
+
     if path.is_dir():
         raise InputError(f"-o {path}: is a directory; expected a results file name ({', '.join(RESULT_SUFFIXES)})")
     parent = path.parent if str(path.parent) else Path(".")
