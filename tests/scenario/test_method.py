@@ -27,6 +27,7 @@ Iy = 8.0
 Iz = 60.0
 J = 15.0
 rho = 2500.0
+polar_inertia = 1.7e5
 added_mass = "10 t/m"
 [train]
 {train}

@@ -31,6 +31,7 @@ Iy = 8.0
 Iz = 60.0
 J = 15.0
 rho = 2500.0
+polar_inertia = 1.7e5
 added_mass = "10 t/m"
 [train]
 formation = ["ice3_trailer"]
@@ -116,7 +117,8 @@ def test_run_uses_the_seed_and_records_it(tmp_path):
     result = s.run(v, seed=8)
     assert result.metadata["seed"] == 8 and result.metadata["case"]["seed"] == 8
     assert result.metadata["method"] == "isi"
-    section = tb.Section(E=3.45e10, nu=0.2, A=7.0, Iy=8.0, Iz=60.0, J=15.0, rho=2500.0, added_mass=10e3)
+    section = tb.Section(E=3.45e10, nu=0.2, A=7.0, Iy=8.0, Iz=60.0, J=15.0, rho=2500.0, polar_inertia=1.7e5,
+                         added_mass=10e3)
     bridge = tb.Bridge.girder([20.0], 8, section, damping=0.02)
     track = s.build_track(v, 8)
     reference = generate_profile(spectrum_set("german_low"), length=track.length, dx=0.25, band=(2.0, 80.0),
