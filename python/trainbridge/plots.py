@@ -242,8 +242,12 @@ def deck_histories(result: Result, report=None):
     drawn and the panel says so. The displacement panel has the quasi-static line (dashed) where
     the result has the static pass."""
     nodes = bool(result.record_nodes) and result.node_displacement is not None
-    fig, axes = _figure(2 if nodes else 1, 2, height=6.6 if nodes else 3.8, sharex=True)
-    ax_wu, ax_wa = axes[-1]
+    wheels = result.deck_motion is not None  # None: a results file written without the contact group
+    if not (nodes or wheels):
+        why = result.missing_history("deck") or "the result has no record nodes"
+        raise InputError(f"deck_histories: no deck history to draw: {why}, and "
+                         f"{result.missing_history('contact') or 'no deck motion under the wheels'}")
+    fig, axes = _figure(int(nodes) + int(wheels), 2, height=6.6 if nodes and wheels else 3.8, sharex=True)
     uz = NODE_UZ
     if nodes:
         ax_u, ax_a = axes[0]
@@ -268,6 +272,17 @@ def deck_histories(result: Result, report=None):
             _checked_deck_acceleration(fig, ax_a, result, report)
         else:
             _no_data(ax_a, "no record-node accelerations")
+    if wheels:
+        _under_the_wheels(fig, *axes[-1], result)
+    for ax in axes.ravel():
+        ax.grid(True, lw=0.3)
+    fig.suptitle(_title(result, "Deck response"))
+    return fig
+
+
+def _under_the_wheels(fig, ax_wu, ax_wa, result: Result) -> None:
+    """The deck displacement and acceleration under the wheels: the range over all wheelsets,
+    the front and the last wheelset."""
     n_ws = result.n_wheelsets
     for ax, channel, scale, unit, what in ((ax_wu, "z", 1e3, "mm", "displacement"),
                                            (ax_wa, "z_ddot", 1.0, "m/s²", "acceleration")):
@@ -283,10 +298,6 @@ def deck_histories(result: Result, report=None):
                title="under the wheels")
     ax_wu.set_title("under the wheels (track centre)", fontsize="medium")
     ax_wa.set_title("under the wheels (track centre, unfiltered)", fontsize="medium")
-    for ax in axes.ravel():
-        ax.grid(True, lw=0.3)
-    fig.suptitle(_title(result, "Deck response"))
-    return fig
 
 
 def _checked_deflection(ax, result: Result, report) -> None:
@@ -402,6 +413,7 @@ def wheel_forces(result: Result, report=None):
     if is_moving_force_run(result):
         raise InputError("wheel_forces: the train runs as moving forces; its wheel loads are the static loads at "
                          "every instant, so there is no wheel-rail force history to plot")
+    result.require_history("wheel_forces", "wheel_forces")
     report = check_report(result) if report is None else report
     load_options, lateral_options, processing, alpha = _safety_settings(result)
     fig, axes = _figure(2, 1, height=6.8, sharex=True)
@@ -969,8 +981,10 @@ def save_figures(obj, directory, formats: Sequence[str] = ("png",)) -> list[Path
         from trainbridge.indices.checks import is_moving_force_run
 
         report = check_report(obj)  # once for all the figures that draw its values and limits
-        makers = [("deck_histories", lambda r: deck_histories(r, report=report))]
-        if not is_moving_force_run(obj):  # moving forces: constant static loads, nothing to see
+        makers = []  # what the result holds (a results file may keep only some history groups)
+        if (obj.record_nodes and obj.node_displacement is not None) or obj.deck_motion is not None:
+            makers.append(("deck_histories", lambda r: deck_histories(r, report=report)))
+        if not is_moving_force_run(obj) and obj.forces is not None:  # moving forces: constant static loads
             makers.append(("wheel_forces", lambda r: wheel_forces(r, report=report)))
         if any(vh.floor_accelerations is not None and vh.floor_accelerations.shape[1] for vh in obj.vehicles):
             makers.append(("car_body_accelerations", lambda r: car_body_accelerations(r, report=report)))

@@ -54,8 +54,9 @@ Iy = "10.947 m^4"
 Iz = "86.216 m^4"
 J = "22.65 m^4"
 rho = "2500 kg/m^3"
+polar_inertia = 242907.5          # kg m^2/m = rho (Iy + Iz), stated
 added_mass = "12 t/m"
-added_polar_inertia = 75000.0
+added_polar_inertia = 75000.0     # kg m^2/m = 12 t/m x (2.5 m)^2
 [train]
 formation = ["ice3_motor", "ice3_trailer"]
 [track]
@@ -244,6 +245,32 @@ def test_moving_force_run_figures_without_warnings(hslm, tmp_path):
     assert "moving forces" in " ".join(t.get_text() for t in ax.texts).replace("\n", " ")
 
 
+@pytest.mark.parametrize("channels, figures", [
+    (["deck"], ["deck_histories"]),
+    (["contact", "iteration"], ["deck_histories", "iteration_residuals"]),
+    (["wheel_forces", "vehicles"], ["car_body_accelerations", "wheel_forces"]),
+])
+def test_figures_of_a_results_file_with_some_history_groups(run, tmp_path, channels, figures):
+    """A results file that keeps only some history groups (``Result.save(channels=...)``) gives
+    the figures of what it holds, each drawn from the data it has; the deck figure of the deck
+    group alone still draws the checked deck acceleration."""
+    from trainbridge.results import Result
+
+    back = Result.load(run.save(tmp_path / "part.nc", channels=channels))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        written = plots.save_figures(back, tmp_path / "figs")
+    assert sorted(p.stem for p in written) == figures
+    if channels == ["deck"]:
+        fig = plots.deck_histories(back)
+        assert drawn_peak(lines(fig, "deck_acceleration:")) == pytest.approx(
+            check_result(run)["deck_acceleration"].value, rel=RTOL)
+        assert not lines(fig, "wheel_z")
+    if "wheel_forces" not in channels:
+        with pytest.raises(InputError, match="no wheel_forces histories"):
+            plots.wheel_forces(back)
+
+
 # ---------------------------------------------------------------------------------- wheel forces
 def test_wheel_force_figure_is_the_checked_quantity(run):
     """The highlighted wheelsets are those the checks find, computed here by hand from the forces
@@ -427,11 +454,14 @@ def test_envelope_governing_train_derived_from_per_train_peaks():
     ds = xr.Dataset({"deck_acceleration": (dims, values, {"limit": 3.5, "unit": "m/s2"}),
                      # companions and a case's bookkeeping, as sweep.nc has them: not panels
                      "deck_acceleration_x": (dims, np.zeros_like(values), {"unit": "m"}),
-                     "deck_acceleration_envelope": ("speed", np.nanmax(values, axis=(0, 1)), {"unit": "m/s2"}),
+                     "deck_acceleration_envelope": ("speed", np.array([2.0, 3.0, 2.5, 5.0, 9.0, 2.0, np.nan]),
+                                                    {"unit": "m/s2"}),
                      "status": (dims, np.full(values.shape, "done")),
                      "passes": (dims, np.ones(values.shape, dtype=int), {"long_name": "coupling passes"})},
                     coords={"train": ["A", "B", "C"], "speed": speeds(), "speed_kmh": ("speed", SPEEDS_KMH)})
-    fig = plots.sweep_envelope(ds)
+    with warnings.catch_warnings():  # the speed without values must not warn either
+        warnings.simplefilter("error")
+        fig = plots.sweep_envelope(ds)
     assert [line.get_gid() for line in lines(fig, "peak:")] == ["peak:deck_acceleration"]
     (peak,) = lines(fig, "peak:deck_acceleration")
     expected = [2.0, 3.0, 2.5, 5.0, 9.0, 2.0, np.nan]  # by hand: the larger of the three rows
