@@ -237,10 +237,12 @@ def test_check_exit_codes_follow_the_limits(tmp_path, capsys):
     results = tmp_path / "biggs.nc"
     assert main(["run", str(scenario), "-o", str(results), "-q"]) == 0
     capsys.readouterr()
-    # no floor points in the Biggs case: the car-body check is not evaluated, nothing fails: exit 5
-    assert main(["check", str(results), "--json", "--limit", "car_body_acceleration_vertical=1.0"]) == 5
+    # a sprung mass has no car body: the car-body check is not applicable (not a pass, not missing
+    # floor points), and every check it can have passes: exit 0
+    assert main(["check", str(results), "--json", "--limit", "car_body_acceleration_vertical=1.0"]) == 0
     report = json.loads(capsys.readouterr().out)
-    assert not report["passed"] and "car_body_acceleration_vertical" in report["skipped"]
+    assert report["passed"] and "car_body_acceleration_vertical" in report["not_applicable"]
+    assert "car_body_acceleration_vertical" not in {row["name"] for row in report["rows"]}
     rows = {r["name"]: r for r in report["rows"]}
     r = Result.load(results)
     deck = r.metadata["bridge_info"]["deck_nodes"]
@@ -328,7 +330,8 @@ def test_bundled_examples_end_to_end_from_a_clean_directory(tmp_path, monkeypatc
     assert "overall: PASS" in capsys.readouterr().out
     assert Result.load(tmp_path / "box_girder_ice3.nc").iteration.converged
 
-    assert main(["sweep", str(EXAMPLES / "hslm_15m.toml"), "--speeds", "300", "--workers", "2", "-q"]) in (0, 1)
+    assert main(["sweep", str(EXAMPLES / "hslm_15m.toml"), "--speeds", "300", "--workers", "2", "--solver", "fe",
+                 "--histories", "all", "-q"]) in (0, 1)
     out = tmp_path / "hslm_15m-sweep"
     files = sorted(out.glob("hslm_a*-v0300.00kmh.nc"))
     assert len(files) == 10
