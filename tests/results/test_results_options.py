@@ -306,3 +306,22 @@ def test_to_dataframe_of_a_moving_force_run_has_the_deck_histories(default_run):
                                   default_run.node_displacement)
     forces = default_run.to_dataframe("wheel_forces")
     assert len(forces) == n * default_run.n_wheelsets * 4
+
+
+def test_netcdf_c_reads_the_file(tmp_path, run):
+    """The reference NetCDF library (ncdump of netcdf-bin, NetCDF-C) reads the file: dimensions,
+    a float32 variable, string labels and the numbers (an independent reader of the format)."""
+    import shutil
+    import subprocess
+
+    ncdump = shutil.which("ncdump")
+    if ncdump is None:
+        pytest.skip("ncdump (Debian package netcdf-bin) is not installed")
+    path = finite(run).save(tmp_path / "run.nc", channels=["deck", "wheel_forces"], precision="float32")
+    header = subprocess.run([ncdump, "-h", str(path)], capture_output=True, text=True, check=True).stdout
+    assert f"time = {run.time.size} ;" in header and "float forces(time, wheelset, wheel_force)" in header
+    assert 'string :precision = "float32"' in header and "deck_motion" not in header
+    data = subprocess.run([ncdump, "-v", "wheel_force,node", str(path)], capture_output=True, text=True,
+                          check=True).stdout
+    assert 'wheel_force = "P_left", "P_right", "H_left", "H_right" ;' in data
+    assert "node = 4, 8, 12 ;" in data
