@@ -177,13 +177,16 @@ def test_sweep_check_lists_what_it_could_not_evaluate(sweep_dir, capsys):
     the sweep check as in the check of one case, and the verdict is the same: the sweep check
     dropped the row silently and passed where `check RESULT` did not."""
     _, out = sweep_dir
-    assert main(["check", str(out / "v0100.00kmh.nc")]) == 5  # incomplete, nothing failed
+    # the Biggs sprung mass has no car body: its car-body check is not applicable (N/A), listed by
+    # both checks, and the checks it can have pass: the same verdict, exit 0
+    assert main(["check", str(out / "v0100.00kmh.nc")]) == 0
     single = capsys.readouterr().out
-    assert main(["check", str(out)]) == 5
+    assert main(["check", str(out)]) == 0
     swept = capsys.readouterr().out
-    assert "car_body_acceleration_vertical: NOT EVALUATED" in single
-    assert "car_body_acceleration_vertical: NOT EVALUATED" in swept
-    assert "overall: INCOMPLETE" in swept
+    for text in (single, swept):
+        row = next(line for line in text.splitlines() if line.startswith("car_body_acceleration_vertical"))
+        assert row.rstrip().endswith("N/A") and "no vehicle model has a car body" in text
+    assert "overall: PASS" in swept
 
 
 def test_sweep_check_by_another_code_cites_that_code(sweep_dir, capsys):
