@@ -958,8 +958,10 @@ def _display_unit(unit: str) -> str:
 def _envelope_title(envelope, lo: float, hi: float) -> str:
     attrs = envelope.attrs
     title = str(attrs.get("title") or "Speed-sweep envelope")
-    who = [str(attrs[k]) for k in ("train", "bridge") if attrs.get(k)]
-    detail = " on ".join(who) if who else ""
+    trains = [str(t) for t in np.atleast_1d(attrs.get("trains", [])) if str(t)]
+    train = str(attrs.get("train") or "") or (f"{len(trains)} trains" if len(trains) > 1 else "".join(trains))
+    who = [w for w in (train, str(attrs.get("bridge") or "")) if w]
+    detail = " on ".join(who)
     span = f"{lo:.4g}–{hi:.4g} km/h" if lo <= hi else ""
     return title + ("\n" + ", ".join(p for p in (detail, span) if p) if detail or span else "")
 
