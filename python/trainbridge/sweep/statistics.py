@@ -7,8 +7,8 @@ unknown): ``mean + k_n s`` with ``k_n = t_{0.95, n-1} sqrt(1 + 1/n)`` (Student's
 EN 1990 Table D1, "V_X unknown": n = 3: 3.37, 5: 2.33, 10: 1.92, 30: 1.73, infinity: 1.64). It is
 the EN's own rule for turning a few random outcomes into a characteristic value with the sample
 size accounted for, and it tends to the 95 % fractile of a normal distribution (mean + 1.645
-sigma) when n is large; a fixed mean + 2 sigma is less cautious than it for fewer than 11
-samples and more cautious above. The rules ``"mean + K std"`` (a fixed K) and ``"quantile Q"``
+sigma) when n is large; a fixed mean + 2 sigma is less cautious than it for up to 8 samples
+(k_8 = 2.01) and more cautious from 9 on (k_9 = 1.96). The rules ``"mean + K std"`` (a fixed K) and ``"quantile Q"``
 (the empirical Q quantile, linear interpolation as numpy's default) may be chosen instead.
 
 With one sample the standard deviation is not defined (NaN, and so is the characteristic value,
