@@ -218,6 +218,8 @@ def test_car_body_figure_is_the_checked_quantity(run, code):
             assert np.nanmax(np.abs(values)) == pytest.approx(row.value, rel=RTOL)
             assert limit_lines == [-row.limit, row.limit]
             assert vehicle_number(row.where) == vehicle + 1
+            point = re.compile(r"vehicle \d+ \([^)]*\), floor point \d+")  # both count from 1
+            assert point.search(checked.get_label()).group(0) == point.search(row.where).group(0)
         assert abs(peak.get_ydata()[0]) == pytest.approx(value, rel=RTOL)
         whole_run_differs |= whole > value * 1.05
     assert whole_run_differs
