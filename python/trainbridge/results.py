@@ -12,9 +12,10 @@ Results files
 
 - ``.nc``, ``.nc4``, ``.h5``: a self-describing, labelled NetCDF4/HDF5 file, the layout of
   :meth:`Result.to_dataset` (written with h5py in NetCDF4's conventions, :mod:`trainbridge._netcdf`,
-  at about the cost of copying the arrays; read with xarray's ``h5netcdf`` engine). Any NetCDF4 or
-  HDF5 reader sees the dimensions, coordinates, units and long names; the metadata is JSON in the
-  attribute ``metadata``, the scenario text in ``scenario``.
+  at about the cost of copying the arrays; :meth:`Result.load` reads it with h5py too, without
+  importing xarray; :func:`read_dataset` with xarray). Any NetCDF4 or HDF5 reader (NetCDF-C's
+  ``ncdump`` included) sees the dimensions, coordinates, units and long names; the metadata is
+  JSON in the attribute ``metadata``, the scenario text in ``scenario``.
 - ``.npz``: NumPy's zip of arrays with a JSON header (no labels, no extra dependency).
 
 Both keep every array bit for bit (dtype and shape) at the default ``precision="float64"``. Every
@@ -532,7 +533,7 @@ class Result:
         path = Path(path)
         kind = _sniff(path)
         if kind == "hdf5":
-            return cls.from_dataset(read_dataset(path), source=str(path))
+            return cls.from_dataset(_read_stored(path), source=str(path))
         if kind == "zip":
             return cls._load_npz(path)
         if kind == "netcdf3":
@@ -638,6 +639,62 @@ def _write_labelled_atomic(path: Path, coords: dict, variables: dict, attrs: dic
     root.setdefault("trainbridge_version", _package_version())
     return _write_atomic(path, lambda tmp: _netcdf.write_netcdf4(tmp, merged, root, coordinates=extra,
                                                                  compress=compress, version=_package_version()))
+
+
+class _Stored:
+    """What :meth:`Result.from_dataset` reads of a Dataset (``attrs``, ``variables``, ``ds[name].values``),
+    read straight from a NetCDF4/HDF5 file with h5py: a results file loads without importing
+    xarray, in about the time of reading its bytes (bench/README.md "Writing results")."""
+
+    def __init__(self, attrs: dict, arrays: dict):
+        self.attrs, self.variables = attrs, arrays
+
+    def __getitem__(self, name: str):
+        return _Values(self.variables[name])
+
+
+@dataclass
+class _Values:
+    values: Any
+
+
+def _read_stored(path: Path) -> _Stored:
+    """The root attributes (JSON ones decoded) and every variable of a results file; a file whose
+    ``format`` is not a trainbridge result has its attributes read only. Damage is an InputError
+    naming the path."""
+    import h5py
+
+    from trainbridge._netcdf import NOT_A_VARIABLE
+
+    arrays: dict[str, Any] = {}
+    try:
+        with h5py.File(path, "r") as f:
+            attrs = {key: _attribute(value) for key, value in f.attrs.items()}
+            if attrs.get("format") == FORMAT_NAME:
+                for name, obj in f.items():
+                    if not isinstance(obj, h5py.Dataset) or NOT_A_VARIABLE in _attribute(obj.attrs.get("NAME", "")):
+                        continue  # groups, and the scales of dimensions without a coordinate variable
+                    if h5py.check_string_dtype(obj.dtype) is not None:
+                        arrays[name] = np.asarray(obj.asstr()[()], dtype=object)
+                    else:
+                        value = obj[()]
+                        arrays[name] = value.astype(bool) if _attribute(obj.attrs.get("dtype", "")) == "bool" else value
+    except Exception as err:  # h5py reports damage as OSError, ValueError, KeyError, RuntimeError
+        raise InputError(f"{path}: corrupt, truncated or non-NetCDF4 HDF5 file ({type(err).__name__}: {err})") \
+            from None
+    return _Stored(_decode_attrs(attrs, path), arrays)
+
+
+def _attribute(value):
+    """An HDF5 attribute as Python: bytes decoded, arrays of strings as lists of str, a one-element
+    array of numbers as its number (as h5netcdf, which stored numbers so, reads them)."""
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    if isinstance(value, np.ndarray) and value.dtype.kind in "OSU":
+        return [v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v) for v in value.reshape(-1)]
+    if isinstance(value, np.ndarray) and value.size == 1:
+        return value.reshape(-1)[0]
+    return value
 
 
 def read_dataset(path):

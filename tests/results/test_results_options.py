@@ -325,3 +325,18 @@ def test_netcdf_c_reads_the_file(tmp_path, run):
                           check=True).stdout
     assert 'wheel_force = "P_left", "P_right", "H_left", "H_right" ;' in data
     assert "node = 4, 8, 12 ;" in data
+
+
+def test_files_written_by_xarray_still_load(tmp_path, run, monkeypatch):
+    """Results files of the earlier writer (xarray's h5netcdf engine, compressed: the fallback of
+    write_dataset_atomic, forced here) load bit for bit through the h5py reader of Result.load,
+    and equal what xarray reads of the same file."""
+    from trainbridge import _netcdf
+
+    monkeypatch.setattr(_netcdf, "writable", lambda values: False)
+    path = write_dataset_atomic(run.to_dataset(), tmp_path / "xarray.nc", compress=True)
+    with h5py.File(path, "r") as f:
+        assert f["forces"].compression == "gzip"  # really the xarray writer's file
+    back = Result.load(path)
+    assert_same_result(back, run)
+    assert_same_result(Result.from_dataset(read_dataset(path)), back)
