@@ -209,3 +209,31 @@ def test_peak_places_are_where_the_checked_value_is(case_and_sweep):
     w = int(rep["wheelset_lateral_force"].where.split()[1]) - 1  # "wheelset N (vehicle M)", N from 1
     assert (x, t) == (r.wheelset_position[k, w], r.time[k])
     assert abs(r.forces[k, w, 2] + r.forces[k, w, 3]) == pytest.approx(value, rel=1e-12)
+
+
+def test_a_sweep_over_trains_is_checked_at_the_largest_utilisation(tmp_path):
+    """Two trains of different axle loads at one speed: train A has the larger lateral force
+    (20 kN against a Prud'homme limit of 80 kN: 0.25), train B the smaller one nearer its own
+    limit (18 kN of 50 kN: 0.36). The combined envelope keeps the larger value (A's); the check
+    of the sweep reports B's row, the one closest to its limit, naming the train."""
+    import xarray as xr
+
+    from trainbridge.results import write_dataset_atomic
+    from trainbridge.sweep.check import check_sweep
+    from trainbridge.sweep.envelope import combine_envelopes
+
+    def envelope(train, value, limit):
+        attrs = {"limit": limit, "unit": "N", "standard": "Prud'homme", "checked": 1}
+        return xr.Dataset({"wheelset_lateral_force": ("speed", [value], attrs),
+                           "wheelset_lateral_force_limit": ("speed", [limit], {"unit": "N"})},
+                          coords={"speed": ("speed", [250 / 3.6])}, attrs={"code": "EN", "train": train})
+
+    per_train = {"A": envelope("A", 20e3, 80e3), "B": envelope("B", 18e3, 50e3)}
+    combined = combine_envelopes(per_train)
+    assert float(combined["wheelset_lateral_force"].values[0]) == 20e3  # the larger value, train A's
+    for train, env in per_train.items():
+        write_dataset_atomic(env, tmp_path / f"envelope-{train}.nc")
+    write_dataset_atomic(combined, tmp_path / "envelope.nc")
+    row = check_sweep(tmp_path)["wheelset_lateral_force"]
+    assert (row.value, row.limit) == (18e3, 50e3) and row.utilisation == pytest.approx(0.36, rel=1e-12)
+    assert "train B" in row.where

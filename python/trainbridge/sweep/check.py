@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 from trainbridge.errors import InputError
+from trainbridge.indices.registry import BY_NAME
 from trainbridge.sweep.envelope import build_envelope, load_envelope
 from trainbridge.sweep.manifest import MANIFEST
 
@@ -17,9 +18,12 @@ def check_sweep(path: Path, code=None, limits=None):
 
     ``code`` and ``limits`` (the names of :data:`trainbridge.indices.LIMIT_NAMES`, numbers in SI
     or strings with a unit, as for one result) other than the sweep's own rebuild the envelope
-    from the peaks the manifest holds."""
+    from the peaks the manifest holds. For a sweep over several trains each row is that of the
+    train with the largest utilisation (the combined envelope keeps, per speed, the train of the
+    largest value, which under per-train limits is not always the one closest to its limit)."""
     path = Path(path)
     envelope = load_envelope(path)
+    per_train: dict = {}
     if limits or (code is not None and code != envelope.attrs.get("code")):
         directory = path if path.is_dir() else path.parent
         manifest_path = directory / MANIFEST
@@ -32,8 +36,36 @@ def check_sweep(path: Path, code=None, limits=None):
         if envelope is None:
             raise InputError(f"{directory}: no finished case in {MANIFEST}")
         if train is not None and train in per_train:
-            envelope = per_train[train]
-    return check_envelope(envelope)
+            return check_envelope(per_train[train])
+    elif path.is_dir() and envelope.attrs.get("trains") is not None:
+        per_train = _train_envelopes(path, envelope)
+    report = check_envelope(envelope)
+    if path.is_dir() and list(per_train) not in ([], [None]):
+        _governing_train_rows(report, {train: check_envelope(env) for train, env in per_train.items()})
+    return report
+
+
+def _train_envelopes(directory: Path, envelope) -> dict:
+    from trainbridge.scenario.core import safe_file_name
+
+    out = {}
+    for train in [str(t) for t in envelope.attrs.get("trains", [])]:
+        file = directory / f"envelope-{safe_file_name(train)}.nc"
+        if file.exists():
+            out[train] = load_envelope(file)
+    return out
+
+
+def _governing_train_rows(report, by_train: dict) -> None:
+    """Replace each row of ``report`` by the row of the train with the larger utilisation, if any."""
+    for k, row in enumerate(report.rows):
+        for train, other in by_train.items():
+            candidate = next((r for r in other.rows if r.name == row.name), None)
+            if candidate is not None and candidate.utilisation > report.rows[k].utilisation:
+                where = candidate.where if f"train {train}" in candidate.where else f"{candidate.where}, train {train}"
+                report.rows[k] = type(candidate)(**{**candidate.__dict__, "where": where})
+                idx = BY_NAME.get(row.name)
+                report.limits[(idx.limit_name if idx is not None else None) or row.name] = candidate.limit
 
 
 def check_envelope(envelope):
