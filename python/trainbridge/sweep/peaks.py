@@ -33,7 +33,7 @@ def case_peaks(result) -> dict[str, tuple[float, float, float]]:
     values = peaks(result)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", "All-NaN slice", RuntimeWarning)  # a wheel off the bridge throughout
-        where = _locations(result)
+        where = _locations(result, {n for n, v in values.items() if math.isfinite(v) and v != 0.0})
     out = {}
     for name, value in values.items():
         value = float(value)
@@ -45,8 +45,10 @@ def case_peaks(result) -> dict[str, tuple[float, float, float]]:
     return out
 
 
-def _locations(result) -> dict[str, tuple[float, float, float]]:
-    """name -> (x, time, value found) at the extreme of the array the index reduces."""
+def _locations(result, wanted) -> dict[str, tuple[float, float, float]]:
+    """name -> (x, time, value found) at the extreme of the array the index reduces, for the
+    names in ``wanted`` (the others are not evaluated: an index the model cannot give costs
+    nothing)."""
     from trainbridge.indices import comfort, deck, safety
     from trainbridge.indices._common import deck_of
 
@@ -54,6 +56,8 @@ def _locations(result) -> dict[str, tuple[float, float, float]]:
     out: dict[str, tuple[float, float, float]] = {}
 
     def attempt(name, func):
+        if name not in wanted:
+            return
         try:
             located = func()
         except (InputError, ValueError, IndexError):
