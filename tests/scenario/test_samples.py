@@ -181,3 +181,19 @@ def test_summary_names_the_samples(tmp_path):
     assert s.summary()["track"]["seeds"] == list(range(7, 32))
     assert "25 samples, seeds 7-31" in s.summary_text()
     assert math.isclose(s.summary()["track"]["band"][1], 80.0)
+
+
+def test_a_case_gives_the_same_bits_whatever_ran_before(tmp_path):
+    """The kept irregularity grids and quasi-static pass are functions of the case alone: a case
+    run after others in one Scenario (a sweep worker) equals, bit for bit, the same case run first
+    in a fresh one (a resumed sweep in a new process)."""
+    path = write(tmp_path, "seed = 7\nsamples = 2")
+    v, other = 250 / 3.6, 200 / 3.6
+    worker = load_scenario(path)
+    worker.run(other, seed=8)
+    worker.run(other, seed=7)
+    late = worker.run(v, seed=8)
+    fresh = load_scenario(path).run(v, seed=8)
+    for name in ("forces", "rail_excitation", "deck_motion", "node_displacement", "node_acceleration",
+                 "static_node_displacement"):
+        np.testing.assert_array_equal(getattr(late, name), getattr(fresh, name), err_msg=name)
