@@ -3,8 +3,8 @@
 ``check_result(result, code=None, limits=None)`` evaluates the checks of a threshold set
 (``"EN"``: EN 1990 Annex A2, EN 14363, Prud'homme; ``"TB10621"``: the Chinese high-speed design
 code TB 10621-2014 with GB 5599-85), with any limit overridden by name. The indices, their
-limits and standards are those of the registry (:mod:`trainbridge.indices.registry`). Arguments override ``result.metadata["checks"]`` (``code``, ``limits``,
-``line_speed``). Each :class:`Check` row gives value, limit, unit, utilisation = value/limit,
+limits and standards are those of the registry (:mod:`trainbridge.indices.registry`).
+Arguments override ``result.metadata["checks"]`` (``code``, ``limits``, ``line_speed``). Each :class:`Check` row gives value, limit, unit, utilisation = value/limit,
 pass/fail, the standard and where the governing value occurs; :meth:`CheckReport.table` prints
 them aligned.
 """
@@ -105,8 +105,8 @@ class CheckReport:
                             [f"where: {r.where}", f"standard: {r.standard}"]))
         for name, reason in self.not_applicable.items():
             idx = BY_NAME.get(name)
-            entries.append((_position(name), (name, "-", "-", display_unit(name, idx.unit if idx else "")[0], "-", "N/A"),
-                            []))
+            unit = display_unit(name, idx.unit if idx else "")[0]
+            entries.append((_position(name), (name, "-", "-", unit, "-", "N/A"), []))
         entries.sort(key=lambda e: e[0])
         lines, notes = [e[1] for e in entries], [e[2] for e in entries]
         widths = [max(len(str(row[k])) for row in [head] + lines) for k in range(len(head))]
@@ -149,7 +149,8 @@ class CheckReport:
                 return None
             return value
         rows = [{k: clean(v) for k, v in asdict(r).items()} for r in self.rows]
-        return {"code": self.code, "passed": self.passed, "verdict": self.verdict, "limits": {k: clean(float(v)) for k, v in self.limits.items()},
+        return {"code": self.code, "passed": self.passed, "verdict": self.verdict,
+                "limits": {k: clean(float(v)) for k, v in self.limits.items()},
                 "rows": rows, "skipped": dict(self.skipped), "not_applicable": dict(self.not_applicable)}
 
 

@@ -329,8 +329,8 @@ def _lateral_force(result, alpha, ctx) -> Evaluation:
     _, idx = _peak(util, "wheelset_lateral_force (no wheelset inside the evaluation window)")
     h = safety.wheelset_lateral_force(result, **opts)
     base = float(safety.wheelset_lateral_limit(result, 1.0)[idx[1]])
-    return Evaluation(abs(float(h[idx])), alpha * base, wheel_text(result, idx, wheel_axis=False) + f"; alpha={alpha:g}",
-                      limit_base=base, **_at(result, idx))
+    where = wheel_text(result, idx, wheel_axis=False) + f"; alpha={alpha:g}"
+    return Evaluation(abs(float(h[idx])), alpha * base, where, limit_base=base, **_at(result, idx))
 
 
 def _prudhomme_utilisation(result, limit, ctx) -> Evaluation:
@@ -391,7 +391,8 @@ def _deflection_limit(result, ratio, ctx) -> float:
     lengths = [b - a for a, b in deck.spans(result)]
     if not lengths:
         return math.nan
-    return min(length / ratio if ratio is not None else deck.deflection_limit(length, ctx["code"]) for length in lengths)
+    return min(length / ratio if ratio is not None else deck.deflection_limit(length, ctx["code"])
+               for length in lengths)
 
 
 def _twist_limit(result, parameter, ctx) -> float:

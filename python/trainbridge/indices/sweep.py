@@ -95,8 +95,9 @@ def _limits_for(result, code: str, limits: dict | None, line_speed) -> dict[str,
     loads (:meth:`~trainbridge.indices.registry.Index.limit_for`; NaN where the code sets none
     or the result lacks what the limit depends on)."""
     settings = checks.run_settings(result, code, limits, line_speed)
-    return {i.name: i.limit_for(result, settings["code"], settings["limits"].get(i.limit_name) if i.limit_name else None,
-                                line_speed=settings["line_speed"]) for i in INDICES}
+    parameters = {i.name: settings["limits"].get(i.limit_name) if i.limit_name else None for i in INDICES}
+    return {i.name: i.limit_for(result, settings["code"], parameters[i.name], line_speed=settings["line_speed"])
+            for i in INDICES}
 
 
 def _case_limits(rows, speeds, reference, code, limits, line_speed, name: str, reference_limit: float) -> np.ndarray:
@@ -107,7 +108,7 @@ def _case_limits(rows, speeds, reference, code, limits, line_speed, name: str, r
     own = checks.run_settings(reference)
     asked = checks.run_settings(reference, code, limits, line_speed)
     stored = np.array([float(row.get(f"{name}_limit", math.nan)) for row in rows])
-    same = own["code"] == asked["code"] and own["limits"] == asked["limits"] and own["line_speed"] == asked["line_speed"]
+    same = all(own[key] == asked[key] for key in ("code", "limits", "line_speed"))
     if same and np.isfinite(stored).all():
         return stored
     if name == "deck_twist":
@@ -240,4 +241,5 @@ def design_values(envelope, line_speed: float | None = None) -> dict[str, float]
     return {name: _nanmax(envelope[name].values[keep]) for name in PEAKS if name in envelope}
 
 
-__all__ = ["CASE_LIMITS", "PEAKS", "peak_places", "SPEED_MARGIN", "VEHICLE_PEAKS", "design_values", "envelope_from_peaks", "peaks", "sweep_envelope"]
+__all__ = ["CASE_LIMITS", "PEAKS", "SPEED_MARGIN", "VEHICLE_PEAKS", "design_values", "envelope_from_peaks",
+           "peak_places", "peaks", "sweep_envelope"]

@@ -104,7 +104,8 @@ def check_envelope(envelope):
                       ("unconverged_cases", "did not converge (their values are not a solution)")):
         labels = [str(x) for x in np.atleast_1d(envelope.attrs.get(key, [])) if str(x)]
         if labels:
-            skipped[key] = (f"{len(labels)} case(s) {what}: {', '.join(labels[:8])}" + (" ..." if len(labels) > 8 else ""))
+            more = " ..." if len(labels) > 8 else ""
+            skipped[key] = f"{len(labels)} case(s) {what}: {', '.join(labels[:8])}{more}"
     for idx in INDICES:
         name = idx.name
         if name not in envelope.data_vars:
