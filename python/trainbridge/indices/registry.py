@@ -164,8 +164,9 @@ def planar_vehicles(result) -> list[str]:
     vehicles = getattr(result, "vehicles", None) or []
     if not vehicles or any(_lateral(v.dof_labels) for v in vehicles):
         return []
-    forces = np.asarray(getattr(result, "forces", np.zeros((0, 0, 4))), dtype=float)
-    if forces.size and np.any(forces[:, :, 2:4] != 0.0):  # a model with lateral forces under other labels
+    forces = getattr(result, "forces", None)
+    forces = np.asarray(forces, dtype=float) if forces is not None else np.zeros((0, 0, 4))
+    if forces.ndim == 3 and forces.size and np.any(forces[:, :, 2:4] != 0.0):  # lateral forces under other labels
         return []
     names = []
     for v in vehicles:
