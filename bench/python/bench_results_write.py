@@ -12,7 +12,9 @@ times, interleaved and repeated (median of ``--repeat``), on the same Result:
 - ``xarray to_netcdf``: the labelled Dataset written by xarray's h5netcdf engine, uncompressed, as
   the package wrote it before (``Result.to_dataset().to_netcdf(engine="h5netcdf")``; its first
   call in a process also imports dask.distributed, not counted here: the first repetition is a
-  warm-up of every contender).
+  warm-up of every contender);
+- reading the default file back: ``Result.load`` (h5py) against ``Result.from_dataset(read_dataset())``
+  (xarray's reader, what ``Result.load`` used before).
 
 Part 2 runs ``trainbridge run <example> --speed 300 --check`` as a user does, ``--repeat`` times,
 and prints the split it reports (set-up, simulation, checks, file) and the process wall time.
@@ -98,6 +100,20 @@ def part_files(repeat: int) -> None:
                     times[name].append(elapsed)
                 if name in files:
                     sizes[name] = (tmp / files[name]).stat().st_size
+        # reading back the default file: Result.load (h5py) against xarray's reader of the same file
+        from trainbridge.results import Result, read_dataset
+
+        result.save(tmp / "read.nc")
+        readers = {"Result.load (h5py)": lambda: Result.load(tmp / "read.nc"),
+                   "Result.from_dataset(read_dataset) (xarray, before)":
+                       lambda: Result.from_dataset(read_dataset(tmp / "read.nc"))}
+        read_times: dict[str, list[float]] = {name: [] for name in readers}
+        for rep in range(repeat + 1):
+            for name, read in readers.items():
+                t0 = time.perf_counter()
+                read()
+                if rep:
+                    read_times[name].append(time.perf_counter() - t0)
         copy = statistics.median(times["memory copy (tobytes)"])
         print(f"{len(arrays)} arrays, {nbytes / 1e6:.1f} MB of histories; medians of {repeat}, interleaved")
         print("| writer | time | / memory copy | file |")
@@ -106,6 +122,9 @@ def part_files(repeat: int) -> None:
             med = statistics.median(values)
             size = f"{sizes[name] / 1e6:.1f} MB" if name in sizes else "-"
             print(f"| {name} | {med:.3f} s | {med / copy:.1f} | {size} |")
+        for name, values in read_times.items():
+            med = statistics.median(values)
+            print(f"| read: {name} | {med:.3f} s | {med / copy:.1f} | - |")
 
 
 def part_cli(repeat: int) -> None:
