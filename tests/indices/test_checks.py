@@ -49,7 +49,7 @@ def test_report_rows_by_hand_with_one_failing_and_one_passing_override(small_run
     u = rep["wheel_unloading"]
     assert u.value == pytest.approx(hand["wheel_unloading"], rel=1e-12)
     assert u.utilisation == pytest.approx(0.5, rel=1e-12) and u.passed
-    d = rep["deck_deflection"]
+    d = rep["deck_displacement"]
     assert (d.value, d.limit) == pytest.approx((hand["deck_deflection"], 24.0 / 600))
     assert rep["wheelset_lateral_force"].utilisation == pytest.approx(hand["prudhomme_utilisation"], rel=1e-12)
     assert rep["car_body_acceleration_vertical"].value == pytest.approx(hand["car_body_vertical"], rel=1e-12)
@@ -92,7 +92,7 @@ def test_metadata_selects_code_and_limits_and_arguments_override(small_run):
     rep = check_result(r)
     assert rep.code == "TB10621"
     assert rep["deck_acceleration"].limit == pytest.approx(0.35 * 9.81)
-    assert rep["deck_deflection"].limit == pytest.approx(24.0 / 1600)
+    assert rep["deck_displacement"].limit == pytest.approx(24.0 / 1600)
     assert rep["car_body_acceleration_lateral"].limit == 0.05
     assert {"sperling_vertical", "sperling_lateral"} <= {row.name for row in rep.rows}
     assert "deck_twist" not in {row.name for row in rep.rows}  # not documented for TB 10621

@@ -78,7 +78,12 @@ class CheckReport:
         return bool(self.rows) and not self.skipped and all(r.passed for r in self.rows)
 
     def __getitem__(self, name: str) -> Check:
-        name = ROW_ALIASES.get(name, name)  # e.g. deck_deflection, the former name of deck_displacement
+        if name in ROW_ALIASES:  # e.g. deck_deflection, the former name of deck_displacement
+            import warnings
+
+            warnings.warn(f"check {name!r} is now called {ROW_ALIASES[name]!r} (the name of the peaks and "
+                          "envelopes); the former name will go", DeprecationWarning, stacklevel=2)
+            name = ROW_ALIASES[name]
         for row in self.rows:
             if row.name == name:
                 return row
