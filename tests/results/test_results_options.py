@@ -293,6 +293,13 @@ def test_output_keys_reach_the_results_file_of_trainbridge_run(tmp_path, capsys)
     assert back.history_precision == "float32" and back.omitted_histories == tuple(g for g in HISTORY_GROUPS
                                                                                     if g != "deck")
     assert back.node_displacement.dtype == np.float64 and back.forces is None
+    # the estimate of the file (info's disk use) counts what these keys keep: the bytes of the
+    # arrays; the file adds the labels, attributes and metadata (tens of kB here)
+    estimate = scenario.memory_estimate(200 / 3.6)["file"]
+    arrays = (back.time.nbytes + back.wheelset_position.nbytes
+              + sum(getattr(back, n).nbytes // 2 for n in GROUP_ARRAYS["deck"]))  # stored float32: half
+    assert estimate == arrays
+    assert 0 < (tmp_path / "run.nc").stat().st_size - estimate < 200e3
 
 
 def test_to_dataframe_of_a_moving_force_run_has_the_deck_histories(default_run):

@@ -648,7 +648,11 @@ class Scenario:
           histories u, v, a; the floor accelerations (2 per floor point and car body);
         - ``peak``: the result plus the iteration's working set, n_samples x 8 B x (39 n_w + 8 h n_w):
           three copies of deck motion and forces (9 + 4 per wheelset) and, for IQN-ILS, at most
-          h = history past passes of forces in and out (4 each per wheelset).
+          h = history past passes of forces in and out (4 each per wheelset);
+        - ``file``: the histories an uncompressed results file holds with ``[output] channels`` and
+          ``precision``: the time and wheelset positions (float64, 1 + n_w) always, and per group
+          deck 18 n_r, wheel_forces 4 n_w, contact 18 n_w, vehicles 3 n_q + 2 n_f n_c values a
+          step, 4 B each with precision float32.
 
         n_w wheelsets, n_r record nodes, n_q vehicle DOFs, n_f floor points, n_c cars with a car
         body. The bridge factorisation is not included (it does not grow with the run length).
@@ -663,7 +667,11 @@ class Scenario:
         h = options.history if options.scheme == "iqn-ils" and self.method(train) == "isi" else 0
         samples = self.n_samples(speed, train) * BYTES_PER_VALUE
         result = samples * (23 * n_w + 1 + 18 * n_r + 3 * n_q + 2 * n_f * n_c)
-        return {"result": int(result), "peak": int(result + samples * (39 * n_w + 8 * h * n_w))}
+        groups = {"deck": 18 * n_r, "wheel_forces": 4 * n_w, "contact": 18 * n_w, "vehicles": 3 * n_q + 2 * n_f * n_c}
+        kept = self.output.channels if self.output.channels is not None else tuple(groups)
+        scale = 0.5 if self.output.precision == "float32" else 1.0
+        file = samples * (1 + n_w + scale * sum(groups[g] for g in kept if g in groups))
+        return {"result": int(result), "peak": int(result + samples * (39 * n_w + 8 * h * n_w)), "file": int(file)}
 
     def summary(self) -> dict[str, Any]:
         """Model summary: DOFs, masses, the first frequencies with their mode type, time step,
