@@ -177,6 +177,11 @@ class Result:
     ``record_nodes`` with components (ux, uy, uz, rx, ry, rz); ``static_node_displacement`` (same
     shape, optional) is the displacement of the record nodes under the same wheel loads applied
     statically at the same positions (the quasi-static pass, for the dynamic amplification).
+
+    A Result read from a file written with fewer history groups (``save(channels=...)``) has None
+    for the arrays of the groups named in ``omitted_histories``; ``missing_history(group)`` says
+    why a group is absent, and the views (``force``, ``deck``, ``dynamic_forces``) raise an
+    InputError naming it. ``history_precision`` is ``"float32"`` when the histories were stored so.
     """
 
     time: np.ndarray
