@@ -152,7 +152,7 @@ def run_case(scenario_path: str, speed: float, train: str | None, output: str | 
         result = run_one(scenario, case, threads=threads)
         info = {"status": "done", "seconds": 0.0}
         if output is not None:
-            _save(result, output)
+            _save(result, output, getattr(getattr(scenario, "output", None), "save_options", None))
             info["file"] = Path(output).name
         if reference is not None:
             write_reference(result, reference)
@@ -189,12 +189,10 @@ def case_record(result) -> dict:
     return record
 
 
-def _save(result, path) -> None:
-    """The results file, uncompressed (the cost of a memory copy) where the package supports it."""
-    try:
-        result.save(path, compress=False)
-    except TypeError:  # a Result.save without the keyword
-        result.save(path)
+def _save(result, path, options: dict | None = None) -> None:
+    """The results file as ``[output]`` asks (``compress``, ``channels``, ``precision``; default
+    uncompressed, every channel: the cost of a memory copy)."""
+    result.save(path, **(options or {"compress": False}))
 
 
 #: Time steps kept in a reference file (its metadata, static loads and vehicle layout are what is read).
@@ -279,9 +277,8 @@ def run_sweep(scenario, directory, speeds=None, workers: int | None = None, sche
     histories = histories if histories is not None else getattr(output, "histories", None) or "governing"
     if histories not in HISTORIES:
         raise InputError(f"histories {histories!r}: expected one of {', '.join(HISTORIES)}")
-    if history_speeds is None:
-        kmh = getattr(output, "history_speeds_kmh", None) or ()
-        history_speeds = [v / 3.6 for v in kmh]
+    if history_speeds is None:  # [output] history_speeds_kmh, resolved to m/s by the scenario
+        history_speeds = list(getattr(output, "history_speeds", None) or ())
     solver = solver if solver is not None else (getattr(getattr(scenario.spec, "analysis", None),
                                                         "moving_force_solver", None) or "auto")
     if solver not in SOLVERS:
