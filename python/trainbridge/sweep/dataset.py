@@ -178,21 +178,25 @@ def build_sweep(directory: Path, manifest: dict, cases=None, code=None, limits=N
                              "(its .reference file and its results files are missing); run the sweep again")
         labels.append(str(train) if train is not None else str((reference.metadata or {}).get(
             "train_info", {}).get("name", "") or "train"))
-        rows, speeds = [], []
-        for s in range(n_speed):
-            finished = [j for j in range(n_sample) if status[k, s, j] in ("done", "not converged")]
-            if not finished:
-                continue
+        finished = np.isin(status[k], ("done", "not converged"))  # (speed, sample)
+        keep = np.flatnonzero(finished.any(axis=1))
+        columns = {}
+        for name in names:
+            v = values[name][k]
+            masked = np.where(finished & np.isfinite(v), v, -np.inf)
+            j = np.argmax(masked, axis=1)  # the sample of the largest value at each speed
+            found = np.isfinite(masked[np.arange(n_speed), j])
+            columns[name] = (np.where(found, v[np.arange(n_speed), j], np.nan), j, found)
+        rows = []
+        for s in keep:
             row = {}
-            for name in names:
-                column = values[name][k, s, finished]
-                if np.isfinite(column).any():
-                    j = finished[int(np.nanargmax(column))]
-                    row[name] = float(values[name][k, s, j])
+            for name, (best, j, found) in columns.items():
+                if found[s]:
+                    row[name] = float(best[s])
                     if f"{name}_limit" in values:
-                        row[f"{name}_limit"] = float(values[f"{name}_limit"][k, s, j])
+                        row[f"{name}_limit"] = float(values[f"{name}_limit"][k, s, j[s]])
             rows.append(row)
-            speeds.append(grid.speeds[s])
+        speeds = grid.speeds[keep]
         env = envelope_from_peaks(speeds, rows, reference, code=code, limits=limits)
         per_train[train] = env
 

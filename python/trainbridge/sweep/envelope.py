@@ -104,35 +104,50 @@ def combine_envelopes(envelopes: dict):
     import xarray as xr
 
     names = list(envelopes)
-    stacked = xr.concat([envelopes[n] for n in names], dim="train", join="outer", combine_attrs="drop_conflicts")
     first = envelopes[names[0]]
-    derived = {f"{v}_{s}" for v in first.data_vars for s in STATISTICS + ("limit", "governing_train")}
-    base = [str(v) for v in stacked.data_vars if str(v) not in derived]
+    # the trains' envelopes on the union of their speeds (NaN where a train lacks a speed), by numpy:
+    # xarray's concat with an outer join costs about a second for ten trains of a hundred variables
+    speeds = np.unique(np.concatenate([np.asarray(e["speed"].values, dtype=float) for e in envelopes.values()]))
+    where = [np.searchsorted(speeds, np.asarray(e["speed"].values, dtype=float)) for e in envelopes.values()]
+    variables = list(dict.fromkeys(str(v) for e in envelopes.values() for v in e.data_vars
+                                   if e[v].dims == ("speed",) and e[v].dtype.kind in "fiub"))
+
+    def stacked(var):
+        out = np.full((len(names), speeds.size), np.nan)
+        for k, env in enumerate(envelopes.values()):
+            if var in env.data_vars:
+                out[k, where[k]] = np.asarray(env[var].values, dtype=float)
+        return out
+
+    def attrs_of(var):
+        return dict(next(e[var].attrs for e in envelopes.values() if var in e.data_vars))
+
+    derived = {f"{v}_{s}" for v in variables for s in STATISTICS + ("limit", "governing_train")}
+    base = [v for v in variables if v not in derived]
     out = {}
-    picked = np.arange(stacked.sizes["speed"])
+    picked = np.arange(speeds.size)
     for var in base:
-        values = np.asarray(stacked[var].values, dtype=float)
+        values = stacked(var)
         governing = _governing(values)
-        with np.errstate(invalid="ignore"):
-            out[var] = xr.DataArray(np.where(governing >= 0, values[np.maximum(governing, 0), picked], np.nan),
-                                    dims=("speed",), attrs=dict(first[var].attrs))
+        take = np.maximum(governing, 0)
+        out[var] = xr.DataArray(np.where(governing >= 0, values[take, picked], np.nan), dims=("speed",),
+                                attrs=attrs_of(var))
         trains = np.array([str(names[g]) if g >= 0 else "" for g in governing], dtype=object)
         out[var].attrs["governing_train"] = [str(t) for t in trains]
         out[f"{var}_governing_train"] = xr.DataArray(trains, dims=("speed",), attrs={
             "long_name": f"the train whose case gives the envelope of {var} at this speed", "of": var})
-        if f"{var}_limit" in stacked.data_vars:
-            limits = np.asarray(stacked[f"{var}_limit"].values, dtype=float)
-            out[f"{var}_limit"] = xr.DataArray(np.where(governing >= 0, limits[np.maximum(governing, 0), picked],
-                                                        np.nan), dims=("speed",),
-                                               attrs=dict(first[f"{var}_limit"].attrs))
-        if f"{var}_characteristic" in stacked.data_vars:
-            chosen = _governing(np.asarray(stacked[f"{var}_characteristic"].values, dtype=float))
+        if f"{var}_limit" in variables:
+            limits = stacked(f"{var}_limit")
+            out[f"{var}_limit"] = xr.DataArray(np.where(governing >= 0, limits[take, picked], np.nan),
+                                               dims=("speed",), attrs=attrs_of(f"{var}_limit"))
+        if f"{var}_characteristic" in variables:
+            chosen = _governing(stacked(f"{var}_characteristic"))
             for what in STATISTICS:
-                column = np.asarray(stacked[f"{var}_{what}"].values, dtype=float)
+                column = stacked(f"{var}_{what}")
                 out[f"{var}_{what}"] = xr.DataArray(np.where(chosen >= 0, column[np.maximum(chosen, 0), picked],
                                                              np.nan), dims=("speed",),
-                                                    attrs=dict(first[f"{var}_{what}"].attrs))
-    combined = xr.Dataset(out, coords={"speed": stacked["speed"]})
+                                                    attrs=attrs_of(f"{var}_{what}"))
+    combined = xr.Dataset(out, coords={"speed": ("speed", speeds, dict(first["speed"].attrs))})
     pairs = set()  # (speed, order i of v = f0 D / i); an envelope without orders lists i = 1, 2, ...
     for env in envelopes.values():
         speeds = [float(v) for v in np.atleast_1d(env.attrs.get("resonance_speeds", []))]
