@@ -42,18 +42,26 @@ def load() -> str:
     return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip().split("load average:")[-1].strip()
 
 
+CPU = [0.0]  # CPU seconds (user + system) of the last command, its workers included
+
+
 def timed(argv, env=None) -> tuple[float, subprocess.CompletedProcess]:
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     done = subprocess.run(argv, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU[0] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if done.returncode not in (0, 1, 4, 5):
         raise SystemExit(f"{' '.join(map(str, argv))} failed ({done.returncode}):\n{done.stderr}")
     return wall, done
 
 
-def sweep_once(work: Path, extra=()) -> tuple[float, Path]:
+def sweep_once(work: Path, extra=(), scenario: Path = SCENARIO) -> tuple[float, Path]:
     out = work / f"sweep-{time.time_ns()}"
-    wall, _ = timed([str(TRAINBRIDGE), "sweep", str(SCENARIO), "-o", str(out), "-q", *extra])
+    wall, _ = timed([str(TRAINBRIDGE), "sweep", str(scenario), "-o", str(out), "-q", *extra])
     return wall, out
 
 
@@ -82,10 +90,23 @@ def head_env(python_path: Path) -> dict:
     return env
 
 
+def compare(modal, fe) -> None:
+    """The kernel's peaks against the FE path's on the FE subset of cases."""
+    subset = modal.sel(speed=fe["speed"].values, method="nearest")
+    for name in ("deck_displacement", "deck_acceleration"):
+        a, b = subset[name].values, fe[name].values
+        rel = np.abs(a - b) / np.abs(b)
+        print(f"  {name}: kernel vs FE over {b.size} cases: max relative difference {np.nanmax(rel) * 100:.3f} % "
+              f"(goal 0.5 %)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--fe-speeds", default="150,250,320,350,400")
+    parser.add_argument("--fe-dt", default="0.25 ms",
+                        help="time step of the FE reference (the scenario's 1 ms leaves Newmark's period error "
+                             "of the modes near the 41 Hz cut-off in the filtered acceleration)")
     parser.add_argument("--head-cases", type=int, default=6, help="cases of the HEAD path (hslm_a1..: first speeds)")
     parser.add_argument("--head-commit", default="b701c36")
     args = parser.parse_args()
@@ -94,7 +115,7 @@ def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="bench_hslm_"))
     try:
         print(f"machine: {os.cpu_count()} cores; scenario {SCENARIO.relative_to(ROOT)}")
-        walls, outs = [], []
+        walls, outs, sweep_cpu = [], [], []
         head_seconds = []
         fe_out = None
         head_python = head_tree(args.head_commit, work) if args.head_cases else None
@@ -102,13 +123,19 @@ def main() -> None:
             print(f"[load {load()}]")
             wall, out = sweep_once(work)
             walls.append(wall)
+            sweep_cpu.append(CPU[0])
             outs.append(out)
-            print(f"  sweep (modal kernel, 1010 cases): {wall:.2f} s wall")
+            print(f"  sweep (modal kernel, 1010 cases): {wall:.2f} s wall, {CPU[0]:.2f} s CPU")
             if k == 0:
                 print(f"[load {load()}]")
-                wall, fe_out = sweep_once(work, ["--solver", "fe", "--speeds", args.fe_speeds, "--workers", "2"])
+                fe_scenario = work / "fe.toml"
+                fe_scenario.write_text(SCENARIO.read_text().replace('dt = "1 ms"', f'dt = "{args.fe_dt}"'))
+                wall, fe_out = sweep_once(work, ["--solver", "fe", "--speeds", args.fe_speeds, "--workers", "2"],
+                                          scenario=fe_scenario)
                 n_fe = 10 * len(args.fe_speeds.split(","))
-                print(f"  fe path, {n_fe} cases on 2 workers: {wall:.2f} s wall, {wall / n_fe:.3f} s per case")
+                print(f"  fe path (dt {args.fe_dt}), {n_fe} cases on 2 workers: {wall:.2f} s wall, {CPU[0]:.1f} s CPU, "
+                      f"{CPU[0] / n_fe:.2f} CPU-s per case")
+                compare(read_dataset(out / "sweep.nc"), read_dataset(fe_out / "sweep.nc"))
             if head_python is not None:
                 print(f"[load {load()}]")
                 head_out = work / f"head-{k}"
@@ -124,26 +151,19 @@ def main() -> None:
                 n = 2 * len(speeds.split(","))
                 manifest = json.loads((head_out / "sweep.json").read_text())
                 per_case = [e["seconds"] for e in manifest["cases"].values()]
-                head_seconds.append(wall / n)
+                head_seconds.append(CPU[0] / n)
                 print(f"  HEAD {args.head_commit} path, {n} cases (hslm_a1, hslm_a2 x {speeds} km/h), 1 worker: "
-                      f"{wall:.2f} s wall = {wall / n:.2f} s per case (in the worker: "
-                      f"{statistics.median(per_case):.2f} s median)")
+                      f"{wall:.2f} s wall, {CPU[0]:.2f} s CPU = {CPU[0] / n:.2f} CPU-s per case (in the worker: "
+                      f"{statistics.median(per_case):.2f} s wall median)")
         print(f"[load {load()}]")
         median = statistics.median(walls)
-        print(f"\nsweep, end to end: median {median:.2f} s of {walls} (goal <= 2 s)")
+        sweep_cpu.sort()
+        print(f"\nsweep, end to end: median {median:.2f} s wall of {[round(w, 2) for w in walls]} (goal <= 2 s)")
         if head_seconds:
-            per_case_new = median / 1010
+            per_case_new = sweep_cpu[len(sweep_cpu) // 2] / 1010
             ratio = statistics.median(head_seconds) / per_case_new
-            print(f"per case: HEAD {statistics.median(head_seconds):.3f} s, sweep {per_case_new * 1e3:.2f} ms "
+            print(f"CPU per case: HEAD {statistics.median(head_seconds):.3f} s, sweep {per_case_new * 1e3:.2f} ms "
                   f"(process start included): {ratio:.0f}x")
-        modal = read_dataset(outs[0] / "sweep.nc")
-        fe = read_dataset(fe_out / "sweep.nc")
-        subset = modal.sel(speed=fe["speed"].values, method="nearest")
-        for name in ("deck_displacement", "deck_acceleration"):
-            a, b = subset[name].values, fe[name].values
-            rel = np.abs(a - b) / np.abs(b)
-            print(f"{name}: kernel vs FE over {b.size} cases: max relative difference {np.nanmax(rel) * 100:.3f} % "
-                  f"(goal 0.5 %)")
         env = read_dataset(outs[0] / "envelope.nc")
         print("envelope maxima:", {n: float(env[n].max()) for n in ("deck_acceleration", "deck_displacement")})
     finally:
