@@ -108,6 +108,104 @@ _ZIP_SIGNATURE = b"PK\x03\x04"
 _NETCDF3_SIGNATURES = (b"CDF\x01", b"CDF\x02", b"CDF\x05")
 
 
+#: What a results file holds, one schema for both formats: every array of a :class:`Result` with
+#: its dimensions (those of :meth:`Result.to_dataset`; ``dof`` and ``floor_point`` are per vehicle)
+#: and kind ("f" numbers, "i" integer values). The loaders refuse what does not fit, naming the
+#: variable: a result is never read from strings, booleans or arrays of another shape.
+RESULT_LAYOUT = {
+    "time": (("time",), "f"), "speed": ((), "f"), "dt": ((), "f"),
+    "wheelset_position": (("time", "wheelset"), "f"), "wheelset_vehicle": (("wheelset",), "i"),
+    "static_forces": (("wheelset", "wheel_force"), "f"),
+    "forces": (("time", "wheelset", "wheel_force"), "f"),
+    "deck_motion": (("time", "wheelset", "deck_channel"), "f"),
+    "rail_excitation": (("time", "wheelset", "deck_channel"), "f"),
+    "node": (("node",), "i"),
+    "node_displacement": (("time", "node", "component"), "f"),
+    "node_acceleration": (("time", "node", "component"), "f"),
+    "static_node_displacement": (("time", "node", "component"), "f"),
+    "u": (("time", "dof"), "f"), "v": (("time", "dof"), "f"), "a": (("time", "dof"), "f"),
+    "floor_points": (("floor_point", "floor_coordinate"), "f"),
+    "floor_accelerations": (("time", "floor_point", "floor_direction"), "f"),
+}
+_FIXED_SIZES = {"wheel_force": len(FORCE_CHANNELS), "deck_channel": len(DECK_CHANNELS),
+                "component": len(NODE_COMPONENTS), "floor_direction": len(FLOOR_DIRECTIONS),
+                "floor_coordinate": len(FLOOR_COORDINATES)}
+
+
+def _check_layout(items, source: str, n_vehicles: int, dof_counts: dict[int, int]) -> None:
+    """InputError naming ``source`` and the variable unless every ``(label, key, value, vehicle)``
+    (``key`` in :data:`RESULT_LAYOUT`, ``vehicle`` the index of the vehicle an array belongs to or
+    None) holds numbers of the layout's dimensions, the shared dimensions of one length."""
+    sizes: dict[str, tuple[int, str]] = {f"vehicle_{k}_dof": (n, f"vehicle_{k}_dof") for k, n in dof_counts.items()}
+    for label, key, value, vehicle in items:
+        if value is None:
+            continue
+        dims, kind = RESULT_LAYOUT[key]
+        arr = value if isinstance(value, np.ndarray) else np.asarray(value)
+        if arr.dtype.kind not in "fiu":
+            what = {"U": "strings", "S": "strings", "O": "strings or objects", "b": "booleans",
+                    "c": "complex numbers"}.get(arr.dtype.kind, f"values of type {arr.dtype}")
+            raise InputError(f"{source}: variable {label!r} holds {what}; expected {'integers' if kind == 'i' else 'numbers'}")
+        if arr.ndim != len(dims):
+            raise InputError(f"{source}: variable {label!r} has shape {arr.shape}; expected {len(dims)} "
+                             f"dimension(s) ({', '.join(dims) or 'a scalar'})")
+        if (kind == "i" or not dims) and not np.all(np.isfinite(arr)):
+            raise InputError(f"{source}: variable {label!r} holds a NaN or infinite value")
+        if kind == "i" and arr.dtype.kind == "f" and not np.all(arr == np.round(arr)):
+            raise InputError(f"{source}: variable {label!r} holds non-integer values; expected integers")
+        for dim, n in zip(dims, arr.shape):
+            if vehicle is not None and dim in ("dof", "floor_point"):
+                dim = f"vehicle_{vehicle}_{dim}"
+            want, where = (_FIXED_SIZES[dim], "the layout") if dim in _FIXED_SIZES else sizes.setdefault(dim, (n, label))
+            if n != want:
+                raise InputError(f"{source}: variable {label!r} has {n} along dimension {dim!r}, where {where} "
+                                 f"has {want}")
+    n_time = sizes.get("time", (0, ""))[0]
+    if n_time < 2:
+        raise InputError(f"{source}: variable 'time' holds {n_time} sample(s); expected at least 2")
+    for label, key, value, _ in items:
+        if key in ("speed", "dt") and not float(np.asarray(value)) > 0:
+            raise InputError(f"{source}: variable {label!r} is {float(np.asarray(value))!r}; expected a finite "
+                             "value > 0")
+        if key == "wheelset_vehicle" and value is not None and np.size(value) and \
+                not (np.min(value) >= 0 and (n_vehicles == 0 or np.max(value) < n_vehicles)):
+            raise InputError(f"{source}: variable {label!r} names vehicles outside 0 ... {n_vehicles - 1}")
+
+
+def _check_iteration(record, source: str) -> None:
+    """InputError unless ``record`` (a results file's iteration record) is a table of the fields of
+    :class:`IterationRecord` with values of their types."""
+    if record is None:
+        return
+    if not isinstance(record, dict):
+        raise InputError(f"{source}: the iteration record is {type(record).__name__}; expected a JSON object")
+    kinds = {"method": str, "scheme": str, "message": str, "converged": bool, "passes": int}
+    for key, value in record.items():
+        if key not in IterationRecord.__dataclass_fields__:
+            raise InputError(f"{source}: iteration record: unknown key {key!r}")
+        want = kinds.get(key)
+        if key in _ITERATION_LISTS:
+            ok = isinstance(value, (list, tuple)) and all(_is_number(v) for v in value)
+        elif want is bool:
+            ok = isinstance(value, bool)
+        elif want is int:
+            ok = isinstance(value, int) and not isinstance(value, bool)
+        elif want is str:
+            ok = isinstance(value, str)
+        else:
+            ok = _is_number(value)
+        if not ok:
+            raise InputError(f"{source}: iteration record: {key} is {type(value).__name__} "
+                             f"{str(value)[:40]!r}; expected {'a list of numbers' if key in _ITERATION_LISTS else (want or float).__name__}")
+    missing = [k for k in ("method", "scheme") if k not in record]
+    if missing:
+        raise InputError(f"{source}: iteration record without {', '.join(missing)}")
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
 @dataclass
 class IterationRecord:
     """What the coupling iteration did.
@@ -417,7 +515,11 @@ class Result:
         if ds.attrs.get("format") != FORMAT_NAME:
             raise InputError(f"{source}: not a trainbridge result (attribute 'format' is "
                              f"{ds.attrs.get('format')!r}, expected {FORMAT_NAME!r})")
-        version = int(ds.attrs.get("format_version", 0))
+        try:
+            version = int(ds.attrs.get("format_version", 0))
+        except (TypeError, ValueError):
+            raise InputError(f"{source}: attribute format_version is {ds.attrs.get('format_version')!r}; "
+                             "expected an integer") from None
         if version > FORMAT_VERSION:
             raise InputError(f"{source}: trainbridge result format version {version} is newer than this "
                              f"package reads ({FORMAT_VERSION}); update trainbridge")
@@ -430,45 +532,72 @@ class Result:
         if precision not in PRECISIONS:
             raise InputError(f"{source}: attribute precision is {precision!r}; expected one of {PRECISIONS}")
 
-        def array(name: str, optional: bool = False, group: str | None = None):
+        items = []  # (variable, RESULT_LAYOUT key, values, vehicle) of what is read, checked before it is used
+
+        def array(name: str, optional: bool = False, group: str | None = None, key: str | None = None,
+                  vehicle: int | None = None):
             if name not in ds.variables:
                 if optional or group in omitted:
                     return None
                 raise InputError(f"{source}: trainbridge result without the variable {name!r}")
-            return _as_float64(ds[name].values)
+            value = _as_float64(np.asarray(ds[name].values))
+            if key is not None:
+                items.append((name, key, value, vehicle))
+            return value
 
         def labels(name: str) -> list[str]:
-            return [str(s) for s in array(name)]
+            value = np.asarray(array(name))
+            if value.ndim != 1 or value.dtype.kind not in "USO":
+                raise InputError(f"{source}: variable {name!r} has shape {value.shape} and type {value.dtype}; "
+                                 "expected a list of names")
+            return [str(s) for s in value]
 
         try:
             metadata = json.loads(ds.attrs.get("metadata", "{}"))
+            if not isinstance(metadata, dict):
+                raise InputError(f"{source}: attribute metadata is a JSON {type(metadata).__name__}; expected a "
+                                 "JSON object")
             if "scenario" in ds.attrs:
                 metadata["scenario"] = str(ds.attrs["scenario"])
             iteration = None
             if "iteration" in ds.attrs:
                 scalars = json.loads(ds.attrs["iteration"])
-                lists = {key: [] if "iteration" in omitted else array(f"iteration_{key}").tolist()
-                         for key in _ITERATION_LISTS}
+                _check_iteration(scalars, source)
+                lists = {}
+                for key in _ITERATION_LISTS:
+                    values = [] if "iteration" in omitted else np.asarray(array(f"iteration_{key}"))
+                    if "iteration" not in omitted and (values.ndim != 1 or values.dtype.kind not in "fiu"):
+                        raise InputError(f"{source}: variable 'iteration_{key}' has shape {values.shape} and type "
+                                         f"{values.dtype}; expected a list of numbers")
+                    lists[key] = [float(v) for v in values]
                 iteration = IterationRecord(**scalars, **lists)
         except (json.JSONDecodeError, TypeError) as err:
             raise InputError(f"{source}: unreadable metadata or iteration record ({err})") from None
         vehicles = []
         names = labels("vehicle_name") if "vehicle_name" in ds.variables else []
         for k, name in enumerate(names):
-            kw = {key: array(f"vehicle_{k}_{key}", optional=True) for key in ("u", "v", "a", "floor_points")}
-            kw["floor_accelerations"] = array(f"vehicle_{k}_floor_acceleration", optional=True)
+            kw = {key: array(f"vehicle_{k}_{key}", optional=True, key=key, vehicle=k)
+                  for key in ("u", "v", "a", "floor_points")}
+            kw["floor_accelerations"] = array(f"vehicle_{k}_floor_acceleration", optional=True,
+                                              key="floor_accelerations", vehicle=k)
             vehicles.append(VehicleHistory(name, labels(f"vehicle_{k}_dof"), **kw))
-        return cls(time=array("time"), speed=float(array("speed")), dt=float(array("dt")),
-                   wheelset_position=array("wheelset_position"), wheelset_vehicle=array("wheelset_vehicle"),
-                   static_forces=array("static_forces"), forces=array("forces", group="wheel_forces"),
-                   deck_motion=array("deck_motion", group="contact"),
-                   rail_excitation=array("rail_excitation", group="contact"),
-                   record_nodes=[int(n) for n in array("node")],
-                   node_displacement=array("node_displacement", optional=True),
-                   node_acceleration=array("node_acceleration", optional=True),
-                   static_node_displacement=array("static_node_displacement", optional=True),
-                   vehicles=vehicles, iteration=iteration, metadata=metadata, omitted_histories=tuple(omitted),
-                   history_precision=precision)
+        fields = dict(time=array("time", key="time"), speed=array("speed", key="speed"), dt=array("dt", key="dt"),
+                      wheelset_position=array("wheelset_position", key="wheelset_position"),
+                      wheelset_vehicle=array("wheelset_vehicle", key="wheelset_vehicle"),
+                      static_forces=array("static_forces", key="static_forces"),
+                      forces=array("forces", group="wheel_forces", key="forces"),
+                      deck_motion=array("deck_motion", group="contact", key="deck_motion"),
+                      rail_excitation=array("rail_excitation", group="contact", key="rail_excitation"),
+                      record_nodes=array("node", key="node"),
+                      node_displacement=array("node_displacement", optional=True, key="node_displacement"),
+                      node_acceleration=array("node_acceleration", optional=True, key="node_acceleration"),
+                      static_node_displacement=array("static_node_displacement", optional=True,
+                                                     key="static_node_displacement"))
+        _check_layout(items, source, len(vehicles), {k: len(vh.dof_labels) for k, vh in enumerate(vehicles)})
+        fields.update(speed=float(fields["speed"]), dt=float(fields["dt"]),
+                      record_nodes=[int(n) for n in fields["record_nodes"]])
+        return cls(**fields, vehicles=vehicles, iteration=iteration, metadata=metadata,
+                   omitted_histories=tuple(omitted), history_precision=precision)
 
     # ------------------------------------------------------------------ persistence
     _ARRAYS = ("time", "wheelset_position", "wheelset_vehicle", "static_forces", "forces", "deck_motion",
@@ -572,14 +701,36 @@ class Result:
         def history(name: str, group: str):
             return arrays.get(name) if group in omitted else arrays[name]
 
+        for key, kind in (("speed", "a number"), ("dt", "a number"), ("record_nodes", "a list of integers"),
+                          ("vehicles", "a list of vehicle tables"), ("metadata", "a JSON object")):
+            value = header.get(key)
+            ok = {"speed": _is_number, "dt": _is_number,
+                  "record_nodes": lambda v: isinstance(v, list) and all(isinstance(n, int) and not isinstance(n, bool)
+                                                                        for n in v),
+                  "vehicles": lambda v: isinstance(v, list) and all(
+                      isinstance(m, dict) and isinstance(m.get("name"), str)
+                      and isinstance(m.get("dof_labels"), list) and all(isinstance(d, str) for d in m["dof_labels"])
+                      and isinstance(m.get("arrays"), list) and all(a in _VEHICLE_ARRAYS for a in m["arrays"])
+                      for m in v),
+                  "metadata": lambda v: isinstance(v, dict)}[key](value)
+            if not ok:
+                raise InputError(f"{path}: header {key} is {type(value).__name__} {str(value)[:40]!r}; expected {kind}")
+        _check_iteration(header.get("iteration"), str(path))
         try:
+            items = [(name, name, arrays.get(name), None) for name in cls._ARRAYS]
+            items += [("speed", "speed", header["speed"], None), ("dt", "dt", header["dt"], None),
+                      ("record_nodes", "node", np.asarray(header["record_nodes"], dtype=np.int64), None)]
+            for k, meta in enumerate(header["vehicles"]):
+                items += [(f"vehicle{k}_{key}", key, arrays[f"vehicle{k}_{key}"], k) for key in meta["arrays"]]
+            _check_layout(items, str(path), len(header["vehicles"]),
+                          {k: len(meta["dof_labels"]) for k, meta in enumerate(header["vehicles"])})
             vehicles = []
             for k, meta in enumerate(header["vehicles"]):
                 kw = {key: arrays[f"vehicle{k}_{key}"] for key in meta["arrays"]}
                 vehicles.append(VehicleHistory(meta["name"], meta["dof_labels"], **kw))
             it = header.get("iteration")
             return cls(
-                time=arrays["time"], speed=header["speed"], dt=header["dt"],
+                time=arrays["time"], speed=float(header["speed"]), dt=float(header["dt"]),
                 wheelset_position=arrays["wheelset_position"], wheelset_vehicle=arrays["wheelset_vehicle"],
                 static_forces=arrays["static_forces"], forces=history("forces", "wheel_forces"),
                 deck_motion=history("deck_motion", "contact"),
@@ -671,9 +822,12 @@ def _read_stored(path: Path) -> _Stored:
 
     from trainbridge._netcdf import NOT_A_VARIABLE
 
+    from trainbridge._files import check_hdf5
+
     arrays: dict[str, Any] = {}
     try:
         with h5py.File(path, "r") as f:
+            check_hdf5(f, path)  # no external storage, external links or virtual datasets: no other file read
             attrs = {key: _attribute(value) for key, value in f.attrs.items()}
             if attrs.get("format") == FORMAT_NAME:
                 for name, obj in f.items():
@@ -684,6 +838,8 @@ def _read_stored(path: Path) -> _Stored:
                     else:
                         value = obj[()]
                         arrays[name] = value.astype(bool) if _attribute(obj.attrs.get("dtype", "")) == "bool" else value
+    except InputError:
+        raise
     except Exception as err:  # h5py reports damage as OSError, ValueError, KeyError, RuntimeError
         raise InputError(f"{path}: corrupt, truncated or non-NetCDF4 HDF5 file ({type(err).__name__}: {err})") \
             from None
@@ -709,18 +865,25 @@ def read_dataset(path):
     timedelta conversion); attributes listed in ``json_attributes`` are decoded from JSON. A
     missing, truncated, corrupt or non-NetCDF file raises :class:`InputError` naming the path.
     """
+    import h5netcdf
+    import h5py
     import xarray as xr
 
+    from trainbridge._files import check_hdf5
+
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such file")
-    kind = _sniff(path)
+    kind = _sniff(path, "file")  # a missing file, a FIFO or a device: an InputError
     if kind != "hdf5":
         raise InputError(f"{path}: not a NetCDF4/HDF5 file (it starts with {kind!r})")
-    try:
-        with xr.open_dataset(path, engine="h5netcdf", decode_times=False, decode_timedelta=False,
-                             mask_and_scale=False, cache=False, phony_dims="access") as ds:
-            ds = ds.load()
+    try:  # checked and read through one handle: the file checked is the file read
+        with h5py.File(path, "r") as f:
+            check_hdf5(f, path)  # no external storage, external links or virtual datasets
+            store = xr.backends.H5NetCDFStore(h5netcdf.File(f, "r", phony_dims="access"))
+            with xr.open_dataset(store, decode_times=False, decode_timedelta=False, mask_and_scale=False,
+                                 cache=False) as ds:
+                ds = ds.load()
+    except InputError:
+        raise
     except Exception as err:  # h5py/h5netcdf report damage as OSError, ValueError, KeyError, RuntimeError
         raise InputError(f"{path}: corrupt, truncated or non-NetCDF4 HDF5 file ({type(err).__name__}: {err})") \
             from None
@@ -820,13 +983,13 @@ def _name_list(value) -> list[str]:
     return [v.decode() if isinstance(v, bytes) else str(v) for v in np.asarray(value).reshape(-1)]
 
 
-def _sniff(path: Path) -> str:
+def _sniff(path: Path, what: str = "results file") -> str:
     """'hdf5', 'zip', 'netcdf3', or the first bytes of the file (for the error message)."""
+    from trainbridge._files import open_regular  # a FIFO or a device refused, not waited on or read
+
     try:
-        with open(path, "rb") as handle:
+        with open_regular(path, what) as handle:
             head = handle.read(8)
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such results file") from None
     except OSError as err:
         raise InputError(f"{path}: cannot read ({err})") from None
     if head == _HDF5_SIGNATURE:
