@@ -97,9 +97,11 @@ def select_case(scenario, speed_kmh: float | None, train: str | None):
         if train not in trains:
             raise InputError(f"--train {train!r}: expected one of {trains}")
     if speed_kmh is not None:
-        if not (0 < speed_kmh < 2000):
-            raise InputError(f"--speed {speed_kmh!r}: expected a speed in (0, 2000) km/h")
-        return _one_case(scenario, speed_kmh / 3.6, train)
+        from trainbridge._speed import RANGE_TEXT, kmh_to_ms, speed_in_range_kmh
+
+        if not speed_in_range_kmh(speed_kmh):  # the schema's range
+            raise InputError(f"--speed {speed_kmh!r}: expected a speed in {RANGE_TEXT}")
+        return _one_case(scenario, kmh_to_ms(speed_kmh), train)
     speeds = list(scenario.speeds)
     if len(speeds) != 1:
         listed = ", ".join(f"{v * 3.6:g}" for v in speeds[:6]) + (" ..." if len(speeds) > 6 else "")
@@ -682,7 +684,7 @@ def _speed_text(speed: float) -> str:
 def moving_force_reference(scenario, case):
     """The reference Result of a moving-force case without running it: its metadata, record
     nodes, static wheel loads (each axle load shared by its two wheels, no lateral force, as the
-    moving-force vehicle applies them) and vehicles without DOFs, over one time step: what the
+    moving-force vehicle applies them) and vehicles without DOFs, over two time steps: what the
     sweep dataset reads for the limits and the attributes of the envelope."""
     import numpy as np
 
@@ -698,10 +700,12 @@ def moving_force_reference(scenario, case):
     record = list(scenario.record_nodes())
     metadata = scenario.metadata(case.speed, case.train, record)
     metadata["method"] = "modal"
-    return Result(time=np.zeros(1), speed=float(case.speed), dt=float(scenario.time_step(case.speed)),
-                  wheelset_position=np.zeros((1, n)), wheelset_vehicle=wheelset_vehicle, static_forces=static,
-                  forces=np.broadcast_to(static, (1, n, 4)).copy(), deck_motion=np.zeros((1, n, 9)),
-                  rail_excitation=np.zeros((1, n, 9)), record_nodes=record,
+    dt = float(scenario.time_step(case.speed))
+    steps = REFERENCE_STEPS
+    return Result(time=dt * np.arange(steps), speed=float(case.speed), dt=dt,
+                  wheelset_position=np.zeros((steps, n)), wheelset_vehicle=wheelset_vehicle, static_forces=static,
+                  forces=np.broadcast_to(static, (steps, n, 4)).copy(), deck_motion=np.zeros((steps, n, 9)),
+                  rail_excitation=np.zeros((steps, n, 9)), record_nodes=record,
                   vehicles=[VehicleHistory(str(v.name), []) for v in train.vehicles], metadata=metadata)
 
 
