@@ -54,8 +54,10 @@ py::dict moving_force_cases(std::shared_ptr<BridgeModel> model, int track_line, 
                             std::vector<double> axle_offset, DoubleArray axle_channel, std::vector<double> speed,
                             std::vector<double> dt, std::vector<double> front_at_t0, std::vector<Index> n_samples,
                             std::vector<Index> history_cases, int threads,
-                            std::optional<Matrix> displacement_residual, std::optional<Matrix> twist_residual) {
+                            std::optional<Matrix> displacement_residual, std::optional<Matrix> twist_residual,
+                            std::vector<int> acceleration_group) {
   MovingForceModel mf;
+  mf.acceleration_group = std::move(acceleration_group);
   if (displacement_residual) mf.displacement_residual = *displacement_residual;
   if (twist_residual) mf.twist_residual = *twist_residual;
   mf.model = std::move(model);
@@ -448,6 +450,7 @@ void bind_bridge(py::module_& m) {
         py::arg("twist_rows"), py::arg("train_first"), py::arg("axle_offset"), py::arg("axle_channel"),
         py::arg("speed"), py::arg("dt"), py::arg("front_at_t0"), py::arg("n_samples"), py::arg("history_cases"),
         py::arg("threads"), py::arg("displacement_residual") = py::none(), py::arg("twist_residual") = py::none(),
+        py::arg("acceleration_group") = std::vector<int>{},
         "Modal moving-force response of every train at every speed by the exact per-mode propagator: peaks "
         "(displacement per group, filtered acceleration, twist) with their row and sample, and for "
         "history_cases the modal q (n_samples, m) and filtered q'' (n_filters, n_samples, m). "

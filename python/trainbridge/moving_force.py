@@ -64,13 +64,16 @@ import numpy as np
 from trainbridge.errors import InputError
 
 #: Modes are kept up to this multiple of the EN 1990 A2 cut-off. The check's Butterworth is not a
-#: brick wall: the time-stepping path's record carries every mode, and at 1.5 × the cut-off the
-#: zero-phase order-4 filter still passes 1/(1 + (1.5/1.116)^8) = 8.6 % of a mode's acceleration;
-#: the modes just above the cut-off also respond dynamically in the twist. Measured on 2 × 20 m
-#: spans (f1 = 5 Hz, track 1.5 m off the axis, HSLM-A1 at 300 km/h, against the FE path at
-#: dt = 0.5 ms): modes up to the cut-off 45 Hz read the filtered acceleration 0.40 % high and the
-#: twist 0.73 % low; up to 1.5 × the cut-off, 0.05 % and 0.12 %.
-CUT_OFF_MARGIN = 1.5
+#: brick wall: the time-stepping path's record carries every mode, and the zero-phase order-4
+#: filter still passes 1/(1 + (r/1.116)^8) of a mode's acceleration at r × the cut-off: 8.6 % at
+#: 1.5, 0.93 % at 2; the modes just above the cut-off also respond dynamically in the twist.
+#: Measured against the FE path converged in time (HSLM-A1, A5, A10 on the 2 × 20 m slab of
+#: examples/scenarios/hslm_2x20m.toml, cut-off 41.4 Hz, both at dt = 0.25 ms): the filtered
+#: acceleration of HSLM-A5 at 150 km/h (0.51 m/s²) read 0.57 % low with the modes up to 1.5 ×
+#: the cut-off and 0.017 % with those up to 115 Hz; on 2 × 20 m spans with the track 1.5 m off
+#: the axis (f1 = 5 Hz, 300 km/h), modes up to the cut-off read the acceleration 0.40 % high and
+#: the twist 0.73 % low, up to 1.5 × the cut-off 0.05 % and 0.12 %.
+CUT_OFF_MARGIN = 2.0
 #: Order of the deck-acceleration filter of :func:`trainbridge.indices._common.zero_phase_lowpass`.
 FILTER_ORDER = 4
 #: A mode is left out when its motion on the loaded deck channels along the track is below this
@@ -297,18 +300,18 @@ def _filter(cutoff: float, dt: float):
     return (np.ascontiguousarray(sos), np.ascontiguousarray(scipy.signal.sosfilt_zi(sos)), 3 * (2 * len(sos) + 1))
 
 
-def _loaded_modes(modal: _Modal, channel_loads: np.ndarray, track_line: int) -> np.ndarray:
-    """Indices of the modes the axle loads can excite: motion on a loaded deck channel (vertical:
-    uz, ry, and rx at the track eccentricity; roll: rx; lateral: uy, rz, and rx at the track
-    height) at the track line's nodes above :data:`UNLOADED_MODE` of the largest."""
+def _channel_motion(modal: _Modal, shapes: np.ndarray, channel_loads: np.ndarray, track_line: int) -> np.ndarray:
+    """Per column of ``shapes`` (n_free, k) a measure of its motion on the loaded deck channels at
+    the track line's nodes (vertical: uz, ry over the deck length, rx at the track eccentricity;
+    roll: rx at the half gauge; lateral: uy, rz, rx at the track height)."""
     lines = getattr(modal.static_bridge, "track_lines", None)
-    if lines is None:
-        line = None
-        nodes = list(modal.deck.nodes)
-    else:
-        line = lines[track_line]
-        nodes = list(line.nodes)
-    s = np.abs(_node_shapes(modal, nodes))  # (m, n, 6)
+    line = lines[track_line] if lines is not None else None
+    nodes = list(line.nodes) if line is not None else list(modal.deck.nodes)
+    dof_map = np.asarray(modal.model.dof_map)
+    free = dof_map[6 * np.asarray(nodes, dtype=int)[:, None] + np.arange(6)]
+    s = np.zeros((shapes.shape[1], free.shape[0], 6))
+    held = free >= 0
+    s[:, held] = np.abs(shapes[free[held], :]).T
     e = abs(getattr(line, "eccentricity", 0.0) or 0.0) if line is not None else 0.0
     h = abs(getattr(line, "height", 0.0) or 0.0) if line is not None else 0.0
     span = float(np.ptp(modal.deck.x)) if modal.deck.coordinates is not None and len(nodes) > 1 else 1.0
@@ -320,8 +323,15 @@ def _loaded_modes(modal: _Modal, channel_loads: np.ndarray, track_line: int) -> 
         measure += np.max(modal.half_gauge * s[:, :, 3], axis=1)
     if used[2]:
         measure += np.max(s[:, :, 1] + span * s[:, :, 5] + h * s[:, :, 3], axis=1)
+    return measure
+
+
+def _loaded_modes(modal: _Modal, channel_loads: np.ndarray, track_line: int) -> np.ndarray:
+    """Indices of the modes the axle loads can excite: motion on a loaded deck channel at the
+    track line's nodes above :data:`UNLOADED_MODE` of the largest mode's."""
+    measure = _channel_motion(modal, modal.shapes, channel_loads, track_line)
     if not np.any(measure > 0):
-        return np.arange(s.shape[0])
+        return np.arange(measure.size)
     return np.flatnonzero(measure > UNLOADED_MODE * measure.max())
 
 
@@ -486,6 +496,12 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
         if groups is None:
             groups = rows
             psi, rho_d, rho_t = _influence(modal, rows, spacing_of_rails)
+            if rho_t is not None and rho_t.shape[1]:
+                # the loads cannot twist the deck through the modes left out either (a centred track):
+                # leave the rounding of the solve out, so that the twist reads exactly 0
+                twist_motion = _channel_motion(modal, rho_t, loads, int(track_line)).max()
+                if twist_motion <= UNLOADED_MODE * _channel_motion(modal, psi, loads, int(track_line)).max():
+                    rho_t = None
             for key in ("displacement",):
                 out[key] = np.full((nt, nv, rows.n_groups), math.nan)
                 out[key + "_row"] = np.full((nt, nv, rows.n_groups), -1, dtype=np.int64)
@@ -504,7 +520,8 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
             front_at_t0=[plans[0][j].front_at_t0 for j in sel], n_samples=n_samples.tolist(),
             history_cases=list(range(nt * sel.size)) if histories else [], threads=int(threads),
             displacement_residual=None if rho_d is None else np.asfortranarray(rho_d),
-            twist_residual=None if rho_t is None or not rho_t.shape[1] else np.asfortranarray(rho_t))
+            twist_residual=None if rho_t is None or not rho_t.shape[1] else np.asfortranarray(rho_t),
+            acceleration_group=rows.group[rows.acceleration_node].tolist())
         for key, value in result.items():
             if key in out:
                 out[key][:, sel] = value

@@ -148,8 +148,10 @@ struct AxleLoads {
     std::fill(cursor, cursor + na, 0);
   }
 
-  // p (m) = sum over the axles on the line of channel loads x deck motion of each shape.
-  void add(double front, double* p) {
+  // p (m) = sum over the axles on the line of channel loads x deck motion of each shape; returns
+  // the sum of |channel loads| on the line (for the bounds of the residual read-outs).
+  double add(double front, double* p) {
+    double l1 = 0.0;
     const Index m = table.m, nseg = static_cast<Index>(table.s_start.size());
     std::fill(p, p + m, 0.0);
     while (hi < na && front - offset[hi] >= table.s_begin) ++hi;  // has reached the line's start
@@ -162,10 +164,12 @@ struct AxleLoads {
       for (int ch = 0; ch < 3; ++ch) {
         const double f = channel[3 * a + ch];
         if (f == 0.0) continue;
+        l1 += std::abs(f);
         const double* c = table.coef.data() + ((g * 3 + ch) * 4) * m;
         for (Index i = 0; i < m; ++i) p[i] += f * (c[i] + xi * (c[m + i] + xi * (c[2 * m + i] + xi * c[3 * m + i])));
       }
     }
+    return l1;
   }
 };
 
@@ -176,7 +180,11 @@ bool add_loads_at(const SegmentTable& table, const double* offset, const double*
   const Index m = table.m;
   std::fill(p, p + m, 0.0);
   bool any = false;
-  for (Index a = 0; a < na; ++a) {
+  // the axles on the line have offsets in [front - s_end, front - s_begin] (offsets sorted); one
+  // more on each side against rounding, the test below decides
+  const Index first = std::max<Index>(0, static_cast<Index>(std::lower_bound(offset, offset + na, front - table.s_end) - offset) - 1);
+  const Index last = std::min<Index>(na, static_cast<Index>(std::upper_bound(offset, offset + na, front - table.s_begin) - offset) + 1);
+  for (Index a = first; a < last; ++a) {
     const double s = front - offset[a];
     if (!(s >= table.s_begin && s <= table.s_end)) continue;
     any = true;
@@ -193,72 +201,112 @@ bool add_loads_at(const SegmentTable& table, const double* offset, const double*
   return any;
 }
 
-// An upper bound of |p_i| over all positions of the train's axles: sum over axles and channels of
-// |load| x max over segments of sum_k |c_k| (|xi^k| <= 1 on a segment).
-double load_bound(const SegmentTable& table, const double* channel, Index na) {
+// The largest |deck motion| of any shape on any channel along the line (sum_k |c_k| bounds a cubic
+// on a segment, |xi^k| <= 1): |p_i(t)| <= this x the sum of |channel loads| on the line.
+double shape_bound(const SegmentTable& table) {
+  double bound = 0.0;
   const Index m = table.m, nseg = static_cast<Index>(table.s_start.size());
-  double per_channel[3] = {0.0, 0.0, 0.0};
   for (Index g = 0; g < nseg; ++g)
     for (int ch = 0; ch < 3; ++ch)
       for (Index i = 0; i < m; ++i) {
         const double* c = table.coef.data() + ((g * 3 + ch) * 4) * m + i;
-        per_channel[ch] = std::max(per_channel[ch], std::abs(c[0]) + std::abs(c[m]) + std::abs(c[2 * m]) + std::abs(c[3 * m]));
+        bound = std::max(bound, std::abs(c[0]) + std::abs(c[m]) + std::abs(c[2 * m]) + std::abs(c[3 * m]));
       }
-  double bound = 0.0;
-  for (Index a = 0; a < na; ++a)
-    for (int ch = 0; ch < 3; ++ch) bound += std::abs(channel[3 * a + ch]) * per_channel[ch];
   return bound;
 }
 
 struct Workspace {
-  std::vector<double> q_hist, qdd_hist, filtered, norm, filter_scratch;
+  std::vector<double> q_hist, qdd_hist, filtered, projected, norm, load_l1, filter_scratch;
   std::vector<double> p0, p1, q, v, disp_extra, twist_extra;
   std::vector<Index> cursor;
   Workspace(Index max_samples, Index m, Index max_axles, Index max_pad, Index n_disp = 0, Index n_twist = 0)
       : q_hist(static_cast<std::size_t>(max_samples * m)), qdd_hist(static_cast<std::size_t>(max_samples * m)),
-        filtered(static_cast<std::size_t>(max_samples * m)), norm(static_cast<std::size_t>(max_samples)),
+        filtered(static_cast<std::size_t>(max_samples * m)), projected(static_cast<std::size_t>(max_samples * m)),
+        norm(static_cast<std::size_t>(max_samples)),
+        load_l1(static_cast<std::size_t>(max_samples)),
         filter_scratch(static_cast<std::size_t>(max_samples + 2 * max_pad)), p0(static_cast<std::size_t>(m)),
         p1(static_cast<std::size_t>(m)), q(static_cast<std::size_t>(m)), v(static_cast<std::size_t>(m)),
         disp_extra(static_cast<std::size_t>(n_disp)), twist_extra(static_cast<std::size_t>(n_twist)),
         cursor(static_cast<std::size_t>(std::max<Index>(max_axles, 1))) {}
 };
 
-// Largest value (or magnitude) of rows[r] . X[t] (+ extra(t)[r]) over r in `subset` and all samples
-// t, pruned by |rows[r] . X[t] + extra| <= |rows[r]| |X[t]| + extra_bound: samples whose bound
-// cannot beat the best are skipped. `extra(t)` returns the residual read-outs at sample t (all
-// rows) or null for none.
+// A set of read-out rows with an orthonormal basis of their row space (m x k): rows = reduced x
+// basis^T. The peak search works on y = basis^T x, whose norm bounds the rows far more tightly than
+// |x| does (a span's rows do not see the other span's modes).
+struct Subset {
+  std::vector<Index> rows;
+  Matrix basis;       // m x k
+  RowMatrix reduced;  // |rows| x k
+  double rmax = 0.0;  // largest row norm
+};
+
+Subset make_subset(const RowMatrix& all, std::vector<Index> rows) {
+  Subset s;
+  s.rows = std::move(rows);
+  const Index m = all.cols(), nr = static_cast<Index>(s.rows.size());
+  if (nr == 0) return s;
+  Matrix a(nr, m);
+  for (Index j = 0; j < nr; ++j) a.row(j) = all.row(s.rows[static_cast<std::size_t>(j)]);
+  for (Index j = 0; j < nr; ++j) s.rmax = std::max(s.rmax, a.row(j).norm());
+  if (s.rmax == 0.0) return s;  // k = 0: the rows read nothing
+  Eigen::JacobiSVD<Matrix> svd(a, Eigen::ComputeThinV);
+  const auto& sigma = svd.singularValues();
+  Index k = 0;
+  while (k < sigma.size() && sigma[k] > 1e-13 * sigma[0]) ++k;  // rank: directions below 1e-13 are rounding
+  s.basis = svd.matrixV().leftCols(k);
+  s.reduced = a * s.basis;
+  return s;
+}
+
+// Largest value (or magnitude) of row . X[t] (+ extra(t)[row]) over the subset's rows and all
+// samples t, pruned by |row . X[t] + extra| <= |row| |y_t| + load_l1[t] extra_scale: samples whose
+// bound cannot beat the best are skipped. `extra(t)` returns the residual read-outs at sample t
+// (indexed by row) or null for none. Y (n x k) and ynorm (n) are scratch.
 template <class Extra>
-void row_peak(const RowMatrix& rows, const std::vector<Index>& subset, const double* X, const double* norm, Index n,
-              Index m, bool magnitude, Extra&& extra, double extra_bound, double& best, Index& best_row,
+void row_peak(const Subset& set, const double* X, Index n, Index m, bool magnitude, Extra&& extra,
+              const double* load_l1, double extra_scale, double* Y, double* ynorm, double& best, Index& best_row,
               Index& best_sample) {
-  if (subset.empty() || n == 0) return;
-  double rmax = 0.0;
-  for (Index r : subset) rmax = std::max(rmax, rows.row(r).norm());
-  if (rmax == 0.0 && extra_bound == 0.0) {  // rows that read nothing (e.g. the twist of modes without roll)
-    if (best_row < 0 || 0.0 > best) best = 0.0, best_row = subset.front(), best_sample = 0;
+  if (set.rows.empty() || n == 0) return;
+  const Index k = set.basis.cols();
+  if (k == 0 && extra_scale == 0.0) {  // rows that read nothing (e.g. the twist of modes without roll)
+    if (best_row < 0 || 0.0 > best) best = 0.0, best_row = set.rows.front(), best_sample = 0;
     return;
   }
-  const auto eval = [&](Index t) {
+  for (Index t = 0; t < n; ++t) {
     const double* x = X + t * m;
+    double* y = Y + t * k;
+    double sq = 0.0;
+    for (Index j = 0; j < k; ++j) {
+      double v = 0.0;
+      for (Index i = 0; i < m; ++i) v += set.basis(i, j) * x[i];
+      y[j] = v;
+      sq += v * v;
+    }
+    ynorm[t] = std::sqrt(sq);
+  }
+  const Index nr = static_cast<Index>(set.rows.size());
+  const auto eval = [&](Index t) {
+    const double* y = Y + t * k;
     const double* e = extra(t);
-    for (Index r : subset) {
-      const double* w = rows.data() + r * m;
-      double s = e ? e[r] : 0.0;
-      for (Index i = 0; i < m; ++i) s += w[i] * x[i];
-      if (magnitude) s = std::abs(s);
-      if (s > best || best_row < 0) best = s, best_row = r, best_sample = t;
+    for (Index j = 0; j < nr; ++j) {
+      const Index r = set.rows[static_cast<std::size_t>(j)];
+      const double* c = set.reduced.data() + j * k;
+      double v = e ? e[r] : 0.0;
+      for (Index i = 0; i < k; ++i) v += c[i] * y[i];
+      if (magnitude) v = std::abs(v);
+      if (v > best || best_row < 0) best = v, best_row = r, best_sample = t;
     }
   };
-  const Index first = static_cast<Index>(std::max_element(norm, norm + n) - norm);
+  const Index first = static_cast<Index>(std::max_element(ynorm, ynorm + n) - ynorm);
   eval(first);
   for (Index t = 0; t < n; ++t)
-    if (norm[t] * rmax + extra_bound > best && t != first) eval(t);
+    if (ynorm[t] * set.rmax + load_l1[t] * extra_scale > best && t != first) eval(t);
 }
 
 void run_case(const MovingForceModel& mf, const SegmentTable& table, const SegmentTable* disp_residual,
               const SegmentTable* twist_residual, const std::vector<ExactStep>& steps_all,
-              const MovingForceCases& cases, Index train, Index speed, const std::vector<std::vector<Index>>& groups,
-              const std::vector<std::vector<Index>>& by_filter, const std::vector<Index>& twist_all,
+              const MovingForceCases& cases, Index train, Index speed, const std::vector<Subset>& groups,
+              const std::vector<std::vector<Subset>>& by_filter, const Subset& twist_all,
               MovingForcePeaks& out, Workspace& w) {
   const Index m = mf.omega.size();
   const Index cs = train * cases.n_speeds() + speed;
@@ -272,7 +320,10 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const Segme
   const double* channel = cases.axle_channel.data() + 3 * a0;
 
   AxleLoads axles{table, offset, channel, na, w.cursor.data()};
-  const auto load = [&](Index t, double* p) { axles.add(front0 + V * (static_cast<double>(t) * dt), p); };
+  double* load_l1 = w.load_l1.data();
+  const auto load = [&](Index t, double* p) {
+    load_l1[t] = axles.add(front0 + V * (static_cast<double>(t) * dt), p);
+  };
 
   double* q = w.q.data();
   double* v = w.v.data();
@@ -315,21 +366,18 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const Segme
   };
   const auto disp_extra = residual_at(disp_residual, w.disp_extra);
   const auto twist_extra = residual_at(twist_residual, w.twist_extra);
-  const double disp_bound = disp_residual ? load_bound(*disp_residual, channel, na) : 0.0;
-  const double twist_bound = twist_residual ? load_bound(*twist_residual, channel, na) : 0.0;
+  const double disp_scale = disp_residual ? shape_bound(*disp_residual) : 0.0;
+  const double twist_scale = twist_residual ? shape_bound(*twist_residual) : 0.0;
+  const double* l1 = w.load_l1.data();
 
   // peaks on q: displacement per group, twist
-  for (Index t = 0; t < n; ++t) {
-    const double* x = Q + t * m;
-    double s = 0.0;
-    for (Index i = 0; i < m; ++i) s += x[i] * x[i];
-    w.norm[static_cast<std::size_t>(t)] = std::sqrt(s);
-  }
+  double* Y = w.projected.data();
+  double* ynorm = w.norm.data();
   for (int g = 0; g < mf.n_groups; ++g) {
     double best = -std::numeric_limits<double>::infinity();
     Index row = -1, sample = -1;
-    row_peak(mf.displacement_rows, groups[static_cast<std::size_t>(g)], Q, w.norm.data(), n, m, false, disp_extra,
-             disp_bound, best, row, sample);
+    row_peak(groups[static_cast<std::size_t>(g)], Q, n, m, false, disp_extra, l1, disp_scale, Y, ynorm, best, row,
+             sample);
     out.displacement[cs * mf.n_groups + g] = row >= 0 ? best : std::numeric_limits<double>::quiet_NaN();
     out.displacement_row[cs * mf.n_groups + g] = row;
     out.displacement_sample[cs * mf.n_groups + g] = sample;
@@ -337,7 +385,7 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const Segme
   {
     double best = 0.0;
     Index row = -1, sample = -1;
-    row_peak(mf.twist_rows, twist_all, Q, w.norm.data(), n, m, true, twist_extra, twist_bound, best, row, sample);
+    row_peak(twist_all, Q, n, m, true, twist_extra, l1, twist_scale, Y, ynorm, best, row, sample);
     out.twist[cs] = row >= 0 ? best : std::numeric_limits<double>::quiet_NaN();
     out.twist_row[cs] = row;
     out.twist_sample[cs] = sample;
@@ -352,19 +400,14 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const Segme
   Index row = -1, sample = -1;
   double* F = w.filtered.data();
   for (std::size_t f = 0; f < mf.filters.size(); ++f) {
-    if (by_filter[f].empty() && !keep_acc) continue;
+    if (by_filter[f].empty() && !keep_acc) continue;  // (a filter with no rows: none of its subsets)
     std::memcpy(F, A, sizeof(double) * n * m);
     for (Index i = 0; i < m; ++i) zero_phase_filter(mf.filters[f], F + i, n, m, w.filter_scratch.data());
     if (keep_acc)
       std::memcpy(out.modal_acceleration[static_cast<std::size_t>(cs)] + static_cast<Index>(f) * n * m, F,
                   sizeof(double) * n * m);
-    for (Index t = 0; t < n; ++t) {
-      const double* x = F + t * m;
-      double s = 0.0;
-      for (Index i = 0; i < m; ++i) s += x[i] * x[i];
-      w.norm[static_cast<std::size_t>(t)] = std::sqrt(s);
-    }
-    row_peak(mf.acceleration_rows, by_filter[f], F, w.norm.data(), n, m, true, no_extra, 0.0, best, row, sample);
+    for (const Subset& set : by_filter[f])
+      row_peak(set, F, n, m, true, no_extra, l1, 0.0, Y, ynorm, best, row, sample);
   }
   out.acceleration[cs] = row >= 0 ? best : std::numeric_limits<double>::quiet_NaN();
   out.acceleration_row[cs] = row;
@@ -393,6 +436,9 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
   for (int g : mf.displacement_group)
     TB_CHECK_ARG(g >= 0 && g < mf.n_groups, "moving-force kernel: displacement group ", g, " outside [0, ", mf.n_groups,
                  ")");
+  TB_CHECK_ARG(mf.acceleration_group.empty() || mf.acceleration_group.size() == mf.acceleration_filter.size(),
+               "moving-force kernel: acceleration groups: expected one per acceleration row");
+  for (int g : mf.acceleration_group) TB_CHECK_ARG(g >= 0, "moving-force kernel: acceleration group must be >= 0");
   for (int f : mf.acceleration_filter)
     TB_CHECK_ARG(f >= 0 && f < static_cast<int>(mf.filters.size()), "moving-force kernel: acceleration filter ", f,
                  " does not exist");
@@ -449,19 +495,33 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
   const SegmentTable twist_table = has_twist_res ? tabulate(model, mf.track_line, mf.twist_residual) : SegmentTable{};
   const SegmentTable* disp_res = has_disp_res ? &disp_table : nullptr;
   const SegmentTable* twist_res = has_twist_res ? &twist_table : nullptr;
-  std::vector<std::vector<Index>> groups(static_cast<std::size_t>(mf.n_groups));
+  std::vector<std::vector<Index>> group_rows(static_cast<std::size_t>(mf.n_groups));
   for (Index r = 0; r < mf.displacement_rows.rows(); ++r)
-    groups[static_cast<std::size_t>(mf.displacement_group[static_cast<std::size_t>(r)])].push_back(r);
-  std::vector<std::vector<Index>> by_filter(mf.filters.size());
-  for (Index r = 0; r < mf.acceleration_rows.rows(); ++r)
-    by_filter[static_cast<std::size_t>(mf.acceleration_filter[static_cast<std::size_t>(r)])].push_back(r);
+    group_rows[static_cast<std::size_t>(mf.displacement_group[static_cast<std::size_t>(r)])].push_back(r);
+  std::vector<Subset> groups;
+  for (auto& rows : group_rows) groups.push_back(make_subset(mf.displacement_rows, std::move(rows)));
+  // acceleration rows by filter, and within a filter by group (span): each span's rows see mostly
+  // its own modes, which keeps the bound of the peak search tight
+  int n_acc_groups = 1;
+  for (int g : mf.acceleration_group) n_acc_groups = std::max(n_acc_groups, g + 1);
+  std::vector<std::vector<Subset>> by_filter(mf.filters.size());
+  for (std::size_t f = 0; f < mf.filters.size(); ++f) {
+    std::vector<std::vector<Index>> rows(static_cast<std::size_t>(n_acc_groups));
+    for (Index r = 0; r < mf.acceleration_rows.rows(); ++r)
+      if (mf.acceleration_filter[static_cast<std::size_t>(r)] == static_cast<int>(f))
+        rows[static_cast<std::size_t>(mf.acceleration_group.empty() ? 0 : mf.acceleration_group[static_cast<std::size_t>(r)])]
+            .push_back(r);
+    for (auto& list : rows)
+      if (!list.empty()) by_filter[f].push_back(make_subset(mf.acceleration_rows, std::move(list)));
+  }
 
   for (Index k = 0; k < nt; ++k)
     for (Index a = cases.train_first[static_cast<std::size_t>(k)] + 1; a < cases.train_first[static_cast<std::size_t>(k + 1)]; ++a)
       TB_CHECK_ARG(cases.axle_offset[static_cast<std::size_t>(a)] >= cases.axle_offset[static_cast<std::size_t>(a - 1)],
                    "moving-force kernel: the axle offsets of train ", k, " must not decrease (front to rear)");
-  std::vector<Index> twist_all(static_cast<std::size_t>(mf.twist_rows.rows()));
-  for (Index r = 0; r < mf.twist_rows.rows(); ++r) twist_all[static_cast<std::size_t>(r)] = r;
+  std::vector<Index> every(static_cast<std::size_t>(mf.twist_rows.rows()));
+  for (Index r = 0; r < mf.twist_rows.rows(); ++r) every[static_cast<std::size_t>(r)] = r;
+  const Subset twist_all = make_subset(mf.twist_rows, std::move(every));
 
   const int workers = std::max(1, std::min<int>(threads, static_cast<int>(n_cases)));
   if (workers == 1) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -57,6 +58,35 @@ void lu_solve_in_place(const Matrix& lu, Index n, const std::vector<Index>& pivo
   }
 }
 
+// Connected components of the free DOFs in the union of the graphs of K, M and the dashpots (the
+// graph of the Newmark matrix S), by union-find: S is block diagonal over them, and so is S^-1.
+static std::vector<int> free_dof_components(const bridge::BridgeModel& model) {
+  const Index n = model.n_free();
+  const auto over_free = [n](const SparseMatrix& m) { return m.rows() == n && m.cols() == n; };
+  if (!over_free(model.stiffness()) || !over_free(model.mass()))
+    return std::vector<int>(static_cast<std::size_t>(n), 0);  // pattern unknown: one component, nothing skipped
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = static_cast<int>(i);
+  const auto root = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) {
+      parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+      i = parent[static_cast<std::size_t>(i)];
+    }
+    return i;
+  };
+  for (const SparseMatrix* m : {&model.stiffness(), &model.mass(), &model.discrete_damping()}) {
+    if (!over_free(*m)) continue;  // no dashpots (an empty matrix)
+    for (Index col = 0; col < m->outerSize(); ++col)
+      for (SparseMatrix::InnerIterator it(*m, static_cast<int>(col)); it; ++it) {
+        const int a = root(static_cast<int>(it.row())), b = root(static_cast<int>(col));
+        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+      }
+  }
+  std::vector<int> component(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) component[static_cast<std::size_t>(i)] = root(static_cast<int>(i));
+  return component;
+}
+
 ContactCoupledBridge::ContactCoupledBridge(bridge::BridgeIntegrator& integrator, std::vector<int> contact_track_line,
                                            std::vector<ContactGroup> groups, std::size_t cache_bytes,
                                            std::shared_ptr<ElementSolveCache> cache)
@@ -90,6 +120,8 @@ ContactCoupledBridge::ContactCoupledBridge(bridge::BridgeIntegrator& integrator,
     }
   }
   interp_.resize(static_cast<std::size_t>(n_contacts_));
+  component_ = free_dof_components(model_);
+  active_components_.assign(static_cast<std::size_t>(n_contacts_), 0);
   for (Vector* w : {&f_next_, &f_current_, &u_, &v_, &a_, &solve_rhs_, &solve_x_, &correction_}) w->setZero(n_free_);
   touched_next_.reserve(static_cast<std::size_t>(element_dofs * n_contacts_ + 3 * element_dofs * n_contacts_));
   touched_current_.reserve(touched_next_.capacity());
@@ -276,6 +308,18 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
   }
   const Index k = static_cast<Index>(active_.size());
   if (k == 0) return false;
+  for (Index ii = 0; ii < k; ++ii) {
+    std::uint64_t mask = 0;
+    for (int d : interp_[static_cast<std::size_t>(active_[static_cast<std::size_t>(ii)])].free_dofs)
+      if (d >= 0) mask |= std::uint64_t{1} << (component_[static_cast<std::size_t>(d)] % 64);
+    active_components_[static_cast<std::size_t>(ii)] = mask;
+  }
+  // S^-1 E_j at the DOFs of contact i is exactly zero when no component holds DOFs of both (e.g.
+  // contacts on two simply supported spans, or one without a free DOF): the pair adds nothing to
+  // the capacitance and is skipped. Components sharing a bit are taken as shared (never skipped).
+  const auto uncoupled = [&](Index ii, Index jj) {
+    return (active_components_[static_cast<std::size_t>(ii)] & active_components_[static_cast<std::size_t>(jj)]) == 0;
+  };
   const NewmarkParameters& nm = integrator_.parameters();
   const double dt = integrator_.dt();
   // Sensitivity of (u, v, a)_{n+1} to a_{n+1}; at t = 0 the bridge is at rest (u = v = 0 fixed).
@@ -327,6 +371,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
     if (Yi) {
       const std::size_t rows = static_cast<std::size_t>(cache_->n_track_rows);
       for (Index ii = 0; ii < k; ++ii) {
+        if (uncoupled(ii, jj)) continue;  // not read below
         const ContactInterpolation& ci = interp_[static_cast<std::size_t>(active_[static_cast<std::size_t>(ii)])];
         double* Z = zrows(ii, jj);
         for (int r = 0; r < element_dofs; ++r) {
@@ -411,6 +456,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
     const Index r_begin = load_channels * group_begin_[static_cast<std::size_t>(ll)];
     const Index r_end = load_channels * group_end_[static_cast<std::size_t>(ll)];
     for (Index jj = 0; jj < k; ++jj) {  // the contact whose correction load changes it
+      if (uncoupled(ll, jj)) continue;
       const double* Z = zrows(ll, jj);
       double wz[deck_channels][load_channels];
       for (int x = 0; x < deck_channels; ++x)

@@ -62,6 +62,7 @@ struct MovingForceModel {
   int n_groups = 1;
   RowMatrix acceleration_rows;            // n_a x m on filtered q''
   std::vector<int> acceleration_filter;   // n_a, index into filters
+  std::vector<int> acceleration_group;    // n_a or empty: rows searched together (e.g. per span)
   std::vector<ZeroPhaseFilter> filters;
   RowMatrix twist_rows;                   // n_t x m on q
   // Optional (0 columns: none): the static response of the modes left out, per read-out row, as

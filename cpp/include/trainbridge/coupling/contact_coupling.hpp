@@ -25,6 +25,7 @@
 // The result is the exact solution of the monolithic step (to rounding), not an iteration.
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -142,6 +143,11 @@ class ContactCoupledBridge {
   std::vector<int> group_of_;  // per contact
   std::vector<bridge::ContactInterpolation> interp_;
   std::vector<Index> active_;  // coupled contacts on the bridge this step, in contact order
+  // Connected component of every free DOF in the graph of S (K, M, dashpots): S^-1 is zero
+  // between components (e.g. simply supported spans), so contacts on different ones do not couple.
+  std::vector<int> component_;
+  // per active contact: bit (component mod 64) set for each component its free DOFs lie on
+  std::vector<std::uint64_t> active_components_;
 
   // Nodal loads of the current and the previous step (HHT needs f_n), kept sparse by touched lists.
   Vector f_next_, f_current_;
