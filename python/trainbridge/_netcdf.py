@@ -19,6 +19,8 @@ xarray encodes them), strings as variable-length UTF-8, no fill values. Reading 
 
 from __future__ import annotations
 
+import contextlib
+import os
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -71,7 +73,7 @@ def write_netcdf4(path: Path, variables: Mapping[str, Variable], attrs: Mapping[
     sizes = dimension_sizes(variables)
     dim_ids = {dim: k for k, dim in enumerate(sizes)}
     string = h5py.string_dtype("utf-8")
-    with h5py.File(path, "w", track_order=True) as f:
+    with _h5_file(path) as f:
 
         def create(name: str, values: np.ndarray):
             values = np.asarray(values)
@@ -112,6 +114,39 @@ def write_netcdf4(path: Path, variables: Mapping[str, Variable], attrs: Mapping[
             f.attrs["coordinates"] = " ".join(coordinates)
         properties = f"version=2,trainbridge={version},hdf5={h5py.version.hdf5_version},h5py={h5py.__version__}"
         f.attrs["_NCProperties"] = np.array(properties, dtype=h5py.string_dtype("ascii", len(properties)))
+
+
+@contextlib.contextmanager
+def _h5_file(path: Path):
+    """``h5py.File(path, "w")``, flushed and closed at the end; when writing fails (a full disk)
+    the file's bytes are released (truncated to 0) before it is closed, so that HDF5 can close it:
+    a file that HDF5 cannot flush stays open in the library and crashes the process (a
+    segmentation fault when its objects are freed). The caller removes the file."""
+    import h5py
+
+    f = h5py.File(path, "w", track_order=True)
+    try:
+        yield f
+        f.flush()
+    except BaseException:
+        _abandon(f)
+        raise
+    try:
+        f.close()
+    except BaseException:
+        _abandon(f)
+        raise
+
+
+def _abandon(f) -> None:
+    try:
+        os.ftruncate(f.id.get_vfd_handle(), 0)  # the space back: HDF5's close can write its metadata
+    except Exception:  # noqa: BLE001 - closed already, or no POSIX descriptor
+        pass
+    try:
+        f.close()
+    except Exception:  # noqa: BLE001 - the error that got us here is the one raised
+        pass
 
 
 def _set_attribute(attrs, key: str, value, string) -> None:

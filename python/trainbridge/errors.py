@@ -19,6 +19,18 @@ class InputError(TrainbridgeError, ValueError):
     """
 
 
+class NoSpaceError(InputError):
+    """The file system a file is written to is full (or a quota is reached): the environment's
+    fault, not the input's or the package's (exit 2). ``directory`` is where the write went."""
+
+    def __init__(self, message: str, directory: str | None = None):
+        super().__init__(message)
+        self.directory = directory
+
+    def __reduce__(self):  # crosses process boundaries (sweep workers) with its directory
+        return (type(self), (str(self), self.directory))
+
+
 class SolverError(TrainbridgeError, RuntimeError):
     """Numerical trouble: a singular matrix, a mechanism, NaN, or a diverging iteration."""
 
@@ -47,4 +59,4 @@ class TrainbridgeWarning(UserWarning):
     """A non-fatal oddity the user should look at (e.g. a coarse time step)."""
 
 
-__all__ = ["TrainbridgeError", "InputError", "SolverError", "ConvergenceError", "SubsystemError", "TrainbridgeWarning"]
+__all__ = ["TrainbridgeError", "InputError", "NoSpaceError", "SolverError", "ConvergenceError", "SubsystemError", "TrainbridgeWarning"]

@@ -620,7 +620,8 @@ class Result:
             return _write_labelled_atomic(path, coords, variables, attrs, compress=bool(compress))
         if suffix == ".npz":
             arrays = self._npz_arrays(channels, precision)
-            return _write_atomic(path, lambda tmp: _write_npz(arrays, tmp, compress=bool(compress)))
+            return _write_atomic(path, lambda tmp: _write_npz(arrays, tmp, compress=bool(compress)),
+                                 need=0 if compress else sum(a.nbytes for a in arrays.values()))
         raise InputError(f"{path}: results file suffix {path.suffix!r} unknown; expected one of "
                          f"{', '.join(RESULT_SUFFIXES)}")
 
@@ -794,7 +795,8 @@ def _write_labelled_atomic(path: Path, coords: dict, variables: dict, attrs: dic
     root = _encode_attrs(dict(attrs))
     root.setdefault("trainbridge_version", _package_version())
     return _write_atomic(path, lambda tmp: _netcdf.write_netcdf4(tmp, merged, root, coordinates=extra,
-                                                                 compress=compress, version=_package_version()))
+                                                                 compress=compress, version=_package_version()),
+                         need=0 if compress else sum(v[1].nbytes for v in merged.values() if v[1].dtype.kind in "fiub"))
 
 
 class _Stored:
@@ -894,16 +896,28 @@ def read_dataset(path):
 
 
 # ---------------------------------------------------------------------------------- helpers
-def _write_atomic(path: Path, write: Callable[[Path], Any]) -> Path:
+#: Called with the final path right before a file written by :func:`_write_atomic` is renamed
+#: to it (None: nothing): a sweep's worker process sets it to refuse writing once the sweep
+#: that started it is gone (trainbridge.sweep.cases).
+WRITE_GUARD: Callable[[Path], Any] | None = None
+
+
+def _write_atomic(path: Path, write: Callable[[Path], Any], need: int = 0) -> Path:
     """Call ``write(tmp)`` for a temporary path beside ``path``, fsync it and rename it to ``path``.
 
     The temporary name starts with a dot and ends in ``.partial``: no results suffix, so neither a
     glob for finished files nor :meth:`Result.load` by suffix mistakes a left-over for a result.
-    On any error the temporary file is removed and ``path`` is untouched.
+    On any error the temporary file is removed and ``path`` is untouched. ``need``: the bytes the
+    file is expected to take; a file system with less free is refused before writing, and a write
+    that runs out of space is a :class:`~trainbridge.errors.NoSpaceError` ("no space left on
+    <directory>", exit 2).
     """
+    from trainbridge import _space
+
     directory = path.parent
     if not directory.is_dir():
         raise InputError(f"{path}: the directory {directory} does not exist")
+    _space.check_space(directory, need, path)
     tmp = directory / f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.partial"
     try:
         write(tmp)
@@ -912,9 +926,13 @@ def _write_atomic(path: Path, write: Callable[[Path], Any]) -> Path:
             os.fsync(fd)  # the data on disk before the rename makes it visible under the final name
         finally:
             os.close(fd)
+        if WRITE_GUARD is not None:
+            WRITE_GUARD(path)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         tmp.unlink(missing_ok=True)
+        if isinstance(err, (OSError, RuntimeError)) and _space.is_no_space(err):
+            raise _space.no_space(directory, path, err) from None
         raise
     try:  # the rename itself durable: fsync the directory entry (not possible on every platform)
         fd = os.open(directory, os.O_RDONLY)

@@ -302,25 +302,111 @@ class _SweepLock:
     temporary files left by a killed sweep can be removed safely."""
 
     def __init__(self, directory: Path):
-        self.path = directory / ".sweep.lock"
+        self.path = directory / LOCK
         self.handle = None
 
     def __enter__(self):
         import fcntl
 
-        self.handle = open(self.path, "w")
+        self.handle = _open_lock(self.path)
         try:
             fcntl.flock(self.handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             self.handle.close()
             raise InputError(f"{self.path.parent}: another sweep is running in this directory") from None
-        for stale in self.path.parent.glob(".*.partial"):  # left by a killed writer: never a result
-            stale.unlink(missing_ok=True)
+        # the owner's pid, which a worker reads before it renames a file into the directory
+        self.handle.truncate(0)
+        self.handle.write(f"{os.getpid()}\n".encode())
+        self.handle.flush()
+        remove_stale_files(self.path.parent)
         return self
 
     def __exit__(self, *exc):
         self.handle.close()
         return False
+
+
+LOCK = ".sweep.lock"
+
+
+def _open_lock(path: Path):
+    """The lock file ``path`` opened for writing without following a link: created exclusively
+    (``O_CREAT | O_EXCL | O_NOFOLLOW``, mode 0600) or, when it exists, opened with
+    ``O_NOFOLLOW`` and no truncation; a symbolic link, a hard link to another file or anything
+    but a regular file there is refused (InputError naming it), its target untouched."""
+    import errno
+    import stat
+
+    base = os.O_RDWR | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, base | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        try:
+            fd = os.open(path, base)
+        except OSError as err:
+            if err.errno == errno.ELOOP or path.is_symlink():
+                target = os.readlink(path) if path.is_symlink() else "?"
+                raise InputError(f"{path}: the sweep lock is a symbolic link (to {target!r}); refused, nothing "
+                                 "written through it: remove the link") from None
+            raise InputError(f"{path}: the sweep lock cannot be opened ({err.strerror or err})") from None
+    info = os.fstat(fd)
+    problem = (None if stat.S_ISREG(info.st_mode) else "is not a regular file") or \
+        (f"has {info.st_nlink} hard links (another file's name)" if info.st_nlink != 1 else None)
+    if problem:
+        os.close(fd)
+        raise InputError(f"{path}: the sweep lock {problem}; refused, left as it is: remove it")
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, "r+b", buffering=0)
+
+
+#: Temporary files of writers in a sweep directory, with the writer's pid: a results or dataset
+#: file being written (``.<name>.<pid>.<hex>.partial``, trainbridge.results) and the manifest's
+#: (``.sweep.json.<pid>[.<random>].tmp``).
+TEMPORARY_PATTERNS = (r"\..+\.(\d+)\.[0-9a-f]+\.partial", r"\.sweep\.json\.(\d+)(?:\.[^./]+)?\.tmp")
+
+#: A temporary file untouched this long is stale even when a process of its pid runs (pid reuse).
+STALE_SECONDS = 3600.0
+
+
+def _process_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return False  # ours from before: this process writes nothing while it cleans up
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    except OSError:
+        return False
+    return True
+
+
+def remove_stale_files(directory: Path) -> list[Path]:
+    """Remove the temporary files (:data:`TEMPORARY_PATTERNS`) of ``directory`` whose writer is
+    gone (no process of that pid here, or untouched for :data:`STALE_SECONDS`); never a result.
+    Called with the sweep's lock held. Returns the files removed."""
+    import re
+
+    patterns = [re.compile(p) for p in TEMPORARY_PATTERNS]
+    removed = []
+    now = time.time()
+    for path in directory.glob(".*"):
+        match = next((m for m in (p.fullmatch(path.name) for p in patterns) if m), None)
+        if match is None:
+            continue
+        try:
+            info = path.lstat()
+        except OSError:
+            continue
+        if _process_alive(int(match.group(1))) and now - info.st_mtime < STALE_SECONDS:
+            continue
+        try:
+            path.unlink()
+            removed.append(path)
+        except FileNotFoundError:
+            pass
+    return removed
 
 
 def _same_speed(a: float, b: float) -> bool:

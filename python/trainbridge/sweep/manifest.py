@@ -74,15 +74,27 @@ def _write_manifest(directory: Path, manifest: dict) -> None:
     """Write the manifest atomically (temporary file, fsync, rename); the journal it now holds
     is removed. One line of JSON: the C encoder writes a thousand cases in milliseconds, where an
     indented dump takes the pure-Python one, about a hundred times slower."""
+    import tempfile
+
+    from trainbridge import _space
+
     path = directory / MANIFEST
-    tmp = path.with_name(f".{MANIFEST}.{os.getpid()}.tmp")
-    text = json.dumps(manifest, sort_keys=True, separators=(",", ":"))
-    with open(tmp, "w") as handle:
-        handle.write(text)
-        handle.write("\n")
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
+    text = (json.dumps(manifest, sort_keys=True, separators=(",", ":")) + "\n").encode()
+    # a fresh name made exclusively (O_EXCL, no link followed), the writer's pid in it for the
+    # stale-file clean-up (:data:`TEMPORARY_PATTERNS`)
+    fd, tmp = tempfile.mkstemp(prefix=f".{MANIFEST}.{os.getpid()}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            os.fchmod(handle.fileno(), 0o644)  # readable as the file it replaces (mkstemp makes 0600)
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException as err:
+        Path(tmp).unlink(missing_ok=True)
+        if isinstance(err, OSError) and _space.is_no_space(err):
+            raise _space.no_space(directory, path, err) from None
+        raise
     (directory / JOURNAL).unlink(missing_ok=True)
 
 
@@ -111,6 +123,12 @@ def journal_case(directory: Path, stem: str, entry: dict) -> None:
         if time.monotonic() - _last_sync[0] >= JOURNAL_SYNC_SECONDS:
             os.fsync(fd)
             _last_sync[0] = time.monotonic()
+    except OSError as err:
+        from trainbridge import _space
+
+        if _space.is_no_space(err):  # a line cut short is left out on replay
+            raise _space.no_space(directory, directory / JOURNAL, err) from None
+        raise
     finally:
         os.close(fd)
 
