@@ -333,8 +333,11 @@ def test_bad_ansys_mapping(tmp_path):
 
 
 @pytest.mark.parametrize("body, header, match", [
-    ("4 4 1\n1 1 abc\n", None, r"Line 3: Invalid floating-point value"),
-    ("4 4 2\n1 1 1.0\n", None, r"Truncated file"),
+    ("4 4 1\n1 1 abc\n", None, r"line 3: '1 1 abc'; expected 'row column value'"),
+    ("4 4 2\n1 1 1.0\n", None, r"1 entries after the size line, which says 2"),
+    ("4 4 1\n1 1 8.8E\x003\n", None, r"line 3: '1 1 8.8E\\x003'; expected"),  # scipy crashes on a NUL
+    ("4 4 1\n1 1 8.8Ea3\n", None, r"line 3: '1 1 8.8Ea3'"),  # scipy reads 8.8
+    ("4 4 1\n5 1 1.0\n", None, r"entry \(5, 1\) is outside the 4 x 4 matrix"),
     ("4 4 1\n1 1 1.0 2.0\n", "%%MatrixMarket matrix coordinate complex general", r"line 1: the matrix is complex"),
     ("4 4 1\n1 1\n", "%%MatrixMarket matrix coordinate pattern general", r"pattern-only"),
     ("4 4 1\n1 2 1.0\n", None, r"not symmetric: entry \(row 1, column 2\) = 1.0 but \(row 2, column 1\) = 0.0"),

@@ -122,14 +122,16 @@ def parse_speeds(text: str) -> list[float]:
         values = [start + k * step for k in range(n + 1)]
         if values[-1] < stop * (1 - 1e-9):
             values.append(stop)
-    if not values or any(not (0 < v < 2000) for v in values):
-        raise InputError(f"--speeds {text!r}: expected speeds in (0, 2000) km/h")
+    from trainbridge._speed import RANGE_TEXT, kmh_to_ms, speed_in_range_kmh
+
+    if not values or not all(speed_in_range_kmh(v) for v in values):  # the schema's range
+        raise InputError(f"--speeds {text!r}: expected speeds in {RANGE_TEXT}")
     stems = [f"{v:07.2f}" for v in values]  # the resolution of the case file names
     twice = sorted({f"{v:g}" for v, s in zip(values, stems) if stems.count(s) > 1})
     if twice:
         raise InputError(f"--speeds {text!r}: {', '.join(twice)} km/h given twice (to 0.01 km/h, the resolution "
                          "of the case file names); expected distinct speeds")
-    return [v / 3.6 for v in values]
+    return [kmh_to_ms(v) for v in values]  # the scenario's conversion: the same floats
 
 
 # -------------------------------------------------------------------------------------- check

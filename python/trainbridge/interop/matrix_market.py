@@ -12,6 +12,7 @@ carries no DOF information, so the equations are described by our CSV ``equation
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,7 @@ def read_matrix(path) -> sparse.csr_matrix:
         raise InputError(f"{path}: line 1: symmetry {symmetry!r}; expected 'general' or 'symmetric'")
     if rows != cols:
         raise InputError(f"{path}: the matrix is {rows} x {cols}; expected a square matrix")
+    _check_text(path, int(rows), int(cols))  # fast_matrix_market crashes on a NUL, skips junk in a number
     try:
         matrix = scipy.io.mmread(str(path))
     except (ValueError, OSError, IndexError) as error:
@@ -52,6 +54,41 @@ def read_matrix(path) -> sparse.csr_matrix:
                          f"{matrix.data[k]}; expected finite values")
     matrix = sparse.csr_matrix(matrix)
     return matrix if symmetry == "symmetric" else require_symmetric(matrix, f"{path} (stored as general)")
+
+
+_NUMBER = rb"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eEdD][+-]?\d+)?|(?i:nan|inf|infinity))"
+_ENTRY = re.compile(rb"[ \t]*[+-]?\d+[ \t]+[+-]?\d+(?:[ \t]+" + _NUMBER + rb")?[ \t]*\r?")
+_SIZE = re.compile(rb"[ \t]*\d+[ \t]+\d+[ \t]+\d+[ \t]*\r?")
+
+
+def _check_text(path: Path, rows: int, cols: int) -> None:
+    """Every line after the banner and comments: the size line, then ``row col value`` lines (of
+    plain decimal numbers, rows and columns within the size), no other byte. scipy's parser
+    (fast_matrix_market 1.x) crashes the process on a NUL byte and reads '8.8E\\x013' or '8.8Ea3'
+    as 8.8, so the text is checked before it parses it."""
+    lines = path.read_bytes().split(b"\n")
+    k = 0
+    while k < len(lines) and (lines[k].startswith(b"%") or not lines[k].strip()):
+        k += 1
+    if k == len(lines) or not _SIZE.fullmatch(lines[k]):
+        shown = repr(lines[k][:60].decode("utf-8", "replace")) if k < len(lines) else "the end of the file"
+        raise InputError(f"{path}: line {k + 1}: {shown}; expected the size line 'rows columns entries'")
+    entries = int(lines[k].split()[2])
+    count = 0
+    for number, line in enumerate(lines[k + 1:], start=k + 2):
+        if not line.strip():
+            continue
+        if not _ENTRY.fullmatch(line):
+            shown = repr(line[:60].decode("utf-8", "replace"))
+            raise InputError(f"{path}: line {number}: {shown}; expected 'row column value' (decimal numbers)")
+        row, col = (int(v) for v in line.split()[:2])
+        if not (1 <= row <= rows and 1 <= col <= cols):
+            raise InputError(f"{path}: line {number}: entry ({row}, {col}) is outside the {rows} x {cols} matrix; "
+                             "expected 1-based rows and columns within the size line")
+        count += 1
+    if count != entries:
+        raise InputError(f"{path}: {count} entries after the size line, which says {entries}; expected as many "
+                         "entry lines as it says")
 
 
 def write_matrix(path, matrix) -> Path:

@@ -23,9 +23,14 @@ INTERPOLATIONS = ("hermite", "linear")
 def _rows(path: Path, what: str, required: tuple[str, ...], aliases: dict | None = None):
     """(column index by name, [(line number, fields)]) of a CSV file with a header row."""
     path = checked_path(path, what)
-    with open(path, newline="", encoding="utf-8") as handle:
-        lines = [(k + 1, row) for k, row in enumerate(csv.reader(handle))
-                 if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            lines = [(k + 1, row) for k, row in enumerate(csv.reader(handle))
+                     if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
+    except UnicodeDecodeError as err:  # binary content
+        raise InputError(f"{path}: {what}: byte {err.start + 1} is not UTF-8 text; expected a CSV text file") from None
+    except csv.Error as err:  # e.g. a NUL byte
+        raise InputError(f"{path}: {what}: not a CSV text file ({err})") from None
     if not lines:
         raise InputError(f"{path}: {what}: empty file; expected a header row with {', '.join(required)}")
     header = [cell.strip().lower() for cell in lines[0][1]]

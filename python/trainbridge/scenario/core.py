@@ -22,6 +22,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from trainbridge import library as _library
+from trainbridge._speed import kmh_to_ms
 from trainbridge.bridge import Bridge, Newmark
 from trainbridge.errors import InputError, SolverError, TrainbridgeError
 from trainbridge.scenario import external_bridges, schema
@@ -621,7 +622,7 @@ class Scenario:
     def checks_info(self) -> dict[str, Any]:
         c = self.spec.checks
         line = c.line_speed if c.line_speed is not None else (
-            None if c.line_speed_kmh is None else c.line_speed_kmh * KMH)
+            None if c.line_speed_kmh is None else kmh_to_ms(c.line_speed_kmh))
         return {"code": c.code, "limits": c.limits.model_dump(exclude_none=True), "line_speed": line}
 
     def metadata(self, speed: float, train: str | None = None, record: list[int] | None = None, *,
@@ -861,7 +862,7 @@ def _speeds(path: Path, a: schema.AnalysisSpec) -> list[float]:
                             "exactly one way of giving the speeds")
     key = given[0]
     value = getattr(a, key)
-    scale = KMH if key.endswith("_kmh") else 1.0
+    convert = kmh_to_ms if key.endswith("_kmh") else float  # the conversion of the command line
     if key.startswith("speed_range"):
         start, stop, step = value.start, value.stop, value.step
         if stop < start:
@@ -872,8 +873,8 @@ def _speeds(path: Path, a: schema.AnalysisSpec) -> list[float]:
             raise ScenarioError(path, f"analysis.{key}.step", f"the range gives {count:.3g} speeds",
                                 "at most 10000 speeds")
         n = int(math.floor(count)) + 1
-        return [float((start + k * step) * scale) for k in range(n)]
-    values = [float(v * scale) for v in (value if isinstance(value, list) else [value])]
+        return [convert(start + k * step) for k in range(n)]
+    values = [convert(v) for v in (value if isinstance(value, list) else [value])]
     stems = [f"{v / KMH:07.2f}" for v in values]  # as Case.file_stem: one results file per speed
     for k, stem in enumerate(stems):
         if stem in stems[:k]:
@@ -919,7 +920,7 @@ def _output(path: Path, o: schema.OutputSpec) -> OutputSettings:
                           record=o.record if isinstance(o.record, str) else tuple(o.record),
                           channels=None if o.channels is None else tuple(o.channels), precision=o.precision,
                           compress=o.compress, histories=o.histories,
-                          history_speeds=tuple(float(v) * KMH for v in o.history_speeds_kmh))
+                          history_speeds=tuple(kmh_to_ms(v) for v in o.history_speeds_kmh))
 
 
 def _band(path: Path, band: Any) -> Any:

@@ -56,6 +56,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, 
 from pydantic import ValidationError
 from pydantic_core import PydanticKnownError
 
+from trainbridge._speed import MAX_SPEED, MAX_SPEED_KMH
 from trainbridge.scenario import units as u
 
 
@@ -106,11 +107,11 @@ def _kmh(value: Any) -> Any:
     return value
 
 
-KMH = Annotated[float, BeforeValidator(_kmh), Field(gt=0, le=720.0, allow_inf_nan=False)]
+KMH = Annotated[float, BeforeValidator(_kmh), Field(gt=0, le=MAX_SPEED_KMH, allow_inf_nan=False)]
 Length = Q(u.LENGTH, ge=-1e6, le=1e6)
 PositiveLength = Q(u.LENGTH, ge=1e-3, le=1e4)
 NonNegativeLength = Q(u.LENGTH, ge=0, le=1e5)
-Speed = Q(u.SPEED, gt=0, le=200.0)  # 720 km/h
+Speed = Q(u.SPEED, gt=0, le=MAX_SPEED)  # MAX_SPEED_KMH (720 km/h), the range of the command line too
 DofName = Literal["ux", "uy", "uz", "rx", "ry", "rz"]
 ALL_DOFS = ("ux", "uy", "uz", "rx", "ry", "rz")
 
