@@ -169,3 +169,30 @@ def test_bad_input_names_the_argument():
         with pytest.raises(InputError) as info:
             moving_force_sweep(kwargs.pop("bridge"), kwargs.pop("trains"), kwargs.pop("speeds"), **kwargs)
         assert message in str(info.value), (message, str(info.value))
+
+
+# ---------------------------------------------------------------------------------- imported modes
+def test_imported_modes_give_the_modal_sum_of_the_same_modes():
+    """A ModalBridge of a modal table (the girder's own 30 lowest modes exported, as another FE
+    program would give them, with the spans) runs through the kernel: the plain modal sum of those
+    modes, since there is no stiffness to add the modes left out quasi-statically, and no static
+    pass (dynamic amplification NaN, not applicable). Its filtered acceleration, which has no such
+    correction on our own bridge either, equals our own bridge's with the same modes to rounding
+    (1e-9: the table's shapes are the model's, written at 17 significant digits); its deflection
+    is within 0.1 % of it (the 30 modes' truncation of the static deflection at midspan)."""
+    from trainbridge.bridge import TrackLine
+    from trainbridge.interop.modal_table import bridge_table
+    from trainbridge.modal_bridge import ModalBridge
+
+    bridge, _ = girder([20.0])
+    table = bridge_table(bridge, 30)
+    own_line = bridge.track_lines[0]
+    line = TrackLine(nodes=own_line.nodes, start_abscissa=own_line.start_abscissa,
+                     eccentricity=own_line.eccentricity, height=own_line.height, half_gauge=own_line.half_gauge)
+    imported = ModalBridge.from_table(table, track_lines=[line], spans=[(0.0, 20.0)])
+    trains, speeds = {"A1": tb.Train.hslm_a(1)}, [250.0 / 3.6, 324.0 / 3.6]
+    mine = moving_force_sweep(imported, trains, speeds, n_modes=30)
+    own = moving_force_sweep(bridge, trains, speeds, n_modes=30)
+    assert np.allclose(mine["deck_acceleration"], own["deck_acceleration"], rtol=1e-9)
+    assert np.allclose(mine["deck_displacement"], own["deck_displacement"], rtol=1e-3)
+    assert np.all(np.isnan(mine["dynamic_amplification"])) and np.all(np.isfinite(own["dynamic_amplification"]))
