@@ -112,8 +112,11 @@ def test_hslm_against_the_fe_path(eccentricity, kmh):
     path (average acceleration) is converged there (halving dt moved its peaks by < 0.1 %:
     0.07 % of the filtered acceleration at 180 km/h, 1e-5 of the deflection), the kernel is exact
     in time and shares the FE model's mesh and modes, so what is compared is the modal truncation
-    and the filter on modal records. Tolerance 0.5 % (the design-sweep requirement); measured
-    within 0.36 % for the deflection and acceleration and 0.12 % for the twist."""
+    and the filter on modal records. Tolerance 0.5 % (the design-sweep requirement); measured:
+    deflection within 0.02 %, filtered acceleration within 0.31 % (180 km/h, centred track),
+    twist 0.15 %. Not covered here: an eccentric track at resonance, where the filtered
+    acceleration read 1.4 % low with the default modes (the torsional modes above 2 x the cut-off
+    respond quasi-statically to each axle passing; n_modes=80 brought it to 0.06 %)."""
     speed, dt = kmh / 3.6, 5e-4
     bridge, _ = girder([20.0, 20.0], eccentricity=eccentricity)
     train = tb.Train.hslm_a(1)
