@@ -8,7 +8,7 @@ from references.analytic import biggs_sprung_mass_case
 
 @pytest.fixture(scope="module")
 def biggs():
-    """Biggs / Yang–Yau moving sprung mass on a 25 m beam (validation-cases.md §2a), 40 elements."""
+    """Biggs / Yang–Yau moving sprung mass on a 25 m beam (Biggs 1964; Yang & Yau 1997), 40 elements."""
     case = biggs_sprung_mass_case()
     E = 2.87e9
     section = tb.Section(E=E, nu=0.25, A=case["mu"] / 1000.0, Iy=case["EI"] / E, Iz=10 * case["EI"] / E,

@@ -15,8 +15,8 @@ from cases import light_girder
 
 @pytest.mark.parametrize("scheme", ["none", "aitken", "iqn-ils"])
 def test_biggs_sprung_mass_by_isi(biggs, scheme):
-    """validation-cases.md §2a: peak midspan deflection 2.4073 mm (1 %) and peak sprung-mass
-    acceleration 0.1480 m/s² (3 %), the tolerances the note gives for a 20-element FE beam with
+    """Biggs 1964 / Yang & Yau 1997: peak midspan deflection 2.4073 mm (1 %) and peak sprung-mass
+    acceleration 0.1480 m/s² (3 %), the tolerances for a 20-element FE beam with
     Newmark; the whole midspan history also agrees with the monolithic modal ODE solution (20
     modes, DOP853) within 0.5 % of its peak (FE and time discretisation at dt = 2e-4 s)."""
     case, bridge, train = biggs
@@ -56,7 +56,7 @@ def test_moving_force_limit_equals_the_bridge_pass(biggs):
 def test_all_schemes_reach_the_same_fixed_point():
     """The acceleration scheme changes the path, not the answer: converged histories of the plain,
     Aitken and IQN-ILS schemes agree to a few times the tolerance (ISI changes the solution
-    procedure, not the discrete solution; method.md §1.6)."""
+    procedure, not the discrete solution; Zhang & Xia 2013)."""
     bridge = light_girder(12e3)
     train = tb.Train.from_library("ice3_8car")
     runs = {s: tb.simulate(bridge, train, 200 / 3.6, approach=5.0, tail=0.3,
@@ -70,8 +70,8 @@ def test_all_schemes_reach_the_same_fixed_point():
 
 
 def test_divergence_is_detected_and_reported():
-    """A 24 m girder at 3 t/m under an ICE3 train: the plain scheme diverges (method.md §1.6, 'plain
-    ISI diverges at 3 t/m') and the driver stops with the pass history and a suggestion instead of
+    """A 24 m girder at 3 t/m under an ICE3 train: the plain scheme diverges (the added-mass
+    instability of partitioned schemes, Causin, Gerbeau & Nobile 2005) and the driver stops with the pass history and a suggestion instead of
     returning an unconverged answer; with on_failure='flag' it returns the result flagged."""
     bridge = light_girder(3e3, f1=2.0)
     train = tb.Train.from_library("ice3_8car")
@@ -128,7 +128,7 @@ def test_bad_input(biggs):
 
 
 def test_moving_masses_converge_faster_to_the_same_answer():
-    """method.md §6 item 2: moving the wheelset inertia to the bridge side removes the lagged added
+    """Causin, Gerbeau & Nobile 2005 (the added-mass effect): moving the wheelset inertia to the bridge side removes the lagged added
     mass. On the 24 m, 6 t/m girder (modal bridge, 12 modes) the moving-mass iteration needs at most
     two thirds of the plain scheme's passes (measured 12 vs 23), and both reach the same fixed point:
     the deck motion under the wheels and the dynamic wheel forces agree to 1e-4 of their norms (a

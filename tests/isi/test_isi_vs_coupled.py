@@ -1,5 +1,5 @@
-"""Converged ISI equals the fully coupled solution on a 3D case: the stand-in benchmark of
-method.md §5 (3 x 32 m PC box girders with ballast and an eccentric track, 8-car ICE3-type train,
+"""Converged ISI equals the fully coupled solution on a 3D case: a case after the benchmark
+of Zhang & Xia, Comput. Struct. 2013 (3 x 32 m PC box girders with ballast and an eccentric track, 8-car ICE3-type train,
 German low-disturbance irregularities, several speeds)."""
 
 import importlib.util
@@ -33,7 +33,7 @@ def case():
 
 @pytest.mark.parametrize("speed_kmh", [160, 250, 330])
 def test_converged_isi_equals_the_coupled_solver(case, speed_kmh):
-    """ISI changes the solution procedure, not the discrete solution (method.md §1.6): iterated to
+    """ISI changes the solution procedure, not the discrete solution (Zhang & Xia 2013): iterated to
     1e-8, its wheel forces, deck motion under the wheels, mid-span histories and car-body
     accelerations equal the coupled solver's on the same grid to 1e-6 of their peaks (the
     measured gap is 1e-8 to 1e-10: the iteration tolerance, amplified in the accelerations by

@@ -53,8 +53,8 @@ def test_every_example_loads_with_a_summary(scenarios):
 
 
 def test_hslm_15m_frequencies_match_the_closed_form(scenarios):
-    """The 15 m span's vertical frequencies f_n = n^2 pi/(2 L^2) sqrt(EI/mu) (validation-cases.md
-    §7f) from the section in the file header: 20 cubic elements are exact to < 1e-4 for n <= 3
+    """The 15 m span's vertical frequencies f_n = n^2 pi/(2 L^2) sqrt(EI/mu) (Euler-Bernoulli
+    simply supported beam, e.g. Frýba 1972, ch. 1) from the section in the file header: 20 cubic elements are exact to < 1e-4 for n <= 3
     (the Hermite element's error falls as (n h/L)^4)."""
     s = scenarios["hslm_15m"]
     info = s.bridge_info()
@@ -91,8 +91,8 @@ def test_speeds_and_cases(scenarios):
 
 
 def test_biggs_peak_deflection_matches_the_published_value(biggs_result):
-    """validation-cases.md §2a (Biggs 1964 / Yang & Yau 1997): peak mid-span deflection 2.4073 mm
-    (independent monolithic modal ODE solution there) within 1 %, the note's tolerance for a
+    """Biggs 1964 / Yang & Yau 1997: peak mid-span deflection 2.4073 mm (the independent monolithic
+    modal ODE solution of the moving sprung mass) within 1 %, the tolerance for a
     20-element FE beam with Newmark; the static pass under m_v g gives the closed form
     m_v g L^3/(48 EI) = 2.2062 mm at mid-span within 0.1 % (sampling of the load position, 5.6 mm
     steps, and the 40-element mesh)."""
@@ -146,8 +146,9 @@ def test_memory_estimate_counts_the_result_arrays(scenarios, biggs_result):
 
 def test_hslm_run_matches_the_moving_force_closed_form(scenarios):
     """HSLM-A5 at 200 km/h over the 15 m span: the mid-span history equals the superposed Frýba
-    closed form (validation-cases.md §1; 42 axles at EN 1991-2 positions, Rayleigh damping 1.85 %
-    at f1 and f2 = 4 f1 from the closed-form frequencies) within 1 % of its peak: the note's
+    closed form (Frýba, Vibration of solids and structures under moving loads, 1972; 42 axles at
+    EN 1991-2 positions, Rayleigh damping 1.85 %
+    at f1 and f2 = 4 f1 from the closed-form frequencies) within 1 % of its peak: the
     tolerance for a 20-element beam, here with dt = 1 ms (T1/185)."""
     s = scenarios["hslm_15m"]
     v = 200 / 3.6
