@@ -65,12 +65,13 @@ def sweep_once(work: Path, extra=(), scenario: Path = SCENARIO) -> tuple[float, 
     return wall, out
 
 
-def head_tree(commit: str, work: Path) -> Path:
-    """The Python sources of ``commit`` with the installed compiled core linked in."""
+def head_tree(commit: str, work: Path, repo: Path = ROOT) -> Path:
+    """The Python sources of ``commit`` (of the git repository ``repo``) with the installed
+    compiled core linked in."""
     tree = work / f"head-{commit}"
     if not tree.exists():
         tree.mkdir()
-        archive = subprocess.run(["git", "-C", str(ROOT), "archive", commit, "python"], capture_output=True, check=True)
+        archive = subprocess.run(["git", "-C", str(repo), "archive", commit, "python"], capture_output=True, check=True)
         subprocess.run(["tar", "-x", "-C", str(tree)], input=archive.stdout, check=True)
         import trainbridge._core as core
 
@@ -109,6 +110,7 @@ def main() -> None:
                              "of the modes near the 41 Hz cut-off in the filtered acceleration)")
     parser.add_argument("--head-cases", type=int, default=6, help="cases of the HEAD path (hslm_a1..: first speeds)")
     parser.add_argument("--head-commit", default="b701c36")
+    parser.add_argument("--repo", type=Path, default=ROOT, help="the git repository holding --head-commit")
     args = parser.parse_args()
     from trainbridge.results import read_dataset
 
@@ -118,7 +120,7 @@ def main() -> None:
         walls, outs, sweep_cpu = [], [], []
         head_seconds = []
         fe_out = None
-        head_python = head_tree(args.head_commit, work) if args.head_cases else None
+        head_python = head_tree(args.head_commit, work, args.repo) if args.head_cases else None
         for k in range(args.repeat):
             print(f"[load {load()}]")
             wall, out = sweep_once(work)
