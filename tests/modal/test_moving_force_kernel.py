@@ -199,3 +199,14 @@ def test_imported_modes_give_the_modal_sum_of_the_same_modes():
     assert np.allclose(mine["deck_acceleration"], own["deck_acceleration"], rtol=1e-9)
     assert np.allclose(mine["deck_displacement"], own["deck_displacement"], rtol=1e-3)
     assert np.all(np.isnan(mine["dynamic_amplification"])) and np.all(np.isfinite(own["dynamic_amplification"]))
+
+
+def test_workers_give_the_same_peaks():
+    """The cases are independent: two workers give the single-thread peaks bit for bit."""
+    bridge, _ = girder([20.0, 20.0], eccentricity=1.0)
+    trains = {"A1": tb.Train.hslm_a(1), "A7": tb.Train.hslm_a(7)}
+    speeds = np.array([200.0, 290.0, 380.0]) / 3.6
+    one = moving_force_sweep(bridge, trains, speeds)
+    two = moving_force_sweep(bridge, trains, speeds, threads=2)
+    for name in one.data_vars:
+        np.testing.assert_array_equal(one[name].values, two[name].values, err_msg=name)
