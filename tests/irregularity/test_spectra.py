@@ -1,8 +1,10 @@
 """Spectra: published spot values and σ tables, unit conversions, bad input.
 
-The expected numbers are the independent references of validation-cases.md §4 (German §4a,
-FRA §4b, Chinese §4c); the integrals are recomputed here with scipy.integrate.quad on the
-spectrum's PSD, so a wrong formula, constant or unit fails against the table.
+The expected numbers were computed independently of this package from the published formulas and
+coefficients (German: Zhai, Vehicle-Track Coupled Dynamics, 2020; FRA: Hamid & Yang 1981, Garg &
+Dukkipati 1984; Chinese: TB/T 3352-2014), σ by exact quadrature; the integrals are recomputed
+here with scipy.integrate.quad on the spectrum's PSD, so a wrong formula, constant or unit fails
+against the table.
 """
 
 import math
@@ -33,14 +35,14 @@ def round_tol(value_text: str) -> float:
 
 
 def test_german_low_vertical_spot_values():
-    """validation-cases.md §4a: S_v(low) = 3.8118e-5 at Ω = 0.1 rad/m and 1.6313e-7 at 1.0 rad/m
+    """German spectra (Zhai 2020): S_v(low) = 3.8118e-5 at Ω = 0.1 rad/m and 1.6313e-7 at 1.0 rad/m
     (m²/(rad/m)); tolerance half a unit of the 5th printed digit."""
     s = ir.GermanSpectrum("low", "vertical")
     assert s.psd(0.1) == pytest.approx(3.8118e-5, abs=0.00005e-5)
     assert s.psd(1.0) == pytest.approx(1.6313e-7, abs=0.00005e-7)
 
 
-# validation-cases.md §4a, σ table (mm; cross-level angle in mrad and height in mm).
+# German spectra (Zhai 2020), σ computed independently by exact quadrature (mm; cross-level angle in mrad and height in mm).
 GERMAN_SIGMA = [
     ("low", (1, 80), "2.074", "1.504", "1.1725", "1.759", "0.319"),
     ("low", (2, 120), "2.569", "1.863", "1.2069", "1.810", "0.329"),
@@ -53,7 +55,7 @@ GERMAN_SIGMA = [
 
 @pytest.mark.parametrize("level, band, v, a, c_angle, c_height, g", GERMAN_SIGMA)
 def test_german_sigma_table(level, band, v, a, c_angle, c_height, g):
-    """validation-cases.md §4a σ over wavelength bands (COMPUTED there by exact quadrature).
+    """German spectra σ over wavelength bands (computed independently by exact quadrature).
     Cross-level: the library's height-difference spectrum must give the table's height column,
     and its angle spectrum (b = 0.75 m) the angle column. Tolerance: table rounding."""
     for comp, text in (("vertical", v), ("alignment", a), ("cross_level", c_height), ("gauge", g)):
@@ -75,7 +77,7 @@ def test_german_half_band_matches_table():
 
 def test_german_cross_level_height_is_4b2_times_angle():
     """conventions.md: cross-level is the height difference = 2b × angle, so its PSD is (2b)² times
-    the published angle PSD, b = 0.75 m (validation-cases.md §4a units caveat)."""
+    the published angle PSD, b = 0.75 m (the published formula is the angle's spectrum)."""
     spec = ir.GermanSpectrum("high", "cross_level")
     omega = np.geomspace(0.05, 10, 50)
     np.testing.assert_allclose(spec.psd(omega), (2 * 0.75) ** 2 * spec.cross_level_angle_psd(omega),
@@ -94,7 +96,7 @@ FRA_SIGMA = [
 
 @pytest.mark.parametrize("track_class, band, v, a, c", FRA_SIGMA)
 def test_fra_sigma_table(track_class, band, v, a, c):
-    """validation-cases.md §4b σ table (COMPUTED there, mm); cross-level as height difference.
+    """FRA spectra σ (computed independently by exact quadrature, mm); cross-level as height difference.
     Tolerance: table rounding (3 significant digits)."""
     for comp, text in (("vertical", v), ("alignment", a), ("cross_level", c)):
         spec = ir.FRASpectrum(track_class, comp)
@@ -113,7 +115,7 @@ def test_fra_closed_form_variance_vertical():
 
 
 def test_fra_gauge_equals_cross_level():
-    """validation-cases.md §4b: S_c = S_g for the FRA spectra."""
+    """S_c = S_g for the FRA spectra (Garg & Dukkipati 1984)."""
     omega = np.geomspace(0.03, 4, 30)
     for cls in range(1, 7):
         np.testing.assert_array_equal(ir.FRASpectrum(cls, "gauge").psd(omega),
@@ -126,7 +128,7 @@ CHINESE_SPOT = {"vertical": 0.4577, "alignment": 0.3790, "cross_level": 0.4858, 
 
 @pytest.mark.parametrize("component", list(CHINESE_SIGMA))
 def test_chinese_sigma_and_spot_values(component):
-    """validation-cases.md §4c: σ over 2–200 m (COMPUTED, mm) and S(f = 0.1 1/m) in mm²/(1/m).
+    """TB/T 3352-2014: σ over 2–200 m (computed independently, mm) and S(f = 0.1 1/m) in mm²/(1/m).
     The spot value goes through the library's S_f = 2π S_Ω conversion (psd_frequency).
     Tolerances: table rounding."""
     spec = ir.ChineseSpectrum(component)

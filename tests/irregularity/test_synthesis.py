@@ -1,7 +1,7 @@
 """Random samples by spectral representation: variance, PSD shape, seeds, independence, band.
 
-References: the target spectra's integrals by scipy quad (written here), the σ tables of
-validation-cases.md §4a–c, and the sampling statistics of the Welch estimator (chi-square
+References: the target spectra's integrals by scipy quad (written here), the σ of the spectra
+computed independently by exact quadrature (tests/irregularity/test_spectra.py), and the sampling statistics of the Welch estimator (chi-square
 confidence band from its equivalent degrees of freedom, Percival & Walden 1993 §6.17).
 """
 
@@ -31,7 +31,7 @@ def quad_variance(spec, band):
 
 @pytest.mark.parametrize("name, band, dx", ALL_SETS)
 def test_sample_variance_equals_band_integral(name, band, dx):
-    """validation-cases.md §4d test 1: a realisation's mean square over one full period equals
+    """Shinozuka & Deodatis 1991: a realisation's mean square over one full period equals
     ∫_band S dΩ. Sampled on a grid covering exactly one period the cosines are discretely
     orthogonal, so this holds to round-off for every seed; the library uses exact cell integrals
     (not the midpoint rule), so the tolerance is 1e-8 (quadrature + summation round-off)."""
@@ -46,7 +46,7 @@ def test_sample_variance_equals_band_integral(name, band, dx):
 
 @pytest.mark.parametrize("name, band, dx", ALL_SETS)
 def test_midpoint_scheme_variance(name, band, dx):
-    """validation-cases.md §4d test 1 for the textbook scheme (scheme="midpoint", N = 1024):
+    """Shinozuka & Deodatis 1991 for the textbook scheme (scheme="midpoint", N = 1024):
     Σ a_k²/2 equals the midpoint sum Σ S(Ω_k) ΔΩ with Ω_k = Ω_l + (k − ½)ΔΩ, formed here from the
     target spectrum (1e-12: round-off), and lies within 1 % of the band integral (the
     midpoint-rule error the note quotes for N ≥ 1000). (Unlike the default scheme, the midpoint
@@ -150,7 +150,7 @@ LONG = {"german": 16000.0, "fra": 40000.0, "chinese": 32000.0}
 
 @pytest.mark.parametrize("name, band, dx", ALL_SETS)
 def test_welch_psd_within_confidence_band(name, band, dx):
-    """validation-cases.md §4d test 2, made statistical: the Welch PSD of a long sample, averaged
+    """Shinozuka & Deodatis 1991, made statistical: the Welch PSD of a long sample, averaged
     over octave bands inside the band (3 bins kept clear of each edge), lies within the
     confidence band of its expectation from the target S (window leakage included exactly, see
     _expected_welch). The bin ratios Ŝ/E[Ŝ] of a Gaussian process are χ²_ν/ν with ν from
