@@ -491,7 +491,11 @@ def _sweep(bridge, trains, speeds, *, n_modes=None, dt=None, approach=None, tail
     extra = None
     for h in np.unique(steps):  # the filter depends on dt: one kernel call per distinct step
         sel = np.flatnonzero(steps == h)
-        rows = _readout(modal, cutoffs, float(h), spacing_of_rails)
+        if groups is None:  # the read-out rows do not depend on dt: once
+            rows = _readout(modal, cutoffs, float(h), spacing_of_rails)
+        else:
+            rows = SimpleNamespace(**{**vars(groups), "filters": [_filter(float(c), float(h))
+                                                                  for c in np.unique(cutoffs)]})
         rows_by_dt[float(h)] = rows
         if groups is None:
             groups = rows
