@@ -70,14 +70,29 @@ def _table(obj, where: str) -> dict:
     return obj
 
 
+def _check_texts(entry: dict, where: str) -> None:
+    """``kind`` and ``description`` strings, ``sources`` a list of strings, ``assumed`` a table of
+    strings, where a file gives them."""
+    for key in ("kind", "description"):
+        if key in entry and not isinstance(entry[key], str):
+            raise InputError(f"{where}.{key}: got {_short(entry[key])}; expected a string")
+    if "sources" in entry and not (isinstance(entry["sources"], list) and all(isinstance(v, str) for v in entry["sources"])):
+        raise InputError(f"{where}.sources: got {_short(entry['sources'])}; expected a list of strings")
+    assumed = entry.get("assumed", {})
+    if isinstance(assumed, dict) and not all(isinstance(v, str) for v in assumed.values()):
+        raise InputError(f"{where}.assumed: expected a table of strings (parameter = \"why\")")
+
+
 def read_file(path) -> tuple[dict[str, VehicleSpec], dict[str, TrainSpec]]:
     """Vehicles and trains defined in one TOML file; errors name the file and the key."""
+    from trainbridge._files import MAX_TEXT_BYTES, file_problem, read_text
+
     path = Path(path)
+    if file_problem(path) == "does not exist":
+        raise InputError(f"train file {path} does not exist")
+    text = read_text(path, "train file", MAX_TEXT_BYTES)  # a regular UTF-8 file: no FIFO, device or binary
     try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(f"train file {path} does not exist") from None
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"train file {path}: not valid TOML: {exc}") from None
     unknown = set(doc) - {"vehicles", "trains"}
@@ -92,6 +107,7 @@ def read_file(path) -> tuple[dict[str, VehicleSpec], dict[str, TrainSpec]]:
             raise InputError(f"{where}: unknown key(s) {sorted(extra)}; expected {sorted(_VEHICLE_KEYS)}")
         if "kind" not in entry or "parameters" not in entry:
             raise InputError(f"{where}: needs 'kind' and a [vehicles.{name}.parameters] table")
+        _check_texts(entry, where)
         vehicles[name] = VehicleSpec(
             name=name,
             kind=str(entry["kind"]),
@@ -105,6 +121,7 @@ def read_file(path) -> tuple[dict[str, VehicleSpec], dict[str, TrainSpec]]:
     for name, entry in _table(doc.get("trains", {}), f"{path}: [trains]").items():
         where = f"{path}: trains.{name}"
         entry = dict(_table(entry, where))
+        _check_texts(entry, where)
         kind = str(entry.pop("kind", "formation"))
         description = str(entry.pop("description", ""))
         entry.pop("sources", None)
@@ -117,13 +134,45 @@ def read_file(path) -> tuple[dict[str, VehicleSpec], dict[str, TrainSpec]]:
                 raise InputError(f"{where}: 'vehicles' must be a non-empty list of vehicle names")
             positions = entry.get("positions")
             if positions is not None:
-                if not isinstance(positions, list) or len(positions) != len(names):
-                    raise InputError(f"{where}: 'positions' must list one number per vehicle ({len(names)})")
+                if not isinstance(positions, list) or len(positions) != len(names) or not all(
+                        isinstance(p, (int, float)) and not isinstance(p, bool) for p in positions):
+                    raise InputError(f"{where}: 'positions' must list one number per vehicle ({len(names)}), got "
+                                     f"{_short(positions)}")
                 positions = tuple(float(p) for p in positions)
             trains[name] = TrainSpec(name, tuple(names), positions, description=description, file=str(path))
+        elif kind == "hslm_a":
+            trains[name] = TrainSpec(name, kind=kind, data=_hslm_a_data(entry, where), description=description,
+                                     file=str(path))
         else:
             trains[name] = TrainSpec(name, kind=kind, data=entry, description=description, file=str(path))
     return vehicles, trains
+
+
+#: The keys of a generated HSLM-A train (``kind = "hslm_a"``): EN 1991-2 Table 6.3's N (coaches),
+#: D (coach length, m), d (bogie axle spacing, m) and P (axle load, N).
+_HSLM_A_KEYS = {"N": "an integer >= 1", "D": "a length > 0 [m]", "d": "a length > 0 [m]", "P": "a force > 0 [N]"}
+
+
+def _hslm_a_data(entry: dict, where: str) -> dict:
+    """The N, D, d, P of an hslm_a train table, each of its type and > 0; errors name the key."""
+    extra = sorted(set(entry) - set(_HSLM_A_KEYS))
+    if extra:
+        raise InputError(f"{where}: unknown key(s) {extra} for kind 'hslm_a'; expected {sorted(_HSLM_A_KEYS)}")
+    missing = [k for k in _HSLM_A_KEYS if k not in entry]
+    if missing:
+        raise InputError(f"{where}: kind 'hslm_a' needs {', '.join(missing)} ({', '.join(_HSLM_A_KEYS)})")
+    for key, expected in _HSLM_A_KEYS.items():
+        value = entry[key]
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if not number or (key == "N" and not isinstance(value, int)) or not (0 < value < float("inf")):
+            raise InputError(f"{where}.{key}: got {_short(value)}; expected {expected}")
+    return dict(entry)
+
+
+def _short(value, limit: int = 60) -> str:
+    """``repr`` of a value from a file (control characters escaped), cut at ``limit`` characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 @lru_cache(maxsize=1)

@@ -222,3 +222,180 @@ def test_layout_agrees_with_the_written_variables():
             want = tuple(d.replace("dof", "vehicle_0_dof").replace("floor_point", "vehicle_0_floor_point")
                          if d in ("dof", "floor_point") else d for d in RESULT_LAYOUT[key][0])
             assert tuple((dims,) if isinstance(dims, str) else dims) == want, name
+
+
+# ------------------------------------------------------------------ special files
+def _scenario(tmp_path, replace=None, name="scenario.toml"):
+    """The Biggs sprung-mass example (a 1-vehicle train file beside it) in ``tmp_path``, with
+    ``replace`` {old: new} applied to its text."""
+    (tmp_path / "biggs_vehicle.toml").write_text((EXAMPLES / "biggs_vehicle.toml").read_text())
+    text = (EXAMPLES / "biggs_sprung_mass.toml").read_text()
+    for old, new in (replace or {}).items():
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_check_on_a_fifo_does_not_block(tmp_path):
+    """Special files: check on a FIFO blocks forever."""
+    fifo = tmp_path / "run.nc"
+    os.mkfifo(fifo)
+    refused(["check", fifo], str(fifo), "FIFO")
+    refused(["plot", fifo], str(fifo), "FIFO")
+
+
+def test_info_on_dev_zero_is_refused():
+    """Special files: info /dev/zero reads until memory runs out."""
+    refused(["info", "/dev/zero"], "/dev/zero", "character device")
+
+
+def test_info_on_a_fifo_scenario_does_not_block(tmp_path):
+    """Special files: a scenario that is a FIFO is refused, not waited on."""
+    fifo = tmp_path / "s.toml"
+    os.mkfifo(fifo)
+    refused(["info", fifo], str(fifo), "FIFO")
+
+
+@pytest.mark.parametrize("target, words", [("/dev/zero", ("character device",)), ("FIFO", ("FIFO",)),
+                                           ("DIR", ("directory",))])
+def test_special_profile_path_is_named_for_what_it_is(tmp_path, target, words):
+    """Special files: a profile path of /dev/zero is reported as "does not exist"."""
+    if target == "FIFO":
+        target = tmp_path / "p.csv"
+        os.mkfifo(target)
+    elif target == "DIR":
+        target = tmp_path
+    sc = _scenario(tmp_path, {"[output]": f'[track]\nprofile = "{target}"\nunits = "mm"\n\n[output]'})
+    err = refused(["run", sc, "-o", tmp_path / "x.nc", "-q"], str(sc), "track.profile", *words)
+    assert "does not exist" not in err
+
+
+def test_special_train_file_is_named_for_what_it_is(tmp_path):
+    """Special files: a train file of /dev/zero is a character device, not a missing file or a
+    read until memory runs out."""
+    sc = _scenario(tmp_path, {'file = "biggs_vehicle.toml"': 'file = "/dev/zero"'})
+    refused(["info", sc], str(sc), "train.file", "character device")
+
+
+def test_oversized_scenario_is_refused_with_the_cap(tmp_path):
+    """Refuse what is not a regular file, with a size cap where a file is read whole (name the cap)."""
+    from trainbridge._files import MAX_TEXT_BYTES
+
+    big = tmp_path / "big.toml"
+    with open(big, "wb") as handle:
+        handle.truncate(MAX_TEXT_BYTES + 1)  # sparse: no disk used
+    refused(["info", big], str(big), f"{MAX_TEXT_BYTES // 2**20} MiB")
+
+
+# ------------------------------------------------------------------ train and profile files
+@pytest.mark.parametrize("content, words", [
+    (b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", ("binary",)),
+    (b"\xff\xfe[trains.t]\n", ("UTF-8",)),
+    (b'[trains.t]\nvehicles = ["biggs_sprung_mass"]\npositions = ["abc"]\n', ("trains.t", "positions")),
+    (b'[trains.t]\nvehicles = ["biggs_sprung_mass"]\npositions = [[1]]\n', ("trains.t", "positions")),
+    (b'[trains.t]\nkind = "hslm_a"\nN = 10\nD = 18.0\nd = 2.0\nP = 170e3\nfoo = 1\n', ("trains.t", "foo")),
+    (b'[trains.t]\nkind = "hslm_a"\nN = "ten"\nD = 18.0\nd = 2.0\nP = 170e3\n', ("trains.t.N", "'ten'")),
+    (b'[trains.t]\nkind = "hslm_a"\nN = 10\nD = 18.0\nd = 2.0\n', ("trains.t", "P")),
+    (b'[trains.t]\nkind = "hslm_a"\nN = 10\nD = -18.0\nd = 2.0\nP = 1e5\n', ("trains.t.D",)),
+    (b'[vehicles.v]\nkind = "sprung_masses"\nsources = 5\n[vehicles.v.parameters]\n', ("vehicles.v.sources",)),
+])
+def test_malformed_train_files_are_input_errors(tmp_path, content, words):
+    """Internal errors where the input is at fault: malformed train files (binary content;
+    positions = ["abc"] or [[1]]; an hslm_a train with an unknown key or N = "ten")."""
+    (tmp_path / "train.toml").write_bytes(content)
+    sc = _scenario(tmp_path, {'file = "biggs_vehicle.toml"': 'file = "train.toml"'})
+    refused(["info", sc], str(tmp_path / "train.toml"), *words)
+
+
+def test_binary_profile_csv_is_an_input_error(tmp_path):
+    """Internal errors where the input is at fault: binary profile CSVs."""
+    csv = tmp_path / "p.csv"
+    csv.write_bytes(bytes(range(256)) * 20)
+    sc = _scenario(tmp_path, {"[output]": f'[track]\nprofile = "{csv}"\nunits = "mm"\n\n[output]'})
+    refused(["run", sc, "-o", tmp_path / "x.nc", "-q"], str(csv), "binary")
+
+
+def test_profile_error_does_not_echo_a_foreign_file(tmp_path):
+    """Error messages echo the content of files outside the scenario directory (the first line of
+    /etc/passwd named as a CSV profile)."""
+    foreign = tmp_path / "passwd"
+    foreign.write_text("root:x:0:0:root:/root:/bin/bash\ndaemon:x:1:1:daemon:/usr/sbin:/usr/sbin/nologin\n" * 5)
+    sc = _scenario(tmp_path, {"[output]": f'[track]\nprofile = "{foreign}"\nunits = "mm"\n\n[output]'})
+    err = refused(["run", sc, "-o", tmp_path / "x.nc", "-q"], str(foreign), "position column")
+    assert "root:x" not in err and "daemon" not in err
+
+
+def test_profile_cells_are_quoted_and_cut(tmp_path):
+    """Quote what is echoed (repr-style, length-limited): a non-numeric cell with an escape
+    sequence and 200 characters is echoed escaped and cut."""
+    csv = tmp_path / "p.csv"
+    rows = "".join(f"{k},0,0,0,0\n" for k in range(20))
+    csv.write_text("x [m],z_left [mm],z_right [mm],y_left [mm],y_right [mm]\n" + rows
+                   + "21,\x1b[2J" + "9" * 200 + ",0,0,0\n")
+    sc = _scenario(tmp_path, {"[output]": f'[track]\nprofile = "{csv}"\n\n[output]'})
+    err = refused(["run", sc, "-o", tmp_path / "x.nc", "-q"], str(csv), "line 22", "z_left", "\\x1b[2J")
+    assert "\x1b" not in err and "9" * 60 not in err
+
+
+# ------------------------------------------------------------------ what the CLI prints from a file
+def test_info_escapes_control_characters_of_the_description(tmp_path):
+    """info prints the scenario description raw, so terminal escape sequences clear the screen or
+    set the title."""
+    sc = _scenario(tmp_path, {'description = "Biggs': 'description = "\\u001b[2J\\u001b]0;pwned\\u0007 Biggs'})
+    code, out, err = cli("info", sc)
+    assert code == 0, err
+    assert "\x1b" not in out and "\x07" not in out
+    assert "\\x1b[2J" in out
+
+
+def test_error_messages_escape_control_characters(tmp_path):
+    """Strip or escape control characters in every text the CLI prints from a file: an error that
+    quotes a train name with an escape sequence."""
+    (tmp_path / "t.toml").write_text('[trains."a\\u001b[2Jb"]\nvehicles = 5\n')
+    sc = _scenario(tmp_path, {'file = "biggs_vehicle.toml"': 'file = "t.toml"'})
+    err = refused(["info", sc], "vehicles")
+    assert "\x1b" not in err
+
+
+# ------------------------------------------------------------------ sweep manifests
+def _good_manifest():
+    return {"format": "trainbridge.sweep", "version": 1, "scenario": "s.toml", "scenario_sha256": "0" * 64,
+            "content_sha256": "0" * 64, "input_files": {},
+            "cases": {"v0100.00kmh": {"status": "done", "file": "v0100.00kmh.nc", "label": "100.00 km/h",
+                                      "speed": 27.7, "train": None, "peaks": {"deck_acceleration": 0.1},
+                                      "where": {"deck_acceleration": [1.0, None]}}}}
+
+
+def _manifest_with(**changes):
+    m = _good_manifest()
+    for key, value in changes.items():
+        if key == "entry":
+            m["cases"]["v0100.00kmh"].update(value)
+        else:
+            m[key] = value
+    return json.dumps(m)
+
+
+@pytest.mark.parametrize("text, words", [
+    (json.dumps(_good_manifest())[:120], ("not JSON", "truncated")),
+    (_manifest_with(cases=[1, 2]), ("cases", "list")),
+    (_manifest_with(entry={"file": 5}), ("cases['v0100.00kmh'].file",)),
+    (_manifest_with(entry={"file": "../../etc/passwd"}), ("cases['v0100.00kmh'].file", "not a file name")),
+    (_manifest_with(entry={"peaks": "high"}), ("cases['v0100.00kmh'].peaks",)),
+    (_manifest_with(entry={"peaks": {"deck_acceleration": "x"}}), ("cases['v0100.00kmh'].peaks", "numbers")),
+    (_manifest_with(entry={"speed": "fast"}), ("cases['v0100.00kmh'].speed",)),
+    (_manifest_with(entry={"status": 7}), ("cases['v0100.00kmh'].status",)),
+    (_manifest_with(entry={"where": {"a": 3}}), ("cases['v0100.00kmh'].where",)),
+    ("[1, 2]", ("top level",)),
+    ("\x00\x01", ("binary",)),
+])
+def test_corrupt_sweep_manifest_is_an_input_error(tmp_path, text, words):
+    """Internal errors where the input is at fault: corrupt sweep.json (truncated; cases a list,
+    file an integer, peaks a string ...)."""
+    sc = _scenario(tmp_path)
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "sweep.json").write_text(text)
+    refused(["sweep", sc, "--speeds", "100", "-o", out, "-q", "--workers", "1"], str(out / "sweep.json"), *words)

@@ -154,7 +154,9 @@ def main(argv=None) -> int:
         if debug:
             raise
         code, message = classify(err)
-        print(f"trainbridge: error: {message}", file=sys.stderr)
+        from trainbridge._files import terminal_text  # a message may quote a file: no control characters
+
+        print(terminal_text(f"trainbridge: error: {message}"), file=sys.stderr)
         if code == EXIT_INTERNAL:
             print("trainbridge: this is a bug; run again with --debug and report the traceback", file=sys.stderr)
         return code

@@ -9,6 +9,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from trainbridge._files import terminal_text  # every text printed from a file: no control characters
 from trainbridge.cli import EXIT_CASES_FAILED, EXIT_CHECK_FAILED, EXIT_CHECK_INCOMPLETE, EXIT_INPUT, EXIT_OK
 from trainbridge.errors import InputError, SolverError
 
@@ -46,16 +47,16 @@ def command_run(args) -> int:
             state = "coupled solution (every step, no iteration)"
         else:
             state = f"{it.method} {'converged' if it.converged else 'NOT converged'} in {it.passes} passes"
-        print(f"{case.label}: {state}, {it.wall_time_total:.2f} s", file=sys.stderr)
+        print(terminal_text(f"{case.label}: {state}, {it.wall_time_total:.2f} s"), file=sys.stderr)
     # where the wall time went (process start and imports before the scenario was read not included)
     size = written.stat().st_size / 1e6
-    print(f"{case.label}: wall time " + ", ".join(f"{k} {v:.2f} s" for k, v in wall.items())
-          + f" ({size:.1f} MB written)", file=sys.stderr)
+    print(terminal_text(f"{case.label}: wall time " + ", ".join(f"{k} {v:.2f} s" for k, v in wall.items())
+                        + f" ({size:.1f} MB written)"), file=sys.stderr)
     subsystem = (result.metadata or {}).get("bridge_subsystem")
     if subsystem:  # a bridge of another program: say which, and what the run could not do
-        print(f"{case.label}: bridge {subsystem['name']!r}: {subsystem['description']}; "
-              f"{result.metadata.get('static_pass', '')}", file=sys.stderr)
-    print(str(written))
+        print(terminal_text(f"{case.label}: bridge {subsystem['name']!r}: {subsystem['description']}; "
+                            f"{result.metadata.get('static_pass', '')}"), file=sys.stderr)
+    print(terminal_text(str(written)))
     if report is not None:
         return _print_report(report, as_json=False)
     return EXIT_OK
@@ -79,24 +80,24 @@ def command_sweep(args) -> int:
                         samples=getattr(args, "samples", None), histories=getattr(args, "histories", None),
                         history_speeds=history_speeds, solver=getattr(args, "solver", None),
                         characteristic=getattr(args, "characteristic", None))
-    print(f"{output}: {summary.done} cases done ({summary.computed} computed now, {summary.skipped} kept "
-          f"from before), {len(summary.failed)} failed; solver {summary.solver}, {summary.seconds:.2f} s",
-          file=sys.stderr)
+    print(terminal_text(f"{output}: {summary.done} cases done ({summary.computed} computed now, {summary.skipped} "
+                        f"kept from before), {len(summary.failed)} failed; solver {summary.solver}, "
+                        f"{summary.seconds:.2f} s"), file=sys.stderr)
     for label, message in summary.failed.items():
-        print(f"  FAILED {label}: {message}", file=sys.stderr)
+        print(terminal_text(f"  FAILED {label}: {message}"), file=sys.stderr)
     if summary.envelope is not None:
-        print(summary_table(summary.envelope))
+        print(terminal_text(summary_table(summary.envelope)))
         if summary.report is not None:
             verdict = "PASS" if summary.report.passed else "FAIL" if summary.report.failed else "INCOMPLETE"
-            print(f"check of the sweep: {verdict} (details: trainbridge check {output})")
+            print(terminal_text(f"check of the sweep: {verdict} (details: trainbridge check {output})"))
     if summary.summary_path is not None:
         if getattr(args, "summary_csv", None) is not None:
             import shutil
 
             shutil.copyfile(summary.summary_path, args.summary_csv)
-        print(str(summary.dataset_path))
+        print(terminal_text(str(summary.dataset_path)))
     if summary.envelope_path is not None:
-        print(str(summary.envelope_path))
+        print(terminal_text(str(summary.envelope_path)))
     return EXIT_CASES_FAILED if summary.failed else EXIT_OK
 
 
@@ -157,7 +158,7 @@ def _print_report(report, as_json: bool) -> int:
     if as_json:
         print(json.dumps(report.as_dict(), indent=2))
     else:
-        print(report.table())
+        print(terminal_text(report.table()))
     if report.passed:
         return EXIT_OK
     return EXIT_CHECK_FAILED if report.failed else EXIT_CHECK_INCOMPLETE
@@ -188,7 +189,7 @@ def command_plot(args) -> int:
         obj = _load_result(path)
         directory = args.output or path.with_name(path.stem + "-figures")
     for written in plots.save_figures(obj, directory, formats=formats):
-        print(str(written))
+        print(terminal_text(str(written)))
     return EXIT_OK
 
 
@@ -205,7 +206,7 @@ def command_info(args) -> int:
 
         print(json.dumps({**summary, "estimates": estimates}, indent=2, default=json_default))
     else:
-        print("\n".join([scenario.summary_text(), *estimate_lines(estimates)]))
+        print(terminal_text("\n".join([scenario.summary_text(), *estimate_lines(estimates)])))
     return EXIT_OK
 
 
@@ -214,7 +215,7 @@ def command_list(args) -> int:
     from trainbridge.cli.listing import listing, listing_text
 
     data = listing(list(dict.fromkeys(args.what)))
-    print(json.dumps(data, indent=2) if args.json else listing_text(data))
+    print(json.dumps(data, indent=2) if args.json else terminal_text(listing_text(data)))
     return EXIT_OK
 
 

@@ -45,7 +45,7 @@ _HEADER = re.compile(r"^\s*(?P<name>[^\[\(]+?)\s*(?:[\[\(]\s*(?P<unit>[^\]\)]*?)
 def _unit_factor(unit: str, table: dict, what: str, where: str) -> float:
     key = unit.strip()
     if key not in table:
-        raise InputError(f"{where}: unknown {what} unit {unit!r}; expected one of {', '.join(table)}")
+        raise InputError(f"{where}: unknown {what} unit {_q(unit)}; expected one of {', '.join(table)}")
     return table[key]
 
 
@@ -79,18 +79,41 @@ def bandpass(values, dx: float, band, axis: int = -1) -> np.ndarray:
     return np.moveaxis(filtered, -1, axis)
 
 
+def _q(text) -> str:
+    """A cell of the file as an error message quotes it: repr-style, control characters escaped,
+    at most 40 characters (a file that is not a profile, e.g. /etc/passwd, is not echoed)."""
+    from trainbridge._files import quote
+
+    return quote(text, 40)
+
+
+_NAME_LIKE = re.compile(r"^[\w .,;\-\[\]()/%]{0,40}$")
+
+
+def _columns(header) -> str:
+    """The header cells for a message: the first eight, each quoted and cut; none of them when the
+    first line does not look like column names (a file that is not a profile is not echoed)."""
+    if not all(_NAME_LIKE.match(h) for h in header):
+        return f"{len(header)} column(s) under a first line that is not a header of column names"
+    return "columns [" + ", ".join(_q(h) for h in header[:8]) + (f", ... {len(header) - 8} more" if len(header) > 8 else "") + "]"
+
+
 def _read_table(path: Path, delimiter: str):
     """Header cells and the data rows with their 1-based line numbers."""
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the measured-profile file ({exc.strerror})") from None
+    from trainbridge._files import MAX_TABLE_BYTES, read_text
+
+    # a regular file of at most MAX_TABLE_BYTES, UTF-8 text (no FIFO, device or binary file)
+    text = read_text(path, "measured-profile file", MAX_TABLE_BYTES, encoding="utf-8-sig")
     lines = [(i + 1, line) for i, line in enumerate(text.splitlines())
              if line.strip() and not line.lstrip().startswith("#")]
     if not lines:
         raise InputError(f"{path}: the file has no header line and no data")
     reader = csv.reader([line for _, line in lines], delimiter=delimiter)
-    rows = list(reader)
+    try:
+        rows = list(reader)
+    except csv.Error as exc:
+        raise InputError(f"{path}, line {lines[reader.line_num - 1][0] if reader.line_num else 1}: not a CSV "
+                         f"table ({exc})") from None
     header = [cell.strip() for cell in rows[0]]
     data = list(zip((ln for ln, _ in lines[1:]), rows[1:]))
     return header, data
@@ -138,7 +161,7 @@ def read_measured_profile(path, units: str | None = None, *, position_units: str
     for cell in header:
         m = _HEADER.match(cell)
         if not m:
-            raise InputError(f"{path}: cannot read the column header {cell!r}")
+            raise InputError(f"{path}: cannot read the column header {_q(cell)}")
         parsed.append((m.group("name").strip().lower(), m.group("unit")))
     names = [p[0] for p in parsed]
     mapping = {k.lower(): v.strip().lower() for k, v in (columns or {}).items()}
@@ -164,7 +187,7 @@ def read_measured_profile(path, units: str | None = None, *, position_units: str
     if x_col is None:
         raise InputError(
             f"{path}: missing the position column (expected one of {', '.join(_POSITION_NAMES)}"
-            f"{' or ' + repr(mapping['x']) if 'x' in mapping else ''}); found columns {header}"
+            f"{' or ' + repr(mapping['x']) if 'x' in mapping else ''}); found {_columns(header)}"
         )
     rail_cols = {c: find(c) for c in _RAILS}
     comp_cols = {c: find(c) for c in COMPONENTS}
@@ -175,7 +198,7 @@ def read_measured_profile(path, units: str | None = None, *, position_units: str
     else:
         raise InputError(
             f"{path}: no irregularity columns found; expected {', '.join(_RAILS)} (per rail) or "
-            f"{', '.join(COMPONENTS)} (components); found columns {header}"
+            f"{', '.join(COMPONENTS)} (components); found {_columns(header)}"
         )
     missing = [c for c, i in wanted.items() if i is None and c not in zero_channels]
     if missing:
@@ -188,18 +211,18 @@ def read_measured_profile(path, units: str | None = None, *, position_units: str
     x_unit = parsed[x_col][1]
     if x_unit is not None and position_units is not None and x_unit.strip() != position_units:
         raise InputError(
-            f"{path}: column {header[x_col]!r} is in {x_unit!r} but position_units={position_units!r}"
+            f"{path}: column {_q(header[x_col])} is in {_q(x_unit)} but position_units={position_units!r}"
         )
     x_factor = _unit_factor(x_unit or position_units or "m", POSITION_UNITS, "position",
-                            f"{path}, column {header[x_col]!r}")
+                            f"{path}, column {_q(header[x_col])}")
     factors = {}
     for chan, idx in wanted.items():
         if idx is None:
             continue
         col_unit = parsed[idx][1]
-        where = f"{path}, column {header[idx]!r}"
+        where = f"{path}, column {_q(header[idx])}"
         if col_unit is not None and units is not None and col_unit.strip() != units:
-            raise InputError(f"{where}: the header says {col_unit!r} but units={units!r}")
+            raise InputError(f"{where}: the header says {_q(col_unit)} but units={units!r}")
         unit = col_unit if col_unit is not None else units
         if unit is None:
             raise InputError(
@@ -220,11 +243,11 @@ def read_measured_profile(path, units: str | None = None, *, position_units: str
                 value = float(cell)
             except ValueError:
                 raise InputError(
-                    f"{path}, line {line_no}, column {header[i]!r}: {cell!r} is not a number"
+                    f"{path}, line {line_no}, column {_q(header[i])}: {_q(cell)} is not a number"
                 ) from None
             if not math.isfinite(value):
                 raise InputError(
-                    f"{path}, line {line_no}, column {header[i]!r}: value is {cell!r}; NaN and "
+                    f"{path}, line {line_no}, column {_q(header[i])}: value is {_q(cell)}; NaN and "
                     f"infinite values are not allowed (fill or cut the gap first)"
                 )
             table[r, i] = value
@@ -236,13 +259,13 @@ def read_measured_profile(path, units: str | None = None, *, position_units: str
     if np.any(step == 0.0):
         j = int(np.flatnonzero(step == 0.0)[0])
         raise InputError(
-            f"{path}, column {header[x_col]!r}: duplicated position {x[j]:g} m at lines "
+            f"{path}, column {_q(header[x_col])}: duplicated position {x[j]:g} m at lines "
             f"{line_numbers[j]} and {line_numbers[j + 1]}"
         )
     if np.any(step < 0.0):
         j = int(np.flatnonzero(step < 0.0)[0])
         raise InputError(
-            f"{path}, column {header[x_col]!r}: positions are not increasing at line "
+            f"{path}, column {_q(header[x_col])}: positions are not increasing at line "
             f"{line_numbers[j + 1]} ({x[j + 1]:g} m after {x[j]:g} m); sort the file"
         )
     median_step = float(np.median(step))
@@ -271,13 +294,13 @@ def read_measured_profile(path, units: str | None = None, *, position_units: str
         peak = float(np.max(np.abs(channel(name))))
         if peak > MAX_PLAUSIBLE_IRREGULARITY_M:
             raise InputError(
-                f"{path}, column {header[idx]!r}: values reach {peak:g} m, implausible for a "
+                f"{path}, column {_q(header[idx])}: values reach {peak:g} m, implausible for a "
                 f"track irregularity (> {MAX_PLAUSIBLE_IRREGULARITY_M} m); check the unit "
                 f"(units={units!r}, header unit {parsed[idx][1]!r})"
             )
     if median_step < MIN_PLAUSIBLE_SPACING_M:
         raise InputError(
-            f"{path}, column {header[x_col]!r}: median spacing {median_step:g} m is implausibly "
+            f"{path}, column {_q(header[x_col])}: median spacing {median_step:g} m is implausibly "
             f"fine for track geometry (< {MIN_PLAUSIBLE_SPACING_M} m); check position_units "
             f"(positions in km read as m?)"
         )

@@ -22,6 +22,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from trainbridge import library as _library
+from trainbridge._files import file_problem as _file_problem
 from trainbridge._speed import kmh_to_ms
 from trainbridge.bridge import Bridge, Newmark
 from trainbridge.errors import InputError, SolverError, TrainbridgeError
@@ -175,8 +176,9 @@ class Scenario:
             return self._external.subsystem
         if spec.model is not None:
             model_path = self._resolve(spec.model)
-            if not model_path.is_file():
-                raise self._error("bridge.model", f"the bridge model file {str(model_path)!r} does not exist",
+            if _file_problem(model_path):  # missing, or a FIFO, a device, a directory
+                raise self._error("bridge.model", f"the bridge model file {str(model_path)!r} "
+                                  f"{_file_problem(model_path)}",
                                   "a TOML model file (relative paths start at the scenario's directory)")
             try:
                 bridge, self._model_spec = load_model_file(model_path)
@@ -274,8 +276,8 @@ class Scenario:
                                       "positions of vehicles that do not overlap") from None
             else:
                 path = self._resolve(spec.file)
-                if not path.is_file():
-                    raise self._error("train.file", f"the train file {str(path)!r} does not exist",
+                if _file_problem(path):  # missing, or a FIFO, a device, a directory
+                    raise self._error("train.file", f"the train file {str(path)!r} {_file_problem(path)}",
                                       "a TOML train file (relative paths start at the scenario's directory)")
                 try:
                     train = Train.from_file(path, spec.train)
@@ -309,8 +311,8 @@ class Scenario:
                 from trainbridge.irregularity import read_measured_profile
 
                 path = self._resolve(spec.profile)
-                if not path.is_file():
-                    raise self._error("track.profile", f"the profile file {str(path)!r} does not exist",
+                if _file_problem(path):  # missing, or a FIFO, a device, a directory
+                    raise self._error("track.profile", f"the profile file {str(path)!r} {_file_problem(path)}",
                                       "a CSV file (relative paths start at the scenario's directory)")
                 kwargs: dict[str, Any] = {"units": spec.units}
                 if spec.dx is not None:

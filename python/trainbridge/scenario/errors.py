@@ -202,14 +202,20 @@ def read_toml(path: Path, what: str):
     """(text, document) of a TOML file; every failure is a ScenarioError."""
     import tomllib
 
+    from trainbridge._files import MAX_TEXT_BYTES, file_problem, read_bytes
+
+    problem = file_problem(path)
+    if problem == "does not exist":
+        raise ScenarioError(path, "(file)", f"{what} does not exist", "an existing TOML file")
+    if problem == "is a directory":
+        raise ScenarioError(path, "(file)", f"{what} is a directory", "a TOML file")
+    if problem is not None:  # a FIFO would block, a device (/dev/zero) read until memory runs out
+        raise ScenarioError(path, "(file)", f"the {what} {problem}", "a regular TOML file")
     try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise ScenarioError(path, "(file)", f"{what} does not exist", "an existing TOML file") from None
-    except IsADirectoryError:
-        raise ScenarioError(path, "(file)", f"{what} is a directory", "a TOML file") from None
-    except OSError as err:
-        raise ScenarioError(path, "(file)", f"cannot read the {what}: {err.strerror}", "a readable file") from None
+        raw = read_bytes(path, what, MAX_TEXT_BYTES)  # a regular file, at most MAX_TEXT_BYTES
+    except InputError as err:
+        raise ScenarioError(path, "(file)", str(err).removeprefix(f"{path}: "), "a regular, readable TOML file "
+                            f"of at most {MAX_TEXT_BYTES // 2**20} MiB") from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:

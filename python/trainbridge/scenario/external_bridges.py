@@ -20,6 +20,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from trainbridge._files import file_problem
 from trainbridge.bridge import TrackLine
 from trainbridge.errors import InputError, SolverError
 from trainbridge.scenario import schema
@@ -134,9 +135,10 @@ class _Context:
         """The path of ``value`` (relative to the scenario's directory), which must exist."""
         p = Path(value).expanduser()
         p = (p if p.is_absolute() else self.path.parent / p).resolve()
-        if not (p.exists() if directory else p.is_file()):
-            raise self.error(sub, f"{str(p)!r} does not exist", f"{what} (relative paths start at the scenario's "
-                                                                  f"directory)")
+        if directory and not p.exists() or not directory and file_problem(p):  # a FIFO or a device too
+            problem = "does not exist" if directory else file_problem(p)
+            raise self.error(sub, f"{str(p)!r} {problem}", f"{what} (relative paths start at the scenario's "
+                                                           f"directory)")
         self.files[self.key(sub)] = p
         return p
 

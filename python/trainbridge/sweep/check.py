@@ -3,7 +3,6 @@ an envelope file, ``check_envelope`` of an envelope Dataset)."""
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -30,7 +29,9 @@ def check_sweep(path: Path, code=None, limits=None):
         if not manifest_path.exists():
             raise InputError(f"{path}: checking with another code or limits rebuilds the envelope from the cases; "
                              f"give the sweep directory (with its {MANIFEST})")
-        manifest = json.loads(manifest_path.read_text())
+        from trainbridge.sweep.manifest import read_manifest
+
+        manifest = read_manifest(manifest_path)  # its structure checked: a crafted file is an InputError
         train = None if path.is_dir() else envelope.attrs.get("train")  # envelope-<train>.nc: that train's
         envelope, per_train = build_envelope(directory, manifest, None, code, limits)
         if envelope is None:

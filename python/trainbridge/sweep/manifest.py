@@ -46,11 +46,7 @@ def _open_manifest(directory: Path, scenario) -> dict:
     content = _content_hash(scenario)
     inputs = _input_hashes(scenario)
     if path.exists():
-        try:
-            manifest = json.loads(path.read_text())
-            manifest["cases"]  # noqa: B018 - the key must be there
-        except (ValueError, KeyError, TypeError):
-            raise InputError(f"{path}: not a trainbridge sweep manifest (unreadable); remove it or use another -o")
+        manifest = read_manifest(path)  # a regular file of JSON with the structure of a manifest
         same = (manifest["content_sha256"] == content if "content_sha256" in manifest  # from this version on
                 else manifest.get("scenario_sha256") == digest)
         if not same:
@@ -65,7 +61,7 @@ def _open_manifest(directory: Path, scenario) -> dict:
             raise InputError(f"{directory}: holds a sweep made with other contents of {', '.join(changed)}; its results "
                              "would mix with this one's: use another -o or delete the directory")
         _replay_journal(directory, manifest)
-        return manifest
+        return check_manifest(manifest, f"{path} (with {JOURNAL})")  # the journal's entries checked too
     return {"format": "trainbridge.sweep", "version": 1, "scenario": str(scenario.path), "scenario_sha256": digest,
             "content_sha256": content, "input_files": inputs, "cases": {}}
 
@@ -145,3 +141,70 @@ def _replay_journal(directory: Path, manifest: dict) -> None:
         if isinstance(stem, str) and isinstance(entry, dict):
             manifest["cases"][stem] = entry
 
+
+
+#: The types of what a manifest's case entry may hold (other keys are kept as they are).
+_ENTRY_TYPES = {"status": str, "label": str, "message": str, "method": str, "train": (str, type(None)),
+                "file": (str, type(None)), "converged": bool, "passes": int, "speed": (int, float),
+                "seed": (int, type(None)), "seconds": (int, float), "peaks": (dict, type(None)),
+                "where": (dict, type(None))}
+
+
+def check_manifest(manifest, path) -> dict:
+    """``manifest`` (the JSON of ``path``) when it has a manifest's structure, else an InputError
+    naming the file and the key: a table with a ``cases`` table of case entries, each a table whose
+    known keys have their types, its ``file`` a plain file name in the directory (no path), its
+    ``peaks`` numbers and ``where`` pairs of numbers or nulls."""
+    def bad(key: str, problem: str):
+        return InputError(f"{path}: {key}: {problem}; remove the file (the cases run again) or use another -o")
+
+    if not isinstance(manifest, dict):
+        raise bad("(top level)", f"a JSON {type(manifest).__name__}, not a sweep manifest")
+    cases = manifest.get("cases")
+    if not isinstance(cases, dict):
+        raise bad("cases", "missing" if cases is None else f"a JSON {type(cases).__name__}; expected an object")
+    for key in ("content_sha256", "scenario_sha256", "scenario"):
+        if key in manifest and not isinstance(manifest[key], str):
+            raise bad(key, f"a JSON {type(manifest[key]).__name__}; expected a string")
+    inputs = manifest.get("input_files", {})
+    if not isinstance(inputs, dict) or not all(isinstance(v, dict) for v in inputs.values()):
+        raise bad("input_files", "expected an object of {path, sha256} objects")
+    for stem, entry in cases.items():
+        where = f"cases[{stem[:80]!r}]"
+        if not isinstance(entry, dict):
+            raise bad(where, f"a JSON {type(entry).__name__}; expected an object")
+        for key, kind in _ENTRY_TYPES.items():
+            value = entry.get(key)
+            if key in entry and (not isinstance(value, kind) or (kind is int and isinstance(value, bool))
+                                 or (key in ("speed", "seconds") and isinstance(value, bool))):
+                raise bad(f"{where}.{key}", f"got {json.dumps(value)[:40]}")
+        if entry.get("status") not in (None, "done", "failed"):
+            raise bad(f"{where}.status", f"got {json.dumps(entry['status'])[:40]}; expected \"done\" or \"failed\"")
+        if entry.get("status") == "done" and "speed" in entry and not entry["speed"] > 0:
+            raise bad(f"{where}.speed", f"got {entry['speed']!r}; expected a speed > 0")
+        file = entry.get("file")
+        if file is not None and (not file or Path(file).name != file or file.startswith(".") or "\x00" in file):
+            raise bad(f"{where}.file", f"{json.dumps(file)[:60]} is not a file name in the sweep directory")
+        peaks = entry.get("peaks") or {}
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in peaks.values()):
+            raise bad(f"{where}.peaks", "expected numbers")
+        located = entry.get("where") or {}
+        if not all(isinstance(v, list) and len(v) == 2 and all(x is None or (isinstance(x, (int, float))
+                                                                             and not isinstance(x, bool)) for x in v)
+                   for v in located.values()):
+            raise bad(f"{where}.where", "expected [x, t] pairs of numbers")
+    return manifest
+
+
+def read_manifest(path) -> dict:
+    """The manifest ``path`` read (a regular file of at most MAX_TABLE_BYTES) and checked
+    (:func:`check_manifest`); truncated or not JSON: an InputError naming the file."""
+    from trainbridge._files import MAX_TABLE_BYTES, read_text
+
+    text = read_text(path, "sweep manifest", MAX_TABLE_BYTES)
+    try:
+        manifest = json.loads(text)
+    except ValueError as err:
+        raise InputError(f"{path}: not a trainbridge sweep manifest (not JSON: {err}; a truncated file?); remove it "
+                         "or use another -o") from None
+    return check_manifest(manifest, path)
