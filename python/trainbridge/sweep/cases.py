@@ -116,40 +116,73 @@ def _one_case(scenario, speed: float, train: str | None, seed=None):
 
 
 # ------------------------------------------------------------------------------------ the worker
-_SCENARIOS: dict[str, object] = {}
+_SCENARIOS: dict[str, object] = {}  # content key (text and input files' hashes) -> Scenario
+
+#: Scenarios a worker keeps (a long-lived Dask worker serves sweeps of several scenario contents).
+KEPT_SCENARIOS = 2
 
 
 def _text_digest(scenario) -> str:
     return hashlib.sha256(scenario.text.encode()).hexdigest()
 
 
-def _worker_scenario(scenario_path: str, digest: str | None):
-    """The scenario of this worker, loaded once and kept; loaded again when the file's text is not
-    the one the sweep started from (an edit during the sweep is then refused, not mixed in)."""
-    from trainbridge.scenario import load_scenario
+def _worker_scenario(scenario_path: str, digest: str | None, text: str | None = None, inputs: dict | None = None):
+    """The scenario of this worker, cached by content, never by path: built from ``text`` (the
+    exact text the sweep hashed; relative files resolved against ``scenario_path``'s directory)
+    with the files it reads verified against ``inputs`` (key -> SHA-256) before use, on every case
+    (a file changed since the sweep started is an error naming it). Without ``text`` (a caller of
+    the library's own), the file is read now and its text must be the one of ``digest``."""
+    import json
 
-    scenario = _SCENARIOS.get(scenario_path)
-    if scenario is None or (digest is not None and _text_digest(scenario) != digest):
-        scenario = _SCENARIOS[scenario_path] = load_scenario(scenario_path)
-    if digest is not None and _text_digest(scenario) != digest:
+    from trainbridge.scenario import load_scenario_text
+
+    if text is None:
+        from trainbridge.scenario.errors import read_toml
+
+        text, _ = read_toml(Path(scenario_path), "scenario file")
+    if digest is not None and hashlib.sha256(text.encode()).hexdigest() != digest:
         raise InputError(f"{scenario_path}: the scenario file changed after the sweep started; its cases would "
                          "mix two scenarios (run the sweep again)")
+    key = hashlib.sha256(text.encode()).hexdigest() + json.dumps(inputs, sort_keys=True)
+    scenario = _SCENARIOS.pop(key, None)
+    if scenario is None:
+        scenario = load_scenario_text(text, scenario_path, inputs)
+    elif inputs is not None:
+        scenario.verify_inputs(inputs)  # a few stat calls unless a file changed
+    _SCENARIOS[key] = scenario  # the most recent last
+    while len(_SCENARIOS) > KEPT_SCENARIOS:
+        _SCENARIOS.pop(next(iter(_SCENARIOS)))
     return scenario
 
 
+def _source_hashes(scenario, inputs: dict | None) -> dict:
+    """What a case records of the scenario it was computed from: ``content_sha256`` (as the
+    manifest's) and ``input_sha256`` (of the input files' hashes, :func:`inputs_digest`)."""
+    from trainbridge.sweep.manifest import _content_hash, inputs_digest
+
+    content = getattr(scenario, "_sweep_content_sha256", None)
+    if content is None:
+        content = scenario._sweep_content_sha256 = _content_hash(scenario)
+    return {"content_sha256": content,
+            "input_sha256": inputs_digest(inputs if inputs is not None else scenario.input_sha256())}
+
+
 def run_case(scenario_path: str, speed: float, train: str | None, output: str | None, threads: int | None = None,
-             *, seed=None, reference: str | None = None, digest: str | None = None) -> dict:
+             *, seed=None, reference: str | None = None, digest: str | None = None, text: str | None = None,
+             inputs: dict | None = None) -> dict:
     """Run one case in a worker; never raises (the error is returned).
 
     Returns the case's manifest entry: ``status``, ``peaks`` (finite index values) and ``where``
     (name -> [x, time] where known), ``passes``/``converged``/``method`` of the coupling, and
     ``file`` when its results file was written to ``output`` (None: no histories asked for).
     ``reference``: also write there the case's reference file (its metadata and one step, for the
-    limits and attributes of the sweep dataset). The scenario is loaded once per worker process.
+    limits and attributes of the sweep dataset). ``text`` and ``inputs``: the scenario's text and
+    its files' hashes as the sweep recorded them (see :func:`_worker_scenario`); the entry records
+    ``content_sha256`` and ``input_sha256`` of what the case was computed from.
     """
     t0 = time.perf_counter()
     try:
-        scenario = _worker_scenario(scenario_path, digest)
+        scenario = _worker_scenario(scenario_path, digest, text, inputs)
         case = _one_case(scenario, speed, train, seed)
         result = run_one(scenario, case, threads=threads)
         info = {"status": "done", "seconds": 0.0}
@@ -159,6 +192,7 @@ def run_case(scenario_path: str, speed: float, train: str | None, output: str | 
         if reference is not None:
             write_reference(result, reference)
         info.update(case_record(result))
+        info.update(_source_hashes(scenario, inputs))
         info["seconds"] = time.perf_counter() - t0
         return info
     except Exception as err:  # reported, the sweep goes on
@@ -168,6 +202,10 @@ def run_case(scenario_path: str, speed: float, train: str | None, output: str | 
         info = {"status": "failed", "message": message, "exit_code": code, "seconds": time.perf_counter() - t0}
         if code == EXIT_INTERNAL:
             info["traceback"] = traceback.format_exc()
+        from trainbridge._space import is_no_space
+
+        if is_no_space(err):  # the directory's fault, not the case's: the sweep stops (exit 2)
+            info["no_space"] = True
         return info
 
 
@@ -229,7 +267,8 @@ def write_reference(result, path) -> Path:
 @dataclass
 class SweepSummary:
     """What :func:`run_sweep` did: cases ``done`` (of the cases asked for), ``computed`` now,
-    ``skipped`` (finished before), ``failed`` (label -> message), the files written (``dataset_path``
+    ``skipped`` (finished before), ``failed`` (label -> message), ``recomputed`` (labels of
+    cases finished before from another content of the scenario or its files, computed again), the files written (``dataset_path``
     ``sweep.nc``, ``envelope_path`` ``envelope.nc``, ``history_files``), the ``solver`` used
     ("fe" or "modal"), the ``dataset`` and ``envelope`` themselves and the ``report`` of the check
     of the envelope (None when no case finished)."""
@@ -239,6 +278,7 @@ class SweepSummary:
     computed: int = 0
     skipped: int = 0
     failed: dict[str, str] = field(default_factory=dict)
+    recomputed: list[str] = field(default_factory=list)
     envelope_path: Path | None = None
     dataset_path: Path | None = None
     summary_path: Path | None = None
@@ -253,7 +293,7 @@ class SweepSummary:
 def run_sweep(scenario, directory, speeds=None, workers: int | None = None, scheduler: str | None = None,
               quiet: bool = True, retry_failed: bool = False, *, trains=None, samples=None,
               histories: str | None = None, history_speeds=None, solver: str | None = None,
-              characteristic: str | None = None) -> SweepSummary:
+              characteristic: str | None = None, security=None) -> SweepSummary:
     """Run the cases trains x speeds x samples of ``scenario`` (a :class:`trainbridge.scenario.Scenario`
     or the path of a scenario file) into ``directory``, resumably.
 
@@ -289,10 +329,18 @@ def run_sweep(scenario, directory, speeds=None, workers: int | None = None, sche
     if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
         raise InputError(f"workers: expected a positive number of processes, got {workers!r}")
     cases = cases_of(scenario, speeds, trains, samples)
-    directory.mkdir(parents=True, exist_ok=True)
-    with _SweepLock(directory):
-        summary = _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_failed,
-                              histories, [float(v) for v in history_speeds], solver, characteristic)
+    client = None
+    if scheduler is not None and isinstance(scheduler, str):  # checked and connected before anything is made
+        client = connect_scheduler(scheduler, security)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        with _SweepLock(directory):
+            summary = _run_locked(scenario, directory, cases, workers, client if client is not None else scheduler,
+                                  quiet, retry_failed, histories, [float(v) for v in history_speeds], solver,
+                                  characteristic)
+    finally:
+        if client is not None:
+            client.close()
     summary.seconds = time.perf_counter() - t0
     return summary
 
@@ -427,9 +475,21 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
     suffix = ".npz" if getattr(getattr(scenario, "output", None), "format", "netcdf") == "npz" else ".nc"
     summary = SweepSummary(directory)
     todo = []
+    from trainbridge.sweep.manifest import MANIFEST, inputs_digest
+
+    inputs = {key: value["sha256"] for key, value in manifest["input_files"].items()}
+    source = {"content_sha256": manifest["content_sha256"], "input_sha256": inputs_digest(inputs)}
     for case in cases:
         entry = manifest["cases"].get(case.file_stem)
         path = directory / (case.file_stem + suffix)
+        if entry is not None and entry.get("status") == "done" and any(
+                entry.get(k, v) != v for k, v in source.items()):  # computed from another content: again
+            summary.recomputed.append(case.label)
+            if entry.get("file"):
+                (directory / entry["file"]).unlink(missing_ok=True)
+            manifest["cases"].pop(case.file_stem)
+            todo.append(case)
+            continue
         if path.exists() and (entry is None or entry.get("status") != "done"):
             # a file from before the manifest entry (a sweep killed between the two): done
             summary.skipped += 1
@@ -444,6 +504,15 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
             summary.failed[case.label] = entry.get("message", "failed before") + " (from an earlier run; --retry-failed)"
             continue
         todo.append(case)
+    if summary.recomputed:
+        import warnings
+
+        from trainbridge.errors import TrainbridgeWarning
+
+        warnings.warn(f"{directory}: {len(summary.recomputed)} finished case(s) were computed from another content "
+                      f"of the scenario or of its files than {MANIFEST} records ({', '.join(summary.recomputed[:4])}"
+                      f"{' ...' if len(summary.recomputed) > 4 else ''}); not used, computed again",
+                      TrainbridgeWarning, stacklevel=3)
     _write_manifest(directory, manifest)
 
     def wants_history(case) -> bool:
@@ -452,8 +521,10 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
     modal = _use_kernel(scenario, solver)
     summary.solver = "modal" if modal else "fe"
     digest = _text_digest(scenario)
+    # what every worker computes from: the text hashed here and the hashes of the files it reads
+    digest = dict(digest=digest, text=scenario.text, inputs=inputs)
     bar = CaseProgress(len(cases), initial=len(cases) - len(todo), quiet=quiet)
-    runner = _Runner(scenario, workers, scheduler, len(todo))
+    runner = _Runner(scenario, workers, scheduler, len(todo), directory=directory)
     try:
         def record(case, info):
             info.update(label=case.label, speed=case.speed, train=case.train, seed=getattr(case, "seed", None))
@@ -468,6 +539,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
 
         if modal and todo:
             for case, info in _run_kernel(scenario, todo):
+                info.update(source)
                 record(case, info)
             _write_manifest(directory, manifest)  # all at once: one manifest, no journal
             for case in todo:
@@ -486,7 +558,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
                     wanted_reference.discard(case.train)
                 out = str(directory / (case.file_stem + suffix)) if wants_history(case) else None
                 items.append((case, dict(output=out, seed=getattr(case, "seed", None), reference=reference,
-                                         digest=digest)))
+                                         **digest)))
             for case, info in runner.run(items):
                 record(case, info)
                 journal_case(directory, case.file_stem, info)
@@ -528,7 +600,7 @@ def _write_histories(scenario, directory, manifest, runner, wanted, digest, summ
         seen.add(case.file_stem)
         if entry.get("file") and (directory / entry["file"]).is_file():
             continue
-        items.append((case, dict(output=str(path), seed=getattr(case, "seed", None), reference=None, digest=digest)))
+        items.append((case, dict(output=str(path), seed=getattr(case, "seed", None), reference=None, **digest)))
     for case, info in runner.run(items):
         entry = manifest["cases"][case.file_stem]
         if info.get("status") == "done" and info.get("file"):
@@ -558,7 +630,7 @@ def _ensure_references(scenario, directory, manifest, runner, cases, digest) -> 
         case = next((c for c in cases if c.file_stem == stem), None)
         if case is None:
             case = _one_case(scenario, float(entry["speed"]), train, entry.get("seed"))
-        items.append((case, dict(output=None, seed=getattr(case, "seed", None), reference=str(path), digest=digest)))
+        items.append((case, dict(output=None, seed=getattr(case, "seed", None), reference=str(path), **digest)))
     for _case, _info in runner.run(items):
         pass
 
@@ -594,9 +666,10 @@ class _Runner:
     worker), on a local process pool or on Dask, the pool or client made on first use and kept
     for the whole sweep (the workers start once and load the scenario once)."""
 
-    def __init__(self, scenario, workers, scheduler, n_cases: int):
+    def __init__(self, scenario, workers, scheduler, n_cases: int, directory: Path | None = None):
         self.path = str(Path(scenario.path).resolve())
         self.scheduler = scheduler
+        self.directory = directory
         cores = os.cpu_count() or 1
         self.workers = max(1, min(workers or cores, max(1, n_cases)))
         self.share = max(1, cores // self.workers)
@@ -604,6 +677,16 @@ class _Runner:
         self.client = None
 
     def run(self, items):
+        """(case, info) of each item as it finishes; a case that ran out of disk space stops the
+        sweep (NoSpaceError: every later case would too; the finished ones are kept)."""
+        from trainbridge.errors import NoSpaceError
+
+        for case, info in self._run(items):
+            if info.get("no_space"):
+                raise NoSpaceError(info.get("message") or "no space left", directory=str(self.directory))
+            yield case, info
+
+    def _run(self, items):
         if not items:
             return
         if self.scheduler:
@@ -614,50 +697,106 @@ class _Runner:
         else:
             yield from self._pool(items)
 
+    def _start_pool(self):
+        import concurrent.futures as cf
+        import multiprocessing
+
+        context = multiprocessing.get_context("spawn")
+        self.started = context.SimpleQueue()  # (pid, case) as each case starts: whose worker died
+        lock = None if self.directory is None else str(self.directory / LOCK)
+        # Spawned workers inherit the environment: one OpenMP/CHOLMOD thread share per worker,
+        # set before they import the core (it reads the variables when it is loaded).
+        saved = {k: os.environ.get(k) for k in ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS")}
+        os.environ["OMP_THREAD_LIMIT"] = os.environ["OMP_NUM_THREADS"] = str(self.share)
+        try:
+            self.pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=context,
+                                               initializer=_worker_init, initargs=(os.getpid(), lock, self.started))
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+
     def _pool(self, items):
+        """Run ``items`` on the local pool. A worker process that dies (killed, out of memory, a
+        crash) breaks the pool: it is made again and every unfinished case submitted again; only a
+        case whose own worker died :data:`WORKER_LOSSES` times is reported failed."""
         import concurrent.futures as cf
 
-        if self.pool is None:
-            import multiprocessing
-
-            # Spawned workers inherit the environment: one OpenMP/CHOLMOD thread share per worker,
-            # set before they import the core (it reads the variables when it is loaded).
-            saved = {k: os.environ.get(k) for k in ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS")}
-            os.environ["OMP_THREAD_LIMIT"] = os.environ["OMP_NUM_THREADS"] = str(self.share)
+        pending = [(case, dict(kw)) for case, kw in items]
+        losses: dict[str, int] = {}
+        fruitless = 0  # pool losses in a row that finished nothing and lost no case's worker
+        while pending:
+            if self.pool is None:
+                self._start_pool()
+            futures, running, finished, lost = {}, {}, set(), []
             try:
-                self.pool = cf.ProcessPoolExecutor(max_workers=self.workers,
-                                                   mp_context=multiprocessing.get_context("spawn"))
-            finally:
-                for k, v in saved.items():
-                    if v is None:
-                        os.environ.pop(k, None)
-                    else:
-                        os.environ[k] = v
-        futures = {}
-        try:
-            for case, kw in items:
-                futures[self.pool.submit(run_case, self.path, case.speed, case.train, kw.pop("output"), self.share,
-                                         **kw)] = case
-            for fut in cf.as_completed(futures):
-                case = futures[fut]
-                try:
-                    info = fut.result()
-                except Exception as err:  # the worker process died (e.g. killed, out of memory)
-                    info = {"status": "failed", "message": f"worker process lost: {type(err).__name__}: {err}",
-                            "exit_code": 3}
-                yield case, info
-        except BaseException:
-            self.pool.shutdown(wait=False, cancel_futures=True)
-            self.pool = None
-            raise
+                for case, kw in pending:
+                    args = dict(kw)
+                    fut = self.pool.submit(_pool_case, case.file_stem, self.path, case.speed, case.train,
+                                           args.pop("output"), self.share, **args)
+                    futures[fut] = (case, kw)
+                for fut in cf.as_completed(futures):
+                    case, kw = futures[fut]
+                    _drain(self.started, running)
+                    try:
+                        info = fut.result()
+                    except cf.process.BrokenProcessPool:
+                        lost.append((case, kw))
+                        continue
+                    except Exception as err:  # noqa: BLE001 - e.g. an argument that does not pickle
+                        info = {"status": "failed", "message": f"worker process lost: {type(err).__name__}: {err}",
+                                "exit_code": 3}
+                    finished.add(case.file_stem)
+                    yield case, info
+            except BaseException:
+                self.pool.shutdown(wait=False, cancel_futures=True)
+                self.pool = None
+                raise
+            pending = []
+            if not lost:
+                continue
+            culprits = self._lost_pool(running, finished)
+            fruitless = 0 if finished or culprits else fruitless + 1
+            for case, kw in lost:
+                if case.file_stem in culprits:
+                    losses[case.file_stem] = losses.get(case.file_stem, 0) + 1
+                if losses.get(case.file_stem, 0) >= WORKER_LOSSES:
+                    yield case, {"status": "failed", "exit_code": 3,
+                                 "message": f"worker process lost while running this case ({losses[case.file_stem]} "
+                                            "times; killed, out of memory or a crash)"}
+                elif fruitless >= WORKER_LOSSES + 1:  # workers die before any case runs: no use going on
+                    yield case, {"status": "failed", "exit_code": 3,
+                                 "message": "worker processes lost before running any case, "
+                                            f"{fruitless} times in a row"}
+                else:
+                    pending.append((case, kw))
+
+    def _lost_pool(self, running: dict, finished: set) -> set:
+        """After the pool broke: shut it down and return the cases whose own worker died (the
+        others were only terminated with it); temporary files of the dead workers removed."""
+        import signal
+
+        processes = dict(getattr(self.pool, "_processes", None) or {})
+        self.pool.shutdown(wait=True, cancel_futures=True)
+        self.pool = None
+        _drain(self.started, running)
+        dead = {pid for pid, p in processes.items() if p.exitcode not in (None, -signal.SIGTERM)}
+        culprits = {stem for pid, stem in running.items() if pid in dead and stem not in finished}
+        if not processes:  # no record of the processes: every unfinished case that had started
+            culprits = {stem for stem in running.values() if stem not in finished}
+        if self.directory is not None:
+            remove_stale_files(self.directory)
+        return culprits
 
     def _dask(self, items):
         try:
             from distributed import Client, as_completed
         except ImportError:
             raise InputError("--scheduler: Dask distributed is not installed; pip install 'trainbridge[dask]'") from None
-        if self.client is None:
-            self.client = _connect(Client, self.scheduler)
+        if self.client is None:  # a Client (connected by run_sweep), or an address
+            self.client = self.scheduler if not isinstance(self.scheduler, str) else _connect(Client, self.scheduler)
         futures = {}
         for case, kw in items:
             fut = self.client.submit(run_case, self.path, case.speed, case.train, kw.pop("output"), 1, pure=False,
@@ -674,11 +813,85 @@ class _Runner:
 
     def close(self):
         if self.pool is not None:
-            self.pool.shutdown(wait=True)
+            self.pool.shutdown(wait=True, cancel_futures=True)  # a sweep that stops runs nothing more
             self.pool = None
         if self.client is not None:
-            self.client.close()
+            if self.client is not self.scheduler:  # a client given to the runner is its giver's to close
+                self.client.close()
             self.client = None
+
+
+#: Times a case's own worker process may die before the case is reported failed (a worker lost
+#: once is the machine's trouble, e.g. killed or out of memory, and the case runs again).
+WORKER_LOSSES = 2
+
+#: Seconds between two looks of a worker at its parent (the portable fallback of PR_SET_PDEATHSIG).
+PARENT_POLL_SECONDS = 0.5
+
+_STARTED = []  # in a pool worker: the queue of the cases it starts
+
+
+def _worker_init(parent: int, lock: str | None, started) -> None:
+    """Initializer of a local-pool worker: it ends when the sweep's process does (Linux
+    ``prctl(PR_SET_PDEATHSIG, SIGKILL)``; elsewhere, and for the moment before, a thread that
+    watches the parent's pid), and renames a file into the sweep directory only while that
+    process holds the directory's lock (:data:`trainbridge.results.WRITE_GUARD`)."""
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            import signal
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent ended before the signal was asked for
+        os._exit(1)
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_SECONDS)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="trainbridge-parent-watch", daemon=True).start()
+    _STARTED[:] = [started]
+    if lock is not None:
+        from trainbridge import results
+
+        results.WRITE_GUARD = lambda path: _check_owner(parent, lock, path)
+
+
+def _check_owner(parent: int, lock: str, path) -> None:
+    """InputError unless the sweep process ``parent`` is alive, this worker's parent, and the
+    owner the lock file ``lock`` names."""
+    owner = None
+    try:
+        fd = os.open(lock, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+        try:
+            owner = int(os.read(fd, 32).split()[0])
+        finally:
+            os.close(fd)
+    except (OSError, ValueError, IndexError):
+        pass
+    if os.getppid() != parent or owner != parent:
+        raise InputError(f"{path}: not written: the sweep that started this worker (pid {parent}) no longer holds "
+                         f"the lock {lock}")
+
+
+def _pool_case(stem: str, *args, **kwargs) -> dict:
+    """:func:`run_case` in a pool worker, telling the sweep first which case it starts."""
+    if _STARTED:
+        _STARTED[0].put((os.getpid(), stem))
+    return run_case(*args, **kwargs)
+
+
+def _drain(queue, running: dict) -> None:
+    """Read the (pid, case) messages of ``queue`` into ``running`` (pid -> its latest case)."""
+    while queue is not None and not queue.empty():
+        pid, stem = queue.get()
+        running[pid] = stem
 
 
 # ------------------------------------------------------------------ the modal moving-force kernel
