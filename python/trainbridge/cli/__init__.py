@@ -67,6 +67,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the speed [km/h] when the scenario lists several")
     p.add_argument("--train", metavar="NAME", help="the train when the scenario lists several")
     p.add_argument("--check", action="store_true", help="print the checks of the result after the run")
+    p.add_argument("--allow-large", action="store_true",
+                   help="run even if the case's memory estimate (info) exceeds the memory available")
 
     p = sub.add_parser("sweep", parents=[common], help="run a scenario over speeds (and trains), resumable",
                        description="Run every case of SCENARIO (each train, speed and irregularity sample) into "
@@ -98,6 +100,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--characteristic", metavar="RULE",
                    help="characteristic value over samples: 'en1990' (default, mean + k_n std, EN 1990 D.7.2), "
                         "'mean + K std' or 'quantile Q'")
+    p.add_argument("--allow-large", action="store_true",
+                   help="run even if a case's memory estimate (info) exceeds the memory available")
     p.add_argument("--summary-csv", type=Path, metavar="PATH",
                    help="also copy the per-speed summary (summary.csv in the sweep directory) to PATH")
 

@@ -24,6 +24,8 @@ def command_run(args) -> int:
     started = time.perf_counter()
     scenario = load_scenario(args.scenario)
     case = select_case(scenario, args.speed, args.train)
+    if not getattr(args, "allow_large", False):  # refused before anything is allocated
+        scenario.check_memory([case.speed], [case.train] if case.train is not None else None)
     output = args.output or _results_directory(scenario) / f"{scenario.name}.{_default_suffix(scenario)}"
     _check_result_suffix(output)
     wall = {"set-up": time.perf_counter() - started}
@@ -75,6 +77,8 @@ def command_sweep(args) -> int:
         raise InputError(f"--workers: expected a positive number of processes, got {args.workers}")
     history_speeds = parse_speeds(args.history_speeds) if getattr(args, "history_speeds", None) else None
     trains = [t.strip() for t in args.trains.split(",") if t.strip()] if getattr(args, "trains", None) else None
+    if not getattr(args, "allow_large", False):  # refused before anything is allocated
+        scenario.check_memory(speeds, trains)
     summary = run_sweep(scenario, output, speeds=speeds, workers=args.workers, scheduler=args.scheduler,
                         quiet=args.quiet, retry_failed=args.retry_failed, trains=trains,
                         samples=getattr(args, "samples", None), histories=getattr(args, "histories", None),

@@ -108,10 +108,14 @@ def estimate(scenario) -> dict:
             c["seconds"], c["note"] = None, "not estimated: the bridge runs in another program"
     histories = getattr(scenario.output, "histories", "all")
     seconds = [c["seconds"] for c in every]
+    limit, source = scenario.memory_limit()  # the guard of run and sweep
+    peak = max(scenario.memory_estimate(min(scenario.speeds), n)["peak"] for n in scenario.train_names)
     return {"cases": shown, "n_cases": len(every),
             "sweep_seconds": None if any(s is None for s in seconds) else sum(seconds),
             "sweep_file_bytes": sum(c["file_bytes"] for c in every), "histories": histories,
             "sweep_bytes_bound": histories != "all",
+            "memory": {"peak_bytes": peak, "limit_bytes": limit, "limit_source": source,
+                       "refused": limit is not None and peak > limit},
             "calibration": {str(scenario.build_train(n).name): (None if v is None else {"bridge_s_per_step": v[0], "vehicle_s_per_step": v[1]})
                             for n, v in per_step.items()},
             "rule": f"run = n_steps (passes (t_b + t_v) + t_b), t_b and t_v the seconds per step of a "
@@ -148,6 +152,13 @@ def estimate_lines(est: dict) -> list[str]:
     run = _duration(est["sweep_seconds"])
     items.append(f"sweep of {est['n_cases']} case(s): run {run}{' on one worker' if est['sweep_seconds'] else ''}; "
                  f"{bound}{_size(est['sweep_file_bytes'])} of case files (histories = {est['histories']!r})")
+    memory = est.get("memory")
+    if memory:
+        limit = "no limit known" if memory["limit_bytes"] is None else \
+            f"limit {_size(memory['limit_bytes'])} ({memory['limit_source']})"
+        verdict = ": run and sweep refuse it ([analysis] max_memory or --allow-large to override)" \
+            if memory["refused"] else ""
+        items.append(f"memory: the slowest case peaks at about {_size(memory['peak_bytes'])}; {limit}{verdict}")
     items.append(f"rule: {est['rule']}")
     lines = ["estimates (rough: the machine, its load and the passes needed change them):"]
     for item in items:

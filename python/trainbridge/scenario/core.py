@@ -676,6 +676,35 @@ class Scenario:
         file = samples * (1 + n_w + scale * sum(groups[g] for g in kept if g in groups))
         return {"result": int(result), "peak": int(result + samples * (39 * n_w + 8 * h * n_w)), "file": int(file)}
 
+    def memory_limit(self) -> tuple[int | None, str]:
+        """The bytes a case may take (``[analysis] max_memory``, else the memory available now) and
+        where that figure comes from."""
+        from trainbridge._memory import available_memory
+
+        given = self.spec.analysis.max_memory
+        if given is not None:
+            return int(given), "analysis.max_memory"
+        return available_memory(), "the memory available now"
+
+    def check_memory(self, speeds=None, trains=None) -> None:
+        """Refuse (InputError), before anything is allocated, cases whose ``peak`` estimate of
+        :meth:`memory_estimate` (what ``trainbridge info`` prints) exceeds :meth:`memory_limit`:
+        the slowest of ``speeds`` [m/s] (default the scenario's) for each of ``trains``."""
+        from trainbridge._memory import size_text
+
+        limit, source = self.memory_limit()
+        if limit is None:
+            return
+        slowest = min(self.speeds if speeds is None else speeds)
+        for name in (self.train_names if trains is None else trains):
+            peak = self.memory_estimate(slowest, name)["peak"]
+            if peak > limit:
+                raise InputError(
+                    f"{self.path}: analysis: one case at {slowest * 3.6:g} km/h needs about {size_text(peak)} "
+                    f"(the peak estimate of trainbridge info), more than {size_text(limit)} ({source}); "
+                    f"expected a smaller model, a coarser time step or a faster speed, or allow it with "
+                    f"[analysis] max_memory = \"...\" or --allow-large")
+
     def summary(self) -> dict[str, Any]:
         """Model summary: DOFs, masses, the first frequencies with their mode type, time step,
         samples and memory per case (at the slowest and the fastest speed)."""

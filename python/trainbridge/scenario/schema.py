@@ -107,6 +107,12 @@ def _kmh(value: Any) -> Any:
     return value
 
 
+def _size(value: Any) -> int:
+    from trainbridge._memory import parse_size
+
+    return parse_size(value)
+
+
 KMH = Annotated[float, BeforeValidator(_kmh), Field(gt=0, le=MAX_SPEED_KMH, allow_inf_nan=False)]
 Length = Q(u.LENGTH, ge=-1e6, le=1e6)
 PositiveLength = Q(u.LENGTH, ge=1e-3, le=1e4)
@@ -633,6 +639,9 @@ class AnalysisSpec(Table):
     threads: Annotated[StrictInt, Field(ge=0, le=1024)] = Field(
         0, description="threads of the vehicle passes (0: all cores; a parallel sweep sets each worker's share)")
     isi: ISIOptionsSpec = Field(ISIOptionsSpec(), description="the [analysis.isi] options")
+    max_memory: Optional[Annotated[int, BeforeValidator(_size)]] = Field(
+        None, description="the memory a case may take, e.g. '64 GB' (default: the memory available when it "
+                          "starts); run and sweep refuse a case whose estimate (trainbridge info) is larger")
 
 
 SPEED_KEYS = ("speed", "speeds", "speed_range", "speed_kmh", "speeds_kmh", "speed_range_kmh")
