@@ -53,18 +53,19 @@ system-packages:
 
 $(VENV)/.created: | system-packages
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade "pip>=23.1" "scikit-build-core>=1.0" "pybind11>=3.0" numpy scipy
+	$(PY) -m pip install --upgrade "pip>=23.1" "scikit-build-core>=1.0" "pybind11>=3.0" numpy scipy
 	touch $@
 
 venv: system-packages $(VENV)/.created
 
-# The Python dependencies (and the test extra) once, again only when pyproject.toml changes;
+# The Python dependencies (and the test extra) once, again only when pyproject.toml changes (pip
+# lists what it collects and installs: minutes on a fresh machine);
 # the editable install below then builds the core without resolving them again.
 $(VENV)/.deps: pyproject.toml | venv
 	@echo "installing the Python dependencies of pyproject.toml (with the [test] extra)"
 	$(PY) -c 'import tomllib; p = tomllib.load(open("pyproject.toml", "rb"))["project"]; \
 	  print("\n".join(p["dependencies"] + p["optional-dependencies"]["test"]))' > $(VENV)/requirements.txt
-	$(PY) -m pip install -q --progress-bar off -r $(VENV)/requirements.txt
+	$(PY) -m pip install -r $(VENV)/requirements.txt
 	touch $@
 
 deps: $(VENV)/.deps
