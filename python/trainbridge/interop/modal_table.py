@@ -251,9 +251,14 @@ class _CsvTable:
         if not path.is_file():
             raise InputError(f"{path}: no such file (a modal table directory holds {FREQUENCIES_FILE}, "
                              f"{SHAPES_FILE} and {NODES_FILE})")
-        with open(path, newline="", encoding="utf-8-sig") as handle:
-            lines = [(k + 1, row) for k, row in enumerate(csv.reader(handle))
-                     if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
+        try:
+            with open(path, newline="", encoding="utf-8-sig") as handle:
+                lines = [(k + 1, row) for k, row in enumerate(csv.reader(handle))
+                         if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
+        except UnicodeDecodeError as err:  # binary content
+            raise InputError(f"{path}: byte {err.start + 1} is not UTF-8 text; expected a CSV text file") from None
+        except csv.Error as err:  # e.g. a NUL byte
+            raise InputError(f"{path}: not a CSV text file ({err})") from None
         if not lines:
             raise InputError(f"{path}: empty file; expected a header row {','.join(required)}")
         header_line, header = lines[0]

@@ -32,8 +32,13 @@ LAYOUT = "trainbridge matrices 1"
 def read_triplets_csv(path, n_equations: int) -> sparse.csr_matrix:
     """A symmetric matrix from a CSV ``row,col,value`` (1-based, over ``n_equations`` equations)."""
     path = checked_path(path, "matrix CSV")
-    with open(path, newline="", encoding="utf-8") as handle:
-        rows = [(k + 1, row) for k, row in enumerate(csv.reader(handle)) if row and any(c.strip() for c in row)]
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            rows = [(k + 1, row) for k, row in enumerate(csv.reader(handle)) if row and any(c.strip() for c in row)]
+    except UnicodeDecodeError as err:  # binary content
+        raise InputError(f"{path}: byte {err.start + 1} is not UTF-8 text; expected a CSV text file") from None
+    except csv.Error as err:  # e.g. a NUL byte
+        raise InputError(f"{path}: not a CSV text file ({err})") from None
     if not rows or [c.strip().lower() for c in rows[0][1][:3]] != ["row", "col", "value"]:
         raise InputError(f"{path}: line 1: expected the header row,col,value")
     body = rows[1:]
