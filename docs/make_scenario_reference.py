@@ -192,6 +192,8 @@ def describe(annotation, meta=()) -> tuple[str, str, list[str]]:
         ranges = [f"{_length(meta)} characters"] if _length(meta) else []
         if any(getattr(m, "pattern", None) for m in meta):
             ranges.append("no `/`, `\\` or NUL")
+        if any(getattr(m, "func", None) is schema._file_name for m in meta):  # the file-name rule of _files
+            ranges.append("1–200 bytes of UTF-8; no control characters, `/` or `\\`; not starting with `-` or `.`")
         return "string", "", ranges
     if origin is typing.Literal:
         return " / ".join(f'`"{v}"`' if isinstance(v, str) else f"`{v}`" for v in typing.get_args(base)), "", []

@@ -399,3 +399,36 @@ def test_corrupt_sweep_manifest_is_an_input_error(tmp_path, text, words):
     out.mkdir()
     (out / "sweep.json").write_text(text)
     refused(["sweep", sc, "--speeds", "100", "-o", out, "-q", "--workers", "1"], str(out / "sweep.json"), *words)
+
+
+# ------------------------------------------------------------------ names that become file names
+@pytest.mark.parametrize("name, words", [
+    ('"a\\nb"', ("'\\n'",)), ('"-rf"', ("'-'",)), ('".."', ("'.'",)), ('"."', ("'.'",)),
+    ('"a\\u001bb"', ("'\\x1b'",)), ('"' + "\U0001d49c" * 100 + '"', ("400 bytes", "200")),
+])
+def test_scenario_names_that_are_no_file_names_are_refused(tmp_path, name, words):
+    """Names with newlines, control characters, a leading -, or ./.. become file names; a name of
+    100 four-byte characters passes the schema and fails at write time."""
+    sc = _scenario(tmp_path, {'name = "biggs_sprung_mass"': f"name = {name}"})
+    err = refused(["info", sc], str(sc), "name", *words)
+    assert "\x1b" not in err
+
+
+def test_default_output_names_follow_the_safe_name_rule(tmp_path):
+    """safe_file_name is not applied to run's default output name or the sweep directory: a
+    scenario file named '-x y.toml' (no name key) writes _x_y.nc, not a file starting with '-'."""
+    from trainbridge._files import safe_file_name
+
+    assert safe_file_name("-x y") == "_x_y" and safe_file_name("..") == "_."
+    assert len(safe_file_name("\U0001d49c" * 100).encode()) <= 200
+    sc = _scenario(tmp_path, {'name = "biggs_sprung_mass"\n': ""}, name="-x y.toml")  # writes .npz
+    code, out, err = cli("run", sc.name, "-q", cwd=tmp_path)
+    assert code == 0, err
+    assert Path(out.strip()).name == "_x_y.npz" and (tmp_path / "_x_y.npz").is_file()
+    assert not list(tmp_path.glob("-*.npz"))
+
+
+def test_a_tiny_speed_is_an_input_error(tmp_path):
+    """Internal errors where the input is at fault: --speed 1e-300 (the time grid overflows)."""
+    sc = _scenario(tmp_path)
+    refused(["run", sc, "--speed", "1e-300", "-o", tmp_path / "x.nc", "-q"], "speed")

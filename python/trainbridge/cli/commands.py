@@ -26,7 +26,7 @@ def command_run(args) -> int:
     case = select_case(scenario, args.speed, args.train)
     if not getattr(args, "allow_large", False):  # refused before anything is allocated
         scenario.check_memory([case.speed], [case.train] if case.train is not None else None)
-    output = args.output or _results_directory(scenario) / f"{scenario.name}.{_default_suffix(scenario)}"
+    output = args.output or _results_directory(scenario) / f"{_file_name(scenario.name)}.{_default_suffix(scenario)}"
     _check_result_suffix(output)
     wall = {"set-up": time.perf_counter() - started}
     with _progress.ISIProgress(f"{case.label}", quiet=args.quiet) as bar:
@@ -72,7 +72,7 @@ def command_sweep(args) -> int:
 
     scenario = load_scenario(args.scenario)
     speeds = parse_speeds(args.speeds) if args.speeds else None
-    output = args.output or _results_directory(scenario) / f"{scenario.name}-sweep"
+    output = args.output or _results_directory(scenario) / f"{_file_name(scenario.name)}-sweep"
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers: expected a positive number of processes, got {args.workers}")
     history_speeds = parse_speeds(args.history_speeds) if getattr(args, "history_speeds", None) else None
@@ -232,6 +232,13 @@ def _results_directory(scenario) -> Path:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     return directory
+
+
+def _file_name(name: str) -> str:
+    """A scenario's name (the file's stem when it gives none) as a file name: the one safe-name rule."""
+    from trainbridge._files import safe_file_name
+
+    return safe_file_name(name)
 
 
 def _default_suffix(scenario) -> str:

@@ -98,8 +98,11 @@ class Case:
 
 
 def safe_file_name(name: str) -> str:
-    """``name`` with every character but letters, digits and ``-_.`` replaced by ``_``."""
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+    """``name`` with every character but letters, digits and ``-_.`` replaced by ``_``, a leading
+    ``-`` or ``.`` too, at most 200 bytes of UTF-8 (the one rule, :func:`trainbridge._files.safe_file_name`)."""
+    from trainbridge._files import safe_file_name as rule
+
+    return rule(name)
 
 
 class Scenario:

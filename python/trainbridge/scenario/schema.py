@@ -52,7 +52,8 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Optional
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StrictInt, StrictStr, TypeAdapter
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StrictInt, StrictStr
+from pydantic import TypeAdapter
 from pydantic import ValidationError
 from pydantic_core import PydanticKnownError
 
@@ -744,12 +745,24 @@ class ChecksSpec(Table):
 
 
 # --------------------------------------------------------------------------------------- scenario
+def _file_name(value: str) -> str:
+    """A name that becomes part of file names (results, sweep directory): trainbridge._files's rule."""
+    from trainbridge._files import MAX_NAME_BYTES, name_problem
+
+    problem = name_problem(value)
+    if problem is not None:
+        raise ValueError(f"the name {value[:40]!r} {problem}; expected 1 to {MAX_NAME_BYTES} bytes of UTF-8 without "
+                         "control characters or path separators, not starting with - or .")
+    return value
+
+
 class ScenarioSpec(Table):
     """A whole scenario file."""
 
-    # the name becomes part of results file names: no path separators
-    name: Optional[Annotated[StrictStr, Field(min_length=1, max_length=100, pattern=r"^[^/\\\x00]+$")]] = Field(
-        None, description="a name of 1 to 100 characters without / or \\")
+    # the name becomes part of results file names: the one rule of trainbridge._files.name_problem
+    name: Optional[Annotated[StrictStr, AfterValidator(_file_name)]] = Field(
+        None, description="a name of 1 to 200 bytes (UTF-8) without control characters, / or \\, not starting "
+                          "with - or .")
     description: StrictStr = Field("", description="a line for summaries and results files")
     bridge: BridgeSpec = Field(description="a [bridge] table")
     train: TrainSpecTable = Field(description="a [train] table")
