@@ -84,8 +84,8 @@ def write_scenario(directory: Path) -> Path:
     return path
 
 
-def sweep_argv(scenario: Path, out: Path, *extra) -> list[str]:
-    return [str(EXE), "sweep", str(scenario), "--speeds", SPEEDS, "--solver", "fe", "--workers", "2",
+def sweep_argv(scenario: Path, out: Path, *extra, speeds: str = SPEEDS) -> list[str]:
+    return [str(EXE), "sweep", str(scenario), "--speeds", speeds, "--solver", "fe", "--workers", "2",
             "--histories", "all", "-o", str(out), "-q", *extra]
 
 
@@ -216,3 +216,43 @@ def test_a_worker_renames_nothing_once_its_sweep_is_gone(tmp_path, monkeypatch):
     lock.write_text("4242\n")
     with pytest.raises(InputError, match="no longer holds the lock"):
         cases._check_owner(1111, str(lock), tmp_path / "v.nc")  # the worker's parent is not the sweep
+
+
+#: Installed in the workers through PYTHONPATH (sitecustomize runs at every interpreter start):
+#: the case at FAULT_KILL_KMH kills its own worker process each time it starts; the package has
+#: no hook for this.
+SITECUSTOMIZE = '''
+import os
+if os.environ.get("FAULT_KILL_KMH"):
+    import signal
+    import trainbridge.sweep.cases as cases
+
+    real = cases.run_case
+
+    def run_case(path, speed, *args, **kwargs):
+        if round(speed * 3.6) == int(os.environ["FAULT_KILL_KMH"]):
+            os.kill(os.getpid(), signal.SIGKILL)
+        return real(path, speed, *args, **kwargs)
+
+    cases.run_case = run_case
+'''
+
+
+def test_a_case_that_kills_its_worker_twice_is_failed_and_only_that_one(scenario, tmp_path):
+    """A case whose own worker dies every time it runs (here: it kills itself) is reported failed
+    after two losses, "worker process lost while running this case"; the cases that ran beside it
+    in the other worker are not blamed and finish (exit 4: some cases failed)."""
+    hooks = tmp_path / "hooks"
+    hooks.mkdir()
+    (hooks / "sitecustomize.py").write_text(SITECUSTOMIZE)
+    env = {**_env(), "FAULT_KILL_KMH": "200",
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(hooks), os.environ.get("PYTHONPATH")]))}
+    out = tmp_path / "sweep"
+    done = subprocess.run(sweep_argv(scenario, out, speeds="175,200,225"), capture_output=True, text=True,
+                          timeout=TIMEOUT, env=env)
+    assert done.returncode == 4, done.stderr
+    assert "FAILED 200.00 km/h: worker process lost while running this case (2 times" in done.stderr, done.stderr
+    assert "2 cases done (2 computed now, 0 kept from before), 1 failed" in done.stderr, done.stderr
+    manifest = json.loads((out / "sweep.json").read_text())
+    assert [stem for stem, e in manifest["cases"].items() if e["status"] != "done"] == ["v0200.00kmh"]
+    assert not list(out.glob(".*.partial"))
