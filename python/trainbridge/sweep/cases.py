@@ -500,7 +500,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
         if entry is not None and entry.get("status") == "done":
             summary.skipped += 1
             continue
-        if entry is not None and entry.get("status") == "failed" and not retry_failed:
+        if entry is not None and entry.get("status") == "failed" and not retry_failed and not _pool_loss(entry):
             summary.failed[case.label] = entry.get("message", "failed before") + " (from an earlier run; --retry-failed)"
             continue
         todo.append(case)
@@ -829,6 +829,12 @@ WORKER_LOSSES = 2
 PARENT_POLL_SECONDS = 0.5
 
 _STARTED = []  # in a pool worker: the queue of the cases it starts
+
+
+def _pool_loss(entry: dict) -> bool:
+    """True for the failure an earlier version recorded for every case of a broken local pool
+    (BrokenProcessPool: the machine's trouble, not the case's): a re-run computes the case."""
+    return str(entry.get("message", "")).startswith("worker process lost: BrokenProcessPool")
 
 
 def _worker_init(parent: int, lock: str | None, started) -> None:
