@@ -42,8 +42,9 @@ def two_span_run():
     train = tb.Train([tb.Vehicle.from_library("ice3_trailer")])
     profile = tb.generate_profile("german_low", 200.0, 0.1, band=(2.0, 80.0), seed=5, x_start=-80.0)
     second_span = list(range(7, 14))  # girder nodes numbered span by span, 7 per span
-    return tb.simulate(bridge, train, 200 / 3.6, track=profile, approach=10.0, tail=0.2, record_nodes=second_span,
-                       floor_points=[[0.0, 0.0], [8.0, 1.0]])
+    # dt: 10 steps per period of the deck acceleration's cut-off (f3 = 317 Hz of a 12 m span), else not evaluated
+    return tb.simulate(bridge, train, 200 / 3.6, track=profile, dt=0.3e-3, approach=10.0, tail=0.2,
+                       record_nodes=second_span, floor_points=[[0.0, 0.0], [8.0, 1.0]])
 
 
 def test_span_numbers_count_from_one(two_span_run):

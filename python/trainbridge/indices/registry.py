@@ -83,6 +83,29 @@ class Index:
     aliases: tuple[str, ...] = ()
     display: tuple[str, float] | None = None
     reference_limit: Callable[..., float] | None = field(default=None, repr=False, compare=False)
+    #: ``resolves(result)``: the highest frequency [Hz] the index reads from the histories (the
+    #: deck acceleration's low-pass cut-off); the result's time step must resolve it with
+    #: :data:`STEPS_PER_PERIOD` steps per period, else the index is not evaluated (None: no requirement)
+    resolves: Callable[..., float] | None = field(default=None, repr=False, compare=False)
+
+    def resolution_problem(self, result) -> str | None:
+        """Why ``result``'s time step cannot resolve what this index reads, naming the step it
+        needs (None: it can, or the index has no requirement)."""
+        if self.resolves is None:
+            return None
+        time = np.asarray(getattr(result, "time", ()), dtype=float)
+        if time.size < 2:
+            return None
+        dt = float(np.max(np.diff(time)))
+        frequency = float(self.resolves(result))
+        if not (math.isfinite(frequency) and frequency > 0 and math.isfinite(dt)):
+            return None
+        needed = 1.0 / (STEPS_PER_PERIOD * frequency)
+        if dt <= needed * (1 + 1e-9):
+            return None
+        return (f"the time step {dt * 1e3:.3g} ms cannot resolve the {frequency:.3g} Hz it is filtered to: "
+                f"{self.name} needs dt <= {needed * 1e3:.3g} ms ({STEPS_PER_PERIOD} steps per period of the "
+                f"cut-off, 1 / ({STEPS_PER_PERIOD} x {frequency:.3g} Hz)); run it again with that step")
 
     def standard(self, code: str, processing: str = "raw") -> str:
         text = self.standards.get(code) or self.standards.get("EN") or next(iter(self.standards.values()), "")
@@ -96,6 +119,9 @@ class Index:
         or computed from the result). InputError when the result lacks what it needs."""
         if parameter is None:
             parameter = self.defaults.get(code)
+        problem = self.resolution_problem(result)
+        if problem is not None:  # a value the step cannot resolve is not a value: not evaluated
+            raise InputError(problem)
         ctx = {"code": code, "line_speed": line_speed, "processing": processing,
                "has_limit": self.checked_by(code, {} if parameter is None else {self.limit_name: parameter})}
         return self.evaluator(result, parameter, ctx)
@@ -225,6 +251,22 @@ def _deck_needs(err: InputError) -> InputError:
 
 
 # ---------------------------------------------------------------------- evaluators
+#: steps per period of the highest frequency an index reads (the deck acceleration's cut-off):
+#: sampled at 10 points per period a sine's peak is missed by at most 1 - cos(pi / 10) = 4.9 %,
+#: and the average-acceleration Newmark period error (pi^2 / 12) (dt / T)^2 is 0.8 %; at fewer
+#: steps the peak is neither resolved nor bounded (0.455 m/s2 at dt = 0.1 s where 1 ms gives 0.233
+#: on a 7.3 Hz bridge, issue 15)
+STEPS_PER_PERIOD = 10
+
+
+def _deck_acceleration_cutoff(result) -> float:
+    """The highest low-pass cut-off over the deck nodes [Hz] (NaN when the result lacks the deck)."""
+    try:
+        return float(np.nanmax(deck.deck_acceleration_cutoffs(result)))
+    except (InputError, ValueError):
+        return math.nan
+
+
 def _deck_acceleration(result, limit, ctx) -> Evaluation:
     try:
         acc = np.abs(deck.deck_acceleration(result))
@@ -418,7 +460,7 @@ INDICES: tuple[Index, ...] = (
           {"EN": "EN 1990 A2.4.4.2.1 (3.5 ballasted / 5 direct fastened), filtered to max(30 Hz, 1.5 f1, f3)",
            "TB10621": "TB 10621-2014 (0.35 g ballasted / 0.50 g ballastless), filtered to max(30 Hz, 1.5 f1, f3)"},
           {"EN": None, "TB10621": None}, _deck_acceleration, limit_name="deck_acceleration", limit_unit="m/s2",
-          limit_meaning="limit [m/s2]", reference_limit=_deck_acceleration_limit),
+          limit_meaning="limit [m/s2]", reference_limit=_deck_acceleration_limit, resolves=_deck_acceleration_cutoff),
     Index("deck_displacement", "peak deck deflection", "m", "deck nodes, per span",
           {"EN": "EN 1990 A2.4.4.2.3 L/600 (defined under LM71; here the real train, dynamic)",
            "TB10621": "TB 10621-2014 L/1600-L/1900 (defined statically; here dynamic)"},

@@ -99,6 +99,10 @@ def parse_quantity(text: str, dimension: dict[str, int]) -> float:
     if known is not None:
         if known[1] != dimension:
             raise ValueError(f"{text!r} is {describe(known[1])}; expected {want}")
+        if common_units.lookup(unit_text) == common_units.lookup("km/h"):  # the one km/h conversion (trainbridge._speed)
+            from trainbridge._speed import kmh_to_ms
+
+            return _finite(kmh_to_ms(magnitude), text, want)
         return _finite(magnitude * known[0], text, want)
     try:
         units = registry().parse_units(unit_text.replace("·", "*").replace("²", "^2").replace("³", "^3"))
