@@ -256,3 +256,23 @@ def test_a_case_that_kills_its_worker_twice_is_failed_and_only_that_one(scenario
     manifest = json.loads((out / "sweep.json").read_text())
     assert [stem for stem, e in manifest["cases"].items() if e["status"] != "done"] == ["v0200.00kmh"]
     assert not list(out.glob(".*.partial"))
+
+
+def test_a_case_lost_with_a_broken_pool_before_runs_again_on_a_plain_rerun(scenario, tmp_path):
+    """A case an earlier version recorded as failed only because the pool broke ("worker process
+    lost: BrokenProcessPool ...") is computed by a plain re-run, without --retry-failed; a case
+    that failed by itself stays failed until --retry-failed."""
+    from trainbridge.sweep import run_sweep
+
+    out = tmp_path / "sweep"
+    run_sweep(scenario, out, speeds=[200 / 3.6, 225 / 3.6], workers=1, solver="fe", histories="none")
+    manifest = json.loads((out / "sweep.json").read_text())
+    for stem, message in (("v0200.00kmh", "worker process lost: BrokenProcessPool: A process in the process pool "
+                                          "was terminated abruptly"), ("v0225.00kmh", "ISI diverged at pass 7")):
+        entry = manifest["cases"][stem]
+        manifest["cases"][stem] = {"status": "failed", "exit_code": 3, "message": message,
+                                   **{k: entry[k] for k in ("label", "speed", "train", "seed")}}
+    (out / "sweep.json").write_text(json.dumps(manifest))
+    again = run_sweep(scenario, out, speeds=[200 / 3.6, 225 / 3.6], workers=1, solver="fe", histories="none")
+    assert again.computed == 1 and list(again.failed) == ["225.00 km/h"], (again.computed, again.failed)
+    assert json.loads((out / "sweep.json").read_text())["cases"]["v0200.00kmh"]["status"] == "done"
