@@ -49,6 +49,16 @@ How it computes the same quantities:
   train positions as fine as the finest of the sweep's samples, once per train (the static
   response does not depend on speed). NaN for imported modes (no static model).
 
+Histories of one crossing (node records of deflection and filtered acceleration):
+:func:`moving_force_history`.
+
+Measured against the FE path (tests/modal/test_moving_force_kernel.py, bench/README.md): peaks
+within 0.3 % on centred tracks, at resonance too. One known gap: on an eccentric track at
+resonance the filtered acceleration read 1.4 % low (2 × 20 m, track 1.5 m off the axis,
+324 km/h): the torsional modes above 2 × the cut-off answer each axle passing a point almost
+statically, with accelerations the check's filter does not remove; ``n_modes`` = 80 closed it to
+0.06 %.
+
 Units SI, axes and signs as in ``docs/conventions.md``.
 """
 
