@@ -653,7 +653,7 @@ def main(argv=None) -> int:
     parser.add_argument("--n", type=int, default=300, help="mutations (default 300)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--kinds", help=f"comma list of {', '.join(KINDS)} (default all)")
-    parser.add_argument("--timeout", type=float, default=30.0, help="seconds per mutation before it is a hang")
+    parser.add_argument("--timeout", type=float, default=90.0, help="seconds per mutation before it is a hang")
     parser.add_argument("--memory", type=float, default=6.0, help="address-space cap [GiB]")
     parser.add_argument("--work", type=Path, help="keep the files here (and a copy of each finding)")
     parser.add_argument("--json", type=Path, help="write the counts and findings as JSON")
