@@ -202,6 +202,34 @@ def _check_iteration(record, source: str) -> None:
         raise InputError(f"{source}: iteration record without {', '.join(missing)}")
 
 
+#: The metadata keys the package reads back (checks, plots, the sweep), with the JSON types each may have.
+_METADATA_TYPES = {"bridge_info": dict, "train_info": dict, "checks": dict, "case": dict, "bridge_subsystem": dict,
+                   "train": (str, type(None)), "bridge": (str, type(None)), "method": str, "static_pass": str,
+                   "scenario": str, "scenario_path": str, "package_version": str, "seed": (int, type(None)),
+                   "front_at_t0": (int, float), "safety_processing": (str, dict, type(None))}
+_CHECKS_TYPES = {"code": (str, type(None)), "limits": (dict, type(None)), "line_speed": (int, float, type(None)),
+                 "safety_processing": (str, type(None))}
+
+
+def _check_metadata(metadata, source: str) -> None:
+    """InputError naming the key unless the metadata is a table whose keys the package reads have
+    their types (``checks`` too: ``code`` a string, ``limits`` a table of numbers or strings)."""
+    if not isinstance(metadata, dict):
+        raise InputError(f"{source}: metadata is a JSON {type(metadata).__name__}; expected a JSON object")
+    for table, types, prefix in ((metadata, _METADATA_TYPES, "metadata"),
+                                 (metadata.get("checks") if isinstance(metadata.get("checks"), dict) else {},
+                                  _CHECKS_TYPES, "metadata.checks")):
+        for key, kind in types.items():
+            if key in table and (not isinstance(table[key], kind) or (isinstance(table[key], bool)
+                                                                      and bool not in (kind if isinstance(kind, tuple) else (kind,)))):
+                raise InputError(f"{source}: {prefix}.{key} is {type(table[key]).__name__} "
+                                 f"{str(table[key])[:40]!r}; expected {getattr(kind, '__name__', None) or ' or '.join(k.__name__ for k in kind)}")
+    limits = (metadata.get("checks") or {}).get("limits") or {}
+    bad = [k for k, v in limits.items() if not (isinstance(v, (int, float, str)) and not isinstance(v, bool))]
+    if bad:
+        raise InputError(f"{source}: metadata.checks.limits.{str(bad[0])[:40]}: expected a number or a string with a unit")
+
+
 def _is_number(value) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
 
@@ -554,9 +582,7 @@ class Result:
 
         try:
             metadata = json.loads(ds.attrs.get("metadata", "{}"))
-            if not isinstance(metadata, dict):
-                raise InputError(f"{source}: attribute metadata is a JSON {type(metadata).__name__}; expected a "
-                                 "JSON object")
+            _check_metadata(metadata, source)
             if "scenario" in ds.attrs:
                 metadata["scenario"] = str(ds.attrs["scenario"])
             iteration = None
@@ -717,6 +743,7 @@ class Result:
             if not ok:
                 raise InputError(f"{path}: header {key} is {type(value).__name__} {str(value)[:40]!r}; expected {kind}")
         _check_iteration(header.get("iteration"), str(path))
+        _check_metadata(header.get("metadata"), str(path))
         try:
             items = [(name, name, arrays.get(name), None) for name in cls._ARRAYS]
             items += [("speed", "speed", header["speed"], None), ("dt", "dt", header["dt"], None),

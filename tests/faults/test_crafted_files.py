@@ -432,3 +432,18 @@ def test_a_tiny_speed_is_an_input_error(tmp_path):
     """Internal errors where the input is at fault: --speed 1e-300 (the time grid overflows)."""
     sc = _scenario(tmp_path)
     refused(["run", sc, "--speed", "1e-300", "-o", tmp_path / "x.nc", "-q"], "speed")
+
+
+@pytest.mark.parametrize("metadata, key", [
+    ({"train_info": 5}, "metadata.train_info"), ({"checks": {"code": 5, "limits": "x"}}, "metadata.checks.code"),
+    ({"checks": {"limits": {"deck_acceleration": [1]}}}, "metadata.checks.limits"),
+    ({"bridge_info": "deck"}, "metadata.bridge_info"),
+])
+def test_crafted_metadata_is_an_input_error(tmp_path, metadata, key):
+    """The loaders validate what they read: metadata of the wrong types (a train_info number, a
+    checks table with a numeric code) was an internal error in check and plot."""
+    result = tiny_result()
+    result.metadata = metadata
+    path = result.save(tmp_path / "run.nc")
+    refused(["check", path], str(path), key)
+    refused(["plot", path, "-o", tmp_path / "fig"], str(path), key)
