@@ -200,6 +200,17 @@ void bind_vehicle(py::module_& m) {
       .def_property_readonly("floor_height", [](const VehicleModel& v) { return v.description().floor_height; })
       .def_property_readonly("has_car_body", &VehicleModel::has_car_body)
       .def(
+          "floor_acceleration_map",
+          [](const VehicleModel& v, const CArray& points) {
+            TB_CHECK_ARG(points.ndim() == 2 && points.shape(1) == 2, "floor points: expected shape (k, 2), got ",
+                         points.ndim(), " dimensions");
+            return copy_matrix(v.floor_acceleration_map(
+                Eigen::Map<const RowMatrix>(points.data(), points.shape(0), points.shape(1))));
+          },
+          py::arg("points"),
+          "(2 k, n_dofs): rows [lateral, vertical] of each floor point (x, y) from the DOF accelerations, the map "
+          "a pass applies for its floor accelerations")
+      .def(
           "full_matrices",
           [](const VehicleModel& v, double speed) {
             const FullMatrices f = v.full_matrices(speed);

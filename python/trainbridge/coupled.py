@@ -256,6 +256,23 @@ def run_bridge_with_moving_masses(bridge: Bridge, dt: float, position, forces, s
         total_forces=out["total_forces"], timing=dict(out["timing"]))
 
 
+def _floor_accelerations(train, accelerations, floor_points) -> list:
+    """Per vehicle (floor points, (n_samples, k, 2) [lateral, vertical] accelerations) of the car
+    body's floor points, or None without a car body: the coupled run's own DOF accelerations
+    through the map a vehicle pass applies (``VehicleModel.floor_acceleration_map``), so that they
+    are defined as in the ISI result without a second vehicle pass."""
+    points = np.ascontiguousarray(np.atleast_2d(floor_points), dtype=float)
+    out = []
+    for vehicle, a in zip(train.vehicles, accelerations):
+        if not vehicle.has_car_body:
+            out.append(None)
+            continue
+        floor_map = vehicle._model.floor_acceleration_map(points)  # (2 k, n_dofs)
+        values = np.asarray(a) @ floor_map.T
+        out.append((points, np.ascontiguousarray(values.reshape(values.shape[0], points.shape[0], 2))))
+    return out
+
+
 def simulate_coupled(setup, record_nodes, floor_points, t_start):
     """The ``method="coupled"`` branch of :func:`trainbridge.isi.simulate`: one coupled run on the
     run plan of the ISI (``setup`` from ``isi._prepare``: our own FE bridge and train), returned as a
@@ -269,13 +286,7 @@ def simulate_coupled(setup, record_nodes, floor_points, t_start):
     deck = out["contact_motion"]
     fp_list = [None] * len(train.vehicles)
     if floor_points is not None:
-        # Floor accelerations by the vehicles' own pass over the coupled rail excitation (the same
-        # state to rounding), so that they are defined exactly as in the ISI result.
-        excitations = [np.ascontiguousarray(s.irregularity[:, sl, :] + deck[:, sl, :])
-                       for sl in s.vehicles.vehicle_slices]
-        responses = train.run(excitations, s.speed, s.dt, newmark=s.newmark, keep_dofs=False,
-                              floor_points=floor_points, check_wheel_loads=False)
-        fp_list = [(r.floor_points, r.floor_accelerations) for r in responses]
+        fp_list = _floor_accelerations(train, out["vehicle_a"], floor_points)
     vehicles = []
     for k, v in enumerate(train.vehicles):
         fp = fp_list[k]
