@@ -529,6 +529,10 @@ class VehicleModel:
     """
     Immutable vehicle: constant matrices and wheel-rail maps.
     """
+    def floor_acceleration_map(self, points: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (2 k, n_dofs): rows [lateral, vertical] of each floor point (x, y) from the DOF accelerations, the map a pass applies for its floor accelerations
+        """
     def full_matrices(self, speed: typing.SupportsFloat | typing.SupportsIndex) -> dict:
         """
         The matrices before the rail-following DOFs are eliminated, at a speed (the creep damping 2 f22 / V acts against a massless rail-lateral DOF per wheelset): a dict with M, C, K (n, n), dof_labels, rail_dofs (per wheelset [z, roll, y] indices, -1 absent) and car_body ([Y, Z, U, V, W] indices, -1 absent).
