@@ -529,7 +529,7 @@ class VehicleModel:
     """
     Immutable vehicle: constant matrices and wheel-rail maps.
     """
-    def floor_acceleration_map(self, points: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    def floor_acceleration_map(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
         """
         (2 k, n_dofs): rows [lateral, vertical] of each floor point (x, y) from the DOF accelerations, the map a pass applies for its floor accelerations
         """
