@@ -6,6 +6,7 @@ models under test, not references."""
 from __future__ import annotations
 
 import importlib.util
+import re
 import shutil
 from pathlib import Path
 
@@ -41,13 +42,23 @@ def copy_examples(directory: Path) -> dict[str, Path]:
     return out
 
 
+def _replace_line(text: str, pattern: str, line: str) -> str:
+    """``text`` with the one line matching ``pattern`` replaced by ``line`` (an error if none does)."""
+    new, n = re.subn(rf"^{pattern}$", line.replace("\\", "\\\\"), text, count=1, flags=re.MULTILINE)
+    if n != 1:
+        raise AssertionError(f"no line matching {pattern!r} in box_girder_ice3.toml's parametric text")
+    return new
+
+
 def parametric(directory: Path, *, modes: int | None = None, moving_forces: bool = False, name="box_girder_16") -> Path:
     """box_girder_ice3.toml with the 16 elements per span the data were exported from, at the
     examples' one speed (300 km/h) and record nodes (the mid-spans 8, 25, 42)."""
     text = data_module().parametric_text()
-    text = text.replace("speeds_kmh = [250, 300, 350]", "speeds_kmh = [300]")
-    text = text.replace("record_nodes = [5, 16, 27]", "record_nodes = [8, 25, 42]")
-    text = text.replace('name = "box_girder_ice3"', f'name = "{name}"')
+    # Each edit must find its line: a silently missed one (the example's speed list once gained a
+    # comment) runs the parametric girder at another speed than the example it is compared with.
+    text = _replace_line(text, r"speeds_kmh = \[[^\]]*\].*", "speeds_kmh = [300]")
+    text = _replace_line(text, r"record_nodes = \[[^\]]*\].*", "record_nodes = [8, 25, 42]")
+    text = _replace_line(text, r'name = "box_girder_ice3"', f'name = "{name}"')
     if modes is not None:
         text = text.replace('method = "isi"', f'method = "isi"\nmodes = {modes}')
     if moving_forces:
