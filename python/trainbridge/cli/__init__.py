@@ -86,6 +86,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed cluster (e.g. tcp://host:8786); the output directory must "
                         "be on a file system the workers share")
+    p.add_argument("--tls-ca-file", type=Path, metavar="PEM",
+                   help="a TLS scheduler (tls://): the certificate authority of the cluster's certificates "
+                        "(default: Dask's configuration, distributed.comm.tls)")
+    p.add_argument("--tls-cert", type=Path, metavar="PEM", help="a TLS scheduler: this client's certificate")
+    p.add_argument("--tls-key", type=Path, metavar="PEM",
+                   help="a TLS scheduler: this client's private key (default: in the --tls-cert file)")
     p.add_argument("--retry-failed", action="store_true", help="run again the cases that failed before")
     p.add_argument("--trains", metavar="NAMES", help="comma list of the scenario's trains to run (default: all)")
     p.add_argument("--samples", type=int, metavar="N", help="the first N irregularity samples (default: all)")

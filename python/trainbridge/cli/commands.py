@@ -83,7 +83,7 @@ def command_sweep(args) -> int:
                         quiet=args.quiet, retry_failed=args.retry_failed, trains=trains,
                         samples=getattr(args, "samples", None), histories=getattr(args, "histories", None),
                         history_speeds=history_speeds, solver=getattr(args, "solver", None),
-                        characteristic=getattr(args, "characteristic", None))
+                        characteristic=getattr(args, "characteristic", None), security=_tls_security(args))
     print(terminal_text(f"{output}: {summary.done} cases done ({summary.computed} computed now, {summary.skipped} "
                         f"kept from before), {len(summary.failed)} failed; solver {summary.solver}, "
                         f"{summary.seconds:.2f} s"), file=sys.stderr)
@@ -103,6 +103,14 @@ def command_sweep(args) -> int:
     if summary.envelope_path is not None:
         print(terminal_text(str(summary.envelope_path)))
     return EXIT_CASES_FAILED if summary.failed else EXIT_OK
+
+
+def _tls_security(args):
+    """The Dask security of ``--tls-ca-file/--tls-cert/--tls-key`` (None: none given)."""
+    from trainbridge.sweep.cases import tls_security
+
+    return tls_security(getattr(args, "tls_ca_file", None), getattr(args, "tls_cert", None),
+                        getattr(args, "tls_key", None))
 
 
 def parse_speeds(text: str) -> list[float]:

@@ -128,6 +128,7 @@ class Scenario:
         self._trains: dict[str | None, Any] = {}
         self._tracks: dict[tuple, Any] = {}  # (seed, period or None for the shortest one) -> sample
         self._measured = None
+        self._input_sha256: dict[str, str] | None = None  # the files it reads, hashed on demand
         self.speeds = _speeds(path, spec.analysis)
         self.train_names: list[str | None] = list(spec.train.library) if spec.train.library else [None]
         self.seeds: list[int | None] = _seeds(spec.track)
@@ -832,6 +833,39 @@ class Scenario:
         p = Path(relative).expanduser()
         return p if p.is_absolute() else (self.directory / p)
 
+    def input_sha256(self) -> dict[str, str]:
+        """key -> SHA-256 of each file of :meth:`input_files`, hashed on the first call (for a
+        scenario built from a sweep's text, the hashes it was verified against) and kept."""
+        if self._input_sha256 is None:
+            self._input_sha256 = {key: _sha256_of(path) for key, path in self.input_files().items()}
+            self._input_stats = {key: _stat_of(path) for key, path in self.input_files().items()}
+        return dict(self._input_sha256)
+
+    def verify_inputs(self, expected: dict[str, str]) -> None:
+        """A ScenarioError naming the file unless every file the scenario reads has the content
+        ``expected`` gives (key -> SHA-256, as :meth:`input_sha256`), a file missing or added
+        included. A file unchanged (size, modification time, inode) since it was last verified is
+        not read again, so that a check before every case costs a few ``stat`` calls."""
+        files = self.input_files()
+        stats = getattr(self, "_input_stats", None) or {}
+        known = self._input_sha256 or {}
+        for key in sorted(set(files) | set(expected)):
+            path = files.get(key)
+            if path is None or key not in expected:
+                where = f"{str(path)!r} is read but" if path is not None else "the file was given but is"
+                raise self._error(key, f"{where} not among the files the sweep started from",
+                                  "the scenario's files as they were when the sweep started (run the sweep again)")
+            stat = _stat_of(path)
+            if stat is not None and stats.get(key) == stat and known.get(key) == expected[key]:
+                continue
+            digest = _sha256_of(path)
+            if digest != expected[key]:
+                raise self._error(key, f"the file {str(path)!r} changed since the sweep started (its SHA-256 "
+                                  f"is now {digest[:12]}..., the sweep's {expected[key][:12]}...); not used",
+                                  "the file's content the sweep started from (run the sweep again)")
+            known[key], stats[key] = digest, stat
+        self._input_sha256, self._input_stats = dict(known), stats
+
     def __repr__(self) -> str:
         return f"Scenario({self.name!r}, {len(self.cases)} case(s), {self.path})"
 
@@ -1183,10 +1217,51 @@ def _check_profile_covers_the_run(scenario: Scenario, bridge: Bridge, track) -> 
                 "a profile over the whole run (or a shorter analysis.approach / analysis.tail)")
 
 
+def _sha256_of(path: Path) -> str:
+    import hashlib
+
+    with open(path, "rb") as handle:
+        return hashlib.file_digest(handle, "sha256").hexdigest()
+
+
+def _stat_of(path: Path):
+    try:
+        info = path.stat()
+    except OSError:
+        return None
+    return (info.st_size, info.st_mtime_ns, info.st_ino, info.st_dev)
+
+
+def load_scenario_text(text: str, path, input_sha256: dict[str, str] | None = None) -> Scenario:
+    """The scenario of ``text``, the exact text of the scenario file ``path`` as it was read and
+    hashed (a sweep ships it to its workers): ``path`` itself is not read, its relative files are
+    resolved against its directory. ``input_sha256`` (key -> SHA-256, as
+    :meth:`Scenario.input_sha256`): the contents the files it reads must have, verified once the
+    scenario is built and before it is used; a file that differs is a :class:`ScenarioError`
+    naming it, never used silently."""
+    import tomllib
+
+    from trainbridge.scenario.errors import toml_syntax_error
+
+    path = Path(path).expanduser().resolve()
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise toml_syntax_error(path, err) from None
+    scenario = _scenario_of(path, text, document)
+    if input_sha256 is not None:
+        scenario.verify_inputs(input_sha256)
+    return scenario
+
+
 def load_scenario(path) -> Scenario:
     """Read, validate and check a scenario file; every problem is a :class:`ScenarioError`."""
     path = Path(path).expanduser().resolve()
     text, document = read_toml(path, "scenario file")
+    return _scenario_of(path, text, document)
+
+
+def _scenario_of(path: Path, text: str, document) -> Scenario:
     try:
         spec = schema.ScenarioSpec.model_validate(document)
     except ValidationError as err:
@@ -1206,4 +1281,4 @@ def load_scenario(path) -> Scenario:
     return scenario
 
 
-__all__ = ["Case", "OutputSettings", "Scenario", "load_scenario"]
+__all__ = ["Case", "OutputSettings", "Scenario", "load_scenario", "load_scenario_text"]

@@ -116,7 +116,7 @@ def _one_case(scenario, speed: float, train: str | None, seed=None):
 
 
 # ------------------------------------------------------------------------------------ the worker
-_SCENARIOS: dict[str, object] = {}  # content key (text and input files' hashes) -> Scenario
+_SCENARIOS: dict[str, object] = {}  # (text's and input files' hashes, path) -> Scenario
 
 #: Scenarios a worker keeps (a long-lived Dask worker serves sweeps of several scenario contents).
 KEPT_SCENARIOS = 2
@@ -143,7 +143,8 @@ def _worker_scenario(scenario_path: str, digest: str | None, text: str | None = 
     if digest is not None and hashlib.sha256(text.encode()).hexdigest() != digest:
         raise InputError(f"{scenario_path}: the scenario file changed after the sweep started; its cases would "
                          "mix two scenarios (run the sweep again)")
-    key = hashlib.sha256(text.encode()).hexdigest() + json.dumps(inputs, sort_keys=True)
+    # the content, and the path its relative files are resolved against (and errors name)
+    key = json.dumps([hashlib.sha256(text.encode()).hexdigest(), inputs, str(scenario_path)], sort_keys=True)
     scenario = _SCENARIOS.pop(key, None)
     if scenario is None:
         scenario = load_scenario_text(text, scenario_path, inputs)
@@ -1018,21 +1019,61 @@ def moving_force_reference(scenario, case):
 CONNECT_TIMEOUT = 20.0
 
 
-def _connect(client_class, scheduler: str):
+def connect_scheduler(scheduler: str, security=None):
+    """A Dask client of the scheduler at ``scheduler``, connected (or an InputError, within about
+    :data:`CONNECT_TIMEOUT` s): what :func:`run_sweep` does before it creates anything in the
+    sweep directory. ``security``: a ``distributed.security.Security`` (see :func:`tls_security`);
+    None: Dask's configuration (``distributed.comm.tls.*``, e.g. in ``~/.config/dask/``)."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError("--scheduler: Dask distributed is not installed; pip install 'trainbridge[dask]'") from None
+    return _connect(Client, scheduler, security)
+
+
+def tls_security(ca_file=None, cert=None, key=None):
+    """The ``distributed.security.Security`` of a client of a TLS scheduler (``tls://``): the
+    certificate authority ``ca_file`` that signed the cluster's certificates, this client's
+    certificate ``cert`` and its private key ``key`` (None: in the ``cert`` file), encryption
+    required. None when no file is given (Dask's configuration then applies)."""
+    given = {"--tls-ca-file": ca_file, "--tls-cert": cert, "--tls-key": key}
+    if all(v is None for v in given.values()):
+        return None
+    from trainbridge._files import file_problem
+
+    for option, value in given.items():
+        problem = None if value is None else file_problem(Path(value))
+        if problem:
+            raise InputError(f"{option} {str(value)!r}: the file {problem}; expected a PEM file")
+    missing = [o for o in ("--tls-ca-file", "--tls-cert") if given[o] is None]
+    if missing:
+        raise InputError(f"{' and '.join(missing)}: missing; a TLS client needs the cluster's certificate authority "
+                         "(--tls-ca-file) and its own certificate (--tls-cert, with --tls-key unless the key is in it)")
+    try:
+        from distributed.security import Security
+    except ImportError:
+        raise InputError("--tls-*: Dask distributed is not installed; pip install 'trainbridge[dask]'") from None
+    resolved = {k: None if v is None else str(Path(v).expanduser().resolve()) for k, v in given.items()}
+    return Security(tls_ca_file=resolved["--tls-ca-file"], tls_client_cert=resolved["--tls-cert"],
+                    tls_client_key=resolved["--tls-key"], require_encryption=True)
+
+
+def _connect(client_class, scheduler: str, security=None):
     """A Dask client of ``scheduler``, or an InputError within about :data:`CONNECT_TIMEOUT` s:
     nothing listening, a server that accepts and never answers (Dask's own timeout covers the
     connection, not the handshake after it) or one that answers but is no scheduler."""
     import threading
 
-    _probe_scheduler(scheduler, timeout=min(5.0, CONNECT_TIMEOUT))
+    _probe_scheduler(scheduler, timeout=min(5.0, CONNECT_TIMEOUT), security=security)
     box: dict = {}
 
     def connect():
         try:
             # not the default client: a half-made one would stay dask's scheduler in this process
             # (xarray would then take a distributed lock for every NetCDF file it writes)
+            options = {} if security is None else {"security": security}
             box["client"] = client_class(scheduler, timeout=f"{max(1.0, 0.8 * CONNECT_TIMEOUT):g}s",
-                                         set_as_default=False)
+                                         set_as_default=False, **options)
         except BaseException as err:  # noqa: B036 - handed to the caller
             box["error"] = err
 
@@ -1054,12 +1095,14 @@ def _connect(client_class, scheduler: str):
     return box["client"]
 
 
-def _probe_scheduler(scheduler: str, timeout: float = 5.0) -> None:
-    """Fail fast on an address that cannot be a scheduler's, or a TCP one where nothing answers
-    (Dask's client would retry until its whole timeout)."""
+def _probe_scheduler(scheduler: str, timeout: float = 5.0, security=None) -> None:
+    """Fail fast on an address that cannot be a scheduler's (an unknown scheme such as the
+    dashboard's ``http://``: Dask's client would fail, then stall half a minute closing itself),
+    or a TCP one where nothing answers (Dask's client would retry until its whole timeout)."""
     import socket
 
     from distributed.comm import parse_address, parse_host_port
+    from distributed.comm.registry import backends
 
     try:
         protocol, location = parse_address(scheduler)
@@ -1067,6 +1110,15 @@ def _probe_scheduler(scheduler: str, timeout: float = 5.0) -> None:
     except ValueError as err:
         raise InputError(f"--scheduler {scheduler!r}: not a scheduler address ({err}); expected e.g. "
                          "tcp://host:8786") from None
+    if protocol not in backends:
+        hint = (" (the dashboard, HTTP, often port 8787, is not the scheduler)" if protocol in ("http", "https")
+                else "")
+        raise InputError(f"--scheduler {scheduler!r}: not a Dask scheduler address{hint}; expected "
+                         f"{' or '.join(f'{p}://' for p in ('tcp', 'tls') if p in backends)}host:port, e.g. "
+                         "tcp://host:8786")
+    if security is not None and protocol != "tls":
+        raise InputError(f"--scheduler {scheduler!r}: TLS certificates given (--tls-*) for a {protocol}:// address; "
+                         "a TLS scheduler's address starts with tls://")
     if host is None:
         return
     try:
@@ -1079,6 +1131,7 @@ def _probe_scheduler(scheduler: str, timeout: float = 5.0) -> None:
 
 
 
-__all__ = ["CONNECT_TIMEOUT", "HISTORIES", "SOLVERS", "SweepSummary", "case_record", "cases_of", "kernel_applies",
+__all__ = ["CONNECT_TIMEOUT", "HISTORIES", "SOLVERS", "SweepSummary", "case_record", "cases_of", "connect_scheduler",
+           "kernel_applies", "tls_security",
            "kernel_available", "run_case", "run_one", "run_sweep", "scenario_seeds", "scenario_trains", "select_case",
            "write_reference"]

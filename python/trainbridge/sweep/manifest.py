@@ -35,9 +35,19 @@ def _content_hash(scenario) -> str:
 
 
 def _input_hashes(scenario) -> dict[str, dict[str, str]]:
-    """key -> {path, sha256} of the files the scenario reads (model, train, profile)."""
-    return {key: {"path": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
-            for key, p in scenario.input_files().items()}
+    """key -> {path, sha256} of the files the scenario reads (model, train, profile, the files of
+    an external bridge), hashed once per scenario (:meth:`Scenario.input_sha256`): the hashes
+    the workers verify before they use the files."""
+    hashes = scenario.input_sha256() if hasattr(scenario, "input_sha256") else {
+        key: hashlib.sha256(p.read_bytes()).hexdigest() for key, p in scenario.input_files().items()}
+    return {key: {"path": str(p), "sha256": hashes[key]} for key, p in scenario.input_files().items()}
+
+
+def inputs_digest(inputs: dict) -> str:
+    """One SHA-256 of the input files' hashes (key -> sha256, or the manifest's key -> {path,
+    sha256}): what a case entry records as ``input_sha256``."""
+    plain = {key: (value.get("sha256") if isinstance(value, dict) else value) for key, value in inputs.items()}
+    return hashlib.sha256(json.dumps(plain, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
 def _open_manifest(directory: Path, scenario) -> dict:
@@ -147,7 +157,7 @@ def _replay_journal(directory: Path, manifest: dict) -> None:
 _ENTRY_TYPES = {"status": str, "label": str, "message": str, "method": str, "train": (str, type(None)),
                 "file": (str, type(None)), "converged": bool, "passes": int, "speed": (int, float),
                 "seed": (int, type(None)), "seconds": (int, float), "peaks": (dict, type(None)),
-                "where": (dict, type(None))}
+                "where": (dict, type(None)), "content_sha256": str, "input_sha256": str}
 
 
 def check_manifest(manifest, path) -> dict:
