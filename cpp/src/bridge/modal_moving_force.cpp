@@ -34,6 +34,12 @@ ExactStep exact_step(double omega, double zeta, double dt) {
 
 namespace {
 
+// v[i] for an Eigen-style signed index
+template <class V>
+inline auto& at(V& v, Index i) {
+  return v[static_cast<std::size_t>(i)];
+}
+
 // One direct-form-II-transposed pass of the cascade over y[0..n) (contiguous), from the initial
 // conditions zi * y0 as sosfilt(sos, y, zi=zi*y0) does.
 void sos_pass(const ZeroPhaseFilter& f, double* y, Index n, double y0, double* z) {
@@ -160,7 +166,7 @@ struct AxleLoads {
       const double s = front - offset[a];
       Index& g = cursor[a];
       while (g + 1 < nseg && table.s_start[static_cast<std::size_t>(g + 1)] <= s) ++g;
-      const double xi = std::clamp((s - table.s_start[static_cast<std::size_t>(g)]) / table.length[static_cast<std::size_t>(g)], 0.0, 1.0);
+      const double xi = std::clamp((s - at(table.s_start, g)) / at(table.length, g), 0.0, 1.0);
       for (int ch = 0; ch < 3; ++ch) {
         const double f = channel[3 * a + ch];
         if (f == 0.0) continue;
@@ -182,15 +188,16 @@ bool add_loads_at(const SegmentTable& table, const double* offset, const double*
   bool any = false;
   // the axles on the line have offsets in [front - s_end, front - s_begin] (offsets sorted); one
   // more on each side against rounding, the test below decides
-  const Index first = std::max<Index>(0, static_cast<Index>(std::lower_bound(offset, offset + na, front - table.s_end) - offset) - 1);
-  const Index last = std::min<Index>(na, static_cast<Index>(std::upper_bound(offset, offset + na, front - table.s_begin) - offset) + 1);
+  const Index below = static_cast<Index>(std::lower_bound(offset, offset + na, front - table.s_end) - offset);
+  const Index above = static_cast<Index>(std::upper_bound(offset, offset + na, front - table.s_begin) - offset);
+  const Index first = std::max<Index>(0, below - 1), last = std::min<Index>(na, above + 1);
   for (Index a = first; a < last; ++a) {
     const double s = front - offset[a];
     if (!(s >= table.s_begin && s <= table.s_end)) continue;
     any = true;
     const auto it = std::upper_bound(table.s_start.begin(), table.s_start.end(), s);
     const Index g = std::max<Index>(0, static_cast<Index>(it - table.s_start.begin()) - 1);
-    const double xi = std::clamp((s - table.s_start[static_cast<std::size_t>(g)]) / table.length[static_cast<std::size_t>(g)], 0.0, 1.0);
+    const double xi = std::clamp((s - at(table.s_start, g)) / at(table.length, g), 0.0, 1.0);
     for (int ch = 0; ch < 3; ++ch) {
       const double f = channel[3 * a + ch];
       if (f == 0.0) continue;
@@ -470,7 +477,7 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
     TB_CHECK_ARG(std::isfinite(cases.speed[static_cast<std::size_t>(j)]) && cases.speed[static_cast<std::size_t>(j)] > 0,
                  "moving-force kernel: speeds must be > 0");
     for (Index i = 0; i < m; ++i)
-      steps[static_cast<std::size_t>(j * m + i)] = exact_step(mf.omega[i], mf.zeta[i], cases.dt[static_cast<std::size_t>(j)]);
+      at(steps, j * m + i) = exact_step(mf.omega[i], mf.zeta[i], at(cases.dt, j));
   }
   const Index n_cases = nt * nv;
   TB_CHECK_ARG(out.displacement && out.displacement_row && out.displacement_sample && out.acceleration &&
@@ -509,14 +516,13 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
     std::vector<std::vector<Index>> rows(static_cast<std::size_t>(n_acc_groups));
     for (Index r = 0; r < mf.acceleration_rows.rows(); ++r)
       if (mf.acceleration_filter[static_cast<std::size_t>(r)] == static_cast<int>(f))
-        rows[static_cast<std::size_t>(mf.acceleration_group.empty() ? 0 : mf.acceleration_group[static_cast<std::size_t>(r)])]
-            .push_back(r);
+        at(rows, mf.acceleration_group.empty() ? 0 : at(mf.acceleration_group, r)).push_back(r);
     for (auto& list : rows)
       if (!list.empty()) by_filter[f].push_back(make_subset(mf.acceleration_rows, std::move(list)));
   }
 
   for (Index k = 0; k < nt; ++k)
-    for (Index a = cases.train_first[static_cast<std::size_t>(k)] + 1; a < cases.train_first[static_cast<std::size_t>(k + 1)]; ++a)
+    for (Index a = at(cases.train_first, k) + 1; a < at(cases.train_first, k + 1); ++a)
       TB_CHECK_ARG(cases.axle_offset[static_cast<std::size_t>(a)] >= cases.axle_offset[static_cast<std::size_t>(a - 1)],
                    "moving-force kernel: the axle offsets of train ", k, " must not decrease (front to rear)");
   std::vector<Index> every(static_cast<std::size_t>(mf.twist_rows.rows()));
@@ -526,7 +532,8 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
   const int workers = std::max(1, std::min<int>(threads, static_cast<int>(n_cases)));
   if (workers == 1) {
     Workspace w(max_samples, m, max_axles, max_pad, mf.displacement_rows.rows(), mf.twist_rows.rows());
-    for (Index c = 0; c < n_cases; ++c) run_case(mf, table, disp_res, twist_res, steps, cases, c / nv, c % nv, groups, by_filter, twist_all, out, w);
+    for (Index c = 0; c < n_cases; ++c)
+      run_case(mf, table, disp_res, twist_res, steps, cases, c / nv, c % nv, groups, by_filter, twist_all, out, w);
     return;
   }
   // Cases are independent; each worker has its own scratch. The inputs were validated above, so
@@ -535,7 +542,8 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
   {
     Workspace w(max_samples, m, max_axles, max_pad, mf.displacement_rows.rows(), mf.twist_rows.rows());
 #pragma omp for schedule(dynamic, 1)
-    for (Index c = 0; c < n_cases; ++c) run_case(mf, table, disp_res, twist_res, steps, cases, c / nv, c % nv, groups, by_filter, twist_all, out, w);
+    for (Index c = 0; c < n_cases; ++c)
+      run_case(mf, table, disp_res, twist_res, steps, cases, c / nv, c % nv, groups, by_filter, twist_all, out, w);
   }
 }
 
@@ -558,7 +566,7 @@ void static_influence_peaks(const BridgeModel& model, int track_line, const Matr
   for (Index k = 0; k < nt; ++k) {
     TB_CHECK_ARG(std::isfinite(spacing[static_cast<std::size_t>(k)]) && spacing[static_cast<std::size_t>(k)] > 0,
                  "static pass: spacing must be > 0");
-    for (Index a = cases.train_first[static_cast<std::size_t>(k)] + 1; a < cases.train_first[static_cast<std::size_t>(k + 1)]; ++a)
+    for (Index a = at(cases.train_first, k) + 1; a < at(cases.train_first, k + 1); ++a)
       TB_CHECK_ARG(cases.axle_offset[static_cast<std::size_t>(a)] >= cases.axle_offset[static_cast<std::size_t>(a - 1)],
                    "static pass: the axle offsets of train ", k, " must not decrease (front to rear)");
   }
@@ -566,7 +574,7 @@ void static_influence_peaks(const BridgeModel& model, int track_line, const Matr
   std::vector<double> values(static_cast<std::size_t>(nr));
   Index max_axles = 0;
   for (Index k = 0; k < nt; ++k)
-    max_axles = std::max(max_axles, cases.train_first[static_cast<std::size_t>(k + 1)] - cases.train_first[static_cast<std::size_t>(k)]);
+    max_axles = std::max(max_axles, at(cases.train_first, k + 1) - at(cases.train_first, k));
   std::vector<Index> cursor(static_cast<std::size_t>(std::max<Index>(max_axles, 1)));
   for (Index k = 0; k < nt; ++k) {
     const Index a0 = cases.train_first[static_cast<std::size_t>(k)];
