@@ -9,7 +9,8 @@ results and sweep datasets) opens it through :func:`open_regular`, so that
 - a file read whole is refused when it is larger than the cap of its kind (:data:`MAX_TEXT_BYTES`,
   :data:`MAX_TABLE_BYTES`), instead of reading until memory runs out;
 - an HDF5/NetCDF4 file whose datasets live in other files (external storage, external links,
-  virtual datasets) is refused (:func:`check_hdf5`): reading it would read those files.
+  virtual datasets) is refused (:func:`check_hdf5`): reading it would read those files; so is one
+  whose datasets declare more bytes than the machine's memory (a compressed dataset of zeros).
 
 Names that become file names follow one rule (:func:`name_problem`, :func:`safe_file_name`).
 """
@@ -18,7 +19,6 @@ from __future__ import annotations
 
 import os
 import stat
-from pathlib import Path
 
 from trainbridge.errors import InputError
 
@@ -79,7 +79,8 @@ def open_regular(path, what: str = "file"):
         mode = os.fstat(fd).st_mode
         if not stat.S_ISREG(mode):
             kind = _kind(mode)
-            raise InputError(f"{path}: the {what} is {kind}" + ("" if kind == "a directory" else ", not a regular file"))
+            tail = "" if kind == "a directory" else ", not a regular file"
+            raise InputError(f"{path}: the {what} is {kind}{tail}")
         if hasattr(os, "set_blocking"):
             os.set_blocking(fd, True)
         return os.fdopen(fd, "rb")
@@ -181,8 +182,11 @@ def check_hdf5(handle, path) -> None:
             return f"{path}: {quote('/' + name)} is a user-defined HDF5 link; refused"
         return None
 
+    declared = [0]
+
     def item(name, obj):
         if isinstance(obj, h5py.Dataset):
+            declared[0] += int(obj.size) * obj.dtype.itemsize
             if obj.is_virtual:
                 return f"{path}: dataset {quote('/' + name)} is a virtual dataset (its data in other files); refused"
             if obj.external:
@@ -193,7 +197,26 @@ def check_hdf5(handle, path) -> None:
     problem = handle.visititems_links(link) or handle.visititems(item)  # every link, not followed; every object
     if problem:
         raise InputError(problem)
+    memory = _physical_memory()
+    if memory and declared[0] > memory:  # e.g. a compressed dataset of zeros declared terabytes long
+        raise InputError(f"{path}: its datasets hold {declared[0] / 1e9:.3g} GB, more than this machine's memory "
+                         f"({memory / 1e9:.3g} GB), the cap of what is read whole; refused")
+
+
+def _physical_memory() -> int:
+    """Bytes of physical memory (0 where the platform does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return 0
+
+
+def open_text(path, what: str = "file", encoding: str = "utf-8", errors: str = "strict", newline: str | None = None):
+    """:func:`open_regular` as a text stream (``encoding``, ``errors``, ``newline`` as for :func:`open`)."""
+    import io
+
+    return io.TextIOWrapper(open_regular(path, what), encoding=encoding, errors=errors, newline=newline)
 
 
 __all__ = ["MAX_NAME_BYTES", "MAX_TABLE_BYTES", "MAX_TEXT_BYTES", "check_hdf5", "file_problem", "name_problem",
-           "open_regular", "quote", "read_bytes", "read_text", "safe_file_name", "terminal_text"]
+           "open_regular", "open_text", "quote", "read_bytes", "read_text", "safe_file_name", "terminal_text"]

@@ -76,7 +76,8 @@ def _check_texts(entry: dict, where: str) -> None:
     for key in ("kind", "description"):
         if key in entry and not isinstance(entry[key], str):
             raise InputError(f"{where}.{key}: got {_short(entry[key])}; expected a string")
-    if "sources" in entry and not (isinstance(entry["sources"], list) and all(isinstance(v, str) for v in entry["sources"])):
+    sources = entry.get("sources", [])
+    if not (isinstance(sources, list) and all(isinstance(v, str) for v in sources)):
         raise InputError(f"{where}.sources: got {_short(entry['sources'])}; expected a list of strings")
     assumed = entry.get("assumed", {})
     if isinstance(assumed, dict) and not all(isinstance(v, str) for v in assumed.values()):

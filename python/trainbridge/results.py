@@ -145,7 +145,8 @@ def _check_layout(items, source: str, n_vehicles: int, dof_counts: dict[int, int
         if arr.dtype.kind not in "fiu":
             what = {"U": "strings", "S": "strings", "O": "strings or objects", "b": "booleans",
                     "c": "complex numbers"}.get(arr.dtype.kind, f"values of type {arr.dtype}")
-            raise InputError(f"{source}: variable {label!r} holds {what}; expected {'integers' if kind == 'i' else 'numbers'}")
+            raise InputError(f"{source}: variable {label!r} holds {what}; expected "
+                             f"{'integers' if kind == 'i' else 'numbers'}")
         if arr.ndim != len(dims):
             raise InputError(f"{source}: variable {label!r} has shape {arr.shape}; expected {len(dims)} "
                              f"dimension(s) ({', '.join(dims) or 'a scalar'})")
@@ -156,7 +157,8 @@ def _check_layout(items, source: str, n_vehicles: int, dof_counts: dict[int, int
         for dim, n in zip(dims, arr.shape):
             if vehicle is not None and dim in ("dof", "floor_point"):
                 dim = f"vehicle_{vehicle}_{dim}"
-            want, where = (_FIXED_SIZES[dim], "the layout") if dim in _FIXED_SIZES else sizes.setdefault(dim, (n, label))
+            want, where = ((_FIXED_SIZES[dim], "the layout") if dim in _FIXED_SIZES
+                           else sizes.setdefault(dim, (n, label)))
             if n != want:
                 raise InputError(f"{source}: variable {label!r} has {n} along dimension {dim!r}, where {where} "
                                  f"has {want}")
@@ -195,8 +197,9 @@ def _check_iteration(record, source: str) -> None:
         else:
             ok = _is_number(value)
         if not ok:
+            expected = "a list of numbers" if key in _ITERATION_LISTS else (want or float).__name__
             raise InputError(f"{source}: iteration record: {key} is {type(value).__name__} "
-                             f"{str(value)[:40]!r}; expected {'a list of numbers' if key in _ITERATION_LISTS else (want or float).__name__}")
+                             f"{str(value)[:40]!r}; expected {expected}")
     missing = [k for k in ("method", "scheme") if k not in record]
     if missing:
         raise InputError(f"{source}: iteration record without {', '.join(missing)}")
@@ -220,14 +223,16 @@ def _check_metadata(metadata, source: str) -> None:
                                  (metadata.get("checks") if isinstance(metadata.get("checks"), dict) else {},
                                   _CHECKS_TYPES, "metadata.checks")):
         for key, kind in types.items():
-            if key in table and (not isinstance(table[key], kind) or (isinstance(table[key], bool)
-                                                                      and bool not in (kind if isinstance(kind, tuple) else (kind,)))):
-                raise InputError(f"{source}: {prefix}.{key} is {type(table[key]).__name__} "
-                                 f"{str(table[key])[:40]!r}; expected {getattr(kind, '__name__', None) or ' or '.join(k.__name__ for k in kind)}")
+            kinds = kind if isinstance(kind, tuple) else (kind,)
+            value = table.get(key)
+            if key in table and (not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds)):
+                raise InputError(f"{source}: {prefix}.{key} is {type(value).__name__} {str(value)[:40]!r}; "
+                                 f"expected {' or '.join(k.__name__ for k in kinds)}")
     limits = (metadata.get("checks") or {}).get("limits") or {}
     bad = [k for k, v in limits.items() if not (isinstance(v, (int, float, str)) and not isinstance(v, bool))]
     if bad:
-        raise InputError(f"{source}: metadata.checks.limits.{str(bad[0])[:40]}: expected a number or a string with a unit")
+        raise InputError(f"{source}: metadata.checks.limits.{str(bad[0])[:40]}: expected a number or a string "
+                         "with a unit")
 
 
 def _is_number(value) -> bool:

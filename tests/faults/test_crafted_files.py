@@ -447,3 +447,40 @@ def test_crafted_metadata_is_an_input_error(tmp_path, metadata, key):
     path = result.save(tmp_path / "run.nc")
     refused(["check", path], str(path), key)
     refused(["plot", path, "-o", tmp_path / "fig"], str(path), key)
+
+
+def test_hdf5_dataset_beyond_memory_is_refused(nc):
+    """Bounded reads: a compressed dataset of zeros declared far beyond the machine's memory is
+    refused before it is read (the cap: physical memory)."""
+    import h5py
+
+    with h5py.File(nc, "a") as f:
+        del f["forces"]
+        f.create_dataset("forces", shape=(2**40, 2, 4), dtype="<f8", chunks=(2**16, 2, 4), compression="gzip")
+    refused(["check", nc], str(nc), "memory")
+
+
+@pytest.mark.parametrize("example, folder, fifo", [("box_girder_modal.toml", "box_girder_modes", "nodes.csv"),
+                                                   ("box_girder_imported.toml", "box_girder_matrices", "dofs.csv")])
+def test_fifo_inside_a_bridge_folder_does_not_block(tmp_path, example, folder, fifo):
+    """Special files: a FIFO among the files of a modal table or an imported-matrices folder is
+    refused (one helper every reader uses), not waited on."""
+    import shutil
+
+    shutil.copytree(EXAMPLES / folder, tmp_path / folder)
+    (tmp_path / example).write_text((EXAMPLES / example).read_text())
+    for name in ("biggs_vehicle.toml",):
+        (tmp_path / name).write_text((EXAMPLES / name).read_text())
+    (tmp_path / folder / fifo).unlink()
+    os.mkfifo(tmp_path / folder / fifo)
+    refused(["info", tmp_path / example], fifo, "FIFO")
+
+
+def test_names_from_a_file_are_escaped_in_output_and_warnings(tmp_path):
+    """Strip or escape control characters in every text the CLI prints from a file: a bridge name
+    with an escape sequence appears in info's summary and in a warning."""
+    sc = _scenario(tmp_path, {'name = "Biggs 25 m beam"': 'name = "Biggs\\u001b[2J beam"'})
+    code, out, err = cli("info", sc)
+    assert code == 0, err
+    assert "\x1b" not in out + err
+    assert "Biggs\\x1b[2J beam" in out

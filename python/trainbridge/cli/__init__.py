@@ -153,6 +153,7 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return EXIT_INPUT
     debug = getattr(args, "debug", False)
+    _escape_warnings()
     try:
         from trainbridge.cli import commands
 
@@ -170,6 +171,21 @@ def main(argv=None) -> int:
         if code == EXIT_INTERNAL:
             print("trainbridge: this is a bug; run again with --debug and report the traceback", file=sys.stderr)
         return code
+
+
+def _escape_warnings() -> None:
+    """Warnings printed with their control characters escaped: a warning may quote a name from a
+    file (a bridge, a section), which must not move the cursor or retitle the terminal."""
+    import warnings
+
+    from trainbridge._files import terminal_text
+
+    show = warnings.showwarning
+
+    def escaped(message, category, filename, lineno, file=None, line=None):
+        show(terminal_text(str(message)), category, filename, lineno, file, line)
+
+    warnings.showwarning = escaped
 
 
 def classify(err: BaseException) -> tuple[int, str]:

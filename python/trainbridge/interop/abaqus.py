@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from trainbridge._files import open_text
 from trainbridge.errors import InputError
 from trainbridge.interop.matrices import checked_path, format_value, lower_triangle, matrix_from_entries
 
@@ -26,7 +27,7 @@ FILE_KINDS = {"K": "STIF", "M": "MASS", "C": "DMPV"}
 def read_entries(path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(row (node, dof 0..5) pairs (m, 2), column pairs (m, 2), values (m,), line numbers (m,))."""
     path = checked_path(path, "Abaqus matrix")
-    with open(path, encoding="utf-8", errors="replace") as handle:
+    with open_text(path, "Abaqus matrix file", encoding="utf-8", errors="replace") as handle:  # regular only
         text = handle.read()
     numbers, records = [], []
     for number, line in enumerate(text.splitlines(), start=1):
@@ -116,7 +117,7 @@ def role_of(path) -> str | None:
 
 def is_abaqus_text(path) -> bool:
     """Whether the first data line has the five comma-separated fields of the node-DOF form."""
-    with open(path, encoding="utf-8", errors="replace") as handle:
+    with open_text(path, "Abaqus matrix file", encoding="utf-8", errors="replace") as handle:  # regular only
         for line in handle:
             stripped = line.strip()
             if stripped.startswith("%%MatrixMarket"):

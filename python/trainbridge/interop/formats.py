@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from trainbridge._files import open_text
 from trainbridge.errors import InputError
 from trainbridge.interop import abaqus, harwell_boeing, matrix_market, own_layout
 from trainbridge.interop.matrices import MatrixSet, checked_path, unit_scales
@@ -40,7 +41,7 @@ def _format_name(format) -> str:
 
 def _sniff(path: Path) -> str:
     """The format of one matrix file by its content."""
-    with open(path, encoding="ascii", errors="replace") as handle:
+    with open_text(path, "matrix file", encoding="ascii", errors="replace") as handle:  # a regular file only
         head = [handle.readline() for _ in range(4)]
     if head[0].startswith("%%MatrixMarket"):
         return "matrix_market"
@@ -177,7 +178,7 @@ def _no_dof_map(dof_map, name: str, path) -> None:
 def _default_dof_map(name: str, k_path: Path) -> Path:
     if name == "matrix_market":
         candidate = k_path.parent / "dofs.csv"
-        if not candidate.is_file():
+        if not candidate.exists():
             raise InputError(f"{k_path}: Matrix Market files hold no DOF map and {candidate} does not exist; give "
                              f"dof_map= (a CSV equation,node,dof)")
         return candidate

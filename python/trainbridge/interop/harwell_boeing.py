@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sparse
 
+from trainbridge._files import open_text
 from trainbridge.errors import InputError
 from trainbridge.interop.matrices import checked_path, dof_component, lower_triangle, require_symmetric
 from trainbridge.interop.tables import dofs_from_equations
@@ -99,7 +100,7 @@ def _header_int(line: str, start: int, stop: int, path: Path, number: int, name:
 def read_matrix(path) -> sparse.csr_matrix:
     """The symmetric matrix of a real RSA or RUA Harwell-Boeing file."""
     path = checked_path(path, "Harwell-Boeing matrix")
-    with open(path, encoding="ascii", errors="replace") as handle:
+    with open_text(path, "Harwell-Boeing file", encoding="ascii", errors="replace") as handle:  # regular only
         lines = handle.readlines()
     if len(lines) < 4:
         raise InputError(f"{path}: {len(lines)} lines; a Harwell-Boeing file has 4 header lines and data; "
@@ -201,7 +202,7 @@ def read_mapping(path) -> np.ndarray:
     any header lines (lines whose first word is not a number)."""
     path = checked_path(path, "ANSYS mapping file")
     equations, node_dofs, numbers = [], [], []
-    with open(path, encoding="ascii", errors="replace") as handle:
+    with open_text(path, "Harwell-Boeing file", encoding="ascii", errors="replace") as handle:  # regular only
         for number, line in enumerate(handle, start=1):
             words = line.replace(",", " ").split()
             if not words or not words[0].lstrip("+-").isdigit():

@@ -260,10 +260,15 @@ def lower_triangle(matrix: sparse.spmatrix) -> sparse.coo_matrix:
 
 
 def checked_path(path, what: str) -> Path:
-    """``path`` as a Path, or an InputError if there is no such file."""
+    """``path`` as a Path, or an InputError if it is not an existing regular file (saying what it is)."""
+    from trainbridge._files import file_problem
+
     path = Path(path)
-    if not path.is_file():
+    problem = file_problem(path)
+    if problem == "does not exist":
         raise InputError(f"{path}: {what}: no such file")
+    if problem is not None:  # a FIFO (would block), a device, a directory
+        raise InputError(f"{path}: {what}: {problem}")
     return path
 
 

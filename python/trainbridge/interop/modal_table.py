@@ -27,6 +27,7 @@ from typing import Sequence
 import numpy as np
 
 from trainbridge.bridge import DOF_NAMES
+from trainbridge._files import open_text
 from trainbridge.errors import InputError
 
 FREQUENCIES_FILE, SHAPES_FILE, NODES_FILE = "frequencies.csv", "shapes.csv", "nodes.csv"
@@ -248,11 +249,11 @@ class _CsvTable:
 
     def __init__(self, path: Path, required: Sequence[str], optional: Sequence[str] = ()):
         self.path = path
-        if not path.is_file():
+        if not path.exists():
             raise InputError(f"{path}: no such file (a modal table directory holds {FREQUENCIES_FILE}, "
                              f"{SHAPES_FILE} and {NODES_FILE})")
         try:
-            with open(path, newline="", encoding="utf-8-sig") as handle:
+            with open_text(path, "modal table", newline="", encoding="utf-8-sig") as handle:  # regular only
                 lines = [(k + 1, row) for k, row in enumerate(csv.reader(handle))
                          if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
         except UnicodeDecodeError as err:  # binary content

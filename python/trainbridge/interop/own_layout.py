@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sparse
 
+from trainbridge._files import open_text
 from trainbridge.errors import InputError
 from trainbridge.interop.matrices import (DOF_NAMES, MatrixSet, checked_path, format_value, lower_triangle,
                                           matrix_from_entries)
@@ -33,7 +34,7 @@ def read_triplets_csv(path, n_equations: int) -> sparse.csr_matrix:
     """A symmetric matrix from a CSV ``row,col,value`` (1-based, over ``n_equations`` equations)."""
     path = checked_path(path, "matrix CSV")
     try:
-        with open(path, newline="", encoding="utf-8") as handle:
+        with open_text(path, "matrix table", newline="", encoding="utf-8") as handle:  # a regular file only
             rows = [(k + 1, row) for k, row in enumerate(csv.reader(handle)) if row and any(c.strip() for c in row)]
     except UnicodeDecodeError as err:  # binary content
         raise InputError(f"{path}: byte {err.start + 1} is not UTF-8 text; expected a CSV text file") from None

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from trainbridge.bridge import TrackLine
+from trainbridge._files import open_text
 from trainbridge.errors import InputError
 from trainbridge.interop.matrices import DOF_NAMES, checked_path, dof_component, format_value, place
 
@@ -24,7 +25,7 @@ def _rows(path: Path, what: str, required: tuple[str, ...], aliases: dict | None
     """(column index by name, [(line number, fields)]) of a CSV file with a header row."""
     path = checked_path(path, what)
     try:
-        with open(path, newline="", encoding="utf-8") as handle:
+        with open_text(path, "table", newline="", encoding="utf-8") as handle:  # a regular file only
             lines = [(k + 1, row) for k, row in enumerate(csv.reader(handle))
                      if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
     except UnicodeDecodeError as err:  # binary content

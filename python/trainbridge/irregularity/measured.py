@@ -95,7 +95,8 @@ def _columns(header) -> str:
     first line does not look like column names (a file that is not a profile is not echoed)."""
     if not all(_NAME_LIKE.match(h) for h in header):
         return f"{len(header)} column(s) under a first line that is not a header of column names"
-    return "columns [" + ", ".join(_q(h) for h in header[:8]) + (f", ... {len(header) - 8} more" if len(header) > 8 else "") + "]"
+    more = f", ... {len(header) - 8} more" if len(header) > 8 else ""
+    return "columns [" + ", ".join(_q(h) for h in header[:8]) + more + "]"
 
 
 def _read_table(path: Path, delimiter: str):
