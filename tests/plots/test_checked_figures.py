@@ -71,7 +71,7 @@ method = "isi"
 approach = "10 m"
 tail = "0.2 s"
 [analysis.time_step]
-max_travel = "0.1 m"
+max_travel = "0.04 m"             # 0.48 ms: 10 steps per period of the deck acceleration's 184 Hz cut-off
 max_dt = "2 ms"
 [output]
 floor_points = [[8.0, 0.0], [-8.0, 1.0]]
