@@ -166,6 +166,30 @@ def test_resume_recomputes_a_case_of_another_content(tmp_path, recwarn):
     assert entry["peaks"]["deck_displacement"] == pytest.approx(good, rel=1e-12)
 
 
+def test_resume_recomputes_a_results_file_of_another_content(tmp_path, recwarn):
+    """Resume added cases of the original content beside the edited ones: a results file without
+    its manifest entry (a sweep killed between the two) counts as finished only when the scenario
+    it records has the manifest's content; another content's file is not used (computed again)."""
+    from trainbridge.sweep import run_sweep
+
+    scenario = _scenario(tmp_path / "s")
+    speeds = [90 / 3.6, 110 / 3.6]
+    run_sweep(scenario, tmp_path / "out", speeds=speeds, workers=1, histories="all")
+    other = _scenario(tmp_path / "other")
+    _edit_scenario(other)
+    run_sweep(other, tmp_path / "edited", speeds=speeds, workers=1, histories="all")
+    manifest = _manifest(tmp_path / "out")
+    good = manifest["cases"]["v0110.00kmh"]["peaks"]["deck_displacement"]
+    del manifest["cases"]["v0110.00kmh"], manifest["cases"]["v0090.00kmh"]  # killed before these entries
+    (tmp_path / "out" / "sweep.json").write_text(json.dumps(manifest))
+    shutil.copy(tmp_path / "edited" / "v0110.00kmh.nc", tmp_path / "out" / "v0110.00kmh.nc")
+    with pytest.warns(Warning, match="another content"):
+        summary = run_sweep(scenario, tmp_path / "out", speeds=speeds, workers=1, histories="all")
+    assert (summary.computed, summary.skipped, len(summary.recomputed)) == (1, 1, 1)  # 90 km/h: its own file
+    entry = _manifest(tmp_path / "out")["cases"]["v0110.00kmh"]
+    assert entry["peaks"]["deck_displacement"] == pytest.approx(good, rel=1e-12)
+
+
 def test_relative_output_directory_on_dask(cluster, tmp_path, monkeypatch):
     """Dask with a relative -o: paths were resolved against each worker's working directory
     (every case failed). Here the worker's directory is another one: the files land under ours."""

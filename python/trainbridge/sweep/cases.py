@@ -491,6 +491,13 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
             manifest["cases"].pop(case.file_stem)
             todo.append(case)
             continue
+        if path.exists() and (entry is None or entry.get("status") != "done") and not _file_content_is(
+                path, source["content_sha256"]):  # a file of another content (or unreadable): again
+            summary.recomputed.append(case.label)
+            path.unlink(missing_ok=True)
+            manifest["cases"].pop(case.file_stem, None)
+            todo.append(case)
+            continue
         if path.exists() and (entry is None or entry.get("status") != "done"):
             # a file from before the manifest entry (a sweep killed between the two): done
             summary.skipped += 1
@@ -588,6 +595,21 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
         except InputError:
             summary.report = None
     return summary
+
+
+def _file_content_is(path: Path, content_sha256: str) -> bool:
+    """True when the results file ``path`` was computed from a scenario of content
+    ``content_sha256`` (the scenario text it records, hashed as the manifest's)."""
+    from types import SimpleNamespace
+
+    from trainbridge.results import Result
+    from trainbridge.sweep.manifest import _content_hash
+
+    try:
+        text = Result.load(path).metadata.get("scenario")
+        return isinstance(text, str) and _content_hash(SimpleNamespace(text=text)) == content_sha256
+    except (InputError, ValueError, OSError):  # unreadable: not a finished case
+        return False
 
 
 def _write_histories(scenario, directory, manifest, runner, wanted, digest, summary) -> None:
