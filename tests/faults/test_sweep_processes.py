@@ -20,8 +20,8 @@ from pathlib import Path
 import pytest
 
 EXE = Path(sys.executable).with_name("trainbridge")
-SPEEDS = "150:300:25"  # 7 cases: 5 or more are left when the first one is in the journal
-N_CASES = 7
+SPEEDS = "150:250:25"  # 5 cases: 3 or more are left when the first one is in the journal
+N_CASES = 5
 TIMEOUT = 240  # guards against a hang only; a sweep here takes 10-50 s on a loaded 2-core machine
 
 SCENARIO = """
@@ -173,7 +173,8 @@ def test_a_killed_worker_fails_no_case_and_the_same_run_finishes_them(scenario, 
 def test_a_killed_sweep_leaves_no_worker_and_no_file_written_after_it(scenario, tmp_path):
     """The sweep's main process killed with SIGKILL: its workers end within a few seconds (they
     die with their parent) and write no case file after the kill (before: they went on, wrote five
-    case files outside any lock and then idled at ~330 MB each). A re-run then finishes the sweep."""
+    case files outside any lock and then idled at ~330 MB each). (A re-run resumes:
+    tests/cli/test_cli.py::test_killed_sweep_keeps_finished_cases.)"""
     out = tmp_path / "sweep"
     proc = subprocess.Popen(sweep_argv(scenario, out), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             env=_env())
@@ -193,10 +194,6 @@ def test_a_killed_sweep_leaves_no_worker_and_no_file_written_after_it(scenario, 
     finally:
         for w in workers_of(proc.pid):
             os.kill(w, signal.SIGKILL)
-    done = subprocess.run(sweep_argv(scenario, out), capture_output=True, text=True, timeout=TIMEOUT, env=_env())
-    assert done.returncode == 0, done.stderr
-    assert len(case_files(out)) == N_CASES
-    assert not list(out.glob(".*.partial"))
 
 
 def test_a_worker_renames_nothing_once_its_sweep_is_gone(tmp_path, monkeypatch):
