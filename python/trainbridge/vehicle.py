@@ -524,7 +524,16 @@ class Vehicle:
         import scipy.linalg  # here, not at import: scipy.linalg costs start-up
 
         # A K from matrices may be unsymmetric (linearised creep): the modes of its symmetric part.
-        lam, vec = scipy.linalg.eigh(0.5 * (K + K.T), M)
+        with np.errstate(over="ignore", invalid="ignore"):
+            sym = 0.5 * K + 0.5 * K.T
+        if not (np.all(np.isfinite(sym)) and np.all(np.isfinite(M))):  # e.g. a parameter of 1e308
+            raise InputError(f"vehicle {self.name!r}: its stiffness or mass matrix holds values beyond floating "
+                             "point; check the parameters (and their units)")
+        try:
+            lam, vec = scipy.linalg.eigh(sym, M)
+        except (ValueError, np.linalg.LinAlgError) as err:
+            raise InputError(f"vehicle {self.name!r}: its mass and stiffness matrices have no modes ({err}); check "
+                             "the parameters (masses > 0, stiffnesses >= 0)") from None
         lam = np.where(lam < 1e-9 * max(lam.max(), 1.0), 0.0, lam)
         shapes[keep, :] = vec
         return np.sqrt(lam) / (2.0 * math.pi), shapes

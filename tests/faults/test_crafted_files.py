@@ -484,3 +484,16 @@ def test_names_from_a_file_are_escaped_in_output_and_warnings(tmp_path):
     assert code == 0, err
     assert "\x1b" not in out + err
     assert "Biggs\\x1b[2J beam" in out
+
+
+def test_vehicle_parameters_beyond_floating_point_are_input_errors(tmp_path):
+    """Internal errors where the input is at fault: a train file whose stiffness is 1e308 (finite,
+    but its matrices overflow) was an internal error in the modes of the vehicle."""
+    text = (EXAMPLES / "biggs_vehicle.toml").read_text().replace("stiffness = [1.595e6]", "stiffness = [1.7e308]")
+    assert "1.7e308" in text
+    sc = _scenario(tmp_path)
+    (tmp_path / "biggs_vehicle.toml").write_text(text)
+    code, out, err = cli("info", sc)  # the vehicle's modes: K + K.T overflowed to inf, then eigh raised
+    assert "Traceback" not in err and code in (0, 2), (code, err)
+    code, out, err = cli("run", sc, "-o", tmp_path / "x.npz", "-q")
+    assert "Traceback" not in err and code in (2, 3), (code, err)
