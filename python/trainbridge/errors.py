@@ -59,4 +59,5 @@ class TrainbridgeWarning(UserWarning):
     """A non-fatal oddity the user should look at (e.g. a coarse time step)."""
 
 
-__all__ = ["TrainbridgeError", "InputError", "NoSpaceError", "SolverError", "ConvergenceError", "SubsystemError", "TrainbridgeWarning"]
+__all__ = ["TrainbridgeError", "InputError", "NoSpaceError", "SolverError", "ConvergenceError", "SubsystemError",
+           "TrainbridgeWarning"]
