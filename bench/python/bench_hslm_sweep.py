@@ -15,7 +15,8 @@ Three contenders, interleaved in one run (the machine's load is printed with eac
    the kernel sweep's wall time per case.
 
 Run: ``.venv/bin/python bench/python/bench_hslm_sweep.py [--repeat 3] [--fe-speeds 150,250,320,350,400]
-[--head-cases 6] [--head-commit b701c36]``.
+[--head-cases 6] [--head-commit b701c36] [--before-commit <commit>]`` (``--fe-speeds ""`` and
+``--head-cases 0`` leave those contenders out).
 """
 
 from __future__ import annotations
@@ -111,6 +112,9 @@ def main() -> None:
     parser.add_argument("--head-cases", type=int, default=6, help="cases of the HEAD path (hslm_a1..: first speeds)")
     parser.add_argument("--head-commit", default="b701c36")
     parser.add_argument("--repo", type=Path, default=ROOT, help="the git repository holding --head-commit")
+    parser.add_argument("--before-commit", default=None,
+                        help="also run the kernel sweep from this commit's Python sources (the installed compiled "
+                             "core), interleaved with the working tree's: before/after in one run")
     args = parser.parse_args()
     from trainbridge.results import read_dataset
 
@@ -121,6 +125,8 @@ def main() -> None:
         head_seconds = []
         fe_out = None
         head_python = head_tree(args.head_commit, work, args.repo) if args.head_cases else None
+        before_python = head_tree(args.before_commit, work, args.repo) if args.before_commit else None
+        before_walls, before_cpu = [], []
         for k in range(args.repeat):
             print(f"[load {load()}]")
             wall, out = sweep_once(work)
@@ -128,7 +134,15 @@ def main() -> None:
             sweep_cpu.append(CPU[0])
             outs.append(out)
             print(f"  sweep (modal kernel, 1010 cases): {wall:.2f} s wall, {CPU[0]:.2f} s CPU")
-            if k == 0:
+            if before_python is not None:
+                print(f"[load {load()}]")
+                before_out = work / f"before-{k}"
+                wall, _ = timed([sys.executable, "-m", "trainbridge", "sweep", str(SCENARIO), "-o", str(before_out),
+                                 "-q"], env=head_env(before_python))
+                before_walls.append(wall)
+                before_cpu.append(CPU[0])
+                print(f"  sweep from {args.before_commit} (before): {wall:.2f} s wall, {CPU[0]:.2f} s CPU")
+            if k == 0 and args.fe_speeds:
                 print(f"[load {load()}]")
                 fe_scenario = work / "fe.toml"
                 fe_scenario.write_text(SCENARIO.read_text().replace('dt = "1 ms"', f'dt = "{args.fe_dt}"'))
@@ -160,7 +174,11 @@ def main() -> None:
         print(f"[load {load()}]")
         median = statistics.median(walls)
         sweep_cpu.sort()
-        print(f"\nsweep, end to end: median {median:.2f} s wall of {[round(w, 2) for w in walls]} (goal <= 2 s)")
+        print(f"\nsweep, end to end: median {median:.2f} s wall of {[round(w, 2) for w in walls]} (goal <= 2 s), "
+              f"CPU {[round(c, 2) for c in sweep_cpu]} s")
+        if before_walls:
+            print(f"before ({args.before_commit}): median {statistics.median(before_walls):.2f} s wall of "
+                  f"{[round(w, 2) for w in before_walls]}, CPU {[round(c, 2) for c in sorted(before_cpu)]} s")
         if head_seconds:
             per_case_new = sweep_cpu[len(sweep_cpu) // 2] / 1010
             ratio = statistics.median(head_seconds) / per_case_new
