@@ -23,6 +23,7 @@ from trainbridge import errors  # noqa: E402  (cheap; every module raises these)
 from trainbridge.errors import (  # noqa: E402
     ConvergenceError,
     InputError,
+    NoSpaceError,
     SolverError,
     SubsystemError,
     TrainbridgeError,
@@ -81,6 +82,7 @@ __all__ = [
     "errors",
     "ConvergenceError",
     "InputError",
+    "NoSpaceError",
     "SolverError",
     "SubsystemError",
     "TrainbridgeError",
