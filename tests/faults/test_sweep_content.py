@@ -242,10 +242,15 @@ def _certificates(directory: Path) -> dict[str, Path]:
     return {"ca": d / "ca.pem", "cert": d / "node.pem", "key": d / "node.key"}
 
 
+def _without_dask_tls() -> dict:
+    return {k: v for k, v in os.environ.items() if not k.startswith("DASK_DISTRIBUTED__COMM__TLS")}
+
+
 def test_a_tls_cluster_with_the_tls_options(tmp_path):
     """Dask: accept Dask's TLS security for clusters that are not private. A real TLS
     LocalCluster (certificates by openssl, encryption required) runs the sweep given
-    --tls-ca-file/--tls-cert/--tls-key; certificates for a tcp:// address are refused (exit 2)."""
+    --tls-ca-file/--tls-cert/--tls-key; without certificates, or certificates for a tcp:// address,
+    exit 2 at once."""
     from distributed.security import Security
 
     pem = _certificates(tmp_path)
@@ -260,6 +265,13 @@ def test_a_tls_cluster_with_the_tls_options(tmp_path):
                                       security=Security(**files), dashboard_address=None) as tls:
             assert tls.scheduler_address.startswith("tls://")
             assert _sweep(scenario, tmp_path / "tls", "--scheduler", tls.scheduler_address, *options) == 0
+            t0 = time.monotonic()  # no certificates: said at once, no 32 s stall or traceback at exit
+            done = subprocess.run([sys.executable, "-m", "trainbridge", "sweep", str(scenario), "--speeds", SPEEDS,
+                                   "--scheduler", tls.scheduler_address, "-o", str(tmp_path / "none"), "-q"],
+                                  capture_output=True, text=True, timeout=120, env=_without_dask_tls())
+            assert done.returncode == 2 and "needs this client's certificates" in done.stderr, done.stderr
+            assert "Traceback" not in done.stderr and "Exception ignored" not in done.stderr
+            assert time.monotonic() - t0 < 30.0 and not (tmp_path / "none").exists()
     assert all(e["status"] == "done" for e in _manifest(tmp_path / "tls")["cases"].values())
     assert _sweep(scenario, tmp_path / "tcp", "--scheduler", "tcp://127.0.0.1:1", *options) == 2
     assert not (tmp_path / "tcp").exists()

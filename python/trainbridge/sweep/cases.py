@@ -546,6 +546,8 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
             bar.done(case.label, info["status"] == "done")
 
         if modal and todo:
+            if hasattr(scenario, "verify_inputs"):  # the files this process built from are the manifest's
+                scenario.verify_inputs(inputs)
             for case, info in _run_kernel(scenario, todo):
                 info.update(source)
                 record(case, info)
@@ -1094,10 +1096,13 @@ def _connect(client_class, scheduler: str, security=None):
             # not the default client: a half-made one would stay dask's scheduler in this process
             # (xarray would then take a distributed lock for every NetCDF file it writes)
             options = {} if security is None else {"security": security}
-            box["client"] = client_class(scheduler, timeout=f"{max(1.0, 0.8 * CONNECT_TIMEOUT):g}s",
-                                         set_as_default=False, **options)
+            client = box["half"] = client_class.__new__(client_class)
+            client.__init__(scheduler, timeout=f"{max(1.0, 0.8 * CONNECT_TIMEOUT):g}s", set_as_default=False,
+                            **options)
+            box["client"] = client
         except BaseException as err:  # noqa: B036 - handed to the caller
             box["error"] = err
+            _disarm(box.get("half"))
 
     thread = threading.Thread(target=connect, name="trainbridge-dask-connect", daemon=True)
     thread.start()
@@ -1108,6 +1113,10 @@ def _connect(client_class, scheduler: str, security=None):
     err = box.get("error")
     if isinstance(err, (OSError, TimeoutError, ValueError)):
         raise InputError(f"--scheduler {scheduler!r}: cannot connect ({err})") from None
+    if isinstance(err, TypeError) and scheduler.startswith("tls://") and "ssl" in str(err).lower():
+        raise InputError(f"--scheduler {scheduler!r}: a TLS scheduler needs this client's certificates: "
+                         "--tls-ca-file, --tls-cert and --tls-key, or Dask's configuration distributed.comm.tls "
+                         f"({err})") from None
     if isinstance(err, Exception):  # e.g. MemoryError: another server's reply read as a frame length
         raise InputError(f"--scheduler {scheduler!r}: the address answers, but not as a Dask scheduler "
                          f"({type(err).__name__}); the dashboard (HTTP, often port 8787) is not the scheduler "
@@ -1115,6 +1124,21 @@ def _connect(client_class, scheduler: str, security=None):
     if err is not None:
         raise err
     return box["client"]
+
+
+def _disarm(client) -> None:
+    """A Dask client whose constructor failed, made harmless: its ``__del__`` would otherwise
+    wait twice the connect timeout (32 s) to close it on a loop that no longer runs, then print
+    a traceback."""
+    if client is None:
+        return
+    try:
+        runner = getattr(client, "_loop_runner", None)
+        client.status = "closed"
+        if runner is not None:
+            runner.stop()
+    except Exception:  # noqa: BLE001 - best effort on a half-made object
+        pass
 
 
 def _probe_scheduler(scheduler: str, timeout: float = 5.0, security=None) -> None:
