@@ -273,3 +273,38 @@ def test_a_case_lost_with_a_broken_pool_before_runs_again_on_a_plain_rerun(scena
     again = run_sweep(scenario, out, speeds=[200 / 3.6, 225 / 3.6], workers=1, solver="fe", histories="none")
     assert again.computed == 1 and list(again.failed) == ["225.00 km/h"], (again.computed, again.failed)
     assert json.loads((out / "sweep.json").read_text())["cases"]["v0200.00kmh"]["status"] == "done"
+
+
+@pytest.mark.parametrize("how", ["pdeathsig", "watch"])
+def test_a_worker_ends_when_its_parent_does(tmp_path, how):
+    """The worker initializer alone: a process set up by it ends when its parent is killed, by
+    Linux's PR_SET_PDEATHSIG or, with that left out (as on other systems), by its watch of the
+    parent's pid (every PARENT_POLL_SECONDS)."""
+    if how == "pdeathsig" and not sys.platform.startswith("linux"):
+        pytest.skip("PR_SET_PDEATHSIG is Linux's")
+    pid_file = tmp_path / "child.pid"
+    child = ("import os, sys, time\n"
+             + ("sys.platform = 'other'\n" if how == "watch" else "")
+             + "from trainbridge.sweep import cases\n"
+             "cases._worker_init(os.getppid(), None, None)\n"
+             f"open({str(pid_file)!r}, 'w').write(str(os.getpid()))\n"
+             "time.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, "-c", f"import subprocess, sys, time\n"
+                               f"subprocess.Popen([sys.executable, '-c', {child!r}])\ntime.sleep(60)\n"])
+    try:
+        deadline = time.monotonic() + 60
+        while not (pid_file.is_file() and pid_file.read_text()):
+            assert time.monotonic() < deadline, "the child did not start"
+            time.sleep(0.02)
+        worker = int(pid_file.read_text())
+        assert alive(worker)
+        parent.kill()
+        parent.wait()
+        deadline = time.monotonic() + 5.0
+        while alive(worker) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert not alive(worker), "the worker outlived its parent"
+    finally:
+        parent.kill()
+        if pid_file.is_file() and pid_file.read_text() and alive(int(pid_file.read_text())):
+            os.kill(int(pid_file.read_text()), signal.SIGKILL)
