@@ -110,17 +110,17 @@ def combine_envelopes(envelopes: dict):
     speeds = np.unique(np.concatenate([np.asarray(e["speed"].values, dtype=float) for e in envelopes.values()]))
     where = [np.searchsorted(speeds, np.asarray(e["speed"].values, dtype=float)) for e in envelopes.values()]
     variables = list(dict.fromkeys(str(v) for e in envelopes.values() for v in e.data_vars
-                                   if e[v].dims == ("speed",) and e[v].dtype.kind in "fiub"))
+                                   if e.variables[v].dims == ("speed",) and e.variables[v].dtype.kind in "fiub"))
 
     def stacked(var):
         out = np.full((len(names), speeds.size), np.nan)
         for k, env in enumerate(envelopes.values()):
             if var in env.data_vars:
-                out[k, where[k]] = np.asarray(env[var].values, dtype=float)
+                out[k, where[k]] = np.asarray(env.variables[var].values, dtype=float)
         return out
 
     def attrs_of(var):
-        return dict(next(e[var].attrs for e in envelopes.values() if var in e.data_vars))
+        return dict(next(e.variables[var].attrs for e in envelopes.values() if var in e.data_vars))
 
     derived = {f"{v}_{s}" for v in variables for s in STATISTICS + ("limit", "governing_train")}
     base = [v for v in variables if v not in derived]
