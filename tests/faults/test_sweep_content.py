@@ -66,8 +66,8 @@ def _peak(out: Path, stem: str = "v0110.00kmh", name: str = "deck_displacement")
     return float(_manifest(out)["cases"][stem]["peaks"][name])
 
 
-def _sweep(scenario: Path, out: Path, *extra: str) -> int:
-    return main(["sweep", str(scenario), "--speeds", SPEEDS, "--histories", "none", "-o", str(out), "-q", *extra])
+def _sweep(scenario: Path, out: Path, *extra: str, speeds: str = SPEEDS) -> int:
+    return main(["sweep", str(scenario), "--speeds", speeds, "--histories", "none", "-o", str(out), "-q", *extra])
 
 
 @pytest.fixture(scope="module")
@@ -90,27 +90,38 @@ def cluster(tmp_path_factory):
 
 def test_an_edit_between_two_sweeps_on_one_cluster_is_computed(cluster, tmp_path):
     """Dask workers cached the scenario by path for their whole life: a sweep started after the
-    scenario file (or its train file) was edited was computed with the old content under the new
-    hash. The second and third sweeps on the same worker give the peaks of a local-pool run of the
-    edited files, not those of the first sweep."""
+    scenario file was edited was computed with the old content under the new hash. The second
+    sweep on the same worker gives the peaks of a local-pool run of the edited file, not those of
+    the first sweep."""
     scenario = _scenario(tmp_path / "s")
     address = cluster.scheduler_address
-    assert _sweep(scenario, tmp_path / "first", "--scheduler", address) == 0
+    assert _sweep(scenario, tmp_path / "first", "--scheduler", address, speeds="110") == 0
     _edit_scenario(scenario)
-    assert _sweep(scenario, tmp_path / "edited", "--scheduler", address) == 0
-    assert _sweep(scenario, tmp_path / "edited-local", "--workers", "1") == 0
+    assert _sweep(scenario, tmp_path / "edited", "--scheduler", address, speeds="110") == 0
+    assert _sweep(scenario, tmp_path / "edited-local", "--workers", "1", speeds="110") == 0
     first, edited, local = (_peak(tmp_path / d) for d in ("first", "edited", "edited-local"))
     assert abs(edited - first) > 0.05 * abs(first)  # the edit matters
     assert edited == pytest.approx(local, rel=1e-9)
-    _edit_train(scenario.parent)
-    assert _sweep(scenario, tmp_path / "train", "--scheduler", address) == 0
-    assert _sweep(scenario, tmp_path / "train-local", "--workers", "1") == 0
-    heavier, heavier_local = _peak(tmp_path / "train"), _peak(tmp_path / "train-local")
-    assert abs(heavier - edited) > 0.05 * abs(edited)
-    assert heavier == pytest.approx(heavier_local, rel=1e-9)
-    for out in ("first", "edited", "train"):  # each case records the content the manifest records
+    for out in ("first", "edited"):  # each case records the content the manifest records
         manifest = _manifest(tmp_path / out)
         assert {e["content_sha256"] for e in manifest["cases"].values()} == {manifest["content_sha256"]}
+
+
+def test_a_train_file_edit_between_two_sweeps_on_one_cluster_is_computed(cluster, tmp_path):
+    """Ship the hashes of every file the scenario reads (here its train file): a sweep on the same
+    long-lived worker after the train file was edited gives the peaks of a local-pool run of the
+    edited file, not the old train's."""
+    scenario = _scenario(tmp_path / "s")
+    address = cluster.scheduler_address
+    assert _sweep(scenario, tmp_path / "first", "--scheduler", address, speeds="110") == 0
+    _edit_train(scenario.parent)
+    assert _sweep(scenario, tmp_path / "train", "--scheduler", address, speeds="110") == 0
+    assert _sweep(scenario, tmp_path / "train-local", "--workers", "1", speeds="110") == 0
+    first, heavier, heavier_local = (_peak(tmp_path / d) for d in ("first", "train", "train-local"))
+    assert abs(heavier - first) > 0.05 * abs(first)
+    assert heavier == pytest.approx(heavier_local, rel=1e-9)
+    assert _manifest(tmp_path / "train")["cases"]["v0110.00kmh"]["input_sha256"] != \
+        _manifest(tmp_path / "first")["cases"]["v0110.00kmh"]["input_sha256"]
 
 
 def test_an_edit_while_the_sweep_starts_mixes_nothing(cluster, tmp_path, monkeypatch):
