@@ -1278,6 +1278,10 @@ def _scenario_of(path: Path, text: str, document) -> Scenario:
         # numerical failure while assembling or analysing an extreme (but in-range) model
         raise ScenarioError(path, "(model)", f"the model cannot be analysed ({type(err).__name__}: {err})",
                             "section, mass and stiffness values of a realistic structure") from None
+    try:  # the files' hashes as near as can be to when they were read (a sweep records and ships them)
+        scenario.input_sha256()
+    except OSError:
+        scenario._input_sha256 = None  # hashed when asked (the error then names the file)
     return scenario
 
 

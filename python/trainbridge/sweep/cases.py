@@ -306,7 +306,11 @@ def run_sweep(scenario, directory, speeds=None, workers: int | None = None, sche
     cases get their results files in every mode. ``solver``: "auto" (default; the modal kernel for
     moving forces on our own linear bridge when the package has it), "modal" or "fe".
     ``characteristic``: the rule of the characteristic value over samples (see
-    :mod:`trainbridge.sweep.statistics`). Returns a :class:`SweepSummary`.
+    :mod:`trainbridge.sweep.statistics`). ``security``: a ``distributed.security.Security`` for a
+    ``tls://`` scheduler (:func:`tls_security`; None: Dask's configuration). The scheduler is
+    reached before anything is created in ``directory``. Every case is computed from the
+    scenario's text as loaded and the hashes of the files it reads, as the manifest records them.
+    Returns a :class:`SweepSummary`.
     """
     from trainbridge.sweep import statistics
 
