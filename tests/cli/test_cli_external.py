@@ -82,7 +82,8 @@ def _no_static_pass(examples, name: str, result, capsys, why: str) -> None:
     code = main(["check", str(examples["matrices"].parent / f"{name}.nc"), "--limit", "dynamic_amplification=1.5"])
     out = capsys.readouterr().out
     assert code == _verdict(report) and code != 0, out
-    assert why in out
+    # the table wraps its reason lines at 100 columns, so compare with the line breaks undone
+    assert why in " ".join(out.split()), out
 
 
 # ------------------------------------------------------------------------------------ info
