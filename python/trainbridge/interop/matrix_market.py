@@ -57,8 +57,9 @@ def read_matrix(path) -> sparse.csr_matrix:
 
 
 _NUMBER = rb"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eEdD][+-]?\d+)?|(?i:nan|inf|infinity))"
-_ENTRY = re.compile(rb"[ \t]*[+-]?\d+[ \t]+[+-]?\d+(?:[ \t]+" + _NUMBER + rb")?[ \t]*\r?")
-_SIZE = re.compile(rb"[ \t]*\d+[ \t]+\d+[ \t]+\d+[ \t]*\r?")
+# rows, columns and counts of at most 18 digits (an int64; more is no matrix anyone writes)
+_ENTRY = re.compile(rb"[ \t]*[+-]?\d{1,18}[ \t]+[+-]?\d{1,18}(?:[ \t]+" + _NUMBER + rb")?[ \t]*\r?")
+_SIZE = re.compile(rb"[ \t]*\d{1,18}[ \t]+\d{1,18}[ \t]+\d{1,18}[ \t]*\r?")
 
 
 def _check_text(path: Path, rows: int, cols: int) -> None:

@@ -552,7 +552,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
         if modal and todo:
             if hasattr(scenario, "verify_inputs"):  # the files this process built from are the manifest's
                 scenario.verify_inputs(inputs)
-            for case, info in _run_kernel(scenario, todo):
+            for case, info in _run_kernel(scenario, todo, threads=1 if scheduler else runner.workers):
                 info.update(source)
                 record(case, info)
             _write_manifest(directory, manifest)  # all at once: one manifest, no journal
@@ -970,10 +970,11 @@ def _use_kernel(scenario, solver: str) -> bool:
     return reason is None and kernel_available()
 
 
-def _run_kernel(scenario, todo):
+def _run_kernel(scenario, todo, threads: int = 1):
     """(case, info) of every case in ``todo``, all computed by one call of
     :func:`trainbridge.moving_force.moving_force_sweep` (trains x speeds; the samples of an
-    irregularity do not change moving forces, so every seed of a (train, speed) gets its peaks)."""
+    irregularity do not change moving forces, so every seed of a (train, speed) gets its peaks);
+    ``threads``: the kernel's threads (the local workers: its cases are independent, the same peaks)."""
     import numpy as np
 
     from trainbridge import moving_force
@@ -990,7 +991,7 @@ def _run_kernel(scenario, todo):
         options["deck"] = deck()
     t0 = time.perf_counter()
     peaks = moving_force.moving_force_sweep(scenario.build_bridge(), {str(k): v for k, v in trains.items()},
-                                            np.asarray(speeds, dtype=float), **options)
+                                            np.asarray(speeds, dtype=float), threads=threads, **options)
     seconds = (time.perf_counter() - t0) / max(1, len(todo))
     names = [str(v) for v in peaks.data_vars if not str(v).endswith(("_x", "_time"))]
     table = {name: np.asarray(peaks[name].values, dtype=float) for name in peaks.data_vars}
