@@ -388,6 +388,10 @@ def _manifest_with(**changes):
     (_manifest_with(entry={"speed": "fast"}), ("cases['v0100.00kmh'].speed",)),
     (_manifest_with(entry={"status": 7}), ("cases['v0100.00kmh'].status",)),
     (_manifest_with(entry={"where": {"a": 3}}), ("cases['v0100.00kmh'].where",)),
+    (_manifest_with(trains={"a": 1}), ("trains",)),
+    (_manifest_with(input_files={"train.file": {"path": "t.toml"}}), ("input_files",)),
+    (json.dumps({**_good_manifest(), "cases": {"v0100.00kmh": {"status": "done", "file": "v.nc"}}}),
+     ("cases['v0100.00kmh'].speed",)),
     ("[1, 2]", ("top level",)),
     ("\x00\x01", ("binary",)),
 ])
@@ -497,3 +501,23 @@ def test_vehicle_parameters_beyond_floating_point_are_input_errors(tmp_path):
     assert "Traceback" not in err and code in (0, 2), (code, err)
     code, out, err = cli("run", sc, "-o", tmp_path / "x.npz", "-q")
     assert "Traceback" not in err and code in (2, 3), (code, err)
+
+
+@pytest.mark.parametrize("where, value, key", [("attrs", "\x1b[2Jjunk", "line_speed"),
+                                              ("limit", "high", "limit"), ("values", "strings", "deck_acceleration")])
+def test_crafted_sweep_envelope_is_an_input_error(tmp_path, where, value, key):
+    """Internal errors where the input is at fault: a sweep envelope whose line speed is a string
+    (found by the fuzz run: 'could not convert string to float'), a limit or an index of strings."""
+    import xarray as xr
+
+    from trainbridge.results import write_dataset_atomic
+
+    values = np.array([1.0, 2.0]) if where != "values" else np.array(["a", "b"], dtype=object)
+    limit = 3.5 if where != "limit" else value
+    ds = xr.Dataset({"deck_acceleration": ("speed", values, {"limit": limit, "unit": "m/s2", "standard": "EN"})},
+                    coords={"speed": [50.0, 60.0]}, attrs={"speed_margin": 0.2, "code": "EN"})
+    if where == "attrs":
+        ds.attrs["line_speed"] = value
+    env = write_dataset_atomic(ds, tmp_path / "envelope.nc")
+    err = refused(["check", env], str(env), key)
+    assert "\x1b" not in err

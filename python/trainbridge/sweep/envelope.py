@@ -181,7 +181,40 @@ def load_envelope(path: Path):
         if envelope.attrs.get("format") == FORMAT_NAME:
             raise InputError(f"{path}: the results file of one run, not a sweep envelope; check or plot it as a result")
         raise InputError(f"{path}: a dataset without a speed dimension, not a sweep envelope")
+    _check_envelope(envelope, path)
     return envelope
+
+
+def _check_envelope(envelope, path) -> None:
+    """InputError naming the file and the key unless what the checks and figures read of an
+    envelope has its type: speeds numbers, the numeric attributes numbers, each index with a limit
+    numbers along the speeds."""
+    import numpy as np
+
+    def number(value) -> bool:
+        return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+    if envelope["speed"].dtype.kind not in "fiu":
+        raise InputError(f"{path}: variable 'speed' holds {envelope['speed'].dtype}; expected numbers [m/s]")
+    for key in ("line_speed", "speed_margin", "max_design_speed"):
+        value = envelope.attrs.get(key)
+        if value is not None and not number(value):
+            raise InputError(f"{path}: attribute {key} is {str(value)[:40]!r}; expected a number")
+    resonances = envelope.attrs.get("resonance_speeds", [])
+    if not all(number(v) for v in np.atleast_1d(resonances)):
+        raise InputError(f"{path}: attribute resonance_speeds: expected numbers")
+    for name, var in envelope.data_vars.items():
+        if "limit" in var.attrs or name.endswith("_limit"):
+            if var.dtype.kind not in "fiu" or "speed" not in var.dims:
+                raise InputError(f"{path}: variable {name!r} holds {var.dtype} on {var.dims}; expected numbers "
+                                 "along speed")
+            if "limit" in var.attrs and var.attrs["limit"] is not None and not number(var.attrs["limit"]):
+                raise InputError(f"{path}: variable {name!r}: attribute limit is {str(var.attrs['limit'])[:40]!r}; "
+                                 "expected a number")
+            for key in ("unit", "standard", "status"):
+                if key in var.attrs and not isinstance(var.attrs[key], str):
+                    raise InputError(f"{path}: variable {name!r}: attribute {key} is {str(var.attrs[key])[:40]!r}; "
+                                     "expected a string")
 
 
 __all__ = ["ENVELOPE", "STATISTICS", "build_envelope", "combine_envelopes", "load_envelope", "write_envelope",

@@ -177,8 +177,12 @@ def check_manifest(manifest, path) -> dict:
         if key in manifest and not isinstance(manifest[key], str):
             raise bad(key, f"a JSON {type(manifest[key]).__name__}; expected a string")
     inputs = manifest.get("input_files", {})
-    if not isinstance(inputs, dict) or not all(isinstance(v, dict) for v in inputs.values()):
+    if not isinstance(inputs, dict) or not all(isinstance(v, dict) and isinstance(v.get("sha256"), str)
+                                               and isinstance(v.get("path", ""), str) for v in inputs.values()):
         raise bad("input_files", "expected an object of {path, sha256} objects")
+    trains = manifest.get("trains", [])
+    if not isinstance(trains, list) or not all(t is None or isinstance(t, str) for t in trains):
+        raise bad("trains", f"got {json.dumps(trains)[:40]}; expected a list of train names")
     for stem, entry in cases.items():
         where = f"cases[{stem[:80]!r}]"
         if not isinstance(entry, dict):
@@ -190,8 +194,8 @@ def check_manifest(manifest, path) -> dict:
                 raise bad(f"{where}.{key}", f"got {json.dumps(value)[:40]}")
         if entry.get("status") not in (None, "done", "failed"):
             raise bad(f"{where}.status", f"got {json.dumps(entry['status'])[:40]}; expected \"done\" or \"failed\"")
-        if entry.get("status") == "done" and "speed" in entry and not entry["speed"] > 0:
-            raise bad(f"{where}.speed", f"got {entry['speed']!r}; expected a speed > 0")
+        if entry.get("status") == "done" and not entry.get("speed", 0) > 0:  # a done case names its speed
+            raise bad(f"{where}.speed", f"got {json.dumps(entry.get('speed'))[:40]}; expected a speed > 0 [m/s]")
         file = entry.get("file")
         if file is not None and (not file or Path(file).name != file or file.startswith(".") or "\x00" in file):
             raise bad(f"{where}.file", f"{json.dumps(file)[:60]} is not a file name in the sweep directory")
