@@ -264,9 +264,15 @@ def _read_csv(path: Path, nodes: list, n_samples: int, dt: float, where: str) ->
 
 
 def _read_netcdf(path: Path, nodes: list, n_samples: int, dt: float, where: str) -> dict[str, np.ndarray]:
+    import h5py
     import xarray as xr
 
+    from trainbridge._files import check_hdf5, open_regular
+
     try:
+        open_regular(path, "response file").close()  # a FIFO or a device: refused, not waited on
+        with h5py.File(path, "r") as handle:
+            check_hdf5(handle, path)  # no external storage, external links or virtual datasets: no other file read
         data = xr.load_dataset(path, engine="h5netcdf")
     except (ValueError, OSError) as err:
         raise InputError(f"{where}: {path.name}: not a readable NetCDF file: {err}") from err
