@@ -288,3 +288,5 @@ def test_a_tls_cluster_with_the_tls_options(tmp_path):
     assert not (tmp_path / "tcp").exists()
     assert _sweep(scenario, tmp_path / "half", "--scheduler", "tls://127.0.0.1:1",
                   "--tls-cert", str(pem["cert"])) == 2  # no certificate authority: said, not tried
+    assert _sweep(scenario, tmp_path / "local", *options) == 2  # certificates without a scheduler: refused
+    assert not (tmp_path / "local").exists()

@@ -335,6 +335,8 @@ def run_sweep(scenario, directory, speeds=None, workers: int | None = None, sche
         raise InputError(f"workers: expected a positive number of processes, got {workers!r}")
     cases = cases_of(scenario, speeds, trains, samples)
     client = None
+    if security is not None and scheduler is None:
+        raise InputError("--tls-ca-file/--tls-cert/--tls-key: given without --scheduler (TLS is for a Dask scheduler)")
     if scheduler is not None and isinstance(scheduler, str):  # checked and connected before anything is made
         client = connect_scheduler(scheduler, security)
     try:
