@@ -87,7 +87,7 @@ file = "vehicle.toml"
 
 [analysis]
 speed_kmh = 100
-dt = "5 ms"
+dt = "2 ms"             # 10 steps per period of the 43 Hz cut-off: the deck acceleration is checked
 approach = 0.0
 tail = 0.0
 
