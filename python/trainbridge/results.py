@@ -25,7 +25,10 @@ file is written atomically: under a hidden temporary name in the same directory
 final name and an older file there stays intact until the new one is complete. :meth:`Result.load`
 recognises the format from the file's first bytes (the HDF5 or zip signature), not from its name,
 and turns a truncated, corrupt or foreign file into an :class:`~trainbridge.errors.InputError` that
-names the file.
+names the file. What it reads is checked before it is used: a regular file only, no HDF5 external
+storage, external links or virtual datasets (:func:`trainbridge._files.check_hdf5`: a results file
+never reads another file), every array of the dimensions and kind :data:`RESULT_LAYOUT` gives, the
+iteration record and the metadata keys the package reads of their types.
 
 What a file holds (:meth:`Result.save` options, also the scenario's ``[output]`` keys)
 --------------------------------------------------------------------------------------
@@ -1143,6 +1146,6 @@ def _index(channel: str, names: tuple[str, ...]) -> int:
         raise InputError(f"unknown channel {channel!r}; expected one of {names}") from None
 
 
-__all__ = ["COMPRESSION", "DECK_CHANNELS", "FLOOR_COORDINATES", "FLOOR_DIRECTIONS", "FORCE_CHANNELS",
+__all__ = ["COMPRESSION", "DECK_CHANNELS", "FLOOR_COORDINATES", "FLOOR_DIRECTIONS", "FORCE_CHANNELS", "RESULT_LAYOUT",
            "HISTORY_GROUPS", "IterationRecord", "NODE_COMPONENTS", "PRECISIONS", "RESULT_SUFFIXES", "Result",
            "VehicleHistory", "json_default", "read_dataset", "write_dataset_atomic"]
