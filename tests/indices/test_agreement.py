@@ -66,7 +66,7 @@ approach = "20 m"
 tail = "0.2 s"
 
 [analysis.time_step]
-max_dt = "1 ms"
+max_dt = "0.25 ms"           # the deck-acceleration check needs 10 steps per period of its 250 Hz cut-off (<= 0.4 ms)
 
 [output]
 record_nodes = [2, 4, 6, 13, 15]
