@@ -660,7 +660,7 @@ def iteration_residuals(result: Result):
 
 
 # ---------------------------------------------------------------------------------- sweep envelope
-#: suffixes of the companions of an index in a sweep dataset (contract item 4), not panels of their own
+#: suffixes of the companions of an index in a sweep dataset (docs/sweeps.md), not panels of their own
 COMPANION_SUFFIXES = ("_x", "_time", "_limit", "_mean", "_std", "_characteristic", "_envelope", "_governing_train")
 NOT_APPLICABLE = "not applicable"
 
@@ -670,7 +670,7 @@ def _is_companion(ds, name: str) -> bool:
 
 
 def _is_index(ds, name: str) -> bool:
-    """An index of the sweep (a panel): numbers with a ``unit`` attribute (contract item 4), not the
+    """An index of the sweep (a panel): numbers with a ``unit`` attribute (docs/sweeps.md), not the
     companion of another index; a case's bookkeeping (status, passes, method) has no unit."""
     var = ds[name]
     return var.dtype.kind in "fiub" and "unit" in var.attrs and not _is_companion(ds, name)

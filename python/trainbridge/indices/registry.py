@@ -255,7 +255,7 @@ def _deck_needs(err: InputError) -> InputError:
 #: sampled at 10 points per period a sine's peak is missed by at most 1 - cos(pi / 10) = 4.9 %,
 #: and the average-acceleration Newmark period error (pi^2 / 12) (dt / T)^2 is 0.8 %; at fewer
 #: steps the peak is neither resolved nor bounded (0.455 m/s2 at dt = 0.1 s where 1 ms gives 0.233
-#: on a 7.3 Hz bridge, issue 15)
+#: on a 7.3 Hz bridge)
 STEPS_PER_PERIOD = 10
 
 
