@@ -90,9 +90,9 @@ def _no_static_pass(examples, name: str, result, capsys, why: str) -> None:
 @pytest.mark.parametrize("kind", ["matrices", "modes", "opensees", "batch"])
 def test_info_tells_kind_files_and_what_the_model_knows(examples, kind, capsys):
     """info exits 0 and prints the kind, the source files and the frequencies where the bridge
-    gives them (a batch program cannot tell); the first vertical frequency of the 32 m spans is
-    the Euler-Bernoulli closed form pi/(2 L^2) sqrt(EI/m) = 5.10 Hz within the mesh and model
-    differences (0.2 %)."""
+    gives them (a batch program cannot tell: the example states them in bridge.batch.frequencies);
+    the first vertical frequency of the 32 m spans is the Euler-Bernoulli closed form
+    pi/(2 L^2) sqrt(EI/m) = 5.10 Hz within the mesh and model differences (0.2 %)."""
     assert main(["info", str(examples[kind])]) == 0
     text = capsys.readouterr().out
     kinds = {"matrices": "imported matrices", "modes": "modal table", "opensees": "live OpenSeesPy model",
@@ -103,12 +103,32 @@ def test_info_tells_kind_files_and_what_the_model_knows(examples, kind, capsys):
     assert files[kind] in text
     assert "spans: 32 m, 32 m, 32 m" in text
     line = next(t for t in text.splitlines() if "lowest modes:" in t)
-    if kind == "batch":
-        assert "not known" in line
-    else:
-        first = float(line.split("lowest modes:")[1].split("Hz")[0])
-        closed_form = math.pi / (2 * 32.0**2) * math.sqrt(34.5e9 * 10.947 / (2500 * 8.8889 + 12000))
-        assert first == pytest.approx(closed_form, rel=2e-3)
+    first = float(line.split("lowest modes:")[1].split("Hz")[0])
+    closed_form = math.pi / (2 * 32.0**2) * math.sqrt(34.5e9 * 10.947 / (2500 * 8.8889 + 12000))
+    assert first == pytest.approx(closed_form, rel=2e-3)
+
+
+def test_info_of_a_batch_bridge_without_frequencies_says_they_are_not_known(examples, capsys):
+    """A batch program cannot tell its frequencies: without bridge.batch.frequencies, info says
+    they are not known."""
+    text = examples["batch"].read_text(encoding="utf-8")
+    assert text.count("\nfrequencies = [") == 1
+    path = examples["batch"].with_name("batch_without_frequencies.toml")
+    path.write_text("\n".join(l for l in text.splitlines() if not l.startswith("frequencies = [")), encoding="utf-8")
+    assert main(["info", str(path)]) == 0
+    line = next(t for t in capsys.readouterr().out.splitlines() if "lowest modes:" in t)
+    assert "not known" in line
+
+
+def test_batch_frequencies_fewer_than_three_name_the_key(examples, capsys):
+    """The cut-off max(30 Hz, 1.5 f1, f3) needs the third frequency: two are an input error (exit 2)
+    naming bridge.batch.frequencies."""
+    text = examples["batch"].read_text(encoding="utf-8")
+    path = examples["batch"].with_name("batch_two_frequencies.toml")
+    path.write_text(text.replace('frequencies = ["5.0959 Hz", "20.384 Hz", "45.867 Hz"]',
+                                 'frequencies = ["5.0959 Hz", "20.384 Hz"]'), encoding="utf-8")
+    assert main(["info", str(path)]) == 2
+    assert "bridge.batch.frequencies" in capsys.readouterr().err
 
 
 # ------------------------------------------------------------------------------------- run

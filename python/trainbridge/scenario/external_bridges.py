@@ -385,7 +385,8 @@ def _batch(ctx: _Context, b: schema.BatchSpec, spec: schema.BridgeSpec, name: st
     def make(directory: Path):
         return BatchBridge(command, node_labels=labels.tolist(), coordinates=coordinates, track_lines=list(lines),
                            work_dir=directory, timeout=b.timeout, name=name, interpolation=interpolation,
-                           env={"TRAINBRIDGE_EXCHANGE": b.exchange}, spans=spans)
+                           env={"TRAINBRIDGE_EXCHANGE": b.exchange}, spans=spans,
+                           frequencies=None if b.frequencies is None else sorted(b.frequencies))
 
     try:
         bridge = make(work_dir)

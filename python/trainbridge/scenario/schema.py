@@ -355,6 +355,11 @@ class BatchSpec(Table):
     nodes: StrictStr = Field(description="a CSV node,x,y,z of the program's nodes (m), at least every deck node")
     track_lines: Annotated[list[DeckTrackLineSpec], Field(min_length=1)] = Field(
         description="the deck track lines by node label")
+    frequencies: Optional[Annotated[list[Q(u.FREQUENCY, gt=0, le=1e4)], Field(min_length=3)]] = Field(
+        None, description="the program's vertical bending frequencies of the deck (Hz, from its own modal "
+                          "analysis), at least three: the deck-acceleration check's EN 1990 A2.4.4.2.1 "
+                          "cut-off max(30 Hz, 1.5 f1, f3) is taken from them; absent: that check is not "
+                          "evaluated")
 
 
 class BridgeSpec(Table):
