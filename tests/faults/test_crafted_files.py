@@ -394,6 +394,14 @@ def _manifest_with(**changes):
      ("cases['v0100.00kmh'].speed",)),
     ("[1, 2]", ("top level",)),
     ("\x00\x01", ("binary",)),
+    # found by the fuzz run (tests/faults/fuzz.py): integers beyond int64, an entry without a
+    # speed, a train name with a NUL, trains as a string
+    (_manifest_with(entry={"passes": 10**30}), ("cases['v0100.00kmh'].passes", "64-bit")),
+    (_manifest_with(entry={"seed": -2**63 - 1}), ("cases['v0100.00kmh'].seed", "64-bit")),
+    (json.dumps({**_good_manifest(), "cases": {**_good_manifest()["cases"], "deck_twist_limit": {}}}),
+     ("cases['deck_twist_limit'].speed",)),
+    (_manifest_with(entry={"train": "\u0000"}), ("cases['v0100.00kmh'].train", "control characters")),
+    (_manifest_with(trains="-rf"), ("trains", "list")),
 ])
 def test_corrupt_sweep_manifest_is_an_input_error(tmp_path, text, words):
     """Internal errors where the input is at fault: corrupt sweep.json (truncated; cases a list,

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 from pathlib import Path
 
@@ -194,8 +195,15 @@ def check_manifest(manifest, path) -> dict:
                 raise bad(f"{where}.{key}", f"got {json.dumps(value)[:40]}")
         if entry.get("status") not in (None, "done", "failed"):
             raise bad(f"{where}.status", f"got {json.dumps(entry['status'])[:40]}; expected \"done\" or \"failed\"")
-        if entry.get("status") == "done" and not entry.get("speed", 0) > 0:  # a done case names its speed
-            raise bad(f"{where}.speed", f"got {json.dumps(entry.get('speed'))[:40]}; expected a speed > 0 [m/s]")
+        speed = entry.get("speed")  # every entry the sweep writes names its case's speed
+        if not (isinstance(speed, (int, float)) and not isinstance(speed, bool) and math.isfinite(speed) and speed > 0):
+            raise bad(f"{where}.speed", f"got {json.dumps(speed)[:40]}; expected a speed > 0 [m/s]")
+        for key in ("passes", "seed"):  # they go into int64 arrays of the sweep dataset
+            if isinstance(entry.get(key), int) and not -2**63 < entry[key] < 2**63:
+                raise bad(f"{where}.{key}", f"{str(entry[key])[:40]} is beyond a 64-bit integer")
+        train = entry.get("train")
+        if isinstance(train, str) and (not train or any(ord(c) < 32 or ord(c) == 127 for c in train)):
+            raise bad(f"{where}.train", f"{json.dumps(train)[:60]} is not a train name (empty or control characters)")
         file = entry.get("file")
         if file is not None and (not file or Path(file).name != file or file.startswith(".") or "\x00" in file):
             raise bad(f"{where}.file", f"{json.dumps(file)[:60]} is not a file name in the sweep directory")
