@@ -529,3 +529,23 @@ def test_crafted_sweep_envelope_is_an_input_error(tmp_path, where, value, key):
     env = write_dataset_atomic(ds, tmp_path / "envelope.nc")
     err = refused(["check", env], str(env), key)
     assert "\x1b" not in err
+
+
+@pytest.mark.parametrize("where, key", [("dims", "deck_acceleration"), ("checked", "checked")])
+def test_envelope_index_off_the_speed_axis_or_a_text_checked_flag_is_an_input_error(tmp_path, where, key):
+    """Found by the fuzz run (tests/faults/fuzz.py, structured mutations of envelope.nc): an index
+    laid on other dimensions than speed gave an IndexError, a `checked` attribute of text a
+    ValueError, both exit 70; each is an input error naming the file and the variable."""
+    import xarray as xr
+
+    from trainbridge.results import write_dataset_atomic
+
+    if where == "dims":
+        var = (("phony_dim_0", "speed"), np.ones((3, 2)), {"limit": 3.5, "unit": "m/s2", "checked": 1})
+    else:
+        var = ("speed", np.ones(2), {"limit": 3.5, "unit": "m/s2", "checked": "\x1b[2Jjunk"})
+    ds = xr.Dataset({"deck_acceleration": var}, coords={"speed": [50.0, 60.0]},
+                    attrs={"speed_margin": 0.2, "code": "EN"})
+    env = write_dataset_atomic(ds, tmp_path / "envelope.nc")
+    err = refused(["check", env], str(env), "deck_acceleration", key)
+    assert "\x1b" not in err

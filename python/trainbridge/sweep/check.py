@@ -124,6 +124,9 @@ def check_envelope(envelope):
         if moving_forces and "vehicle" in idx.needs:
             not_applicable[name] = MOVING_FORCES_REASON
             continue
+        if var.dims != ("speed",):
+            raise InputError(f"variable {name!r} lies on {var.dims}: the check reads a sweep envelope (one value per "
+                             "speed, envelope.nc) or the sweep directory, not the per-case dataset")
         values = np.asarray(var.values, dtype=float)[keep]
         if f"{name}_limit" in envelope.data_vars:
             limits = np.asarray(envelope[f"{name}_limit"].values, dtype=float)[keep]

@@ -203,7 +203,18 @@ def _check_envelope(envelope, path) -> None:
     resonances = envelope.attrs.get("resonance_speeds", [])
     if not all(number(v) for v in np.atleast_1d(resonances)):
         raise InputError(f"{path}: attribute resonance_speeds: expected numbers")
+    from trainbridge.indices.registry import INDICES
+
+    indices = {idx.name for idx in INDICES}
     for name, var in envelope.data_vars.items():
+        if name in indices or name.endswith("_limit"):  # an envelope's (speed) or a sweep dataset's dimensions
+            if "speed" not in var.dims or not set(var.dims) <= {"speed", "train", "sample"}:
+                raise InputError(f"{path}: variable {name!r} lies on {var.dims}; expected ('speed',) in a sweep "
+                                 "envelope, or (train, speed, sample) in a sweep dataset")
+            checked = var.attrs.get("checked")
+            if checked is not None and not (number(checked) or isinstance(checked, (bool, np.bool_))):
+                raise InputError(f"{path}: variable {name!r}: attribute checked is {str(checked)[:40]!r}; "
+                                 "expected 0 or 1")
         if "limit" in var.attrs or name.endswith("_limit"):
             if var.dtype.kind not in "fiu" or "speed" not in var.dims:
                 raise InputError(f"{path}: variable {name!r} holds {var.dtype} on {var.dims}; expected numbers "
