@@ -5,7 +5,7 @@
 
 namespace trainbridge::bridge {
 
-// The 32 m PC box girder of the stand-in benchmark (method.md §5: E 3.45e10 Pa, rho 2500, nu 0.2,
+// The 32 m PC box girder of the ICE3 train-bridge data set (data/trains/ice3.toml's sources R1, R2: E 3.45e10 Pa, rho 2500, nu 0.2,
 // A 8.8889 m2, Iy 10.947 m4, Iz 86.216 m4, J 22.65 m4).
 SectionProperties box_girder_section();
 

@@ -4,7 +4,7 @@
 //   S = M + (1+alpha)(gamma dt C + beta dt^2 K),
 // with the predictors u~, v~.  S is factorised once per (model, dt, parameters); the solve
 // error enters the displacements only through beta dt^2, which keeps fine meshes accurate where
-// the textbook total form loses the low modes (see ../shared/reference/peer-baselines.md).
+// the textbook total form loses the low modes.
 #include <memory>
 #include <string>
 #include <vector>

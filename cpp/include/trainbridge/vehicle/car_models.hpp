@@ -1,7 +1,7 @@
 #pragma once
 // Factories of the vehicle types from plain parameter structs.  Each factory validates its
 // parameters (an InputError names the vehicle, the parameter and the value) and returns an
-// immutable VehicleModel.  Symbols follow the railway literature (Zhang & Xia 2013; method.md §2):
+// immutable VehicleModel.  Symbols follow the railway literature (Zhang & Xia 2013):
 // suspension values are PER UNIT, i.e. per axle box (primary) and per side of a bogie (secondary).
 #include <string>
 #include <vector>
