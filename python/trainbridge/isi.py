@@ -409,8 +409,9 @@ class _Passes:
                 raise InputError(f"moving_masses: the vehicle subsystem {setup.vehicles.name!r} does not give its "
                                  f"rail-following inertia (contact_inertia); use moving_masses=False")
             self.inertia_map = np.ascontiguousarray(self.inertia_map, dtype=float)
-        self.lines = np.full(plan.n_wheelsets, plan.track_line, dtype=np.int32)
-        self.speed = np.full_like(plan.positions, plan.speed)
+        self.lines = np.ascontiguousarray(plan.lines, dtype=np.int32)
+        self.speed = np.ascontiguousarray(plan.speeds, dtype=float)
+        self.acceleration = np.ascontiguousarray(plan.accelerations, dtype=float) if plan.has_acceleration else None
         setup.bridge.prepare(plan)
         setup.vehicles.prepare(plan)
 
@@ -431,7 +432,8 @@ class _Passes:
     def bridge(self, forces: np.ndarray, record: bool = False, label: str = "bridge pass") -> np.ndarray:
         s = self.s
         t0 = _time.perf_counter()
-        load = BridgeLoad(dt=s.dt, position=s.positions, speed=self.speed, acceleration=None, track_line=self.lines,
+        load = BridgeLoad(dt=s.dt, position=s.positions, speed=self.speed, acceleration=self.acceleration,
+                          track_line=self.lines,
                           forces=forces, record_nodes=self.record_nodes if record else (),
                           contact_mass=self.inertia_map if self.moving_masses else None, label=label)
         out = run_bridge_pass(s.bridge, load)
@@ -446,8 +448,10 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
              method: str = "isi", options: ISIOptions | None = None, *, newmark: Newmark | None = None,
              approach: float = DEFAULT_APPROACH, tail: float = DEFAULT_TAIL, record_nodes: Sequence[int] = (), floor_points=None, track_line: int = 0,
              threads: int = 0, modes: int | None = None, progress=None,
-             irregularity_ramp: float | None = None) -> Result:
-    """Simulate one crossing of ``train`` over ``bridge`` at constant ``speed`` [m/s].
+             irregularity_ramp: float | None = None, meeting_point: float | None = None) -> Result:
+    """Simulate one crossing of ``train`` over ``bridge`` at constant ``speed`` [m/s], or of
+    several trains: ``train`` a list of :class:`~trainbridge.TrainRun` (each on its own track
+    line, in its own direction, at its own speed or motion) and ``speed`` None.
 
     - ``bridge``: our own :class:`~trainbridge.Bridge` (FE, or modal with ``modes``), or any
       :class:`~trainbridge.BridgeSubsystem` (imported modes, a live OpenSees model, a batch job);
@@ -474,7 +478,22 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
     - ``progress``: a callable ``progress(pass_number, force_residual, deck_residual)`` called
       after every ISI pass with the residuals just recorded (``method="coupled"``: once at the end,
       ``(0, 0.0, 0.0)``).
+    - Several trains (``docs/meeting.md``): ``track`` one profile read by every train on its own
+      line, or a mapping track line → profile (each train reads its own line's); ``meeting_point``
+      [m of track abscissa] sets the start positions so that the train fronts are side by side
+      there at one instant (:func:`trainbridge.crossing.plan_trains`); the run lasts until every
+      train has left its line plus ``tail``; ``track_line`` is the TrainRun's. All wheelsets load
+      the bridge in one pass, every train is integrated alone in its own frame. ``method="coupled"``
+      takes one train (an InputError says so). ``result.metadata`` names each wheelset's train and
+      line (``"trains"``, ``"wheelset_train"``, ``"wheelset_track_line"``, ``"wheelset_direction"``).
     """
+    if _is_several(train):
+        return _simulate_trains(bridge, train, speed, track, dt, method, options, newmark=newmark, approach=approach,
+                                tail=tail, record_nodes=record_nodes, floor_points=floor_points,
+                                track_line=track_line, threads=threads, modes=modes, progress=progress,
+                                irregularity_ramp=irregularity_ramp, meeting_point=meeting_point)
+    if meeting_point is not None:
+        raise InputError("meeting_point places several trains: give train as a list of trainbridge.TrainRun")
     options = options or ISIOptions()
     options.validate()
     if progress is not None and not callable(progress):
@@ -508,7 +527,89 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
     from trainbridge.indices._common import store_deck_description
 
     store_deck_description(result, setup.bridge)  # spans, node positions, frequencies: what the checks read
+    from trainbridge.mesh import store_mesh
+
+    store_mesh(result, setup.bridge)  # node coordinates and elements: the results file places every history
     return result
+
+
+def _is_several(train) -> bool:
+    from trainbridge.crossing import TrainRun
+
+    return isinstance(train, TrainRun) or (isinstance(train, (list, tuple)) and len(train) > 0
+                                           and all(isinstance(t, TrainRun) for t in train))
+
+
+def _simulate_trains(bridge, runs, speed, track, dt, method, options, *, newmark, approach, tail, record_nodes,
+                     floor_points, track_line, threads, modes, progress, irregularity_ramp, meeting_point) -> Result:
+    """:func:`simulate` of several trains (:class:`~trainbridge.TrainRun`) through the ISI."""
+    from trainbridge.crossing import TrainRun, TrainsSubsystem, plan_trains
+
+    runs = [runs] if isinstance(runs, TrainRun) else list(runs)
+    if speed is not None:
+        raise InputError(f"speed={speed!r}: with a list of trainbridge.TrainRun each train has its own speed or "
+                         f"motion; give speed=None")
+    if track_line != 0:
+        raise InputError(f"track_line={track_line!r}: with a list of trainbridge.TrainRun each train names its own "
+                         f"track line (TrainRun(track_line=...)); leave track_line out")
+    if method == "coupled":
+        raise InputError(f"method='coupled' integrates one train on one track line (its contact layout is one "
+                         f"train's wheelsets at one speed); {len(runs)} train(s) given as TrainRun: use method='isi', "
+                         f"where all trains load the bridge in one pass and each is integrated alone")
+    if method not in ("isi", "auto"):
+        raise InputError(f"method {method!r} unknown; expected 'isi' or 'coupled'")
+    options = options or ISIOptions()
+    options.validate()
+    if progress is not None and not callable(progress):
+        raise InputError(f"progress must be a callable progress(pass_number, force_residual, deck_residual) or "
+                         f"None, got {type(progress).__name__}")
+    if isinstance(threads, bool) or not (isinstance(threads, int) and threads >= 0):
+        raise InputError(f"threads must be an integer >= 0 (0: all cores), got {threads!r}")
+    newmark = newmark or Newmark()
+    bridge_sub = as_bridge_subsystem(bridge, newmark=newmark, modes=modes)
+    vehicles = TrainsSubsystem(runs, newmark=newmark, threads=threads, floor_points=floor_points)
+    plan = plan_trains(bridge_sub, runs, [sub.wheelset_offsets for sub in vehicles.trains], dt, approach=approach,
+                       tail=tail, irregularity_ramp=irregularity_ramp, meeting_point=meeting_point)
+    profiles = [_line_profile(track, run.track_line) for run in runs]
+    for k, (prof, sl, run) in enumerate(zip(profiles, plan.train_slices, runs)):
+        plan.check_profile_covers(prof, sl, what=f"track of train {k + 1} ({run.label!r}, track line "
+                                                 f"{run.track_line + 1})")
+    irregularity = np.ascontiguousarray(vehicles.rigid_track_excitation(plan, profiles), dtype=float)
+    plan.fade_in(irregularity)
+    vehicles.check_half_gauges(bridge_sub.half_gauge)
+    half_gauge = float(bridge_sub.half_gauge(plan.track_line))
+    setup = _Setup(plan, bridge_sub, vehicles, newmark, irregularity, half_gauge)
+    setup.bridge.check_time_step(setup.dt)
+    t_start = _time.perf_counter()
+    try:
+        result = _simulate_isi(setup, options, record_nodes, t_start, progress)
+    finally:
+        setup.bridge.close()
+    result.metadata.update({
+        "trains": [{"name": run.label, "track_line": int(run.track_line), "direction": int(run.direction),
+                    "speed": None if run.speed is None else float(run.speed),
+                    "front_at_t0": float(run.direction * own.front_at_t0)}
+                   for run, own in zip(runs, plan.train_plans)],
+        "wheelset_train": vehicles.wheelset_train.tolist(),
+        "wheelset_track_line": plan.lines.tolist(),
+        "wheelset_direction": plan.directions.tolist(),
+        "vehicle_train": vehicles.vehicle_train.tolist(),
+        "meeting_point": None if meeting_point is None else float(meeting_point)})
+    from trainbridge.indices._common import store_deck_description
+
+    store_deck_description(result, setup.bridge)
+    return result
+
+
+def _line_profile(track, line: int):
+    """The irregularity profile of track line ``line``: ``track`` one profile for every line, or a
+    mapping line → profile (a line it leaves out is smooth)."""
+    if track is None or not isinstance(track, dict):
+        return track
+    for key in track:
+        if isinstance(key, bool) or not isinstance(key, (int, np.integer)):
+            raise InputError(f"track: a mapping of track line index (int, from 0) to profile; got key {key!r}")
+    return track.get(line)
 
 
 def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, progress=None) -> Result:

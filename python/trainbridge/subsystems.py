@@ -51,11 +51,23 @@ def default_time_step(speed: float, max_dt: float = 1e-3, max_travel: float = 0.
 # ---------------------------------------------------------------------------------- run plan
 @dataclass(frozen=True, eq=False)
 class RunPlan:
-    """The time grid and train layout of one crossing at constant speed.
+    """The time grid and train layout of one crossing.
 
-    The train front starts ``approach`` metres before the track line's start, on rigid track, and
-    the run goes on until the last wheelset has left the line plus ``tail`` seconds. Wheelset ``w``
-    is at ``front_at_t0 + speed t_n − wheelset_offsets[w]`` at ``t_n = n dt``.
+    One train at constant speed (:meth:`for_crossing`): the train front starts ``approach`` metres
+    before the track line's start, on rigid track, and the run goes on until the last wheelset has
+    left the line plus ``tail`` seconds. Wheelset ``w`` is at
+    ``front_at_t0 + speed t_n − wheelset_offsets[w]`` at ``t_n = n dt``.
+
+    Several trains, each on its own track line in its own direction, at its own speed or motion
+    (:func:`trainbridge.crossing.plan_trains`): ``position_history``, ``speed_history`` and
+    ``acceleration_history`` (n_samples, n_wheelsets) hold every wheelset's track abscissa and its
+    rates, signed along the abscissa (a train in −X has decreasing positions and negative speeds);
+    ``wheelset_lines`` and ``wheelset_directions`` (n_wheelsets,) its track line and direction
+    (+1, −1); ``train_plans`` the plan of each train alone in its own frame (direction +1 along
+    its travel: positive speeds, what its vehicles are integrated with) and ``train_slices`` its
+    wheelsets in the whole run. ``speed``, ``front_at_t0`` and ``track_line`` are then those of
+    train 1. The views :attr:`positions`, :attr:`speeds`, :attr:`accelerations`, :attr:`lines`
+    and :attr:`directions` serve both layouts.
     """
 
     speed: float
@@ -67,6 +79,14 @@ class RunPlan:
     approach: float = DEFAULT_APPROACH
     tail: float = DEFAULT_TAIL
     irregularity_ramp: float = 0.0
+    position_history: np.ndarray | None = None
+    speed_history: np.ndarray | None = None
+    acceleration_history: np.ndarray | None = None
+    wheelset_lines: np.ndarray | None = None
+    wheelset_directions: np.ndarray | None = None
+    train_plans: tuple = ()
+    train_slices: tuple = ()
+    train_names: tuple = ()
 
     @classmethod
     def for_crossing(cls, track_extent: tuple[float, float], wheelset_offsets, speed: float, dt: float | None = None,
@@ -128,26 +148,94 @@ class RunPlan:
     @cached_property
     def positions(self) -> np.ndarray:
         """(n_samples, n_wheelsets) track abscissa of every wheelset [m]."""
+        if self.position_history is not None:
+            return _read_only(self.position_history)
         p = self.front_at_t0 + self.speed * self.time[:, None] - self.wheelset_offsets[None, :]
         p.setflags(write=False)
         return p
 
-    def check_profile_covers(self, profile) -> None:
-        """InputError unless the irregularity ``profile`` covers every wheel over the whole run."""
+    @cached_property
+    def speeds(self) -> np.ndarray:
+        """(n_samples, n_wheelsets) ds/dt of every wheelset along its line's abscissa [m/s] (signed)."""
+        if self.speed_history is not None:
+            return _read_only(self.speed_history)
+        return _read_only(np.full((self.n_samples, self.n_wheelsets), self.speed))
+
+    @cached_property
+    def accelerations(self) -> np.ndarray:
+        """(n_samples, n_wheelsets) d²s/dt² of every wheelset [m/s²] (signed; zero at constant speed)."""
+        if self.acceleration_history is not None:
+            return _read_only(self.acceleration_history)
+        return _read_only(np.zeros((self.n_samples, self.n_wheelsets)))
+
+    @property
+    def has_acceleration(self) -> bool:
+        """Whether any wheelset's speed changes (the bridge then gets the accelerations)."""
+        return self.acceleration_history is not None and bool(np.any(self.acceleration_history != 0))
+
+    @cached_property
+    def lines(self) -> np.ndarray:
+        """(n_wheelsets,) the track line of every wheelset (0-based)."""
+        if self.wheelset_lines is not None:
+            return _read_only(np.asarray(self.wheelset_lines, dtype=np.int32))
+        return _read_only(np.full(self.n_wheelsets, self.track_line, dtype=np.int32))
+
+    @cached_property
+    def directions(self) -> np.ndarray:
+        """(n_wheelsets,) +1 for a wheelset travelling in +s, −1 in −s."""
+        if self.wheelset_directions is not None:
+            return _read_only(np.asarray(self.wheelset_directions, dtype=np.int8))
+        return _read_only(np.ones(self.n_wheelsets, dtype=np.int8))
+
+    @property
+    def n_trains(self) -> int:
+        return max(1, len(self.train_plans))
+
+    def check_profile_covers(self, profile, wheelsets=slice(None), what: str = "track") -> None:
+        """InputError unless the irregularity ``profile`` covers every wheel (of ``wheelsets``) over
+        the whole run."""
         if profile is None:
             return
-        lo, hi = float(self.positions.min()), float(self.positions.max())
+        positions = self.positions[:, wheelsets]
+        lo, hi = float(positions.min()), float(positions.max())
         x0, x1 = getattr(profile, "x_start", -math.inf), getattr(profile, "x_end", math.inf)
         if lo < x0 - 1e-9 * (1 + abs(lo)) or hi > x1 + 1e-9 * (1 + abs(hi)):
-            raise InputError(f"track: the irregularity profile covers {x0:g} to {x1:g} m of track abscissa, but "
-                             f"the wheels run over {lo:g} to {hi:g} m (approach {self.approach:g} m before the "
-                             f"bridge at {self.front_at_t0 + self.approach:g} m, train length, run-out); generate it "
+            where = (f"approach {self.approach:g} m before the bridge at {self.front_at_t0 + self.approach:g} m"
+                     if not self.train_plans else f"approach {self.approach:g} m before the line or more")
+            raise InputError(f"{what}: the irregularity profile covers {x0:g} to {x1:g} m of track abscissa, but "
+                             f"the wheels run over {lo:g} to {hi:g} m ({where}, train length, run-out); generate it "
                              f"with x_start <= {lo:g} and an end >= {hi:g} m")
 
     def fade_in(self, excitation: np.ndarray) -> None:
-        """Fade the rail excitation in over ``irregularity_ramp`` metres, in place (:func:`fade_in`)."""
-        if self.irregularity_ramp > 0:
+        """Fade the rail excitation in over ``irregularity_ramp`` metres, in place (:func:`fade_in`);
+        with several trains each over the first ``irregularity_ramp`` metres its front travels."""
+        if self.irregularity_ramp <= 0:
+            return
+        if not self.train_plans:
             fade_in(excitation, self.time, self.irregularity_ramp / self.speed)
+            return
+        for plan, wheelsets in zip(self.train_plans, self.train_slices):
+            part = excitation[:, wheelsets]
+            fade_in(part, self.time, plan.ramp_duration())
+            excitation[:, wheelsets] = part
+
+    def ramp_duration(self) -> float:
+        """The time [s] the train front takes to travel ``irregularity_ramp`` metres."""
+        if self.position_history is None:
+            return self.irregularity_ramp / self.speed
+        travel = self.positions[:, 0] - self.positions[0, 0]
+        n = int(np.searchsorted(travel, self.irregularity_ramp))
+        if n >= travel.size:
+            return float(self.time[-1])
+        return float(np.interp(self.irregularity_ramp, travel[max(n - 1, 0):n + 1], self.time[max(n - 1, 0):n + 1]))
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a = np.asarray(a)
+    if a.flags.writeable:
+        a = a.view()
+        a.setflags(write=False)
+    return a
 
 
 def fade_in(excitation: np.ndarray, t: np.ndarray, duration: float) -> None:
