@@ -7,11 +7,24 @@
 * :func:`read_measured_profile`: measured profiles from CSV, validated, resampled and optionally
   band-passed.
 * :class:`TrackProfile`: per-rail profile, slope and curvature at arbitrary positions.
+* :class:`PiecewiseLinearProfile`, :class:`DippedWeld`, :class:`RailJoint`: closed-form
+  geometry (ramps, steps, rounded kinks) and local defects, exact; ``sample + defect`` or
+  :class:`CompositeProfile` sums profiles.
 * :func:`plot_psd_check`: Welch PSD of a profile against its target spectrum.
 
 Conventions: ``docs/conventions.md``, section "Track irregularities".
 """
 
+from trainbridge.irregularity.local_defects import (
+    DEFECT_KINDS,
+    RAILS,
+    CompositeProfile,
+    DeterministicProfile,
+    DippedWeld,
+    LocalDefect,
+    PiecewiseLinearProfile,
+    RailJoint,
+)
 from trainbridge.irregularity.measured import EXAMPLE_PROFILE_CSV, bandpass, read_measured_profile
 from trainbridge.irregularity.plot import plot_psd_check, welch_psd
 from trainbridge.irregularity.profile import (
@@ -44,6 +57,14 @@ from trainbridge.irregularity.synthesis import ensemble, generate_profile
 
 __all__ = [
     "COMPONENTS",
+    "DEFECT_KINDS",
+    "RAILS",
+    "CompositeProfile",
+    "DeterministicProfile",
+    "DippedWeld",
+    "LocalDefect",
+    "PiecewiseLinearProfile",
+    "RailJoint",
     "EXAMPLE_PROFILE_CSV",
     "NAMED_BANDS",
     "RAIL_CHANNELS",

@@ -217,6 +217,15 @@ class TrackProfile:
         curvature = self.evaluate(x, 2).as_array()
         return r, speed * slope, speed**2 * curvature + acceleration * slope
 
+    def __add__(self, other: "TrackProfile") -> "TrackProfile":
+        """The sum of two profiles (:class:`~trainbridge.irregularity.CompositeProfile`): e.g. a
+        spectrum sample plus a :class:`~trainbridge.irregularity.DippedWeld`."""
+        if not isinstance(other, TrackProfile):
+            return NotImplemented
+        from trainbridge.irregularity.local_defects import CompositeProfile
+
+        return CompositeProfile([self, other])
+
     def tapered(self, ramp_in: tuple[float, float] | None = None,
                 ramp_out: tuple[float, float] | None = None) -> "TaperedProfile":
         """This profile faded in over ``ramp_in = (x_a, x_b)`` and out over ``ramp_out = (x_c, x_d)``.
