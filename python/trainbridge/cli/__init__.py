@@ -132,6 +132,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", type=Path, metavar="SCENARIO")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
 
+    p = sub.add_parser("report", parents=[common], help="a report to hand in: one HTML file (and a PDF)",
+                       description="Write one self-contained HTML file of a results file or a sweep directory: "
+                                   "the model (spans, masses, modes, damping), the inputs and their hashes, the "
+                                   "checks table (as trainbridge check), the envelopes or histories with limits; "
+                                   "--pdf also prints it to PDF with a headless Chromium (docs/report.md).")
+    p.add_argument("results", type=Path, metavar="RESULTS|SWEEP_DIR")
+    p.add_argument("-o", "--output", type=Path, metavar="REPORT.html",
+                   help="the HTML file (default: report.html in a sweep directory, <results>-report.html beside "
+                        "a results file); the PDF is written beside it")
+    p.add_argument("--pdf", action="store_true", help="also print the report to PDF (needs Debian's chromium)")
+
+    p = sub.add_parser("export", parents=[common], help="tables as CSV or Excel, the deck's motion for ParaView",
+                       description="Export a results file (histories, peaks, checks) or a sweep directory "
+                                   "(envelope, peaks, checks) as CSV files or one Excel workbook, headers with "
+                                   "units; or a results file's deck motion as a VTK (.vtu + .pvd) or XDMF time "
+                                   "series for ParaView (docs/export.md).")
+    p.add_argument("results", type=Path, metavar="RESULT|SWEEP_DIR")
+    p.add_argument("--format", required=True, choices=("csv", "xlsx", "vtk", "xdmf"),
+                   help="csv: a directory of <table>.csv; xlsx: one workbook, a sheet per table; vtk/xdmf: "
+                        "the deck's motion over time")
+    p.add_argument("-o", "--output", type=Path, metavar="OUT",
+                   help="directory (csv, vtk), .xlsx or .xdmf file; default beside RESULT (in SWEEP_DIR)")
+    p.add_argument("--what", action="append", choices=("histories", "peaks", "checks", "envelope"),
+                   help="a table to export (may be repeated; default: all the input has)")
+    p.add_argument("--every", type=int, default=1, metavar="N",
+                   help="every N-th time step of the histories and the deck's motion (default 1: all)")
+
     p = sub.add_parser("list", parents=[common], help="the bundled trains, vehicles and track spectra",
                        description="The library shipped with the package, each entry with its sources and the "
                                    "scenario key that names it.")
@@ -218,7 +245,8 @@ def classify(err: BaseException) -> tuple[int, str]:
 
 
 # Optional dependencies (top-level module name -> the extra of pyproject.toml that installs it).
-OPTIONAL_EXTRAS = {"matplotlib": "plot", "dask": "dask", "distributed": "dask", "openseespy": "opensees"}
+OPTIONAL_EXTRAS = {"matplotlib": "plot", "dask": "dask", "distributed": "dask", "openseespy": "opensees",
+                   "openpyxl": "excel", "meshio": "vtk"}
 
 
 def _missing_extra(err: BaseException) -> str | None:

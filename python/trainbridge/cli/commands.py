@@ -222,6 +222,25 @@ def command_info(args) -> int:
     return EXIT_OK
 
 
+# ------------------------------------------------------------------------------------- report
+def command_report(args) -> int:
+    from trainbridge.report import write_report
+
+    import matplotlib  # noqa: F401 - before any work: a missing [plot] extra is reported (exit 2) by main
+    for written in write_report(args.results, args.output, pdf=args.pdf):
+        print(terminal_text(str(written)))
+    return EXIT_OK
+
+
+# ------------------------------------------------------------------------------------- export
+def command_export(args) -> int:
+    from trainbridge.export import export
+
+    for written in export(args.results, args.format, args.output, what=args.what, every=args.every):
+        print(terminal_text(str(written)))
+    return EXIT_OK
+
+
 # --------------------------------------------------------------------------------------- list
 def command_list(args) -> int:
     from trainbridge.cli.listing import listing, listing_text
@@ -296,4 +315,5 @@ def _is_envelope(path: Path) -> bool:
 
 
 __all__ = ["command_run", "command_sweep", "command_check", "command_plot", "command_info", "command_list",
+           "command_report", "command_export",
            "parse_speeds"]
