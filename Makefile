@@ -11,7 +11,8 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 APT_PACKAGES := build-essential cmake ninja-build pkg-config python3-venv python3-dev libeigen3-dev libsuitesparse-dev \
-	libopenblas-dev libspectra-dev libgtest-dev libbenchmark-dev udunits-bin netcdf-bin
+	libopenblas-dev libspectra-dev libgtest-dev libbenchmark-dev udunits-bin netcdf-bin \
+	chromium chromium-driver poppler-utils
 # Written by CMakeLists.txt at configure time: the directory of the one build tree.
 CORE_TREE_FILE := build/core-tree
 # Safe threading for CHOLMOD/OpenMP/OpenBLAS on small machines (docs/threading in README).
