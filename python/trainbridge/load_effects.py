@@ -446,3 +446,114 @@ def from_pass(bridge, sections, *, dt: float, position, forces, static_forces=No
         static = compute(bridge, resolved, nodes=nodes, displacement=u_static, position=position,
                          forces=static_forces, track_line=track_line)
     return LoadEffects(sections=public_sections(resolved), values=values, static_values=static)
+
+
+# ------------------------------------------------------------------------------ storage
+SECTION_FIELDS = (("x", float), ("node", int), ("element", int), ("kind", str), ("track_line", int))
+
+
+def labelled(effects: LoadEffects, cast=None) -> tuple[dict, dict]:
+    """The (coords, variables) of :meth:`Result.to_dataset` for ``effects``: dimensions ``section``
+    (its labels, with ``section_x``, ``section_node``, ``section_element``, ``section_kind``,
+    ``section_track_line``) and ``load_effect_component``; variables ``load_effect`` and, when
+    computed, ``static_load_effect`` (time, section, load_effect_component)."""
+    cast = cast or (lambda value, name: value)
+    sections = effects.sections
+    coords = {
+        "section": ("section", np.array([s["label"] for s in sections], dtype=str),
+                    {"long_name": "load-effect section or support (docs/conventions.md, Load effects)"}),
+        "section_x": ("section", np.array([s["x"] for s in sections], dtype=np.float64),
+                      {"units": "m", "long_name": "track abscissa of the section's node"}),
+        "section_node": ("section", np.array([s["node"] for s in sections], dtype=np.int64),
+                         {"long_name": "bridge node index of the section (0-based)"}),
+        "section_element": ("section", np.array([s["element"] for s in sections], dtype=np.int64),
+                            {"long_name": "beam element whose end forces give the section (-1: a support)"}),
+        "section_kind": ("section", np.array([s["kind"] for s in sections], dtype=str),
+                         {"long_name": "section (internal forces) or support (reaction)"}),
+        "section_track_line": ("section", np.array([s["track_line"] for s in sections], dtype=np.int64),
+                               {"long_name": "track line of the section (0-based)"}),
+        "load_effect_component": ("load_effect_component", np.array(effects.components, dtype=str),
+                                  {"long_name": "load-effect component; at a support: reaction My, Fz, Mx"}),
+    }
+    units = [effects.units[c] for c in effects.components]
+    dims = ("time", "section", "load_effect_component")
+    variables = {"load_effect": (dims, cast(effects.values, "load_effect"), {
+        "units_by_load_effect_component": units,
+        "long_name": "load effects from element end forces (sagging moment +, V = dM/dx; reactions + up)"})}
+    if effects.static_values is not None:
+        variables["static_load_effect"] = (dims, cast(effects.static_values, "static_load_effect"), {
+            "units_by_load_effect_component": units,
+            "long_name": "load effects of the static wheel loads at the same positions (quasi-static pass)"})
+    return coords, variables
+
+
+def from_labelled(read, source: str, n_samples: int) -> LoadEffects | None:
+    """The :class:`LoadEffects` of a stored result; ``read(name)`` gives a stored variable's values or
+    None. None when the result holds none; an InputError naming ``source`` when they are malformed."""
+    values = read("load_effect")
+    if values is None:
+        return None
+    values = np.asarray(values, dtype=np.float64)
+    labels = read("section")
+    components = read("load_effect_component")
+    if labels is None or components is None:
+        raise InputError(f"{source}: variable load_effect without its coordinates section / load_effect_component")
+    labels, components = [str(v) for v in np.asarray(labels)], tuple(str(v) for v in np.asarray(components))
+    if values.shape != (n_samples, len(labels), len(components)):
+        raise InputError(f"{source}: variable load_effect has shape {values.shape}; expected "
+                         f"({n_samples}, {len(labels)}, {len(components)}) (time, section, load_effect_component)")
+    sections = [{"label": label} for label in labels]
+    for key, kind in SECTION_FIELDS:
+        column = read(f"section_{key}")
+        if column is None or np.asarray(column).shape != (len(labels),):
+            raise InputError(f"{source}: coordinate section_{key} missing or of the wrong length")
+        for s, v in zip(sections, np.asarray(column)):
+            s[key] = kind(v)
+    static = read("static_load_effect")
+    if static is not None:
+        static = np.asarray(static, dtype=np.float64)
+        if static.shape != values.shape:
+            raise InputError(f"{source}: variable static_load_effect has shape {static.shape}; expected {values.shape}")
+    return LoadEffects(sections=sections, values=values, static_values=static, components=components,
+                       units={c: UNITS.get(c, "") for c in components})
+
+
+def npz_arrays(effects: LoadEffects) -> dict[str, np.ndarray]:
+    """The arrays of ``effects`` for a .npz results file (names as the NetCDF variables)."""
+    coords, variables = labelled(effects)
+    return {name: np.asarray(v[1]) for name, v in {**coords, **variables}.items()}
+
+
+# ------------------------------------------------------------------------------ results
+def _own_bridge(bridge):
+    """(Bridge, modes, newmark) of our own Bridge or of its FE / modal subsystem."""
+    from trainbridge.bridge import Bridge
+
+    if isinstance(bridge, Bridge):
+        return bridge, None, None
+    inner = getattr(bridge, "bridge", None)
+    if isinstance(inner, Bridge):
+        return inner, getattr(bridge, "n_modes", None), getattr(bridge, "newmark", None)
+    raise InputError(f"load effects: the bridge {getattr(bridge, 'name', bridge)!r} is solved elsewhere (a "
+                     f"{type(bridge).__name__}); section forces need our own trainbridge.Bridge and its elements")
+
+
+def for_result(bridge, result, sections, *, track_line=None, modes=None, newmark=None) -> LoadEffects:
+    """The load effects of a simulated crossing: the bridge pass under the result's converged wheel
+    forces at the result's wheelset positions (the pass the run ended with; the bridge is linear,
+    so it is the same), recording the nodes the sections need, and the quasi-static pass of the
+    static wheel loads at the same positions.
+
+    ``bridge``: the :class:`~trainbridge.Bridge` of the run (or its FE / modal subsystem, whose mode
+    count and Newmark parameters are then used); ``track_line``: one line or one per wheelset
+    (default: ``result.metadata["wheelset_track_line"]``, else line 0); ``modes``/``newmark``: as
+    the run's (default: FE, average acceleration)."""
+    own, sub_modes, sub_newmark = _own_bridge(bridge)
+    modes = sub_modes if modes is None else modes
+    newmark = sub_newmark if newmark is None else newmark
+    result.require_history("wheel_forces", "load effects")
+    if track_line is None:
+        track_line = result.metadata.get("wheelset_track_line", result.metadata.get("track_line", 0))
+    return from_pass(own, sections, dt=result.dt, position=result.wheelset_position, forces=result.forces,
+                     static_forces=result.static_forces, track_line=np.asarray(track_line, dtype=np.int32),
+                     newmark=newmark, modes=modes)
