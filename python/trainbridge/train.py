@@ -93,6 +93,16 @@ class Train:
         return cls._from_spec(trains[name], vehicles)
 
     @classmethod
+    def from_table(cls, path, name: str | None = None, *, sheet: str | None = None) -> Train:
+        """A train of moving forces from a CSV or Excel table of axle positions (from the front, m)
+        and loads (unit in the header: N, kN, MN or t), optionally with a vehicle column; ``name``
+        defaults to the file's stem, ``sheet`` picks an Excel sheet (default the first). Layout
+        and errors: :mod:`trainbridge.train_table` and ``docs/trains.md``."""
+        from trainbridge.train_table import train_from_table
+
+        return train_from_table(path, name=name, sheet=sheet)
+
+    @classmethod
     def _from_spec(cls, spec: _library.TrainSpec, local: dict[str, _library.VehicleSpec]) -> Train:
         if spec.kind == "hslm_a":
             return cls.hslm_a(name=spec.name, **spec.data)
