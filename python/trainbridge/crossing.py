@@ -407,9 +407,12 @@ class MeetingSweep:
     ``peaks[name]`` (n_points,): for every record node ``n`` (numbered as given) the largest
     ``|uz|``, ``|uy|``, ``|rx|`` (``displacement_z_node<n>``, ``displacement_y_node<n>``,
     ``rotation_x_node<n>``) and accelerations ``|az|``, ``|ay|`` (``acceleration_z_node<n>``,
-    ``acceleration_y_node<n>``); over every wheelset the smallest wheel load ``wheel_load_min`` [N]
-    and the largest |H_left + H_right| ``wheelset_lateral_force_max`` [N]. ``results`` holds the
-    Results when kept."""
+    ``acceleration_y_node<n>``); over all record nodes the torsion and lateral response
+    ``deck_rotation_x_max`` [rad], ``deck_displacement_y_max`` [m], ``deck_acceleration_y_max``
+    [m/s²]; over every wheelset the smallest wheel load ``wheel_load_min`` [N] and the largest
+    |H_left + H_right| ``wheelset_lateral_force_max`` [N]; and the peak of every index of the
+    checks (:func:`trainbridge.indices.peaks`: ``deck_acceleration``, ``deck_displacement``,
+    ``deck_twist``, ..., NaN where not evaluated). ``results`` holds the Results when kept."""
 
     points: np.ndarray
     peaks: dict[str, np.ndarray]
@@ -435,9 +438,18 @@ def result_peaks(result) -> dict[str, float]:
         if result.node_acceleration is not None:
             for name, c in (("acceleration_z", 2), ("acceleration_y", 1)):
                 out[f"{name}_node{node}"] = float(np.max(np.abs(result.node_acceleration[:, j, c])))
+    if result.record_nodes and result.node_displacement is not None:
+        out["deck_rotation_x_max"] = float(np.max(np.abs(result.node_displacement[:, :, 3])))
+        out["deck_displacement_y_max"] = float(np.max(np.abs(result.node_displacement[:, :, 1])))
+    if result.record_nodes and result.node_acceleration is not None:
+        out["deck_acceleration_y_max"] = float(np.max(np.abs(result.node_acceleration[:, :, 1])))
     if result.forces is not None:
         out["wheel_load_min"] = float(np.min(result.forces[:, :, :2]))
         out["wheelset_lateral_force_max"] = float(np.max(np.abs(result.forces[:, :, 2] + result.forces[:, :, 3])))
+    from trainbridge.indices import peaks
+
+    for name, value in peaks(result).items():
+        out.setdefault(name, value)
     return out
 
 
