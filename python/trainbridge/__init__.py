@@ -48,6 +48,8 @@ _LAZY_EXPORTS: dict[str, tuple[str, ...]] = {
     "trainbridge.subsystems": ("BridgeLoad", "BridgeSubsystem", "FEBridge", "RunPlan", "TrainSubsystem",
                                "VehicleSubsystem"),
     "trainbridge.isi": ("ISIOptions", "plan_run", "simulate"),
+    # several trains on several track lines, meeting trains
+    "trainbridge.crossing": ("crossing", "TrainRun", "meeting_sweep"),
     # results files and the indices checked on them
     "trainbridge.results": ("Result", "read_dataset", "write_dataset_atomic"),
     "trainbridge.indices": ("indices", "Check", "CheckReport", "check_result", "peaks", "resonance_speeds",
