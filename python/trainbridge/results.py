@@ -338,6 +338,8 @@ class Result:
     omitted_histories: tuple[str, ...] = ()
     #: precision the histories were stored at ("float32": loaded as float64, holding float32 values)
     history_precision: str = "float64"
+    #: trainbridge.load_effects.LoadEffects (sections, values, static_values) or None
+    load_effects: Any = None
 
     # ------------------------------------------------------------------ views
     @property
@@ -538,6 +540,12 @@ class Result:
                 {"units": "1", "long_name": "relaxation factor (IQN-ILS: step norm ratio) after each pass"})
             coords["iteration_pass"] = ("iteration_pass", np.arange(1, len(it["force_residual"]) + 1),
                                         {"long_name": "ISI pass number"})
+        if self.load_effects is not None:  # section forces and reactions (trainbridge.load_effects)
+            from trainbridge.load_effects import labelled as _load_effect_layout
+
+            effect_coords, effect_variables = _load_effect_layout(self.load_effects)
+            coords.update(effect_coords)
+            variables.update(effect_variables)
         # arrays a Result made by hand may lack (e.g. no deck motion) are left out, as absent groups
         variables = {name: v for name, v in variables.items() if v[1] is not None}
         return coords, variables, attrs
@@ -630,6 +638,10 @@ class Result:
         _check_layout(items, source, len(vehicles), {k: len(vh.dof_labels) for k, vh in enumerate(vehicles)})
         fields.update(speed=float(fields["speed"]), dt=float(fields["dt"]),
                       record_nodes=[int(n) for n in fields["record_nodes"]])
+        from trainbridge.load_effects import from_labelled as _load_effects_from
+
+        fields["load_effects"] = _load_effects_from(
+            lambda name: ds[name].values if name in ds.variables else None, source, len(fields["time"]))
         return cls(**fields, vehicles=vehicles, iteration=iteration, metadata=metadata,
                    omitted_histories=tuple(omitted), history_precision=precision)
 
@@ -689,6 +701,10 @@ class Result:
                   "vehicles": vehicles_meta, "iteration": iteration, "metadata": self.metadata,
                   "omitted_histories": [g for g in HISTORY_GROUPS if g not in kept],
                   "precision": "float32" if "float32" in (precision, self.history_precision) else "float64"}
+        if self.load_effects is not None:
+            from trainbridge.load_effects import npz_arrays as _load_effect_arrays
+
+            arrays.update(_load_effect_arrays(self.load_effects))
         arrays["header"] = np.frombuffer(_to_json(header, "metadata").encode(), dtype=np.uint8)
         return arrays
 
@@ -773,6 +789,7 @@ class Result:
                 rail_excitation=history("rail_excitation", "contact"), record_nodes=header["record_nodes"],
                 node_displacement=arrays.get("node_displacement"), node_acceleration=arrays.get("node_acceleration"),
                 static_node_displacement=arrays.get("static_node_displacement"), vehicles=vehicles,
+                load_effects=_load_effects_of(arrays, path),
                 iteration=None if it is None else IterationRecord(**it), metadata=header["metadata"],
                 omitted_histories=tuple(omitted), history_precision=precision)
         except (KeyError, TypeError) as err:
@@ -1020,6 +1037,12 @@ def _caster(precision: str) -> Callable[[np.ndarray, str], np.ndarray]:
                              f"write it with precision float64") from None
 
     return to_float32
+
+
+def _load_effects_of(arrays: dict, path: Path):
+    from trainbridge.load_effects import from_labelled
+
+    return from_labelled(arrays.get, str(path), len(arrays["time"]))
 
 
 def _as_float64(value: np.ndarray) -> np.ndarray:

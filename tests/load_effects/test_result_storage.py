@@ -1,0 +1,58 @@
+"""Result.load_effects: computed for a simulated crossing, stored in and read back from NetCDF and
+.npz results files bit for bit (a plumbing test: the values themselves are verified in
+test_static_influence.py and test_moving_force.py)."""
+
+import numpy as np
+import pytest
+
+import trainbridge as tb
+from trainbridge import load_effects as le
+from trainbridge.errors import InputError
+from trainbridge.results import Result
+
+
+@pytest.fixture(scope="module")
+def run():
+    section = tb.Section(E=3.45e10, nu=0.2, A=4.8, Iy=0.42, Iz=8.4, J=0.42, rho=2500.0, polar_inertia=2.2e4)
+    bridge = tb.Bridge.girder([24.0], 16, section, name="24 m, 12 t/m")  # undamped: no damping model needed
+    train = tb.Train([tb.Vehicle.from_library("ice3_motor")]).as_moving_forces()
+    result = tb.simulate(bridge, train, 200 / 3.6, approach=2.0, tail=0.1)
+    result.load_effects = le.for_result(bridge, result, ["midspans", "reactions"])
+    return bridge, result
+
+
+def test_crossing_load_effects_are_physical(run):
+    """Reactions of a moving-force train balance its axle loads plus the deck inertia: while the
+    whole train is on the 24 m span the reactions sum to the train weight within the inertia
+    (a few %: the deck accelerations of a 200 km/h pass on a 3 Hz girder)."""
+    _bridge, result = run
+    eff = result.load_effects
+    assert eff.values.shape == (len(result.time), 3, 3)
+    assert [s["kind"] for s in eff.sections] == ["section", "support", "support"]
+    weight = result.static_forces[:, :2].sum()
+    on = np.all((result.wheelset_position > 0.5) & (result.wheelset_position < 23.5), axis=1)
+    assert on.any()
+    static_sum = eff.static_values[on][:, 1:, 1].sum(axis=1)
+    np.testing.assert_allclose(static_sum, weight, rtol=1e-9)  # no inertia: exactly the weight
+    assert np.max(eff.values[:, 0, 0]) > 0  # sagging at midspan
+    phi = eff.dynamic_enhancement()
+    assert np.isfinite(phi[0, 0]) and -0.5 < phi[0, 0] < 1.0
+
+
+@pytest.mark.parametrize("suffix", [".nc", ".npz"])
+def test_load_effects_round_trip(run, tmp_path, suffix):
+    _bridge, result = run
+    back = Result.load(result.save(tmp_path / f"run{suffix}"))
+    a, b = result.load_effects, back.load_effects
+    assert b is not None and b.components == a.components
+    assert b.sections == a.sections
+    assert np.array_equal(a.values, b.values) and np.array_equal(a.static_values, b.static_values)
+    ds = result.to_dataset()
+    assert ds["load_effect"].dims == ("time", "section", "load_effect_component")
+    assert list(ds["section"].values) == [s["label"] for s in a.sections]
+
+
+def test_solved_elsewhere_is_an_input_error(run):
+    _bridge, result = run
+    with pytest.raises(InputError, match="our own trainbridge.Bridge"):
+        le.for_result(object(), result, ["midspans"])
