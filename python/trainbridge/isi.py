@@ -448,7 +448,7 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
              method: str = "isi", options: ISIOptions | None = None, *, newmark: Newmark | None = None,
              approach: float = DEFAULT_APPROACH, tail: float = DEFAULT_TAIL, record_nodes: Sequence[int] = (), floor_points=None, track_line: int = 0,
              threads: int = 0, modes: int | None = None, progress=None,
-             irregularity_ramp: float | None = None, meeting_point: float | None = None) -> Result:
+             irregularity_ramp: float | None = None, meeting_point: float | None = None, sections=None) -> Result:
     """Simulate one crossing of ``train`` over ``bridge`` at constant ``speed`` [m/s], or of
     several trains: ``train`` a list of :class:`~trainbridge.TrainRun` (each on its own track
     line, in its own direction, at its own speed or motion) and ``speed`` None.
@@ -486,7 +486,20 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
       the bridge in one pass, every train is integrated alone in its own frame. ``method="coupled"``
       takes one train (an InputError says so). ``result.metadata`` names each wheelset's train and
       line (``"trains"``, ``"wheelset_train"``, ``"wheelset_track_line"``, ``"wheelset_direction"``).
+    - ``sections``: load effects to compute (:mod:`trainbridge.load_effects`: abscissae [m], dicts,
+      or presets ``"midspans"``, ``"supports"``, ``"reactions"``, ``"abutments"``) into
+      ``result.load_effects``, with the quasi-static effects of the same train for φ'_dyn; needs
+      our own :class:`~trainbridge.Bridge`. None (default): none.
     """
+    if sections is not None:  # checked before the run; computed from its converged wheel forces after it
+        from trainbridge.load_effects import attach_to_result, check_sections
+
+        check_sections(bridge, sections)
+        result = simulate(bridge, train, speed, track, dt, method, options, newmark=newmark, approach=approach,
+                          tail=tail, record_nodes=record_nodes, floor_points=floor_points, track_line=track_line,
+                          threads=threads, modes=modes, progress=progress, irregularity_ramp=irregularity_ramp,
+                          meeting_point=meeting_point)
+        return attach_to_result(bridge, result, sections, track_line=track_line, modes=modes, newmark=newmark)
     if _is_several(train):
         return _simulate_trains(bridge, train, speed, track, dt, method, options, newmark=newmark, approach=approach,
                                 tail=tail, record_nodes=record_nodes, floor_points=floor_points,

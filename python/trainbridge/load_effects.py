@@ -557,3 +557,22 @@ def for_result(bridge, result, sections, *, track_line=None, modes=None, newmark
     return from_pass(own, sections, dt=result.dt, position=result.wheelset_position, forces=result.forces,
                      static_forces=result.static_forces, track_line=np.asarray(track_line, dtype=np.int32),
                      newmark=newmark, modes=modes)
+
+
+def check_sections(bridge, sections) -> list[dict]:
+    """InputError before a run when ``sections`` cannot be evaluated on ``bridge``."""
+    own, _modes, _newmark = _own_bridge(bridge)
+    resolved = resolve_sections(own, sections)
+    if not resolved:
+        raise InputError("sections: an empty list; give abscissae [m], dicts or presets "
+                         f"({', '.join(PRESETS)}), or leave sections out")
+    return resolved
+
+
+def attach_to_result(bridge, result, sections, *, track_line=0, modes=None, newmark=None):
+    """``result`` with ``result.load_effects`` of ``sections`` (:func:`for_result`); returns it."""
+    lines = result.metadata.get("wheelset_track_line")
+    result.load_effects = for_result(bridge, result, sections, track_line=track_line if lines is None else lines,
+                                     modes=modes, newmark=newmark)
+    result.metadata["load_effect_sections"] = [s["label"] for s in result.load_effects.sections]
+    return result

@@ -56,3 +56,15 @@ def test_solved_elsewhere_is_an_input_error(run):
     _bridge, result = run
     with pytest.raises(InputError, match="our own trainbridge.Bridge"):
         le.for_result(object(), result, ["midspans"])
+
+
+def test_simulate_sections_equals_for_result(run):
+    """simulate(..., sections=...) gives the load effects of for_result on the same run, and a bad
+    section is an InputError before the run."""
+    bridge, result = run
+    train = tb.Train([tb.Vehicle.from_library("ice3_motor")]).as_moving_forces()
+    again = tb.simulate(bridge, train, 200 / 3.6, approach=2.0, tail=0.1, sections=["midspans", "reactions"])
+    assert np.array_equal(again.load_effects.values, result.load_effects.values)
+    assert again.metadata["load_effect_sections"] == ["span 1 midspan", "support 1 reaction", "support 2 reaction"]
+    with pytest.raises(InputError, match="outside track line 1"):
+        tb.simulate(bridge, train, 200 / 3.6, sections=[99.0])
