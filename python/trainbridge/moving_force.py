@@ -298,16 +298,17 @@ def _influence(modal: _Modal, rows, rail_spacing):
 
 
 def _filter(cutoff: float, dt: float):
-    """(sos, zi, padlen) of :func:`trainbridge.indices._common.zero_phase_lowpass` at ``cutoff`` [Hz]
-    for samples ``dt`` apart (no sections where it leaves the record unfiltered); the test
-    ``tests/modal/test_moving_force_kernel.py`` holds the two equal."""
-    import scipy.signal
+    """(sos, zi, padlen) of the deck-acceleration filter at ``cutoff`` [Hz] for samples ``dt``
+    apart, :func:`trainbridge.indices._common.deck_filter_design` (no sections where it leaves the
+    record unfiltered); tests/indices/test_acceleration_filter.py holds the kernel's C++ cascade
+    equal to :func:`~trainbridge.indices._common.deck_acceleration_lowpass`."""
+    from trainbridge.indices._common import deck_filter_design
 
-    design = cutoff * (math.sqrt(2.0) - 1.0) ** (-1.0 / (2 * FILTER_ORDER))
-    if design >= 0.99 * 0.5 / dt:
+    design = deck_filter_design(cutoff, dt)
+    if design is None:
         return (np.zeros((0, 6)), np.zeros((0, 2)), 0)
-    sos = scipy.signal.butter(FILTER_ORDER, design, btype="low", fs=1.0 / dt, output="sos")
-    return (np.ascontiguousarray(sos), np.ascontiguousarray(scipy.signal.sosfilt_zi(sos)), 3 * (2 * len(sos) + 1))
+    sos, zi, padlen = design
+    return (np.ascontiguousarray(sos), np.ascontiguousarray(zi), int(padlen))
 
 
 def _channel_motion(modal: _Modal, shapes: np.ndarray, channel_loads: np.ndarray, track_line: int) -> np.ndarray:

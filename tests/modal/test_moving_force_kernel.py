@@ -1,7 +1,5 @@
 """The modal moving-force kernel (trainbridge.moving_force) against independent references:
 
-- its zero-phase filter against scipy.signal.sosfiltfilt as the deck-acceleration check calls it
-  (trainbridge.indices._common.zero_phase_lowpass);
 - a single moving force on a simply supported beam against Frýba's closed form (Frýba, Vibration
   of Solids and Structures under Moving Loads, 1972, ch. 1; tests/references/analytic.py);
 - HSLM-A trains (EN 1991-2 Annex E) on 2 x 20 m simply supported spans against the FE
@@ -10,8 +8,9 @@
   resonance speed too;
 - bad input: InputError naming the argument, "expected N, got M".
 
-The exact propagator itself is checked against the closed-form SDOF responses in
-tests/cpp/test_modal_moving_force.cpp.
+Its zero-phase filter against the deck-acceleration check's (scipy.signal.sosfiltfilt): in
+tests/indices/test_acceleration_filter.py. The exact propagator itself is checked against the
+closed-form SDOF responses in tests/cpp/test_modal_moving_force.cpp.
 """
 
 import math
@@ -20,12 +19,10 @@ import numpy as np
 import pytest
 
 import trainbridge as tb
-from trainbridge import _core
 from trainbridge.bridge import rayleigh_coefficients
 from trainbridge.errors import InputError
 from trainbridge.indices import peaks
-from trainbridge.indices._common import zero_phase_lowpass
-from trainbridge.moving_force import _filter, moving_force_history, moving_force_sweep
+from trainbridge.moving_force import moving_force_history, moving_force_sweep
 from tests.references.analytic import Rayleigh, moving_force_response
 
 E = 3.45e10
@@ -41,24 +38,6 @@ def girder(spans, f1=5.0, mass=15e3, elements=20, eccentricity=0.0, damping=0.02
     return tb.Bridge.girder(spans, elements, section, damping=damping, track_eccentricity=eccentricity), EI
 
 
-# ---------------------------------------------------------------------------------- the filter
-@pytest.mark.parametrize("dt, cutoff", [(1e-3, 45.0), (5e-4, 30.0), (2e-4, 60.0), (1e-2, 45.0)])
-def test_kernel_filter_is_the_deck_checks_filter(dt, cutoff):
-    """The kernel's C++ cascade with the coefficients of _filter equals zero_phase_lowpass (scipy's
-    sosfiltfilt, odd padding, steady-state initial conditions) on a record with a step, noise and a
-    trend; dt = 10 ms puts the cut-off above Nyquist, where both leave the record unfiltered.
-    Tolerance 1e-12 of the record's scale: the same operations in another order."""
-    rng = np.random.default_rng(7)
-    n = 3001
-    x = rng.standard_normal(n) + np.linspace(0.0, 3.0, n) + (np.arange(n) > n // 3)
-    sos, zi, padlen = _filter(cutoff, dt)
-    mine = _core.bridge.zero_phase_filter(x, sos, zi, padlen)
-    reference = zero_phase_lowpass(x, dt, cutoff)
-    assert np.max(np.abs(mine - reference)) <= 1e-12 * np.max(np.abs(x))
-    if dt == 1e-2:
-        assert np.array_equal(mine, x)
-
-
 # ---------------------------------------------------------------------------------- Frýba
 def test_single_moving_force_against_fryba():
     """One 100 kN force crosses a 20 m simply supported span (f1 = 5 Hz, 15 t/m, 2 % Rayleigh
@@ -70,7 +49,7 @@ def test_single_moving_force_against_fryba():
     first three frequencies within 1e-5 of the continuous beam's). The peak over the deck nodes
     and its place (midspan) too."""
     L, v, P = 20.0, 100.0, 1e5
-    bridge, EI = girder([L], elements=20)
+    bridge, EI = girder([L], elements=20, damping="rayleigh:0.02")
     train = tb.Train([tb.Vehicle.moving_forces(name="P", offsets=[0.0], axle_loads=[P], length=1.0)], name="P")
     history = moving_force_history(bridge, train, v, approach=0.0, tail=0.3)
     mid = int(np.argmin(np.abs(history["x"].values - L / 2)))

@@ -4,6 +4,7 @@ and the metadata a run stores in ``Result.metadata`` (``bridge_info``: the deck 
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -125,6 +126,70 @@ def zero_phase_lowpass(signal, dt: float, cutoff: float, order: int = 4, axis: i
     if padlen < 1:
         return x.copy()
     return scipy.signal.sosfiltfilt(sos, x, axis=axis, padlen=padlen)
+
+
+#: The deck-acceleration filter (EN 1990 A2.4.4.2.1: the modes up to the cut-off f_c count).
+#: Pass band [0, f_c]: gain (forward and backward combined) in [1 - 1e-3, 1], so every mode up
+#: to the cut-off passes at full amplitude within 0.1 %; stop band from 1.15 f_c: gain <= 1e-3
+#: (-60 dB); transition (f_c, 1.15 f_c). See docs/conventions.md, "Deck-acceleration filter".
+DECK_FILTER_PASS_RIPPLE = 1e-3
+DECK_FILTER_STOP_RATIO = 1.15
+DECK_FILTER_STOP_GAIN = 1e-3
+
+
+@functools.lru_cache(maxsize=256)
+def _deck_filter_design(cutoff: float, dt: float):
+    import scipy.signal  # here, not at import: scipy.signal costs start-up; the design is cached
+
+    fs = 1.0 / dt
+    # forward and backward square the single pass: its ripple and attenuation are half the dB
+    ripple_db = -10.0 * math.log10(1.0 - DECK_FILTER_PASS_RIPPLE)
+    stop_db = -10.0 * math.log10(DECK_FILTER_STOP_GAIN)
+    order, _ = scipy.signal.ellipord(cutoff, DECK_FILTER_STOP_RATIO * cutoff, ripple_db, stop_db, fs=fs)
+    sos = scipy.signal.ellip(order, ripple_db, stop_db, cutoff, btype="low", fs=fs, output="sos")
+    return sos, scipy.signal.sosfilt_zi(sos), max(1, int(math.ceil(fs / cutoff)))
+
+
+def deck_filter_design(cutoff: float, dt: float):
+    """``(sos, zi, padlen)`` of the deck-acceleration filter at ``cutoff`` [Hz] for samples ``dt``
+    [s] apart, or None where it leaves the record unchanged.
+
+    An elliptic (Cauer) low-pass whose **pass-band edge** is the cut-off, of the lowest order that
+    meets :data:`DECK_FILTER_PASS_RIPPLE`, :data:`DECK_FILTER_STOP_RATIO` and
+    :data:`DECK_FILTER_STOP_GAIN` run forward and backward (``scipy.signal.ellipord``/``ellip``:
+    order 7 at the usual ratios of cut-off to sampling rate), as second-order sections with their
+    steady-state initial conditions (``sosfilt_zi``); ``padlen`` one period of the cut-off, the
+    length of the odd extension at each end. Cached per (cutoff, dt): the design costs
+    ``import scipy.signal`` and a few ms, a sweep asks for the same one many times.
+    None when the stop band does not begin below Nyquist (fewer than 2.3 samples per period of the
+    cut-off): every frequency the record holds is then in the pass or the transition band.
+    """
+    cutoff, dt = float(cutoff), float(dt)
+    if not (math.isfinite(cutoff) and cutoff > 0):
+        raise InputError(f"deck-acceleration filter: cut-off must be a positive frequency [Hz], got {cutoff!r}")
+    if not (math.isfinite(dt) and dt > 0):
+        raise InputError(f"deck-acceleration filter: dt must be a positive time step [s], got {dt!r}")
+    if DECK_FILTER_STOP_RATIO * cutoff >= 0.5 / dt:
+        return None
+    sos, zi, padlen = _deck_filter_design(cutoff, dt)
+    return sos.copy(), zi.copy(), padlen  # copies: the cached design stays as designed
+
+
+def deck_acceleration_lowpass(signal, dt: float, cutoff: float, axis: int = 0) -> np.ndarray:
+    """The deck-acceleration filter (:func:`deck_filter_design`) run forward and backward along
+    ``axis`` (``scipy.signal.sosfiltfilt``, odd extension of ``padlen`` samples, shortened for short
+    records): zero phase, so a peak keeps its time; every frequency up to ``cutoff`` passes within
+    0.1 %, those from 1.15 × ``cutoff`` at most at 1e-3. The modal kernel
+    (:mod:`trainbridge.moving_force`) applies the same sections in C++."""
+    x = np.asarray(signal, dtype=float)
+    design = deck_filter_design(cutoff, dt)
+    n = x.shape[axis] if x.ndim else 0
+    if design is None or n < 2:
+        return x.copy()
+    import scipy.signal
+
+    sos, _, padlen = design
+    return scipy.signal.sosfiltfilt(sos, x, axis=axis, padlen=min(padlen, n - 1))
 
 
 def sliding_mean(signal, samples: int, axis: int = 0) -> np.ndarray:

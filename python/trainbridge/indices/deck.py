@@ -24,7 +24,7 @@ import numpy as np
 
 from trainbridge.errors import InputError
 from trainbridge.deck import DeckDescription, member_frequencies
-from trainbridge.indices._common import G, deck_of, spans, zero_phase_lowpass
+from trainbridge.indices._common import G, deck_acceleration_lowpass, deck_of, spans
 
 #: EN 1990 A2.4.4.2.1(4): peak deck acceleration limits [m/s²] by track type.
 EN_DECK_ACCELERATION = {"ballasted": 3.5, "ballastless": 5.0}
@@ -130,11 +130,13 @@ def deck_acceleration(result, cutoff: float | None = None, deck: DeckDescription
     ``cutoff`` [Hz] defaults to the cut-off of each node's member (:func:`deck_acceleration_cutoffs`:
     a simply supported span's own max(30 Hz, 1.5 f1, f3) from metadata ``span_frequencies``, else
     :func:`en1990_cutoff_frequency` of the metadata frequencies and mode kinds). The EN rule keeps the modes up to that frequency; a direct FE integration
-    contains all modes, so the record is filtered with a zero-phase Butterworth low-pass (order 4
-    run forward and backward, half power at the cut-off; :func:`trainbridge.indices._common.zero_phase_lowpass`):
-    zero phase so that the peak is not shifted or reduced by phase distortion, Butterworth for a
-    flat pass band (modes well below the cut-off pass unchanged, the mode at the cut-off at
-    1/√2), and not an ideal (brick-wall) FFT filter, whose Gibbs ringing would itself raise peaks.
+    contains all modes, so the record is filtered by
+    :func:`trainbridge.indices._common.deck_acceleration_lowpass`: an elliptic low-pass whose
+    pass-band edge is the cut-off, run forward and backward (zero phase, so that the peak is not
+    shifted or reduced by phase distortion). Every frequency up to the cut-off passes at full
+    amplitude within 0.1 % (the mode at the cut-off too: f3 on a short span), those from 1.15 ×
+    the cut-off at most at 1e-3 (-60 dB); between the two is the transition band
+    (docs/conventions.md, "Deck-acceleration filter").
     Without frequencies in the metadata and no ``cutoff``, an InputError says so.
 
     Where: at the track centre, the vertical acceleration ``üz + e·r̈x`` of the deck at the
@@ -154,8 +156,8 @@ def deck_acceleration(result, cutoff: float | None = None, deck: DeckDescription
     roll = np.empty((acc.shape[0], cols.size))
     for value in np.unique(cutoffs):
         same = cutoffs == value
-        vertical[:, same] = zero_phase_lowpass(acc[:, cols[same], 2], result.dt, float(value), axis=0)
-        roll[:, same] = zero_phase_lowpass(acc[:, cols[same], 3], result.dt, float(value), axis=0)
+        vertical[:, same] = deck_acceleration_lowpass(acc[:, cols[same], 2], result.dt, float(value), axis=0)
+        roll[:, same] = deck_acceleration_lowpass(acc[:, cols[same], 3], result.dt, float(value), axis=0)
     if d.track_offsets is None:
         return vertical
     offsets = [d.track_offsets[k] for k in _recorded(result, d)]
