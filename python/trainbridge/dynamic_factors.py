@@ -92,7 +92,7 @@ def enhancement_rows(effects, *, speed: float, spans, span_frequencies=None, n0=
     vertical frequency [Hz] (simply supported spans), else ``n0`` [Hz] for the whole deck
     (continuous). ``length`` overrides Lφ. Each row: ``section``, ``component``, ``phi_dyn``
     (φ'_dyn), ``length`` (Lφ), ``n0``, ``phi_second`` (φ''), ``factor`` (1 + φ'_dyn + φ''/2),
-    ``Phi`` (Φ2 or Φ3 as ``maintenance``), ``governs`` ("dynamic analysis" or "Phi2"/"Phi3"). A
+    ``Phi`` (Φ2 or Φ3 as ``maintenance``, named in ``Phi_name``), ``governs`` ("dynamic analysis" or "Phi2"/"Phi3"). A
     component whose static effect is zero has no row."""
     if effects.static_values is None:
         raise InputError("dynamic enhancement: the load effects have no static (quasi-static) histories")
@@ -126,7 +126,7 @@ def enhancement_rows(effects, *, speed: float, spans, span_frequencies=None, n0=
             factor = 1.0 + value + second / 2.0
             rows.append({"section": section["label"], "component": component, "phi_dyn": float(value),
                          "length": L_phi, "n0": float(f0), "phi_second": second, "factor": factor, "Phi": big_phi,
-                         "governs": "dynamic analysis" if factor > big_phi else name})
+                         "Phi_name": name, "governs": "dynamic analysis" if factor > big_phi else name})
     return rows
 
 

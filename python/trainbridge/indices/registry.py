@@ -23,6 +23,7 @@ import numpy as np
 
 from trainbridge.errors import InputError
 from trainbridge.indices import comfort, deck, safety
+from trainbridge.indices import load_effects as load_effect_indices
 from trainbridge.indices._common import nanmax_where, wheelset_window
 
 CODES = ("EN", "TB10621")
@@ -156,6 +157,8 @@ class Index:
             if bodiless:
                 return (f"no vehicle model has a car body ({', '.join(bodiless)}), so there are no car-body "
                         "accelerations to assess")
+        if "load_effects" in self.needs and getattr(result, "load_effects", None) is None:
+            return load_effect_indices.NO_LOAD_EFFECTS
         if "lateral" in self.needs:
             planar = planar_vehicles(result)
             if planar:
@@ -450,6 +453,25 @@ def _prudhomme_limit(result, alpha, ctx) -> float:
 
 
 # ---------------------------------------------------------------------- the registry
+def _dynamic_enhancement(component: str) -> Callable:
+    def evaluate(result, limit, ctx) -> Evaluation:
+        value, where, x = load_effect_indices.enhancement(result, component)
+        return Evaluation(value, math.nan if limit is None else float(limit), where, x=x)
+    return evaluate
+
+
+def _dynamic_factor(result, limit, ctx) -> Evaluation:
+    row = load_effect_indices.governing(result)
+    name = row["Phi_name"]
+    limit = row["Phi"] if limit is None else float(limit)
+    verdict = ("the dynamic analysis governs" if row["factor"] > limit else f"{name} x LM71 governs")
+    where = (f"{row['section']}, {row['component'].replace('_', ' ')}: phi'_dyn {row['phi_dyn']:.4f} + "
+             f"phi''/2 {row['phi_second'] / 2:.4f} (L_phi {row['length']:g} m, n0 {row['n0']:.3g} Hz); "
+             f"{name} {row['Phi']:.4f}: {verdict}")
+    return Evaluation(row["factor"], limit, where, limit_base=row["Phi"])
+
+
+_LOADS = frozenset({"load_effects"})
 _VEH = frozenset({"vehicle"})
 _LAT = frozenset({"vehicle", "lateral"})
 _BODY = frozenset({"vehicle", "car_body"})
@@ -515,6 +537,16 @@ INDICES: tuple[Index, ...] = (
     Index("prudhomme_utilisation", "Prud'homme utilisation abs(H) / (10 kN + P0/3)", "-", "wheelsets, on the bridge",
           {"EN": "|H| / (alpha (10 kN + P0/3)), alpha = 1; reported, checked as wheelset_lateral_force"}, {},
           _prudhomme_utilisation, needs=_LAT),
+    *(Index(f"dynamic_enhancement_{c}", f"dynamic enhancement phi'_dyn of the {c.replace('_', ' ')}", "-",
+            "load-effect sections and supports",
+            {"EN": "EN 1991-2 6.4.6.5(3): max |dynamic| / max |static| - 1, static = the same train quasi-statically"},
+            {}, _dynamic_enhancement(c), needs=_LOADS) for c in ("bending_moment", "shear_force", "torsional_moment")),
+    Index("dynamic_factor", "dynamic factor 1 + phi'_dyn + phi''/2 of the load effects", "-",
+          "load-effect sections and supports",
+          {"EN": "EN 1991-2 6.4.6.5(3) against Phi2 (6.4.5.2, carefully maintained track; Phi3: track_maintenance = "
+                 "standard), phi'' of Annex C; above Phi the dynamic analysis governs"},
+          {"EN": None}, _dynamic_factor, limit_name="dynamic_factor", limit_meaning="limit (default Phi of L_phi)",
+          needs=_LOADS),
 )
 
 #: name -> Index, the aliases included.

@@ -153,6 +153,36 @@ class Scenario:
     def _error(self, key: str, problem: str, expected: str = "") -> ScenarioError:
         return ScenarioError(self.path, key, problem, expected)
 
+    def load_effect_sections(self, bridge) -> list:
+        """The ``sections=`` of :func:`trainbridge.simulate` from ``[output] sections`` and
+        ``load_effects`` (track lines counted from 1 in the file), checked on ``bridge``."""
+        from trainbridge.load_effects import check_sections
+
+        out = self.spec.output
+        sections: list = []
+        for k, item in enumerate(out.sections, start=1):
+            if isinstance(item, dict) and "track_line" in item:
+                line = item["track_line"]
+                if isinstance(line, bool) or not isinstance(line, int) or line < 1:
+                    raise self._error("output.sections", f"entry {k}: track_line {line!r}", "a track line from 1")
+                item = {**item, "track_line": line - 1}
+            sections.append(item)
+        if out.load_effects:
+            sections += ["midspans", "supports", "reactions"]
+        if not sections:
+            return []
+        if not isinstance(bridge, Bridge):
+            raise self._error("output.sections", "load effects need our own FE model (a girder, a model file or "
+                              "bridge.matrices with beam elements); this bridge is solved by another program",
+                              "no sections for this bridge")
+        try:
+            check_sections(bridge, sections)
+        except InputError as err:
+            raise self._error("output.sections", str(err).replace("load effects: ", ""),
+                              "abscissae [m] on the track line, presets midspans, supports, reactions, abutments, "
+                              "or tables {x, label, track_line}") from None
+        return sections
+
     # ------------------------------------------------------------------ bridge
     def build_bridge(self):
         """The bridge (built once per Scenario and reused: its factorisations serve every speed): a
@@ -486,6 +516,9 @@ class Scenario:
             irregularity_ramp=self.spec.track.ramp if self.spec.track is not None else None,
             floor_points=np.asarray(self.output.floor_points, dtype=float) if self.output.floor_points else None,
             threads=a.threads if threads is None else int(threads), modes=a.modes, progress=progress)
+        sections = self.load_effect_sections(bridge)
+        if sections:
+            kwargs["sections"] = sections
         try:
             result = isi.simulate(bridge, train_obj, speed, **kwargs)
         except ScenarioError:
@@ -499,6 +532,7 @@ class Scenario:
         # else (modal table, OpenSees, batch): no static solve of the other program's structure, so
         # static_node_displacement stays None and the dynamic amplification is not evaluated
         result.metadata.update(self.metadata(speed, train, record, seed=seed, method=method))
+        result.metadata["track_maintenance"] = self.spec.checks.track_maintenance
         if not isinstance(bridge, Bridge):
             result.metadata["bridge_subsystem"] = self._subsystem_info()
             result.metadata["static_pass"] = (

@@ -706,6 +706,22 @@ class OutputSpec(Table):
                         "accelerations are recorded in every car")
     format: Literal["netcdf", "npz"] = Field(
         "netcdf", description="the results file format (.nc NetCDF4/HDF5 or .npz)")
+    sections: list[Any] = Field(
+        [], description="load-effect sections (docs/load_effects.md): track abscissae (m, snapped to the nearest "
+                        "node), presets \"midspans\", \"supports\", \"reactions\", \"abutments\", or tables "
+                        "{x, label, track_line (from 1)}: bending moment, shear, torsion and support reactions "
+                        "per step into the results, with phi'_dyn and the EN 1991-2 6.4.6.5 check")
+    load_effects: StrictBool = Field(
+        False, description="true: the load effects of the presets midspans, supports and reactions (added to "
+                           "sections)")
+    sections: list[Any] = Field(
+        [], description="load-effect sections (docs/load_effects.md): track abscissae (m, snapped to the nearest "
+                        "node), presets \"midspans\", \"supports\", \"reactions\", \"abutments\", or tables "
+                        "{x, label, track_line (from 1)}: bending moment, shear, torsion and support reactions "
+                        "per step into the results, with phi'_dyn and the EN 1991-2 6.4.6.5 check")
+    load_effects: StrictBool = Field(
+        False, description="true: the load effects of the presets midspans, supports and reactions (added to "
+                           "sections)")
     directory: Optional[StrictStr] = Field(
         None, description="the results directory, relative to the scenario file: `trainbridge run` writes "
                           "<name>.nc and `trainbridge sweep` <name>-sweep/ there unless -o says otherwise "
@@ -747,6 +763,12 @@ class ChecksSpec(Table):
         None, description="the line speed (m/s or with units): EN deck-twist limit, sweep checks up to 1.2 x it")
     line_speed_kmh: Optional[KMH] = Field(None, description="the line speed in km/h (a plain number)")
     limits: LimitsSpec = Field(LimitsSpec(), description="the [checks.limits] overrides")
+    track_maintenance: Literal["careful", "standard"] = Field(
+        "careful", description="EN 1991-2 6.4.5.2: carefully maintained track (Phi2) or standard maintenance "
+                               "(Phi3), the dynamic factor the load effects are compared with")
+    track_maintenance: Literal["careful", "standard"] = Field(
+        "careful", description="EN 1991-2 6.4.5.2: carefully maintained track (Phi2) or standard maintenance "
+                               "(Phi3), the dynamic factor the load effects are compared with")
 
 
 # --------------------------------------------------------------------------------------- scenario
