@@ -3,7 +3,7 @@ A2.4.4.2.1 counts the modes up to the cut-off f_c = max(30 Hz, 1.5 f1, f3), so e
 to f_c passes at full amplitude and the ones above are removed.
 
 - its gain measured on pure sines: pass band (0.5, 0.99, 1.0 f_c) within 0.1 %, transition band
-  between, stop band (1.15 f_c and above) at most 1e-3;
+  between, stop band (1.5 f_c and above) at most 1e-3;
 - the modal kernel's C++ cascade (trainbridge.moving_force) equals it to round-off;
 - the "modes up to f3" reference: on a 15 m simply supported span whose third bending frequency is
   the cut-off, the filtered deck acceleration of the FE path and of the kernel against the modal
@@ -30,7 +30,7 @@ def _gain(ratio, cutoff, dt):
     t = np.arange(0.0, 6.0, dt)
     w = 2 * math.pi * ratio * cutoff
     y = deck_acceleration_lowpass(np.sin(w * t), dt, cutoff)
-    mid = (t > 2.0) & (t < 4.0)  # 2 s from the ends: > 70 periods of the cut-off, the filter's ring-down is < 40
+    mid = (t > 2.0) & (t < 4.0)  # 2 s from the ends: > 70 periods of the cut-off, the filter's ring-down is < 15
     basis = np.column_stack([np.sin(w * t[mid]), np.cos(w * t[mid])])
     coef, *_ = np.linalg.lstsq(basis, y[mid], rcond=None)
     return float(np.hypot(*coef))
@@ -39,14 +39,14 @@ def _gain(ratio, cutoff, dt):
 @pytest.mark.parametrize("cutoff, dt", [(36.0, 2.5e-4), (45.0, 5e-4), (30.0, 1e-3), (120.0, 2e-4)])
 def test_gain_on_pure_sines(cutoff, dt):
     """Pass band: 0.5, 0.99 and 1.0 f_c pass with gain in [1 - 0.1 %, 1] (the stated ripple, which
-    the elliptic design reaches at the band edge; 1e-8 either side for the least-squares fit). Transition: 1.07 f_c lies between the stop gain and 1. Stop
-    band: 1.15, 1.5, 2 and 4 f_c at most 1e-3 (-60 dB), the stated attenuation (1e-6 for the fit)."""
+    the elliptic design reaches at the band edge; 1e-8 either side for the least-squares fit). Transition: 1.25 f_c lies between the stop gain and 1. Stop
+    band: 1.5, 2 and 4 f_c at most 1e-3 (-60 dB), the stated attenuation (1e-6 for the fit)."""
     for ratio in (0.5, 0.99, 1.0):
         g = _gain(ratio, cutoff, dt)
         assert 1 - DECK_FILTER_PASS_RIPPLE - 1e-8 <= g <= 1 + 1e-8, (ratio, g)
-    g = _gain(1.07, cutoff, dt)
+    g = _gain(1.25, cutoff, dt)
     assert DECK_FILTER_STOP_GAIN < g < 1 - DECK_FILTER_PASS_RIPPLE, g
-    for ratio in (DECK_FILTER_STOP_RATIO, 1.5, 2.0, 4.0):
+    for ratio in (DECK_FILTER_STOP_RATIO, 2.0, 4.0):
         if ratio * cutoff < 0.5 / dt:
             assert _gain(ratio, cutoff, dt) <= DECK_FILTER_STOP_GAIN + 1e-6, ratio
 
@@ -74,7 +74,7 @@ def test_design_is_cached_and_stops_below_nyquist():
 
     a, b = deck_filter_design(36.0, 2.5e-4), deck_filter_design(36.0, 2.5e-4)
     assert np.array_equal(a[0], b[0]) and a[0] is not b[0]  # copies of one cached design
-    assert deck_filter_design(45.0, 1e-2) is None  # Nyquist 50 Hz < 1.15 x 45 Hz
+    assert deck_filter_design(45.0, 1e-2) is None  # Nyquist 50 Hz < 1.5 x 45 Hz
     x = np.random.default_rng(1).standard_normal(100)
     assert np.array_equal(deck_acceleration_lowpass(x, 1e-2, 45.0), x)
     for cutoff, dt, word in ((0.0, 1e-3, "cut-off"), (math.nan, 1e-3, "cut-off"), (30.0, -1.0, "dt")):

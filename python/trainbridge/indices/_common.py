@@ -129,11 +129,12 @@ def zero_phase_lowpass(signal, dt: float, cutoff: float, order: int = 4, axis: i
 
 
 #: The deck-acceleration filter (EN 1990 A2.4.4.2.1: the modes up to the cut-off f_c count).
-#: Pass band [0, f_c]: gain (forward and backward combined) in [1 - 1e-3, 1], so every mode up
-#: to the cut-off passes at full amplitude within 0.1 %; stop band from 1.15 f_c: gain <= 1e-3
-#: (-60 dB); transition (f_c, 1.15 f_c). See docs/conventions.md, "Deck-acceleration filter".
+#: Pass band [0, f_c]: gain (forward and backward combined) in [1 - 1e-3, 1], falling monotonically,
+#: so every mode up to the cut-off passes at full amplitude within 0.1 %; stop band from 1.5 f_c:
+#: gain <= 1e-3 (-60 dB); transition (f_c, 1.5 f_c). See docs/conventions.md,
+#: "Deck-acceleration filter", for the measurements behind the choice.
 DECK_FILTER_PASS_RIPPLE = 1e-3
-DECK_FILTER_STOP_RATIO = 1.15
+DECK_FILTER_STOP_RATIO = 1.5
 DECK_FILTER_STOP_GAIN = 1e-3
 
 
@@ -142,11 +143,11 @@ def _deck_filter_design(cutoff: float, dt: float):
     import scipy.signal  # here, not at import: scipy.signal costs start-up; the design is cached
 
     fs = 1.0 / dt
-    # forward and backward square the single pass: its ripple and attenuation are half the dB
-    ripple_db = -10.0 * math.log10(1.0 - DECK_FILTER_PASS_RIPPLE)
+    # forward and backward square the single pass: its droop and attenuation are half the dB
+    droop_db = -10.0 * math.log10(1.0 - DECK_FILTER_PASS_RIPPLE)
     stop_db = -10.0 * math.log10(DECK_FILTER_STOP_GAIN)
-    order, _ = scipy.signal.ellipord(cutoff, DECK_FILTER_STOP_RATIO * cutoff, ripple_db, stop_db, fs=fs)
-    sos = scipy.signal.ellip(order, ripple_db, stop_db, cutoff, btype="low", fs=fs, output="sos")
+    order, stop_edge = scipy.signal.cheb2ord(cutoff, DECK_FILTER_STOP_RATIO * cutoff, droop_db, stop_db, fs=fs)
+    sos = scipy.signal.cheby2(order, stop_db, stop_edge, btype="low", fs=fs, output="sos")
     return sos, scipy.signal.sosfilt_zi(sos), max(1, int(math.ceil(fs / cutoff)))
 
 
@@ -154,15 +155,17 @@ def deck_filter_design(cutoff: float, dt: float):
     """``(sos, zi, padlen)`` of the deck-acceleration filter at ``cutoff`` [Hz] for samples ``dt``
     [s] apart, or None where it leaves the record unchanged.
 
-    An elliptic (Cauer) low-pass whose **pass-band edge** is the cut-off, of the lowest order that
-    meets :data:`DECK_FILTER_PASS_RIPPLE`, :data:`DECK_FILTER_STOP_RATIO` and
-    :data:`DECK_FILTER_STOP_GAIN` run forward and backward (``scipy.signal.ellipord``/``ellip``:
-    order 7 at the usual ratios of cut-off to sampling rate), as second-order sections with their
-    steady-state initial conditions (``sosfilt_zi``); ``padlen`` one period of the cut-off, the
-    length of the odd extension at each end. Cached per (cutoff, dt): the design costs
-    ``import scipy.signal`` and a few ms, a sweep asks for the same one many times.
-    None when the stop band does not begin below Nyquist (fewer than 2.3 samples per period of the
-    cut-off): every frequency the record holds is then in the pass or the transition band.
+    A Chebyshev type II (inverse Chebyshev) low-pass: maximally flat and monotone in the pass band,
+    equiripple in the stop band, of the lowest order whose gain run forward and backward stays
+    within :data:`DECK_FILTER_PASS_RIPPLE` of 1 up to the cut-off and below
+    :data:`DECK_FILTER_STOP_GAIN` from :data:`DECK_FILTER_STOP_RATIO` × the cut-off
+    (``scipy.signal.cheb2ord``/``cheby2``: order 8, four second-order sections, at the usual
+    ratios of cut-off to sampling rate), with the sections' steady-state initial conditions
+    (``sosfilt_zi``); ``padlen`` one period of the cut-off, the length of the odd extension at
+    each end. Cached per (cutoff, dt): the design costs ``import scipy.signal`` and a few ms, a
+    sweep asks for the same one many times. None when the stop band does not begin below Nyquist
+    (fewer than 3 samples per period of the cut-off): every frequency the record holds is then in
+    the pass or the transition band.
     """
     cutoff, dt = float(cutoff), float(dt)
     if not (math.isfinite(cutoff) and cutoff > 0):
@@ -179,7 +182,7 @@ def deck_acceleration_lowpass(signal, dt: float, cutoff: float, axis: int = 0) -
     """The deck-acceleration filter (:func:`deck_filter_design`) run forward and backward along
     ``axis`` (``scipy.signal.sosfiltfilt``, odd extension of ``padlen`` samples, shortened for short
     records): zero phase, so a peak keeps its time; every frequency up to ``cutoff`` passes within
-    0.1 %, those from 1.15 × ``cutoff`` at most at 1e-3. The modal kernel
+    0.1 %, those from 1.5 × ``cutoff`` at most at 1e-3. The modal kernel
     (:mod:`trainbridge.moving_force`) applies the same sections in C++."""
     x = np.asarray(signal, dtype=float)
     design = deck_filter_design(cutoff, dt)

@@ -131,10 +131,10 @@ def deck_acceleration(result, cutoff: float | None = None, deck: DeckDescription
     a simply supported span's own max(30 Hz, 1.5 f1, f3) from metadata ``span_frequencies``, else
     :func:`en1990_cutoff_frequency` of the metadata frequencies and mode kinds). The EN rule keeps the modes up to that frequency; a direct FE integration
     contains all modes, so the record is filtered by
-    :func:`trainbridge.indices._common.deck_acceleration_lowpass`: an elliptic low-pass whose
-    pass-band edge is the cut-off, run forward and backward (zero phase, so that the peak is not
-    shifted or reduced by phase distortion). Every frequency up to the cut-off passes at full
-    amplitude within 0.1 % (the mode at the cut-off too: f3 on a short span), those from 1.15 ×
+    :func:`trainbridge.indices._common.deck_acceleration_lowpass`: a Chebyshev type II low-pass
+    whose pass-band edge is the cut-off, run forward and backward (zero phase, so that the peak is
+    not shifted or reduced by phase distortion). Every frequency up to the cut-off passes at full
+    amplitude within 0.1 % (the mode at the cut-off too: f3 on a short span), those from 1.5 ×
     the cut-off at most at 1e-3 (-60 dB); between the two is the transition band
     (docs/conventions.md, "Deck-acceleration filter").
     Without frequencies in the metadata and no ``cutoff``, an InputError says so.

@@ -480,9 +480,9 @@ _BODY_LAT = frozenset({"vehicle", "car_body", "lateral"})
 INDICES: tuple[Index, ...] = (
     Index("deck_acceleration", "peak deck vertical acceleration", "m/s2", "deck nodes, at the track centre",
           {"EN": "EN 1990 A2.4.4.2.1 (3.5 ballasted / 5 direct fastened), modes up to f_c = max(30 Hz, 1.5 f1, f3): "
-                "zero-phase elliptic low-pass, pass band 0..f_c within 0.1 %, stop band from 1.15 f_c at -60 dB",
+                "zero-phase Chebyshev II low-pass, pass band 0..f_c within 0.1 %, stop band from 1.5 f_c at -60 dB",
            "TB10621": "TB 10621-2014 (0.35 g ballasted / 0.50 g ballastless), modes up to f_c = max(30 Hz, 1.5 f1, "
-                      "f3): zero-phase elliptic low-pass, pass band 0..f_c within 0.1 %, stop band from 1.15 f_c at "
+                      "f3): zero-phase Chebyshev II low-pass, pass band 0..f_c within 0.1 %, stop band from 1.5 f_c at "
                       "-60 dB"},
           {"EN": None, "TB10621": None}, _deck_acceleration, limit_name="deck_acceleration", limit_unit="m/s2",
           limit_meaning="limit [m/s2]", reference_limit=_deck_acceleration_limit, resolves=_deck_acceleration_cutoff),

@@ -97,6 +97,11 @@ class Case:
         return f"{head}v{self.speed / KMH:07.2f}kmh{tail}"
 
 
+def meeting_case_name(point: float | None) -> str:
+    """The case name of several trains meeting at ``point`` [m] (None: no meeting point)."""
+    return "trains" if point is None else f"meeting at {point:g} m"
+
+
 def safe_file_name(name: str) -> str:
     """``name`` with every character but letters, digits and ``-_.`` replaced by ``_``, a leading
     ``-`` or ``.`` too, at most 200 bytes of UTF-8 (the one rule, :func:`trainbridge._files.safe_file_name`)."""
@@ -131,6 +136,12 @@ class Scenario:
         self._input_sha256: dict[str, str] | None = None  # the files it reads, hashed on demand
         self.speeds = _speeds(path, spec.analysis)
         self.train_names: list[str | None] = list(spec.train.library) if spec.train.library else [None]
+        # several trains ([[trains]], docs/meeting.md): the cases are the meeting points, named
+        self._library_names = list(self.train_names)
+        self.meeting_points: list[float | None] = [None]
+        if spec.trains:
+            self.meeting_points = [float(x) for x in spec.meeting.points_m] if spec.meeting else [None]
+            self.train_names = [meeting_case_name(x) for x in self.meeting_points]
         self.seeds: list[int | None] = _seeds(spec.track)
         self.output = _output(path, spec.output)
 
@@ -234,6 +245,12 @@ class Scenario:
                 name=spec.name or self.name)
         except InputError as err:
             raise self._error("bridge", str(err), "a buildable girder") from None
+        for k, extra in enumerate(spec.additional_tracks or ()):
+            first = bridge.track_lines[0]
+            bridge.add_track_line(first.nodes, start_abscissa=first.start_abscissa, eccentricity=extra.eccentricity,
+                                  height=first.height if extra.height is None else extra.height,
+                                  half_gauge=first.half_gauge if extra.half_gauge is None else extra.half_gauge,
+                                  name=extra.name or f"track {k + 2}")
         bridge.lumped_mass = bool(spec.lumped_mass)
         apply_damping(bridge, spec.damping, self.path, "bridge.damping")
         try:
@@ -279,6 +296,8 @@ class Scenario:
     # ------------------------------------------------------------------ train
     def build_train(self, name: str | None = None):
         """The train of the scenario (``name``: one of ``train_names`` for a multi-train sweep)."""
+        if self.spec.trains and (name is None or name in self.train_names):
+            return self.run_trains()[0]  # train 1 stands for the case where one Train is asked for
         if name is not None and name not in self.train_names:
             raise self._error("train.library", f"the scenario has no train {name!r}",
                               f"one of {', '.join(str(n) for n in self.train_names)}")
@@ -287,6 +306,37 @@ class Scenario:
         if name not in self._trains:
             self._trains[name] = self._make_train(name)
         return self._trains[name]
+
+    def run_trains(self) -> list:
+        """The Train of every [[trains]] table, in their order (built once)."""
+        if "_run_trains" not in self.__dict__:
+            trains = []
+            for k, entry in enumerate(self.spec.trains or ()):
+                name = entry.train
+                if name is not None and name not in self._library_names:
+                    raise self._error(f"trains[{k}].train", f"the [train] table has no train {name!r}",
+                                      "one of [train] library: " + ", ".join(str(n) for n in self._library_names))
+                key = name if name is not None else self._library_names[0]
+                if key not in self._trains:
+                    self._trains[key] = self._make_train(key)
+                trains.append(self._trains[key])
+            self._run_trains = trains
+        return self._run_trains
+
+    def train_runs(self, speed: float) -> list:
+        """The :class:`trainbridge.TrainRun` of every [[trains]] table for a case at ``speed`` [m/s]
+        (the speed of a table that gives none); ``track_line`` counted from 1 in the file."""
+        from trainbridge.crossing import TrainRun
+
+        runs = []
+        for k, (entry, train) in enumerate(zip(self.spec.trains, self.run_trains())):
+            if entry.speed is not None and entry.speed_kmh is not None:
+                raise self._error(f"trains[{k}]", "both speed and speed_kmh are given", "one of them")
+            own = entry.speed if entry.speed is not None else (
+                None if entry.speed_kmh is None else kmh_to_ms(entry.speed_kmh))
+            runs.append(TrainRun(train, float(speed if own is None else own), track_line=entry.track_line - 1,
+                                 direction=entry.direction, name=entry.name or train.name))
+        return runs
 
     def _make_train(self, library_name: str | None):
         from trainbridge.train import Train
@@ -428,9 +478,31 @@ class Scenario:
 
     # ------------------------------------------------------------------ analysis
     def time_step(self, speed: float) -> float:
+        if self.spec.trains:
+            return self._trains_track_extent(speed, margin)
         """dt [s] at ``speed`` [m/s]: the given dt, or min(max_dt, max_travel / speed) (default rule
         0.05 m of travel per step and at most 1 ms, as trainbridge.simulate)."""
         a = self.spec.analysis
+    def _trains_track_extent(self, speed: float, margin: float) -> tuple[float, float]:
+        """A bound of the abscissae every [[trains]] run reaches, whatever the meeting point and at
+        every speed of the scenario up to ``speed``: a train starts at most r (line + approach)
+        further back than the approach (r the ratio of the fastest to the slowest speed) and runs on
+        until the slowest has left; so the same sample serves every case."""
+        bridge = self.build_bridge()
+        extents = [bridge.model.track_line_extent(k) if isinstance(bridge, Bridge) else bridge.track_line_extent(k)
+                   for k in range(len(bridge.track_lines) if isinstance(bridge, Bridge) else bridge.n_track_lines)]
+        s0, s1 = min(e[0] for e in extents), max(e[1] for e in extents)
+        own = [e.speed if e.speed is not None else kmh_to_ms(e.speed_kmh) for e in self.spec.trains
+               if e.speed is not None or e.speed_kmh is not None]
+        speeds = own + ([float(speed), *self.speeds] if len(own) < len(self.spec.trains) else [])
+        ratio = max(speeds) / min(speeds)
+        a = self.spec.analysis
+        length = max(t.length for t in self.run_trains())
+        back = ratio * (s1 - s0 + a.approach) + a.approach + length + margin
+        ahead = ratio * (back + s1 - s0 + length) + max(speeds) * a.tail + margin
+        reach = max(back, ahead)
+        return (s0 - reach, s1 + reach)
+
         if a.dt is not None:
             return float(a.dt)
         from trainbridge.subsystems import default_time_step
@@ -491,9 +563,31 @@ class Scenario:
     def run(self, speed: float, progress: Callable | None = None, train: str | None = None,
             threads: int | None = None, seed: int | None = None):
         """One crossing at ``speed`` [m/s] (of ``train``, for a multi-train scenario; default its
+        if self.spec.trains:
+            return self._trains_plan(speed, train).n_samples
         first train) over irregularity sample ``seed`` (default the first of :attr:`seeds`) by
         trainbridge.simulate; returns a Result with the deck nodes recorded, the quasi-static pass
         (``static_node_displacement``) and the scenario's metadata (with the ``seed`` and the
+    def meeting_point(self, train: str | None) -> float | None:
+        """The meeting point [m] of the case named ``train`` (None: the first case's)."""
+        if train is None:
+            return self.meeting_points[0]
+        return self.meeting_points[self.train_names.index(train)]
+
+    def _trains_plan(self, speed: float, train: str | None):
+        from trainbridge.crossing import plan_trains
+        from trainbridge.subsystems import as_bridge_subsystem
+
+        a = self.spec.analysis
+        runs = self.train_runs(speed)
+        try:
+            return plan_trains(as_bridge_subsystem(self.build_bridge()), runs,
+                               [np.asarray(r.train.axle_positions, dtype=float) for r in runs], self.time_step(speed),
+                               approach=a.approach, tail=a.tail, meeting_point=self.meeting_point(train))
+        except InputError as err:
+            raise self._error("meeting" if "meeting" in str(err) else "trains", str(err),
+                              "trains on the bridge's track lines") from None
+
         ``method`` used). ``progress(pass_number, force_residual, deck_residual)`` is passed on to
         simulate; ``threads`` overrides analysis.threads (e.g. 1 per worker of a parallel sweep)."""
         from trainbridge import isi
@@ -514,18 +608,26 @@ class Scenario:
             track=track, dt=self.time_step(speed), method=method, options=self.isi_options(),
             newmark=self.newmark(), approach=a.approach, tail=a.tail, record_nodes=record,
             irregularity_ramp=self.spec.track.ramp if self.spec.track is not None else None,
+        if self.spec.trains:
+            return "isi"  # the coupled solver runs one train on one line
             floor_points=np.asarray(self.output.floor_points, dtype=float) if self.output.floor_points else None,
             threads=a.threads if threads is None else int(threads), modes=a.modes, progress=progress)
         sections = self.load_effect_sections(bridge)
         if sections:
             kwargs["sections"] = sections
         try:
-            result = isi.simulate(bridge, train_obj, speed, **kwargs)
+            if self.spec.trains:
+                result = isi.simulate(bridge, self.train_runs(speed), None,
+                                      meeting_point=self.meeting_point(train), **kwargs)
+            else:
+                result = isi.simulate(bridge, train_obj, speed, **kwargs)
         except ScenarioError:
             raise
         except InputError as err:
-            where = "track" if str(err).startswith("track") else "analysis"
-            raise self._error(where, str(err), "inputs the simulation accepts") from None
+            text = str(err)
+            where = "track" if text.startswith("track") else (
+                "trains" if self.spec.trains and ("train " in text or "TrainRun" in text) else "analysis")
+            raise self._error(where, text, "inputs the simulation accepts") from None
         if isinstance(bridge, Bridge):
             # the quasi-static pass: the same wheel loads at the same positions, applied statically
             result.static_node_displacement = self._static_pass(bridge, train_obj, result, record)
@@ -588,6 +690,11 @@ class Scenario:
         :meth:`record_nodes`): the bridge's :class:`trainbridge.deck.DeckDescription`
         (``Bridge.deck_description`` with the scenario's spans, track type and rail spacing) in the
         results-file layout. Per-span frequencies for a parametric chain of simply supported spans
+        lines = (result.metadata or {}).get("wheelset_track_line")
+        if lines is not None:  # several trains: each wheelset on its own line, no common grid
+            forces = np.broadcast_to(static[None, :, :], positions.shape + (4,))
+            return bridge.run_static_loads(positions, forces, track_line=np.asarray(lines, dtype=np.int32),
+                                           record_nodes=record)
         (a model file keeps the whole-bridge EN 1990 A2 cut-off)."""
         record = self.record_nodes() if record is None else record
         return self._deck().to_metadata(record)
@@ -682,6 +789,9 @@ class Scenario:
     def memory_estimate(self, speed: float, train: str | None = None) -> dict[str, int]:
         """Bytes of one run at ``speed`` (float64 histories of n_samples steps), two numbers:
 
+        if self.spec.trains:  # a meeting case: train 1's library name
+            entry = self.spec.trains[0]
+            library_name = entry.train or (self._library_names[0] if self.spec.train.library else None)
         - ``result``: what the Result holds (and a results file stores),
           n_samples x 8 B x (23 n_w + 1 + 18 n_r + 3 n_q + 2 n_f n_c): per wheelset its position (1),
           forces (4), deck motion (9) and rail excitation (9); the time; per record node the
@@ -698,11 +808,11 @@ class Scenario:
         n_w wheelsets, n_r record nodes, n_q vehicle DOFs, n_f floor points, n_c cars with a car
         body. The bridge factorisation is not included (it does not grow with the run length).
         """
-        t = self.build_train(train)
-        n_w = t.n_axles
+        trains = self.run_trains() if self.spec.trains else [self.build_train(train)]
+        n_w = sum(t.n_axles for t in trains)
         n_r = len(self.record_nodes())
-        n_q = sum(v.n_dofs for v in t.vehicles)
-        n_c = sum(1 for v in t.vehicles if v.has_car_body)
+        n_q = sum(v.n_dofs for t in trains for v in t.vehicles)
+        n_c = sum(1 for t in trains for v in t.vehicles if v.has_car_body)
         n_f = len(self.output.floor_points)
         options = self.spec.analysis.isi
         h = options.history if options.scheme == "iqn-ils" and self.method(train) == "isi" else 0
@@ -1220,6 +1330,18 @@ def _check_built(scenario: Scenario) -> None:
         for key, k, node in _listed_nodes(scenario.output):
             if node not in known:
                 raise scenario._error(f"output.{key}[{k}]", f"node {node} is not a node of the "
+    if spec.meeting is not None and not spec.trains:
+        raise ScenarioError(path, "meeting", "a meeting point without [[trains]]",
+                            "two or more [[trains]] tables, each with its track_line and direction")
+    for k, entry in enumerate(spec.trains or ()):
+        if entry.speed is not None and entry.speed_kmh is not None:
+            raise ScenarioError(path, f"trains[{k}].speed_kmh", "given together with speed", "one of them")
+        if entry.train is not None and entry.train not in (t_lib := (spec.train.library or [])):
+            raise ScenarioError(path, f"trains[{k}].train", f"{entry.train!r} is not a train of the [train] table",
+                                "one of [train] library: " + (", ".join(t_lib) or "(none: leave train out)"))
+    if spec.trains and spec.analysis.method == "coupled":
+        raise ScenarioError(path, "analysis.method", "'coupled' with [[trains]]: the coupled solver runs one train "
+                            "on one track line", "method = 'isi' or 'auto' (all trains through the ISI)")
                                       f"{scenario.bridge_kind} bridge", "a deck node label "
                                       f"({', '.join(map(str, sorted(known)[:5]))}, ...)")
     modes = scenario.spec.analysis.modes

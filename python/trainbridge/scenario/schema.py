@@ -405,7 +405,21 @@ class BridgeSpec(Table):
 
 EXTERNAL_KINDS = ("matrices", "modes", "opensees", "batch")
 PARAMETRIC_KEYS = ("spans", "elements_per_span", "section", "continuous", "bearing_stiffness", "pier_stiffness",
-                   "track_eccentricity", "track_height", "half_gauge", "damping", "lumped_mass")
+                   "track_eccentricity", "track_height", "half_gauge", "damping", "lumped_mass", "additional_tracks")
+
+
+class GirderTrackSpec(Table):
+    """[[bridge.additional_tracks]]: one more track line of a parametric girder, over its deck nodes."""
+
+    eccentricity: Length = Field(description="track centre offset from the girder axis, + left (m)")
+    height: Optional[Length] = Field(None, description="track centre height above the girder axis (m); absent: "
+                                                       "the girder's track_height")
+    half_gauge: Optional[Q(u.LENGTH, gt=0, le=2.0)] = Field(
+        None, description="half the distance between the rails' contact points b0 (m); absent: the girder's")
+    name: Optional[StrictStr] = Field(None, description="a label for messages (absent: 'track <n>')")
+
+
+BridgeSpec.model_rebuild()
 
 
 # ---------------------------------------------------------------------------------- model file
@@ -431,6 +445,10 @@ class SixDamping(Table):
     rz: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Z (N m s/rad)")
 
 
+    additional_tracks: Optional[Annotated[list["GirderTrackSpec"], Field(min_length=1, max_length=20)]] = Field(
+        None, description="more track lines of a parametric girder over the same deck nodes, numbered 2, 3, ... "
+                          "after the girder's own (track 1): a list of {eccentricity, height, half_gauge, name} "
+                          "tables (docs/meeting.md)")
 class ElementGroup(Table):
     """[[elements]]: beams of one section, as node pairs or as a chain of nodes."""
 
@@ -800,3 +818,33 @@ class ScenarioSpec(Table):
 
 
 __all__ = ["ModelFileSpec", "ScenarioSpec"]
+class TrainRunSpec(Table):
+    """[[trains]]: one of several trains, each on its own track line in its own direction
+    (docs/meeting.md); the train itself is one of the [train] table's."""
+
+    train: Optional[StrictStr] = Field(
+        None, description="a train of the [train] table: one of its library names (absent: its first train)")
+    name: Optional[StrictStr] = Field(None, description="a label for messages and results (absent: the train's name)")
+    track_line: Annotated[StrictInt, Field(ge=1, le=1000)] = Field(
+        1, description="the track line it runs on, counted from 1 (1: the girder's own track, 2...: "
+                       "bridge.additional_tracks, or the lines of a model file in their order)")
+    direction: Literal[1, -1] = Field(1, description="+1: towards increasing track abscissa; -1: against it")
+    speed: Optional[Speed] = Field(None, description="its own constant speed (m/s or e.g. '250 km/h'); absent: the "
+                                                     "case's speed of [analysis]")
+    speed_kmh: Optional[KMH] = Field(None, description="its own constant speed in km/h (a plain number)")
+
+
+class MeetingSpec(Table):
+    """[meeting]: where the fronts of the [[trains]] are side by side (docs/meeting.md)."""
+
+    points_m: Annotated[list[Length], Field(min_length=1, max_length=1000)] = Field(
+        description="meeting points: track abscissae (m) where the train fronts are side by side at one instant; "
+                    "one case per point (named 'meeting at <x> m')")
+
+
+    trains: Optional[Annotated[list[TrainRunSpec], Field(min_length=1, max_length=20)]] = Field(
+        None, description="several trains at once, each on its own track line: [[trains]] tables (absent: the "
+                          "[train] table's train alone on track 1)")
+    meeting: Optional[MeetingSpec] = Field(
+        None, description="a [meeting] table: the meeting points of the [[trains]] (absent: each train starts "
+                          "the approach before its line)")
