@@ -945,6 +945,8 @@ def kernel_available() -> bool:
 def kernel_applies(scenario) -> str | None:
     """None when the modal moving-force kernel can compute the scenario's cases (moving forces on
     our own linear bridge), else why not."""
+    if getattr(getattr(scenario, "spec", None), "trains", None):
+        return "several trains ([[trains]]) run through the ISI, each case on its own"
     check = getattr(scenario, "moving_force_kernel_applies", None)
     if callable(check):
         answer = check()
