@@ -947,6 +947,11 @@ def kernel_applies(scenario) -> str | None:
     our own linear bridge), else why not."""
     if getattr(getattr(scenario, "spec", None), "trains", None):
         return "several trains ([[trains]]) run through the ISI, each case on its own"
+    output = getattr(getattr(scenario, "spec", None), "output", None)
+    if getattr(output, "sections", None) or getattr(output, "load_effects", False):
+        # section forces need the element end forces of the recorded nodal states (M_e ü_e and the
+        # share of the wheel loads on the element are not linear read-outs of the modal displacements)
+        return "load effects ([output] sections / load_effects) are computed on the time-stepping path"
     check = getattr(scenario, "moving_force_kernel_applies", None)
     if callable(check):
         answer = check()
