@@ -41,7 +41,9 @@ def damping_rows(bridge, n_modes: int = N_MODES) -> tuple[list[tuple[int, float,
     table = getattr(bridge, "damping_table", None)
     if callable(table):
         rows = [(int(m), float(f), str(k), float(z)) for m, f, k, z in table()]
-        return rows, "the damping the model applies to each mode (Bridge.damping_table)"
+        describe = getattr(bridge, "describe_damping", None)
+        model = f"{describe()}; " if callable(describe) else ""
+        return rows, f"{model}the ratio the model gives each mode (Bridge.damping_table)"
     from trainbridge.bridge import Bridge
 
     if not isinstance(bridge, Bridge):

@@ -902,7 +902,8 @@ class Scenario:
                 "n_dofs": info.get("n_dofs"), "total_mass": info.get("total_mass"),
                 "mass_per_length": per_length, "spans": info.get("spans", []), "track_type": info["track_type"],
                 "frequencies": list(info.get("frequencies", []))[:N_SUMMARY_MODES],
-                "mode_kinds": list(info.get("mode_kinds", []))[:N_SUMMARY_MODES]}
+                "mode_kinds": list(info.get("mode_kinds", []))[:N_SUMMARY_MODES],
+                "damping": _damping_summary(bridge)}
 
     def _track_summary(self) -> dict[str, Any]:
         spec = self.spec.track
@@ -1037,7 +1038,33 @@ def _bridge_lines(b: dict[str, Any]) -> list[str]:
                                                     for f, k in zip(b["frequencies"], kinds)))
     else:
         lines.append("  lowest modes: not known (the program gives no frequencies)")
+    damping = b.get("damping")
+    if damping:
+        lines.append(f"  damping: {damping['model']}")
+        if damping["modes"]:
+            lines.append("  damping per mode: " + ", ".join(
+                f"{m['mode']}: {m['frequency']:.3f} Hz {100 * m['ratio']:.3g} %" for m in damping["modes"]))
     return lines
+
+
+def _damping_summary(bridge) -> dict[str, Any] | None:
+    """The damping each mode gets up to the EN cut-off (docs/damping.md), for info and reports."""
+    if isinstance(bridge, Bridge):
+        rows = bridge.damping_table()
+        return {"model": bridge.describe_damping(),
+                "modes": [{"mode": r.mode, "frequency": r.frequency, "kind": r.kind, "ratio": r.ratio} for r in rows]}
+    ratios = getattr(bridge, "damping_ratios", None)
+    frequencies = getattr(bridge, "frequencies", None)
+    if ratios is None or frequencies is None:
+        return None
+    from trainbridge.modal_bridge import time_step_limit
+
+    f, z = np.asarray(frequencies, dtype=float), np.asarray(ratios, dtype=float)
+    cutoff = time_step_limit(f)[1] if f.size else 0.0
+    keep = f <= cutoff * (1 + 1e-6)
+    return {"model": "modal table: the ratio of each retained mode",
+            "modes": [{"mode": i + 1, "frequency": float(fi), "kind": "", "ratio": float(zi)}
+                      for i, (fi, zi) in enumerate(zip(f[keep], z[keep]))]}
 
 
 def _deck_coordinates(bridge, external) -> dict[int, Any]:

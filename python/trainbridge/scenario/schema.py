@@ -24,8 +24,10 @@ The file, table by table (``|`` separates alternatives; defaults in brackets)::
                   [length, ...] | [[s_start, s_end], ...] beside them)
                 | spans = [...], elements_per_span [16], continuous [false], track_eccentricity [0],
                   track_height [0], half_gauge [0.75], bearing_stiffness {ux, uy, uz},
-                  pier_stiffness {ux, uy, uz}, damping = ratio | {ratio} | {frequencies, ratios}
-                  | {mass_coefficient, stiffness_coefficient}, lumped_mass [false]
+                  pier_stiffness {ux, uy, uz}, damping = ratio | {modal} | {rule = "EN 1991-2", type,
+                  additional, span} (these three: the ratio in every mode up to the EN cut-off, with
+                  max_frequency, above_cutoff) | {rayleigh = ratio | [[f1, z1], [f2, z2]]}
+                  | {frequencies, ratios} | {mass_coefficient, stiffness_coefficient}, lumped_mass [false]
                   [bridge.section] E, G | nu, A, Iy, Iz, J, rho, polar_inertia, added_mass,
                   added_polar_inertia, shear_area_y, shear_area_z, shear_factor, name
                   name, track_type ["ballasted"] | "ballastless", rail_spacing [1.435]
@@ -165,12 +167,35 @@ class SectionSpec(Table):
         "", description="a label for messages and summaries (absent: the [sections] key, or 'deck')")
 
 
-class DampingSpec(Table):
-    """Rayleigh damping: a ratio at the first two vertical modes, two (frequency, ratio) pairs, or
-    the coefficients a_m, a_k of C = a_m M + a_k K."""
+_Ratio = Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
 
-    ratio: Optional[Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]] = Field(
-        None, description="damping ratio at the first two vertical modes (e.g. 0.02 for 2 %)")
+
+class DampingSpec(Table):
+    """Bridge damping (docs/damping.md): the same ratio in every mode up to the EN cut-off (a bare
+    ratio, ``ratio``, ``modal`` or the EN 1991-2 ``rule``), or Rayleigh damping (``rayleigh``: a
+    ratio at the first two vertical modes or two [frequency, ratio] pairs; ``frequencies`` with
+    ``ratios``; the coefficients a_m, a_k of C = a_m M + a_k K)."""
+
+    ratio: Optional[_Ratio] = Field(
+        None, description="damping ratio in every mode up to the EN cut-off (e.g. 0.02 for 2 %); as modal")
+    modal: Optional[_Ratio] = Field(None, description="damping ratio in every mode up to the EN cut-off")
+    rule: Optional[Literal["EN 1991-2"]] = Field(
+        None, description='"EN 1991-2": the Table 6.6 ratio of type (+ eq. 6.13 with additional) in every mode')
+    type: Optional[Literal["steel_composite", "prestressed_concrete", "reinforced_concrete", "filler_beam"]] = Field(
+        None, description="EN 1991-2 Table 6.6 bridge type; with rule")
+    additional: Optional[StrictBool] = Field(
+        None, description="add the additional damping of EN 1991-2 eq. (6.13) (spans below 30 m); with rule")
+    span: Optional[Q(u.LENGTH, gt=0, le=1e4)] = Field(
+        None, description="the span L (m) of the rule; absent: the girder's (the span, or L_Phi if continuous)")
+    max_frequency: Optional[Q(u.FREQUENCY, gt=0, le=1e4)] = Field(
+        None, description="last frequency (Hz) given the modal ratio; absent: max(30 Hz, 1.5 f1, f3)")
+    above_cutoff: Optional[Literal["stiffness", "none"]] = Field(
+        None, description='modes above the cut-off: "stiffness" (zeta f/f_c, default) or "none" (undamped)')
+    rayleigh: Optional[_Ratio | Annotated[list[Annotated[list[Annotated[float, Field(ge=0, allow_inf_nan=False)]],
+                                                         Field(min_length=2, max_length=2)]],
+                                          Field(min_length=2, max_length=2)]] = Field(
+        None, description="Rayleigh damping: a ratio at the first two vertical modes, or [[f1, z1], [f2, z2]] "
+                          "(Hz, ratio)")
     frequencies: Optional[Annotated[list[Q(u.FREQUENCY, gt=0, le=1e4)], Field(min_length=2, max_length=2)]] = Field(
         None, description="two distinct frequencies (Hz) at which the ratios hold; with ratios")
     ratios: Optional[Annotated[list[Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]],
@@ -183,7 +208,7 @@ class DampingSpec(Table):
 
 
 def _damping(value: Any) -> Any:
-    # a bare number is the ratio at the first two vertical modes (the common case)
+    # a bare number is the ratio in every mode up to the cut-off (the common case)
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return {"ratio": float(value)}
     return value
@@ -296,7 +321,7 @@ class MatricesSpec(Table):
     track_lines_file: Optional[StrictStr] = Field(
         None, description="a track_lines.csv (docs/external-bridges.md) in place of track_lines")
     damping: Optional[Damping] = Field(
-        None, description="Rayleigh damping where the files hold no C: a ratio, or a table as [bridge.damping]; "
+        None, description="damping where the files hold no C: a ratio, or a table as [bridge.damping]; "
                           "absent: C from the files, else undamped")
     fixed: list[FixedDofSpec] = Field(
         [], description="[[bridge.matrices.fixed]] DOFs still to fix (the exporting program's supports are in "
@@ -399,7 +424,8 @@ class BridgeSpec(Table):
     half_gauge: Optional[Q(u.LENGTH, gt=0, le=2.0)] = Field(
         None, description="half the distance between the rails' contact points b0 (m); absent: 0.75")
     damping: Optional[Damping] = Field(
-        None, description="Rayleigh damping: a ratio, or a [bridge.damping] table; absent: undamped")
+        None, description="damping: a ratio (every mode up to the cut-off), or a [bridge.damping] table; "
+                          "absent: undamped")
     lumped_mass: Optional[StrictBool] = Field(
         None, description="true: lumped (diagonal) beam mass instead of consistent mass; absent: false")
     rail_spacing: Q(u.LENGTH, gt=0, le=3.0) = Field(
@@ -519,7 +545,8 @@ class ModelFileSpec(Table):
     masses: list[MassSpec] = Field([], description="[[masses]] tables")
     track_lines: Annotated[list[TrackLineSpec], Field(min_length=1)] = Field(description="[[track_lines]] tables")
     damping: Optional[Damping] = Field(
-        None, description="Rayleigh damping: a ratio, or a [damping] table; absent: undamped")
+        None, description="damping: a ratio (every mode up to the cut-off), or a [damping] table; "
+                          "absent: undamped")
     spans: list[Annotated[list[Length], Field(min_length=2, max_length=2)]] = Field(
         [], description="deck spans as [x_start, x_end] along the track")
     lumped_mass: StrictBool = Field(False, description="true: lumped (diagonal) beam mass instead of consistent mass")
