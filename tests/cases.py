@@ -11,7 +11,8 @@ def light_girder(mass_per_length: float, f1: float = 3.0, span: float = 24.0, el
     EI = (f1 * 2 * span**2 / math.pi) ** 2 * mass_per_length
     E = 3.45e10
     section = tb.Section(E=E, nu=0.2, A=mass_per_length / 2500.0, Iy=EI / E, Iz=20 * EI / E, J=EI / E, rho=2500.0)
-    return tb.Bridge.girder([span], elements, section, damping=0.02, name=f"{span:g} m, {mass_per_length / 1e3:g} t/m")
+    return tb.Bridge.girder([span], elements, section, damping="rayleigh:0.02",
+                            name=f"{span:g} m, {mass_per_length / 1e3:g} t/m")
 
 
 def narrow_light_girder(mass_per_length: float = 6e3, polar_inertia: float = 653.0, f1: float = 3.0,
@@ -23,5 +24,5 @@ def narrow_light_girder(mass_per_length: float = 6e3, polar_inertia: float = 653
     E = 3.45e10
     section = tb.Section(E=E, nu=0.2, A=mass_per_length / 2500.0, Iy=EI / E, Iz=20 * EI / E, J=EI / E, rho=2500.0,
                          polar_inertia=polar_inertia)
-    return tb.Bridge.girder([span], elements, section, damping=0.02,
+    return tb.Bridge.girder([span], elements, section, damping="rayleigh:0.02",
                             name=f"{span:g} m, {mass_per_length / 1e3:g} t/m, {polar_inertia:g} kg m2/m")

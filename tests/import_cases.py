@@ -13,7 +13,7 @@ ECCENTRICITY, HEIGHT, HALF_GAUGE = 2.5, 1.64, 0.75
 LABEL_OFFSET = 1000  # the "other program" numbers its nodes from 1000
 
 
-def box_girder(elements_per_span=10, damping=0.02):
+def box_girder(elements_per_span=10, damping="rayleigh:0.02"):
     return Bridge.girder([32.0, 32.0, 32.0], elements_per_span=elements_per_span, section=BOX,
                          track_eccentricity=ECCENTRICITY, track_height=HEIGHT, half_gauge=HALF_GAUGE, damping=damping)
 

@@ -367,7 +367,15 @@ void bind_bridge(py::module_& m) {
       }, "free DOF number of each full DOF 6*node+component, -1 where fixed")
       .def_property_readonly("stiffness", [](const BridgeModel& self) { return self.stiffness(); })
       .def_property_readonly("mass", [](const BridgeModel& self) { return self.mass(); })
-      .def_property_readonly("damping", &BridgeModel::damping)
+      .def_property_readonly("damping", &BridgeModel::damping,
+                             "sparse C = a_m M + a_k K + dashpots (without the modal damping part)")
+      .def("with_modal_damping", &BridgeModel::with_modal_damping, py::arg("shapes"), py::arg("coefficients"),
+           "A copy with modal damping (M Phi) diag(c) (M Phi)^T: shapes Phi (n_free, r) mass-normalised, "
+           "coefficients c (r,) = 2 zeta omega.")
+      .def_property_readonly("has_modal_damping", &BridgeModel::has_modal_damping)
+      .def_property_readonly("modal_damping_shapes", [](const BridgeModel& self) { return Matrix(self.modal_damping_shapes()); })
+      .def_property_readonly("modal_damping_coefficients",
+                             [](const BridgeModel& self) { return Vector(self.modal_damping_coefficients()); })
       .def("describe_free_dof", &BridgeModel::describe_free_dof, py::arg("free"))
       .def("track_line_extent", [](const BridgeModel& self, int line) {
         TB_CHECK_ARG(line >= 0 && line < static_cast<int>(self.track_lines().size()), "track line index ", line,
@@ -400,6 +408,8 @@ void bind_bridge(py::module_& m) {
            }),
            py::arg("model"), py::arg("dt"), py::arg("beta"), py::arg("gamma"), py::arg("alpha"), py::arg("solver"))
       .def_property_readonly("dt", &BridgeIntegrator::dt)
+      .def_property_readonly("modal_damping_rank", &BridgeIntegrator::modal_damping_rank,
+                             "modes in the low-rank (Woodbury) part of S; 0 without modal damping")
       .def_property_readonly("iteration_matrix", [](const BridgeIntegrator& self) { return self.iteration_matrix(); })
       .def("reset", &BridgeIntegrator::reset)
       .def("initialize", &BridgeIntegrator::initialize, py::arg("load"))

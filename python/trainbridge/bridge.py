@@ -12,7 +12,7 @@ import math
 import numbers
 import warnings
 from dataclasses import dataclass, field, replace
-from typing import Iterable, Sequence
+from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -254,8 +254,8 @@ class Bridge:
     """A 3D beam-frame bridge model.
 
     Build it with :meth:`add_node`, :meth:`add_beam`, :meth:`add_spring`, :meth:`add_mass`,
-    :meth:`fix`, :meth:`add_track_line` and :meth:`set_rayleigh_damping`, or generate a girder with
-    :meth:`Bridge.girder`.
+    :meth:`fix`, :meth:`add_track_line` and :meth:`set_modal_damping` or
+    :meth:`set_rayleigh_damping`, or generate a girder with :meth:`Bridge.girder`.
     """
 
     def __init__(self, name: str = ""):
@@ -270,6 +270,8 @@ class Bridge:
         self._fixed: set[tuple[int, int]] = set()
         self._track_lines: list[TrackLine] = []
         self._damping: tuple | None = None
+        self._modal_plan_cache = None
+        self._girder_layout: tuple[tuple[float, ...], bool] | None = None  # (spans, continuous) of girder()
         self.lumped_mass = False
         # set by from_matrices: the other program's matrices (full DOF numbering) and node labels
         self._imported: dict | None = None
@@ -299,6 +301,7 @@ class Bridge:
 
     def _changed(self):
         self._model = None
+        self._modal_plan_cache = None
         self._modes_cache.clear()
         self._integrators.clear()
 
@@ -436,12 +439,49 @@ class Bridge:
         self._changed()
         return len(self._track_lines) - 1
 
+    def set_modal_damping(self, ratio, *, max_frequency: float | None = None,
+                          above_cutoff: str = "stiffness") -> None:
+        """The same damping ratio in every mode up to the cut-off, on the FE and the modal path.
+
+        - ``ratio``: a fraction in [0, 1) (0.02 for 2 %), or the EN 1991-2 rule: an
+          :class:`trainbridge.damping.EN1991_2Damping` or ``"en1991-2:<type>"`` (``+additional``
+          for Δζ of eq. 6.13); the rule takes the span of :func:`trainbridge.damping.determinant_span`
+          of a :meth:`girder` (another bridge: give the rule its ``span``).
+        - ``max_frequency`` [Hz]: the last frequency given the ratio; default the EN 1990 A2.4.4.2.1
+          cut-off max(30 Hz, 1.5 f1, f3) of the vertical modes, as the deck-acceleration check reads it
+          (:func:`trainbridge.indices.deck.en1990_cutoff_frequency`).
+        - ``above_cutoff``: ``"stiffness"`` (default) adds a_k K with a_k = 2ζ/ω_c (ω_c the cut-off)
+          and gives the modes up to it ζ − a_k ω_i/2 on top, so each of them has ζ exactly and the
+          modes above the cut-off ζ ω/ω_c (growing with frequency: the high mesh modes die out, as
+          under Rayleigh damping); ``"none"`` leaves the modes above the cut-off undamped.
+
+        The damping matrix is C = C_springs + a_k K + M Φ diag(2 ζ_i ω_i − a_k ω_i²) Φᵀ M with the
+        mass-normalised modes Φ up to the cut-off; the FE Newmark step solves it with one sparse
+        factorisation and a low-rank (Woodbury) correction. :meth:`damping_table` lists the result.
+        """
+        from trainbridge.damping import EN1991_2Damping, parse_damping
+
+        if above_cutoff not in ("stiffness", "none"):
+            raise InputError(f"modal damping: above_cutoff must be 'stiffness' or 'none', got {above_cutoff!r}")
+        if max_frequency is not None and not (_is_real(max_frequency) and math.isfinite(max_frequency)
+                                              and max_frequency > 0):
+            raise InputError(f"modal damping: max_frequency must be a positive frequency [Hz], got {max_frequency!r}")
+        if not isinstance(ratio, EN1991_2Damping):
+            choice = parse_damping(ratio, "modal damping")
+            if choice.kind != "modal":
+                raise InputError(f"modal damping: {ratio!r} is Rayleigh damping; use set_rayleigh_damping")
+            ratio = choice.ratio
+        self._damping = ("modal", ratio, None if max_frequency is None else float(max_frequency), above_cutoff)
+        self._changed()
+
     def set_rayleigh_damping(self, *pairs: tuple[float, float], ratio: float | None = None,
                              mass_coefficient: float | None = None, stiffness_coefficient: float | None = None) -> None:
-        """Rayleigh damping C = a_m M + a_k K.
+        """Rayleigh damping C = a_m M + a_k K (mode i gets ζ_i = a_m/(2ω_i) + a_k ω_i/2).
 
         Give two (frequency [Hz], damping ratio) pairs, or ``ratio=`` alone to put that ratio at the
-        first two vertical modes, or the two coefficients directly.
+        first two vertical modes, or the two coefficients directly. Rayleigh damping gives the modes
+        between and beyond the two frequencies other ratios (:meth:`damping_table`); for the same
+        ratio in every mode use :meth:`set_modal_damping`.
         """
         if mass_coefficient is not None or stiffness_coefficient is not None:
             am, ak = float(mass_coefficient or 0.0), float(stiffness_coefficient or 0.0)
@@ -498,6 +538,8 @@ class Bridge:
     def _rayleigh(self) -> tuple[float, float]:
         if self._damping is None:
             return 0.0, 0.0
+        if self._damping[0] == "modal":
+            return 0.0, self._modal_plan().stiffness_coefficient
         if self._damping[0] == "coefficients":
             return self._damping[1], self._damping[2]
         ratio = self._damping[1]
@@ -547,8 +589,101 @@ class Bridge:
             am, ak = self._rayleigh()
             model = self._build(am, ak)
             _core.bridge.check_supported(model)
+            if self._damping is not None and self._damping[0] == "modal":
+                plan = self._modal_plan()
+                if plan.coefficients.size:
+                    model = model.with_modal_damping(np.asfortranarray(plan.shapes), plan.coefficients)
             self._model = model
         return self._model
+
+    def _modal_plan(self) -> "_ModalPlan":
+        """The modes up to the cut-off and the coefficients of :meth:`set_modal_damping`, computed once
+        per model on the undamped one (damping changes neither K nor M, so neither the modes)."""
+        if self._modal_plan_cache is None:
+            _, rule, max_frequency, above = self._damping
+            undamped = self._build(0.0, 0.0)
+            _core.bridge.check_supported(undamped)
+            modes, cutoff = _modes_to_cutoff(undamped, max_frequency)
+            n = modes.frequencies.size
+            self._modes_cache.setdefault(n, modes)  # the same K and M as the damped model
+            ratio = float(rule) if _is_real(rule) else rule.ratio(self._rule_span(rule))
+            omega = 2 * math.pi * modes.frequencies
+            kept = modes.frequencies <= cutoff * (1 + 1e-6)  # repeated frequencies of identical spans
+            omega_c = 2 * math.pi * cutoff
+            a_k = 2 * ratio / omega_c if above == "stiffness" else 0.0
+            coefficients = np.maximum(2 * ratio * omega[kept] - a_k * omega[kept] ** 2, 0.0)
+            self._modal_plan_cache = _ModalPlan(ratio=ratio, cutoff=cutoff, stiffness_coefficient=a_k,
+                                                frequencies=modes.frequencies[kept],
+                                                shapes=np.asarray(modes.shapes)[:, kept],
+                                                coefficients=np.ascontiguousarray(coefficients),
+                                                rule=rule, above_cutoff=above)
+        return self._modal_plan_cache
+
+    def _rule_span(self, rule) -> float | None:
+        from trainbridge.damping import determinant_span
+
+        if rule.span is not None:
+            return rule.span
+        if self._girder_layout is None:
+            raise InputError(f"bridge {self.name!r}: the EN 1991-2 damping rule needs the span, which only a "
+                             f"Bridge.girder knows; give EN1991_2Damping({rule.bridge_type!r}, span=L)")
+        return determinant_span(*self._girder_layout)
+
+    def damping_ratios(self, frequencies) -> np.ndarray:
+        """The damping ratio the bridge's damping gives a mode of each of ``frequencies`` [Hz]
+        (without the dashpots of springs): Rayleigh ζ = a_m/(2ω) + a_k ω/2; modal damping its ratio
+        up to the cut-off and, above it, a_k ω/2 (``above_cutoff="stiffness"``) or 0."""
+        omega = 2 * math.pi * np.asarray(frequencies, dtype=float)
+        am, ak = self._rayleigh()
+        zeta = am / (2 * np.maximum(omega, 1e-300)) + ak * omega / 2
+        if self._damping is not None and self._damping[0] == "modal":
+            plan = self._modal_plan()
+            zeta = np.where(omega <= 2 * math.pi * plan.cutoff * (1 + 1e-6), plan.ratio, zeta)
+        return zeta
+
+    def damping_table(self, max_frequency: float | None = None) -> list["DampingRow"]:
+        """The damping each mode actually gets, up to ``max_frequency`` [Hz] (default: the EN 1990 A2
+        cut-off max(30 Hz, 1.5 f1, f3) of the vertical modes; the first 10 modes when it cannot be
+        formed): rows (mode number from 1, frequency [Hz], mode kind, damping ratio). The ratio is
+        φᵢᵀ C φᵢ / (2 ωᵢ) of the mass-normalised mode: the Rayleigh or modal value of
+        :meth:`damping_ratios` plus the share of the springs' dashpots (exact for the first two; the
+        diagonal, classical-damping part for dashpots)."""
+        if max_frequency is not None and not (_is_real(max_frequency) and math.isfinite(max_frequency)
+                                              and max_frequency > 0):
+            raise InputError(f"damping_table: max_frequency must be a positive frequency [Hz], got {max_frequency!r}")
+        n_free = self.model.n_free
+        if n_free < 2:
+            return []
+        try:
+            modes, cutoff = _modes_to_cutoff(self.model, max_frequency, self)
+            keep = modes.frequencies <= cutoff * (1 + 1e-6)
+        except InputError:
+            modes = self.modes(min(10, n_free - 1))
+            keep = np.ones(modes.frequencies.size, dtype=bool)
+        freqs = modes.frequencies[keep]
+        zeta = self.damping_ratios(freqs)
+        dashpots = self.model.discrete_damping
+        if dashpots.nnz:
+            shapes = np.asarray(modes.shapes)[:, keep]
+            zeta = zeta + np.einsum("ij,ij->j", shapes, dashpots @ shapes) / (4 * math.pi * np.maximum(freqs, 1e-300))
+        kinds = np.asarray(modes.kinds)[keep]
+        return [DampingRow(i + 1, float(f), str(k), float(z)) for i, (f, k, z) in enumerate(zip(freqs, kinds, zeta))]
+
+    def describe_damping(self) -> str:
+        """One line on the damping model, e.g. for ``trainbridge info`` and reports."""
+        if self._damping is None:
+            return "none (dashpots of springs only)" if any(np.any(c > 0) for *_, c, _ in self._springs) else "none"
+        kind = self._damping[0]
+        if kind == "modal":
+            plan = self._modal_plan()
+            rule = plan.rule
+            origin = (rule.describe(self._rule_span(rule)) + ": " if not _is_real(rule) else "")
+            above = ("stiffness-proportional above it (ζ f/f_c)" if plan.above_cutoff == "stiffness"
+                     else "undamped above it")
+            return (f"modal: {origin}ζ = {100 * plan.ratio:.3g} % in every mode up to {plan.cutoff:.4g} Hz "
+                    f"({plan.frequencies.size} modes), {above}")
+        am, ak = self._rayleigh()
+        return f"Rayleigh: C = a_m M + a_k K, a_m = {am:.4g} 1/s, a_k = {ak:.4g} s"
 
     @property
     def rayleigh_coefficients(self) -> tuple[float, float]:
@@ -573,7 +708,15 @@ class Bridge:
         return self.model.mass
 
     def damping_matrix(self):
-        return self.model.damping
+        """C over the free DOFs (scipy sparse): Rayleigh, dashpots and, with modal damping, its dense
+        low-rank part (M Φ) diag(c) (M Φ)ᵀ added (n_free² entries: for small models and exports)."""
+        c = self.model.damping
+        if self.model.has_modal_damping:
+            import scipy.sparse as sp
+
+            basis = self.model.mass @ np.asarray(self.model.modal_damping_shapes)
+            c = sp.csc_matrix(c + (basis * np.asarray(self.model.modal_damping_coefficients)) @ basis.T)
+        return c
 
     @property
     def node_labels(self) -> np.ndarray:
@@ -641,8 +784,9 @@ class Bridge:
     def modal_integrator(self, dt: float, modes: "int | Modes", newmark: Newmark | None = None):
         """The modal-superposition integrator with the lowest ``modes`` (a count or a :class:`Modes`).
 
-        Each mode gets the damping ratio that the bridge's Rayleigh damping gives it,
-        ζ = a_m/(2ω) + a_k ω/2, so a modal pass with every mode equals the FE pass.
+        Each mode gets the damping ratio that the bridge's damping gives it (:meth:`damping_ratios`:
+        Rayleigh ζ = a_m/(2ω) + a_k ω/2, or the modal ratio), so a modal pass with every mode equals
+        the FE pass.
         """
         newmark = newmark or Newmark()
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
@@ -891,7 +1035,12 @@ class Bridge:
           (with ``bearing_stiffness``, or a default of 1e10 N/m where none is given).
         - One track line along the whole girder at ``track_eccentricity`` (+ left) and
           ``track_height`` above the axis.
-        - ``damping``: a ratio (at the first two vertical modes) or two (frequency, ratio) pairs.
+        - ``damping``: a ratio ζ: ζ in every mode up to the EN cut-off (:meth:`set_modal_damping`);
+          ``"en1991-2:<type>"`` (``+additional``) or an :class:`~trainbridge.damping.EN1991_2Damping`:
+          the EN 1991-2 ratio at this girder's span, in every mode up to the cut-off;
+          ``"rayleigh:ζ"``: Rayleigh damping with ζ at the first two vertical modes (what a bare ratio
+          meant before); two (frequency, ratio) pairs: Rayleigh damping through them
+          (:func:`trainbridge.damping.parse_damping`).
         - ``section``: one :class:`Section` for every element. Give its torsional mass inertia
           ``polar_inertia`` (and ``added_polar_inertia`` for ballast and track): when absent it is
           derived as ``rho·(Iy + Iz)`` and the girder warns with the value (see :class:`Section`).
@@ -970,13 +1119,11 @@ class Bridge:
                 bridge.add_spring(node, None, stiffness=sprung, name=f"bearing at node {node}")
         bridge.add_track_line(track_nodes, start_abscissa=x0, eccentricity=track_eccentricity, height=track_height,
                               half_gauge=half_gauge, name="track")
+        bridge._girder_layout = (tuple(spans), bool(continuous))
         if damping is not None:
-            if _is_real(damping):
-                bridge.set_rayleigh_damping(ratio=float(damping))
-            elif isinstance(damping, (str, bytes)) or not hasattr(damping, "__len__"):
-                raise InputError(f"girder damping: expected a ratio or two (frequency [Hz], ratio) pairs, got {damping!r}")
-            else:
-                bridge.set_rayleigh_damping(*damping)
+            from trainbridge.damping import parse_damping
+
+            parse_damping(damping, "girder damping").apply(bridge)
         return bridge
 
     def __repr__(self) -> str:
@@ -995,6 +1142,13 @@ class Bridge:
         xyz = self._coordinates().copy()
         xyz.setflags(write=False)
         return xyz
+
+    @property
+    def element_nodes(self) -> np.ndarray:
+        """(n_elements, 2) node indices of each beam element's ends (i, j), read-only."""
+        ends = np.concatenate(self._elements)[:, :2].astype(np.int64) if self._elements else np.zeros((0, 2), np.int64)
+        ends.setflags(write=False)
+        return ends
 
     def deck_description(self, spans=None, n_modes: int = 6, track_type: str | None = None,
                          rail_spacing: float | None = None, span_frequencies: bool | None = None):
@@ -1069,6 +1223,49 @@ def rayleigh_coefficients(f1: float, zeta1: float, f2: float, zeta2: float) -> t
     return float(am), float(ak)
 
 
+class DampingRow(NamedTuple):
+    """A row of :meth:`Bridge.damping_table`."""
+
+    mode: int  # from 1
+    frequency: float  # [Hz]
+    kind: str  # the mode's kind (Modes.kinds)
+    ratio: float  # damping ratio (fraction)
+
+
+@dataclass(frozen=True)
+class _ModalPlan:
+    ratio: float
+    cutoff: float
+    stiffness_coefficient: float
+    frequencies: np.ndarray
+    shapes: np.ndarray
+    coefficients: np.ndarray
+    rule: object
+    above_cutoff: str
+
+
+def _modes_to_cutoff(model, max_frequency: float | None, bridge: "Bridge | None" = None) -> tuple[Modes, float]:
+    """The lowest modes of ``model`` past ``max_frequency`` [Hz] (default the EN 1990 A2 cut-off of
+    :func:`trainbridge.indices.deck.en1990_cutoff_frequency`, from the vertical modes), and that
+    frequency. Modes are computed in growing batches (through ``bridge``'s cache when given)."""
+    from trainbridge.indices.deck import en1990_cutoff_frequency
+
+    n_free = model.n_free
+    count = min(24, n_free - 1)
+    while True:
+        modes = bridge.modes(count) if bridge is not None else _modes_of(model, count)
+        f = modes.frequencies
+        if max_frequency is not None:
+            cutoff = max_frequency
+        elif f.size >= 3:
+            cutoff = en1990_cutoff_frequency(f, modes.kinds)
+        else:  # a model of fewer than 4 free DOFs: every mode it has
+            cutoff = float(f[-1])
+        if f[-1] > cutoff * (1 + 1e-6) or count >= n_free - 1:
+            return modes, float(cutoff)
+        count = min(2 * count, n_free - 1)
+
+
 def _modes_of(model, n: int) -> Modes:
     try:
         omega2, shapes, energy = _core.bridge.compute_modes(model=model, n_modes=int(n))
@@ -1110,9 +1307,9 @@ def contact_channel_mass(contact_mass, half_gauge) -> np.ndarray:
 
 
 def rayleigh_modal_damping(bridge: Bridge, frequencies) -> np.ndarray:
-    """The damping ratio that ``bridge``'s Rayleigh damping gives each mode of ``frequencies`` [Hz]:
-    zeta = a_m/(2 omega) + a_k omega/2 (so a modal pass with every mode equals the FE pass)."""
-    omega = 2 * math.pi * np.asarray(frequencies, dtype=float)
-    am, ak = bridge._rayleigh()
-    return am / (2 * np.maximum(omega, 1e-300)) + ak * omega / 2
+    """The damping ratio that ``bridge``'s damping gives each mode of ``frequencies`` [Hz]
+    (:meth:`Bridge.damping_ratios`: Rayleigh zeta = a_m/(2 omega) + a_k omega/2, or the modal
+    ratio), so a modal pass with every mode equals the FE pass. The name is kept from when Rayleigh
+    was the only damping."""
+    return bridge.damping_ratios(frequencies)
 # --- end modal path ---

@@ -330,8 +330,11 @@ def _damping_rule(bridge, damping) -> None:
                              f"'stiffness_coefficient'")
         bridge.set_rayleigh_damping(mass_coefficient=float(damping.get("mass_coefficient", 0.0)),
                                     stiffness_coefficient=float(damping.get("stiffness_coefficient", 0.0)))
-    elif isinstance(damping, (int, float, np.floating)) and not isinstance(damping, bool):
-        bridge.set_rayleigh_damping(ratio=float(damping))
+    elif (isinstance(damping, (int, float, np.floating)) and not isinstance(damping, bool)) or \
+            (isinstance(damping, str) and ":" in damping) or type(damping).__name__ == "EN1991_2Damping":
+        from trainbridge.damping import parse_damping
+
+        parse_damping(damping, "damping").apply(bridge)  # a ratio: the same in every mode up to the cut-off
     else:
         try:
             (f1, z1), (f2, z2) = damping

@@ -3,8 +3,8 @@
 :class:`ModalBridge` integrates m mass-normalised modes with the same Newmark / HHT scheme as the
 FE path (the C++ ``ModalBridgeIntegrator``), from either
 
-- our own :class:`~trainbridge.Bridge`: its lowest modes, each with the damping ratio its Rayleigh
-  damping gives (``ModalBridge(bridge, n_modes)``, the path of ``Bridge.run_moving_loads(modes=n)``),
+- our own :class:`~trainbridge.Bridge`: its lowest modes, each with the damping ratio its damping
+  (modal or Rayleigh) gives (``ModalBridge(bridge, n_modes)``, the path of ``Bridge.run_moving_loads(modes=n)``),
 - or modes computed by another FE program at the deck nodes (:meth:`ModalBridge.from_modes`,
   :meth:`ModalBridge.from_file` for the modal tables of ``docs/external-bridges.md``), carried by
   the deck skeleton of :class:`trainbridge.bridge_import.DeckGeometry` (deck nodes and segments,
@@ -52,7 +52,7 @@ class ModalBridge(BridgeSubsystem):
     """A bridge by modal superposition (docs/subsystems.md).
 
     ``ModalBridge(bridge, n_modes)``: the lowest ``n_modes`` modes of our own ``bridge``, each with
-    its Rayleigh damping ratio; record nodes are the bridge's node numbers. For modes from another
+    the damping ratio the bridge's damping gives it (modal or Rayleigh, docs/damping.md); record nodes are the bridge's node numbers. For modes from another
     program use :meth:`from_modes`, :meth:`from_table` or :meth:`from_file`; record nodes are then
     the table's node labels.
     """
@@ -83,7 +83,9 @@ class ModalBridge(BridgeSubsystem):
                    source: str | None = None) -> "ModalBridge":
         """Modes of another FE program at the deck nodes.
 
-        - ``frequencies`` (m,) [Hz]; ``damping`` a ratio or (m,) ratios in [0, 1);
+        - ``frequencies`` (m,) [Hz]; ``damping`` a ratio or (m,) ratios in [0, 1), or the EN 1991-2
+          rule with its span (``EN1991_2Damping(type, span=L)``, ``"en1991-2:<type>"`` needs the
+          object form for the span): one ratio for every mode (docs/damping.md);
         - ``shapes`` (m, n_nodes, 6) mass-normalised, ux..rz at ``node_labels`` (n_nodes,) whose
           ``coordinates`` are (n_nodes, 3) [m]; a rotation may be absent (NaN, or shapes with only
           the 3 translations): without ry or rz the deck is interpolated linearly between the
@@ -94,6 +96,14 @@ class ModalBridge(BridgeSubsystem):
           ``normalisation_tolerance`` (InputError naming the mode and the value);
         - ``spans`` ((s_start, s_end), ...) [m] along the track: what :meth:`deck` reports.
         """
+        if isinstance(damping, str) or type(damping).__name__ == "EN1991_2Damping":
+            from trainbridge.damping import parse_damping
+
+            choice = parse_damping(damping, f"modal bridge {name!r} damping")
+            if choice.kind != "modal":
+                raise InputError(f"modal bridge {name!r} damping: {damping!r} is Rayleigh damping, which needs "
+                                 f"K and M; give a ratio per mode")
+            damping = choice.ratio if isinstance(choice.ratio, float) else choice.ratio.ratio()
         shapes = np.asarray(shapes, dtype=float)
         if shapes.ndim == 3 and shapes.shape[2] == 3:  # translations only: the rotations are absent
             shapes = np.concatenate([shapes, np.full(shapes.shape, np.nan)], axis=2)

@@ -141,7 +141,7 @@ def test_rayleigh_damping_from_ratio_hits_first_two_vertical_modes(box_section):
     """With ``ratio=`` the Rayleigh coefficients give exactly that ratio at the first two vertical
     modes: ζ(ω) = a_m/(2ω) + a_k ω/2 (Chopra, *Dynamics of Structures*, eq. 11.4.3) evaluated at
     the model's own frequencies, to rounding."""
-    bridge = tb.Bridge.girder([32.0], 20, box_section, damping=0.02)
+    bridge = tb.Bridge.girder([32.0], 20, box_section, damping="rayleigh:0.02")
     am, ak = bridge.rayleigh_coefficients
     f = _first_of_kind(bridge, "vertical", count=2)
     w = 2 * math.pi * f

@@ -13,7 +13,8 @@ def biggs_beam(elements: int = 40, damping: float | None = None) -> tb.Bridge:
     E = 2.87e9
     section = tb.Section(E=E, nu=0.25, A=case["mu"] / 1000.0, Iy=case["EI"] / E, Iz=10 * case["EI"] / E,
                          J=case["EI"] / E, rho=1000.0, name="Biggs beam")
-    return tb.Bridge.girder([case["L"]], elements, section, damping=damping, name="Biggs 25 m")
+    return tb.Bridge.girder([case["L"]], elements, section, damping=None if damping is None else f"rayleigh:{damping}",
+                            name="Biggs 25 m")
 
 
 def box_girder_3x32(elements_per_span: int = 10) -> tb.Bridge:
@@ -22,7 +23,7 @@ def box_girder_3x32(elements_per_span: int = 10) -> tb.Bridge:
     section = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.65, rho=2500.0,
                          added_mass=12000.0, added_polar_inertia=12000.0 * 2.0, name="32 m box")
     return tb.Bridge.girder([32.0] * 3, elements_per_span, section, track_eccentricity=2.5, track_height=1.64,
-                            damping=0.02, name="3 x 32 m box girder")
+                            damping="rayleigh:0.02", name="3 x 32 m box girder")
 
 
 def sine_irregularity(train: tb.Train, speed: float, dt: float, n_steps: int, front0: float) -> np.ndarray:

@@ -15,7 +15,7 @@ def box_girder_scenario(elements_per_span: int = 10) -> tb.Bridge:
     section = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.65, rho=2500.0,
                          added_mass=12000.0, added_polar_inertia=75000.0, name="32 m PC box")
     return tb.Bridge.girder([32.0] * 3, elements_per_span, section, track_eccentricity=2.5, track_height=1.64,
-                            half_gauge=0.75, damping=0.02, name="3 x 32 m box girders")
+                            half_gauge=0.75, damping="rayleigh:0.02", name="3 x 32 m box girders")
 
 
 def small_girder() -> tb.Bridge:

@@ -309,4 +309,19 @@ SparseMatrix BridgeModel::damping() const {
   return c;
 }
 
+std::shared_ptr<BridgeModel> BridgeModel::with_modal_damping(const Matrix& shapes, const Vector& coefficients) const {
+  TB_CHECK_SIZE("modal damping: rows of the mode shapes (free DOFs)", n_free_, shapes.rows());
+  TB_CHECK_SIZE("modal damping: coefficients (one per mode)", shapes.cols(), coefficients.size());
+  TB_CHECK_ARG(shapes.allFinite(), "modal damping: the mode shapes are not finite");
+  TB_CHECK_ARG(coefficients.allFinite() && (coefficients.array() >= 0.0).all(),
+               "modal damping: the coefficients 2 zeta omega must be >= 0 and finite");
+  auto out = std::make_shared<BridgeModel>(*this);
+  out->modal_shapes_ = shapes;
+  out->modal_coefficients_ = coefficients;
+  out->modal_basis_ = M_ * shapes;
+  out->modal_reaction_basis_ = M_rf_.rows() > 0 && M_rf_.cols() == n_free_ ? Matrix(M_rf_ * shapes)
+                                                                           : Matrix::Zero(M_rf_.rows(), shapes.cols());
+  return out;
+}
+
 }  // namespace trainbridge::bridge

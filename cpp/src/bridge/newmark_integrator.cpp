@@ -85,7 +85,30 @@ BridgeIntegrator::BridgeIntegrator(std::shared_ptr<const BridgeModel> model, dou
                                               : std::string(),
                                      ": a DOF without mass and stiffness? (", e.what(), ")"));
   }
-  external_solver_ = std::make_unique<PermutedSolver>(*solver_, perm_);
+  step_solver_ = solver_.get();
+  {
+    // Every damping term E in S but outside s_m M + s_k K (dashpots, modal damping) enters the
+    // right-hand side as -E x_v / s_m: the a_m M x_v folded into the solve (see sweep()) is
+    // (a_m/s_m)(S - s_k K - c_scale E) x_v, whose last part this restores.
+    const double s_m = 1.0 + c_scale * r.mass_coefficient;
+    extra_damping_scale_ = 1.0 / s_m;
+    if (model_->has_modal_damping()) {
+      // S_p = S_0 + U U^T with U = P (M Phi) diag(sqrt(c_scale c)), c_i = 2 zeta_i omega_i.
+      const Matrix& basis = model_->modal_damping_basis();
+      const Vector& c = model_->modal_damping_coefficients();
+      const Index r_modes = basis.cols();
+      Matrix U(n, r_modes);
+      for (Index k = 0; k < n; ++k) U.row(k) = basis.row(perm_[static_cast<std::size_t>(k)]);
+      const Vector root = (c_scale * c).cwiseSqrt();
+      U = U * root.asDiagonal();
+      modal_reaction_scale_ = (c / c_scale).cwiseSqrt();
+      modal_rhs_scale_ = 1.0 / (s_m * c_scale);
+      modal_work_.setZero(r_modes);
+      low_rank_ = std::make_unique<LowRankUpdatedSolver>(*solver_, std::move(U));
+      step_solver_ = low_rank_.get();
+    }
+  }
+  external_solver_ = std::make_unique<PermutedSolver>(*step_solver_, perm_);
   for (Vector* w : {&x_stiff_, &damping_product_, &xv_, &load_work_}) w->setZero(n);
   reset();
 }
@@ -256,11 +279,17 @@ void BridgeIntegrator::sweep() {
 }
 
 void BridgeIntegrator::solve_step() {
+  const Vector& xv = parameters_.alpha != 0.0 ? xv_ : v_;
   if (C_discrete_.nonZeros() > 0) {
-    damping_product_.noalias() = C_discrete_ * (parameters_.alpha != 0.0 ? xv_ : v_);
-    a_ -= damping_product_;
+    damping_product_.noalias() = C_discrete_ * xv;
+    a_.noalias() -= extra_damping_scale_ * damping_product_;
   }
-  solver_->solve_in_place(a_);
+  if (low_rank_) {  // - C_modal x_v / s_m = - U (U^T x_v) / (c_scale s_m)
+    const Matrix& U = low_rank_->basis();
+    modal_work_.noalias() = U.transpose() * xv;
+    a_.noalias() -= modal_rhs_scale_ * (U * modal_work_);
+  }
+  step_solver_->solve_in_place(a_);
   pending_ = true;
   t_ += dt_;
   ++step_count_;
@@ -314,6 +343,7 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
   const Index n_reac = static_cast<Index>(out.reaction_nodes.size());
   std::vector<int> reaction_row_of_full(static_cast<std::size_t>(dofs_per_node * model.n_nodes()), -1);
   Eigen::SparseMatrix<double, Eigen::RowMajor, int> rk, rc, rm;
+  Matrix reaction_modal;  // rows x r, with modal damping only
   if (out.reactions && n_reac > 0) {
     std::vector<Triplet> tk, tc, tm;
     std::vector<int> fixed_row_of_full(reaction_row_of_full.size(), -1);
@@ -355,6 +385,17 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
       }
     }
     const Index rows = dofs_per_node * n_reac;
+    if (low_rank_) {  // C_modal rows of the fixed DOFs: (M_rf Phi) diag(c) (M Phi)^T v = R_s (U^T v)
+      const Matrix& reaction_basis = model.modal_damping_reaction_basis();
+      reaction_modal.setZero(rows, low_rank_->rank());
+      for (Index r = 0; r < n_reac; ++r)
+        for (int c = 0; c < dofs_per_node; ++c) {
+          const int fr = fixed_row_of_full[static_cast<std::size_t>(dofs_per_node * out.reaction_nodes[static_cast<std::size_t>(r)] + c)];
+          if (fr >= 0)
+            reaction_modal.row(dofs_per_node * r + c) =
+                reaction_basis.row(fr).cwiseProduct(modal_reaction_scale_.transpose());
+        }
+    }
     rk.resize(rows, n);
     rc.resize(rows, n);
     rm.resize(rows, n);
@@ -448,6 +489,10 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
       reaction_values.noalias() = rk * u_;
       reaction_values.noalias() += rc * v_;
       reaction_values.noalias() += rm * a_;
+      if (reaction_modal.size() > 0) {
+        modal_work_.noalias() = low_rank_->basis().transpose() * v_;
+        reaction_values.noalias() += reaction_modal * modal_work_;
+      }
       reaction_values -= fixed_load;
       std::memcpy(out.reactions + sample * dofs_per_node * n_reac, reaction_values.data(),
                   sizeof(double) * static_cast<std::size_t>(dofs_per_node * n_reac));

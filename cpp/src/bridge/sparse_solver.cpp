@@ -129,6 +129,47 @@ Index PermutedSolver::failed_column() const {
   return c >= 0 ? perm_[static_cast<std::size_t>(c)] : -1;
 }
 
+LowRankUpdatedSolver::LowRankUpdatedSolver(SpdSolver& base, Matrix basis)
+    : base_(base), U_(std::move(basis)), z_(Vector::Zero(U_.cols())) {
+  TB_CHECK_ARG(U_.allFinite(), "low-rank update: the basis is not finite");
+  const Index n = U_.rows(), r = U_.cols();
+  W_.resize(n, r);
+  Vector column(n);
+  for (Index j = 0; j < r; ++j) {
+    column = U_.col(j);
+    base_.solve_in_place(column);
+    W_.col(j) = column;
+  }
+  Matrix cap = U_.transpose() * W_;
+  cap = 0.5 * (cap + cap.transpose()).eval();  // symmetric to round-off; Cholesky reads one triangle
+  cap.diagonal().array() += 1.0;
+  capacitance_.compute(cap);
+  TB_CHECK_ARG(capacitance_.info() == Eigen::Success,
+               "low-rank update: the capacitance matrix I + U^T A^-1 U is not positive definite");
+}
+
+void LowRankUpdatedSolver::analyze(const SparseMatrix&) {
+  throw SolverError("this low-rank solver view is set up by its owner (the bridge integrator)");
+}
+
+void LowRankUpdatedSolver::factorize(const SparseMatrix&) {
+  throw SolverError("this low-rank solver view is set up by its owner (the bridge integrator)");
+}
+
+void LowRankUpdatedSolver::solve(const Vector& b, Vector& x) {
+  TB_CHECK_SIZE("solver: right-hand side length", U_.rows(), b.size());
+  if (x.size() != b.size()) x.resize(b.size());
+  x = b;
+  solve_in_place(x);
+}
+
+void LowRankUpdatedSolver::solve_in_place(Vector& x) {
+  base_.solve_in_place(x);
+  z_.noalias() = U_.transpose() * x;
+  capacitance_.solveInPlace(z_);
+  x.noalias() -= W_ * z_;
+}
+
 void CholmodSolver::solve_with_cholmod(const Vector& b, Vector& x) {
   TB_CHECK_SIZE("solver: right-hand side length", n_, b.size());
   if (x.size() != n_) x.resize(n_);

@@ -63,8 +63,8 @@ void lu_solve_in_place(const Matrix& lu, Index n, const std::vector<Index>& pivo
 static std::vector<int> free_dof_components(const bridge::BridgeModel& model) {
   const Index n = model.n_free();
   const auto over_free = [n](const SparseMatrix& m) { return m.rows() == n && m.cols() == n; };
-  if (!over_free(model.stiffness()) || !over_free(model.mass()))
-    return std::vector<int>(static_cast<std::size_t>(n), 0);  // pattern unknown: one component, nothing skipped
+  if (!over_free(model.stiffness()) || !over_free(model.mass()) || model.has_modal_damping())
+    return std::vector<int>(static_cast<std::size_t>(n), 0);  // pattern unknown (modal damping: dense): one component
   std::vector<int> parent(static_cast<std::size_t>(n));
   for (Index i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = static_cast<int>(i);
   const auto root = [&](int i) {

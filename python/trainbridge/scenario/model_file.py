@@ -55,22 +55,56 @@ def section_from_spec(spec: schema.SectionSpec, name: str = "") -> Section:
 
 
 def apply_damping(bridge: Bridge, damping: schema.DampingSpec | None, file, key: str) -> None:
-    """Rayleigh damping from a [damping] table: exactly one of its three forms."""
+    """The bridge damping of a damping table (docs/damping.md): exactly one of its forms."""
     if damping is None:
         return
-    forms = {"ratio": damping.ratio is not None,
+    forms = {"ratio": damping.ratio is not None, "modal": damping.modal is not None,
+             "rule": damping.rule is not None, "rayleigh": damping.rayleigh is not None,
              "frequencies/ratios": damping.frequencies is not None or damping.ratios is not None,
              "mass_coefficient/stiffness_coefficient": damping.mass_coefficient is not None
              or damping.stiffness_coefficient is not None}
     given = [k for k, v in forms.items() if v]
     if len(given) != 1:
         raise ScenarioError(file, key, f"{'no' if not given else ' and '.join(given)} damping given",
-                            "exactly one of: ratio; frequencies with ratios; mass_coefficient and/or "
-                            "stiffness_coefficient")
+                            "exactly one of: ratio; modal; rule (with type); rayleigh; frequencies with ratios; "
+                            "mass_coefficient and/or stiffness_coefficient")
+    form = given[0]
+    for extra in ("type", "additional", "span"):
+        if getattr(damping, extra) is not None and form != "rule":
+            raise ScenarioError(file, f"{key}.{extra}", f"{extra} belongs to the EN 1991-2 rule", 'rule = "EN 1991-2"')
+    for extra in ("max_frequency", "above_cutoff"):
+        if getattr(damping, extra) is not None and form not in ("ratio", "modal", "rule"):
+            raise ScenarioError(file, f"{key}.{extra}", f"{extra} belongs to modal damping",
+                                "ratio, modal or rule beside it")
+    modal = dict(max_frequency=damping.max_frequency, above_cutoff=damping.above_cutoff or "stiffness")
     try:
-        if damping.ratio is not None:
-            bridge.set_rayleigh_damping(ratio=damping.ratio)
-        elif given[0] == "frequencies/ratios":
+        if form in ("ratio", "modal"):
+            bridge.set_modal_damping(damping.ratio if form == "ratio" else damping.modal, **modal)
+        elif form == "rule":
+            from trainbridge.damping import EN1991_2Damping
+
+            if damping.type is None:
+                raise ScenarioError(file, f"{key}.type", "missing value", "the EN 1991-2 Table 6.6 bridge type: "
+                                    "steel_composite, prestressed_concrete or reinforced_concrete (filler_beam)")
+            rule = EN1991_2Damping(damping.type, additional=bool(damping.additional), span=damping.span)
+            try:
+                bridge.set_modal_damping(rule, **modal)
+                bridge.describe_damping()  # the span is resolved here: a bridge without one says so now
+            except InputError as err:
+                if isinstance(err, ScenarioError):
+                    raise
+                raise ScenarioError(file, f"{key}.span", str(err), "span = L (m) for a bridge that is not a girder") \
+                    from None
+        elif form == "rayleigh":
+            if isinstance(damping.rayleigh, float):
+                bridge.set_rayleigh_damping(ratio=damping.rayleigh)
+            else:
+                (f1, z1), (f2, z2) = damping.rayleigh
+                if f1 == f2:
+                    raise ScenarioError(file, f"{key}.rayleigh", "the two frequencies are equal",
+                                        "[[f1, z1], [f2, z2]] with two distinct frequencies (Hz)")
+                bridge.set_rayleigh_damping((f1, z1), (f2, z2))
+        elif form == "frequencies/ratios":
             if damping.frequencies is None or damping.ratios is None:
                 missing = "frequencies" if damping.frequencies is None else "ratios"
                 raise ScenarioError(file, f"{key}.{missing}", "missing value",
@@ -85,7 +119,8 @@ def apply_damping(bridge: Bridge, damping: schema.DampingSpec | None, file, key:
     except InputError as err:
         if isinstance(err, ScenarioError):
             raise
-        raise ScenarioError(file, key, str(err), "Rayleigh damping with non-negative coefficients") from None
+        raise ScenarioError(file, key, str(err), "a damping ratio in [0, 1) or Rayleigh damping with "
+                            "non-negative coefficients") from None
 
 
 def load_model_file(path: Path) -> tuple[Bridge, schema.ModelFileSpec]:

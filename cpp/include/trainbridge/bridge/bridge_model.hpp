@@ -1,6 +1,7 @@
 #pragma once
 // Immutable assembled bridge: sparse K, M and discrete damping on the free DOFs, the DOF map,
 // the track lines, and what is needed for support reactions.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -59,8 +60,18 @@ class BridgeModel {
   const SparseMatrix& stiffness() const { return K_; }
   const SparseMatrix& mass() const { return M_; }
   const SparseMatrix& discrete_damping() const { return C_discrete_; }  // dashpots only
-  SparseMatrix damping() const;  // full C = a_m M + a_k K + dashpots
+  SparseMatrix damping() const;  // sparse C = a_m M + a_k K + dashpots (without the modal part below)
   const RayleighDamping& rayleigh() const { return rayleigh_; }
+
+  // Modal damping C_modal = (M Phi) diag(c) (M Phi)^T on top of the sparse C: Phi (n_free x r) are
+  // mass-normalised modes, c_i = 2 zeta_i omega_i, so mode i gets zeta_i more damping and every
+  // mode orthogonal to them (in M) none. A copy of this model with it (replacing any before).
+  std::shared_ptr<BridgeModel> with_modal_damping(const Matrix& shapes, const Vector& coefficients) const;
+  bool has_modal_damping() const { return modal_coefficients_.size() > 0; }
+  const Matrix& modal_damping_shapes() const { return modal_shapes_; }            // Phi
+  const Matrix& modal_damping_basis() const { return modal_basis_; }              // M Phi
+  const Vector& modal_damping_coefficients() const { return modal_coefficients_; }  // c
+  const Matrix& modal_damping_reaction_basis() const { return modal_reaction_basis_; }  // M_rf Phi
 
   const std::vector<ElementGeometry>& elements() const { return elements_; }
   const std::vector<TrackLine>& track_lines() const { return track_lines_; }
@@ -92,6 +103,8 @@ class BridgeModel {
   SparseMatrix K_, M_, C_discrete_;
   SparseMatrix K_rf_, C_rf_, M_rf_;
   RayleighDamping rayleigh_;
+  Matrix modal_shapes_, modal_basis_, modal_reaction_basis_;
+  Vector modal_coefficients_;
   double total_mass_ = 0.0;
 };
 

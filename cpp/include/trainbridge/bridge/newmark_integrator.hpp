@@ -5,6 +5,9 @@
 // with the predictors u~, v~.  S is factorised once per (model, dt, parameters); the solve
 // error enters the displacements only through beta dt^2, which keeps fine meshes accurate where
 // the textbook total form loses the low modes.
+// With modal damping (BridgeModel::with_modal_damping) S = S_0 + U U^T, S_0 sparse and U the
+// n x r scaled modal basis: S_0 is factorised once (CHOLMOD) and S solved by the Woodbury
+// identity (LowRankUpdatedSolver), allocation-free, for every caller of solver() and step().
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,6 +60,8 @@ class BridgeIntegrator {
   SpdSolver& solver() { return *external_solver_; }
   // The solver of the permuted matrix P S P^T, factorised in its natural order (for benchmarks).
   SpdSolver& permuted_solver() { return *solver_; }
+  // Number of modes in the low-rank (modal damping) part of S; 0 without modal damping.
+  Index modal_damping_rank() const { return low_rank_ ? low_rank_->rank() : 0; }
 
   // State access in the model's DOF numbering; reset() returns to rest. The corrector of a step is
   // applied lazily (fused into the next step's sweep), and the state is held in the factor's
@@ -96,7 +101,13 @@ class BridgeIntegrator {
   SparseMatrix K_upper_;  // upper triangle of P K P^T incl. the diagonal, for the symmetric sweep
   SparseMatrix C_discrete_;  // P C_d P^T
   double shift_ = 0.0, back_ = 0.0;  // the M product folded into the solve (see step())
-  std::unique_ptr<SpdSolver> solver_;            // of S_p
+  std::unique_ptr<SpdSolver> solver_;            // of S_p (of its sparse part S_0 with modal damping)
+  std::unique_ptr<LowRankUpdatedSolver> low_rank_;  // of S_p = S_0 + U U^T (modal damping only)
+  SpdSolver* step_solver_ = nullptr;             // low_rank_ when there, else solver_
+  double extra_damping_scale_ = 1.0;  // 1/s_m on the dashpot and modal terms (see solve_step())
+  double modal_rhs_scale_ = 0.0;      // C_modal = U U^T / c_scale, times 1/s_m
+  Vector modal_work_;                 // U^T x_v (r)
+  Vector modal_reaction_scale_;       // sqrt(c_i / c_scale): C_modal rows from U^T v
   std::unique_ptr<PermutedSolver> external_solver_;  // of S, through the permutation
   std::unique_ptr<CholmodSolver> mass_solver_;       // of M, for a pass that starts under load
   mutable Vector u_, v_, a_;  // internal state; a_ holds the raw solve while pending_

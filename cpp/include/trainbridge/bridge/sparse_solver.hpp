@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 
 #include "trainbridge/common/types.hpp"
@@ -98,6 +99,31 @@ class PermutedSolver final : public SpdSolver {
   SpdSolver& inner_;
   std::vector<int> perm_;  // perm_[k] = original index of permuted row k
   Vector work_;
+};
+
+// A solver of A + U U^T (U dense n x r, r small: a low-rank term such as modal damping) from a
+// solver of A, by the Woodbury identity
+//   (A + U U^T)^{-1} b = y - W (I + U^T W)^{-1} U^T y,   y = A^{-1} b,  W = A^{-1} U.
+// W costs r solves with A once; the capacitance I + U^T W is symmetric positive definite (A is) and
+// is factorised once (Cholesky). A solve is one solve with A plus 4 n r + r^2 flops; no allocation.
+class LowRankUpdatedSolver final : public SpdSolver {
+ public:
+  // `base` must be factorised and outlive this object.
+  LowRankUpdatedSolver(SpdSolver& base, Matrix basis);
+  void analyze(const SparseMatrix&) override;
+  void factorize(const SparseMatrix&) override;
+  void solve(const Vector& b, Vector& x) override;
+  void solve_in_place(Vector& x) override;
+  Index failed_column() const override { return base_.failed_column(); }
+  std::string name() const override { return base_.name() + "+woodbury"; }
+  const Matrix& basis() const { return U_; }  // U (n x r)
+  Index rank() const { return U_.cols(); }
+
+ private:
+  SpdSolver& base_;
+  Matrix U_, W_;
+  Eigen::LLT<Matrix> capacitance_;
+  Vector z_;
 };
 
 std::unique_ptr<SpdSolver> make_solver(const std::string& name);
