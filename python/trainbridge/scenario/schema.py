@@ -431,6 +431,10 @@ class BridgeSpec(Table):
     rail_spacing: Q(u.LENGTH, gt=0, le=3.0) = Field(
         1.435, description="the rail spacing for deck twist (m; EN 1990 A2.4.4.2.2 measures twist over the "
                            "standard gauge 1.435 m)")
+    additional_tracks: Optional[Annotated[list["GirderTrackSpec"], Field(min_length=1, max_length=20)]] = Field(
+        None, description="more track lines of a parametric girder over the same deck nodes, numbered 2, 3, ... "
+                          "after the girder's own (track 1): a list of {eccentricity, height, half_gauge, name} "
+                          "tables (docs/meeting.md)")
 
 
 EXTERNAL_KINDS = ("matrices", "modes", "opensees", "batch")
@@ -474,11 +478,6 @@ class SixDamping(Table):
     ry: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Y (N m s/rad)")
     rz: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Z (N m s/rad)")
 
-
-    additional_tracks: Optional[Annotated[list["GirderTrackSpec"], Field(min_length=1, max_length=20)]] = Field(
-        None, description="more track lines of a parametric girder over the same deck nodes, numbered 2, 3, ... "
-                          "after the girder's own (track 1): a list of {eccentricity, height, half_gauge, name} "
-                          "tables (docs/meeting.md)")
 class ElementGroup(Table):
     """[[elements]]: beams of one section, as node pairs or as a chain of nodes."""
 
@@ -832,23 +831,6 @@ def _file_name(value: str) -> str:
     return value
 
 
-class ScenarioSpec(Table):
-    """A whole scenario file."""
-
-    # the name becomes part of results file names: the one rule of trainbridge._files.name_problem
-    name: Optional[Annotated[StrictStr, AfterValidator(_file_name)]] = Field(
-        None, description="a name of 1 to 200 bytes (UTF-8) without control characters, / or \\, not starting "
-                          "with - or .")
-    description: StrictStr = Field("", description="a line for summaries and results files")
-    bridge: BridgeSpec = Field(description="a [bridge] table")
-    train: TrainSpecTable = Field(description="a [train] table")
-    track: TrackSpec = Field(TrackSpec(), description="a [track] table (absent: a smooth track)")
-    analysis: AnalysisSpec = Field(description="an [analysis] table with the speed(s)")
-    output: OutputSpec = Field(OutputSpec(), description="an [output] table")
-    checks: ChecksSpec = Field(ChecksSpec(), description="a [checks] table")
-
-
-__all__ = ["ModelFileSpec", "ScenarioSpec"]
 class TrainRunSpec(Table):
     """[[trains]]: one of several trains, each on its own track line in its own direction
     (docs/meeting.md); the train itself is one of the [train] table's."""
@@ -873,9 +855,26 @@ class MeetingSpec(Table):
                     "one case per point (named 'meeting at <x> m')")
 
 
+class ScenarioSpec(Table):
+    """A whole scenario file."""
+
+    # the name becomes part of results file names: the one rule of trainbridge._files.name_problem
+    name: Optional[Annotated[StrictStr, AfterValidator(_file_name)]] = Field(
+        None, description="a name of 1 to 200 bytes (UTF-8) without control characters, / or \\, not starting "
+                          "with - or .")
+    description: StrictStr = Field("", description="a line for summaries and results files")
+    bridge: BridgeSpec = Field(description="a [bridge] table")
+    train: TrainSpecTable = Field(description="a [train] table")
+    track: TrackSpec = Field(TrackSpec(), description="a [track] table (absent: a smooth track)")
+    analysis: AnalysisSpec = Field(description="an [analysis] table with the speed(s)")
+    output: OutputSpec = Field(OutputSpec(), description="an [output] table")
+    checks: ChecksSpec = Field(ChecksSpec(), description="a [checks] table")
     trains: Optional[Annotated[list[TrainRunSpec], Field(min_length=1, max_length=20)]] = Field(
         None, description="several trains at once, each on its own track line: [[trains]] tables (absent: the "
                           "[train] table's train alone on track 1)")
     meeting: Optional[MeetingSpec] = Field(
         None, description="a [meeting] table: the meeting points of the [[trains]] (absent: each train starts "
                           "the approach before its line)")
+
+
+__all__ = ["ModelFileSpec", "ScenarioSpec"]
