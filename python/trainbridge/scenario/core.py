@@ -447,8 +447,30 @@ class Scenario:
         s0, s1 = self._track_line_extent()
         train_length = max(self.build_train(n).length for n in self.train_names)
         margin = 5.0  # m beyond the wheels' extreme positions
+        if self.spec.trains:
+            return self._trains_track_extent(speed, margin)
         return (s0 - self.spec.analysis.approach - train_length - margin,
                 s1 + train_length + speed * self.spec.analysis.tail + margin)
+
+    def _trains_track_extent(self, speed: float, margin: float) -> tuple[float, float]:
+        """A bound of the abscissae every [[trains]] run reaches, whatever the meeting point and at
+        every speed of the scenario up to ``speed``: a train starts at most r (line + approach)
+        further back than the approach (r the ratio of the fastest to the slowest speed) and runs on
+        until the slowest has left; so the same sample serves every case."""
+        bridge = self.build_bridge()
+        extents = [bridge.model.track_line_extent(k) if isinstance(bridge, Bridge) else bridge.track_line_extent(k)
+                   for k in range(len(bridge.track_lines) if isinstance(bridge, Bridge) else bridge.n_track_lines)]
+        s0, s1 = min(e[0] for e in extents), max(e[1] for e in extents)
+        own = [e.speed if e.speed is not None else kmh_to_ms(e.speed_kmh) for e in self.spec.trains
+               if e.speed is not None or e.speed_kmh is not None]
+        speeds = own + ([float(speed), *self.speeds] if len(own) < len(self.spec.trains) else [])
+        ratio = max(speeds) / min(speeds)
+        a = self.spec.analysis
+        length = max(t.length for t in self.run_trains())
+        back = ratio * (s1 - s0 + a.approach) + a.approach + length + margin
+        ahead = ratio * (back + s1 - s0 + length) + max(speeds) * a.tail + margin
+        reach = max(back, ahead)
+        return (s0 - reach, s1 + reach)
 
     def _make_track(self, name: str, seed: int, x_start: float, x_end: float):
         from trainbridge.irregularity import HarmonicProfile, generate_profile, spectrum_set
@@ -478,31 +500,9 @@ class Scenario:
 
     # ------------------------------------------------------------------ analysis
     def time_step(self, speed: float) -> float:
-        if self.spec.trains:
-            return self._trains_track_extent(speed, margin)
         """dt [s] at ``speed`` [m/s]: the given dt, or min(max_dt, max_travel / speed) (default rule
         0.05 m of travel per step and at most 1 ms, as trainbridge.simulate)."""
         a = self.spec.analysis
-    def _trains_track_extent(self, speed: float, margin: float) -> tuple[float, float]:
-        """A bound of the abscissae every [[trains]] run reaches, whatever the meeting point and at
-        every speed of the scenario up to ``speed``: a train starts at most r (line + approach)
-        further back than the approach (r the ratio of the fastest to the slowest speed) and runs on
-        until the slowest has left; so the same sample serves every case."""
-        bridge = self.build_bridge()
-        extents = [bridge.model.track_line_extent(k) if isinstance(bridge, Bridge) else bridge.track_line_extent(k)
-                   for k in range(len(bridge.track_lines) if isinstance(bridge, Bridge) else bridge.n_track_lines)]
-        s0, s1 = min(e[0] for e in extents), max(e[1] for e in extents)
-        own = [e.speed if e.speed is not None else kmh_to_ms(e.speed_kmh) for e in self.spec.trains
-               if e.speed is not None or e.speed_kmh is not None]
-        speeds = own + ([float(speed), *self.speeds] if len(own) < len(self.spec.trains) else [])
-        ratio = max(speeds) / min(speeds)
-        a = self.spec.analysis
-        length = max(t.length for t in self.run_trains())
-        back = ratio * (s1 - s0 + a.approach) + a.approach + length + margin
-        ahead = ratio * (back + s1 - s0 + length) + max(speeds) * a.tail + margin
-        reach = max(back, ahead)
-        return (s0 - reach, s1 + reach)
-
         if a.dt is not None:
             return float(a.dt)
         from trainbridge.subsystems import default_time_step
@@ -532,8 +532,31 @@ class Scenario:
         from trainbridge.isi import plan_run
 
         a = self.spec.analysis
+        if self.spec.trains:
+            return self._trains_plan(speed, train).n_samples
         return plan_run(self.build_bridge(), self.build_train(train), speed, self.time_step(speed),
                         approach=a.approach, tail=a.tail).n_samples
+
+    def meeting_point(self, train: str | None) -> float | None:
+        """The meeting point [m] of the case named ``train`` (None: the first case's)."""
+        if train is None:
+            return self.meeting_points[0]
+        return self.meeting_points[self.train_names.index(train)]
+
+    def _trains_plan(self, speed: float, train: str | None):
+        from trainbridge.crossing import plan_trains
+        from trainbridge.subsystems import as_bridge_subsystem
+
+        a = self.spec.analysis
+        runs = self.train_runs(speed)
+        try:
+            return plan_trains(as_bridge_subsystem(self.build_bridge()), runs,
+                               [np.asarray(r.train.axle_positions, dtype=float) for r in runs],
+                               self.time_step(max(r.speed for r in runs)),
+                               approach=a.approach, tail=a.tail, meeting_point=self.meeting_point(train))
+        except InputError as err:
+            raise self._error("meeting" if "meeting" in str(err) else "trains", str(err),
+                              "trains on the bridge's track lines") from None
 
     def method(self, train: str | None = None) -> str:
         """The solver a run of ``train`` uses: analysis.method when it is "isi" or "coupled", else
@@ -555,6 +578,8 @@ class Scenario:
         a = self.spec.analysis
         if not self.own_bridge or a.modes is not None or a.isi.moving_masses:
             return "isi"
+        if self.spec.trains:
+            return "isi"  # the coupled solver runs one train on one line
         if all(v.kind == "moving_forces" for v in self.build_train(train).vehicles):
             return "isi"
         return "coupled"
@@ -563,31 +588,9 @@ class Scenario:
     def run(self, speed: float, progress: Callable | None = None, train: str | None = None,
             threads: int | None = None, seed: int | None = None):
         """One crossing at ``speed`` [m/s] (of ``train``, for a multi-train scenario; default its
-        if self.spec.trains:
-            return self._trains_plan(speed, train).n_samples
         first train) over irregularity sample ``seed`` (default the first of :attr:`seeds`) by
         trainbridge.simulate; returns a Result with the deck nodes recorded, the quasi-static pass
         (``static_node_displacement``) and the scenario's metadata (with the ``seed`` and the
-    def meeting_point(self, train: str | None) -> float | None:
-        """The meeting point [m] of the case named ``train`` (None: the first case's)."""
-        if train is None:
-            return self.meeting_points[0]
-        return self.meeting_points[self.train_names.index(train)]
-
-    def _trains_plan(self, speed: float, train: str | None):
-        from trainbridge.crossing import plan_trains
-        from trainbridge.subsystems import as_bridge_subsystem
-
-        a = self.spec.analysis
-        runs = self.train_runs(speed)
-        try:
-            return plan_trains(as_bridge_subsystem(self.build_bridge()), runs,
-                               [np.asarray(r.train.axle_positions, dtype=float) for r in runs], self.time_step(speed),
-                               approach=a.approach, tail=a.tail, meeting_point=self.meeting_point(train))
-        except InputError as err:
-            raise self._error("meeting" if "meeting" in str(err) else "trains", str(err),
-                              "trains on the bridge's track lines") from None
-
         ``method`` used). ``progress(pass_number, force_residual, deck_residual)`` is passed on to
         simulate; ``threads`` overrides analysis.threads (e.g. 1 per worker of a parallel sweep)."""
         from trainbridge import isi
@@ -608,8 +611,6 @@ class Scenario:
             track=track, dt=self.time_step(speed), method=method, options=self.isi_options(),
             newmark=self.newmark(), approach=a.approach, tail=a.tail, record_nodes=record,
             irregularity_ramp=self.spec.track.ramp if self.spec.track is not None else None,
-        if self.spec.trains:
-            return "isi"  # the coupled solver runs one train on one line
             floor_points=np.asarray(self.output.floor_points, dtype=float) if self.output.floor_points else None,
             threads=a.threads if threads is None else int(threads), modes=a.modes, progress=progress)
         sections = self.load_effect_sections(bridge)
@@ -617,8 +618,9 @@ class Scenario:
             kwargs["sections"] = sections
         try:
             if self.spec.trains:
-                result = isi.simulate(bridge, self.train_runs(speed), None,
-                                      meeting_point=self.meeting_point(train), **kwargs)
+                runs = self.train_runs(speed)
+                kwargs["dt"] = self.time_step(max(r.speed for r in runs))  # the fastest train's travel per step
+                result = isi.simulate(bridge, runs, None, meeting_point=self.meeting_point(train), **kwargs)
             else:
                 result = isi.simulate(bridge, train_obj, speed, **kwargs)
         except ScenarioError:
@@ -659,6 +661,11 @@ class Scenario:
         positions = result.wheelset_position
         n_samples = positions.shape[0]
         static = result.static_forces
+        lines = (result.metadata or {}).get("wheelset_track_line")
+        if lines is not None:  # several trains: each wheelset on its own line, no common grid
+            forces = np.broadcast_to(static[None, :, :], positions.shape + (4,))
+            return bridge.run_static_loads(positions, forces, track_line=np.asarray(lines, dtype=np.int32),
+                                           record_nodes=record)
         h = float(f"{result.speed * result.dt:.13e}")
         offsets = positions[0, 0] - positions[0]
         front = float(positions[0, 0] + offsets[0])
@@ -690,11 +697,6 @@ class Scenario:
         :meth:`record_nodes`): the bridge's :class:`trainbridge.deck.DeckDescription`
         (``Bridge.deck_description`` with the scenario's spans, track type and rail spacing) in the
         results-file layout. Per-span frequencies for a parametric chain of simply supported spans
-        lines = (result.metadata or {}).get("wheelset_track_line")
-        if lines is not None:  # several trains: each wheelset on its own line, no common grid
-            forces = np.broadcast_to(static[None, :, :], positions.shape + (4,))
-            return bridge.run_static_loads(positions, forces, track_line=np.asarray(lines, dtype=np.int32),
-                                           record_nodes=record)
         (a model file keeps the whole-bridge EN 1990 A2 cut-off)."""
         record = self.record_nodes() if record is None else record
         return self._deck().to_metadata(record)
@@ -758,6 +760,9 @@ class Scenario:
         """The regular spacing of the train's coaches [m] for resonance speeds v = f0 d / i: the
         coach length D of an HSLM-A train, else the most common vehicle length (None if 0)."""
         library_name = name or (self.train_names[0] if self.spec.train.library else None)
+        if self.spec.trains:  # a meeting case: train 1's library name
+            entry = self.spec.trains[0]
+            library_name = entry.train or (self._library_names[0] if self.spec.train.library else None)
         if library_name is not None:
             spec = _library.train_spec(library_name)
             if spec.kind == "hslm_a":
@@ -789,9 +794,6 @@ class Scenario:
     def memory_estimate(self, speed: float, train: str | None = None) -> dict[str, int]:
         """Bytes of one run at ``speed`` (float64 histories of n_samples steps), two numbers:
 
-        if self.spec.trains:  # a meeting case: train 1's library name
-            entry = self.spec.trains[0]
-            library_name = entry.train or (self._library_names[0] if self.spec.train.library else None)
         - ``result``: what the Result holds (and a results file stores),
           n_samples x 8 B x (23 n_w + 1 + 18 n_r + 3 n_q + 2 n_f n_c): per wheelset its position (1),
           forces (4), deck motion (9) and rail excitation (9); the time; per record node the
@@ -1249,6 +1251,18 @@ def _check_rules(path: Path, spec: schema.ScenarioSpec) -> None:
             raise ScenarioError(path, "bridge.section.nu" if s.nu is not None else "bridge.section.G",
                                 "give exactly one of G and nu" if s.nu is not None else "missing value",
                                 "the shear modulus G or Poisson's ratio nu")
+    if spec.meeting is not None and not spec.trains:
+        raise ScenarioError(path, "meeting", "a meeting point without [[trains]]",
+                            "two or more [[trains]] tables, each with its track_line and direction")
+    for k, entry in enumerate(spec.trains or ()):
+        if entry.speed is not None and entry.speed_kmh is not None:
+            raise ScenarioError(path, f"trains[{k}].speed_kmh", "given together with speed", "one of them")
+        if entry.train is not None and entry.train not in (t_lib := (spec.train.library or [])):
+            raise ScenarioError(path, f"trains[{k}].train", f"{entry.train!r} is not a train of the [train] table",
+                                "one of [train] library: " + (", ".join(t_lib) or "(none: leave train out)"))
+    if spec.trains and spec.analysis.method == "coupled":
+        raise ScenarioError(path, "analysis.method", "'coupled' with [[trains]]: the coupled solver runs one train "
+                            "on one track line", "method = 'isi' or 'auto' (all trains through the ISI)")
     ramp = spec.track.ramp if spec.track is not None else None
     if ramp is not None and ramp > spec.analysis.approach:
         raise ScenarioError(path, "track.ramp", f"{ramp:g} m is longer than analysis.approach = "
@@ -1357,18 +1371,6 @@ def _check_built(scenario: Scenario) -> None:
         for key, k, node in _listed_nodes(scenario.output):
             if node not in known:
                 raise scenario._error(f"output.{key}[{k}]", f"node {node} is not a node of the "
-    if spec.meeting is not None and not spec.trains:
-        raise ScenarioError(path, "meeting", "a meeting point without [[trains]]",
-                            "two or more [[trains]] tables, each with its track_line and direction")
-    for k, entry in enumerate(spec.trains or ()):
-        if entry.speed is not None and entry.speed_kmh is not None:
-            raise ScenarioError(path, f"trains[{k}].speed_kmh", "given together with speed", "one of them")
-        if entry.train is not None and entry.train not in (t_lib := (spec.train.library or [])):
-            raise ScenarioError(path, f"trains[{k}].train", f"{entry.train!r} is not a train of the [train] table",
-                                "one of [train] library: " + (", ".join(t_lib) or "(none: leave train out)"))
-    if spec.trains and spec.analysis.method == "coupled":
-        raise ScenarioError(path, "analysis.method", "'coupled' with [[trains]]: the coupled solver runs one train "
-                            "on one track line", "method = 'isi' or 'auto' (all trains through the ISI)")
                                       f"{scenario.bridge_kind} bridge", "a deck node label "
                                       f"({', '.join(map(str, sorted(known)[:5]))}, ...)")
     modes = scenario.spec.analysis.modes
