@@ -123,11 +123,19 @@ def model_facts(scenario, metadata: dict[str, Any]) -> list[tuple[str, str]]:
 def mode_rows(scenario, metadata: dict[str, Any]) -> tuple[list[list], str]:
     """Rows (mode, frequency [Hz], type, damping ratio [%]) and the damping's source.
 
-    The damping rows of :func:`damping_rows` when the scenario's bridge gives them; else the
-    frequencies and mode types the run's metadata records, with the damping not known."""
+    The damping per mode ``trainbridge info`` prints (the scenario summary's ``damping``:
+    ``Bridge.damping_table`` up to the EN cut-off, or a modal table's ratios) when the scenario
+    has it, else :func:`damping_rows` of its bridge; without a scenario the frequencies and mode
+    types the run's metadata records, with the damping not known."""
     if scenario is not None:
         try:
-            rows, source = damping_rows(scenario.build_bridge())
+            given = scenario.summary()["bridge"].get("damping")  # what `trainbridge info` prints, when it has it
+            if given and given.get("modes"):
+                rows = [(int(m["mode"]), float(m["frequency"]), str(m["kind"]), float(m["ratio"]))
+                        for m in given["modes"]]
+                source = f"{given['model']}; the ratio the model gives each mode (as trainbridge info)"
+            else:
+                rows, source = damping_rows(scenario.build_bridge())
         except Exception as err:  # noqa: BLE001 - the report says why instead of failing as a whole
             rows, source = None, f"not known ({type(err).__name__}: {err})"
         if rows is not None:
