@@ -31,16 +31,16 @@ The file, table by table (``|`` separates alternatives; defaults in brackets)::
                   [bridge.section] E, G | nu, A, Iy, Iz, J, rho, polar_inertia, added_mass,
                   added_polar_inertia, shear_area_y, shear_area_z, shear_factor, name
                   name, track_type ["ballasted"] | "ballastless", rail_spacing [1.435]
+                  [[bridge.additional_tracks]] eccentricity, height, half_gauge, name (girder only)
     [train]       library = "ice3_8car" | ["hslm_a1", ...]  (a list sweeps the trains)
                 | formation = [library vehicles], positions | file = "train.toml", train = name
-                  [[bridge.additional_tracks]] eccentricity, height, half_gauge, name (girder only)
                   name, moving_forces [false]
-    [track]       (absent: smooth) spectrum = "german_low" | "german" + class = "low" | "fra" +
-                  class = 5 | "chinese_hsr" | "none", seed, samples [1] | seeds = [...], band [the
-                  spectra's typical band], dx [0.25 m], components [all]
     [[trains]]    (several trains, docs/meeting.md) train (a [train] library name), name,
                   track_line [1], direction [1] | -1, speed | speed_kmh [the case's]
     [meeting]     points_m = [x, ...]  (one case per point, named "meeting at <x> m")
+    [track]       (absent: smooth) spectrum = "german_low" | "german" + class = "low" | "fra" +
+                  class = 5 | "chinese_hsr" | "none", seed, samples [1] | seeds = [...], band [the
+                  spectra's typical band], dx [0.25 m], components [all]
                 | profile = "measured.csv", units, band, dx
     [analysis]    speed | speeds | speed_range {start, stop, step} (m/s or with units)
                 | speed_kmh | speeds_kmh | speed_range_kmh (km/h numbers);
