@@ -377,8 +377,10 @@ def _resample_forces(guess: Result, setup: _Setup) -> np.ndarray:
                          f"{setup.positions.shape[1]}")
     out = np.empty((setup.n_samples, guess.forces.shape[1], 4))
     for w in range(out.shape[1]):
+        xp = guess.wheelset_position[:, w]
+        order = slice(None, None, -1) if xp.size > 1 and xp[-1] < xp[0] else slice(None)  # a train in -X
         for c in range(4):
-            out[:, w, c] = np.interp(setup.positions[:, w], guess.wheelset_position[:, w], guess.forces[:, w, c],
+            out[:, w, c] = np.interp(setup.positions[:, w], xp[order], guess.forces[order, w, c],
                                      left=setup.static_forces[w, c], right=setup.static_forces[w, c])
     return out
 
