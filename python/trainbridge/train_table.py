@@ -48,6 +48,7 @@ G = 9.81  # m/s², as in docs/conventions.md (the weight of an axle mass given i
 LENGTH_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3}
 LOAD_UNITS = {"n": 1.0, "kn": 1e3, "mn": 1e6, "t": 1e3 * G}
 EXCEL_SUFFIXES = (".xlsx", ".xlsm")
+TEXT_SUFFIXES = (".csv", ".txt", ".tsv")  # what a scenario's [train] file reads as a table
 
 _ROLES = {
     "position": ("position", "axle position", "x", "distance", "abscissa", "pos", "axle distance"),
