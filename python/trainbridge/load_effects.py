@@ -89,9 +89,9 @@ class LoadEffects:
         NaN where the static effect is zero (below ``rel_floor`` times the largest static peak of the
         same component), e.g. the moment at a pinned support or the torsion of a centred track."""
         dyn, sta = self.peaks(), self.peaks(static=True)
-        floor = rel_floor * np.max(sta, axis=0, keepdims=True) if sta.size else 0.0
+        floor = rel_floor * np.max(sta, axis=0, keepdims=True, initial=0.0)
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(sta > np.maximum(floor, 0.0) + 0.0, dyn / sta - 1.0, np.nan)
+            return np.where((sta > floor) & (sta > 0), dyn / sta - 1.0, np.nan)
 
 
 # ------------------------------------------------------------------------------ sections
@@ -429,10 +429,7 @@ def from_pass(bridge, sections, *, dt: float, position, forces, static_forces=No
     ``position`` (n_samples, n_wheelsets): the pass is run (FE, or ``modes`` modes) recording the
     nodes the sections need with their velocities; with ``static_forces`` (n_wheelsets, 4) the
     quasi-static effects of those loads at the same positions are computed too."""
-    resolved = resolve_sections(bridge, sections) if not (sections and isinstance(sections[0], dict)
-                                                          and "end" in sections[0]) else sections
-    if not resolved:
-        raise InputError("load effects: no sections given")
+    resolved = check_sections(bridge, sections)
     nodes = needed_nodes(bridge, resolved)
     position = np.asarray(position, dtype=float)
     response = bridge.run_moving_loads(dt, position, forces, track_line=track_line, record_nodes=nodes,
