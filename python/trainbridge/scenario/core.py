@@ -97,6 +97,11 @@ class Case:
         return f"{head}v{self.speed / KMH:07.2f}kmh{tail}"
 
 
+def meeting_case_name(point: float | None) -> str:
+    """The case name of several trains meeting at ``point`` [m] (None: no meeting point)."""
+    return "trains" if point is None else f"meeting at {point:g} m"
+
+
 def safe_file_name(name: str) -> str:
     """``name`` with every character but letters, digits and ``-_.`` replaced by ``_``, a leading
     ``-`` or ``.`` too, at most 200 bytes of UTF-8 (the one rule, :func:`trainbridge._files.safe_file_name`)."""
@@ -131,6 +136,12 @@ class Scenario:
         self._input_sha256: dict[str, str] | None = None  # the files it reads, hashed on demand
         self.speeds = _speeds(path, spec.analysis)
         self.train_names: list[str | None] = list(spec.train.library) if spec.train.library else [None]
+        # several trains ([[trains]], docs/meeting.md): the cases are the meeting points, named
+        self._library_names = list(self.train_names)
+        self.meeting_points: list[float | None] = [None]
+        if spec.trains:
+            self.meeting_points = [float(x) for x in spec.meeting.points_m] if spec.meeting else [None]
+            self.train_names = [meeting_case_name(x) for x in self.meeting_points]
         self.seeds: list[int | None] = _seeds(spec.track)
         self.output = _output(path, spec.output)
 
@@ -152,6 +163,36 @@ class Scenario:
 
     def _error(self, key: str, problem: str, expected: str = "") -> ScenarioError:
         return ScenarioError(self.path, key, problem, expected)
+
+    def load_effect_sections(self, bridge) -> list:
+        """The ``sections=`` of :func:`trainbridge.simulate` from ``[output] sections`` and
+        ``load_effects`` (track lines counted from 1 in the file), checked on ``bridge``."""
+        from trainbridge.load_effects import check_sections
+
+        out = self.spec.output
+        sections: list = []
+        for k, item in enumerate(out.sections, start=1):
+            if isinstance(item, dict) and "track_line" in item:
+                line = item["track_line"]
+                if isinstance(line, bool) or not isinstance(line, int) or line < 1:
+                    raise self._error("output.sections", f"entry {k}: track_line {line!r}", "a track line from 1")
+                item = {**item, "track_line": line - 1}
+            sections.append(item)
+        if out.load_effects:
+            sections += ["midspans", "supports", "reactions"]
+        if not sections:
+            return []
+        if not isinstance(bridge, Bridge):
+            raise self._error("output.sections", "load effects need our own FE model (a girder, a model file or "
+                              "bridge.matrices with beam elements); this bridge is solved by another program",
+                              "no sections for this bridge")
+        try:
+            check_sections(bridge, sections)
+        except InputError as err:
+            raise self._error("output.sections", str(err).replace("load effects: ", ""),
+                              "abscissae [m] on the track line, presets midspans, supports, reactions, abutments, "
+                              "or tables {x, label, track_line}") from None
+        return sections
 
     # ------------------------------------------------------------------ bridge
     def build_bridge(self):
@@ -204,6 +245,12 @@ class Scenario:
                 name=spec.name or self.name)
         except InputError as err:
             raise self._error("bridge", str(err), "a buildable girder") from None
+        for k, extra in enumerate(spec.additional_tracks or ()):
+            first = bridge.track_lines[0]
+            bridge.add_track_line(first.nodes, start_abscissa=first.start_abscissa, eccentricity=extra.eccentricity,
+                                  height=first.height if extra.height is None else extra.height,
+                                  half_gauge=first.half_gauge if extra.half_gauge is None else extra.half_gauge,
+                                  name=extra.name or f"track {k + 2}")
         bridge.lumped_mass = bool(spec.lumped_mass)
         apply_damping(bridge, spec.damping, self.path, "bridge.damping")
         try:
@@ -249,6 +296,8 @@ class Scenario:
     # ------------------------------------------------------------------ train
     def build_train(self, name: str | None = None):
         """The train of the scenario (``name``: one of ``train_names`` for a multi-train sweep)."""
+        if self.spec.trains and (name is None or name in self.train_names):
+            return self.run_trains()[0]  # train 1 stands for the case where one Train is asked for
         if name is not None and name not in self.train_names:
             raise self._error("train.library", f"the scenario has no train {name!r}",
                               f"one of {', '.join(str(n) for n in self.train_names)}")
@@ -257,6 +306,37 @@ class Scenario:
         if name not in self._trains:
             self._trains[name] = self._make_train(name)
         return self._trains[name]
+
+    def run_trains(self) -> list:
+        """The Train of every [[trains]] table, in their order (built once)."""
+        if "_run_trains" not in self.__dict__:
+            trains = []
+            for k, entry in enumerate(self.spec.trains or ()):
+                name = entry.train
+                if name is not None and name not in self._library_names:
+                    raise self._error(f"trains[{k}].train", f"the [train] table has no train {name!r}",
+                                      "one of [train] library: " + ", ".join(str(n) for n in self._library_names))
+                key = name if name is not None else self._library_names[0]
+                if key not in self._trains:
+                    self._trains[key] = self._make_train(key)
+                trains.append(self._trains[key])
+            self._run_trains = trains
+        return self._run_trains
+
+    def train_runs(self, speed: float) -> list:
+        """The :class:`trainbridge.TrainRun` of every [[trains]] table for a case at ``speed`` [m/s]
+        (the speed of a table that gives none); ``track_line`` counted from 1 in the file."""
+        from trainbridge.crossing import TrainRun
+
+        runs = []
+        for k, (entry, train) in enumerate(zip(self.spec.trains, self.run_trains())):
+            if entry.speed is not None and entry.speed_kmh is not None:
+                raise self._error(f"trains[{k}]", "both speed and speed_kmh are given", "one of them")
+            own = entry.speed if entry.speed is not None else (
+                None if entry.speed_kmh is None else kmh_to_ms(entry.speed_kmh))
+            runs.append(TrainRun(train, float(speed if own is None else own), track_line=entry.track_line - 1,
+                                 direction=entry.direction, name=entry.name or train.name))
+        return runs
 
     def _make_train(self, library_name: str | None):
         from trainbridge.train import Train
@@ -398,8 +478,30 @@ class Scenario:
         s0, s1 = self._track_line_extent()
         train_length = max(self.build_train(n).length for n in self.train_names)
         margin = 5.0  # m beyond the wheels' extreme positions
+        if self.spec.trains:
+            return self._trains_track_extent(speed, margin)
         return (s0 - self.spec.analysis.approach - train_length - margin,
                 s1 + train_length + speed * self.spec.analysis.tail + margin)
+
+    def _trains_track_extent(self, speed: float, margin: float) -> tuple[float, float]:
+        """A bound of the abscissae every [[trains]] run reaches, whatever the meeting point and at
+        every speed of the scenario up to ``speed``: a train starts at most r (line + approach)
+        further back than the approach (r the ratio of the fastest to the slowest speed) and runs on
+        until the slowest has left; so the same sample serves every case."""
+        bridge = self.build_bridge()
+        extents = [bridge.model.track_line_extent(k) if isinstance(bridge, Bridge) else bridge.track_line_extent(k)
+                   for k in range(len(bridge.track_lines) if isinstance(bridge, Bridge) else bridge.n_track_lines)]
+        s0, s1 = min(e[0] for e in extents), max(e[1] for e in extents)
+        own = [e.speed if e.speed is not None else kmh_to_ms(e.speed_kmh) for e in self.spec.trains
+               if e.speed is not None or e.speed_kmh is not None]
+        speeds = own + ([float(speed), *self.speeds] if len(own) < len(self.spec.trains) else [])
+        ratio = max(speeds) / min(speeds)
+        a = self.spec.analysis
+        length = max(t.length for t in self.run_trains())
+        back = ratio * (s1 - s0 + a.approach) + a.approach + length + margin
+        ahead = ratio * (back + s1 - s0 + length) + max(speeds) * a.tail + margin
+        reach = max(back, ahead)
+        return (s0 - reach, s1 + reach)
 
     def _make_track(self, name: str, seed: int, x_start: float, x_end: float):
         from trainbridge.irregularity import HarmonicProfile, generate_profile, spectrum_set
@@ -461,8 +563,31 @@ class Scenario:
         from trainbridge.isi import plan_run
 
         a = self.spec.analysis
+        if self.spec.trains:
+            return self._trains_plan(speed, train).n_samples
         return plan_run(self.build_bridge(), self.build_train(train), speed, self.time_step(speed),
                         approach=a.approach, tail=a.tail).n_samples
+
+    def meeting_point(self, train: str | None) -> float | None:
+        """The meeting point [m] of the case named ``train`` (None: the first case's)."""
+        if train is None:
+            return self.meeting_points[0]
+        return self.meeting_points[self.train_names.index(train)]
+
+    def _trains_plan(self, speed: float, train: str | None):
+        from trainbridge.crossing import plan_trains
+        from trainbridge.subsystems import as_bridge_subsystem
+
+        a = self.spec.analysis
+        runs = self.train_runs(speed)
+        try:
+            return plan_trains(as_bridge_subsystem(self.build_bridge()), runs,
+                               [np.asarray(r.train.axle_positions, dtype=float) for r in runs],
+                               self.time_step(max(r.speed for r in runs)),
+                               approach=a.approach, tail=a.tail, meeting_point=self.meeting_point(train))
+        except InputError as err:
+            raise self._error("meeting" if "meeting" in str(err) else "trains", str(err),
+                              "trains on the bridge's track lines") from None
 
     def method(self, train: str | None = None) -> str:
         """The solver a run of ``train`` uses: analysis.method when it is "isi" or "coupled", else
@@ -484,6 +609,8 @@ class Scenario:
         a = self.spec.analysis
         if not self.own_bridge or a.modes is not None or a.isi.moving_masses:
             return "isi"
+        if self.spec.trains:
+            return "isi"  # the coupled solver runs one train on one line
         if all(v.kind == "moving_forces" for v in self.build_train(train).vehicles):
             return "isi"
         return "coupled"
@@ -517,19 +644,30 @@ class Scenario:
             irregularity_ramp=self.spec.track.ramp if self.spec.track is not None else None,
             floor_points=np.asarray(self.output.floor_points, dtype=float) if self.output.floor_points else None,
             threads=a.threads if threads is None else int(threads), modes=a.modes, progress=progress)
+        sections = self.load_effect_sections(bridge)
+        if sections:
+            kwargs["sections"] = sections
         try:
-            result = isi.simulate(bridge, train_obj, speed, **kwargs)
+            if self.spec.trains:
+                runs = self.train_runs(speed)
+                kwargs["dt"] = self.time_step(max(r.speed for r in runs))  # the fastest train's travel per step
+                result = isi.simulate(bridge, runs, None, meeting_point=self.meeting_point(train), **kwargs)
+            else:
+                result = isi.simulate(bridge, train_obj, speed, **kwargs)
         except ScenarioError:
             raise
         except InputError as err:
-            where = "track" if str(err).startswith("track") else "analysis"
-            raise self._error(where, str(err), "inputs the simulation accepts") from None
+            text = str(err)
+            where = "track" if text.startswith("track") else (
+                "trains" if self.spec.trains and ("train " in text or "TrainRun" in text) else "analysis")
+            raise self._error(where, text, "inputs the simulation accepts") from None
         if isinstance(bridge, Bridge):
             # the quasi-static pass: the same wheel loads at the same positions, applied statically
             result.static_node_displacement = self._static_pass(bridge, train_obj, result, record)
         # else (modal table, OpenSees, batch): no static solve of the other program's structure, so
         # static_node_displacement stays None and the dynamic amplification is not evaluated
         result.metadata.update(self.metadata(speed, train, record, seed=seed, method=method))
+        result.metadata["track_maintenance"] = self.spec.checks.track_maintenance
         if not isinstance(bridge, Bridge):
             result.metadata["bridge_subsystem"] = self._subsystem_info()
             result.metadata["static_pass"] = (
@@ -554,6 +692,11 @@ class Scenario:
         positions = result.wheelset_position
         n_samples = positions.shape[0]
         static = result.static_forces
+        lines = (result.metadata or {}).get("wheelset_track_line")
+        if lines is not None:  # several trains: each wheelset on its own line, no common grid
+            forces = np.broadcast_to(static[None, :, :], positions.shape + (4,))
+            return bridge.run_static_loads(positions, forces, track_line=np.asarray(lines, dtype=np.int32),
+                                           record_nodes=record)
         h = float(f"{result.speed * result.dt:.13e}")
         offsets = positions[0, 0] - positions[0]
         front = float(positions[0, 0] + offsets[0])
@@ -648,6 +791,9 @@ class Scenario:
         """The regular spacing of the train's coaches [m] for resonance speeds v = f0 d / i: the
         coach length D of an HSLM-A train, else the most common vehicle length (None if 0)."""
         library_name = name or (self.train_names[0] if self.spec.train.library else None)
+        if self.spec.trains:  # a meeting case: train 1's library name
+            entry = self.spec.trains[0]
+            library_name = entry.train or (self._library_names[0] if self.spec.train.library else None)
         if library_name is not None:
             spec = _library.train_spec(library_name)
             if spec.kind == "hslm_a":
@@ -695,11 +841,11 @@ class Scenario:
         n_w wheelsets, n_r record nodes, n_q vehicle DOFs, n_f floor points, n_c cars with a car
         body. The bridge factorisation is not included (it does not grow with the run length).
         """
-        t = self.build_train(train)
-        n_w = t.n_axles
+        trains = self.run_trains() if self.spec.trains else [self.build_train(train)]
+        n_w = sum(t.n_axles for t in trains)
         n_r = len(self.record_nodes())
-        n_q = sum(v.n_dofs for v in t.vehicles)
-        n_c = sum(1 for v in t.vehicles if v.has_car_body)
+        n_q = sum(v.n_dofs for t in trains for v in t.vehicles)
+        n_c = sum(1 for t in trains for v in t.vehicles if v.has_car_body)
         n_f = len(self.output.floor_points)
         options = self.spec.analysis.isi
         h = options.history if options.scheme == "iqn-ils" and self.method(train) == "isi" else 0
@@ -789,7 +935,8 @@ class Scenario:
                 "n_dofs": info.get("n_dofs"), "total_mass": info.get("total_mass"),
                 "mass_per_length": per_length, "spans": info.get("spans", []), "track_type": info["track_type"],
                 "frequencies": list(info.get("frequencies", []))[:N_SUMMARY_MODES],
-                "mode_kinds": list(info.get("mode_kinds", []))[:N_SUMMARY_MODES]}
+                "mode_kinds": list(info.get("mode_kinds", []))[:N_SUMMARY_MODES],
+                "damping": _damping_summary(bridge)}
 
     def _track_summary(self) -> dict[str, Any]:
         summary = self._random_track_summary()
@@ -933,7 +1080,33 @@ def _bridge_lines(b: dict[str, Any]) -> list[str]:
                                                     for f, k in zip(b["frequencies"], kinds)))
     else:
         lines.append("  lowest modes: not known (the program gives no frequencies)")
+    damping = b.get("damping")
+    if damping:
+        lines.append(f"  damping: {damping['model']}")
+        if damping["modes"]:
+            lines.append("  damping per mode: " + ", ".join(
+                f"{m['mode']}: {m['frequency']:.3f} Hz {100 * m['ratio']:.3g} %" for m in damping["modes"]))
     return lines
+
+
+def _damping_summary(bridge) -> dict[str, Any] | None:
+    """The damping each mode gets up to the EN cut-off (docs/damping.md), for info and reports."""
+    if isinstance(bridge, Bridge):
+        rows = bridge.damping_table()
+        return {"model": bridge.describe_damping(),
+                "modes": [{"mode": r.mode, "frequency": r.frequency, "kind": r.kind, "ratio": r.ratio} for r in rows]}
+    ratios = getattr(bridge, "damping_ratios", None)
+    frequencies = getattr(bridge, "frequencies", None)
+    if ratios is None or frequencies is None:
+        return None
+    from trainbridge.modal_bridge import time_step_limit
+
+    f, z = np.asarray(frequencies, dtype=float), np.asarray(ratios, dtype=float)
+    cutoff = time_step_limit(f)[1] if f.size else 0.0
+    keep = f <= cutoff * (1 + 1e-6)
+    return {"model": "modal table: the ratio of each retained mode",
+            "modes": [{"mode": i + 1, "frequency": float(fi), "kind": "", "ratio": float(zi)}
+                      for i, (fi, zi) in enumerate(zip(f[keep], z[keep]))]}
 
 
 def _deck_coordinates(bridge, external) -> dict[int, Any]:
@@ -1159,6 +1332,18 @@ def _check_rules(path: Path, spec: schema.ScenarioSpec) -> None:
             raise ScenarioError(path, "bridge.section.nu" if s.nu is not None else "bridge.section.G",
                                 "give exactly one of G and nu" if s.nu is not None else "missing value",
                                 "the shear modulus G or Poisson's ratio nu")
+    if spec.meeting is not None and not spec.trains:
+        raise ScenarioError(path, "meeting", "a meeting point without [[trains]]",
+                            "two or more [[trains]] tables, each with its track_line and direction")
+    for k, entry in enumerate(spec.trains or ()):
+        if entry.speed is not None and entry.speed_kmh is not None:
+            raise ScenarioError(path, f"trains[{k}].speed_kmh", "given together with speed", "one of them")
+        if entry.train is not None and entry.train not in (t_lib := (spec.train.library or [])):
+            raise ScenarioError(path, f"trains[{k}].train", f"{entry.train!r} is not a train of the [train] table",
+                                "one of [train] library: " + (", ".join(t_lib) or "(none: leave train out)"))
+    if spec.trains and spec.analysis.method == "coupled":
+        raise ScenarioError(path, "analysis.method", "'coupled' with [[trains]]: the coupled solver runs one train "
+                            "on one track line", "method = 'isi' or 'auto' (all trains through the ISI)")
     ramp = spec.track.ramp if spec.track is not None else None
     if ramp is not None and ramp > spec.analysis.approach:
         raise ScenarioError(path, "track.ramp", f"{ramp:g} m is longer than analysis.approach = "

@@ -24,15 +24,21 @@ The file, table by table (``|`` separates alternatives; defaults in brackets)::
                   [length, ...] | [[s_start, s_end], ...] beside them)
                 | spans = [...], elements_per_span [16], continuous [false], track_eccentricity [0],
                   track_height [0], half_gauge [0.75], bearing_stiffness {ux, uy, uz},
-                  pier_stiffness {ux, uy, uz}, damping = ratio | {ratio} | {frequencies, ratios}
-                  | {mass_coefficient, stiffness_coefficient}, lumped_mass [false]
+                  pier_stiffness {ux, uy, uz}, damping = ratio | {modal} | {rule = "EN 1991-2", type,
+                  additional, span} (these three: the ratio in every mode up to the EN cut-off, with
+                  max_frequency, above_cutoff) | {rayleigh = ratio | [[f1, z1], [f2, z2]]}
+                  | {frequencies, ratios} | {mass_coefficient, stiffness_coefficient}, lumped_mass [false]
                   [bridge.section] E, G | nu, A, Iy, Iz, J, rho, polar_inertia, added_mass,
                   added_polar_inertia, shear_area_y, shear_area_z, shear_factor, name
                   name, track_type ["ballasted"] | "ballastless", rail_spacing [1.435]
+                  [[bridge.additional_tracks]] eccentricity, height, half_gauge, name (girder only)
     [train]       library = "ice3_8car" | ["hslm_a1", ...]  (a list sweeps the trains)
                 | formation = [library vehicles], positions | file = "train.toml", train = name
                 | file = "axles.csv" | "axles.xlsx", sheet  (a table of axle positions and loads)
                   name, moving_forces [false]
+    [[trains]]    (several trains, docs/meeting.md) train (a [train] library name), name,
+                  track_line [1], direction [1] | -1, speed | speed_kmh [the case's]
+    [meeting]     points_m = [x, ...]  (one case per point, named "meeting at <x> m")
     [track]       (absent: smooth) spectrum = "german_low" | "german" + class = "low" | "fra" +
                   class = 5 | "chinese_hsr" | "none", seed, samples [1] | seeds = [...], band [the
                   spectra's typical band], dx [0.25 m], components [all]
@@ -165,12 +171,35 @@ class SectionSpec(Table):
         "", description="a label for messages and summaries (absent: the [sections] key, or 'deck')")
 
 
-class DampingSpec(Table):
-    """Rayleigh damping: a ratio at the first two vertical modes, two (frequency, ratio) pairs, or
-    the coefficients a_m, a_k of C = a_m M + a_k K."""
+_Ratio = Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
 
-    ratio: Optional[Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]] = Field(
-        None, description="damping ratio at the first two vertical modes (e.g. 0.02 for 2 %)")
+
+class DampingSpec(Table):
+    """Bridge damping (docs/damping.md): the same ratio in every mode up to the EN cut-off (a bare
+    ratio, ``ratio``, ``modal`` or the EN 1991-2 ``rule``), or Rayleigh damping (``rayleigh``: a
+    ratio at the first two vertical modes or two [frequency, ratio] pairs; ``frequencies`` with
+    ``ratios``; the coefficients a_m, a_k of C = a_m M + a_k K)."""
+
+    ratio: Optional[_Ratio] = Field(
+        None, description="damping ratio in every mode up to the EN cut-off (e.g. 0.02 for 2 %); as modal")
+    modal: Optional[_Ratio] = Field(None, description="damping ratio in every mode up to the EN cut-off")
+    rule: Optional[Literal["EN 1991-2"]] = Field(
+        None, description='"EN 1991-2": the Table 6.6 ratio of type (+ eq. 6.13 with additional) in every mode')
+    type: Optional[Literal["steel_composite", "prestressed_concrete", "reinforced_concrete", "filler_beam"]] = Field(
+        None, description="EN 1991-2 Table 6.6 bridge type; with rule")
+    additional: Optional[StrictBool] = Field(
+        None, description="add the additional damping of EN 1991-2 eq. (6.13) (spans below 30 m); with rule")
+    span: Optional[Q(u.LENGTH, gt=0, le=1e4)] = Field(
+        None, description="the span L (m) of the rule; absent: the girder's (the span, or L_Phi if continuous)")
+    max_frequency: Optional[Q(u.FREQUENCY, gt=0, le=1e4)] = Field(
+        None, description="last frequency (Hz) given the modal ratio; absent: max(30 Hz, 1.5 f1, f3)")
+    above_cutoff: Optional[Literal["stiffness", "none"]] = Field(
+        None, description='modes above the cut-off: "stiffness" (zeta f/f_c, default) or "none" (undamped)')
+    rayleigh: Optional[_Ratio | Annotated[list[Annotated[list[Annotated[float, Field(ge=0, allow_inf_nan=False)]],
+                                                         Field(min_length=2, max_length=2)]],
+                                          Field(min_length=2, max_length=2)]] = Field(
+        None, description="Rayleigh damping: a ratio at the first two vertical modes, or [[f1, z1], [f2, z2]] "
+                          "(Hz, ratio)")
     frequencies: Optional[Annotated[list[Q(u.FREQUENCY, gt=0, le=1e4)], Field(min_length=2, max_length=2)]] = Field(
         None, description="two distinct frequencies (Hz) at which the ratios hold; with ratios")
     ratios: Optional[Annotated[list[Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]],
@@ -183,7 +212,7 @@ class DampingSpec(Table):
 
 
 def _damping(value: Any) -> Any:
-    # a bare number is the ratio at the first two vertical modes (the common case)
+    # a bare number is the ratio in every mode up to the cut-off (the common case)
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return {"ratio": float(value)}
     return value
@@ -296,7 +325,7 @@ class MatricesSpec(Table):
     track_lines_file: Optional[StrictStr] = Field(
         None, description="a track_lines.csv (docs/external-bridges.md) in place of track_lines")
     damping: Optional[Damping] = Field(
-        None, description="Rayleigh damping where the files hold no C: a ratio, or a table as [bridge.damping]; "
+        None, description="damping where the files hold no C: a ratio, or a table as [bridge.damping]; "
                           "absent: C from the files, else undamped")
     fixed: list[FixedDofSpec] = Field(
         [], description="[[bridge.matrices.fixed]] DOFs still to fix (the exporting program's supports are in "
@@ -399,17 +428,36 @@ class BridgeSpec(Table):
     half_gauge: Optional[Q(u.LENGTH, gt=0, le=2.0)] = Field(
         None, description="half the distance between the rails' contact points b0 (m); absent: 0.75")
     damping: Optional[Damping] = Field(
-        None, description="Rayleigh damping: a ratio, or a [bridge.damping] table; absent: undamped")
+        None, description="damping: a ratio (every mode up to the cut-off), or a [bridge.damping] table; "
+                          "absent: undamped")
     lumped_mass: Optional[StrictBool] = Field(
         None, description="true: lumped (diagonal) beam mass instead of consistent mass; absent: false")
     rail_spacing: Q(u.LENGTH, gt=0, le=3.0) = Field(
         1.435, description="the rail spacing for deck twist (m; EN 1990 A2.4.4.2.2 measures twist over the "
                            "standard gauge 1.435 m)")
+    additional_tracks: Optional[Annotated[list["GirderTrackSpec"], Field(min_length=1, max_length=20)]] = Field(
+        None, description="more track lines of a parametric girder over the same deck nodes, numbered 2, 3, ... "
+                          "after the girder's own (track 1): a list of {eccentricity, height, half_gauge, name} "
+                          "tables (docs/meeting.md)")
 
 
 EXTERNAL_KINDS = ("matrices", "modes", "opensees", "batch")
 PARAMETRIC_KEYS = ("spans", "elements_per_span", "section", "continuous", "bearing_stiffness", "pier_stiffness",
-                   "track_eccentricity", "track_height", "half_gauge", "damping", "lumped_mass")
+                   "track_eccentricity", "track_height", "half_gauge", "damping", "lumped_mass", "additional_tracks")
+
+
+class GirderTrackSpec(Table):
+    """[[bridge.additional_tracks]]: one more track line of a parametric girder, over its deck nodes."""
+
+    eccentricity: Length = Field(description="track centre offset from the girder axis, + left (m)")
+    height: Optional[Length] = Field(None, description="track centre height above the girder axis (m); absent: "
+                                                       "the girder's track_height")
+    half_gauge: Optional[Q(u.LENGTH, gt=0, le=2.0)] = Field(
+        None, description="half the distance between the rails' contact points b0 (m); absent: the girder's")
+    name: Optional[StrictStr] = Field(None, description="a label for messages (absent: 'track <n>')")
+
+
+BridgeSpec.model_rebuild()
 
 
 # ---------------------------------------------------------------------------------- model file
@@ -433,7 +481,6 @@ class SixDamping(Table):
     rx: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about X (N m s/rad)")
     ry: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Y (N m s/rad)")
     rz: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Z (N m s/rad)")
-
 
 class ElementGroup(Table):
     """[[elements]]: beams of one section, as node pairs or as a chain of nodes."""
@@ -501,7 +548,8 @@ class ModelFileSpec(Table):
     masses: list[MassSpec] = Field([], description="[[masses]] tables")
     track_lines: Annotated[list[TrackLineSpec], Field(min_length=1)] = Field(description="[[track_lines]] tables")
     damping: Optional[Damping] = Field(
-        None, description="Rayleigh damping: a ratio, or a [damping] table; absent: undamped")
+        None, description="damping: a ratio (every mode up to the cut-off), or a [damping] table; "
+                          "absent: undamped")
     spans: list[Annotated[list[Length], Field(min_length=2, max_length=2)]] = Field(
         [], description="deck spans as [x_start, x_end] along the track")
     lumped_mass: StrictBool = Field(False, description="true: lumped (diagonal) beam mass instead of consistent mass")
@@ -766,6 +814,22 @@ class OutputSpec(Table):
                         "accelerations are recorded in every car")
     format: Literal["netcdf", "npz"] = Field(
         "netcdf", description="the results file format (.nc NetCDF4/HDF5 or .npz)")
+    sections: list[Any] = Field(
+        [], description="load-effect sections (docs/load_effects.md): track abscissae (m, snapped to the nearest "
+                        "node), presets \"midspans\", \"supports\", \"reactions\", \"abutments\", or tables "
+                        "{x, label, track_line (from 1)}: bending moment, shear, torsion and support reactions "
+                        "per step into the results, with phi'_dyn and the EN 1991-2 6.4.6.5 check")
+    load_effects: StrictBool = Field(
+        False, description="true: the load effects of the presets midspans, supports and reactions (added to "
+                           "sections)")
+    sections: list[Any] = Field(
+        [], description="load-effect sections (docs/load_effects.md): track abscissae (m, snapped to the nearest "
+                        "node), presets \"midspans\", \"supports\", \"reactions\", \"abutments\", or tables "
+                        "{x, label, track_line (from 1)}: bending moment, shear, torsion and support reactions "
+                        "per step into the results, with phi'_dyn and the EN 1991-2 6.4.6.5 check")
+    load_effects: StrictBool = Field(
+        False, description="true: the load effects of the presets midspans, supports and reactions (added to "
+                           "sections)")
     directory: Optional[StrictStr] = Field(
         None, description="the results directory, relative to the scenario file: `trainbridge run` writes "
                           "<name>.nc and `trainbridge sweep` <name>-sweep/ there unless -o says otherwise "
@@ -807,6 +871,12 @@ class ChecksSpec(Table):
         None, description="the line speed (m/s or with units): EN deck-twist limit, sweep checks up to 1.2 x it")
     line_speed_kmh: Optional[KMH] = Field(None, description="the line speed in km/h (a plain number)")
     limits: LimitsSpec = Field(LimitsSpec(), description="the [checks.limits] overrides")
+    track_maintenance: Literal["careful", "standard"] = Field(
+        "careful", description="EN 1991-2 6.4.5.2: carefully maintained track (Phi2) or standard maintenance "
+                               "(Phi3), the dynamic factor the load effects are compared with")
+    track_maintenance: Literal["careful", "standard"] = Field(
+        "careful", description="EN 1991-2 6.4.5.2: carefully maintained track (Phi2) or standard maintenance "
+                               "(Phi3), the dynamic factor the load effects are compared with")
 
 
 # --------------------------------------------------------------------------------------- scenario
@@ -819,6 +889,30 @@ def _file_name(value: str) -> str:
         raise ValueError(f"the name {value[:40]!r} {problem}; expected 1 to {MAX_NAME_BYTES} bytes of UTF-8 without "
                          "control characters or path separators, not starting with - or .")
     return value
+
+
+class TrainRunSpec(Table):
+    """[[trains]]: one of several trains, each on its own track line in its own direction
+    (docs/meeting.md); the train itself is one of the [train] table's."""
+
+    train: Optional[StrictStr] = Field(
+        None, description="a train of the [train] table: one of its library names (absent: its first train)")
+    name: Optional[StrictStr] = Field(None, description="a label for messages and results (absent: the train's name)")
+    track_line: Annotated[StrictInt, Field(ge=1, le=1000)] = Field(
+        1, description="the track line it runs on, counted from 1 (1: the girder's own track, 2...: "
+                       "bridge.additional_tracks, or the lines of a model file in their order)")
+    direction: Literal[1, -1] = Field(1, description="+1: towards increasing track abscissa; -1: against it")
+    speed: Optional[Speed] = Field(None, description="its own constant speed (m/s or e.g. '250 km/h'); absent: the "
+                                                     "case's speed of [analysis]")
+    speed_kmh: Optional[KMH] = Field(None, description="its own constant speed in km/h (a plain number)")
+
+
+class MeetingSpec(Table):
+    """[meeting]: where the fronts of the [[trains]] are side by side (docs/meeting.md)."""
+
+    points_m: Annotated[list[Length], Field(min_length=1, max_length=1000)] = Field(
+        description="meeting points: track abscissae (m) where the train fronts are side by side at one instant; "
+                    "one case per point (named 'meeting at <x> m')")
 
 
 class ScenarioSpec(Table):
@@ -835,6 +929,12 @@ class ScenarioSpec(Table):
     analysis: AnalysisSpec = Field(description="an [analysis] table with the speed(s)")
     output: OutputSpec = Field(OutputSpec(), description="an [output] table")
     checks: ChecksSpec = Field(ChecksSpec(), description="a [checks] table")
+    trains: Optional[Annotated[list[TrainRunSpec], Field(min_length=1, max_length=20)]] = Field(
+        None, description="several trains at once, each on its own track line: [[trains]] tables (absent: the "
+                          "[train] table's train alone on track 1)")
+    meeting: Optional[MeetingSpec] = Field(
+        None, description="a [meeting] table: the meeting points of the [[trains]] (absent: each train starts "
+                          "the approach before its line)")
 
 
 __all__ = ["ModelFileSpec", "ScenarioSpec"]
