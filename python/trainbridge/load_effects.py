@@ -423,6 +423,32 @@ def public_sections(sections: list[dict]) -> list[dict]:
     return [{k: v for k, v in s.items() if k not in ("end", "sign")} for s in sections]
 
 
+def _modal_residual(bridge, n_modes: int, nodes, position, forces, track_line) -> np.ndarray:
+    """(n_samples, len(nodes), 6): K⁻¹ f(t) − Φ Ω⁻² Φᵀ f(t) at ``nodes``, the quasi-static response of
+    the modes a modal pass leaves out. Without it the end forces of a truncated modal field do not
+    equilibrate the wheel loads on the element (10 modes of a 20 m span: reactions 67 % of P off)."""
+    import scipy.sparse as sparse
+
+    forces = np.asarray(forces, dtype=float)
+    ns, nw = position.shape
+    lines = np.ascontiguousarray(np.broadcast_to(np.asarray(track_line, dtype=np.int32), (nw,)))
+    static = bridge.run_static_loads(position, forces, track_line=lines, record_nodes=nodes)
+    modes = bridge.modes(n_modes)
+    model = bridge.model
+    dofs, samples, values = _core.bridge.contact_load_triplets(
+        model=model, track_line=lines, position=np.ascontiguousarray(position),
+        forces=np.ascontiguousarray(np.broadcast_to(forces, (ns, nw, 4))))
+    load = sparse.csr_matrix((values, (samples, dofs)), shape=(ns, model.n_free))
+    omega2 = (2 * np.pi * np.asarray(modes.frequencies)) ** 2
+    shapes = np.asarray(modes.shapes)
+    modal_static = np.asarray(load @ shapes) / omega2  # (ns, m)
+    free = np.asarray(model.dof_map)[6 * np.asarray(nodes)[:, None] + np.arange(6)]
+    at_nodes = np.zeros((shapes.shape[1], len(nodes), 6))
+    held = free >= 0
+    at_nodes[:, held] = shapes[free[held], :].T
+    return static - np.einsum("tm,mnc->tnc", modal_static, at_nodes)
+
+
 def from_pass(bridge, sections, *, dt: float, position, forces, static_forces=None, track_line=0, newmark=None,
               modes=None) -> LoadEffects:
     """Load effects of one bridge pass under the wheel forces ``forces`` (n_samples, n_wheelsets, 4) at
@@ -434,7 +460,10 @@ def from_pass(bridge, sections, *, dt: float, position, forces, static_forces=No
     position = np.asarray(position, dtype=float)
     response = bridge.run_moving_loads(dt, position, forces, track_line=track_line, record_nodes=nodes,
                                        record_velocity=True, newmark=newmark, check_dt=False, modes=modes)
-    values = compute(bridge, resolved, nodes=nodes, displacement=response.node_displacement,
+    displacement = response.node_displacement
+    if modes is not None:  # the static response of the modes left out (mode-acceleration method)
+        displacement = displacement + _modal_residual(bridge, int(modes), nodes, position, forces, track_line)
+    values = compute(bridge, resolved, nodes=nodes, displacement=displacement,
                      velocity=response.node_velocity, acceleration=response.node_acceleration,
                      position=position, forces=forces, track_line=track_line)
     static = None

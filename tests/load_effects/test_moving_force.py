@@ -87,3 +87,21 @@ def test_reactions_balance_loads_and_inertia_every_step():
         inertia += mu * le_ * field @ w
     assert np.max(np.abs(inertia)) > 0.01 * P  # the check has something to balance
     assert np.allclose(reactions - P, inertia, rtol=0, atol=1e-9 * P)
+
+
+def test_modal_pass_with_the_static_correction_of_the_modes_left_out():
+    """With ``modes=10`` the load effects take the quasi-static response of the modes left out
+    (mode-acceleration method), so that the truncated field equilibrates the wheel loads on the
+    element: against the FE pass (verified above against Frýba), the midspan moment within 0.5 % of
+    PL/4 (measured 0.18 %) and the reactions within 3 % of P (measured 1.9 %: the inertia of the
+    modes left out, which no quasi-static term carries); without the correction the reactions were
+    67 % of P off."""
+    bridge = tb.Bridge.girder([L], elements_per_span=20, section=SECTION)
+    c, dt = 60.0, 2e-4
+    n = int(L / c / dt) + 1
+    position = (np.arange(n) * dt * c)[:, None]
+    forces = np.broadcast_to(np.array([P / 2, P / 2, 0.0, 0.0]), (n, 1, 4))
+    fe = le.from_pass(bridge, ["midspans", "reactions"], dt=dt, position=position, forces=forces)
+    modal = le.from_pass(bridge, ["midspans", "reactions"], dt=dt, position=position, forces=forces, modes=10)
+    assert np.max(np.abs(modal.values[:, 0, 0] - fe.values[:, 0, 0])) < 0.005 * P * L / 4
+    assert np.max(np.abs(modal.values[:, 1:, 1] - fe.values[:, 1:, 1])) < 0.03 * P
