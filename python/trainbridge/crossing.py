@@ -132,6 +132,13 @@ class TrainRun:
             return 0.0
         if self.motion is None:
             return distance / self.speed
+        exact = getattr(self.motion, "time_at", None)  # trainbridge.motion: the closed-form inverse
+        if callable(exact):
+            t = float(np.asarray(exact(float(distance))).reshape(-1)[0])
+            if not (math.isfinite(t) and t <= MAX_RUN_TIME):
+                raise InputError(f"train {self.label!r}: its motion does not travel the {distance:g} m to {what} "
+                                 f"within {MAX_RUN_TIME:g} s (does it stop?)")
+            return t
         t_end = 1.0
         while float(self.travel(t_end)) < distance:
             t_end *= 2.0
@@ -148,6 +155,8 @@ class TrainRun:
     def top_speed(self, t_end: float) -> float:
         if self.motion is None:
             return float(self.speed)
+        if callable(getattr(self.motion, "max_speed", None)):
+            return float(self.motion.max_speed(float(t_end)))
         return float(np.max(np.abs(self.travel_speed(np.linspace(0.0, t_end, 2001)))))
 
 
@@ -296,9 +305,12 @@ class TrainsSubsystem(VehicleSubsystem):
     and its wheel forces back (the rails swapped, H turned), so that the bridge sees every force in
     its own axes (``docs/conventions.md``)."""
 
-    def __init__(self, runs: Sequence[TrainRun], newmark=None, threads: int = 0, floor_points=None):
+    def __init__(self, runs: Sequence[TrainRun], newmark=None, threads: int = 0, floor_points=None, *,
+                 longitudinal_force: str = "ignore"):
         self.runs = _as_runs(runs)
-        self.trains = [TrainSubsystem(run.train, newmark=newmark, threads=threads, floor_points=floor_points)
+        # longitudinal_force: see trainbridge.motion.check_longitudinal_force (trains that change speed)
+        self.trains = [TrainSubsystem(run.train, newmark=newmark, threads=threads, floor_points=floor_points,
+                                      longitudinal_force=longitudinal_force)
                        for run in self.runs]
         self.slices: list[slice] = []
         start = 0
