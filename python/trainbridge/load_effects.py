@@ -566,8 +566,8 @@ def _own_bridge(bridge):
 
 def for_result(bridge, result, sections, *, track_line=None, modes=None, newmark=None) -> LoadEffects:
     """The load effects of a simulated crossing: the bridge pass under the result's converged wheel
-    forces at the result's wheelset positions (the pass the run ended with; the bridge is linear,
-    so it is the same), recording the nodes the sections need, and the quasi-static pass of the
+    forces at the result's wheelset positions (the bridge is linear: the run's last bridge pass up
+    to the coupling iteration's tolerance, exactly that of the converged forces), recording the nodes the sections need, and the quasi-static pass of the
     static wheel loads at the same positions.
 
     ``bridge``: the :class:`~trainbridge.Bridge` of the run (or its FE / modal subsystem, whose mode
