@@ -519,7 +519,10 @@ def from_labelled(read, source: str, n_samples: int) -> LoadEffects | None:
     values = read("load_effect")
     if values is None:
         return None
-    values = np.asarray(values, dtype=np.float64)
+    try:
+        values = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{source}: variable load_effect is not numeric") from None
     labels = read("section")
     components = read("load_effect_component")
     if labels is None or components is None:
@@ -534,10 +537,16 @@ def from_labelled(read, source: str, n_samples: int) -> LoadEffects | None:
         if column is None or np.asarray(column).shape != (len(labels),):
             raise InputError(f"{source}: coordinate section_{key} missing or of the wrong length")
         for s, v in zip(sections, np.asarray(column)):
-            s[key] = kind(v)
+            try:
+                s[key] = kind(v)
+            except (TypeError, ValueError):
+                raise InputError(f"{source}: coordinate section_{key} holds {v!r}; expected a {kind.__name__}") from None
     static = read("static_load_effect")
     if static is not None:
-        static = np.asarray(static, dtype=np.float64)
+        try:
+            static = np.asarray(static, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError(f"{source}: variable static_load_effect is not numeric") from None
         if static.shape != values.shape:
             raise InputError(f"{source}: variable static_load_effect has shape {static.shape}; expected {values.shape}")
     return LoadEffects(sections=sections, values=values, static_values=static, components=components,

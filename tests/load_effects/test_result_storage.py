@@ -68,3 +68,21 @@ def test_simulate_sections_equals_for_result(run):
     assert again.metadata["load_effect_sections"] == ["span 1 midspan", "support 1 reaction", "support 2 reaction"]
     with pytest.raises(InputError, match="outside track line 1"):
         tb.simulate(bridge, train, 200 / 3.6, sections=[99.0])
+
+
+def test_damaged_load_effects_in_a_file_are_input_errors():
+    from trainbridge.load_effects import from_labelled
+
+    good = {"load_effect": np.zeros((2, 1, 3)), "section": np.array(["a"]),
+            "load_effect_component": np.array(["bending_moment", "shear_force", "torsional_moment"]),
+            "section_x": np.array([1.0]), "section_node": np.array([1]), "section_element": np.array([1]),
+            "section_kind": np.array(["section"]), "section_track_line": np.array([0])}
+    assert from_labelled(good.get, "f.nc", 2).sections[0]["x"] == 1.0
+    for key, value, words in (("load_effect", np.zeros((3, 1, 3)), "shape"),
+                              ("section_node", np.array(["x"]), "section_node"),
+                              ("section_x", None, "section_x missing"),
+                              ("load_effect", np.array([["a"]]), "not numeric")):
+        bad = dict(good)
+        bad[key] = value
+        with pytest.raises(InputError, match=words):
+            from_labelled(bad.get, "f.nc", 2)
