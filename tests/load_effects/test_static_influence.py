@@ -104,3 +104,26 @@ def test_bad_sections_are_input_errors():
                        ([{"x": 1.0, "track_line": 3}], "track_line must be")):
         with pytest.raises(InputError, match=words):
             le.resolve_sections(bridge, bad)
+
+
+def test_torsion_shared_by_the_torsional_stiffness_of_two_parts():
+    """A girder of two parts with torsion constants J1 (0..a) and J2 (a..L), held against twist at
+    both ends, a wheelset at a on a track at e: the parts are torsion springs G J1/a and G J2/(L−a)
+    in parallel, so the left one carries P e · k1/(k1 + k2)."""
+    from dataclasses import replace
+
+    L, a, e, n = 20.0, 8.0, 1.0, 20
+    soft = replace(SECTION, J=1.0)
+    bridge = tb.Bridge("two parts")
+    nodes = bridge.add_nodes(np.column_stack([np.linspace(0, L, n + 1), np.zeros(n + 1), np.zeros(n + 1)]))
+    k_a = int(round(a / L * n))
+    bridge.add_beams(np.column_stack([nodes[:k_a], nodes[1:k_a + 1]]), SECTION)  # J = 4
+    bridge.add_beams(np.column_stack([nodes[k_a:-1], nodes[k_a + 1:]]), soft)
+    bridge.fix(int(nodes[0]), ["ux", "uy", "uz", "rx"])
+    bridge.fix(int(nodes[-1]), ["uy", "uz", "rx"])
+    bridge.add_track_line(nodes.tolist(), eccentricity=e)
+    k1, k2 = SECTION.J / a, soft.J / (L - a)  # G cancels
+    sections = le.resolve_sections(bridge, [4.0, 14.0])
+    T = _static(bridge, sections, [a], [P / 2, P / 2, 0, 0])[0, :, 2]
+    assert T[0] == pytest.approx(P * e * k1 / (k1 + k2), rel=REL)
+    assert T[1] == pytest.approx(-P * e * k2 / (k1 + k2), rel=REL)
