@@ -39,6 +39,9 @@ def test_dynamic_factor_row_against_phi2(runs):
     best = np.nanmax(1 + phi_dyn + df.phi_second(24.0, f1, run.speed) / 2 - phi2)
     assert row.value - phi2 == pytest.approx(best, rel=1e-9, abs=1e-12)
     assert ("dynamic analysis governs" in row.where) == (row.value > phi2)
+    from trainbridge.indices.registry import index
+
+    assert index("dynamic_factor").limit_for(run) == pytest.approx(phi2, rel=1e-12)  # a sweep's reference
 
 
 def test_indices_not_applicable_without_load_effects(runs):

@@ -74,3 +74,23 @@ def governing(result) -> dict:
     if not rows:
         raise InputError("dynamic_factor: no section has a static load effect")
     return max(rows, key=lambda r: r["factor"] / r["Phi"])
+
+
+def phi_limit(result) -> float:
+    """Φ2 (or Φ3) from the metadata alone (the reference of a sweep): of the determinant length
+    given, of a continuous deck's Lφ, or the lowest over simply supported spans (the longest)."""
+    from trainbridge import dynamic_factors as df
+    from trainbridge.indices._common import deck_of
+
+    deck = deck_of(result)
+    metadata = getattr(result, "metadata", None) or {}
+    maintenance = metadata.get("track_maintenance", "careful")
+    length = metadata.get("determinant_length")
+    spans = [abs(b - a) for a, b in (deck.spans or ())]
+    if length is not None:
+        return df.phi(float(length), maintenance)
+    if not spans:
+        raise InputError("dynamic_factor: the spans are not known")
+    if deck.span_frequencies is None and len(spans) > 1:
+        return df.phi(df.determinant_length(spans, continuous=True), maintenance)
+    return min(df.phi(s, maintenance) for s in spans)

@@ -471,6 +471,10 @@ def _dynamic_factor(result, limit, ctx) -> Evaluation:
     return Evaluation(row["factor"], limit, where, limit_base=row["Phi"])
 
 
+def _dynamic_factor_limit(result, parameter, ctx) -> float:
+    return float(parameter) if parameter is not None else load_effect_indices.phi_limit(result)
+
+
 _LOADS = frozenset({"load_effects"})
 _VEH = frozenset({"vehicle"})
 _LAT = frozenset({"vehicle", "lateral"})
@@ -546,7 +550,7 @@ INDICES: tuple[Index, ...] = (
           {"EN": "EN 1991-2 6.4.6.5(3) against Phi2 (6.4.5.2, carefully maintained track; Phi3: track_maintenance = "
                  "standard), phi'' of Annex C; above Phi the dynamic analysis governs"},
           {"EN": None}, _dynamic_factor, limit_name="dynamic_factor", limit_meaning="limit (default Phi of L_phi)",
-          needs=_LOADS),
+          needs=_LOADS, reference_limit=_dynamic_factor_limit),
 )
 
 #: name -> Index, the aliases included.
