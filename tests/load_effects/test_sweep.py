@@ -6,6 +6,7 @@ dynamic factor of every case, equal to those of the case run alone (same solver,
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from trainbridge.indices import check_result
 from trainbridge.results import read_dataset
@@ -30,3 +31,8 @@ def test_sweep_dataset_and_envelope_carry_the_load_effect_indices(tmp_path):
     assert float(got[-1]) == alone.value
     assert np.all(np.isfinite(ds["dynamic_enhancement_bending_moment"].values))
     assert np.array_equal(env["dynamic_factor"].values, ds["dynamic_factor"].max(("train", "sample")).values)
+    # the sweep's check: the governing speed's factor against Φ2 of the 20 m span,
+    # 1.44 / (sqrt(20) - 0.2) + 0.82 = 1.15707 (EN 1991-2 eq. 6.4)
+    row = summary.report["dynamic_factor"]
+    assert row.limit == pytest.approx(1.15707, rel=1e-5)
+    assert row.value == float(np.nanmax(env["dynamic_factor"].values))

@@ -258,6 +258,9 @@ def write_reference(result, path) -> Path:
                     rail_excitation=cut(result.rail_excitation), node_displacement=cut(result.node_displacement),
                     node_acceleration=cut(result.node_acceleration),
                     static_node_displacement=cut(result.static_node_displacement), vehicles=vehicles)
+    effects = getattr(result, "load_effects", None)
+    if effects is not None:  # kept (cut), so that the load-effect checks apply to the reference too
+        short.load_effects = replace(effects, values=cut(effects.values), static_values=cut(effects.static_values))
     path = Path(path)
     if not path.exists():  # first writer wins: every case of a train gives the same reference content
         _save(short, path)
