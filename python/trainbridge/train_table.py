@@ -238,6 +238,14 @@ def read_axle_table(path, *, sheet: str | None = None) -> AxleTable:
 
         if all(_blank(c) for c in cells):
             continue
+        # a value under no header (a thousands separator that split a number, a shifted row) would
+        # otherwise be dropped silently
+        stray = next((k for k, c in enumerate(cells) if not _blank(c) and (k >= len(header) or _blank(header[k]))),
+                     None)
+        if stray is not None:
+            raise InputError(f"{where}: row {number}, {_column_label(stray, excel)}: {cells[stray]!r} under no header "
+                             f"(the header, row {header_row}, names {sum(not _blank(h) for h in header)} column(s)); "
+                             "a thousands separator or a shifted row?")
         raw, label = cell(pos_col, "the axle position")
         x = _number(raw, decimal_comma)
         if x is None or not math.isfinite(x):

@@ -153,6 +153,7 @@ BAD_CSV = [
     ("vehicle,position [m],load [kN]\n1,0,170\n2,3,170\n1,6,170\n",
      r"row 4, column 1 \(vehicle\): vehicle '1' again after another vehicle \(its first axle is on row 2\)"),
     ("vehicle,position [m],load [kN]\n1,0,170\n,3,170\n", r"row 3, column 1 \(vehicle\): empty cell"),
+    ("position [m],load [kN]\n0,170\n3,1,700\n", r"row 3, column 3: '700' under no header"),
 ]
 
 
