@@ -308,9 +308,10 @@ class TrainsSubsystem(VehicleSubsystem):
     def __init__(self, runs: Sequence[TrainRun], newmark=None, threads: int = 0, floor_points=None, *,
                  longitudinal_force: str = "ignore"):
         self.runs = _as_runs(runs)
-        # longitudinal_force: see trainbridge.motion.check_longitudinal_force (trains that change speed)
-        self.trains = [TrainSubsystem(run.train, newmark=newmark, threads=threads, floor_points=floor_points,
-                                      longitudinal_force=longitudinal_force)
+        # longitudinal_force: see trainbridge.motion.check_longitudinal_force (trains that change
+        # speed); passed on only when asked for, so that the default needs nothing of the vehicles
+        extra = {} if longitudinal_force == "ignore" else {"longitudinal_force": longitudinal_force}
+        self.trains = [TrainSubsystem(run.train, newmark=newmark, threads=threads, floor_points=floor_points, **extra)
                        for run in self.runs]
         self.slices: list[slice] = []
         start = 0
