@@ -31,7 +31,9 @@ py::dict run_coupled_binding(bridge::BridgeIntegrator& bridge, const std::vector
                              const std::vector<std::string>& labels, DoubleArray position, IntArray track_line,
                              DoubleArray irregularity, const std::string& initial, std::vector<int> record_nodes,
                              bool record_velocity, bool keep_dofs, std::size_t cache_bytes,
-                             std::shared_ptr<ElementSolveCache> cache, bool check_wheel_loads) {
+                             std::shared_ptr<ElementSolveCache> cache, bool check_wheel_loads,
+                             std::optional<DoubleArray> speed, std::optional<DoubleArray> acceleration,
+                             bool longitudinal_inertia) {
   TB_CHECK_SIZE("labels (one per vehicle)", vehicles.size(), labels.size());
   py::ssize_t nw = 0;
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
@@ -49,7 +51,17 @@ py::dict run_coupled_binding(bridge::BridgeIntegrator& bridge, const std::vector
   in.position = position.data();
   in.track_line.assign(track_line.data(), track_line.data() + nw);
   in.irregularity = irregularity.data();
+  if (speed) {
+    require_shape(*speed, {ns, nw}, "speed (n_samples, n_wheelsets_total)");
+    in.speed = speed->data();
+  }
+  if (acceleration) {
+    TB_CHECK_ARG(speed.has_value(), "run_coupled: acceleration needs speed");
+    require_shape(*acceleration, {ns, nw}, "acceleration (n_samples, n_wheelsets_total)");
+    in.acceleration = acceleration->data();
+  }
   CoupledOptions opt;
+  opt.longitudinal_inertia = longitudinal_inertia;
   if (initial == "static")
     opt.initial = vehicle::InitialState::static_equilibrium;
   else if (initial == "rest")
@@ -173,7 +185,8 @@ void bind_coupling(py::module_& m) {
   m.def("run_coupled", &run_coupled_binding, py::arg("bridge"), py::arg("vehicles"), py::arg("labels"),
         py::arg("position"), py::arg("track_line"), py::arg("irregularity"), py::arg("initial"),
         py::arg("record_nodes"), py::arg("record_velocity"), py::arg("keep_dofs"), py::arg("cache_bytes"),
-        py::arg("cache"), py::arg("check_wheel_loads"),
+        py::arg("cache"), py::arg("check_wheel_loads"), py::arg("speed") = py::none(),
+        py::arg("acceleration") = py::none(), py::arg("longitudinal_inertia") = false,
         "Fully coupled train-bridge run (vehicles and bridge solved together every step, GIL released).\n"
         "bridge: BridgeIntegrator (its dt and Newmark parameters are used; its state is overwritten);\n"
         "vehicles: list of VehicleIntegrator (same dt, Newmark parameters and one speed) in train order;\n"
@@ -181,7 +194,9 @@ void bind_coupling(py::module_& m) {
         "wheelset [m], advancing by speed x dt per step; track_line: (n_wheelsets_total,) int;\n"
         "irregularity: (n_samples, n_wheelsets_total, 9) rail excitation of the track itself;\n"
         "initial: 'static' | 'rest' (vehicle initial state, as VehicleIntegrator.run); cache_bytes: cap of\n"
-        "the element-solve cache, or cache: an ElementSolveCache of this integrator kept across runs (or None).  Returns a dict: forces (n_samples, n_wheelsets_total, 4) [P_left, P_right,\n"
+        "the element-solve cache, or cache: an ElementSolveCache of this integrator kept across runs (or None);\n"
+        "speed, acceleration: (n_samples, n_wheelsets_total) a speed that changes (None: the vehicles' one speed),\n"
+        "longitudinal_inertia: the pitch moments -m h a of the bodies.  Returns a dict: forces (n_samples, n_wheelsets_total, 4) [P_left, P_right,\n"
         "H_left, H_right]; contact_motion (n_samples, n_wheelsets_total, 9) deck part of the excitation;\n"
         "vehicle_u/v/a: lists (per vehicle) of (n_samples, n_dofs) when keep_dofs; node_displacement,\n"
         "node_acceleration (and node_velocity) (n_samples, n_record, 6); timing dict [s]; cached_nodes;\n"

@@ -69,6 +69,14 @@ PassOptions make_options(const std::string& initial, const std::optional<Vector>
   return o;
 }
 
+// A speed history (variable speed): the same arrays for every vehicle of a train.
+void set_motion(PassOptions& o, const std::optional<Vector>& speeds, const std::optional<Vector>& accelerations,
+                bool longitudinal_inertia) {
+  if (speeds) o.speeds = *speeds;
+  if (accelerations) o.accelerations = *accelerations;
+  o.longitudinal_inertia = longitudinal_inertia;
+}
+
 // n_samples: rows of the pass (the forces may have been written to the caller's array instead).
 py::dict response_dict(VehicleResponse&& r, const VehicleModel& model, Index n_points, py::ssize_t n_samples) {
   const auto N1 = n_samples;
@@ -309,17 +317,21 @@ void bind_vehicle(py::module_& m) {
            py::arg("model"), py::arg("speed"), py::arg("dt"), py::arg("beta"), py::arg("gamma"), py::arg("alpha"))
       .def_property_readonly("speed", &VehicleIntegrator::speed)
       .def_property_readonly("dt", &VehicleIntegrator::dt)
+      .def_property_readonly("pitch_inertia", &VehicleIntegrator::pitch_inertia,
+                             "(n_dofs,) pitch moment per unit train acceleration, -m h at each body's pitch DOF [N m s^2/m]")
       .def_property_readonly("model", &VehicleIntegrator::model, py::return_value_policy::reference_internal)
       .def(
           "run",
           [](const VehicleIntegrator& self, const CArray& excitation, const std::optional<CArray>& rail_yaw,
              const std::string& initial, const std::optional<Vector>& u0, const std::optional<Vector>& v0,
              bool keep_dofs, const std::optional<RowMatrix>& floor_points, bool check_wheel_loads,
-             const std::string& label) {
+             const std::string& label, const std::optional<Vector>& speeds, const std::optional<Vector>& accelerations,
+             bool longitudinal_inertia) {
             const VehicleModel& model = self.model();
             const auto E = excitation_view(excitation, model);
             const auto Y = yaw_view(rail_yaw, model);
-            const PassOptions opt = make_options(initial, u0, v0, keep_dofs, floor_points, check_wheel_loads, label);
+            PassOptions opt = make_options(initial, u0, v0, keep_dofs, floor_points, check_wheel_loads, label);
+            set_motion(opt, speeds, accelerations, longitudinal_inertia);
             VehicleResponse r;
             {
               py::gil_scoped_release release;
@@ -330,7 +342,10 @@ void bind_vehicle(py::module_& m) {
           },
           py::arg("excitation"), py::arg("rail_yaw"), py::arg("initial"), py::arg("u0"), py::arg("v0"),
           py::arg("keep_dofs"), py::arg("floor_points"), py::arg("check_wheel_loads"), py::arg("label"),
-          "One whole-run pass.  excitation: (n_steps+1, n_wheelsets, 9) float64 [z, dz, ddz, theta, dtheta,"
+          py::arg("speeds") = py::none(), py::arg("accelerations") = py::none(),
+          py::arg("longitudinal_inertia") = false,
+          "One whole-run pass.  speeds, accelerations: (n_steps+1,) a speed that changes [m/s, m/s^2]"
+          " (None: the integrator's constant speed); longitudinal_inertia: the pitch moments -m h a.  excitation: (n_steps+1, n_wheelsets, 9) float64 [z, dz, ddz, theta, dtheta,"
           " ddtheta, y, dy, ddy]; rail_yaw: (n_steps+1, n_wheelsets) or None; floor_points: (k, 2) or None."
           " Returns a dict: forces (n_steps+1, n_wheelsets, 4) [P_left, P_right, H_left, H_right]; u, v, a"
           " (n_steps+1, n_dofs) when keep_dofs; floor_accelerations (n_steps+1, k, 2) [lateral, vertical].");
@@ -388,7 +403,8 @@ void bind_vehicle(py::module_& m) {
          const std::vector<std::string>& labels, const std::string& initial, bool keep_dofs,
          const std::optional<RowMatrix>& floor_points, bool check_wheel_loads, int n_threads, bool deck_change,
          const std::optional<CArray>& deck_before, const std::optional<CArray>& force_input,
-         std::optional<py::array> residual, const std::optional<RowMatrix>& static_forces) {
+         std::optional<py::array> residual, const std::optional<RowMatrix>& static_forces,
+         const std::optional<Vector>& speeds, const std::optional<Vector>& accelerations, bool longitudinal_inertia) {
         const std::size_t n = integrators.size();
         TB_CHECK_SIZE("run_train_on_track: first_wheelset", n, first_wheelset.size());
         TB_CHECK_SIZE("run_train_on_track: labels", n, labels.size());
@@ -455,6 +471,7 @@ void bind_vehicle(py::module_& m) {
           const bool has_floor = floor_points && model.has_car_body();
           jobs[k].options = make_options(initial, std::nullopt, std::nullopt, keep_dofs,
                                          has_floor ? floor_points : std::nullopt, check_wheel_loads, labels[k]);
+          set_motion(jobs[k].options, speeds, accelerations, longitudinal_inertia);
         }
         std::vector<VehicleResponse> results;
         {
@@ -480,7 +497,8 @@ void bind_vehicle(py::module_& m) {
       py::arg("labels"), py::arg("initial"), py::arg("keep_dofs"), py::arg("floor_points"),
       py::arg("check_wheel_loads"), py::arg("n_threads"), py::arg("deck_change") = false,
       py::arg("deck_before") = py::none(), py::arg("force_input") = py::none(), py::arg("residual") = py::none(),
-      py::arg("static_forces") = py::none(),
+      py::arg("static_forces") = py::none(), py::arg("speeds") = py::none(), py::arg("accelerations") = py::none(),
+      py::arg("longitudinal_inertia") = false,
       "A train pass over whole-train arrays, read and written in place: irregularity and deck (or None)"
       " (n_samples, n_wheelsets, 9), vehicle k on wheelsets first_wheelset[k] onwards, its excitation"
       " irregularity + deck added block by block; the wheel forces are written to forces (n_samples,"
@@ -488,7 +506,8 @@ void bind_vehicle(py::module_& m) {
       "  ISI sweeps, taken per vehicle while its histories are in cache: deck_change sums per channel"
       " (deck - deck_before)^2 (deck_before None: zero) and deck^2 (dict keys deck_change2, deck_norm2, (9,));"
       " force_input writes residual = forces - force_input and sums residual^2 and (forces - static_forces)^2"
-      " (residual2, dynamic2; static_forces (n_wheelsets, 4)).  Sum the dicts' values over vehicles.");
+      " (residual2, dynamic2; static_forces (n_wheelsets, 4)).  Sum the dicts' values over vehicles."
+      "  speeds, accelerations (n_samples,): the train's speed history (every vehicle), as VehicleIntegrator.run.");
 }
 
 }  // namespace trainbridge::bindings

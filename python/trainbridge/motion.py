@@ -27,7 +27,11 @@ import numpy as np
 from ._speed import MAX_SPEED
 from .errors import InputError
 
-__all__ = ["Motion", "ConstantSpeed", "ConstantAcceleration", "SpeedProfile", "as_motion"]
+__all__ = ["Motion", "ConstantSpeed", "ConstantAcceleration", "SpeedProfile", "as_motion", "LONGITUDINAL_FORCE",
+           "check_longitudinal_force", "vehicle_motion"]
+
+#: the choices of ``longitudinal_force`` (see :func:`check_longitudinal_force`)
+LONGITUDINAL_FORCE = ("ignore", "include")
 
 #: a train that accelerates or brakes harder than this [m/s^2] is a unit slip, not a train
 #: (emergency braking of high-speed trains is about 1.2-1.5 m/s^2, adhesion limits near 3 m/s^2)
@@ -402,3 +406,34 @@ def as_motion(speed=None, motion=None, *, where: str = "simulate") -> Motion:
     if isinstance(speed, Motion):
         return speed
     return ConstantSpeed(speed)
+
+
+def check_longitudinal_force(value, where: str = "longitudinal_force") -> str:
+    """``"ignore"`` (default: the train's acceleration changes only its speed) or ``"include"``: the
+    inertia -m a of every vehicle body acts at its centre of gravity, height h above the rail head,
+    and is taken up by the wheels at rail level; the pitch moment -m h a it leaves on each body
+    (the body's suspension carries it) transfers load from the front to the rear wheelsets when
+    accelerating (rear to front when braking): m a h / L between two wheelsets L apart under one
+    body. Bodies without a pitch DOF (a single sprung mass) transfer nothing. The longitudinal
+    force on the rails (the traction or braking force, sum of m a) is not applied to the deck: the
+    deck's contact load has no longitudinal channel (docs/variable-speed.md)."""
+    if value not in LONGITUDINAL_FORCE:
+        raise InputError(f"{where}: expected one of {', '.join(map(repr, LONGITUDINAL_FORCE))}, got {value!r}")
+    return str(value)
+
+
+def vehicle_motion(plan, longitudinal_inertia: bool = False) -> dict:
+    """The keyword arguments of a vehicle pass at the speed of ``plan`` (a
+    :class:`trainbridge.subsystems.RunPlan` of one train in its own frame): ``speeds`` and
+    ``accelerations`` (n_samples,) of the train front along its travel, ``longitudinal_inertia``;
+    ``{}`` when the speed does not change (the constant-speed pass, unchanged)."""
+    if getattr(plan, "speed_history", None) is None:
+        return {}
+    first = np.asarray(plan.speeds[:, 0], dtype=float)
+    sign = np.where(first < 0, -1.0, 1.0)
+    travel = np.abs(first)
+    accel = sign * np.asarray(plan.accelerations[:, 0], dtype=float)
+    if not (np.any(travel != travel[0]) or np.any(accel != 0)):
+        return {}
+    return {"speeds": np.ascontiguousarray(travel), "accelerations": np.ascontiguousarray(accel),
+            "longitudinal_inertia": bool(longitudinal_inertia)}

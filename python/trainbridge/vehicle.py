@@ -610,9 +610,10 @@ class Vehicle:
                              f"got {np.shape(excitation)}")
         return e
 
-    def run(self, excitation, speed: float, dt: float, *, newmark: Newmark | None = None,
+    def run(self, excitation, speed: float | None, dt: float, *, newmark: Newmark | None = None,
             initial: str = "static", u0=None, v0=None, keep_dofs: bool = True, floor_points=None,
-            rail_yaw=None, check_wheel_loads: bool = True) -> VehicleResponse:
+            rail_yaw=None, check_wheel_loads: bool = True, speeds=None, accelerations=None,
+            longitudinal_force: str = "ignore") -> VehicleResponse:
         """One whole-run pass over ``excitation`` ``(n_steps+1, n_wheelsets, 9)``.
 
         ``initial``: ``"static"`` (equilibrium with the initial rail position, quasi-static
@@ -622,8 +623,24 @@ class Vehicle:
         ``(n_steps+1, n_wheelsets)`` rail yaw angle for models with wheelset yaw (default: the
         lateral rail velocity over the speed, exact on a laterally fixed track).  A negative wheel
         load raises :class:`~trainbridge.SolverError` unless ``check_wheel_loads=False``.
+
+        A speed that changes: ``speeds`` [m/s] and ``accelerations`` [m/s²] ``(n_steps+1,)`` along
+        the direction of travel (``speed`` then may be None); the creep terms (∝ 1/V) follow the
+        speed step by step, and the excitation must hold the rail's total time derivatives at that
+        speed (:func:`trainbridge.crossing.excitation_along`). ``longitudinal_force="include"``
+        adds the pitch moments −m h a of the bodies (:func:`trainbridge.motion.check_longitudinal_force`).
         """
+        from trainbridge.motion import check_longitudinal_force
+
         e = self.check_excitation(excitation)
+        include = check_longitudinal_force(longitudinal_force) == "include"
+        motion = {}
+        if speeds is not None or accelerations is not None:
+            motion = self._motion_arrays(speeds, accelerations, e.shape[0], include)
+            if speed is None:
+                speed = float(motion["speeds"].max()) or 1.0
+        elif speed is None:
+            raise InputError(f"vehicle '{self.name}': run needs a speed or speeds")
         integ = self.integrator(speed, dt, newmark)
         fp = None if floor_points is None else np.ascontiguousarray(np.atleast_2d(floor_points), dtype=float)
         yaw = None if rail_yaw is None else np.ascontiguousarray(rail_yaw, dtype=float)
@@ -631,8 +648,31 @@ class Vehicle:
                         u0=None if u0 is None else np.asarray(u0, float),
                         v0=None if v0 is None else np.asarray(v0, float),
                         keep_dofs=keep_dofs, floor_points=fp, check_wheel_loads=check_wheel_loads,
-                        label=f"vehicle '{self.name}'")
+                        label=f"vehicle '{self.name}'", **motion)
         return VehicleResponse._from_core(self, float(speed), float(dt), out, fp)
+
+    def _motion_arrays(self, speeds, accelerations, n_samples: int, include: bool) -> dict:
+        who = f"vehicle '{self.name}'"
+        if speeds is None:
+            raise InputError(f"{who}: accelerations need speeds (a constant speed has no acceleration)")
+        if getattr(self, "_linearised_speed", None) is not None:
+            raise InputError(f"{who}: its matrices hold for one speed ({self._linearised_speed:g} m/s); it cannot "
+                             f"run at a speed that changes")
+        out = {}
+        for key, value in (("speeds", speeds), ("accelerations", accelerations)):
+            if value is None:
+                continue
+            arr = np.ascontiguousarray(value, dtype=float)
+            if arr.shape != (n_samples,) or not np.all(np.isfinite(arr)):
+                raise InputError(f"{who}: {key} must be {n_samples} finite values (one per sample), got shape "
+                                 f"{arr.shape}")
+            out[key] = arr
+        if np.any(out["speeds"] < 0):
+            raise InputError(f"{who}: speeds must be >= 0 (along the direction of travel)")
+        if "accelerations" not in out:
+            out["accelerations"] = np.zeros(n_samples)
+        out["longitudinal_inertia"] = include
+        return out
 
     # --- excitation on rigid track ------------------------------------------------------------
     def rigid_track_excitation(self, speed: float, dt: float, n_steps: int, *, profile=None,

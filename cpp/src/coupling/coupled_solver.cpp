@@ -57,6 +57,27 @@ class VehicleStepper {
     ge_.setZero(n_);
   }
 
+  // Variable speed from t = 0 on (r0 = 1 / V(0)): the step coupling is rebuilt per step in
+  // predict_variable(), the initial coupling here; the pointers handed to the bridge stay valid.
+  void set_variable(double r0, bool longitudinal) {
+    variable_ = true;
+    const Index ne = excitation_channels * nw_, nf = vehicle::force_channels * nw_;
+    longitudinal_ = longitudinal && n_ > 0 && vi_.pitch_inertia().cwiseAbs().maxCoeff() > 0.0;
+    r_prev_ = r_next_ = r0;
+    X_r_.resize(n_, ne);
+    Fv_r_.resize(nf, n_);
+    Fe_r_ = vi_.excitation_forces_0() + r0 * vi_.excitation_forces_1();
+    initial_coupling_ = Fe_r_;
+    S_r_.resize(n_, n_);
+    lu_ = Eigen::PartialPivLU<Matrix>(n_);
+    M_r_.resize(nf, n_);
+    for (Vector* w : {&w_, &z_, &rhs_, &tmp_, &f_prev_}) w->setZero(n_);
+  }
+  void set_motion_at_start(double speed, double acceleration) {
+    v_start_ = speed;
+    a_start_ = acceleration;
+  }
+
   Index n_wheelsets() const { return nw_; }
   Index n_dofs() const { return n_; }
   const std::string& label() const { return label_; }
@@ -74,6 +95,7 @@ class VehicleStepper {
     opt.initial = initial;
     opt.check_wheel_loads = false;  // checked on the final forces of t = 0
     opt.label = label_;
+    motion_options(opt);
     const vehicle::VehicleResponse r = vi_.run(e0, opt);
     if (n_ > 0) {
       u_ = r.u.row(0).transpose();
@@ -92,9 +114,15 @@ class VehicleStepper {
     opt.v0 = v_;
     opt.check_wheel_loads = false;
     opt.label = label_;
+    motion_options(opt);
     const vehicle::VehicleResponse r = vi_.run(e0, opt);
     if (n_ > 0) a_ = r.a.row(0).transpose();
     e_prev_ = e0.row(0).transpose();
+    if (variable_ && n_ > 0) {  // the forcing of t = 0, f = X(V) e + pitch moments
+      X_r_ = vi_.forcing_0() + r_prev_ * vi_.forcing_1();
+      f_prev_.noalias() = X_r_ * e_prev_;
+      if (longitudinal_) f_prev_ += a_start_ * vi_.pitch_inertia();
+    }
     Eigen::Map<Vector>(forces, vehicle::force_channels * nw_) = r.forces.row(0).transpose();
   }
 
@@ -120,8 +148,60 @@ class VehicleStepper {
     F.noalias() += t.F_v * v_c_;
   }
 
+  // Predictor at a speed that changes: the step n -> n+1 at 1/V = r_next and train acceleration
+  // acc_next (HHT-alpha with C(t), as VehicleIntegrator's variable path); rebuilds the step coupling.
+  void predict_variable(const double* irregularity_next, double r_next, double acc_next, double* known_forces) {
+    const vehicle::SpeedTerms& t = vi_.terms();
+    const NewmarkParameters& nm = vi_.newmark();
+    const double al = nm.alpha, be = nm.beta, ga = nm.gamma, dt = vi_.dt();
+    r_next_ = r_next;
+    acc_next_ = acc_next;
+    Eigen::Map<Vector> F(known_forces, vehicle::force_channels * nw_);
+    const Eigen::Map<const Vector> irr(irregularity_next, excitation_channels * nw_);
+    Fe_r_ = vi_.excitation_forces_0() + r_next * vi_.excitation_forces_1();
+    if (n_ == 0) {
+      F.noalias() = Fe_r_ * irr;
+      F += t.P0;
+      return;
+    }
+    const Matrix& C1 = vi_.damping_1();
+    S_r_ = vi_.iteration_matrix_0() + ((1.0 + al) * ga * dt * r_next) * C1;
+    lu_.compute(S_r_);
+    X_r_ = vi_.forcing_0() + r_next * vi_.forcing_1();
+    G_e_.noalias() = lu_.solve(X_r_);
+    Fv_r_ = vi_.velocity_forces_0() + r_next * vi_.velocity_forces_1();
+    M_r_ = (1.0 + al) * (be * dt * dt) * t.F_u + (1.0 + al) * (ga * dt) * Fv_r_;
+    step_coupling_ = Fe_r_;
+    step_coupling_.noalias() += M_r_ * G_e_;
+    // the known part: everything but (1+alpha) S^-1 X e_{n+1}
+    w_ = v_ + (dt * (1.0 - ga)) * a_;
+    z_ = u_ + ((1.0 + al) * dt) * v_ + ((1.0 + al) * dt * dt * (0.5 - be)) * a_;
+    rhs_ = -al * f_prev_;
+    rhs_.noalias() -= t.K * z_;
+    tmp_.noalias() = vi_.damping_0() * w_;
+    tmp_.noalias() += r_next * (C1 * w_);
+    rhs_ -= (1.0 + al) * tmp_;
+    if (al != 0.0) {
+      tmp_.noalias() = vi_.damping_0() * v_;
+      tmp_.noalias() += r_prev_ * (C1 * v_);
+      rhs_ += al * tmp_;
+    }
+    if (longitudinal_) rhs_ += ((1.0 + al) * acc_next) * vi_.pitch_inertia();
+    a_c_.noalias() = lu_.solve(rhs_);
+    u_c_ = u_ + dt * v_ + (dt * dt * (0.5 - be)) * a_ + (be * dt * dt) * a_c_;
+    v_c_ = v_ + (dt * (1.0 - ga)) * a_ + (ga * dt) * a_c_;
+    F.noalias() = step_coupling_ * irr;
+    F += t.P0;
+    F.noalias() += t.F_u * u_c_;
+    F.noalias() += Fv_r_ * v_c_;
+  }
+
   // Corrector with the final excitation of t_{n+1}; writes the forces computed from the state.
   void correct(const double* e_ptr, double* forces) {
+    if (variable_) {
+      correct_variable(e_ptr, forces);
+      return;
+    }
     const NewmarkParameters& nm = vi_.newmark();
     const double al = nm.alpha, be = nm.beta, ga = nm.gamma, dt = vi_.dt();
     const Eigen::Map<const Vector> e(e_ptr, excitation_channels * nw_);
@@ -143,6 +223,36 @@ class VehicleStepper {
   const Vector& a() const { return a_; }
 
  private:
+  void motion_options(vehicle::PassOptions& opt) const {
+    if (!variable_) return;
+    opt.speeds = Vector::Constant(1, v_start_);
+    opt.accelerations = Vector::Constant(1, a_start_);
+    opt.longitudinal_inertia = longitudinal_;
+  }
+
+  void correct_variable(const double* e_ptr, double* forces) {
+    const vehicle::SpeedTerms& t = vi_.terms();
+    const NewmarkParameters& nm = vi_.newmark();
+    const double al = nm.alpha, be = nm.beta, ga = nm.gamma, dt = vi_.dt();
+    const Eigen::Map<const Vector> e(e_ptr, excitation_channels * nw_);
+    Eigen::Map<Vector> F(forces, vehicle::force_channels * nw_);
+    F.noalias() = Fe_r_ * e;
+    F += t.P0;
+    if (n_ > 0) {
+      ge_.noalias() = G_e_ * e;
+      a_c_ += (1.0 + al) * ge_;  // now a_{n+1}
+      u_ = u_ + dt * v_ + (dt * dt * (0.5 - be)) * a_ + (be * dt * dt) * a_c_;
+      v_ = v_ + (dt * (1.0 - ga)) * a_ + (ga * dt) * a_c_;
+      a_ = a_c_;
+      f_prev_.noalias() = X_r_ * e;
+      if (longitudinal_) f_prev_ += acc_next_ * vi_.pitch_inertia();
+      F.noalias() += t.F_u * u_;
+      F.noalias() += Fv_r_ * v_;
+    }
+    r_prev_ = r_next_;
+    e_prev_ = e;
+  }
+
   void write_forces(const Eigen::Map<const Vector>& e, double* forces) {
     const vehicle::SpeedTerms& t = vi_.terms();
     Eigen::Map<Vector> F(forces, vehicle::force_channels * nw_);
@@ -159,6 +269,12 @@ class VehicleStepper {
   Index n_ = 0, nw_ = 0;
   Matrix X_eff_, F_e_eff_, P_, G_e_, step_coupling_, initial_coupling_;
   Vector u_, v_, a_, u_c_, v_c_, a_c_, e_prev_, ge_;
+  // variable speed (set_variable): per-step speed terms and work arrays, allocated once
+  bool variable_ = false, longitudinal_ = false;
+  double r_prev_ = 0.0, r_next_ = 0.0, acc_next_ = 0.0, v_start_ = 0.0, a_start_ = 0.0;
+  Matrix X_r_, Fv_r_, Fe_r_, S_r_, M_r_;
+  Eigen::PartialPivLU<Matrix> lu_;
+  Vector w_, z_, rhs_, tmp_, f_prev_;
 };
 
 void record_nodes(const bridge::BridgeModel& model, const bridge::BridgeState& s, const std::vector<int>& nodes,
@@ -225,17 +341,33 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
     TB_CHECK_ARG(nv.beta == nb.beta && nv.gamma == nb.gamma && nv.alpha == nb.alpha, in.labels[k],
                  ": Newmark parameters: expected the bridge's (beta ", nb.beta, ", gamma ", nb.gamma, ", alpha ",
                  nb.alpha, "), got (", nv.beta, ", ", nv.gamma, ", ", nv.alpha, ")");
-    TB_CHECK_ARG(vi->speed() == in.vehicles[0]->speed(), in.labels[k], ": speed: expected ",
+    TB_CHECK_ARG(in.speed || vi->speed() == in.vehicles[0]->speed(), in.labels[k], ": speed: expected ",
                  in.vehicles[0]->speed(), " m/s (one train speed), got ", vi->speed());
     nw_total += vi->model().n_wheelsets();
   }
   TB_CHECK_ARG(in.position != nullptr, "run_coupled: the wheelset positions are required");
   TB_CHECK_SIZE("run_coupled: track_line (one per wheelset)", nw_total, static_cast<Index>(in.track_line.size()));
   const double V = in.vehicles[0]->speed(), dt = bridge.dt();
+  const bool variable = in.speed != nullptr;
+  TB_CHECK_ARG(variable || in.acceleration == nullptr, "run_coupled: accelerations need speeds");
   for (Index k = 0; k < ns * nw_total; ++k) {
     const Index sample = k / nw_total, w = k % nw_total;
     TB_CHECK_ARG(std::isfinite(in.position[k]), "run_coupled: position of wheelset ", w + 1, " at step ", sample,
                  " is not finite");
+    if (variable) {
+      TB_CHECK_ARG(std::isfinite(in.speed[k]) && (!in.acceleration || std::isfinite(in.acceleration[k])),
+                   "run_coupled: speed or acceleration of wheelset ", w + 1, " at step ", sample, " is not finite");
+      if (sample > 0) {
+        // the positions must follow the speeds (the vehicles are stepped with them): the step's
+        // advance within the trapezoid rule's error, bounded by the speed change over the step
+        const double advance = in.position[k] - in.position[k - nw_total];
+        const double mean = 0.5 * (in.speed[k] + in.speed[k - nw_total]) * dt;
+        const double slack = std::abs(in.speed[k] - in.speed[k - nw_total]) * dt + 1e-9 * (std::abs(mean) + 1.0);
+        TB_CHECK_ARG(std::abs(advance - mean) <= slack, "run_coupled: wheelset ", w + 1, " advances by ", advance,
+                     " m at step ", sample, "; its speeds give ", mean, " m");
+      }
+      continue;
+    }
     // The vehicles' creep and Newmark matrices hold for their speed: the positions must follow it.
     if (sample > 0) {
       const double advance = in.position[k] - in.position[k - nw_total];
@@ -260,9 +392,24 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
   std::vector<ContactGroup> groups;
   std::vector<Index> first(n_veh);
   Index next = 0;
+  // each vehicle's travel speed and acceleration: those of its first wheelset, along its direction
+  const auto travel = [&](std::size_t k, Index sample, double& speed, double& accel) {
+    const Index j = sample * nw_total + first[k];
+    const double s = in.speed[j];
+    speed = std::abs(s);
+    accel = in.acceleration ? (s < 0.0 ? -in.acceleration[j] : in.acceleration[j]) : 0.0;
+  };
   for (std::size_t k = 0; k < n_veh; ++k) {
     steppers.emplace_back(*in.vehicles[k], in.labels[k]);
     first[k] = next;
+    if (variable) {
+      double v0 = 0.0, a0 = 0.0;
+      travel(k, 0, v0, a0);
+      TB_CHECK_ARG(v0 > 0.0 || !in.vehicles[k]->model().has_creep(), in.labels[k],
+                   ": the speed is 0 at t = 0, but the model has wheel-rail creep (2 f / V)");
+      steppers.back().set_variable(v0 > 0.0 ? 1.0 / v0 : 0.0, options.longitudinal_inertia);
+      steppers.back().set_motion_at_start(v0, a0);
+    }
     ContactGroup g;
     g.first = next;
     g.count = steppers.back().n_wheelsets();
@@ -313,7 +460,11 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
   for (std::size_t k = 0; k < n_veh; ++k)
     steppers[k].initial_state(in.irregularity + 9 * first[k], options.initial, known.data() + 4 * first[k]);
   out.timing.vehicles += seconds_since(t0);
-  coupled.initialize(positions_at(0), speed.data(), nullptr, known.data(), deck.data(), total.data());
+  const auto speeds_at = [&](Index sample) { return variable ? in.speed + sample * nw_total : speed.data(); };
+  const auto accels_at = [&](Index sample) {
+    return variable && in.acceleration ? in.acceleration + sample * nw_total : nullptr;
+  };
+  coupled.initialize(positions_at(0), speeds_at(0), accels_at(0), known.data(), deck.data(), total.data());
   t0 = Clock::now();
   finish_vehicles(0, true);
   out.timing.vehicles += seconds_since(t0);
@@ -322,9 +473,21 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
   for (Index sample = 1; sample < ns; ++sample) {
     t0 = Clock::now();
     const double* irr = in.irregularity + sample * 9 * nw_total;
-    for (std::size_t k = 0; k < n_veh; ++k) steppers[k].predict(irr + 9 * first[k], known.data() + 4 * first[k]);
+    for (std::size_t k = 0; k < n_veh; ++k) {
+      if (variable) {
+        double v = 0.0, a = 0.0;
+        travel(k, sample, v, a);
+        if (!(v > 0.0) && in.vehicles[k]->model().has_creep())
+          throw InputError(detail::concat(in.labels[k], ": the speed reaches 0 at step ", sample,
+                                          ", but the model has wheel-rail creep (2 f / V)"));
+        steppers[k].predict_variable(irr + 9 * first[k], v > 0.0 ? 1.0 / v : 0.0, a, known.data() + 4 * first[k]);
+      } else {
+        steppers[k].predict(irr + 9 * first[k], known.data() + 4 * first[k]);
+      }
+    }
     out.timing.vehicles += seconds_since(t0);
-    coupled.advance(sample, positions_at(sample), speed.data(), nullptr, known.data(), deck.data(), total.data());
+    coupled.advance(sample, positions_at(sample), speeds_at(sample), accels_at(sample), known.data(), deck.data(),
+                    total.data());
     t0 = Clock::now();
     finish_vehicles(sample, false);
     out.timing.vehicles += seconds_since(t0);

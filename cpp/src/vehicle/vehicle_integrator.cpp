@@ -59,6 +59,45 @@ VehicleIntegrator::VehicleIntegrator(VehicleModel model, double speed, double dt
   fe_eff_block_diagonal_ = wheelset_block_diagonal(F_e_eff_, n_ws);
   F_state_.resize(force_channels * n_ws, 3 * n);
   F_state_ << terms_.F_u, terms_.F_v, Matrix::Zero(force_channels * n_ws, n);
+  {
+    // Variable speed: the terms at V = inf (no creep) and their 1/V coefficients (terms(1) - terms(inf)).
+    const SpeedTerms inf = model_.speed_independent_terms(), one = model_.speed_terms(1.0);
+    const auto nonzero = [](const Matrix& A) { return A.size() > 0 && A.cwiseAbs().maxCoeff() > 0.0; };
+    if (nonzero(one.K - inf.K) || nonzero(one.X_yaw - inf.X_yaw) || nonzero(one.F_u - inf.F_u) ||
+        nonzero(one.F_yaw - inf.F_yaw))
+      throw SolverError(detail::concat("vehicle '", model_.name(),
+                                       "': internal error: a speed term that is not ~ 1/V (variable speed)"));
+    C0_ = inf.C;
+    C1_ = one.C - inf.C;
+    X0_ = inf.X;
+    X1_ = one.X - inf.X;
+    Fv0_ = inf.F_v;
+    Fv1_ = one.F_v - inf.F_v;
+    Fe0_ = inf.F_e;
+    Fe1_ = one.F_e - inf.F_e;
+    X1_eff_ = X1_;
+    Fe1_eff_ = Fe1_;
+    if (model_.has_wheelset_yaw()) {
+      for (Index w = 0; w < n_ws; ++w) {  // the default rail yaw (dy/dt) / V: a 1/V term
+        X1_eff_.col(excitation_channels * w + ch_dy) += inf.X_yaw.col(w);
+        Fe1_eff_.col(excitation_channels * w + ch_dy) += inf.F_yaw.col(w);
+      }
+    }
+    creep_damping_ = nonzero(C1_);
+    x1_ = nonzero(X1_) || nonzero(X1_eff_);
+    fv1_ = nonzero(Fv1_);
+    fe1_ = nonzero(Fe1_);
+    fe1_eff_ = nonzero(Fe1_eff_);
+    fe0_block_diagonal_ = wheelset_block_diagonal(Fe0_, n_ws);
+    F_state0_.resize(force_channels * n_ws, 3 * n);
+    F_state0_ << inf.F_u, Fv0_, Matrix::Zero(force_channels * n_ws, n);
+    pitch_inertia_ = Vector::Zero(n);
+    const auto& bodies = model_.description().bodies;
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      const int i = model_.dof_index(static_cast<int>(b), comp_V);
+      if (i >= 0) pitch_inertia_[i] = -bodies[b].mass * bodies[b].height;
+    }
+  }
   if (n == 0) return;
   const double a = newmark_.alpha, b = newmark_.beta, g = newmark_.gamma;
   const Matrix& M = model_.mass();
@@ -77,6 +116,8 @@ VehicleIntegrator::VehicleIntegrator(VehicleModel model, double speed, double dt
   G_ = lu.solve(terms_.X);
   G_eff_ = lu.solve(X_eff_);
   G_yaw_ = lu.solve(terms_.X_yaw);
+  S0_ = M + (1.0 + a) * g * dt * C0_ + (1.0 + a) * b * dt * dt * K;
+  lu0_.compute(S0_);
   k_static_.compute(K);
   Eigen::JacobiSVD<Matrix> svd(K, Eigen::ComputeFullV);
   const Vector& sv = svd.singularValues();
@@ -145,6 +186,35 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
     TB_CHECK_SIZE(who + ": rail_yaw columns (n_wheelsets)", n_ws, yaw.cols());
     TB_CHECK_ARG(yaw.allFinite(), who, ": rail_yaw contains NaN or infinite values");
   }
+  // A speed that changes: the creep terms follow it (see PassOptions::speeds).
+  const bool variable = options.speeds.size() > 0;
+  const bool with_accel = variable && options.accelerations.size() > 0;
+  const bool longitudinal = with_accel && options.longitudinal_inertia && pitch_inertia_.size() > 0 &&
+                            pitch_inertia_.cwiseAbs().maxCoeff() > 0.0;
+  TB_CHECK_ARG(variable || options.accelerations.size() == 0, who,
+               ": accelerations given without speeds (a constant speed has no acceleration)");
+  if (variable) {
+    TB_CHECK_SIZE(who + ": speeds (n_steps+1)", N1, options.speeds.size());
+    TB_CHECK_ARG(options.speeds.allFinite(), who, ": the speeds contain NaN or infinite values");
+    const double v_min = options.speeds.minCoeff();
+    TB_CHECK_ARG(v_min >= 0.0, who, ": the speeds must be >= 0, the smallest is ", v_min);
+    TB_CHECK_ARG(v_min > 0.0 || !model_.has_creep(), who,
+                 ": the speed reaches 0, but the model has wheel-rail creep (the creep damping is 2 f / V)");
+    if (with_accel) {
+      TB_CHECK_SIZE(who + ": accelerations (n_steps+1)", N1, options.accelerations.size());
+      TB_CHECK_ARG(options.accelerations.allFinite(), who, ": the accelerations contain NaN or infinite values");
+    }
+  }
+  const double v_init = variable ? options.speeds[0] : speed();
+  const double r_init = v_init > 0.0 ? 1.0 / v_init : 0.0;
+  // the speed terms at t = 0 (the integrator's own at constant speed: unchanged bits)
+  Matrix C_init_store, X_init_store;
+  if (variable) {
+    C_init_store = C0_ + r_init * C1_;
+    X_init_store = X0_ + r_init * X1_;
+  }
+  const Matrix& C_init = variable ? C_init_store : terms_.C;
+  const Matrix& X_init = variable ? X_init_store : terms_.X;
   const bool want_floor = options.floor_points.rows() > 0;
   const Matrix floor_map = want_floor ? model_.floor_acceleration_map(options.floor_points) : Matrix();
   const Index n_fl = floor_map.rows();
@@ -160,7 +230,9 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
 
   // Initial state.
   Vector u0 = Vector::Zero(n), v0 = Vector::Zero(n);
-  const Matrix& X = explicit_yaw ? terms_.X : X_eff_;
+  Matrix X_var;
+  if (variable) X_var = X0_ + r_init * (explicit_yaw ? X1_ : X1_eff_);
+  const Matrix& X = variable ? X_var : explicit_yaw ? terms_.X : X_eff_;
   if (n > 0) {
     if (options.initial == InitialState::given) {
       TB_CHECK_SIZE(who + ": initial displacement u0", n, options.u0.size());
@@ -174,13 +246,13 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
       for (Index w = 0; w < n_ws; ++w) {
         for (int c : {ch_z, ch_theta, ch_y}) {
           const Index col = excitation_channels * w + c;
-          f_u += terms_.X.col(col) * e0(col);
-          f_v += terms_.X.col(col) * e0(col + 1);
+          f_u += X_init.col(col) * e0(col);
+          f_v += X_init.col(col) * e0(col + 1);
         }
         if (model_.has_wheelset_yaw()) {
-          const double psi = explicit_yaw ? yaw(0, w) : e0(excitation_channels * w + ch_dy) / speed();
+          const double psi = explicit_yaw ? yaw(0, w) : e0(excitation_channels * w + ch_dy) / v_init;
           // Rate of an explicit rail yaw: one-sided difference (second order when 3 steps exist).
-          const double dpsi = !explicit_yaw ? e0(excitation_channels * w + ch_ddy) / speed()
+          const double dpsi = !explicit_yaw ? e0(excitation_channels * w + ch_ddy) / v_init
                               : N1 > 2      ? (-3.0 * yaw(0, w) + 4.0 * yaw(1, w) - yaw(2, w)) / (2.0 * dt_)
                               : N1 > 1      ? (yaw(1, w) - yaw(0, w)) / dt_
                                             : 0.0;
@@ -188,15 +260,19 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
           f_v += terms_.X_yaw.col(w) * dpsi;
         }
       }
+      if (longitudinal) f_u += options.accelerations[0] * pitch_inertia_;  // braking from t = 0: loaded
       u0 = k_static_.solve(f_u);
       v0 = k_static_.solve(f_v);
       if (null_.cols() > 0) {
         // On the null space of K only damping holds the motion: N^T C v0 = N^T (velocity forcing).
-        Vector f_c = -terms_.C * v0;
+        Vector f_c = -C_init * v0;
         for (Index w = 0; w < n_ws; ++w)
           for (int c : {ch_dz, ch_dtheta, ch_dy})
-            f_c += terms_.X.col(excitation_channels * w + c) * e0(excitation_channels * w + c);
-        v0 += null_ * null_damping_.solve(null_.transpose() * f_c);
+            f_c += X_init.col(excitation_channels * w + c) * e0(excitation_channels * w + c);
+        if (variable)
+          v0 += null_ * Eigen::PartialPivLU<Matrix>(null_.transpose() * C_init * null_).solve(null_.transpose() * f_c);
+        else
+          v0 += null_ * null_damping_.solve(null_.transpose() * f_c);
       }
     }
   }
@@ -207,6 +283,17 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
   const Matrix& Fe = explicit_yaw ? terms_.F_e : F_e_eff_;
   RowMatrix S(block_steps, 3 * n), Gb(block_steps, n), Fb(block_steps, nf), Eb(with_deck ? block_steps : 0, ne);
   Vector prev_state(3 * n), prev_g(n), a_new(n);
+  // variable speed: per-block 1/V, the 1/V parts of the forcing and forces, per-step work vectors
+  // and the iteration matrix refactorised per step when creep damps a DOF (all allocated here)
+  const Matrix& X1v = explicit_yaw ? X1_ : X1_eff_;
+  const Matrix& Fe1v = explicit_yaw ? Fe1_ : Fe1_eff_;
+  const bool fe1v = explicit_yaw ? fe1_ : fe1_eff_;
+  const Index vb = variable ? block_steps : 0;
+  RowMatrix G1b(x1_ ? vb : 0, n), F1b(fe1v || fv1_ ? vb : 0, nf);
+  Vector rb(vb), w_vec(variable ? n : 0), z_vec(variable ? n : 0), rhs(variable ? n : 0), tmp(variable ? n : 0);
+  double prev_r = r_init;
+  Matrix S_step(variable && creep_damping_ ? n : 0, variable && creep_damping_ ? n : 0);
+  Eigen::PartialPivLU<Matrix> lu_step(variable && creep_damping_ ? n : 0);
   for (Index s0 = 0; s0 < N1; s0 += block_steps) {
     const Index rows = std::min(block_steps, N1 - s0);
     auto Sb = S.topRows(rows);
@@ -219,9 +306,25 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
     }
     const Eigen::Ref<const RowMatrix> Eblk = with_deck ? Eigen::Ref<const RowMatrix>(Eb.topRows(rows))
                                                        : Eigen::Ref<const RowMatrix>(E.middleRows(s0, rows));
-    if (n > 0) {
+    if (variable) {
+      for (Index i = 0; i < rows; ++i) {
+        const double v = options.speeds[s0 + i];
+        rb[i] = v > 0.0 ? 1.0 / v : 0.0;  // speed 0 only without creep: no 1/V term to scale
+      }
+    }
+    if (n > 0 && !variable) {
       Gblk.noalias() = Eblk * G.transpose();
       if (explicit_yaw) Gblk.noalias() += yaw.middleRows(s0, rows) * G_yaw_.transpose();
+    } else if (n > 0) {
+      // the forcing itself (not premultiplied by S^-1): f = X0 e + (1/V) X1 e + X_yaw psi - m h a
+      Gblk.noalias() = Eblk * X0_.transpose();
+      if (explicit_yaw) Gblk.noalias() += yaw.middleRows(s0, rows) * terms_.X_yaw.transpose();
+      if (x1_) {
+        G1b.topRows(rows).noalias() = Eblk * X1v.transpose();
+        for (Index i = 0; i < rows; ++i) Gblk.row(i) += rb[i] * G1b.row(i);
+      }
+      if (longitudinal)
+        for (Index i = 0; i < rows; ++i) Gblk.row(i) += options.accelerations[s0 + i] * pitch_inertia_.transpose();
     }
     auto advance = [&](const double* s_old, const double* g_old, const double* g_new, double* s_new) {
       Eigen::Map<const Vector> so(s_old, 3 * n), gold(g_old, n), gnew(g_new, n);
@@ -232,24 +335,85 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
       sn.segment(n, n) = so.segment(n, n) + (dt * (1.0 - ga)) * so.tail(n) + (ga * dt) * a_new;
       sn.tail(n) = a_new;
     };
+    // HHT-alpha with time-dependent damping C(t) = C0 + C1 / V(t):
+    //   M a1 + (1+al) (C1 v1 + K u1 - f1) - al (C0 v0 + K u0 - f0) = 0, solved for a1.
+    auto advance_variable = [&](const double* s_old, const double* f_old, const double* f_new, double r_old,
+                                double r_new, double* s_new) {
+      Eigen::Map<const Vector> so(s_old, 3 * n), fold(f_old, n), fnew(f_new, n);
+      Eigen::Map<Vector> sn(s_new, 3 * n);
+      const auto u = so.head(n), v = so.segment(n, n), acc = so.tail(n);
+      w_vec = v + (dt * (1.0 - ga)) * acc;
+      z_vec = u + ((1.0 + al) * dt) * v + ((1.0 + al) * dt * dt * (0.5 - be)) * acc;
+      rhs = (1.0 + al) * fnew - al * fold;
+      rhs.noalias() -= terms_.K * z_vec;
+      tmp.noalias() = C0_ * w_vec;
+      rhs -= (1.0 + al) * tmp;
+      if (creep_damping_) {
+        tmp.noalias() = C1_ * w_vec;
+        rhs -= ((1.0 + al) * r_new) * tmp;
+      }
+      if (al != 0.0) {
+        tmp.noalias() = C0_ * v;
+        rhs += al * tmp;
+        if (creep_damping_) {
+          tmp.noalias() = C1_ * v;
+          rhs += (al * r_old) * tmp;
+        }
+      }
+      if (creep_damping_) {
+        S_step = S0_ + ((1.0 + al) * ga * dt * r_new) * C1_;
+        lu_step.compute(S_step);
+        a_new.noalias() = lu_step.solve(rhs);
+      } else {
+        a_new.noalias() = lu0_.solve(rhs);
+      }
+      sn.head(n) = u + dt * v + (dt * dt * (0.5 - be)) * acc + (be * dt * dt) * a_new;
+      sn.segment(n, n) = v + (dt * (1.0 - ga)) * acc + (ga * dt) * a_new;
+      sn.tail(n) = a_new;
+    };
     if (n > 0) {
       if (s0 == 0) {
         // a0 from the equation of motion at t = 0.
         const Vector f0 = X * e0 +
                           (explicit_yaw ? Vector(terms_.X_yaw * yaw.row(0).transpose()) : Vector::Zero(n));
-        const Vector a0 = model_.solve_mass(f0 - terms_.C * v0 - terms_.K * u0);
+        const Vector f0_long = longitudinal ? Vector(options.accelerations[0] * pitch_inertia_) : Vector::Zero(n);
+        const Vector a0 = model_.solve_mass(f0 + f0_long - C_init * v0 - terms_.K * u0);
         Sb.row(0) << u0.transpose(), v0.transpose(), a0.transpose();
+      } else if (variable) {
+        advance_variable(prev_state.data(), prev_g.data(), &Gblk(0, 0), prev_r, rb[0], &Sb(0, 0));
       } else {
         advance(prev_state.data(), prev_g.data(), &Gblk(0, 0), &Sb(0, 0));
       }
-      for (Index i = 1; i < rows; ++i) advance(&Sb(i - 1, 0), &Gblk(i - 1, 0), &Gblk(i, 0), &Sb(i, 0));
+      if (variable) {
+        for (Index i = 1; i < rows; ++i)
+          advance_variable(&Sb(i - 1, 0), &Gblk(i - 1, 0), &Gblk(i, 0), rb[i - 1], rb[i], &Sb(i, 0));
+      } else {
+        for (Index i = 1; i < rows; ++i) advance(&Sb(i - 1, 0), &Gblk(i - 1, 0), &Gblk(i, 0), &Sb(i, 0));
+      }
       prev_state = Sb.row(rows - 1).transpose();
       prev_g = Gblk.row(rows - 1).transpose();
     }
+    if (variable) prev_r = rb[rows - 1];
     auto Fblk = Fb.topRows(rows);
-    excitation_forces(Fblk, Eblk, Fe, explicit_yaw ? fe_block_diagonal_ : fe_eff_block_diagonal_, n_ws);
-    if (explicit_yaw) Fblk.noalias() += yaw.middleRows(s0, rows) * terms_.F_yaw.transpose();
-    if (n > 0) Fblk.noalias() += Sb * F_state_.transpose();
+    if (!variable) {
+      excitation_forces(Fblk, Eblk, Fe, explicit_yaw ? fe_block_diagonal_ : fe_eff_block_diagonal_, n_ws);
+      if (explicit_yaw) Fblk.noalias() += yaw.middleRows(s0, rows) * terms_.F_yaw.transpose();
+      if (n > 0) Fblk.noalias() += Sb * F_state_.transpose();
+    } else {
+      // forces = P0 + F_u u + (Fv0 + Fv1 / V) v + (Fe0 + Fe1 / V) e + F_yaw psi
+      excitation_forces(Fblk, Eblk, Fe0_, fe0_block_diagonal_, n_ws);
+      if (explicit_yaw) Fblk.noalias() += yaw.middleRows(s0, rows) * terms_.F_yaw.transpose();
+      if (n > 0) Fblk.noalias() += Sb * F_state0_.transpose();
+      if (fe1v || fv1_) {
+        auto F1 = F1b.topRows(rows);
+        if (fe1v)
+          F1.noalias() = Eblk * Fe1v.transpose();
+        else
+          F1.setZero();
+        if (fv1_ && n > 0) F1.noalias() += Sb.middleCols(n, n) * Fv1_.transpose();
+        for (Index i = 0; i < rows; ++i) Fblk.row(i) += rb[i] * F1.row(i);
+      }
+    }
     Fblk.rowwise() += terms_.P0.transpose();
     if (external_forces)
       forces_out.middleRows(s0, rows) = Fblk;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <Eigen/Dense>
 #include <sstream>
 
@@ -279,6 +280,15 @@ SpeedTerms VehicleModel::speed_terms(double speed) const {
   TB_CHECK_ARG(speed > 0.0 || !has_creep_, "vehicle '", d_.name,
                "': speed must be > 0 for a model with wheel-rail creep (the creep damping is 2 f / V), got ",
                speed);
+  return build_speed_terms(speed);
+}
+
+SpeedTerms VehicleModel::speed_independent_terms() const {
+  // every speed-dependent term is a creep term 2 f / V: at V = inf they vanish (x / inf = 0)
+  return build_speed_terms(std::numeric_limits<double>::infinity());
+}
+
+SpeedTerms VehicleModel::build_speed_terms(double speed) const {
   const Index n = n_dofs(), n_ws = n_wheelsets(), ne = excitation_channels * n_ws;
   const double b0 = d_.half_contact_distance, r0 = d_.wheel_radius;
   SpeedTerms t;

@@ -47,6 +47,12 @@ struct CoupledInputs {
   const double* position = nullptr;
   std::vector<int> track_line;         // [n_wheelsets_total]
   const double* irregularity = nullptr;  // [n_samples][n_wheelsets_total][9] rail excitation from the track
+  // A speed that changes (null: the vehicles' one constant speed): [n_samples][n_wheelsets_total]
+  // d position / dt and its rate, signed along the abscissa.  The vehicles then follow the speed of
+  // their first wheelset (their creep terms ~ 1/V rebuilt per step, as VehicleIntegrator with
+  // PassOptions::speeds) and the deck kinematics at each contact take both.
+  const double* speed = nullptr;
+  const double* acceleration = nullptr;
 };
 
 struct CoupledOptions {
@@ -56,6 +62,7 @@ struct CoupledOptions {
   // cache_bytes for this run).
   std::shared_ptr<ElementSolveCache> cache;
   bool check_wheel_loads = true;
+  bool longitudinal_inertia = false;  // with CoupledInputs::acceleration: PassOptions::longitudinal_inertia
 };
 
 // Any pointer may be null (not recorded).  All C-ordered.

@@ -32,6 +32,15 @@ struct PassOptions {
   RowMatrix floor_points;     // (n_points, 2): x forward of the car-body CG, y left [m]; empty: none
   bool check_wheel_loads = true;  // a negative wheel load raises SolverError
   std::string label;          // how errors name the vehicle (default: "vehicle '<name>'")
+  // A speed that changes: n_steps+1 speeds [m/s] (> 0 with wheel-rail creep) and accelerations
+  // [m/s^2] (empty: zero) along the direction of travel; empty speeds: the integrator's constant
+  // speed (the factorised constant-speed path, unchanged).  The creep terms (all ~ 1/V) follow the
+  // speed step by step; the iteration matrix is refactorised per step only when creep damps a DOF.
+  Vector speeds, accelerations;
+  // The inertia -m a of every body with an independent pitch DOF acts at its CG height: the pitch
+  // moment -m h a it exerts about rail level transfers load between the wheelsets (the longitudinal
+  // force itself is taken at rail level by the wheels).  Needs accelerations.
+  bool longitudinal_inertia = false;
 };
 
 // Views of one vehicle's columns in whole-train arrays (rows = steps, outer stride = the train's
@@ -74,6 +83,19 @@ class VehicleIntegrator {
   double dt() const { return dt_; }
   const NewmarkParameters& newmark() const { return newmark_; }
   const SpeedTerms& terms() const { return terms_; }
+  // The pitch moments [N m per m/s^2] the longitudinal inertia puts on the DOFs (PassOptions::longitudinal_inertia).
+  const Vector& pitch_inertia() const { return pitch_inertia_; }
+  // Variable speed: A(V) = A0 + A1 / V with the default rail yaw (dy/dt)/V folded in (X1, Fe1) and
+  // S0 = M + (1+a) g dt C0 + (1+a) b dt^2 K; for a solver that steps the vehicle itself.
+  const Matrix& damping_0() const { return C0_; }
+  const Matrix& damping_1() const { return C1_; }
+  const Matrix& forcing_0() const { return X0_; }
+  const Matrix& forcing_1() const { return X1_eff_; }
+  const Matrix& velocity_forces_0() const { return Fv0_; }
+  const Matrix& velocity_forces_1() const { return Fv1_; }
+  const Matrix& excitation_forces_0() const { return Fe0_; }
+  const Matrix& excitation_forces_1() const { return Fe1_eff_; }
+  const Matrix& iteration_matrix_0() const { return S0_; }
 
   // excitation: (n_steps+1) x (9 n_wheelsets), row n = step n, column 9 w + channel (see
   // ExcitationChannel), total time derivatives.  rail_yaw: (n_steps+1) x n_wheelsets rail yaw angle
@@ -107,6 +129,14 @@ class VehicleIntegrator {
   // without wheelset yaw) and the LU of N^T C N, for the quasi-static initial velocity.
   Matrix null_;
   Eigen::PartialPivLU<Matrix> null_damping_;
+
+  // Variable speed: every speed term split as A(V) = A0 + A1 / V (VehicleModel::speed_independent_terms);
+  // S0 = M + (1+a) g dt C0 + (1+a) b dt^2 K, the iteration matrix without creep damping.
+  Matrix S0_, F_state0_;
+  Eigen::PartialPivLU<Matrix> lu0_;
+  Matrix C0_, C1_, X0_, X1_, X1_eff_, Fv0_, Fv1_, Fe0_, Fe1_, Fe1_eff_;
+  bool creep_damping_ = false, x1_ = false, fv1_ = false, fe1_ = false, fe1_eff_ = false, fe0_block_diagonal_ = false;
+  Vector pitch_inertia_;  // n: -m h per independent pitch DOF (the moment per unit acceleration)
 };
 
 // One vehicle of a train pass.  The maps view caller-owned arrays that outlive the call (strided:

@@ -185,6 +185,9 @@ class VehicleModel {
 
   // Creep terms, excitation and force maps for a speed (> 0, or >= 0 for a model without creep).
   SpeedTerms speed_terms(double speed) const;
+  // The terms without their 1/V part (the limit V -> inf): every speed-dependent term of the model
+  // is a creep term proportional to 1/V, so terms(V) = terms_inf + (terms(1) - terms_inf) / V.
+  SpeedTerms speed_independent_terms() const;
 
   // Rows (2 per point: lateral, vertical) mapping the acceleration of the independent DOFs to the
   // acceleration of car-body floor points; points are (x forward of the car-body CG, y left) [m].
@@ -195,6 +198,7 @@ class VehicleModel {
   void assemble();
   void check_support() const;
   void compute_static_loads();
+  SpeedTerms build_speed_terms(double speed) const;  // speed unchecked (+inf allowed)
 
   VehicleDescription d_;
   std::vector<std::string> labels_;
