@@ -79,3 +79,18 @@ def test_meeting_sweep_bad_points(deck, hslm):
         meeting_sweep(deck, runs, [])
     with pytest.raises(tb.InputError, match="meeting_point 30 m lies off track line 1"):
         meeting_sweep(deck, runs, [30.0])
+
+
+def test_check_messages_name_the_train_and_its_line(deck, hslm):
+    """Wheelsets and vehicles are counted from 1 within their train; the wheel is named on the
+    train's own side (a train in -X has its left wheel on the bridge's right rail: force channel
+    P_right, index 1)."""
+    from trainbridge.indices.registry import wheel_text
+
+    runs = [TrainRun(hslm, 80.0, track_line=0, direction=+1), TrainRun(hslm, 70.0, track_line=1, direction=-1)]
+    both = _quiet(tb.simulate, deck, runs, None, dt=DT, meeting_point=9.0)
+    n = hslm.n_axles
+    assert wheel_text(both, (10, n + 1, 1)).startswith("wheelset 2 (vehicle 1) left wheel of train 2 ('hslm_a1', "
+                                                       "track line 2), t=0.020 s")
+    assert wheel_text(both, (10, 4, 0)).startswith("wheelset 5 (vehicle 1) left wheel of train 1 ('hslm_a1', "
+                                                   "track line 1)")

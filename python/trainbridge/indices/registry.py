@@ -227,8 +227,33 @@ def wheel_text(result, index, wheel_axis: bool = True) -> str:
     side = f" {'left' if index[2] == 0 else 'right'} wheel" if wheel_axis and len(index) > 2 else ""
     x = float(result.wheelset_position[k, w])
     _, window = wheelset_window(result)
-    return (f"wheelset {w + 1} (vehicle {int(result.wheelset_vehicle[w]) + 1}){side}, t={result.time[k]:.3f} s, "
-            f"x={x:.2f} m; {window}")
+    who = f"wheelset {w + 1} (vehicle {int(result.wheelset_vehicle[w]) + 1}){side}"
+    several = _train_of_wheelset(result, int(w), int(index[2]) if wheel_axis and len(index) > 2 else None)
+    return f"{several or who}, t={result.time[k]:.3f} s, x={x:.2f} m; {window}"
+
+
+def _train_of_wheelset(result, w: int, wheel: int | None) -> str | None:
+    """'wheelset 2 (vehicle 1) right wheel of train 2 ('ICE 3', track line 2)' for a run of several
+    trains (docs/meeting.md): the wheelset and vehicle counted within their train, the wheel on the
+    train's own side (a train in -X has its left wheel on the bridge's right rail); None otherwise."""
+    meta = getattr(result, "metadata", None) or {}
+    trains, of_wheelset, of_vehicle = meta.get("trains"), meta.get("wheelset_train"), meta.get("vehicle_train")
+    try:
+        t = int(of_wheelset[w])
+        run = trains[t]
+        first_w = list(of_wheelset).index(t)
+        first_v = list(of_vehicle).index(t)
+        direction = int(run.get("direction", 1))
+        line = int(run.get("track_line", 0))
+        name = str(run.get("name", ""))
+    except (TypeError, IndexError, ValueError, KeyError, AttributeError):
+        return None
+    side = ""
+    if wheel is not None:
+        own = wheel if direction > 0 else 1 - wheel
+        side = f" {'left' if own == 0 else 'right'} wheel"
+    return (f"wheelset {w - first_w + 1} (vehicle {int(result.wheelset_vehicle[w]) - first_v + 1}){side} of train "
+            f"{t + 1} ({name!r}, track line {line + 1})")
 
 
 def _peak(values, what: str):
