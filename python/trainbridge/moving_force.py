@@ -15,8 +15,9 @@ How it computes the same quantities:
   every mode up to :data:`CUT_OFF_MARGIN` × the EN 1990 A2.4.4.2.1 cut-off max(30 Hz, 1.5 f1, f3)
   of the deck-acceleration check (:func:`trainbridge.indices.deck.deck_acceleration_cutoffs`, the
   check's own definition, per span for a chain of simply supported spans; the largest of them
-  here): the check's filter is a Butterworth, not a brick wall, so the modes just above the
-  cut-off still reach the filtered record of the time-stepping path. Modes the loads
+  here): the check's filter stops the modes above 1.5 × the cut-off, but their quasi-static
+  response to the passing loads lies below it and reaches the filtered record of the
+  time-stepping path (:data:`CUT_OFF_MARGIN` for the measurement). Modes the loads
   cannot excite (no motion of the loaded deck channels along the track line: lateral and
   torsional modes of a centred track under vertical loads) are left out: their response is zero.
 - **Time**: every mode by the exact discrete propagator for a load piecewise linear in time
@@ -30,10 +31,12 @@ How it computes the same quantities:
   kernel and the FE path see the same load.
 - **Deck acceleration**: as :func:`trainbridge.indices.deck.deck_acceleration`: vertical
   acceleration at the track centre of the deck nodes, ``üz + e·r̈x`` at the extreme track
-  eccentricities, low-pass filtered at each node's cut-off by the zero-phase Butterworth of
-  :func:`trainbridge.indices._common.zero_phase_lowpass` (order 4, forward and backward, odd
-  padding). The kernel applies that filter (the same second-order sections, initial conditions
-  and padding, in C++) to the **modal** accelerations: the filter is linear and time-invariant
+  eccentricities, low-pass filtered at each node's cut-off by the check's zero-phase filter
+  (:func:`trainbridge.indices._common.deck_acceleration_lowpass`: Chebyshev II, pass band up to
+  the cut-off within 0.1 %, -60 dB from 1.5 × it; docs/conventions.md). The kernel applies that
+  filter (the same second-order sections of
+  :func:`~trainbridge.indices._common.deck_filter_design`, initial conditions and padding, in
+  C++) to the **modal** accelerations: the filter is linear and time-invariant
   in its action on a record, so filtering the modal records and combining them at the nodes is
   exactly filtering the node records.
 - **Deck displacement** and **twist**: :func:`~trainbridge.indices.deck.deck_displacement` and
@@ -53,11 +56,12 @@ Histories of one crossing (node records of deflection and filtered acceleration)
 :func:`moving_force_history`.
 
 Measured against the FE path (tests/modal/test_moving_force_kernel.py, bench/README.md): peaks
-within 0.3 % on centred tracks, at resonance too. One known gap: on an eccentric track at
+within 0.4 % on centred tracks, at resonance too. One known gap: on an eccentric track at
 resonance the filtered acceleration read 1.4 % low (2 × 20 m, track 1.5 m off the axis,
-324 km/h): the torsional modes above 2 × the cut-off answer each axle passing a point almost
-statically, with accelerations the check's filter does not remove; ``n_modes`` = 80 closed it to
-0.06 %.
+324 km/h; 1.3 % with the modes up to 3 × the cut-off): the torsional modes above the cut-off
+margin answer each axle passing a point almost statically, with accelerations below the cut-off
+that the check's filter does not remove. Against the EN definition (the modes up to the cut-off,
+tests/indices/test_acceleration_filter.py) the kernel with those modes only is exact to 2e-5.
 
 Units SI, axes and signs as in ``docs/conventions.md``.
 """
@@ -73,19 +77,20 @@ import numpy as np
 
 from trainbridge.errors import InputError
 
-#: Modes are kept up to this multiple of the EN 1990 A2 cut-off. The check's Butterworth is not a
-#: brick wall: the time-stepping path's record carries every mode, and the zero-phase order-4
-#: filter still passes 1/(1 + (r/1.116)^8) of a mode's acceleration at r × the cut-off: 8.6 % at
-#: 1.5, 0.93 % at 2; the modes just above the cut-off also respond dynamically in the twist.
-#: Measured against the FE path converged in time (HSLM-A1, A5, A10 on the 2 × 20 m slab of
-#: examples/scenarios/hslm_2x20m.toml, cut-off 41.4 Hz, both at dt = 0.25 ms): the filtered
-#: acceleration of HSLM-A5 at 150 km/h (0.51 m/s²) read 0.57 % low with the modes up to 1.5 ×
-#: the cut-off and 0.017 % with those up to 115 Hz; on 2 × 20 m spans with the track 1.5 m off
-#: the axis (f1 = 5 Hz, 300 km/h), modes up to the cut-off read the acceleration 0.40 % high and
-#: the twist 0.73 % low, up to 1.5 × the cut-off 0.05 % and 0.12 %.
+#: Modes are kept up to this multiple of the EN 1990 A2 cut-off. The check's filter
+#: (:func:`trainbridge.indices._common.deck_acceleration_lowpass`) stops a mode's resonant
+#: response from 1.5 × the cut-off, but a mode above it still follows the passing loads
+#: quasi-statically, below the cut-off, and that part reaches the filtered record of the
+#: time-stepping path. Measured against the FE path (HSLM-A1, the kernel's peaks over the FE's,
+#: same mesh; tests/indices/test_acceleration_filter.py, tests/modal/test_moving_force_kernel.py):
+#: modes up to 1, 1.5, 2, 3 × the cut-off read the filtered acceleration on a 15 m span
+#: (f1 = 4 Hz, 160 km/h) -0.56, -0.56, -0.12, -0.25 %; on 2 × 20 m spans (f1 = 5 Hz, 180 km/h)
+#: -0.35 % up to 2, -0.06 % at 3; with the track 1.5 m off the axis (300 km/h) the twist -1.04 %
+#: with the modes up to the cut-off, +0.02 % up to 1.5 and 2. Modes up to 2 × the cut-off: as
+#: close as 3 × on these cases with fewer modes. The modes up to the cut-off alone are the EN
+#: definition itself (the kernel with them equals the modal closed form to 2e-5, filtered the
+#: same way); the displacement and the twist add the static response of the modes left out.
 CUT_OFF_MARGIN = 2.0
-#: Order of the deck-acceleration filter of :func:`trainbridge.indices._common.zero_phase_lowpass`.
-FILTER_ORDER = 4
 #: A mode is left out when its motion on the loaded deck channels along the track is below this
 #: fraction of the largest mode's: a mode that cannot be loaded has zero response.
 UNLOADED_MODE = 1e-9

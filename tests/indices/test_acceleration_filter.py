@@ -99,3 +99,99 @@ def test_kernel_filter_is_the_deck_checks_filter(dt, cutoff):
         assert np.max(np.abs(mine - reference)) <= 1e-12 * np.max(np.abs(x))
         if dt == 1e-2:
             assert np.array_equal(mine, x) and sos.shape[0] == 0
+
+
+# ---------------------------------------------------------------------------------- "modes up to f3"
+SPAN, F1, MASS, ZETA = 15.0, 4.0, 15e3, 0.02  # f3 = 9 f1 = 36 Hz > 30 Hz and > 1.5 f1: f3 is the cut-off
+
+
+def _span_15m(elements=20):
+    """A 15 m simply supported girder of 15 t/m tuned to f1 = 4 Hz (EI = (2 f1 L²/π)² m), Rayleigh
+    damping of 2 % at f1 and f2 = 4 f1 (the reference fits the same two pairs)."""
+    E = 3.45e10
+    EI = (F1 * 2 * SPAN**2 / math.pi) ** 2 * MASS
+    section = tb.Section(E=E, nu=0.2, A=MASS / 2500.0, Iy=EI / E, Iz=20 * EI / E, J=EI / E, rho=2500.0,
+                         polar_inertia=2500.0 * 21 * EI / E)
+    return tb.Bridge.girder([SPAN], elements, section, damping=((F1, ZETA), (4 * F1, ZETA))), EI
+
+
+def _modes_up_to_f3(EI, train, speed, x, entry_times, t):
+    """Frýba's modal closed form of the moving-force series on the simply supported beam, summed
+    over the modes with f <= f_c only (n = 1, 2, 3), **unfiltered**: the EN 1990 A2.4.4.2.1
+    definition. Upward acceleration [m/s²] (n_t, n_x); the girder's Rayleigh damping (2 % at f1
+    and f2 = 4 f1 of the continuous beam)."""
+    from tests.references.analytic import Rayleigh, moving_force_response
+    from trainbridge.bridge import rayleigh_coefficients
+    from trainbridge.subsystems import as_vehicle_subsystem
+
+    a_m, a_k = rayleigh_coefficients(F1, ZETA, 4 * F1, ZETA)
+    loads = np.asarray(as_vehicle_subsystem(train).static_forces, dtype=float)[:, :2].sum(axis=1)  # downward
+    w = np.zeros((x.size, t.size))
+    for load, t_in in zip(loads, entry_times):
+        tau = t - t_in
+        w += np.where(tau >= 0, moving_force_response(SPAN, EI, MASS, float(load), speed, x, tau,
+                                                      damping=Rayleigh(a_m, a_k), n_modes=3,
+                                                      output="acceleration"), 0.0)
+    return -w.T  # w is downward
+
+
+@pytest.mark.parametrize("kmh", [140.0, 300.0])
+def test_fe_path_and_kernel_against_the_modes_up_to_f3(kmh):
+    """HSLM-A1 (EN 1991-2 Annex E) at 140 and 300 km/h over the 15 m span whose cut-off is
+    f3 = 36 Hz: the peak filtered deck acceleration of the FE path (trainbridge.simulate, moving
+    forces, dt = 0.25 ms, 20 elements) and of the modal kernel (its default modes, up to 2 f_c, and
+    the modes up to f_c only: the natural modal form) against the modes up to f3
+    (_modes_up_to_f3), unfiltered (the EN definition) and through the check's filter (the filter
+    itself is verified on sines above).
+
+    Tolerances, from what was measured:
+    - kernel with the modes up to f_c against the filtered reference, 1e-3: it shares the FE
+      mesh, whose first three frequencies are within 1e-5 of the beam's, and is exact in time;
+      measured 1e-5.
+    - FE path and default kernel against the filtered reference, 5e-3: the modes above f_c,
+      whose resonant part the filter removes but whose quasi-static part below f_c stays (f4 =
+      64 Hz here); measured +0.09 % (140 km/h) and -0.30 % (300 km/h) for the FE path. Its time
+      step is not what is measured: 0.125 ms instead of 0.25 ms moved it by 0.007 % and 0.009 %;
+      nor the mesh: 40 elements instead of 20 by 0.003 % (220 km/h).
+    - against the unfiltered reference, those plus what any low-pass at f_c takes from the kept
+      modes: their forced response above f_c (each axle entering and leaving), measured by the
+      filtered reference itself: -0.007 % (140 km/h), -0.44 % (300 km/h).
+    The half-power Butterworth this filter replaces reads 0.87 % and 1.22 % low there (asserted
+    below 0.2 % low, and farther from the reference than the new filter).
+    """
+    from trainbridge.indices import deck as deck_indices
+    from trainbridge.indices._common import zero_phase_lowpass
+    from trainbridge.moving_force import moving_force_sweep
+
+    speed, dt = kmh / 3.6, 2.5e-4
+    bridge, EI = _span_15m()
+    train = tb.Train.hslm_a(1)
+    deck = bridge.deck_description()
+    record = list(deck.nodes)
+    result = tb.simulate(bridge, train, speed, dt=dt, record_nodes=record)
+    result.metadata["bridge_info"] = deck.to_metadata(record)
+    cutoff = float(deck_indices.deck_acceleration_cutoff(result))
+    assert cutoff == pytest.approx(9 * F1, rel=1e-4)  # f3 of the beam (the FE mesh: within 1e-5)
+    x = np.asarray(deck.x, dtype=float)
+    x0 = float(x.min())
+    position = np.asarray(result.wheelset_position, dtype=float)
+    entry = np.array([np.interp(x0, position[:, k], result.time) for k in range(position.shape[1])])
+    history = _modes_up_to_f3(EI, train, speed, x - x0, entry, result.time)
+    reference = float(np.max(np.abs(history)))
+    filtered_reference = float(np.max(np.abs(deck_acceleration_lowpass(history, dt, cutoff))))
+    above_cutoff = abs(filtered_reference / reference - 1)  # the kept modes' content above f_c
+    new = float(np.max(np.abs(deck_indices.deck_acceleration(result))))
+    raw = np.asarray(result.node_acceleration)[:, deck_indices.deck_node_columns(result), 2]
+    old = float(np.max(np.abs(zero_phase_lowpass(raw, dt, cutoff))))
+    kernel = float(moving_force_sweep(bridge, {"A1": train}, [speed], dt=dt)["deck_acceleration"][0, 0])
+    frequencies = bridge.modes(8).frequencies
+    up_to_cutoff = int(np.sum(frequencies <= cutoff * (1 + 1e-9)))
+    assert up_to_cutoff == 6  # 3 vertical, 2 torsional, 1 lateral (the last three not loaded)
+    natural = moving_force_sweep(bridge, {"A1": train}, [speed], dt=dt, n_modes=up_to_cutoff)
+    assert float(natural["deck_acceleration"][0, 0]) == pytest.approx(filtered_reference, rel=1e-3)
+    assert kernel == pytest.approx(filtered_reference, rel=5e-3)
+    assert new == pytest.approx(filtered_reference, rel=5e-3)
+    assert kernel == pytest.approx(reference, rel=5e-3 + above_cutoff)
+    assert new == pytest.approx(reference, rel=5e-3 + above_cutoff)
+    assert old / reference - 1 < -2e-3  # the mode at f3 passed at 1/sqrt(2): low
+    assert abs(new / reference - 1) < abs(old / reference - 1)
