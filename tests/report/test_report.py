@@ -325,3 +325,60 @@ def test_bad_inputs_exit_2(tmp_path):
     empty.mkdir()
     done = cli("report", empty)
     assert done.returncode == 2 and "sweep.json" in done.stderr
+
+
+def test_report_of_a_python_api_result_says_what_it_does_not_know(tmp_path):
+    """A result of the Python API records no scenario: the report takes the model from the run's
+    metadata (spans and frequencies as recorded), says the damping is not known, shows the
+    metadata with its hash, and its checks table is still that of check_result. (No browser: the
+    HTML is read with the standard library's parser.)"""
+    from html.parser import HTMLParser
+
+    from cases import light_girder
+    import trainbridge as tb
+    from trainbridge.indices import check_result
+    from trainbridge.report import build_report, render_html
+
+    bridge = light_girder(12e3)
+    train = tb.Train([tb.Vehicle.from_library("ice3_motor")], name="one car")
+    result = tb.simulate(bridge, train, 250 / 3.6, approach=5.0, tail=0.2, record_nodes=[4, 8, 12],
+                         floor_points=[[0.0, 0.0]])
+    result.metadata.pop("scenario", None)
+    path = result.save(tmp_path / "api.nc")
+    content = build_report(path)
+    assert content.kind == "result" and content.check.as_dict() == check_result(result).as_dict()
+
+    class Cells(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.tables, self.current, self.text = {}, None, []
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "table":
+                self.current = dict(attrs)["id"]
+                self.tables[self.current] = []
+            elif tag == "tr" and self.current:
+                self.tables[self.current].append([])
+            elif tag == "td":
+                self.text = []
+
+        def handle_endtag(self, tag):
+            if tag == "td" and self.current:
+                self.tables[self.current][-1].append("".join(self.text))
+            elif tag == "table":
+                self.current = None
+
+        def handle_data(self, data):
+            self.text.append(data)
+
+    parser = Cells()
+    parser.feed(render_html(content))
+    facts = {row[0]: row[1] for row in parser.tables["model"] if row}
+    spans = result.metadata["bridge_info"]["spans"]
+    assert facts["spans"].startswith(f"span 1: {spans[0][0]:.4g}–{spans[0][1]:.4g} m")
+    modes = [row for row in parser.tables["modes"] if row]
+    recorded = result.metadata["bridge_info"]["frequencies"]
+    assert [float(r[1]) for r in modes] == pytest.approx(recorded[:len(modes)], rel=5e-4)  # shown to 4 digits
+    assert all(r[3] == "–" for r in modes)  # the damping is not known, not 0
+    inputs = {row[0]: row[1] for row in parser.tables["inputs"] if row}
+    assert len(inputs["run metadata (canonical JSON)"]) == 64
