@@ -782,7 +782,9 @@ class Scenario:
                 "name": self.build_bridge().name, "files": {k: str(v) for k, v in external.files.items()}}
 
     def train_info(self, name: str | None = None) -> dict[str, Any]:
-        train = self.build_train(name)
+        return self._train_facts(self.build_train(name), name)
+
+    def _train_facts(self, train, name: str | None = None) -> dict[str, Any]:
         return {"name": train.name, "n_vehicles": int(train.n_vehicles), "n_axles": int(train.n_axles),
                 "mass": float(train.mass), "coach_length": self._coach_length(train, name),
                 "axle_loads": [float(p) for p in train.axle_loads]}
@@ -890,11 +892,17 @@ class Scenario:
         """Model summary: DOFs, masses, the first frequencies with their mode type, time step,
         samples and memory per case (at the slowest and the fastest speed)."""
         trains = [self.train_info(n) for n in self.train_names]
+        if self.spec.trains:  # several trains: each [[trains]] table with its line and direction
+            trains = [{**self._train_facts(t), "track_line": e.track_line, "direction": e.direction,
+                       "speed": None if e.speed is None and e.speed_kmh is None else
+                       (e.speed if e.speed is not None else kmh_to_ms(e.speed_kmh))}
+                      for e, t in zip(self.spec.trains, self.run_trains())]
         cases = []
         for v in sorted({min(self.speeds), max(self.speeds)}):
             for n in self.train_names:
                 memory = self.memory_estimate(v, n)
-                cases.append({"speed": v, "speed_kmh": v / KMH, "train": self.build_train(n).name,
+                cases.append({"speed": v, "speed_kmh": v / KMH,
+                              "train": n if self.spec.trains else self.build_train(n).name,
                               "dt": self.time_step(v), "n_samples": self.n_samples(v, n),
                               "result_bytes": memory["result"], "peak_bytes": memory["peak"]})
         a = self.spec.analysis
@@ -966,9 +974,12 @@ class Scenario:
             lines.append(f"  {s['description']}")
         lines += _bridge_lines(b)
         for t in s["trains"]:
+            where = ("" if "track_line" not in t else f", track line {t['track_line']}, direction "
+                     f"{t['direction']:+d}, " + ("the case's speed" if t["speed"] is None else
+                                               f"{t['speed'] / KMH:.1f} km/h"))
             lines.append(f"train {t['name']}: {t['n_vehicles']} vehicle(s), {t['n_axles']} axles, mass "
                          f"{t['mass'] / 1e3:.1f} t, axle loads {min(t['axle_loads']) / 1e3:.1f}-"
-                         f"{max(t['axle_loads']) / 1e3:.1f} kN")
+                         f"{max(t['axle_loads']) / 1e3:.1f} kN{where}")
         tr = s["track"]
         if tr["kind"] == "spectrum":
             samples = (f"sample, seed {tr['seed']}" if len(tr["seeds"]) == 1 else
