@@ -28,6 +28,8 @@ def test_cases_are_the_meeting_points(scenario):
     assert scenario.method("meeting at 12 m") == "isi"
     bridge = scenario.build_bridge()
     assert [line.eccentricity for line in bridge.track_lines] == [2.3, -2.3]
+    text = scenario.summary_text()
+    assert "track line 1, direction +1" in text and "track line 2, direction -1" in text
 
 
 def test_a_scenario_case_is_the_api_run(scenario):
