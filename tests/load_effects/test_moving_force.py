@@ -32,6 +32,19 @@ def _fryba_moment(x, t, c, n_modes=4000):
     return np.sum(EI * (j * np.pi / L) ** 2 * q * np.sin(j * np.pi * x / L), axis=0)
 
 
+def _fryba_shear(x, t, c, n_modes=20000):
+    """V = dM/dx = Σ EI (jπ/L)³ q_j cos(jπx/L), in blocks of modes (the series falls as 1/j)."""
+    EI, mu = SECTION.E * SECTION.Iy, SECTION.mass_per_length
+    out = np.zeros_like(t)
+    for first in range(1, n_modes + 1, 2000):
+        j = np.arange(first, min(first + 2000, n_modes + 1))[:, None]
+        Omega = j * np.pi * c / L
+        omega = (j * np.pi / L) ** 2 * np.sqrt(EI / mu)
+        q = 2 * P / (mu * L) * (np.sin(Omega * t) - Omega / omega * np.sin(omega * t)) / (omega**2 - Omega**2)
+        out += np.sum(EI * (j * np.pi / L) ** 3 * q * np.cos(j * np.pi * x / L), axis=0)
+    return out
+
+
 def _pass(bridge, c, dt, sections):
     n = int(np.floor(L / c / dt)) + 1  # while the force is on the span (the closed form's range)
     position = (np.arange(n) * dt * c)[:, None]
@@ -105,3 +118,21 @@ def test_modal_pass_with_the_static_correction_of_the_modes_left_out():
     modal = le.from_pass(bridge, ["midspans", "reactions"], dt=dt, position=position, forces=forces, modes=10)
     assert np.max(np.abs(modal.values[:, 0, 0] - fe.values[:, 0, 0])) < 0.005 * P * L / 4
     assert np.max(np.abs(modal.values[:, 1:, 1] - fe.values[:, 1:, 1])) < 0.03 * P
+
+
+@pytest.mark.parametrize("c", [40.0, 90.0])
+def test_shear_at_a_quarter_point_against_fryba(c):
+    """The shear force at x = 5 m against the series V = dM/dx of the same closed form, at the
+    samples where the force is more than 1 m from the section (the series' Gibbs oscillation at
+    the jump), within 4 % of P/2. Measured: 1.4 % (40 m/s) / 3.0 % (90 m/s) with 40 elements and
+    dt = 0.1 ms, 2.1 % at 90 m/s with dt = 0.05 ms, 20 or 80 elements within 0.2 %: the time step
+    dominates (the force's sudden entry at t = 0 excites high modes, which the shear weights by j³
+    against the moment's j²); 20 000 against 40 000 modes differ by 0.03 %."""
+    bridge = tb.Bridge.girder([L], elements_per_span=40, section=SECTION)
+    t, values, _out, _nodes = _pass(bridge, c, 1e-4, [5.0])
+    every = slice(None, None, 7)  # every 7th step: the series costs n_modes per sample
+    t, shear = t[every], values[every, 0, 1]
+    reference = _fryba_shear(5.0, t, c)
+    far = np.abs(c * t - 5.0) > 1.0
+    assert np.max(np.abs(reference[far])) > 0.5 * P  # the comparison spans the shear's range
+    assert np.max(np.abs(shear[far] - reference[far])) < 0.04 * P / 2
