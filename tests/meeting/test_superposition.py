@@ -75,3 +75,24 @@ def test_the_run_ends_when_every_train_has_left_its_line_plus_the_tail(deck, hsl
     # the last axle leaves between sample last_on and the next, and the end is rounded up to a
     # whole step: t_end - tail lies within two steps after the last sample with an axle on the line
     assert 0.0 <= plan.time[-1] - 1.0 - plan.time[last_on] <= 2 * DT + 1e-12
+
+
+def test_load_effects_of_a_meeting_are_the_sum_of_each_train_alone(deck, hslm):
+    """Bending moment, shear force and torsional moment at midspan (element end forces of the
+    linear FE bridge): superposition as above, the quasi-static effects too."""
+    pytest.importorskip("trainbridge.load_effects")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", tb.TrainbridgeWarning)
+        both = tb.simulate(deck, _runs(hslm), None, dt=DT, meeting_point=9.0, sections=["midspans"])
+        starts = [t["front_at_t0"] for t in both.metadata["trains"]]
+        alone = [tb.simulate(deck, [TrainRun(hslm, speed, track_line=line, direction=d, front_at_t0=x0)], None,
+                             dt=DT, tail=2.0, sections=["midspans"])
+                 for (speed, line, d), x0 in zip(((80.0, 0, +1), (70.0, 1, -1)), starts)]
+    n = both.time.size
+    got = both.load_effects.values
+    total = sum(r.load_effects.values[:n] for r in alone)
+    scale = np.max(np.abs(total), axis=(0, 1))
+    components = list(both.load_effects.components)
+    assert scale[components.index("bending_moment")] > 0 and scale[components.index("torsional_moment")] > 0
+    # round-off, as for the displacements (1e-9 of each component's peak)
+    assert np.all(np.max(np.abs(got - total), axis=(0, 1)) <= 1e-9 * scale), components
