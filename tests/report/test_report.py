@@ -325,6 +325,10 @@ def test_bad_inputs_exit_2(tmp_path):
     empty.mkdir()
     done = cli("report", empty)
     assert done.returncode == 2 and "sweep.json" in done.stderr
+    (empty / "sweep.json").write_text("{}")
+    (empty / "envelope.nc").write_bytes(b"junk")
+    done = cli("report", empty / "envelope.nc")  # a file of a sweep: the directory is meant
+    assert done.returncode == 2 and f"trainbridge report {empty}" in done.stderr
 
 
 def test_report_of_a_python_api_result_says_what_it_does_not_know(tmp_path):

@@ -370,6 +370,12 @@ def build_report(path) -> ReportContent:
         return _sweep_report(path)
     if not path.exists():
         raise InputError(f"{path}: no such results file or sweep directory")
+    from trainbridge.sweep.manifest import MANIFEST
+
+    if path.name in (MANIFEST, "sweep.nc", "summary.csv") or path.name.startswith("envelope"):
+        if (path.parent / MANIFEST).is_file():  # a file of a sweep: its report is the directory's
+            raise InputError(f"{path}: a file of the sweep in {path.parent}; give the sweep directory "
+                             f"(trainbridge report {path.parent})")
     return _result_report(path)
 
 
