@@ -540,7 +540,8 @@ def from_labelled(read, source: str, n_samples: int) -> LoadEffects | None:
             try:
                 s[key] = kind(v)
             except (TypeError, ValueError):
-                raise InputError(f"{source}: coordinate section_{key} holds {v!r}; expected a {kind.__name__}") from None
+                raise InputError(f"{source}: coordinate section_{key} holds {v!r}; "
+                                 f"expected a {kind.__name__}") from None
     static = read("static_load_effect")
     if static is not None:
         try:
@@ -576,8 +577,9 @@ def _own_bridge(bridge):
 def for_result(bridge, result, sections, *, track_line=None, modes=None, newmark=None) -> LoadEffects:
     """The load effects of a simulated crossing: the bridge pass under the result's converged wheel
     forces at the result's wheelset positions (the bridge is linear: the run's last bridge pass up
-    to the coupling iteration's tolerance, exactly that of the converged forces), recording the nodes the sections need, and the quasi-static pass of the
-    static wheel loads at the same positions.
+    to the coupling iteration's tolerance, exactly that of the converged forces), recording the
+    nodes the sections need, and the quasi-static pass of the static wheel loads at the same
+    positions.
 
     ``bridge``: the :class:`~trainbridge.Bridge` of the run (or its FE / modal subsystem, whose mode
     count and Newmark parameters are then used); ``track_line``: one line or one per wheelset
