@@ -56,3 +56,23 @@ def test_asymmetric_meeting_twists_the_deck(deck, hslm, point, speeds):
                        TrainRun(hslm, speeds[1], track_line=1, direction=-1)], meeting_point=point)
     # more than 10 % of one train's twist remains (the symmetric case leaves 1e-10)
     assert np.max(np.abs(both.node_displacement[:, 0, 3])) > 0.1 * np.max(np.abs(alone.node_displacement[:, 0, 3]))
+
+
+def test_symmetric_meeting_of_vehicles_through_the_isi(deck):
+    """The same symmetry with vehicles (ICE 3 trailer cars) interacting with the deck through the
+    ISI over mirrored irregular tracks: every pass is symmetric, so the midspan twist and lateral
+    displacement stay at round-off of one train's (which a wrong frame mapping for the train in
+    −X would break: its vehicle would answer the mirrored excitation unmirrored)."""
+    from .test_reversed_train import _mirrored_profiles
+
+    train = tb.Train([tb.Vehicle.from_library("ice3_trailer")], name="ICE 3 trailer")
+    kwargs = dict(track=_mirrored_profiles(), options=tb.ISIOptions(tolerance=1e-7))
+    both = _run(deck, [TrainRun(train, 60.0, track_line=0, direction=+1),
+                       TrainRun(train, 60.0, track_line=1, direction=-1)], meeting_point=SPAN / 2, **kwargs)
+    alone = _run(deck, [TrainRun(train, 60.0, track_line=0, direction=+1)], **kwargs)
+    assert both.iteration.converged and both.iteration.passes > 1
+    for c in (3, 1):  # rx, uy
+        one = np.max(np.abs(alone.node_displacement[:, 0, c]))
+        assert one > 0
+        # 1e-10: round-off of the mirrored passes (measured 1e-14), far below the ISI tolerance
+        assert np.max(np.abs(both.node_displacement[:, 0, c])) < 1e-10 * one
