@@ -410,6 +410,8 @@ void bind_bridge(py::module_& m) {
       .def_property_readonly("dt", &BridgeIntegrator::dt)
       .def_property_readonly("modal_damping_rank", &BridgeIntegrator::modal_damping_rank,
                              "modes in the low-rank (Woodbury) part of S; 0 without modal damping")
+      .def_property_readonly("modal_damping_sparse", &BridgeIntegrator::modal_damping_sparse,
+                             "whether the low-rank part is held sparse (modes each on one part of the structure)")
       .def_property_readonly("iteration_matrix", [](const BridgeIntegrator& self) { return self.iteration_matrix(); })
       .def("reset", &BridgeIntegrator::reset)
       .def("initialize", &BridgeIntegrator::initialize, py::arg("load"))

@@ -612,9 +612,9 @@ class Bridge:
             omega_c = 2 * math.pi * cutoff
             a_k = 2 * ratio / omega_c if above == "stiffness" else 0.0
             coefficients = np.maximum(2 * ratio * omega[kept] - a_k * omega[kept] ** 2, 0.0)
+            shapes = _localised_modes(undamped, modes.frequencies[kept], np.asarray(modes.shapes)[:, kept])
             self._modal_plan_cache = _ModalPlan(ratio=ratio, cutoff=cutoff, stiffness_coefficient=a_k,
-                                                frequencies=modes.frequencies[kept],
-                                                shapes=np.asarray(modes.shapes)[:, kept],
+                                                frequencies=modes.frequencies[kept], shapes=shapes,
                                                 coefficients=np.ascontiguousarray(coefficients),
                                                 rule=rule, above_cutoff=above)
         return self._modal_plan_cache
@@ -1242,6 +1242,50 @@ class _ModalPlan:
     coefficients: np.ndarray
     rule: object
     above_cutoff: str
+
+
+def _localised_modes(model, frequencies: np.ndarray, shapes: np.ndarray) -> np.ndarray:
+    """``shapes`` (n_free, r) mass-normalised modes, with every group of repeated frequencies turned
+    into modes that each live on one connected part of the structure (the simply supported spans
+    of a chain), where K and M are block diagonal over those parts.
+
+    The eigen solver returns any basis of a repeated eigenvalue's space, mixing identical spans;
+    the restriction of an eigenvector to one part is itself an eigenvector of that eigenvalue (K and
+    M have no coupling terms between parts), so an M-orthonormal basis of the restrictions, part by
+    part, spans the same space with exact zeros elsewhere. The modal damping it defines is the same
+    (the same ratio in a repeated eigenvalue's whole space), but its low-rank factor is block
+    sparse: the step then costs Σ n_part r_part instead of n r (C++ stores it sparse). A mode of
+    its own frequency only loses its round-off (below 1e-10 of its modal mass) on the other parts."""
+    from scipy.sparse.csgraph import connected_components
+
+    pattern = (abs(model.stiffness) + abs(model.mass)).tocsr()
+    n_parts, part = connected_components(pattern, directed=False)
+    if n_parts < 2:
+        return shapes
+    mass = model.mass.tocsr()
+    out = shapes.copy()
+    order = np.argsort(frequencies, kind="stable")
+    groups, start = [], 0
+    for k in range(1, order.size + 1):  # runs of equal frequencies (relative 1e-6)
+        if k == order.size or frequencies[order[k]] > frequencies[order[start]] * (1 + 1e-6):
+            groups.append(order[start:k])
+            start = k
+    for group in groups:  # a single mode too: its round-off on the other parts is dropped
+        block = shapes[:, group]
+        columns = []
+        for p in np.unique(part[np.any(block != 0.0, axis=1)]):
+            rows = np.flatnonzero(part == p)
+            v = block[rows]
+            gram = v.T @ (mass[rows][:, rows] @ v)
+            w, q = np.linalg.eigh(0.5 * (gram + gram.T))
+            keep = w > 1e-10  # of the group's unit modal masses: below it the part holds round-off only
+            local = np.zeros((shapes.shape[0], int(keep.sum())))
+            local[rows] = v @ (q[:, keep] / np.sqrt(w[keep]))
+            columns.append(local)
+        basis = np.concatenate(columns, axis=1) if columns else block
+        if basis.shape[1] == group.size:  # else (round-off in a near-repeated group): keep the solver's
+            out[:, group] = basis
+    return out
 
 
 def _modes_to_cutoff(model, max_frequency: float | None, bridge: "Bridge | None" = None) -> tuple[Modes, float]:

@@ -157,6 +157,10 @@ def dense_newmark_step(M, C, K, u, v, a, f_next, dt, beta=0.25, gamma=0.5):
 
 
 def small_bridge(damping):
+    if damping == "modal_chain":  # two identical separate spans: repeated frequencies, localised modes
+        bridge = tb.Bridge.girder([L, L], 4, SECTION)
+        bridge.set_modal_damping(0.03)
+        return bridge
     bridge = tb.Bridge.girder([L], 6, SECTION, bearing_stiffness={"uz": 5e9})
     for node in (0, 6):  # dashpots at the bearings: C_springs
         bridge.add_spring(node, None, stiffness={"uy": 1e8}, damping={"uz": 2e6, "uy": 1e5})
@@ -167,25 +171,30 @@ def small_bridge(damping):
     return bridge
 
 
-@pytest.mark.parametrize("damping", ["modal", "rayleigh"])
+@pytest.mark.parametrize("damping", ["modal", "modal_chain", "rayleigh"])
 def test_step_matches_dense_newmark(damping):
     """50 steps under a random load from a random state against dense Newmark on
     C = C_springs + a_m M + a_k K (+ M Φ diag(2ζω − a_k ω²) Φᵀ M with the modes up to the cut-off,
     formed here from Bridge.modes, for modal damping). Both solve the same equations, so they agree
     to round-off of the solves: 1e-9 of the largest value. With Rayleigh's a_m > 0 and dashpots
-    this also checks the dashpot term of the fused step (it once lacked the factor 1/s_m)."""
+    this also checks the dashpot term of the fused step (it once lacked the factor 1/s_m). On two
+    identical spans the reference takes the eigen solver's modes as they come (mixing the spans in
+    each repeated pair; C does not depend on the basis of a repeated frequency's space), the model
+    its modes localised span by span, held sparse."""
     bridge = small_bridge(damping)
     K = bridge.stiffness_matrix().toarray()
     M = bridge.mass_matrix().toarray()
     am, ak = bridge.rayleigh_coefficients
     C = bridge.model.discrete_damping.toarray() + am * M + ak * K
-    if damping == "modal":
+    if damping != "rayleigh":
         modes = bridge.modes(bridge.n_dofs - 1)
         omega = 2 * math.pi * modes.frequencies
         kept = modes.frequencies <= bridge._modal_plan().cutoff * (1 + 1e-6)
         phi = modes.shapes[:, kept]
         C += M @ phi @ np.diag(2 * 0.03 * omega[kept] - ak * omega[kept] ** 2) @ phi.T @ M
         assert ak == pytest.approx(2 * 0.03 / (2 * math.pi * bridge._modal_plan().cutoff))
+        if damping == "modal_chain":
+            assert np.sum(np.isclose(modes.frequencies[kept], modes.frequencies[kept][0], rtol=1e-9)) == 2
         assert np.allclose(bridge.damping_matrix().toarray(), C, rtol=0, atol=1e-9 * np.abs(C).max())
     rng = np.random.default_rng(7)
     n = K.shape[0]
@@ -194,8 +203,10 @@ def test_step_matches_dense_newmark(damping):
     f = 1e4 * rng.standard_normal(n)
     a = np.linalg.solve(M, f - C @ v - K @ u)
     integ = bridge.integrator(dt)
-    if damping == "modal":
+    if damping != "rayleigh":
         assert integ.modal_damping_rank == int(np.sum(kept))
+        if damping == "modal_chain":
+            assert integ.modal_damping_sparse
     integ.set_state(u, v, a)
     for _ in range(50):
         integ.step(f, f)

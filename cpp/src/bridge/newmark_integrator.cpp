@@ -285,9 +285,8 @@ void BridgeIntegrator::solve_step() {
     a_.noalias() -= extra_damping_scale_ * damping_product_;
   }
   if (low_rank_) {  // - C_modal x_v / s_m = - U (U^T x_v) / (c_scale s_m)
-    const Matrix& U = low_rank_->basis();
-    modal_work_.noalias() = U.transpose() * xv;
-    a_.noalias() -= modal_rhs_scale_ * (U * modal_work_);
+    low_rank_->project(xv, modal_work_);
+    low_rank_->add_basis(-modal_rhs_scale_, modal_work_, a_);
   }
   step_solver_->solve_in_place(a_);
   pending_ = true;
@@ -490,7 +489,7 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
       reaction_values.noalias() += rc * v_;
       reaction_values.noalias() += rm * a_;
       if (reaction_modal.size() > 0) {
-        modal_work_.noalias() = low_rank_->basis().transpose() * v_;
+        low_rank_->project(v_, modal_work_);
         reaction_values.noalias() += reaction_modal * modal_work_;
       }
       reaction_values -= fixed_load;

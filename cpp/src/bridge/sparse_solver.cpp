@@ -146,6 +146,29 @@ LowRankUpdatedSolver::LowRankUpdatedSolver(SpdSolver& base, Matrix basis)
   capacitance_.compute(cap);
   TB_CHECK_ARG(capacitance_.info() == Eigen::Success,
                "low-rank update: the capacitance matrix I + U^T A^-1 U is not positive definite");
+  r_ = r;
+  // Exact zeros only (a mode without entries on a part; A^-1 keeps them zero when A does not
+  // couple the parts). A sparse product costs about 3x a dense one per entry: sparse below 1/4.
+  const Index nonzeros = (U_.array() != 0.0).count() + (W_.array() != 0.0).count();
+  if (n > 0 && r > 0 && static_cast<double>(nonzeros) < 0.25 * 2.0 * static_cast<double>(n * r)) {
+    Us_ = U_.sparseView();
+    Ws_ = W_.sparseView();
+    Us_.makeCompressed();
+    Ws_.makeCompressed();
+    sparse_ = true;
+    U_.resize(0, 0);
+    W_.resize(0, 0);
+  }
+}
+
+void LowRankUpdatedSolver::project(const Vector& x, Vector& y) const {
+  if (sparse_) y.noalias() = Us_.transpose() * x;
+  else y.noalias() = U_.transpose() * x;
+}
+
+void LowRankUpdatedSolver::add_basis(double alpha, const Vector& q, Vector& x) const {
+  if (sparse_) x.noalias() += alpha * (Us_ * q);
+  else x.noalias() += alpha * (U_ * q);
 }
 
 void LowRankUpdatedSolver::analyze(const SparseMatrix&) {
@@ -165,9 +188,10 @@ void LowRankUpdatedSolver::solve(const Vector& b, Vector& x) {
 
 void LowRankUpdatedSolver::solve_in_place(Vector& x) {
   base_.solve_in_place(x);
-  z_.noalias() = U_.transpose() * x;
+  project(x, z_);
   capacitance_.solveInPlace(z_);
-  x.noalias() -= W_ * z_;
+  if (sparse_) x.noalias() -= Ws_ * z_;
+  else x.noalias() -= W_ * z_;
 }
 
 void CholmodSolver::solve_with_cholmod(const Vector& b, Vector& x) {

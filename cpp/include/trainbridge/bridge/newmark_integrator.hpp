@@ -62,6 +62,8 @@ class BridgeIntegrator {
   SpdSolver& permuted_solver() { return *solver_; }
   // Number of modes in the low-rank (modal damping) part of S; 0 without modal damping.
   Index modal_damping_rank() const { return low_rank_ ? low_rank_->rank() : 0; }
+  // Whether that part is held sparse (modes that each live on one part of the structure).
+  bool modal_damping_sparse() const { return low_rank_ && low_rank_->is_sparse(); }
 
   // State access in the model's DOF numbering; reset() returns to rest. The corrector of a step is
   // applied lazily (fused into the next step's sweep), and the state is held in the factor's

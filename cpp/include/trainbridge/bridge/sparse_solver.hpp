@@ -116,12 +116,20 @@ class LowRankUpdatedSolver final : public SpdSolver {
   void solve_in_place(Vector& x) override;
   Index failed_column() const override { return base_.failed_column(); }
   std::string name() const override { return base_.name() + "+woodbury"; }
-  const Matrix& basis() const { return U_; }  // U (n x r)
-  Index rank() const { return U_.cols(); }
+  Index rank() const { return r_; }
+  // y = U^T x (y of length r) and x += alpha U q, allocation-free.
+  void project(const Vector& x, Vector& y) const;
+  void add_basis(double alpha, const Vector& q, Vector& x) const;
+  // U and W held sparse: when their exact zeros are most of them (modes that each live on one
+  // part of the structure, e.g. one span of a chain), the products cost their nonzeros only.
+  bool is_sparse() const { return sparse_; }
 
  private:
   SpdSolver& base_;
-  Matrix U_, W_;
+  Index r_ = 0;
+  bool sparse_ = false;
+  Matrix U_, W_;           // dense form
+  SparseMatrix Us_, Ws_;   // sparse form
   Eigen::LLT<Matrix> capacitance_;
   Vector z_;
 };
