@@ -103,9 +103,12 @@ def checks_table(report) -> Table:
                      Cell(f"{r.utilisation:.3f}", {"value": repr(float(r.utilisation)), "field": "utilisation"}),
                      Cell("PASS" if r.passed else "FAIL", {"verdict": "pass" if r.passed else "fail"}),
                      Cell(r.where), Cell(r.standard)])
+    first_with: dict[str, str] = {}  # a reason said once, the rows after it refer to it
     for name, reason in report.not_applicable.items():
+        said = first_with.setdefault(reason, name)
         rows.append([Cell(name, {"name": name}), Cell("–"), Cell("–"), Cell("–"), Cell("–"), Cell("–"),
-                     Cell("N/A", {"verdict": "na"}), Cell(reason), Cell("–")])
+                     Cell("N/A", {"verdict": "na"}), Cell(reason if said == name else f"not applicable: as {said}"),
+                     Cell("–")])
     for name, reason in report.skipped.items():
         rows.append([Cell(name, {"name": name}), Cell("–"), Cell("–"), Cell("–"), Cell("–"), Cell("–"),
                      Cell("NOT EVALUATED", {"verdict": "not-evaluated"}), Cell(reason), Cell("–")])
