@@ -71,15 +71,25 @@ def test_each_span_stores_its_own_vertical_frequencies(unequal_spans):
             assert freqs[n - 1] == pytest.approx(_closed_form(length, n), rel=3e-3)
 
 
+def _independent_filter(cutoff, dt):
+    """(b, a) of an elliptic low-pass whose forward-and-backward gain is within 0.1 % of 1 up to
+    ``cutoff`` and at most 1e-3 from 1.5 × ``cutoff``: the deck check's stated bands
+    (docs/conventions.md, "Deck-acceleration filter"), another design than its Chebyshev II."""
+    ripple, stop = -10 * np.log10(1 - 1e-3), 30.0
+    order, _ = scipy.signal.ellipord(cutoff, 1.5 * cutoff, ripple, stop, fs=1.0 / dt)
+    return scipy.signal.ellip(order, ripple, stop, cutoff, fs=1.0 / dt)
+
+
 def test_each_span_is_filtered_with_its_own_en1990_cutoff(unequal_spans):
     """EN 1990 A2.4.4.2.1(4): the deck acceleration is taken up to max(30 Hz, 1.5 f1, f3) of the
     member; for a chain of simply supported spans 10 + 12 + 10 m that is 109.3 Hz (10 m: f3 of the
     closed form) and 75.9 Hz (12 m), not the 33.7 Hz that f1, f3 of the whole bridge (8.4, 12.1,
     33.7 Hz) give. Reference: the raw node accelerations filtered by an independent zero-phase
-    filter (order-6 Butterworth through scipy's filtfilt, corner 1.06 × the closed-form cut-off,
-    i.e. another order, corner and edge padding than the package's). Tolerance 1 %: the two
-    filters differ by 0.2 % on these peaks (their roll-offs differ around the cut-off), while the
-    whole-bridge cut-off gives 5.5 % less on the 10 m spans."""
+    filter with the check's pass and stop band (docs/conventions.md: flat within 0.1 % up to the
+    closed-form cut-off, -60 dB from 1.5 × it), but another design (elliptic, transfer-function
+    form through scipy's filtfilt, its own edge padding). Tolerance 1 %: the two filters differ
+    in the transition band only, by at most 0.05 % on these peaks, while the whole-bridge cut-off gives 5.5 %
+    less on the 10 m spans."""
     scenario, result = unequal_spans
     cols = deck.deck_node_columns(result)
     span_of = np.asarray(result.metadata["bridge_info"]["record_node_span"])[cols]
@@ -90,7 +100,7 @@ def test_each_span_is_filtered_with_its_own_en1990_cutoff(unequal_spans):
         on = span_of == s
         fc = max(30.0, 1.5 * _closed_form(length, 1), _closed_form(length, 3))
         assert cutoffs[on] == pytest.approx(fc, rel=3e-3)
-        b, a = scipy.signal.butter(6, 1.06 * fc, fs=1.0 / result.dt)
+        b, a = _independent_filter(fc, result.dt)
         own = np.abs(scipy.signal.filtfilt(b, a, raw[:, on], axis=0)).max()
         assert np.abs(filtered[:, on]).max() == pytest.approx(own, rel=1e-2)
 
@@ -152,16 +162,17 @@ def test_deck_acceleration_is_taken_at_the_eccentric_track(eccentric_track):
     """EN 1990 A2.4.4.2.1 limits the deck acceleration for the ballast's stability, i.e. at the
     track: for a track at e = 2 m left of the axis that is üz + e·r̈x (a roll rx lifts a point at
     +y by y·rx, conventions.md), not the axis' üz. Reference: the raw node accelerations combined
-    by hand and filtered by an independent zero-phase filter (order-6 Butterworth, scipy filtfilt,
-    corner 1.06 × the cut-off 48.6 Hz = f3 of the 15 m span). Tolerance 1 % (the two filters
-    differ by 0.1-0.2 % on such peaks); the axis value is 6 % lower here (4.15 against 4.43 m/s²). The sign is
+    by hand and filtered by an independent zero-phase filter with the check's pass and stop band
+    (elliptic, pass band to the cut-off 48.6 Hz = f3 of the 15 m span, -60 dB from 1.5 × it;
+    scipy filtfilt). Tolerance 1 % (the two filters differ in the transition band only, 0.15 % on
+    this peak); the axis value is 6 % lower here. The sign is
     checked on the quasi-static pass: loads at e > 0 twist the deck down on the left, so the
     track deflects more than the axis."""
     result = eccentric_track
     cols = deck.deck_node_columns(result)
     acc = result.node_acceleration[:, cols]
     fc = max(30.0, 1.5 * _closed_form(15.0, 1), _closed_form(15.0, 3))
-    b, a = scipy.signal.butter(6, 1.06 * fc, fs=1.0 / result.dt)
+    b, a = _independent_filter(fc, result.dt)
     at_track = np.abs(scipy.signal.filtfilt(b, a, acc[:, :, 2] + 2.0 * acc[:, :, 3], axis=0)).max()
     at_axis = np.abs(scipy.signal.filtfilt(b, a, acc[:, :, 2], axis=0)).max()
     assert np.abs(deck.deck_acceleration(result)).max() == pytest.approx(at_track, rel=1e-2)
