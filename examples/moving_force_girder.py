@@ -2,8 +2,8 @@
 
 The box girder of the published ICE3 train-bridge data set (R1, R2 of
 trainbridge/data/trains/ice3.toml: PC box girder, 12 t/m superimposed dead load with
-its polar inertia, track 2.5 m off the axis and 1.64 m above it, 2 % Rayleigh damping), crossed at
-300 km/h. Prints the lowest modes, the peak mid-span deflection and deck acceleration of each span
+its polar inertia, track 2.5 m off the axis and 1.64 m above it, 2 % damping in every mode up to
+the EN cut-off), crossed at 300 km/h. Prints the lowest modes, the peak mid-span deflection and deck acceleration of each span
 and the dynamic amplification against a slow (quasi-static) crossing.
 
 Run: ``.venv/bin/python examples/moving_force_girder.py`` (or ``make demo``).

@@ -224,3 +224,23 @@ def test_solver_is_the_full_iteration_matrix():
     S = (bridge.mass_matrix() + 0.5 * dt * bridge.damping_matrix() + 0.25 * dt**2 * bridge.stiffness_matrix()).toarray()
     b = np.random.default_rng(3).standard_normal(S.shape[0])
     assert np.allclose(S @ integ.solve(b), b, rtol=0, atol=1e-10 * np.abs(b).max())
+
+
+def test_isi_equals_the_coupled_solver_with_modal_damping():
+    """The two FE paths that step the bridge with vehicles: converged ISI (its bridge passes) and
+    the fully coupled solver (its trial steps and S⁻¹ contact columns, both through the Woodbury
+    solve) give the same discrete solution on two 20 m spans with 2 % modal damping (localised,
+    sparse), two ICE3-type cars at 250 km/h on a German low-disturbance track: 1e-6 of the peaks,
+    the tolerance of tests/isi/test_isi_vs_coupled.py (ISI iterated to 1e-8)."""
+    bridge = tb.Bridge.girder([20.0, 20.0], 10, SECTION, damping=0.02, track_eccentricity=1.0)
+    train = tb.Train(tb.Train.from_library("ice3_8car").vehicles[:2])
+    track = tb.generate_profile(tb.irregularity.spectrum_set("german_low"), length=300.0, dx=0.25, band=(2.0, 80.0),
+                                seed=3, x_start=-150.0)
+    kw = dict(track=track, approach=20.0, tail=0.3, record_nodes=[5, 16], dt=1e-3)
+    isi = tb.simulate(bridge, train, 250 / 3.6, options=tb.ISIOptions(tolerance=1e-8), **kw)
+    coupled = tb.simulate(bridge, train, 250 / 3.6, method="coupled", **kw)
+    assert isi.iteration.converged
+    assert bridge.integrator(1e-3).modal_damping_sparse
+    for name in ("forces", "deck_motion", "node_displacement", "node_acceleration"):
+        a, b = getattr(isi, name), getattr(coupled, name)
+        assert np.abs(a - b).max() <= 1e-6 * np.abs(b).max(), name
