@@ -159,7 +159,7 @@ def deck_filter_design(cutoff: float, dt: float):
     equiripple in the stop band, of the lowest order whose gain run forward and backward stays
     within :data:`DECK_FILTER_PASS_RIPPLE` of 1 up to the cut-off and below
     :data:`DECK_FILTER_STOP_GAIN` from :data:`DECK_FILTER_STOP_RATIO` × the cut-off
-    (``scipy.signal.cheb2ord``/``cheby2``: order 8, four second-order sections, at the usual
+    (``scipy.signal.cheb2ord``/``cheby2``: order 7-8, four second-order sections, at the usual
     ratios of cut-off to sampling rate), with the sections' steady-state initial conditions
     (``sosfilt_zi``); ``padlen`` one period of the cut-off, the length of the odd extension at
     each end. Cached per (cutoff, dt): the design costs ``import scipy.signal`` and a few ms, a
