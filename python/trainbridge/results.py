@@ -64,6 +64,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from trainbridge._cf import CF_CONVENTIONS  # units strings: UDUNITS-2 and pint syntax at once (trainbridge._cf)
 from trainbridge.errors import InputError
 
 DECK_CHANNELS = ("z", "z_dot", "z_ddot", "roll", "roll_dot", "roll_ddot", "y", "y_dot", "y_ddot")
@@ -75,7 +76,9 @@ FLOOR_COORDINATES = ("x", "y")  # order of VehicleHistory.floor_points[:, :]
 NETCDF_SUFFIXES = (".nc", ".nc4", ".h5")
 RESULT_SUFFIXES = NETCDF_SUFFIXES + (".npz",)
 FORMAT_NAME = "trainbridge.Result"
-FORMAT_VERSION = 2  # 1: the npz files before the labelled layout (still read)
+#: 1: the npz files before the labelled layout; 2: NetCDF histories of several units in one variable
+#: (``units_by_<dim>``); 3: CF layout, one unit a variable (docs/export.md). All still read.
+FORMAT_VERSION = 3
 
 #: The history groups a results file may hold (``channels``), with what each holds.
 HISTORY_GROUPS = {
@@ -85,6 +88,8 @@ HISTORY_GROUPS = {
     "vehicles": "DOF histories u, v, a and car-body floor accelerations of every vehicle (comfort)",
     "iteration": "residuals and relaxation factors per pass of the coupling iteration",
 }
+#: The parts of a node history in a results file, one unit each: (name, columns of NODE_COMPONENTS, base unit).
+_NODE_PARTS = (("translation", slice(0, 3), "m"), ("rotation", slice(3, 6), "rad"))
 #: Result attributes of the groups held by the Result itself (the vehicles' arrays are per vehicle).
 _GROUP_ARRAYS = {"deck": ("node_displacement", "node_acceleration", "static_node_displacement"),
                  "wheel_forces": ("forces",), "contact": ("deck_motion", "rail_excitation")}
@@ -129,10 +134,11 @@ RESULT_LAYOUT = {
     "u": (("time", "dof"), "f"), "v": (("time", "dof"), "f"), "a": (("time", "dof"), "f"),
     "floor_points": (("floor_point", "floor_coordinate"), "f"),
     "floor_accelerations": (("time", "floor_point", "floor_direction"), "f"),
+    "mesh_nodes": (("mesh_node", "xyz"), "f"), "mesh_elements": (("mesh_element", "element_end"), "i"),
 }
 _FIXED_SIZES = {"wheel_force": len(FORCE_CHANNELS), "deck_channel": len(DECK_CHANNELS),
                 "component": len(NODE_COMPONENTS), "floor_direction": len(FLOOR_DIRECTIONS),
-                "floor_coordinate": len(FLOOR_COORDINATES)}
+                "floor_coordinate": len(FLOOR_COORDINATES), "xyz": 3, "element_end": 2}
 
 
 def _check_layout(items, source: str, n_vehicles: int, dof_counts: dict[int, int]) -> None:
@@ -271,6 +277,8 @@ class IterationRecord:
 
 
 _ITERATION_LISTS = ("force_residual", "deck_residual", "relaxation")
+#: Arrays a results file stores in parts of one unit each (:func:`_joined`).
+_SPLIT_KEYS = ("deck_motion", "rail_excitation", "node_displacement", "node_acceleration", "static_node_displacement")
 
 
 @dataclass
@@ -338,6 +346,10 @@ class Result:
     omitted_histories: tuple[str, ...] = ()
     #: precision the histories were stored at ("float32": loaded as float64, holding float32 values)
     history_precision: str = "float64"
+    #: the bridge's mesh (trainbridge.mesh): (n_nodes, 3) node coordinates x, y, z [m] in the bridge's
+    #: node order (a record node id indexes them) and (n_elements, 2) beam-element end nodes; None: unknown
+    mesh_nodes: np.ndarray | None = None
+    mesh_elements: np.ndarray | None = None
     #: trainbridge.load_effects.LoadEffects (sections, values, static_values) or None
     load_effects: Any = None
 
@@ -402,7 +414,29 @@ class Result:
         names = [n for n in _GROUP_ARRAYS[group] if getattr(self, n) is not None]
         if not names:
             raise InputError(f"to_dataframe: the result has no {group} histories (no record nodes)")
-        return self.to_dataset(channels=[group])[names].to_dataframe()
+        import pandas as pd
+
+        first, second = {"deck": (("node", list(self.record_nodes)), ("component", NODE_COMPONENTS)),
+                         "wheel_forces": (("wheelset", range(self.n_wheelsets)), ("wheel_force", FORCE_CHANNELS)),
+                         "contact": (("wheelset", range(self.n_wheelsets)), ("deck_channel", DECK_CHANNELS))}[group]
+        index = pd.MultiIndex.from_product([self.time, list(first[1]), list(second[1])],
+                                           names=["time", first[0], second[0]])
+        data = {name: np.asarray(getattr(self, name)).reshape(-1) for name in names}
+        if first[0] == "wheelset":  # the vehicle of each wheelset, as the labelled layout's coordinate
+            data = {"wheelset_vehicle": np.tile(np.repeat(np.asarray(self.wheelset_vehicle), len(second[1])),
+                                                self.time.size), **data}
+        return pd.DataFrame(data, index=index)
+
+    def history_frame(self, groups=None, *, layout: str = "wide", every: int = 1):
+        """The histories as a :class:`pandas.DataFrame` (:func:`trainbridge.tables.history_frame`):
+        ``layout="wide"`` one row per time step (index ``time [s]``, one column per channel, the
+        unit in its name: ``"node 8 uz displacement [m]"``), ``"long"`` one row per time step and
+        channel with ``unit`` and ``value`` columns. ``groups``: some of
+        :data:`trainbridge.tables.FRAME_GROUPS` (None: all the result holds); ``every``: every
+        N-th time step. A run of moving forces gives n_samples rows like any other."""
+        from trainbridge.tables import history_frame
+
+        return history_frame(self, groups, layout=layout, every=every)
 
     # ------------------------------------------------------------------ labelled form
     def to_dataset(self, *, channels=None, precision: str = "float64"):
@@ -414,9 +448,15 @@ class Result:
         as in ``wheelset_vehicle``) ``vehicle_<k>_dof`` (its DOF labels), ``vehicle_<k>_floor_point``,
         with ``floor_direction`` (lateral, vertical) and ``floor_coordinate`` (x, y); and
         ``iteration_pass`` / ``iteration_update`` for the residuals and relaxation factors per
-        pass. Variables carry ``units`` and ``long_name`` attributes; those whose unit changes
-        along a channel dimension carry ``units_by_<dim>`` (one unit per label) instead of ``units``.
-        Dataset attributes: ``format``, ``format_version``, ``trainbridge_version``, ``metadata``
+        pass; ``translation`` (ux, uy, uz), ``rotation`` (rx, ry, rz) and per vehicle
+        ``vehicle_<k>_translation_dof`` / ``vehicle_<k>_rotation_dof`` for the parts of one unit
+        each. The CF conventions (``Conventions = "CF-1.10"``): every variable of real numbers has
+        one ``units`` that UDUNITS-2 and pint parse (``m s^-2``) and a ``long_name``, so a history
+        whose channels differ in unit is stored in parts (``node_displacement_translation`` /
+        ``_rotation``, ``deck_motion_<channel>``, ``vehicle_<k>_u_translation`` / ``_rotation``;
+        :meth:`from_dataset` joins them; docs/export.md); the bridge mesh, when known, as
+        ``mesh``, ``mesh_node_x/y/z``, ``mesh_element_nodes`` and the record nodes' ``node_x/y/z``.
+        Dataset attributes: ``Conventions``, ``format``, ``format_version``, ``trainbridge_version``, ``metadata``
         (JSON), ``iteration`` (JSON of the iteration record's scalars) and, when
         ``metadata["scenario"]`` is a string, ``scenario`` (the scenario text); ``history_groups``
         and ``omitted_histories`` (the groups kept and left out) and ``precision``.
@@ -444,7 +484,7 @@ class Result:
 
         n_vehicles = len(self.vehicles)
         coords: dict[str, Any] = {
-            "time": ("time", self.time, {"units": "s", "long_name": "time"}),
+            "time": ("time", self.time, {"units": "s", "long_name": "time", "standard_name": "time", "axis": "T"}),
             "wheelset": ("wheelset", np.arange(self.n_wheelsets),
                          {"long_name": "wheelset number from the train front (0-based, over all vehicles)"}),
             "wheelset_vehicle": ("wheelset", self.wheelset_vehicle,
@@ -455,6 +495,10 @@ class Result:
                              {"long_name": "deck-motion channel at a contact point (docs/conventions.md)"}),
             "node": ("node", np.asarray(list(self.record_nodes), dtype=np.int64), {"long_name": "bridge node id"}),
             "component": ("component", np.array(NODE_COMPONENTS), {"long_name": "node DOF component (global axes)"}),
+            "translation": ("translation", np.array(NODE_COMPONENTS[:3]),
+                            {"long_name": "node translation component (global axes)"}),
+            "rotation": ("rotation", np.array(NODE_COMPONENTS[3:]),
+                         {"long_name": "node rotation component (about the global axes)"}),
             "vehicle": ("vehicle", np.arange(n_vehicles), {"long_name": "vehicle number from the train front (0-based)"}),
             "vehicle_name": ("vehicle", np.array([vh.name for vh in self.vehicles], dtype=str),
                              {"long_name": "vehicle name"}),
@@ -465,7 +509,7 @@ class Result:
         }
         deck_units = _deck_units()
         variables: dict[str, Any] = {
-            "speed": ((), np.float64(self.speed), {"units": "m/s", "long_name": "train speed"}),
+            "speed": ((), np.float64(self.speed), {"units": "m s^-1", "long_name": "train speed"}),
             "dt": ((), np.float64(self.dt), {"units": "s", "long_name": "time step"}),
             "wheelset_position": (("time", "wheelset"), self.wheelset_position,
                                   {"units": "m", "long_name": "track abscissa of each wheelset"}),
@@ -476,37 +520,46 @@ class Result:
             variables["forces"] = (
                 ("time", "wheelset", "wheel_force"), cast(self.forces, "forces"),
                 {"units": "N", "long_name": "wheel-rail forces, the wheel on the rail (P + down, H + left)"})
-        if "contact" in kept:
-            variables["deck_motion"] = (("time", "wheelset", "deck_channel"), cast(self.deck_motion, "deck_motion"),
-                                        {"units_by_deck_channel": deck_units,
-                                         "long_name": "deck motion under each wheelset"})
-            variables["rail_excitation"] = (
-                ("time", "wheelset", "deck_channel"), cast(self.rail_excitation, "rail_excitation"),
-                {"units_by_deck_channel": deck_units,
-                 "long_name": "rail excitation under each wheelset (deck motion + irregularity)"})
+        if "contact" in kept:  # one variable per channel: CF gives a variable one unit
+            for name, long_name in (("deck_motion", "deck motion under each wheelset"),
+                                    ("rail_excitation", "rail excitation under each wheelset (deck motion + "
+                                                        "irregularity)")):
+                value = getattr(self, name)
+                if value is None:
+                    continue
+                value = cast(value, name)
+                for c, channel in enumerate(DECK_CHANNELS):
+                    variables[f"{name}_{channel}"] = (("time", "wheelset"), value[:, :, c],
+                                                      {"units": deck_units[c], "long_name": f"{long_name}: {channel}"})
         node_arrays = (("node_displacement", 0, "displacement of the record nodes"),
                        ("node_acceleration", 2, "acceleration of the record nodes"),
                        ("static_node_displacement", 0,
                         "displacement of the record nodes under the wheel loads applied statically"))
         for name, order, long_name in node_arrays:
             value = getattr(self, name) if "deck" in kept else None
-            if value is not None:
+            if value is not None:  # translations and rotations apart: CF gives a variable one unit
                 value = cast(value, name)
-                units = [_unit(base, order) for base in ("m", "m", "m", "rad", "rad", "rad")]
-                variables[name] = (("time", "node", "component"), value,
-                                   {"units_by_component": units, "long_name": long_name})
+                for part, columns, base in _NODE_PARTS:
+                    variables[f"{name}_{part}"] = (("time", "node", part), value[:, :, columns],
+                                                   {"units": _unit(base, order), "long_name": f"{long_name}: {part}s"})
         for k, vh in enumerate(self.vehicles):
             dof_dim, floor_dim = f"vehicle_{k}_dof", f"vehicle_{k}_floor_point"
             coords[dof_dim] = (dof_dim, np.array(list(vh.dof_labels), dtype=str),
                                {"long_name": f"DOF label of vehicle {k} ({vh.name})"})
-            dof_base = ["rad" if label.rsplit(".", 1)[-1] in ("U", "V", "W") else "m" for label in vh.dof_labels]
+            parts = _dof_parts(vh.dof_labels)  # translations (m) and rotations (rad) apart: one unit a variable
+            for part, columns in parts.items():
+                coords[f"vehicle_{k}_{part}_dof"] = (
+                    f"vehicle_{k}_{part}_dof", np.array([vh.dof_labels[d] for d in columns], dtype=str),
+                    {"long_name": f"{part} DOF label of vehicle {k} ({vh.name})"})
             for key, order, what in (("u", 0, "displacement"), ("v", 1, "velocity"), ("a", 2, "acceleration")):
                 value = getattr(vh, key) if "vehicles" in kept else None
                 if value is not None:
-                    variables[f"vehicle_{k}_{key}"] = (
-                        ("time", dof_dim), cast(value, f"vehicle {k} {key}"),
-                        {"units_by_" + dof_dim: [_unit(b, order) for b in dof_base],
-                         "long_name": f"DOF {what} of vehicle {k} ({vh.name}) from static equilibrium"})
+                    value = cast(value, f"vehicle {k} {key}")
+                    for part, columns in parts.items():
+                        variables[f"vehicle_{k}_{key}_{part}"] = (
+                            ("time", f"vehicle_{k}_{part}_dof"), value[:, columns],
+                            {"units": _unit("m" if part == "translation" else "rad", order),
+                             "long_name": f"DOF {what} of vehicle {k} ({vh.name}) from static equilibrium: {part}s"})
             if vh.floor_points is not None:
                 variables[f"vehicle_{k}_floor_points"] = (
                     (floor_dim, "floor_coordinate"), vh.floor_points,
@@ -514,8 +567,15 @@ class Result:
             if vh.floor_accelerations is not None and "vehicles" in kept:
                 variables[f"vehicle_{k}_floor_acceleration"] = (
                     ("time", floor_dim, "floor_direction"), cast(vh.floor_accelerations, f"vehicle {k} floor accelerations"),
-                    {"units": "m/s2", "long_name": f"car-body floor accelerations of vehicle {k} ({vh.name})"})
-        attrs: dict[str, Any] = {"format": FORMAT_NAME, "format_version": FORMAT_VERSION,
+                    {"units": "m s^-2", "long_name": f"car-body floor accelerations of vehicle {k} ({vh.name})"})
+        self._mesh_variables(coords, variables)
+        if self.load_effects is not None:  # section forces and reactions (trainbridge.load_effects)
+            from trainbridge.load_effects import labelled as _load_effect_layout
+
+            effect_coords, effect_variables = _load_effect_layout(self.load_effects)
+            coords.update(effect_coords)
+            variables.update(effect_variables)
+        attrs: dict[str, Any] = {"Conventions": CF_CONVENTIONS, "format": FORMAT_NAME, "format_version": FORMAT_VERSION,
                                  "trainbridge_version": _package_version(),
                                  "title": _title(self), "history_groups": kept,
                                  "omitted_histories": [g for g in HISTORY_GROUPS if g not in kept],
@@ -540,15 +600,37 @@ class Result:
                 {"units": "1", "long_name": "relaxation factor (IQN-ILS: step norm ratio) after each pass"})
             coords["iteration_pass"] = ("iteration_pass", np.arange(1, len(it["force_residual"]) + 1),
                                         {"long_name": "ISI pass number"})
-        if self.load_effects is not None:  # section forces and reactions (trainbridge.load_effects)
-            from trainbridge.load_effects import labelled as _load_effect_layout
-
-            effect_coords, effect_variables = _load_effect_layout(self.load_effects)
-            coords.update(effect_coords)
-            variables.update(effect_variables)
         # arrays a Result made by hand may lack (e.g. no deck motion) are left out, as absent groups
         variables = {name: v for name, v in variables.items() if v[1] is not None}
         return coords, variables, attrs
+
+    def _mesh_variables(self, coords: dict, variables: dict) -> None:
+        """The bridge mesh as a UGRID-like 1-D mesh (``mesh``, ``mesh_node_x/y/z``,
+        ``mesh_element_nodes``) and the record nodes' coordinates ``node_x/y/z`` (auxiliary
+        coordinates of dimension ``node``), when the Result has a mesh."""
+        if self.mesh_nodes is None:
+            return
+        from trainbridge.mesh import check_mesh
+
+        nodes = np.asarray(self.mesh_nodes, dtype=np.float64)
+        elements = (np.zeros((0, 2), np.int64) if self.mesh_elements is None
+                    else np.asarray(self.mesh_elements, dtype=np.int64))
+        check_mesh(nodes, elements, "result")
+        variables["mesh"] = ((), np.int32(0), {
+            "cf_role": "mesh_topology", "topology_dimension": 1, "long_name": "bridge beam mesh",
+            "node_coordinates": "mesh_node_x mesh_node_y mesh_node_z", "edge_node_connectivity": "mesh_element_nodes",
+            "edge_dimension": "mesh_element"})
+        for k, axis in enumerate("xyz"):
+            variables[f"mesh_node_{axis}"] = ("mesh_node", nodes[:, k], {
+                "units": "m", "long_name": f"global {axis} of the bridge nodes (docs/conventions.md)"})
+        variables["mesh_element_nodes"] = (("mesh_element", "element_end"), elements, {
+            "cf_role": "edge_node_connectivity", "start_index": 0,
+            "long_name": "bridge nodes (indices along mesh_node) at the two ends of each beam element"})
+        record = np.asarray(list(self.record_nodes), dtype=np.int64)
+        if record.size and record.min() >= 0 and record.max() < len(nodes):
+            for k, axis in enumerate("xyz"):
+                coords[f"node_{axis}"] = ("node", nodes[record, k],
+                                          {"units": "m", "long_name": f"global {axis} of the record node"})
 
     @classmethod
     def from_dataset(cls, ds, *, source: str = "dataset") -> "Result":
@@ -579,12 +661,15 @@ class Result:
         items = []  # (variable, RESULT_LAYOUT key, values, vehicle) of what is read, checked before it is used
 
         def array(name: str, optional: bool = False, group: str | None = None, key: str | None = None,
-                  vehicle: int | None = None):
-            if name not in ds.variables:
+                  vehicle: int | None = None, dof_labels=None):
+            joined = None
+            if name not in ds.variables and (key in _SPLIT_KEYS or dof_labels is not None):
+                joined = _joined(ds, name, source, dof_labels)  # stored in parts of one unit each
+            if name not in ds.variables and joined is None:
                 if optional or group in omitted:
                     return None
                 raise InputError(f"{source}: trainbridge result without the variable {name!r}")
-            value = _as_float64(np.asarray(ds[name].values))
+            value = _as_float64(np.asarray(ds[name].values) if joined is None else joined)
             if key is not None:
                 items.append((name, key, value, vehicle))
             return value
@@ -618,11 +703,13 @@ class Result:
         vehicles = []
         names = labels("vehicle_name") if "vehicle_name" in ds.variables else []
         for k, name in enumerate(names):
-            kw = {key: array(f"vehicle_{k}_{key}", optional=True, key=key, vehicle=k)
+            dof_labels = labels(f"vehicle_{k}_dof")
+            kw = {key: array(f"vehicle_{k}_{key}", optional=True, key=key, vehicle=k,
+                             dof_labels=dof_labels if key != "floor_points" else None)
                   for key in ("u", "v", "a", "floor_points")}
             kw["floor_accelerations"] = array(f"vehicle_{k}_floor_acceleration", optional=True,
                                               key="floor_accelerations", vehicle=k)
-            vehicles.append(VehicleHistory(name, labels(f"vehicle_{k}_dof"), **kw))
+            vehicles.append(VehicleHistory(name, dof_labels, **kw))
         fields = dict(time=array("time", key="time"), speed=array("speed", key="speed"), dt=array("dt", key="dt"),
                       wheelset_position=array("wheelset_position", key="wheelset_position"),
                       wheelset_vehicle=array("wheelset_vehicle", key="wheelset_vehicle"),
@@ -635,7 +722,18 @@ class Result:
                       node_acceleration=array("node_acceleration", optional=True, key="node_acceleration"),
                       static_node_displacement=array("static_node_displacement", optional=True,
                                                      key="static_node_displacement"))
+        if all(f"mesh_node_{axis}" in ds.variables for axis in "xyz"):
+            mesh = np.stack([np.asarray(ds[f"mesh_node_{axis}"].values) for axis in "xyz"], axis=-1)
+            items.append(("mesh_node_x/y/z", "mesh_nodes", mesh, None))
+            fields["mesh_nodes"] = _as_float64(mesh)
+            fields["mesh_elements"] = array("mesh_element_nodes", optional=True, key="mesh_elements")
         _check_layout(items, source, len(vehicles), {k: len(vh.dof_labels) for k, vh in enumerate(vehicles)})
+        if fields.get("mesh_nodes") is not None:
+            from trainbridge.mesh import check_mesh
+
+            check_mesh(fields["mesh_nodes"], fields.get("mesh_elements"), source)
+            if fields.get("mesh_elements") is not None:
+                fields["mesh_elements"] = np.asarray(fields["mesh_elements"], dtype=np.int64)
         fields.update(speed=float(fields["speed"]), dt=float(fields["dt"]),
                       record_nodes=[int(n) for n in fields["record_nodes"]])
         from trainbridge.load_effects import from_labelled as _load_effects_from
@@ -647,7 +745,8 @@ class Result:
 
     # ------------------------------------------------------------------ persistence
     _ARRAYS = ("time", "wheelset_position", "wheelset_vehicle", "static_forces", "forces", "deck_motion",
-               "rail_excitation", "node_displacement", "node_acceleration", "static_node_displacement")
+               "rail_excitation", "node_displacement", "node_acceleration", "static_node_displacement",
+               "mesh_nodes", "mesh_elements")
 
     def save(self, path, *, compress: bool = False, channels=None, precision: str = "float64") -> Path:
         """Write the result to ``path``, atomically; the format follows the suffix.
@@ -776,6 +875,10 @@ class Result:
                 items += [(f"vehicle{k}_{key}", key, arrays[f"vehicle{k}_{key}"], k) for key in meta["arrays"]]
             _check_layout(items, str(path), len(header["vehicles"]),
                           {k: len(meta["dof_labels"]) for k, meta in enumerate(header["vehicles"])})
+            if arrays.get("mesh_nodes") is not None:
+                from trainbridge.mesh import check_mesh
+
+                check_mesh(arrays["mesh_nodes"], arrays.get("mesh_elements"), str(path))
             vehicles = []
             for k, meta in enumerate(header["vehicles"]):
                 kw = {key: arrays[f"vehicle{k}_{key}"] for key in meta["arrays"]}
@@ -789,6 +892,7 @@ class Result:
                 rail_excitation=history("rail_excitation", "contact"), record_nodes=header["record_nodes"],
                 node_displacement=arrays.get("node_displacement"), node_acceleration=arrays.get("node_acceleration"),
                 static_node_displacement=arrays.get("static_node_displacement"), vehicles=vehicles,
+                mesh_nodes=arrays.get("mesh_nodes"), mesh_elements=_mesh_elements(arrays.get("mesh_elements"), path),
                 load_effects=_load_effects_of(arrays, path),
                 iteration=None if it is None else IterationRecord(**it), metadata=header["metadata"],
                 omitted_histories=tuple(omitted), history_precision=precision)
@@ -1146,9 +1250,53 @@ def _decode_attrs(attrs: dict, path: Path) -> dict:
     return out
 
 
+def _dof_parts(labels) -> dict[str, list[int]]:
+    """Indices of a vehicle's translational (m) and rotational (rad: U, V, W) DOFs among ``labels``."""
+    rotation = [d for d, label in enumerate(labels) if str(label).rsplit(".", 1)[-1] in ("U", "V", "W")]
+    return {"translation": [d for d in range(len(labels)) if d not in set(rotation)], "rotation": rotation}
+
+
+def _joined(ds, name: str, source: str, dof_labels=None):
+    """The array ``name`` of the Result's own layout from a file that stores it in parts of one
+    unit each (format 2 and later: ``<name>_translation`` / ``_rotation``, ``<name>_<channel>``,
+    ``vehicle_<k>_<key>_translation`` / ``_rotation``); None when the file has none of the parts,
+    an InputError naming the variable when it has only some or they disagree in shape."""
+    if name in ("deck_motion", "rail_excitation"):
+        parts = [f"{name}_{channel}" for channel in DECK_CHANNELS]
+    elif dof_labels is not None:
+        parts = [f"{name}_translation", f"{name}_rotation"]
+    else:
+        parts = [f"{name}_{part}" for part, _, _ in _NODE_PARTS]
+    present = [p for p in parts if p in ds.variables]
+    if not present:
+        return None
+    if len(present) < len(parts):
+        missing = next(p for p in parts if p not in ds.variables)
+        raise InputError(f"{source}: trainbridge result with {present[0]!r} but without the variable {missing!r}")
+    values = [np.asarray(ds[p].values) for p in parts]
+    try:
+        if name in ("deck_motion", "rail_excitation"):
+            return np.stack(values, axis=-1)
+        if dof_labels is None:
+            return np.concatenate(values, axis=-1)
+        columns = _dof_parts(dof_labels)
+        out = np.empty(values[0].shape[:-1] + (len(dof_labels),), dtype=np.result_type(*values))
+        for value, part in zip(values, ("translation", "rotation")):
+            out[..., columns[part]] = value
+        return out
+    except (ValueError, IndexError) as err:
+        raise InputError(f"{source}: variables {', '.join(map(repr, parts))} do not fit together ({err})") from None
+
+
+def _mesh_elements(value, path):
+    """A .npz file's mesh element nodes as int64 (None stays None), checked against its nodes by the
+    caller's :func:`_check_layout` (shapes) and here (indices)."""
+    return None if value is None else np.asarray(value, dtype=np.int64)
+
+
 def _unit(base: str, order: int) -> str:
     """The unit of the order-th time derivative of a quantity in ``base`` (m or rad)."""
-    return base if order == 0 else f"{base}/s" if order == 1 else f"{base}/s2"
+    return base if order == 0 else f"{base} s^-1" if order == 1 else f"{base} s^-2"
 
 
 def _deck_units() -> list[str]:
@@ -1169,6 +1317,6 @@ def _index(channel: str, names: tuple[str, ...]) -> int:
         raise InputError(f"unknown channel {channel!r}; expected one of {names}") from None
 
 
-__all__ = ["COMPRESSION", "DECK_CHANNELS", "FLOOR_COORDINATES", "FLOOR_DIRECTIONS", "FORCE_CHANNELS", "RESULT_LAYOUT",
+__all__ = ["CF_CONVENTIONS", "COMPRESSION", "DECK_CHANNELS", "FLOOR_COORDINATES", "FLOOR_DIRECTIONS", "FORCE_CHANNELS", "RESULT_LAYOUT",
            "HISTORY_GROUPS", "IterationRecord", "NODE_COMPONENTS", "PRECISIONS", "RESULT_SUFFIXES", "Result",
            "VehicleHistory", "json_default", "read_dataset", "write_dataset_atomic"]

@@ -3,8 +3,9 @@ minus the deck motion under the wheels is the closed form of the profile at each
 position (z, V z', V² z'').
 
 Reference: the cosine dip written out by hand (as in tests/profiles/test_exact_profiles.py, which
-also checks the parabolic transitions against their closed form), evaluated at the positions the run records; the fade-in of the first 20 m
-of travel (docs/scenario.md, track.ramp) is over before the wheels reach the defects.
+also checks the parabolic transitions against their closed form), evaluated at the positions the
+run records; the fade-in of the first 20 m of travel (docs/scenario.md, track.ramp) is over before
+the wheels reach the defects.
 """
 
 from __future__ import annotations

@@ -367,7 +367,8 @@ class CompositeProfile(TrackProfile):
         self.x_start = max(p.x_start for p in flat)
         self.x_end = min(p.x_end for p in flat)
         if not self.x_end > self.x_start:
-            raise InputError(f"CompositeProfile: the parts have no common extent ({self.x_start:g} to {self.x_end:g} m)")
+            raise InputError(f"CompositeProfile: the parts have no common extent "
+                             f"({self.x_start:g} to {self.x_end:g} m)")
         self.dx = min(p.dx for p in flat)
         random = [p for p in flat if not isinstance(p, DeterministicProfile)]
         self.band = random[0].band if len(random) == 1 else None
