@@ -542,6 +542,9 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
     from trainbridge.indices._common import store_deck_description
 
     store_deck_description(result, setup.bridge)  # spans, node positions, frequencies: what the checks read
+    from trainbridge.mesh import store_mesh
+
+    store_mesh(result, setup.bridge)  # node coordinates and elements: the results file places every history
     return result
 
 
@@ -610,6 +613,9 @@ def _simulate_trains(bridge, runs, speed, track, dt, method, options, *, newmark
     from trainbridge.indices._common import store_deck_description
 
     store_deck_description(result, setup.bridge)
+    from trainbridge.mesh import store_mesh
+
+    store_mesh(result, setup.bridge)
     return result
 
 

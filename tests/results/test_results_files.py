@@ -76,19 +76,25 @@ def test_dataset_labels_select_the_right_numbers(run):
     """Selecting by label gives the same numbers as indexing the Result by the conventions' order."""
     ds = run.to_dataset()
     np.testing.assert_array_equal(ds.forces.sel(wheel_force="P_right").values, run.forces[:, :, 1])
-    np.testing.assert_array_equal(ds.deck_motion.sel(deck_channel="z_ddot").values, run.deck_motion[:, :, 2])
-    np.testing.assert_array_equal(ds.node_displacement.sel(node=8, component="uz").values,
+    np.testing.assert_array_equal(ds.deck_motion_z_ddot.values, run.deck_motion[:, :, 2])
+    np.testing.assert_array_equal(ds.node_displacement_translation.sel(node=8, translation="uz").values,
                                   run.node_displacement[:, RECORD_NODES.index(8), 2])
-    np.testing.assert_array_equal(ds.vehicle_1_u.sel(vehicle_1_dof="car_body.Z").values,
+    np.testing.assert_array_equal(ds.node_displacement_rotation.sel(node=8, rotation="ry").values,
+                                  run.node_displacement[:, RECORD_NODES.index(8), 4])
+    np.testing.assert_array_equal(ds.vehicle_1_u_translation.sel(vehicle_1_translation_dof="car_body.Z").values,
                                   run.vehicles[1].dof("car_body.Z"))
+    np.testing.assert_array_equal(ds.vehicle_1_u_rotation.sel(vehicle_1_rotation_dof="car_body.V").values,
+                                  run.vehicles[1].dof("car_body.V"))
     np.testing.assert_array_equal(ds.vehicle_0_floor_acceleration.sel(floor_direction="vertical").values,
                                   run.vehicles[0].floor_accelerations[:, :, 1])
     assert list(ds.wheelset_vehicle.values) == [0, 0, 0, 0, 1, 1, 1, 1]
     assert list(ds.vehicle_name.values) == ["ice3_motor", "ice3_trailer"]
     assert ds.iteration_force_residual.values.tolist() == run.iteration.force_residual
     assert ds.forces.attrs["units"] == "N" and ds.time.attrs["units"] == "s"
-    assert ds.node_acceleration.attrs["units_by_component"] == ["m/s2"] * 3 + ["rad/s2"] * 3
-    assert ds.vehicle_0_u.attrs["units_by_vehicle_0_dof"][:5] == ["m", "m", "rad", "rad", "rad"]  # Y Z U V W
+    assert ds.node_acceleration_translation.attrs["units"] == "m s^-2"
+    assert ds.node_acceleration_rotation.attrs["units"] == "rad s^-2"
+    assert ds.vehicle_0_u_translation.attrs["units"] == "m" and ds.vehicle_0_u_rotation.attrs["units"] == "rad"
+    assert list(ds.vehicle_0_rotation_dof.values[:3]) == ["car_body.U", "car_body.V", "car_body.W"]
 
 
 def test_netcdf_layout_seen_by_plain_h5py(tmp_path, run):
@@ -109,10 +115,11 @@ def test_netcdf_layout_seen_by_plain_h5py(tmp_path, run):
             return [f[name].dims[i][0].name.lstrip("/") for i in range(f[name].ndim)]
 
         assert dims("forces") == ["time", "wheelset", "wheel_force"]
-        assert dims("deck_motion") == ["time", "wheelset", "deck_channel"]
-        assert dims("static_node_displacement") == ["time", "node", "component"]
+        assert dims("deck_motion_roll") == ["time", "wheelset"]
+        assert dims("static_node_displacement_translation") == ["time", "node", "translation"]
+        assert dims("static_node_displacement_rotation") == ["time", "node", "rotation"]
         assert dims("vehicle_1_floor_acceleration") == ["time", "vehicle_1_floor_point", "floor_direction"]
-        assert dims("vehicle_0_a") == ["time", "vehicle_0_dof"]
+        assert dims("vehicle_0_a_translation") == ["time", "vehicle_0_translation_dof"]
         assert f["node"][()].tolist() == RECORD_NODES
         assert [s.decode() for s in f["wheel_force"][()]] == list(FORCE_CHANNELS)
         assert [s.decode() for s in f["deck_channel"][()]] == list(DECK_CHANNELS)
@@ -120,12 +127,13 @@ def test_netcdf_layout_seen_by_plain_h5py(tmp_path, run):
         assert [s.decode() for s in f["vehicle_0_dof"][()]] == run.vehicles[0].dof_labels
         assert f["vehicle_0_floor_points"][()].tolist() == FLOOR_POINTS
         assert f["forces"].attrs["units"] == "N" and "wheel" in f["forces"].attrs["long_name"]
-        assert [s.decode() if isinstance(s, bytes) else s
-                for s in f["deck_motion"].attrs["units_by_deck_channel"]][:3] == ["m", "m/s", "m/s2"]
-        assert f["speed"][()] == run.speed and f["speed"].attrs["units"] == "m/s"
+        assert [f[f"deck_motion_{c}"].attrs["units"] for c in ("z", "z_dot", "z_ddot")] == ["m", "m s^-1", "m s^-2"]
+        assert f["speed"][()] == run.speed and f["speed"].attrs["units"] == "m s^-1"
         assert f["forces"].compression == "gzip" and f["forces"].fletcher32 and f["forces"].shuffle
         assert_bits_equal(f["forces"][()], run.forces, "forces via h5py")
-        assert_bits_equal(f["static_node_displacement"][()], run.static_node_displacement, "static via h5py")
+        assert_bits_equal(np.concatenate([f["static_node_displacement_translation"][()],
+                                          f["static_node_displacement_rotation"][()]], axis=-1),
+                          run.static_node_displacement, "static via h5py")
 
 
 def test_moving_force_train_without_record_nodes_round_trips(tmp_path):

@@ -145,6 +145,14 @@ class CheckReport:
     def __str__(self) -> str:
         return self.table()
 
+    def to_dataframe(self):
+        """The report as a :class:`pandas.DataFrame`, one row per check, then the checks not
+        applicable and not evaluated (:func:`trainbridge.tables.checks_frame`; values in SI, the
+        unit in column ``unit``; ``attrs``: code and verdict)."""
+        from trainbridge.tables import checks_frame
+
+        return checks_frame(self)
+
     def as_dict(self) -> dict[str, Any]:
         """JSON-able: code, passed, verdict (PASS / FAIL / INCOMPLETE), limits, rows (dicts; values
         in SI; non-finite numbers as None), skipped (not evaluated, with the reason) and

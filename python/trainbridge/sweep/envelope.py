@@ -40,11 +40,13 @@ def write_sweep_files(directory: Path, manifest: dict, cases=None, code=None, li
     if attrs:
         dataset.attrs.update(attrs)
         combined.attrs.update(attrs)
+    from trainbridge._cf import annotate  # CF: Conventions, one UDUNITS/pint units per numeric variable
+
     if list(envelopes) != [None]:
         for train, env in envelopes.items():
-            write_dataset_atomic(env, directory / f"envelope-{safe_file_name(train)}.nc")
-    envelope_path = write_dataset_atomic(combined, directory / ENVELOPE)
-    dataset_path = write_dataset_atomic(dataset, directory / SWEEP_DATASET)
+            write_dataset_atomic(annotate(env), directory / f"envelope-{safe_file_name(train)}.nc")
+    envelope_path = write_dataset_atomic(annotate(combined), directory / ENVELOPE)
+    dataset_path = write_dataset_atomic(annotate(dataset), directory / SWEEP_DATASET)
     return dataset_path, envelope_path, dataset, combined
 
 
