@@ -714,8 +714,10 @@ class Bridge:
         if self.model.has_modal_damping:
             import scipy.sparse as sp
 
-            basis = self.model.mass @ np.asarray(self.model.modal_damping_shapes)
-            c = sp.csc_matrix(c + (basis * np.asarray(self.model.modal_damping_coefficients)) @ basis.T)
+            scaled = (self.model.mass @ np.asarray(self.model.modal_damping_shapes)) * np.sqrt(
+                np.asarray(self.model.modal_damping_coefficients))
+            dense = scaled @ scaled.T
+            c = sp.csc_matrix(c + 0.5 * (dense + dense.T))  # symmetric to the last bit (files keep one triangle)
         return c
 
     @property
