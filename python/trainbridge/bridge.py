@@ -672,7 +672,8 @@ class Bridge:
     def describe_damping(self) -> str:
         """One line on the damping model, e.g. for ``trainbridge info`` and reports."""
         if self._damping is None:
-            return "none (dashpots of springs only)" if any(np.any(c > 0) for *_, c, _ in self._springs) else "none"
+            return ("no Rayleigh or modal damping; the dashpots (and an imported C) only"
+                    if self.model.discrete_damping.nnz else "none (undamped)")
         kind = self._damping[0]
         if kind == "modal":
             plan = self._modal_plan()
