@@ -12,6 +12,7 @@ Units SI, axes and signs as in ``docs/conventions.md``; spans lie along the trac
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field, replace
 from typing import Any, Sequence
 
@@ -548,12 +549,51 @@ def _cutoff_modes(bridge, n_modes: int) -> tuple[tuple[float, ...], tuple[str, .
         raise InputError(f"deck description: n_modes must be a positive integer, got {n_modes!r}")
     n_max = min(bridge.n_dofs - 1, max(MAX_CUTOFF_MODES, int(n_modes)))
     n = min(int(n_modes), n_max)
-    modes = bridge.modes(n)
+    parts = _parts(bridge)
+    if parts is not None:
+        from trainbridge._block_modes import lowest_modes
+
+        def modes_of(k):
+            return lowest_modes(parts, k)
+    else:
+        def modes_of(k):
+            modes = bridge.modes(k)
+            return modes.frequencies, modes.kinds
+    frequencies, kinds = modes_of(n)
     while n < n_max and member_frequencies(
-            [f for f, k in zip(modes.frequencies, modes.kinds) if k == "vertical"]).size < 3:
+            [f for f, k in zip(frequencies, kinds) if k == "vertical"]).size < 3:
         n = min(2 * n, n_max)
-        modes = bridge.modes(n)
-    return tuple(float(f) for f in modes.frequencies), tuple(str(k) for k in modes.kinds)
+        frequencies, kinds = modes_of(n)
+    return tuple(float(f) for f in frequencies), tuple(str(k) for k in kinds)
+
+
+_PARTS_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+#: Models of fewer free DOFs are solved whole: the whole-model solve is fast there, and their
+#: frequencies stay those of one solver.
+SPLIT_ABOVE_DOFS = 20_000
+
+
+def _parts(bridge):
+    """The distinct uncoupled parts of ``bridge`` (:mod:`trainbridge._block_modes`), or None when
+    it is one structure or cannot be split (a part with a zero-energy mode: the whole-model solver,
+    which handles mechanisms, then reports it). Kept per built model."""
+    from trainbridge._block_modes import split_parts
+
+    model = bridge.model
+    if bridge.n_dofs < SPLIT_ABOVE_DOFS:
+        return None
+    kept = _PARTS_CACHE.get(bridge)
+    if kept is not None and kept[0] is model:
+        return kept[1]
+    try:
+        parts = split_parts(bridge)
+        if parts is not None:
+            for part in parts:
+                part.solve(1)
+    except (ArithmeticError, RuntimeError, ValueError):
+        parts = None
+    _PARTS_CACHE[bridge] = (model, parts)
+    return parts
 
 
 def _separate_decks(n_nodes: int, elements, nodes, node_span, n_spans: int) -> bool:
@@ -594,6 +634,9 @@ def _vertical_frequencies_per_span(bridge, nodes, node_span, n_spans: int, n_max
     for s in range(n_spans):
         dofs = dof_map[nodes[node_span == s]][:, [2, 4]].ravel()
         span_dofs.append(dofs[dofs >= 0])
+    parts = _parts(bridge)
+    if parts is not None:
+        return _part_frequencies_per_span(parts, vertical, span_dofs)
     mass = bridge.mass_matrix()
     n_modes = min(MAX_CUTOFF_MODES, n_max)
     while True:
@@ -615,6 +658,78 @@ def _vertical_frequencies_per_span(bridge, nodes, node_span, n_spans: int, n_max
         if min(len(f) for f in out) >= 3 or n_modes >= n_max:
             return tuple(tuple(f) for f in out)
         n_modes = min(2 * n_modes, n_max)
+
+
+def _part_frequencies_per_span(parts, vertical, span_dofs) -> tuple[tuple[float, ...], ...]:
+    """:func:`_vertical_frequencies_per_span` on a model of uncoupled parts: every mode lives in
+    one occurrence of one part, so a span's share of a mode is taken within that occurrence, by
+    the same rule (at least half the vertical kinetic energy, modes of one frequency together);
+    each distinct part gets modes until each of its spans has three vertical frequencies."""
+    n_spans = len(span_dofs)
+    out: list[list[float]] = [[] for _ in range(n_spans)]
+    for part in parts:
+        # per occurrence: local positions of the part's vertical DOFs and of each span's DOFs in it
+        local = []
+        for dofs in part.instances:
+            spans_here = []
+            for s, sd in enumerate(span_dofs):
+                pos = np.searchsorted(dofs, sd)
+                inside = (pos < dofs.size) & (dofs[np.minimum(pos, dofs.size - 1)] == sd)
+                if inside.any():
+                    spans_here.append((s, pos[inside]))
+            vpos = np.searchsorted(dofs, vertical)
+            vin = (vpos < dofs.size) & (dofs[np.minimum(vpos, dofs.size - 1)] == vertical)
+            local.append((spans_here, vpos[vin]))
+        if not any(spans for spans, _ in local):
+            continue
+        k = 12
+        while True:
+            part.solve(k)
+            found = _assign_part_modes(part, local)
+            enough = all(len(found[i].get(s, ())) >= 3 for i, (spans, _) in enumerate(local) for s, _ in spans)
+            limit = part.n if part.n <= 400 else part.n - 1
+            if enough or part.frequencies.size >= limit:
+                break
+            k = min(2 * k, limit)
+        for i, (spans, _) in enumerate(local):
+            for s, _ in spans:
+                out[s].extend(found[i].get(s, ()))
+    # what the whole-model rule reports: the span's vertical frequencies among the lowest
+    # MAX_CUTOFF_MODES modes of the model, and at least its first three
+    from trainbridge._block_modes import lowest_modes
+
+    n_first = min(MAX_CUTOFF_MODES, sum(part.n * len(part.instances) for part in parts) - 1)
+    limit = float(lowest_modes(parts, n_first)[0][-1]) * (1 + SAME_FREQUENCY)
+    kept = []
+    for f in out:
+        f = sorted(f)
+        kept.append(tuple(x for i, x in enumerate(f) if i < 3 or x <= limit))
+    return tuple(kept)
+
+
+def _assign_part_modes(part, local) -> list[dict[int, list[float]]]:
+    keep = [j for j, kind in enumerate(part.kinds) if kind == "vertical"]
+    energy = part.shapes * (part.M @ part.shapes)
+    f = part.frequencies
+    groups = []
+    j = 0
+    while j < len(keep):
+        group = [keep[j]]
+        while j + len(group) < len(keep) and f[keep[j + len(group)]] <= f[keep[j]] * (1 + SAME_FREQUENCY):
+            group.append(keep[j + len(group)])
+        j += len(group)
+        groups.append(group)
+    found = []
+    for spans, vpos in local:
+        here: dict[int, list[float]] = {}
+        for group in groups:
+            total = energy[np.ix_(vpos, group)].sum(axis=0)
+            for s, pos in spans:
+                share = float(np.sum(energy[np.ix_(pos, group)].sum(axis=0) / total))
+                if share >= 0.5:
+                    here.setdefault(s, []).append(float(f[group[0]]))
+        found.append(here)
+    return found
 
 
 __all__ = ["DeckDescription", "MAX_CUTOFF_MODES", "N_SUMMARY_MODES", "TRACK_TYPES", "derived_spans",

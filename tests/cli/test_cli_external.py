@@ -101,7 +101,7 @@ def test_info_tells_kind_files_and_what_the_model_knows(examples, kind, capsys):
     files = {"matrices": "bridge.matrices.path/K.mtx", "modes": "bridge.modes.path/shapes.csv",
              "opensees": "bridge.opensees.script", "batch": "bridge.batch.nodes"}
     assert files[kind] in text
-    assert "spans: 32 m, 32 m, 32 m" in text
+    assert "spans: 3 × 32 m" in text
     line = next(t for t in text.splitlines() if "lowest modes:" in t)
     first = float(line.split("lowest modes:")[1].split("Hz")[0])
     closed_form = math.pi / (2 * 32.0**2) * math.sqrt(34.5e9 * 10.947 / (2500 * 8.8889 + 12000))

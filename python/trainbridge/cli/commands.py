@@ -77,9 +77,8 @@ def command_sweep(args) -> int:
         raise InputError(f"--workers: expected a positive number of processes, got {args.workers}")
     history_speeds = parse_speeds(args.history_speeds) if getattr(args, "history_speeds", None) else None
     trains = [t.strip() for t in args.trains.split(",") if t.strip()] if getattr(args, "trains", None) else None
-    if not getattr(args, "allow_large", False):  # refused before anything is allocated
-        scenario.check_memory(speeds, trains)
     summary = run_sweep(scenario, output, speeds=speeds, workers=args.workers, scheduler=args.scheduler,
+                        allow_large=bool(getattr(args, "allow_large", False)),
                         quiet=args.quiet, retry_failed=args.retry_failed, trains=trains,
                         samples=getattr(args, "samples", None), histories=getattr(args, "histories", None),
                         history_speeds=history_speeds, solver=getattr(args, "solver", None),

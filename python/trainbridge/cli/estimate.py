@@ -29,6 +29,10 @@ KMH = 1.0 / 3.6  # m/s per km/h
 ISI_PASSES = 8
 #: time steps of the calibration passes: long enough to dwarf the set-up, short enough for info
 CALIBRATION_STEPS = 400
+#: a first, short calibration pass; when it shows that the full one would take more than
+#: CALIBRATION_BUDGET seconds (a model of 10^6 DOFs), its figure is the estimate
+SHORT_CALIBRATION_STEPS = 20
+CALIBRATION_BUDGET = 5.0
 
 
 def _method(scenario) -> str:
@@ -53,10 +57,15 @@ def calibrate(scenario, speed: float, train: str | None) -> tuple[float, float]:
     extra = {"modes": modes} if modes else {}
     extra["record_nodes"] = scenario.record_nodes()  # a run records them all: a large share of its cost
     args = (built.axle_loads, built.axle_positions, speed, dt)
-    bridge.run_moving_forces(*args, duration=duration, **extra)  # factorises (cached per model and dt)
+    short = SHORT_CALIBRATION_STEPS * dt
+    bridge.run_moving_forces(*args, duration=short, **extra)  # factorises (cached per model and dt)
     t0 = time.perf_counter()
-    bridge.run_moving_forces(*args, duration=duration, **extra)
-    t_bridge = (time.perf_counter() - t0) / CALIBRATION_STEPS
+    bridge.run_moving_forces(*args, duration=short, **extra)
+    t_bridge = (time.perf_counter() - t0) / SHORT_CALIBRATION_STEPS
+    if t_bridge * CALIBRATION_STEPS <= CALIBRATION_BUDGET:  # else a large model: the short pass says enough
+        t0 = time.perf_counter()
+        bridge.run_moving_forces(*args, duration=duration, **extra)
+        t_bridge = (time.perf_counter() - t0) / CALIBRATION_STEPS
     t_vehicle = 0.0
     if _method(scenario) != "moving_forces":
         excitations = built.rigid_track_excitations(speed, dt, CALIBRATION_STEPS)
@@ -119,7 +128,8 @@ def estimate(scenario) -> dict:
             "calibration": {str(scenario.build_train(n).name): (None if v is None else {"bridge_s_per_step": v[0], "vehicle_s_per_step": v[1]})
                             for n, v in per_step.items()},
             "rule": f"run = n_steps (passes (t_b + t_v) + t_b), t_b and t_v the seconds per step of a "
-                    f"{CALIBRATION_STEPS}-step bridge and vehicle pass timed now; disk = the float64 "
+                    f"{CALIBRATION_STEPS}-step bridge and vehicle pass timed now ({SHORT_CALIBRATION_STEPS} steps of "
+                    f"the bridge when 400 would take over {CALIBRATION_BUDGET:g} s); disk = the float64 "
                     f"histories (halved for float32), uncompressed"}
 
 

@@ -647,8 +647,15 @@ class Scenario:
         sections = self.load_effect_sections(bridge)
         if sections:
             kwargs["sections"] = sections
+        motion = self.motion(speed, bridge, train_obj)
+        if motion is not None:  # a train that accelerates or brakes from the case's speed
+            top = motion.max_speed(float(motion.time_at(self._motion_distance(bridge, train_obj))) + a.tail)
+            kwargs.update(dt=self.time_step(top), track=self.build_track(top, seed),
+                          longitudinal_force=a.longitudinal_force)
         try:
-            if self.spec.trains:
+            if motion is not None:
+                result = isi.simulate(bridge, train_obj, None, motion=motion, **kwargs)
+            elif self.spec.trains:
                 runs = self.train_runs(speed)
                 kwargs["dt"] = self.time_step(max(r.speed for r in runs))  # the fastest train's travel per step
                 result = isi.simulate(bridge, runs, None, meeting_point=self.meeting_point(train), **kwargs)
@@ -1069,6 +1076,17 @@ class Scenario:
 
 
 # ------------------------------------------------------------------------------- subsystems
+
+def _span_list(lengths) -> str:
+    """``32 m, 3 × 25 m, 32 m``: runs of equal spans counted (a viaduct of 200 spans in one line)."""
+    runs: list[list] = []
+    for length in lengths:
+        if runs and f"{length:g}" == f"{runs[-1][0]:g}":
+            runs[-1][1] += 1
+        else:
+            runs.append([length, 1])
+    return ", ".join(f"{length:g} m" if n == 1 else f"{n} × {length:g} m" for length, n in runs)
+
 def _bridge_lines(b: dict[str, Any]) -> list[str]:
     """The bridge lines of the summary text: kind, source files, then what the model can tell."""
     facts = [f"{b['n_nodes']} {'nodes' if b['n_elements'] is not None else 'deck nodes'}"]
@@ -1083,7 +1101,7 @@ def _bridge_lines(b: dict[str, Any]) -> list[str]:
     lines += [f"  {key}: {path}" for key, path in b["source_files"].items()]
     if b["mass_per_length"]:
         lines.append("  mass per length: " + ", ".join(f"{k} {v / 1e3:.3f} t/m" for k, v in b["mass_per_length"].items()))
-    lines.append("  spans: " + (", ".join(f"{x1 - x0:g} m" for x0, x1 in b["spans"]) if b["spans"] else
+    lines.append("  spans: " + (_span_list([x1 - x0 for x0, x1 in b["spans"]]) if b["spans"] else
                                 "not known (give bridge.spans for the per-span deck checks)"))
     if b["frequencies"]:
         kinds = b["mode_kinds"] or [""] * len(b["frequencies"])

@@ -34,11 +34,13 @@ SOLVERS = ("auto", "modal", "fe")
 
 # ---------------------------------------------------------------------------------------- cases
 def run_one(scenario, case, progress=None, threads: int | None = None):
-    """Run one :class:`trainbridge.scenario.Case` of ``scenario``."""
+    """Run one :class:`trainbridge.scenario.Case` of ``scenario``; the memory guard was applied by
+    the caller (``trainbridge run``, :func:`run_sweep`), once for all its cases."""
     seed = getattr(case, "seed", None)
     if seed is None:
-        return scenario.run(case.speed, progress=progress, train=case.train, threads=threads)
-    return scenario.run(case.speed, progress=progress, train=case.train, threads=threads, seed=seed)
+        return scenario.run(case.speed, progress=progress, train=case.train, threads=threads, allow_large=True)
+    return scenario.run(case.speed, progress=progress, train=case.train, threads=threads, seed=seed,
+                        allow_large=True)
 
 
 def scenario_trains(scenario) -> list[str] | None:
@@ -297,7 +299,7 @@ class SweepSummary:
 def run_sweep(scenario, directory, speeds=None, workers: int | None = None, scheduler: str | None = None,
               quiet: bool = True, retry_failed: bool = False, *, trains=None, samples=None,
               histories: str | None = None, history_speeds=None, solver: str | None = None,
-              characteristic: str | None = None, security=None) -> SweepSummary:
+              characteristic: str | None = None, security=None, allow_large: bool = False) -> SweepSummary:
     """Run the cases trains x speeds x samples of ``scenario`` (a :class:`trainbridge.scenario.Scenario`
     or the path of a scenario file) into ``directory``, resumably.
 
@@ -310,7 +312,9 @@ def run_sweep(scenario, directory, speeds=None, workers: int | None = None, sche
     moving forces on our own linear bridge when the package has it), "modal" or "fe".
     ``characteristic``: the rule of the characteristic value over samples (see
     :mod:`trainbridge.sweep.statistics`). ``security``: a ``distributed.security.Security`` for a
-    ``tls://`` scheduler (:func:`tls_security`; None: Dask's configuration). The scheduler is
+    ``tls://`` scheduler (:func:`tls_security`; None: Dask's configuration). Cases whose memory
+    estimate exceeds the limit are refused before anything runs
+    (:meth:`~trainbridge.scenario.Scenario.check_memory`) unless ``allow_large``. The scheduler is
     reached before anything is created in ``directory``. Every case is computed from the
     scenario's text as loaded and the hashes of the files it reads, as the manifest records them.
     Returns a :class:`SweepSummary`.
@@ -337,6 +341,9 @@ def run_sweep(scenario, directory, speeds=None, workers: int | None = None, sche
     if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
         raise InputError(f"workers: expected a positive number of processes, got {workers!r}")
     cases = cases_of(scenario, speeds, trains, samples)
+    if not allow_large and cases and hasattr(scenario, "check_memory"):  # refused before anything is allocated
+        names = sorted({c.train for c in cases if c.train is not None}) or None
+        scenario.check_memory(sorted({c.speed for c in cases}), names)
     client = None
     if security is not None and scheduler is None:
         raise InputError("--tls-ca-file/--tls-cert/--tls-key: given without --scheduler (TLS is for a Dask scheduler)")
