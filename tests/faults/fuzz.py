@@ -14,6 +14,9 @@ kind          file                                                 command
 scenario      tiny.toml                                            info, run
 train         vehicle.toml                                         run
 profile       profile.csv (a measured profile)                     run
+axle_table    axles.csv (a train of axles, semicolons, decimal ,)  run
+track_parts   defects.toml (piecewise-linear profile, a weld)      info, run
+results_le    sections.nc (a results file with load effects)       check
 matrices      imported/K.mtx, M.mtx, dofs.csv, nodes.csv, ...      info
 modal         modes/frequencies.csv, shapes.csv, nodes.csv         info
 results_nc    tiny.nc                                              check, plot (1 in 10)
@@ -139,6 +142,34 @@ record_nodes = [8]
 
 SWEEP = TINY.replace('name = "tiny"', 'name = "swept"').replace("speed_kmh = 100", "speeds_kmh = [100, 120]")
 
+# a train of moving forces from a table of axles, and a track of closed-form parts (a rounded hump
+# and a dipped weld on a random sample)
+TABLED = TINY.replace('name = "tiny"', 'name = "tabled"').replace('file = "vehicle.toml"', 'file = "axles.csv"')
+DEFECTS = TINY.replace('name = "tiny"', 'name = "defects"').replace("[analysis]", """\
+[track]
+spectrum = "german_low"
+seed = 1
+[track.profile]
+kind = "piecewise_linear"
+points = [[5.0, 0.0], [10.0, "5 mm"], [15.0, 0.0]]
+radius = 500.0
+[[track.defects]]
+kind = "dipped_weld"
+x = 12.0
+depth = 0.002
+length = 1.0
+rail = "both"
+
+[analysis]""").replace("approach = 0.0", "approach = 5.0")
+# a run with load effects: its results file holds load_effect / static_load_effect
+SECTIONS = TINY.replace('name = "tiny"', 'name = "sections"').replace(
+    'file = "vehicle.toml"', 'file = "axles.csv"').replace("record_nodes = [3]", 'record_nodes = [3]\nsections = ["midspans", "reactions"]')
+
+
+def axles_csv() -> str:
+    return ("Train for the fuzz run\nvehicle;axle;position [m];load [kN]\n"
+            "1;1;0,0;170\n1;2;2,5;170\n1;3;15,0;170\n1;4;17,5;170\n2;5;26,4;165,5\n2;6;28,9;165,5\n")
+
 
 def profile_csv() -> str:
     lines = ["# measured profile (synthetic)", "x [m],z_left [mm],z_right [mm],y_left [mm],y_right [mm]"]
@@ -161,10 +192,15 @@ def make_base(directory: Path) -> Path:
     (directory / "imported.toml").write_text(IMPORTED)
     (directory / "modal.toml").write_text(MODAL)
     (directory / "swept.toml").write_text(SWEEP)
+    (directory / "tabled.toml").write_text(TABLED)
+    (directory / "defects.toml").write_text(DEFECTS)
+    (directory / "sections.toml").write_text(SECTIONS)
+    (directory / "axles.csv").write_text(axles_csv())
     shutil.copytree(EXAMPLES / "box_girder_matrices", directory / "imported")
     shutil.copytree(EXAMPLES / "box_girder_modes", directory / "modes")
     for argv in (["run", "-q", str(directory / "tiny.toml"), "-o", str(directory / "tiny.nc")],
                  ["run", "-q", str(directory / "tiny.toml"), "-o", str(directory / "tiny.npz")],
+                 ["run", "-q", str(directory / "sections.toml"), "-o", str(directory / "sections.nc")],
                  ["sweep", "-q", str(directory / "swept.toml"), "-o", str(directory / "sweep"), "--workers", "1"]):
         code, out, err, _ = call(argv, timeout=300)
         if code != 0:
@@ -331,14 +367,15 @@ def mutate_csv(data: bytes, rng: random.Random) -> bytes:
     if not rows:
         return data
     k = rng.choice(rows)
-    cells = lines[k].split(",")
+    sep = ";" if ";" in lines[k] else ","  # an axle table pasted from a spreadsheet: semicolons
+    cells = lines[k].split(sep)
     if rng.random() < 0.2:  # drop a column everywhere
         j = rng.randrange(len(cells))
-        lines = [",".join(c for i, c in enumerate(line.split(",")) if i != j) if line and not line.startswith("#")
+        lines = [sep.join(c for i, c in enumerate(line.split(sep)) if i != j) if line and not line.startswith("#")
                  else line for line in lines]
     else:
         cells[rng.randrange(len(cells))] = rng.choice(CELL_VALUES)
-        lines[k] = ",".join(cells)
+        lines[k] = sep.join(cells)
     return ("\n".join(lines) + "\n").encode()
 
 
@@ -423,6 +460,13 @@ def _commands(kind: str, rng: random.Random, d: Path) -> list[str]:
         return ["run", *q, str(d / "tiny.toml"), "-o", str(d / "out.npz")]
     if kind == "profile":
         return ["run", *q, str(d / "profiled.toml"), "-o", str(d / "out.npz")]
+    if kind == "axle_table":
+        return ["run", *q, str(d / "tabled.toml"), "-o", str(d / "out.npz")]
+    if kind == "track_parts":
+        return ["info", str(d / "defects.toml")] if rng.random() < 0.3 else \
+            ["run", *q, str(d / "defects.toml"), "-o", str(d / "out.npz")]
+    if kind == "results_load_effects":
+        return ["check", str(d / "sections.nc")]
     if kind == "matrices":
         return ["info", str(d / "imported.toml")]
     if kind == "modal":
@@ -444,6 +488,9 @@ KINDS = {
     "scenario": (["tiny.toml"], "toml"),
     "train": (["vehicle.toml"], "toml"),
     "profile": (["profile.csv"], "csv"),
+    "axle_table": (["axles.csv"], "csv"),
+    "track_parts": (["defects.toml"], "toml"),
+    "results_load_effects": (["sections.nc"], "hdf5"),
     "matrices": (["imported/K.mtx", "imported/M.mtx", "imported/C.mtx", "imported/dofs.csv",
                   "imported/nodes.csv", "imported/track_lines.csv"], "csv"),
     "modal": (["modes/frequencies.csv", "modes/shapes.csv", "modes/nodes.csv"], "csv"),
