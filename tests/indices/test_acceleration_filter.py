@@ -38,9 +38,10 @@ def _gain(ratio, cutoff, dt):
 
 @pytest.mark.parametrize("cutoff, dt", [(36.0, 2.5e-4), (45.0, 5e-4), (30.0, 1e-3), (120.0, 2e-4)])
 def test_gain_on_pure_sines(cutoff, dt):
-    """Pass band: 0.5, 0.99 and 1.0 f_c pass with gain in [1 - 0.1 %, 1] (the stated ripple, which
-    the elliptic design reaches at the band edge; 1e-8 either side for the least-squares fit). Transition: 1.25 f_c lies between the stop gain and 1. Stop
-    band: 1.5, 2 and 4 f_c at most 1e-3 (-60 dB), the stated attenuation (1e-6 for the fit)."""
+    """Pass band: 0.5, 0.99 and 1.0 f_c pass with gain in [1 - 0.1 %, 1] (the stated pass band,
+    whose lower bound the design reaches at f_c; 1e-8 either side for the least-squares fit).
+    Transition: 1.25 f_c lies between the stop gain and 1. Stop band: 1.5, 2 and 4 f_c at most
+    1e-3 (-60 dB), the stated attenuation (1e-6 for the fit)."""
     for ratio in (0.5, 0.99, 1.0):
         g = _gain(ratio, cutoff, dt)
         assert 1 - DECK_FILTER_PASS_RIPPLE - 1e-8 <= g <= 1 + 1e-8, (ratio, g)
