@@ -50,6 +50,8 @@ _LAZY_EXPORTS: dict[str, tuple[str, ...]] = {
     "trainbridge.isi": ("ISIOptions", "plan_run", "simulate"),
     # several trains on several track lines, meeting trains
     "trainbridge.crossing": ("crossing", "TrainRun", "meeting_sweep"),
+    # trains that accelerate or brake
+    "trainbridge.motion": ("motion", "ConstantSpeed", "ConstantAcceleration", "SpeedProfile"),
     # results files and the indices checked on them
     "trainbridge.results": ("Result", "read_dataset", "write_dataset_atomic"),
     "trainbridge.indices": ("indices", "Check", "CheckReport", "check_result", "peaks", "resonance_speeds",

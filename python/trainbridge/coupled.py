@@ -90,7 +90,8 @@ def run_coupled(bridge: Bridge, train, speed: float, dt: float, irregularity_exc
                 newmark: Newmark | None = None, track_line: int = 0, record_nodes: Sequence[int] = (), *,
                 initial: str = "static", record_velocity: bool = False, keep_dofs: bool = True,
                 reaction_nodes: Sequence[int] = (), cache_bytes: int | None = None,
-                check_wheel_loads: bool = True, check_dt: bool = True) -> dict:
+                check_wheel_loads: bool = True, check_dt: bool = True, speeds=None, accelerations=None,
+                longitudinal_force: str = "ignore") -> dict:
     """One fully coupled run, vehicles and bridge solved together in every step.
 
     - ``bridge``: a :class:`~trainbridge.Bridge`, at rest at t = 0;
@@ -126,7 +127,34 @@ def run_coupled(bridge: Bridge, train, speed: float, dt: float, irregularity_exc
     A negative wheel load raises :class:`~trainbridge.SolverError` naming vehicle, wheel and time
     (unless ``check_wheel_loads=False``).  ``check_dt``: warn as :meth:`Bridge.check_time_step`
     if ``dt`` cannot resolve the bridge's modes.
+
+    A speed that changes (docs/variable-speed.md): ``speeds`` and ``accelerations`` [m/s, m/s²]
+    ``(n_samples, n_wheelsets)`` (or ``(n_samples,)`` for every wheelset), the rates of the whole
+    ``start_positions`` history (``speed`` is then ignored and may be None); each vehicle follows
+    the speed of its first wheelset, its creep terms (∝ 1/V) rebuilt every step, and the deck
+    kinematics at every contact take both. ``longitudinal_force="include"``: the bodies' pitch
+    moments −m h a (:func:`trainbridge.motion.check_longitudinal_force`).
     """
+    from trainbridge.motion import check_longitudinal_force
+
+    include = check_longitudinal_force(longitudinal_force) == "include"
+    variable = speeds is not None or accelerations is not None
+    if variable:
+        if speeds is None:
+            raise InputError("accelerations: need speeds (a constant speed has no acceleration)")
+        n_ws_ = getattr(train, "n_axles", None)
+        n_s = np.shape(start_positions)[0] if np.ndim(start_positions) == 2 else None
+        if n_s is None:
+            raise InputError("speeds: a speed that changes needs the whole position history as start_positions "
+                             "(n_samples, n_wheelsets)")
+        spd = np.ascontiguousarray(np.broadcast_to(np.asarray(speeds, dtype=float).reshape(n_s, -1), (n_s, n_ws_)))
+        acc = (np.zeros((n_s, n_ws_)) if accelerations is None else
+               np.ascontiguousarray(np.broadcast_to(np.asarray(accelerations, dtype=float).reshape(n_s, -1),
+                                                    (n_s, n_ws_))))
+        if not (np.all(np.isfinite(spd)) and np.all(np.isfinite(acc))):
+            raise InputError("speeds, accelerations: expected finite values")
+        if speed is None:
+            speed = float(np.abs(spd).max()) or 1.0
     if not isinstance(bridge, Bridge):
         raise InputError(f"bridge: expected a trainbridge.Bridge, got {type(bridge).__name__}")
     if not hasattr(train, "vehicles") or not hasattr(train, "axle_positions"):
@@ -153,17 +181,25 @@ def run_coupled(bridge: Bridge, train, speed: float, dt: float, irregularity_exc
         raise InputError(f"cache_bytes: expected >= 0, got {cache_bytes!r}")
     if check_dt:
         bridge.check_time_step(float(dt))
+    if variable:
+        for v in train.vehicles:
+            if getattr(v, "_linearised_speed", None) is not None:
+                raise InputError(f"vehicle '{v.name}': its matrices hold for one speed ({v._linearised_speed:g} m/s); "
+                                 f"it cannot run at a speed that changes")
     integrators = [v.integrator(float(speed), float(dt), newmark) for v in train.vehicles]
     lines = np.full(n_ws, int(track_line), dtype=np.int32)
     integ = bridge.integrator(float(dt), newmark)
+    motion = dict(speed=spd, acceleration=acc, longitudinal_inertia=include) if variable else {}
     out = _cc.run_coupled(bridge=integ, vehicles=integrators,
                           labels=_vehicle_labels(train), position=position, track_line=lines, irregularity=irr,
                           initial=initial, record_nodes=[int(n) for n in record_nodes],
                           record_velocity=bool(record_velocity), keep_dofs=bool(keep_dofs), cache_bytes=cache,
-                          cache=_element_cache(integ, lines, cache), check_wheel_loads=bool(check_wheel_loads))
+                          cache=_element_cache(integ, lines, cache), check_wheel_loads=bool(check_wheel_loads),
+                          **motion)
     if list(reaction_nodes):
         out["reactions"] = bridge.run_moving_loads(
-            float(dt), position, out["forces"], speed=np.full_like(position, float(speed)), track_line=int(track_line),
+            float(dt), position, out["forces"], speed=spd if variable else np.full_like(position, float(speed)),
+            acceleration=acc if variable else None, track_line=int(track_line),
             reaction_nodes=[int(n) for n in reaction_nodes], newmark=newmark, check_dt=False).reactions
     return out
 
@@ -282,7 +318,8 @@ def simulate_coupled(setup, record_nodes, floor_points, t_start):
     s = setup
     bridge, train = s.bridge.bridge, s.vehicles.train
     out = run_coupled(bridge, train, s.speed, s.dt, s.irregularity, s.positions, newmark=s.newmark,
-                      track_line=s.track_line, record_nodes=record_nodes, keep_dofs=True, check_dt=False)
+                      track_line=s.track_line, record_nodes=record_nodes, keep_dofs=True, check_dt=False,
+                      **getattr(s, "motion", {}))
     deck = out["contact_motion"]
     fp_list = [None] * len(train.vehicles)
     if floor_points is not None:
@@ -315,5 +352,50 @@ def simulate_coupled(setup, record_nodes, floor_points, t_start):
                             "package_version": version})
 
 
-__all__ = ["DEFAULT_CACHE_BYTES", "MovingMassResponse", "run_bridge_with_moving_masses", "run_coupled",
+class _MotionSetup:
+    """What :func:`simulate_coupled` reads of an ISI set-up, for one train that changes speed."""
+
+    def __init__(self, bridge, run, track, dt, newmark, approach, tail, floor_points, irregularity_ramp,
+                 longitudinal_force):
+        from trainbridge.crossing import TrainsSubsystem, excitation_along, plan_trains
+        from trainbridge.subsystems import as_bridge_subsystem
+
+        if run.direction != 1:
+            raise InputError("method='coupled' with a motion runs the train in +X (direction +1)")
+        self.newmark = newmark or Newmark()
+        self.bridge = as_bridge_subsystem(bridge, newmark=self.newmark)
+        self.vehicles = TrainsSubsystem([run], newmark=self.newmark, floor_points=floor_points,
+                                        longitudinal_force=longitudinal_force).trains[0]
+        self.plan = plan_trains(self.bridge, [run], [self.vehicles.wheelset_offsets], dt, approach=approach,
+                                tail=tail, irregularity_ramp=irregularity_ramp).train_plans[0]
+        self.plan.check_profile_covers(track)
+        sub = self.vehicles
+        b0 = np.concatenate([np.full(sl.stop - sl.start, v.b0) for sl, v in zip(sub.vehicle_slices, sub.train.vehicles)])
+        self.irregularity = np.ascontiguousarray(excitation_along(self.plan.positions, self.plan.speeds,
+                                                                  self.plan.accelerations, b0, track))
+        self.plan.fade_in(self.irregularity)
+        self.speed = float(np.max(self.plan.speeds))  # the integrators' reference speed (any > 0)
+        self.dt, self.time, self.positions = self.plan.dt, self.plan.time, np.ascontiguousarray(self.plan.positions)
+        self.track_line, self.front0 = int(run.track_line), float(self.plan.front_at_t0)
+        self.wheelset_vehicle = self.vehicles.wheelset_vehicle
+        self.static_forces = self.vehicles.static_forces
+        self.motion = dict(speeds=np.ascontiguousarray(self.plan.speeds), accelerations=np.ascontiguousarray(
+            self.plan.accelerations), longitudinal_force=longitudinal_force)
+
+
+def simulate_coupled_motion(bridge, run, track, dt, *, newmark=None, approach, tail, record_nodes=(),
+                            floor_points=None, irregularity_ramp=None, longitudinal_force="ignore"):
+    """The ``method="coupled"`` run of one train that changes speed (``run``: a
+    :class:`~trainbridge.TrainRun` with a motion): the plan of :func:`trainbridge.crossing.plan_trains`
+    (as the ISI of the same run), the vehicles stepped at the speed of every sample."""
+    t_start = _time.perf_counter()
+    setup = _MotionSetup(bridge, run, track, dt, newmark, approach, tail, floor_points, irregularity_ramp,
+                         longitudinal_force)
+    bridge.check_time_step(setup.dt)
+    result = simulate_coupled(setup, record_nodes, floor_points, t_start)
+    result.speed = float(np.max(setup.plan.speeds[:, 0]))
+    return result
+
+
+__all__ = ["DEFAULT_CACHE_BYTES", "simulate_coupled_motion", "MovingMassResponse", "run_bridge_with_moving_masses", "run_coupled",
            "simulate_coupled", "train_contact_mass", "wheelset_contact_mass"]

@@ -450,7 +450,8 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
              method: str = "isi", options: ISIOptions | None = None, *, newmark: Newmark | None = None,
              approach: float = DEFAULT_APPROACH, tail: float = DEFAULT_TAIL, record_nodes: Sequence[int] = (), floor_points=None, track_line: int = 0,
              threads: int = 0, modes: int | None = None, progress=None,
-             irregularity_ramp: float | None = None, meeting_point: float | None = None, sections=None) -> Result:
+             irregularity_ramp: float | None = None, meeting_point: float | None = None, sections=None,
+             motion=None, longitudinal_force: str = "ignore") -> Result:
     """Simulate one crossing of ``train`` over ``bridge`` at constant ``speed`` [m/s], or of
     several trains: ``train`` a list of :class:`~trainbridge.TrainRun` (each on its own track
     line, in its own direction, at its own speed or motion) and ``speed`` None.
@@ -492,7 +493,59 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
       or presets ``"midspans"``, ``"supports"``, ``"reactions"``, ``"abutments"``) into
       ``result.load_effects``, with the quasi-static effects of the same train for φ'_dyn; needs
       our own :class:`~trainbridge.Bridge`. None (default): none.
+    - ``motion``: a train that accelerates or brakes (``docs/variable-speed.md``): a
+      :mod:`trainbridge.motion` object (``ConstantAcceleration``, ``SpeedProfile``) in place of
+      ``speed`` (give speed=None); a constant motion is the constant-speed run. Through both methods;
+      ``result.speed`` is then the front's speed per sample. ``longitudinal_force``: ``"ignore"``
+      (default) or ``"include"`` -- the pitch moments −m h a of the bodies transfer load between
+      the wheelsets (:func:`trainbridge.motion.check_longitudinal_force`).
     """
+    if motion is not None or longitudinal_force != "ignore":
+        from trainbridge.motion import check_longitudinal_force
+
+        check_longitudinal_force(longitudinal_force)
+    if motion is not None:
+        from trainbridge.motion import as_motion
+
+        if _is_several(train):
+            raise InputError("motion: with trainbridge.TrainRun every train carries its own motion "
+                             "(TrainRun(train, motion=...)); leave simulate's motion out")
+        motion = as_motion(speed, motion, where="simulate")
+        if motion.is_constant:
+            speed, motion = motion.constant_speed, None  # the constant-speed run, unchanged
+    if motion is not None:
+        from trainbridge.crossing import TrainRun
+
+        if isinstance(train, VehicleSubsystem):
+            raise InputError("motion: a train that changes speed needs our own trainbridge.Train (a vehicle "
+                             "subsystem solved elsewhere runs at the speed it was set up for)")
+        run = TrainRun(train, motion=motion, track_line=track_line)
+        if method == "coupled":
+            from trainbridge import coupled
+
+            if modes is not None or not isinstance(bridge, Bridge):
+                raise InputError("method='coupled' solves both subsystems in every step, so it needs our own FE "
+                                 "bridge (a trainbridge.Bridge) without modes")
+            if meeting_point is not None:
+                raise InputError("meeting_point places several trains: give train as a list of trainbridge.TrainRun")
+            result = coupled.simulate_coupled_motion(bridge, run, track, dt, newmark=newmark, approach=approach,
+                                                     tail=tail, record_nodes=record_nodes, floor_points=floor_points,
+                                                     irregularity_ramp=irregularity_ramp,
+                                                     longitudinal_force=longitudinal_force)
+            if progress is not None:
+                progress(0, 0.0, 0.0)
+        else:
+            result = simulate(bridge, [run], None, track, dt, method, options, newmark=newmark, approach=approach,
+                              tail=tail, record_nodes=record_nodes, floor_points=floor_points, threads=threads,
+                              modes=modes, progress=progress, irregularity_ramp=irregularity_ramp,
+                              meeting_point=meeting_point, longitudinal_force=longitudinal_force)
+        record_motion(result, motion, longitudinal_force)
+        if sections is not None:
+            from trainbridge.load_effects import attach_to_result, check_sections
+
+            check_sections(bridge, sections)
+            result = attach_to_result(bridge, result, sections, track_line=track_line, modes=modes, newmark=newmark)
+        return result
     if sections is not None:  # checked before the run; computed from its converged wheel forces after it
         from trainbridge.load_effects import attach_to_result, check_sections
 
@@ -500,13 +553,14 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
         result = simulate(bridge, train, speed, track, dt, method, options, newmark=newmark, approach=approach,
                           tail=tail, record_nodes=record_nodes, floor_points=floor_points, track_line=track_line,
                           threads=threads, modes=modes, progress=progress, irregularity_ramp=irregularity_ramp,
-                          meeting_point=meeting_point)
+                          meeting_point=meeting_point, longitudinal_force=longitudinal_force)
         return attach_to_result(bridge, result, sections, track_line=track_line, modes=modes, newmark=newmark)
     if _is_several(train):
         return _simulate_trains(bridge, train, speed, track, dt, method, options, newmark=newmark, approach=approach,
                                 tail=tail, record_nodes=record_nodes, floor_points=floor_points,
                                 track_line=track_line, threads=threads, modes=modes, progress=progress,
-                                irregularity_ramp=irregularity_ramp, meeting_point=meeting_point)
+                                irregularity_ramp=irregularity_ramp, meeting_point=meeting_point,
+                                longitudinal_force=longitudinal_force)
     if meeting_point is not None:
         raise InputError("meeting_point places several trains: give train as a list of trainbridge.TrainRun")
     options = options or ISIOptions()
@@ -548,6 +602,18 @@ def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, 
     return result
 
 
+def record_motion(result: Result, motion, longitudinal_force: str) -> None:
+    """The speed history of a train that changes speed, on its Result: ``speed_history`` (the
+    front's speed per sample), ``speed`` its highest speed (> 0, what a results file and the
+    checks read as the run's speed), ``metadata`` ``motion`` (its repr), ``speed_history`` (a list:
+    kept by the results files) and ``longitudinal_force``."""
+    speeds = np.asarray(motion.speed(result.time), dtype=float)
+    result.speed_history = speeds
+    result.speed = float(speeds.max())
+    result.metadata.update({"motion": repr(motion), "speed_history": speeds.tolist(),
+                            "longitudinal_force": longitudinal_force})
+
+
 def _is_several(train) -> bool:
     from trainbridge.crossing import TrainRun
 
@@ -556,7 +622,8 @@ def _is_several(train) -> bool:
 
 
 def _simulate_trains(bridge, runs, speed, track, dt, method, options, *, newmark, approach, tail, record_nodes,
-                     floor_points, track_line, threads, modes, progress, irregularity_ramp, meeting_point) -> Result:
+                     floor_points, track_line, threads, modes, progress, irregularity_ramp, meeting_point,
+                     longitudinal_force="ignore") -> Result:
     """:func:`simulate` of several trains (:class:`~trainbridge.TrainRun`) through the ISI."""
     from trainbridge.crossing import TrainRun, TrainsSubsystem, plan_trains
 
@@ -582,7 +649,8 @@ def _simulate_trains(bridge, runs, speed, track, dt, method, options, *, newmark
         raise InputError(f"threads must be an integer >= 0 (0: all cores), got {threads!r}")
     newmark = newmark or Newmark()
     bridge_sub = as_bridge_subsystem(bridge, newmark=newmark, modes=modes)
-    vehicles = TrainsSubsystem(runs, newmark=newmark, threads=threads, floor_points=floor_points)
+    vehicles = TrainsSubsystem(runs, newmark=newmark, threads=threads, floor_points=floor_points,
+                               longitudinal_force=longitudinal_force)
     plan = plan_trains(bridge_sub, runs, [sub.wheelset_offsets for sub in vehicles.trains], dt, approach=approach,
                        tail=tail, irregularity_ramp=irregularity_ramp, meeting_point=meeting_point)
     profiles = [_line_profile(track, run.track_line) for run in runs]

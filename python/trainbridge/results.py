@@ -352,6 +352,21 @@ class Result:
     mesh_elements: np.ndarray | None = None
     #: trainbridge.load_effects.LoadEffects (sections, values, static_values) or None
     load_effects: Any = None
+    #: (n_samples,) the train front's speed [m/s] per sample when it changes (trainbridge.motion;
+    #: ``speed`` is then its speed at t = 0), None at constant speed; see :attr:`speeds`
+    speed_history: np.ndarray | None = None
+
+    @property
+    def speeds(self) -> np.ndarray:
+        """(n_samples,) the train speed [m/s] at every sample: :attr:`speed_history` when the speed
+        changes (also read back from ``metadata["speed_history"]`` of a results file), else
+        ``speed`` repeated."""
+        if self.speed_history is not None:
+            return np.asarray(self.speed_history, dtype=float)
+        stored = self.metadata.get("speed_history") if isinstance(self.metadata, dict) else None
+        if stored is not None and len(stored) == np.size(self.time):
+            return np.asarray(stored, dtype=float)
+        return np.full(np.size(self.time), float(self.speed))
 
     # ------------------------------------------------------------------ views
     @property

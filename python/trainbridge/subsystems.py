@@ -606,7 +606,11 @@ class TrainSubsystem(VehicleSubsystem):
     the train's irregularity and deck arrays read in place and the convergence sums taken while
     each vehicle's histories are in cache."""
 
-    def __init__(self, train, newmark: Newmark | None = None, threads: int = 0, floor_points=None):
+    def __init__(self, train, newmark: Newmark | None = None, threads: int = 0, floor_points=None, *,
+                 longitudinal_force: str = "ignore"):
+        from trainbridge.motion import check_longitudinal_force
+
+        self.longitudinal_force = check_longitudinal_force(longitudinal_force)
         if not hasattr(train, "vehicles") or not hasattr(train, "run"):
             raise InputError(f"train: expected a trainbridge.Train or a trainbridge.VehicleSubsystem, got "
                              f"{type(train).__name__}")
@@ -628,6 +632,7 @@ class TrainSubsystem(VehicleSubsystem):
         self._static = static
         self.labels = [f"vehicle {k + 1} ('{v.name}') of train '{train.name}'" for k, v in enumerate(train.vehicles)]
         self._integrators = None
+        self._motion: dict = {}
         self._plan: RunPlan | None = None
         self._kept: list | None = None
 
@@ -659,7 +664,19 @@ class TrainSubsystem(VehicleSubsystem):
             raise InputError(f"train {self.name!r}: the run plan has {plan.n_wheelsets} wheelsets, the train "
                              f"{self.n_wheelsets}")
         self._plan = plan
-        self._integrators = [v.integrator(plan.speed, plan.dt, self.newmark) for v in self.train.vehicles]
+        # A speed that changes (plan.speeds, in the train's own frame: its front's travel speed):
+        # the vehicles follow it step by step (trainbridge.motion; docs/variable-speed.md).
+        from trainbridge.motion import vehicle_motion
+
+        self._motion = vehicle_motion(plan, self.longitudinal_force == "include")
+        reference = plan.speed if not self._motion else float(self._motion["speeds"].max())
+        if self._motion:
+            for v in self.train.vehicles:
+                if getattr(v, "_linearised_speed", None) is not None:
+                    raise InputError(f"vehicle '{v.name}' of train {self.name!r}: its matrices hold for one speed "
+                                     f"({v._linearised_speed:g} m/s; creep terms 2 f22 / V), but the train's speed "
+                                     f"changes during the run")
+        self._integrators = [v.integrator(reference, plan.dt, self.newmark) for v in self.train.vehicles]
         self._first = [sl.start for sl in self.vehicle_slices]
 
     def rigid_track_excitation(self, plan: RunPlan, profile) -> np.ndarray:
@@ -701,7 +718,7 @@ class TrainSubsystem(VehicleSubsystem):
                 integrators=self._integrators, first_wheelset=self._first, irregularity=irregularity,
                 deck=deck, forces=out, labels=self.labels, initial="static", keep_dofs=keep,
                 floor_points=self.floor_points if keep else None, check_wheel_loads=False, n_threads=self.threads,
-                deck_change=sweep is not None, **(sweep or {}))
+                deck_change=sweep is not None, **(sweep or {}), **self._motion)
         except SolverError as err:
             raise SolverError(f"{label}: {err}") from None
         if keep:

@@ -615,21 +615,56 @@ class Scenario:
             return "isi"
         return "coupled"
 
+    # ------------------------------------------------------------------ motion
+    def motion(self, speed: float, bridge=None, train=None):
+        """The :class:`trainbridge.motion.ConstantAcceleration` of a case at initial ``speed`` [m/s]
+        under ``[analysis] acceleration`` (and ``final_speed_kmh``), or None at constant speed."""
+        a = self.spec.analysis
+        if a.acceleration is None or a.acceleration == 0:
+            if a.final_speed_kmh is not None or a.longitudinal_force != "ignore":
+                key = "final_speed_kmh" if a.final_speed_kmh is not None else "longitudinal_force"
+                raise self._error(f"analysis.{key}", "given without analysis.acceleration",
+                                  "analysis.acceleration (m/s^2, not 0) with it, or leave it out")
+            return None
+        if self.spec.trains:
+            raise self._error("analysis.acceleration", "a changing speed is not available with [[trains]] tables",
+                              "constant speeds for several trains (or one train without [[trains]])")
+        from trainbridge.motion import ConstantAcceleration
+
+        final = None if a.final_speed_kmh is None else kmh_to_ms(a.final_speed_kmh)
+        try:
+            return ConstantAcceleration(speed, float(a.acceleration), final_speed=final)
+        except InputError as err:
+            key = "final_speed_kmh" if "final_speed" in str(err) else "acceleration"
+            raise self._error(f"analysis.{key}", str(err).replace("ConstantAcceleration: ", ""),
+                              "a final speed the acceleration reaches from each case's speed") from None
+
+    def _motion_distance(self, bridge, train) -> float:
+        """The front's travel [m] until the last wheelset leaves track line 1."""
+        from trainbridge.subsystems import as_bridge_subsystem
+
+        s0, s1 = as_bridge_subsystem(bridge).track_line_extent(0)
+        return float(self.spec.analysis.approach + (s1 - s0) + np.max(train.axle_positions))
+
     # ------------------------------------------------------------------ run
     def run(self, speed: float, progress: Callable | None = None, train: str | None = None,
-            threads: int | None = None, seed: int | None = None):
+            threads: int | None = None, seed: int | None = None, *, allow_large: bool = False):
         """One crossing at ``speed`` [m/s] (of ``train``, for a multi-train scenario; default its
         first train) over irregularity sample ``seed`` (default the first of :attr:`seeds`) by
         trainbridge.simulate; returns a Result with the deck nodes recorded, the quasi-static pass
         (``static_node_displacement``) and the scenario's metadata (with the ``seed`` and the
         ``method`` used). ``progress(pass_number, force_residual, deck_residual)`` is passed on to
-        simulate; ``threads`` overrides analysis.threads (e.g. 1 per worker of a parallel sweep)."""
+        simulate; ``threads`` overrides analysis.threads (e.g. 1 per worker of a parallel sweep).
+        A case whose memory estimate exceeds the limit is refused before anything is allocated
+        (:meth:`check_memory`) unless ``allow_large``."""
         from trainbridge import isi
 
         if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not (math.isfinite(speed) and speed > 0):
             raise self._error("analysis.speed", f"run speed {speed!r} is not a positive number", "a speed in m/s")
         speed = float(speed)
         seed = self._check_seed(seed)
+        if not allow_large:
+            self.check_memory([speed], [train] if train is not None else self.train_names[:1])
         bridge = self.build_bridge()
         if self.bridge_kind == "batch":  # each case in a directory of its own (sweeps run cases in parallel)
             bridge = self._external.subsystem_for_case(Case(speed, train, "", seed, len(self.seeds) > 1).file_stem)

@@ -734,6 +734,15 @@ class AnalysisSpec(Table):
         None, description="a list of speeds in km/h (plain numbers)")
     speed_range_kmh: Optional[SpeedRangeKmh] = Field(
         None, description="speeds {start, stop, step} in km/h (plain numbers)")
+    acceleration: Optional[Q(u.ACCELERATION, ge=-10.0, le=10.0)] = Field(
+        None, description="the train accelerates (> 0) or brakes (< 0) at this rate (m/s^2 or with units) from "
+                          "each case's speed, its initial speed (docs/variable-speed.md); absent or 0: constant speed")
+    final_speed_kmh: Optional[KMH] = Field(
+        None, description="with acceleration: the speed (km/h) at which the speed stops changing (absent when "
+                          "braking: 0, the train stops -- it must still leave the bridge)")
+    longitudinal_force: Literal["ignore", "include"] = Field(
+        "ignore", description="with acceleration: include the bodies' inertia -m a at their CG height (pitch "
+                              "moments that transfer load between the wheelsets); ignore: the speed changes only")
     dt: Optional[Q(u.TIME, gt=0, le=0.1)] = Field(
         None, description="a fixed time step (s); absent: the [analysis.time_step] rule")
     time_step: Optional[TimeStepRule] = Field(
