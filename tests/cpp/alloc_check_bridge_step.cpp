@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "trainbridge/bridge/generators.hpp"
+#include "trainbridge/bridge/modal_analysis.hpp"
 #include "trainbridge/bridge/newmark_integrator.hpp"
 
 extern "C" {
@@ -52,6 +53,34 @@ TEST(BridgeIntegratorAllocation, StepAllocatesNothing) {
     for (int k = 0; k < 100; ++k) integ.step(f1, f1);
     counting = false;
     EXPECT_EQ(allocations.load(), 0) << solver << ", alpha = " << alpha;
+    allocations = 0;
+  }
+}
+
+// With modal damping the step adds the Woodbury correction (dense U, W: the modes of the three
+// identical spans as the eigen solver mixes them; and sparse) and the modal damping term: still
+// nothing.
+TEST(BridgeIntegratorAllocation, ModalDampingStepAllocatesNothing) {
+  const BridgeModel base(make_girder(3, 32.0, 20, box_girder_section()));
+  const ModalResult modes = compute_modes(base, 12);
+  const Vector coefficients = 2.0 * 0.02 * modes.omega_squared.cwiseSqrt();
+  // the sparse form: a basis with exact zeros outside the first tenth of the DOFs (any U will do
+  // for the allocation count; the capacitance I + U^T S^-1 U is positive definite for any U)
+  Matrix local = modes.shapes;
+  local.bottomRows(local.rows() - local.rows() / 10).setZero();
+  for (const Matrix* shapes : {static_cast<const Matrix*>(&modes.shapes), static_cast<const Matrix*>(&local)})
+  for (double alpha : {0.0, -0.1}) {
+    auto model = base.with_modal_damping(*shapes, coefficients);
+    BridgeIntegrator integ(model, 1e-3, NewmarkParameters::hht(alpha), "cholmod_simplicial");
+    ASSERT_EQ(integ.modal_damping_rank(), 12);
+    ASSERT_EQ(integ.modal_damping_sparse(), shapes == &local);
+    Vector f0 = Vector::Zero(model->n_free()), f1 = Vector::Ones(model->n_free());
+    integ.step(f0, f1);
+    counting = true;
+    for (int k = 0; k < 100; ++k) integ.step(f1, f1);
+    counting = false;
+    EXPECT_EQ(allocations.load(), 0) << "modal damping, sparse " << integ.modal_damping_sparse() << ", alpha = "
+                                     << alpha;
     allocations = 0;
   }
 }
