@@ -999,10 +999,12 @@ class Bridge:
         - ``track_lines``: :class:`TrackLine` objects with nodes by label (consecutive track nodes are
           joined by deck segments, geometry only); ``interpolation="linear"`` for decks without
           rotational DOFs.
-        - ``damping``: None (``C`` as given, or undamped), a ratio (Rayleigh at the first two
-          vertical modes), two (frequency [Hz], ratio) pairs, or ``{"mass_coefficient": a_m,
-          "stiffness_coefficient": a_k}``; with both ``C`` and a rule, ``C`` is added to the Rayleigh
-          matrix.
+        - ``damping``: None (``C`` as given, or undamped), a ratio (that ratio in every mode up to
+          the EN cut-off, :meth:`set_modal_damping`), ``"rayleigh:ζ"`` (Rayleigh at the first two
+          vertical modes), ``"en1991-2:<type>"`` (with its span: an
+          :class:`~trainbridge.damping.EN1991_2Damping` with ``span=``), two (frequency [Hz], ratio)
+          pairs, or ``{"mass_coefficient": a_m, "stiffness_coefficient": a_k}``; with both ``C`` and a
+          rule, ``C`` is added to the rule's damping (docs/damping.md).
 
         Every problem is an InputError naming the matrix, row/column and value: shapes vs ``dofs``,
         repeated or unknown (node, component), non-finite or asymmetric entries (beyond 1e-9 of the
