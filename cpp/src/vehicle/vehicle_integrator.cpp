@@ -376,8 +376,9 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
         // a0 from the equation of motion at t = 0.
         const Vector f0 = X * e0 +
                           (explicit_yaw ? Vector(terms_.X_yaw * yaw.row(0).transpose()) : Vector::Zero(n));
-        const Vector f0_long = longitudinal ? Vector(options.accelerations[0] * pitch_inertia_) : Vector::Zero(n);
-        const Vector a0 = model_.solve_mass(f0 + f0_long - C_init * v0 - terms_.K * u0);
+        // (the pitch moments only when asked: the constant-speed path keeps its exact operations)
+        const Vector f0_all = longitudinal ? Vector(f0 + options.accelerations[0] * pitch_inertia_) : f0;
+        const Vector a0 = model_.solve_mass(f0_all - C_init * v0 - terms_.K * u0);
         Sb.row(0) << u0.transpose(), v0.transpose(), a0.transpose();
       } else if (variable) {
         advance_variable(prev_state.data(), prev_g.data(), &Gblk(0, 0), prev_r, rb[0], &Sb(0, 0));
