@@ -57,7 +57,9 @@ def test_midspan_deflection_follows_the_ode(v0, a, method):
     if method == "isi":
         assert r.iteration.converged
     error, w_ref = midspan_error(r, v0, a)
-    assert error <= 5e-3  # FE beam + Newmark at dt = 2e-4 s, as at constant speed (module docstring)
+    # measured 2.0e-4 of the peak for all four (modal truncation 1e-4, FE beam + Newmark the rest);
+    # 1e-3 keeps a 5x margin and stays 5x tighter than the constant-speed test's 0.5 %
+    assert error <= 1e-3
     # the speed history is the motion's, recorded per sample
     np.testing.assert_allclose(r.speeds, v0 + a * np.clip(r.time, 0, None), rtol=1e-12)
     assert r.speed == pytest.approx(max(v0, r.speeds.max()))
