@@ -212,7 +212,8 @@ class RunPlan:
         if self.irregularity_ramp <= 0:
             return
         if not self.train_plans:
-            fade_in(excitation, self.time, self.irregularity_ramp / self.speed)
+            # ramp_duration: irregularity_ramp / speed, or the travel time of a train in motion
+            fade_in(excitation, self.time, self.ramp_duration())
             return
         for plan, wheelsets in zip(self.train_plans, self.train_slices):
             part = excitation[:, wheelsets]
