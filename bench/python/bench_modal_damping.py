@@ -42,9 +42,12 @@ def pass_seconds(bridge: tb.Bridge) -> tuple[float, int]:
 def main() -> None:
     print(json.dumps({"load_average_before": load_average()}))
     for n_spans in (1, 4, 16):
-        bridges = {"rayleigh": tb.Bridge.girder([L] * n_spans, 32, SECTION, damping="rayleigh:0.02"),
+        # Rayleigh through 2 % at f1 and f2 = 4 f1 (the ratio form needs two distinct vertical
+        # frequencies among the lowest 24 modes, which 16 identical spans do not have)
+        bridges = {"rayleigh": tb.Bridge.girder([L] * n_spans, 32, SECTION, damping=((F1, 0.02), (4 * F1, 0.02))),
                    "modal": tb.Bridge.girder([L] * n_spans, 32, SECTION, damping=0.02)}
-        rank = bridges["modal"].integrator(1e-3).modal_damping_rank
+        integ = bridges["modal"].integrator(1e-3)
+        rank, sparse = integ.modal_damping_rank, integ.modal_damping_sparse
         for b in bridges.values():
             pass_seconds(b)  # warm: factorisation, Woodbury set-up, caches
         times: dict[str, list[float]] = {k: [] for k in bridges}
@@ -54,7 +57,7 @@ def main() -> None:
                 seconds, steps = pass_seconds(b)
                 times[name].append(seconds / steps)
         med = {k: statistics.median(v) for k, v in times.items()}
-        print(json.dumps({"spans": n_spans, "free_dofs": bridges["modal"].n_dofs, "rank": rank, "steps": steps,
+        print(json.dumps({"spans": n_spans, "free_dofs": bridges["modal"].n_dofs, "rank": rank, "sparse": sparse, "steps": steps,
                           "rayleigh_us_per_step": round(med["rayleigh"] * 1e6, 2),
                           "modal_us_per_step": round(med["modal"] * 1e6, 2),
                           "modal_over_rayleigh": round(med["modal"] / med["rayleigh"], 3)}))
