@@ -64,7 +64,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from trainbridge._cf import CF_CONVENTIONS  # units strings: UDUNITS-2 and pint syntax at once (trainbridge._cf)
+from trainbridge._cf import CF_CONVENTIONS, cf_unit  # units strings: UDUNITS-2 and pint syntax at once (trainbridge._cf)
 from trainbridge.errors import InputError
 
 DECK_CHANNELS = ("z", "z_dot", "z_ddot", "roll", "roll_dot", "roll_ddot", "y", "y_dot", "y_ddot")
@@ -589,7 +589,7 @@ class Result:
 
             effect_coords, effect_variables = _load_effect_layout(self.load_effects)
             coords.update(effect_coords)
-            variables.update(effect_variables)
+            variables.update(_by_component(effect_variables, list(self.load_effects.components)))
         attrs: dict[str, Any] = {"Conventions": CF_CONVENTIONS, "format": FORMAT_NAME, "format_version": FORMAT_VERSION,
                                  "trainbridge_version": _package_version(),
                                  "title": _title(self), "history_groups": kept,
@@ -754,7 +754,7 @@ class Result:
         from trainbridge.load_effects import from_labelled as _load_effects_from
 
         fields["load_effects"] = _load_effects_from(
-            lambda name: ds[name].values if name in ds.variables else None, source, len(fields["time"]))
+            lambda name: _load_effect_values(ds, name, source), source, len(fields["time"]))
         return cls(**fields, vehicles=vehicles, iteration=iteration, metadata=metadata,
                    omitted_histories=tuple(omitted), history_precision=precision)
 
@@ -1300,6 +1300,39 @@ def _joined(ds, name: str, source: str, dof_labels=None):
             out[..., columns[part]] = value
         return out
     except (ValueError, IndexError) as err:
+        raise InputError(f"{source}: variables {', '.join(map(repr, parts))} do not fit together ({err})") from None
+
+
+def _by_component(variables: dict, components: list[str]) -> dict:
+    """Load-effect variables of several units (``units_by_load_effect_component``) as one variable
+    per component, ``<name>_<component>`` (time, section) with its one ``units`` (CF)."""
+    out = {}
+    for name, (dims, values, attrs) in variables.items():
+        units = attrs.get("units_by_load_effect_component")
+        if units is None or tuple(dims)[-1:] != ("load_effect_component",):
+            out[name] = (dims, values, attrs)
+            continue
+        rest = {k: v for k, v in attrs.items() if k != "units_by_load_effect_component"}
+        for c, (component, unit) in enumerate(zip(components, units)):
+            out[f"{name}_{component}"] = (tuple(dims)[:-1], np.asarray(values)[..., c], {
+                **rest, "units": cf_unit(unit), "long_name": f"{rest.get('long_name', name)}: {component}"})
+    return out
+
+
+def _load_effect_values(ds, name: str, source: str):
+    """A stored variable's values for :func:`trainbridge.load_effects.from_labelled`, the load
+    effects joined from their per-component variables (:func:`_by_component`); None when absent."""
+    if name in ds.variables:
+        return ds[name].values
+    if name not in ("load_effect", "static_load_effect") or "load_effect_component" not in ds.variables:
+        return None
+    components = [str(c) for c in np.asarray(ds["load_effect_component"].values)]
+    parts = [f"{name}_{c}" for c in components]
+    if not all(p in ds.variables for p in parts):
+        return None
+    try:
+        return np.stack([np.asarray(ds[p].values) for p in parts], axis=-1)
+    except ValueError as err:
         raise InputError(f"{source}: variables {', '.join(map(repr, parts))} do not fit together ({err})") from None
 
 

@@ -104,18 +104,23 @@ def history_columns(result, groups=None) -> list[tuple[dict[str, Any], np.ndarra
                             "m s^-2", vh.floor_accelerations[:, p, c])
     effects = getattr(result, "load_effects", None)
     if "load_effects" in wanted and effects is not None:
-        values = np.asarray(effects.values)
-        for s, section in enumerate(effects.sections):
-            for c, component in enumerate(effects.components):
-                unit = (getattr(effects, "units", None) or {}).get(component) or _load_effect_unit(str(component))
-                add("load_effects", str(component).replace("_", " "), str(section.get("label", f"section {s + 1}")),
-                    str(component), cf_unit(unit), values[:, s, c])
+        for prefix, values in (("", effects.values), ("quasi-static ", getattr(effects, "static_values", None))):
+            if values is None:
+                continue
+            values = np.asarray(values)
+            for s, section in enumerate(effects.sections):
+                for c, component in enumerate(effects.components):
+                    unit = (getattr(effects, "units", None) or {}).get(component) or _load_effect_unit(str(component))
+                    add("load_effects", prefix + str(component).replace("_", " "),
+                        str(section.get("label", f"section {s + 1}")), "", cf_unit(unit), values[:, s, c])
     return columns
 
 
 def column_name(label: dict[str, Any]) -> str:
-    """The wide frame's column name of a history: ``"<item> <component> <quantity> [<unit>]"``."""
-    return f"{label['item']} {label['component']} {label['quantity']} [{label['unit']}]"
+    """The wide frame's column name of a history: ``"<item> <component> <quantity> [<unit>]"`` (a
+    load effect has no component: ``"span 1 midspan bending moment [N m]"``)."""
+    return " ".join(str(part) for part in (label["item"], label["component"], label["quantity"]) if part) + \
+        f" [{label['unit']}]"
 
 
 def history_frame(result, groups=None, *, layout: str = "wide", every: int = 1):

@@ -45,6 +45,15 @@ def moving_force_run(tmp_path_factory):
 
 
 @pytest.fixture(scope="package")
+def load_effect_run(tmp_path_factory):
+    """The girder run with load effects at the midspans and the support reactions."""
+    directory = tmp_path_factory.mktemp("girder_effects")
+    path = directory / "girder.toml"
+    path.write_text(GIRDER + '[output]\nsections = ["midspans", "reactions"]\n')
+    return load_scenario(path).run(200 / 3.6)
+
+
+@pytest.fixture(scope="package")
 def moving_force_file(tmp_path_factory, moving_force_run):
     return moving_force_run.save(tmp_path_factory.mktemp("girder_file") / "girder.nc")
 

@@ -68,7 +68,7 @@ def test_units_of_udunits_and_pint_agree_with_the_spellings():
         assert _REGISTRY.Unit(new if new != "1" else "dimensionless") == _REGISTRY.Unit(meaning)
 
 
-@pytest.mark.parametrize("which", ["moving_force_run", "vehicle_run"])
+@pytest.mark.parametrize("which", ["moving_force_run", "vehicle_run", "load_effect_run"])
 def test_results_file_units_parse_with_udunits_and_pint(tmp_path, request, which):
     run = request.getfixturevalue(which)
     ds = read_dataset(run.save(tmp_path / "run.nc"))
@@ -77,6 +77,11 @@ def test_results_file_units_parse_with_udunits_and_pint(tmp_path, request, which
     units = assert_units_parse(ds)
     assert units["node_acceleration_translation"] == "m s^-2" and units["node_displacement_rotation"] == "rad"
     assert units["deck_motion_roll_dot"] == "rad s^-1" and units["forces"] == "N"
+    if run.load_effects is not None:
+        assert units["load_effect_bending_moment"] == "N m" and units["static_load_effect_shear_force"] == "N"
+        back = Result.load(tmp_path / "run.nc")
+        np.testing.assert_array_equal(back.load_effects.values, run.load_effects.values)
+        np.testing.assert_array_equal(back.load_effects.static_values, run.load_effects.static_values)
 
 
 def test_sweep_datasets_units_parse_with_udunits_and_pint(sweep_directory):

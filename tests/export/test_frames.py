@@ -95,3 +95,13 @@ def test_peaks_frame_is_every_index(moving_force_run):
         assert (math.isnan(want) and math.isnan(row["value"])) or row["value"] == want
     deck = frame.set_index("index").loc["deck_acceleration"]
     assert deck["unit"] == "m s^-2" and deck["time [s]"] >= 0 and math.isfinite(deck["x [m]"])
+
+
+def test_history_frame_carries_the_load_effects(load_effect_run):
+    effects = load_effect_run.load_effects
+    frame = load_effect_run.history_frame("load_effects")
+    assert frame.shape == (load_effect_run.time.size, 2 * len(effects.sections) * len(effects.components))
+    label = effects.sections[0]["label"]
+    np.testing.assert_array_equal(frame[f"{label} bending moment [N m]"], effects.values[:, 0, 0])
+    np.testing.assert_array_equal(frame[f"{label} quasi-static shear force [N]"], effects.static_values[:, 0, 1])
+

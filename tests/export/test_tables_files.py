@@ -1,6 +1,7 @@
 """CSV and Excel export (trainbridge export --format csv|xlsx): the files read back by pandas give
-the result's arrays exactly (17 significant digits in CSV, binary doubles in the workbook: every
-float64 comes back to the bit), headers carry the units, and bad input is exit 2 naming the file."""
+the result's arrays (CSV exactly: 17 significant digits give every float64 back to the bit; the
+workbook to 1 ulp: openpyxl writes Excel's shortest text), headers carry the units, and bad input is
+exit 2 naming the file."""
 
 import numpy as np
 import pandas as pd
@@ -34,10 +35,13 @@ def test_xlsx_round_trip_one_sheet_per_table(tmp_path, moving_force_file, moving
     sheets = pd.read_excel(path, sheet_name=None)
     assert list(sheets) == ["histories", "peaks", "checks"]
     back = sheets["histories"]
-    np.testing.assert_array_equal(back["time [s]"], run.time[::4])
+    # openpyxl writes a number as text with Excel's precision (0.039599999999999996 -> 0.0396): the
+    # same float64 to 1 ulp, so rtol 1e-15 (5 ulp) bounds it and catches any lost digit
+    np.testing.assert_allclose(back["time [s]"], run.time[::4], rtol=1e-15, atol=0)
     k = len(run.record_nodes) // 2
-    np.testing.assert_array_equal(back[f"node {run.record_nodes[k]} uz displacement [m]"],
-                                  run.node_displacement[::4, k, 2])
+    np.testing.assert_allclose(back[f"node {run.record_nodes[k]} uz displacement [m]"],
+                               run.node_displacement[::4, k, 2], rtol=1e-15, atol=0)
+    assert back.shape == (len(run.time[::4]), len(run.history_frame().columns) + 1)
 
 
 def test_sweep_tables(tmp_path, sweep_directory):

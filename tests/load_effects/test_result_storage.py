@@ -48,7 +48,9 @@ def test_load_effects_round_trip(run, tmp_path, suffix):
     assert b.sections == a.sections
     assert np.array_equal(a.values, b.values) and np.array_equal(a.static_values, b.static_values)
     ds = result.to_dataset()
-    assert ds["load_effect"].dims == ("time", "section", "load_effect_component")
+    for component in a.components:  # CF: one variable a unit (docs/export.md), joined again on load
+        assert ds[f"load_effect_{component}"].dims == ("time", "section")
+    assert ds["load_effect_bending_moment"].attrs["units"] == "N m" and ds["load_effect_shear_force"].attrs["units"] == "N"
     assert list(ds["section"].values) == [s["label"] for s in a.sections]
 
 
