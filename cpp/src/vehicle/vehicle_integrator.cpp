@@ -118,6 +118,17 @@ VehicleIntegrator::VehicleIntegrator(VehicleModel model, double speed, double dt
   G_yaw_ = lu.solve(terms_.X_yaw);
   S0_ = M + (1.0 + a) * g * dt * C0_ + (1.0 + a) * b * dt * dt * K;
   lu0_.compute(S0_);
+  for (Index i = 0; i < n; ++i)
+    if (C1_.row(i).cwiseAbs().maxCoeff() > 0.0 || C1_.col(i).cwiseAbs().maxCoeff() > 0.0) creep_dofs_.push_back(i);
+  const Index k = static_cast<Index>(creep_dofs_.size());
+  creep_D_.resize(k, k);
+  Matrix P = Matrix::Zero(n, k);
+  for (Index r = 0; r < k; ++r) {
+    P(creep_dofs_[r], r) = 1.0;
+    for (Index c = 0; c < k; ++c) creep_D_(r, c) = C1_(creep_dofs_[r], creep_dofs_[c]);
+  }
+  creep_W_ = lu0_.solve(P);
+  creep_Q_ = P.transpose() * creep_W_;
   k_static_.compute(K);
   Eigen::JacobiSVD<Matrix> svd(K, Eigen::ComputeFullV);
   const Vector& sv = svd.singularValues();
@@ -292,8 +303,10 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
   RowMatrix G1b(x1_ ? vb : 0, n), F1b(fe1v || fv1_ ? vb : 0, nf);
   Vector rb(vb), w_vec(variable ? n : 0), z_vec(variable ? n : 0), rhs(variable ? n : 0), tmp(variable ? n : 0);
   double prev_r = r_init;
-  Matrix S_step(variable && creep_damping_ ? n : 0, variable && creep_damping_ ? n : 0);
-  Eigen::PartialPivLU<Matrix> lu_step(variable && creep_damping_ ? n : 0);
+  const Index nk = variable && creep_damping_ ? static_cast<Index>(creep_dofs_.size()) : 0;
+  Matrix small(nk, nk);
+  Vector small_rhs(nk), small_x(nk);
+  Eigen::PartialPivLU<Matrix> small_lu(nk);
   for (Index s0 = 0; s0 < N1; s0 += block_steps) {
     const Index rows = std::min(block_steps, N1 - s0);
     auto Sb = S.topRows(rows);
@@ -360,12 +373,17 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
           rhs += (al * r_old) * tmp;
         }
       }
+      a_new.noalias() = lu0_.solve(rhs);
       if (creep_damping_) {
-        S_step = S0_ + ((1.0 + al) * ga * dt * r_new) * C1_;
-        lu_step.compute(S_step);
-        a_new.noalias() = lu_step.solve(rhs);
-      } else {
-        a_new.noalias() = lu0_.solve(rhs);
+        // (S0 + s P D P^T)^-1 rhs = y - W (I + s D Q)^-1 s D P^T y,  y = S0^-1 rhs (Woodbury)
+        const double sc = (1.0 + al) * ga * dt * r_new;
+        small.noalias() = sc * creep_D_ * creep_Q_;
+        small.diagonal().array() += 1.0;
+        small_lu.compute(small);
+        for (Index r = 0; r < nk; ++r) small_x[r] = a_new[creep_dofs_[static_cast<std::size_t>(r)]];
+        small_rhs.noalias() = sc * creep_D_ * small_x;
+        small_x.noalias() = small_lu.solve(small_rhs);
+        a_new.noalias() -= creep_W_ * small_x;
       }
       sn.head(n) = u + dt * v + (dt * dt * (0.5 - be)) * acc + (be * dt * dt) * a_new;
       sn.segment(n, n) = v + (dt * (1.0 - ga)) * acc + (ga * dt) * a_new;

@@ -137,6 +137,10 @@ class VehicleIntegrator {
   Matrix C0_, C1_, X0_, X1_, X1_eff_, Fv0_, Fv1_, Fe0_, Fe1_, Fe1_eff_;
   bool creep_damping_ = false, x1_ = false, fv1_ = false, fe1_ = false, fe1_eff_ = false, fe0_block_diagonal_ = false;
   Vector pitch_inertia_;  // n: -m h per independent pitch DOF (the moment per unit acceleration)
+  // The creep damping C1 lives on k DOFs (the wheelsets' lateral and yaw): S(V) = S0 + s P D P^T,
+  // solved per step by the Woodbury identity on the one factor of S0 (W = S0^-1 P, Q = P^T W).
+  std::vector<Index> creep_dofs_;
+  Matrix creep_D_, creep_W_, creep_Q_;
 };
 
 // One vehicle of a train pass.  The maps view caller-owned arrays that outlive the call (strided:
