@@ -41,9 +41,13 @@ class Part:
     def n(self) -> int:
         return self.K.shape[0]
 
+    @property
+    def max_modes(self) -> int:
+        return self.n if self.n <= DENSE_BLOCK else self.n - 1
+
     def solve(self, k: int) -> None:
-        """The lowest ``k`` modes (at most n − 1, or n when dense), kept if at least as many are."""
-        k = int(min(k, self.n if self.n <= DENSE_BLOCK else self.n - 1))
+        """The lowest ``k`` modes (at most :attr:`max_modes`), kept if at least as many are."""
+        k = int(min(k, self.max_modes))
         if self.frequencies is not None and self.frequencies.size >= k:
             return
         if self.n <= DENSE_BLOCK:
@@ -74,22 +78,53 @@ class Part:
         return list(names[np.argmax(groups, axis=1)])
 
 
-def split_parts(bridge) -> list[Part] | None:
-    """The distinct uncoupled parts of ``bridge`` (a :class:`trainbridge.Bridge`), or None when the
-    model is one structure (nothing to gain) or has no free DOFs."""
+#: Models of fewer free DOFs are solved whole: the whole-model solve is fast there, and their
+#: frequencies stay those of one solver.
+SPLIT_ABOVE_DOFS = 20_000
+_CACHE: dict[int, tuple] = {}  # id(model) -> (model, parts): the last few models split
+
+
+def parts_of(model) -> list[Part] | None:
+    """:func:`split_parts` of a built bridge model (``Bridge.model``), kept for the last few models;
+    None below :data:`SPLIT_ABOVE_DOFS` free DOFs, for one structure, or when a part has a
+    zero-energy mode (the whole-model solver, which handles mechanisms, then reports it)."""
+    if model.n_free < SPLIT_ABOVE_DOFS:
+        return None
+    kept = _CACHE.get(id(model))
+    if kept is not None and kept[0] is model:
+        return kept[1]
+    try:
+        parts = split_parts(model)
+        if parts is not None:
+            for part in parts:
+                part.solve(1)
+    except (ArithmeticError, RuntimeError, ValueError):
+        parts = None
+    while len(_CACHE) >= 4:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[id(model)] = (model, parts)
+    return parts
+
+
+def split_parts(model) -> list[Part] | None:
+    """The distinct uncoupled parts of a built bridge model (``Bridge.model``: K, M and the
+    dashpots over the free DOFs), or None when it is one structure or has no free DOFs."""
     import scipy.sparse
     from scipy.sparse.csgraph import connected_components
 
-    K = scipy.sparse.csr_matrix(bridge.stiffness_matrix())
-    M = scipy.sparse.csr_matrix(bridge.mass_matrix())
+    K = scipy.sparse.csr_matrix(model.stiffness)
+    M = scipy.sparse.csr_matrix(model.mass)
     n = K.shape[0]
     if n == 0:
         return None
-    pattern = (abs(K) + abs(M)).tocsr()
-    n_parts, label = connected_components(pattern, directed=False)
+    pattern = abs(K) + abs(M)
+    dashpots = getattr(model, "discrete_damping", None)
+    if dashpots is not None and dashpots.nnz:  # a dashpot joining two parts joins them
+        pattern = pattern + abs(scipy.sparse.csr_matrix(dashpots))
+    n_parts, label = connected_components(pattern.tocsr(), directed=False)
     if n_parts < 2:
         return None
-    dof_map = np.asarray(bridge.model.dof_map).reshape(-1)
+    dof_map = np.asarray(model.dof_map).reshape(-1)
     component = np.zeros(n, dtype=int)
     free = dof_map >= 0
     component[dof_map[free]] = np.nonzero(free)[0] % 6
@@ -124,12 +159,34 @@ def _same(a, b) -> bool:
 def lowest_modes(parts: list[Part], n: int) -> tuple[np.ndarray, list[str]]:
     """Frequencies [Hz] and kinds of the lowest ``n`` modes of the whole model (each part's modes
     counted once per occurrence), exactly what a solve of the whole model gives."""
+    # each part only as far as the model's n-th frequency: a part whose computed modes all lie
+    # below it (and that has more) may hold more of the lowest n
     for part in parts:
-        part.solve(n)
+        part.solve(min(n, 12))
+    while True:
+        f = np.sort(np.concatenate([np.repeat(part.frequencies, len(part.instances)) for part in parts]))
+        bound = f[n - 1] if f.size >= n else np.inf
+        short = [part for part in parts if part.frequencies[-1] < bound and part.frequencies.size < part.max_modes]
+        if not short:
+            break
+        for part in short:
+            part.solve(min(2 * part.frequencies.size, n))
     f = np.concatenate([np.repeat(part.frequencies, len(part.instances)) for part in parts])
     kinds = [k for part in parts for k in np.repeat(part.kinds, len(part.instances)).tolist()]
     order = np.argsort(f, kind="stable")[:n]
     return f[order], [kinds[i] for i in order]
 
 
-__all__ = ["Part", "split_parts", "lowest_modes"]
+def dense_shapes(parts: list[Part], n_free: int, frequencies: np.ndarray) -> np.ndarray:
+    """(n_free, len(frequencies)) mass-normalised shapes of the model's lowest modes (those of
+    :func:`lowest_modes`, in its order), each part's shape placed at its occurrence's DOFs."""
+    columns = [(f, part, k, dofs) for part in parts for k, f in enumerate(part.frequencies)
+               for dofs in part.instances]
+    columns.sort(key=lambda c: c[0])
+    out = np.zeros((n_free, frequencies.size))
+    for j, (_, part, k, dofs) in enumerate(columns[:frequencies.size]):
+        out[dofs, j] = part.shapes[:, k]
+    return out
+
+
+__all__ = ["Part", "parts_of", "split_parts", "lowest_modes", "dense_shapes", "SPLIT_ABOVE_DOFS"]

@@ -654,15 +654,15 @@ class Bridge:
         n_free = self.model.n_free
         if n_free < 2:
             return []
+        dashpots = self.model.discrete_damping
         try:
-            modes, cutoff = _modes_to_cutoff(self.model, max_frequency, self)
+            modes, cutoff = _modes_to_cutoff(self.model, max_frequency, self, shapes=bool(dashpots.nnz))
             keep = modes.frequencies <= cutoff * (1 + 1e-6)
         except InputError:
             modes = self.modes(min(10, n_free - 1))
             keep = np.ones(modes.frequencies.size, dtype=bool)
         freqs = modes.frequencies[keep]
         zeta = self.damping_ratios(freqs)
-        dashpots = self.model.discrete_damping
         if dashpots.nnz:
             shapes = np.asarray(modes.shapes)[:, keep]
             zeta = zeta + np.einsum("ij,ij->j", shapes, dashpots @ shapes) / (4 * math.pi * np.maximum(freqs, 1e-300))
@@ -1293,7 +1293,8 @@ def _localised_modes(model, frequencies: np.ndarray, shapes: np.ndarray) -> np.n
     return out
 
 
-def _modes_to_cutoff(model, max_frequency: float | None, bridge: "Bridge | None" = None) -> tuple[Modes, float]:
+def _modes_to_cutoff(model, max_frequency: float | None, bridge: "Bridge | None" = None,
+                     shapes: bool = True) -> tuple[Modes, float]:
     """The lowest modes of ``model`` past ``max_frequency`` [Hz] (default the EN 1990 A2 cut-off of
     :func:`trainbridge.indices.deck.en1990_cutoff_frequency`, from the vertical modes), and that
     frequency. Modes are computed in growing batches (through ``bridge``'s cache when given)."""
@@ -1301,8 +1302,14 @@ def _modes_to_cutoff(model, max_frequency: float | None, bridge: "Bridge | None"
 
     n_free = model.n_free
     count = min(24, n_free - 1)
+    from trainbridge._block_modes import parts_of
+
+    parts = parts_of(model)  # a chain of separate spans: each distinct span solved once
     while True:
-        modes = bridge.modes(count) if bridge is not None else _modes_of(model, count)
+        if parts is not None:
+            modes = _part_modes(parts, model, count, shapes)
+        else:
+            modes = bridge.modes(count) if bridge is not None else _modes_of(model, count)
         f = modes.frequencies
         if max_frequency is not None:
             cutoff = max_frequency
@@ -1313,6 +1320,27 @@ def _modes_to_cutoff(model, max_frequency: float | None, bridge: "Bridge | None"
         if f[-1] > cutoff * (1 + 1e-6) or count >= n_free - 1:
             return modes, float(cutoff)
         count = min(2 * count, n_free - 1)
+
+
+def _part_modes(parts, model, n: int, shapes: bool = True) -> Modes:
+    """The lowest ``n`` modes of a model of uncoupled parts (:mod:`trainbridge._block_modes`), as
+    the whole-model solver gives them (``shapes=False``: frequencies and kinds only, no shapes);
+    refused when their shapes would not fit in memory."""
+    from trainbridge._block_modes import dense_shapes, lowest_modes
+    from trainbridge._memory import available_memory, size_text
+
+    frequencies, _ = lowest_modes(parts, n)
+    need = 8 * model.n_free * frequencies.size
+    limit = available_memory()
+    if shapes and limit is not None and need > limit // 2:
+        raise InputError(f"modes up to the EN cut-off: {frequencies.size}+ modes of {model.n_free} free DOFs need "
+                         f"{size_text(need)} of shapes, more than half the memory available ({size_text(limit)}); "
+                         f"use Rayleigh damping (damping = {{ rayleigh = 0.02 }}) or give max_frequency")
+    columns = sorted(((f, part, k) for part in parts for k, f in enumerate(part.frequencies)
+                      for _ in part.instances), key=lambda c: c[0])[:frequencies.size]
+    energy = np.array([part.energy[k] for _, part, k in columns]).reshape(-1, 6)
+    return Modes(frequencies=frequencies, component_energy=energy,
+                 shapes=dense_shapes(parts, model.n_free, frequencies) if shapes else np.zeros((0, frequencies.size)))
 
 
 def _modes_of(model, n: int) -> Modes:

@@ -12,7 +12,6 @@ Units SI, axes and signs as in ``docs/conventions.md``; spans lie along the trac
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass, field, replace
 from typing import Any, Sequence
 
@@ -567,33 +566,11 @@ def _cutoff_modes(bridge, n_modes: int) -> tuple[tuple[float, ...], tuple[str, .
     return tuple(float(f) for f in frequencies), tuple(str(k) for k in kinds)
 
 
-_PARTS_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-#: Models of fewer free DOFs are solved whole: the whole-model solve is fast there, and their
-#: frequencies stay those of one solver.
-SPLIT_ABOVE_DOFS = 20_000
-
-
 def _parts(bridge):
-    """The distinct uncoupled parts of ``bridge`` (:mod:`trainbridge._block_modes`), or None when
-    it is one structure or cannot be split (a part with a zero-energy mode: the whole-model solver,
-    which handles mechanisms, then reports it). Kept per built model."""
-    from trainbridge._block_modes import split_parts
+    """The distinct uncoupled parts of ``bridge`` (:func:`trainbridge._block_modes.parts_of`)."""
+    from trainbridge._block_modes import parts_of
 
-    model = bridge.model
-    if bridge.n_dofs < SPLIT_ABOVE_DOFS:
-        return None
-    kept = _PARTS_CACHE.get(bridge)
-    if kept is not None and kept[0] is model:
-        return kept[1]
-    try:
-        parts = split_parts(bridge)
-        if parts is not None:
-            for part in parts:
-                part.solve(1)
-    except (ArithmeticError, RuntimeError, ValueError):
-        parts = None
-    _PARTS_CACHE[bridge] = (model, parts)
-    return parts
+    return parts_of(bridge.model)
 
 
 def _separate_decks(n_nodes: int, elements, nodes, node_span, n_spans: int) -> bool:

@@ -19,7 +19,7 @@ import sys
 import numpy as np
 import pytest
 
-import trainbridge.deck as deck_module
+import trainbridge._block_modes as block_modes
 from trainbridge import Bridge, InputError, Section
 from trainbridge._block_modes import lowest_modes, split_parts
 
@@ -31,11 +31,15 @@ def chain(spans, elements_per_span):
     return Bridge.girder(spans, elements_per_span=elements_per_span, section=SECTION, continuous=False)
 
 
+def split_parts_of(bridge):
+    return split_parts(bridge.model)
+
+
 def whole_and_split(bridge, monkeypatch):
-    monkeypatch.setattr(deck_module, "SPLIT_ABOVE_DOFS", 10**12)  # the whole-model solver
+    monkeypatch.setattr(block_modes, "SPLIT_ABOVE_DOFS", 10**12)  # the whole-model solver
     whole = bridge.deck_description()
-    monkeypatch.setattr(deck_module, "SPLIT_ABOVE_DOFS", 0)  # split into parts
-    deck_module._PARTS_CACHE.clear()
+    monkeypatch.setattr(block_modes, "SPLIT_ABOVE_DOFS", 0)  # split into parts
+    block_modes._CACHE.clear()
     split = bridge.deck_description()
     return whole, split
 
@@ -46,10 +50,10 @@ def test_parts_of_a_span_chain_give_the_whole_models_frequencies(monkeypatch):
     (Spectra shift-invert on the whole model) to 1e-8 relative: the two eigen solvers converge
     to about 1e-10 (measured 1.4e-10), with margin."""
     bridge = chain([25.0] * 6, 20)
-    parts = split_parts(bridge)
+    parts = split_parts(bridge.model)
     # a straight girder's axial, torsional, lateral and vertical DOFs are uncoupled too: each
     # distinct span gives as many parts as one span alone, each occurring six times
-    single = split_parts(chain([25.0], 20))
+    single = split_parts_of(chain([25.0], 20))
     assert parts is not None and len(parts) == len(single) and all(len(p.instances) == 6 for p in parts)
     whole, split = whole_and_split(bridge, monkeypatch)
     np.testing.assert_allclose(split.frequencies, whole.frequencies, rtol=1e-8)
@@ -67,8 +71,8 @@ def test_span_frequencies_of_the_parts_follow_beam_theory(monkeypatch):
     below 1e-5 for n <= 3 (consistent mass, error ~ (n h / L)^4)."""
     spans = [20.0, 30.0, 20.0, 30.0]
     bridge = chain(spans, 40)
-    parts = split_parts(bridge)
-    per_span = len(split_parts(chain([20.0], 40)))
+    parts = split_parts(bridge.model)
+    per_span = len(split_parts_of(chain([20.0], 40)))
     assert parts is not None and len(parts) == 2 * per_span and all(len(p.instances) == 2 for p in parts)
     _, split = whole_and_split(bridge, monkeypatch)
     m = SECTION.rho * SECTION.A
@@ -83,7 +87,7 @@ def test_a_continuous_girder_keeps_its_spans_coupled(monkeypatch):
     per span), and the split model's lowest modes and kinds equal the whole-model solve (1e-8, as
     above); the uncoupled DOF groups of a straight girder (axial, torsional) are still parts."""
     bridge = Bridge.girder([25.0, 30.0], elements_per_span=10, section=SECTION, continuous=True)
-    parts = split_parts(bridge)
+    parts = split_parts(bridge.model)
     assert parts is not None
     vertical = [p for p in parts if set(np.unique(p.component)) >= {2, 4}]
     assert len(vertical) == 1 and len(vertical[0].instances) == 1
@@ -96,7 +100,7 @@ def test_lowest_modes_count_each_occurrence():
     """Three equal spans: the lowest 3 modes of the model are the first mode of each span, at one
     frequency (a solve of the whole model repeats it three times)."""
     bridge = chain([25.0] * 3, 10)
-    parts = split_parts(bridge)
+    parts = split_parts(bridge.model)
     f, kinds = lowest_modes(parts, 4)
     assert f.size == 4
     np.testing.assert_allclose(f[:3], f[0], rtol=1e-12)

@@ -1148,9 +1148,21 @@ def _bridge_lines(b: dict[str, Any]) -> list[str]:
     if damping:
         lines.append(f"  damping: {damping['model']}")
         if damping["modes"]:
-            lines.append("  damping per mode: " + ", ".join(
-                f"{m['mode']}: {m['frequency']:.3f} Hz {100 * m['ratio']:.3g} %" for m in damping["modes"]))
+            lines.append("  damping per mode: " + _mode_runs(damping["modes"]))
     return lines
+
+
+def _mode_runs(modes) -> str:
+    """``1: 4.778 Hz 2 %, 2-121: 4.779 Hz 2 %``: modes of one printed frequency and ratio (the
+    repeated modes of equal spans) in one entry."""
+    runs: list[list] = []
+    for m in modes:
+        text = f"{m['frequency']:.3f} Hz {100 * m['ratio']:.3g} %"
+        if runs and runs[-1][2] == text:
+            runs[-1][1] = m["mode"]
+        else:
+            runs.append([m["mode"], m["mode"], text])
+    return ", ".join(f"{a}: {t}" if a == b else f"{a}-{b}: {t}" for a, b, t in runs)
 
 
 def _damping_summary(bridge) -> dict[str, Any] | None:

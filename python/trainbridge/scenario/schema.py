@@ -482,6 +482,7 @@ class SixDamping(Table):
     ry: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Y (N m s/rad)")
     rz: Q(u.ROTATIONAL_DAMPING, ge=0, le=1e15) = Field(0.0, description="about Z (N m s/rad)")
 
+
 class ElementGroup(Table):
     """[[elements]]: beams of one section, as node pairs or as a chain of nodes."""
 
@@ -831,14 +832,6 @@ class OutputSpec(Table):
     load_effects: StrictBool = Field(
         False, description="true: the load effects of the presets midspans, supports and reactions (added to "
                            "sections)")
-    sections: list[Any] = Field(
-        [], description="load-effect sections (docs/load_effects.md): track abscissae (m, snapped to the nearest "
-                        "node), presets \"midspans\", \"supports\", \"reactions\", \"abutments\", or tables "
-                        "{x, label, track_line (from 1)}: bending moment, shear, torsion and support reactions "
-                        "per step into the results, with phi'_dyn and the EN 1991-2 6.4.6.5 check")
-    load_effects: StrictBool = Field(
-        False, description="true: the load effects of the presets midspans, supports and reactions (added to "
-                           "sections)")
     directory: Optional[StrictStr] = Field(
         None, description="the results directory, relative to the scenario file: `trainbridge run` writes "
                           "<name>.nc and `trainbridge sweep` <name>-sweep/ there unless -o says otherwise "
@@ -869,6 +862,8 @@ class LimitsSpec(Table):
         None, description="ISO 2631-1 Wk weighted rms limit, vertical (m/s^2)")
     iso2631_lateral: Optional[Q(u.ACCELERATION, gt=0)] = Field(
         None, description="ISO 2631-1 Wd weighted rms limit, lateral (m/s^2)")
+    dynamic_factor: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(
+        None, description="limit of 1 + phi'_dyn + phi''/2 of the load effects (default: EN 1991-2 Phi2 / Phi3)")
 
 
 class ChecksSpec(Table):
@@ -880,9 +875,6 @@ class ChecksSpec(Table):
         None, description="the line speed (m/s or with units): EN deck-twist limit, sweep checks up to 1.2 x it")
     line_speed_kmh: Optional[KMH] = Field(None, description="the line speed in km/h (a plain number)")
     limits: LimitsSpec = Field(LimitsSpec(), description="the [checks.limits] overrides")
-    track_maintenance: Literal["careful", "standard"] = Field(
-        "careful", description="EN 1991-2 6.4.5.2: carefully maintained track (Phi2) or standard maintenance "
-                               "(Phi3), the dynamic factor the load effects are compared with")
     track_maintenance: Literal["careful", "standard"] = Field(
         "careful", description="EN 1991-2 6.4.5.2: carefully maintained track (Phi2) or standard maintenance "
                                "(Phi3), the dynamic factor the load effects are compared with")
