@@ -178,7 +178,7 @@ def checks_frame(report):
     from trainbridge.indices.registry import BY_NAME
 
     rows = [{"check": r.name, "quantity": r.quantity, "value": r.value, "limit": r.limit, "unit": cf_unit(r.unit),
-             "utilisation": r.utilisation, "result": "PASS" if r.passed else "FAIL", "where": r.where,
+             "utilisation": r.utilisation, "result": r.result, "where": r.where,
              "standard": r.standard} for r in report.rows]
     for status, table in (("N/A", report.not_applicable), ("NOT EVALUATED", report.skipped)):
         for name, reason in table.items():

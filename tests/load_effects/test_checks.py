@@ -60,3 +60,18 @@ def test_enhancement_indices(runs):
     phi = run.load_effects.dynamic_enhancement()[:, 0]
     assert ev.value == pytest.approx(np.nanmax(phi)) and "span 1 midspan" in ev.where
     assert math.isnan(ev.limit)
+
+
+def test_the_dynamic_factor_row_is_advisory(runs):
+    """EN 1991-2 6.4.6.5(3) says which analysis governs the design, not whether the bridge passes:
+    a factor above its limit (here a limit of 0.5, below any factor >= 1) is an INFO row and the
+    report's verdict is that of the other rows."""
+    _, run, _ = runs
+    reference = check_result(run)
+    report = check_result(run, limits={"dynamic_factor": 0.5})
+    row = report["dynamic_factor"]
+    assert row.value > row.limit == 0.5 and not row.passed
+    assert row.advisory and row.result == "INFO"
+    assert report.verdict == reference.verdict and report.failed == reference.failed
+    assert "INFO" in report.table()
+    assert next(r for r in report.as_dict()["rows"] if r["name"] == "dynamic_factor")["result"] == "INFO"

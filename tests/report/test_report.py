@@ -203,7 +203,7 @@ def assert_checks_equal(driver, expected: dict) -> None:
             # 4 significant digits: |rounding| <= 5e-4 relative (plus one unit in the last place near 0)
             assert shown == pytest.approx(want[name] * factor, rel=5.001e-4, abs=1e-300), (want["name"], name)
         verdict = next(c for c in got if "verdict" in c["data"])
-        assert verdict["text"] == ("PASS" if want["passed"] else "FAIL")
+        assert verdict["text"] == want["result"]
     for name in expected["not_applicable"]:
         assert any(c["text"] == "N/A" for c in rows[name])
     for name in expected["skipped"]:

@@ -55,6 +55,14 @@ class Check:
     passed: bool
     standard: str
     where: str
+    #: an informative row (EN 1991-2 6.4.6.5(3): which analysis governs the design), shown with
+    #: its value against the reference but never failing the report
+    advisory: bool = False
+
+    @property
+    def result(self) -> str:
+        """PASS, FAIL, or INFO for an advisory row."""
+        return "INFO" if self.advisory else ("PASS" if self.passed else "FAIL")
 
 
 @dataclass
@@ -71,11 +79,11 @@ class CheckReport:
     @property
     def failed(self) -> bool:
         """True when a row failed (as against a report that is only incomplete)."""
-        return any(not r.passed for r in self.rows)
+        return any(not r.passed and not r.advisory for r in self.rows)
 
     @property
     def passed(self) -> bool:
-        return bool(self.rows) and not self.skipped and all(r.passed for r in self.rows)
+        return bool(self.rows) and not self.skipped and all(r.passed or r.advisory for r in self.rows)
 
     def __getitem__(self, name: str) -> Check:
         if name in ROW_ALIASES:  # e.g. deck_deflection, the former name of deck_displacement
@@ -94,7 +102,7 @@ class CheckReport:
         """PASS, FAIL, or INCOMPLETE (no row failed but a check was not evaluated)."""
         if self.passed:
             return "PASS"
-        return "INCOMPLETE" if self.skipped and all(r.passed for r in self.rows) else "FAIL"
+        return "INCOMPLETE" if self.skipped and not self.failed else "FAIL"
 
     def table(self, width: int = TABLE_WIDTH) -> str:
         """A text table of at most ``width`` characters a line: check, value, limit, unit,
@@ -106,7 +114,7 @@ class CheckReport:
         for r in self.rows:
             unit, factor = display_unit(r.name, r.unit)
             entries.append((_position(r.name), (r.name, f"{r.value * factor:.4g}", f"{r.limit * factor:.4g}", unit,
-                                                f"{r.utilisation:.3f}", "PASS" if r.passed else "FAIL"),
+                                                f"{r.utilisation:.3f}", r.result),
                             [f"where: {r.where}", f"standard: {r.standard}"]))
         for name, reason in self.not_applicable.items():
             idx = BY_NAME.get(name)
@@ -136,7 +144,7 @@ class CheckReport:
         for name, reason in self.skipped.items():
             out += textwrap.wrap(f"{name}: NOT EVALUATED ({reason})", width=width, subsequent_indent="    ",
                                  break_on_hyphens=False)
-        n_fail = sum(not r.passed for r in self.rows)
+        n_fail = sum(r.result == "FAIL" for r in self.rows)
         na = f", {len(self.not_applicable)} not applicable" if self.not_applicable else ""
         out.append(f"overall: {self.verdict} ({len(self.rows)} checks, {n_fail} failed, {len(self.skipped)} not "
                    f"evaluated{na})")
@@ -161,7 +169,7 @@ class CheckReport:
             if isinstance(value, float) and not math.isfinite(value):
                 return None
             return value
-        rows = [{k: clean(v) for k, v in asdict(r).items()} for r in self.rows]
+        rows = [{**{k: clean(v) for k, v in asdict(r).items()}, "result": r.result} for r in self.rows]
         return {"code": self.code, "passed": self.passed, "verdict": self.verdict,
                 "limits": {k: clean(float(v)) for k, v in self.limits.items()},
                 "rows": rows, "skipped": dict(self.skipped), "not_applicable": dict(self.not_applicable)}
@@ -181,18 +189,18 @@ def display_unit(name: str, unit: str) -> tuple[str, float]:
 
 
 # ---------------------------------------------------------------------- evaluation helpers
-def _row(name, quantity, value, limit, unit, standard, where, strict=False) -> Check:
+def _row(name, quantity, value, limit, unit, standard, where, strict=False, advisory=False) -> Check:
     value, limit = float(value), float(limit)
     util = value / limit if limit != 0 else (math.inf if value > 0 else 0.0)
     passed = bool(value < limit) if strict else bool(value <= limit)
-    return Check(name, quantity, value, limit, unit, util, passed, standard, where)
+    return Check(name, quantity, value, limit, unit, util, passed, standard, where, advisory=advisory)
 
 
 def row_of(index: Index, evaluation: Evaluation, standard: str) -> Check:
     """The check row of ``index`` evaluated as ``evaluation`` (the one row maker of case and sweep
     checks)."""
     return _row(index.name, index.quantity, evaluation.value, evaluation.limit, index.unit, standard,
-                evaluation.where, strict=index.strict)
+                evaluation.where, strict=index.strict, advisory=index.advisory)
 
 
 def thresholds(code: str = "EN", limits: dict | None = None) -> dict[str, float | None]:

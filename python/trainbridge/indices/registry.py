@@ -88,6 +88,9 @@ class Index:
     #: deck acceleration's low-pass cut-off); the result's time step must resolve it with
     #: :data:`STEPS_PER_PERIOD` steps per period, else the index is not evaluated (None: no requirement)
     resolves: Callable[..., float] | None = field(default=None, repr=False, compare=False)
+    #: informative: its row compares the value with the limit and says which governs, but never
+    #: fails a check (the EN 1991-2 6.4.6.5(3) comparison of the dynamic factor with Phi)
+    advisory: bool = False
 
     def resolution_problem(self, result) -> str | None:
         """Why ``result``'s time step cannot resolve what this index reads, naming the step it
@@ -575,7 +578,7 @@ INDICES: tuple[Index, ...] = (
           {"EN": "EN 1991-2 6.4.6.5(3) against Phi2 (6.4.5.2, carefully maintained track; Phi3: track_maintenance = "
                  "standard), phi'' of Annex C; above Phi the dynamic analysis governs"},
           {"EN": None}, _dynamic_factor, limit_name="dynamic_factor", limit_meaning="limit (default Phi of L_phi)",
-          needs=_LOADS, reference_limit=_dynamic_factor_limit),
+          needs=_LOADS, reference_limit=_dynamic_factor_limit, advisory=True),
 )
 
 #: name -> Index, the aliases included.

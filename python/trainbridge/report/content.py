@@ -101,7 +101,7 @@ def checks_table(report) -> Table:
                      Cell(number(r.limit * factor), {"value": repr(float(r.limit)), "field": "limit"}),
                      Cell(unit),
                      Cell(f"{r.utilisation:.3f}", {"value": repr(float(r.utilisation)), "field": "utilisation"}),
-                     Cell("PASS" if r.passed else "FAIL", {"verdict": "pass" if r.passed else "fail"}),
+                     Cell(r.result, {"verdict": r.result.lower()}),
                      Cell(r.where), Cell(r.standard)])
     first_with: dict[str, str] = {}  # a reason said once, the rows after it refer to it
     for name, reason in report.not_applicable.items():
@@ -112,7 +112,7 @@ def checks_table(report) -> Table:
     for name, reason in report.skipped.items():
         rows.append([Cell(name, {"name": name}), Cell("–"), Cell("–"), Cell("–"), Cell("–"), Cell("–"),
                      Cell("NOT EVALUATED", {"verdict": "not-evaluated"}), Cell(reason), Cell("–")])
-    n_fail = sum(not r.passed for r in report.rows)
+    n_fail = sum(r.result == "FAIL" for r in report.rows)
     note = (f"code {report.code}; overall {report.verdict}: {len(report.rows)} checks, {n_fail} failed, "
             f"{len(report.skipped)} not evaluated, {len(report.not_applicable)} not applicable. "
             "Utilisation = value / limit.")

@@ -25,6 +25,7 @@ td.number { text-align: right; font-variant-numeric: tabular-nums; white-space: 
 td[data-verdict="pass"], .verdict.PASS { color: #075e07; font-weight: bold; }
 td[data-verdict="fail"], .verdict.FAIL { color: #a00; font-weight: bold; }
 td[data-verdict="not-evaluated"], .verdict.INCOMPLETE { color: #8a5a00; font-weight: bold; }
+td[data-verdict="info"] { color: #1f4e8a; font-weight: bold; }
 p.note { font-size: 8pt; color: #444; margin-top: 0; }
 p.verdict { font-size: 13pt; }
 figure { margin: 0.8em 0; page-break-inside: avoid; }
