@@ -142,8 +142,14 @@ def test_example_files_on_the_page_load(doc, tmp_path):
     girder = load_scenario(tmp_path / "girder_scenario.toml")
     assert [round(v * 3.6, 6) for v in girder.speeds] == [200.0, 250.0, 300.0]
     assert girder.checks_info()["limits"] == {"deck_acceleration": 3.5, "car_body_acceleration_vertical": 1.3}
-    # the complete example uses every table of a scenario file but speed_range (it has speed_range_kmh)
-    used = {model for model, _, _ in _keys(tomllib.loads(dict(files)["girder_scenario.toml"]), schema.ScenarioSpec)}
+    # several trains on a double-track deck ([[trains]] in place of the [train]'s one train)
+    meeting = load_scenario(tmp_path / "meeting_scenario.toml")
+    assert meeting.train_names == ["meeting at 6 m", "meeting at 12 m", "meeting at 18 m"]
+    assert len(meeting.build_bridge().track_lines) == 2
+    # the complete example and the several-trains example use every table of a scenario file but
+    # speed_range (they have speed_range_kmh / speed_kmh)
+    used = {model for name in ("girder_scenario.toml", "meeting_scenario.toml")
+            for model, _, _ in _keys(tomllib.loads(dict(files)[name]), schema.ScenarioSpec)}
     model_file_tables = {m for m in _script().schema_tables() if m not in _scenario_tables()}
     # the external bridge kinds exclude the girder (their tables are used by the bundled box_girder_*.toml)
     external = {schema.MatricesSpec, schema.ModesSpec, schema.OpenSeesSpec, schema.BatchSpec,
