@@ -94,7 +94,7 @@ def read_file(path) -> tuple[dict[str, VehicleSpec], dict[str, TrainSpec]]:
     text = read_text(path, "train file", MAX_TEXT_BYTES)  # a regular UTF-8 file: no FIFO, device or binary
     try:
         doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+    except ValueError as exc:  # TOMLDecodeError, or an integer of more digits than Python converts
         raise InputError(f"train file {path}: not valid TOML: {exc}") from None
     unknown = set(doc) - {"vehicles", "trains"}
     if unknown:

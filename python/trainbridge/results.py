@@ -738,7 +738,11 @@ class Result:
                       static_node_displacement=array("static_node_displacement", optional=True,
                                                      key="static_node_displacement"))
         if all(f"mesh_node_{axis}" in ds.variables for axis in "xyz"):
-            mesh = np.stack([np.asarray(ds[f"mesh_node_{axis}"].values) for axis in "xyz"], axis=-1)
+            axes = [np.asarray(ds[f"mesh_node_{axis}"].values) for axis in "xyz"]
+            if any(a.ndim != 1 for a in axes) or len({a.shape for a in axes}) != 1:
+                raise InputError(f"{source}: variables mesh_node_x, mesh_node_y, mesh_node_z: expected three 1-D "
+                                 f"arrays of one length, got shapes {[a.shape for a in axes]}")
+            mesh = np.stack(axes, axis=-1)
             items.append(("mesh_node_x/y/z", "mesh_nodes", mesh, None))
             fields["mesh_nodes"] = _as_float64(mesh)
             fields["mesh_elements"] = array("mesh_element_nodes", optional=True, key="mesh_elements")

@@ -300,6 +300,9 @@ def test_oversized_scenario_is_refused_with_the_cap(tmp_path):
     (b'[trains.t]\nkind = "hslm_a"\nN = 10\nD = 18.0\nd = 2.0\n', ("trains.t", "P")),
     (b'[trains.t]\nkind = "hslm_a"\nN = 10\nD = -18.0\nd = 2.0\nP = 1e5\n', ("trains.t.D",)),
     (b'[vehicles.v]\nkind = "sprung_masses"\nsources = 5\n[vehicles.v.parameters]\n', ("vehicles.v.sources",)),
+    # found by the fuzz run: an integer of 100 000 digits, which Python's int() refuses
+    (b'[trains.t]\nkind = "hslm_a"\nN = ' + b"9" * 100000 + b'\nD = 18.0\nd = 2.0\nP = 1e5\n',
+     ("not valid TOML", "digits")),
 ])
 def test_malformed_train_files_are_input_errors(tmp_path, content, words):
     """Internal errors where the input is at fault: malformed train files (binary content;
@@ -402,6 +405,8 @@ def _manifest_with(**changes):
      ("cases['deck_twist_limit'].speed",)),
     (_manifest_with(entry={"train": "\u0000"}), ("cases['v0100.00kmh'].train", "control characters")),
     (_manifest_with(trains="-rf"), ("trains", "list")),
+    # found by the fuzz run of the final code: a NUL in a string the dataset stores
+    (_manifest_with(entry={"method": "\u0000"}), ("cases['v0100.00kmh'].method", "NUL")),
 ])
 def test_corrupt_sweep_manifest_is_an_input_error(tmp_path, text, words):
     """Internal errors where the input is at fault: corrupt sweep.json (truncated; cases a list,
@@ -549,3 +554,23 @@ def test_envelope_index_off_the_speed_axis_or_a_text_checked_flag_is_an_input_er
     env = write_dataset_atomic(ds, tmp_path / "envelope.nc")
     err = refused(["check", env], str(env), "deck_acceleration", key)
     assert "\x1b" not in err
+
+
+def test_results_mesh_coordinates_of_different_shapes_are_refused(tmp_path):
+    """Found by the fuzz run: a results file whose mesh_node_x is reshaped gave exit 70 ("all
+    input arrays must have the same shape"); it is an input error naming the variables."""
+    import h5py
+
+    from trainbridge import Bridge, Section
+
+    section = Section(name="beam", E=3e10, nu=0.2, A=1.0, Iy=0.1, Iz=1.0, J=0.1, rho=2500.0, polar_inertia=1e3)
+    bridge = Bridge.girder([10.0], elements_per_span=4, section=section)
+    result = tiny_result()
+    from trainbridge.mesh import store_mesh
+
+    store_mesh(result, bridge)
+    path = result.save(tmp_path / "mesh.nc")
+    with h5py.File(path, "r+") as f:
+        del f["mesh_node_x"]
+        f["mesh_node_x"] = np.zeros((3, 2, 1))
+    refused(["check", path], str(path), "mesh_node_x", "1-D")

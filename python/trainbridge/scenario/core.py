@@ -1595,7 +1595,7 @@ def load_scenario_text(text: str, path, input_sha256: dict[str, str] | None = No
     path = Path(path).expanduser().resolve()
     try:
         document = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
+    except ValueError as err:  # TOMLDecodeError, or an integer of more digits than Python converts
         raise toml_syntax_error(path, err) from None
     scenario = _scenario_of(path, text, document)
     if input_sha256 is not None:

@@ -223,7 +223,7 @@ def read_toml(path: Path, what: str):
         raise ScenarioError(path, f"line {line}", "not UTF-8 text", "a TOML file in UTF-8") from None
     try:
         document = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
+    except ValueError as err:  # TOMLDecodeError, or an integer of more digits than Python converts
         raise toml_syntax_error(path, err) from None
     return text, document
 

@@ -207,6 +207,9 @@ def check_manifest(manifest, path) -> dict:
         file = entry.get("file")
         if file is not None and (not file or Path(file).name != file or file.startswith(".") or "\x00" in file):
             raise bad(f"{where}.file", f"{json.dumps(file)[:60]} is not a file name in the sweep directory")
+        for key, value in entry.items():  # the dataset stores them as HDF5 strings, which hold no NUL
+            if isinstance(value, str) and "\x00" in value:
+                raise bad(f"{where}.{key[:40]}", f"{json.dumps(value)[:60]} holds a NUL character")
         peaks = entry.get("peaks") or {}
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in peaks.values()):
             raise bad(f"{where}.peaks", "expected numbers")
