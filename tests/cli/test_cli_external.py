@@ -144,7 +144,7 @@ def test_run_imported_matrices_gives_the_parametric_peaks(examples, runs, capsys
     assert result.static_node_displacement is not None  # our own FE bridge: the quasi-static pass too
     expected, got = tb.peaks(reference), tb.peaks(result)
     for key, value in expected.items():
-        assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-15), key
+        assert got[key] == pytest.approx(value, rel=1e-9, abs=1e-15, nan_ok=True), key  # NaN: not applicable in both
 
 
 @pytest.mark.slow

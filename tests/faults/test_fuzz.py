@@ -18,8 +18,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fuzz  # noqa: E402
 
 #: the kinds in turn; the sweep kinds (a resume, a sweep check: ~1-4 s each) less often than the others
-SUBSET_KINDS = ["scenario", "train", "profile", "matrices", "modal", "results_nc", "results_npz"] * 3 + \
-    ["manifest", "dataset"]
+SUBSET_KINDS = ["scenario", "train", "profile", "axle_table", "track_parts", "matrices", "modal", "results_nc",
+                "results_npz"] * 3 + ["manifest", "dataset", "results_load_effects"]
 SUBSET_N = 300
 
 

@@ -63,7 +63,8 @@ def test_a_simulate_result_is_checked_as_fully_as_a_scenario_result(two_span_run
     path = tmp_path / "run.npz"
     two_span_run.save(path)
     rep = check_result(Result.load(path))
-    assert rep.skipped == {} and rep.not_applicable == {}
+    # the load-effect check needs sections, which this run did not ask for: not applicable
+    assert rep.skipped == {} and set(rep.not_applicable) == {"dynamic_factor"}
     assert len(rep.rows) == 8
     for name in ("derailment_factor", "wheel_unloading", "wheelset_lateral_force", "contact_loss"):
         x = float(rep[name].where.split("x=")[1].split(" m")[0])

@@ -13,16 +13,22 @@ from trainbridge.indices.sweep import CASE_LIMITS
 CONTRACT_PEAKS = {"deck_acceleration", "deck_displacement", "deck_twist", "dynamic_amplification",
                   "derailment_factor", "wheel_unloading", "wheelset_lateral_force", "prudhomme_utilisation",
                   "car_body_acceleration_vertical", "car_body_acceleration_lateral", "sperling_vertical",
-                  "sperling_lateral", "iso2631_vertical", "iso2631_lateral", "contact_loss"}
+                  "sperling_lateral", "iso2631_vertical", "iso2631_lateral", "contact_loss",
+                  "dynamic_enhancement_bending_moment", "dynamic_enhancement_shear_force",
+                  "dynamic_enhancement_torsional_moment", "dynamic_factor"}
+#: the load-effect indices (docs/load_effects.md): not applicable (NaN) to a run without sections
+LOAD_EFFECT_PEAKS = {name for name in CONTRACT_PEAKS if name.startswith("dynamic_") and name != "dynamic_amplification"}
 
 
 def test_peaks_have_the_contract_names_and_hand_values(small_run):
-    """All 15 names; spot values recomputed by hand from the arrays: the largest downward deck
-    deflection, the amplification max dynamic / max static, and no contact loss."""
+    """All 19 names; spot values recomputed by hand from the arrays: the largest downward deck
+    deflection, the amplification max dynamic / max static, and no contact loss; the load-effect
+    indices NaN (the run has no sections)."""
     p = peaks(small_run)
     assert CONTRACT_PEAKS == set(PEAKS)
     assert set(p) == CONTRACT_PEAKS | {f"{name}_limit" for name in CASE_LIMITS}  # + each case's own limits
-    assert all(math.isfinite(v) for v in p.values())
+    assert all(math.isfinite(v) for k, v in p.items() if k not in LOAD_EFFECT_PEAKS and k != "dynamic_factor_limit")
+    assert all(math.isnan(p[k]) for k in LOAD_EFFECT_PEAKS)
     assert p["deck_displacement"] == pytest.approx((-small_run.node_displacement[:, :, 2]).max(), rel=1e-12)
     hand = (-small_run.node_displacement[:, :, 2]).max() / (-small_run.static_node_displacement[:, :, 2]).max()
     assert p["dynamic_amplification"] == pytest.approx(hand, rel=1e-12)

@@ -174,7 +174,8 @@ def test_box_girder_example_runs_like_the_direct_api(scenarios):
     ballast = 12_000.0
     section = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.650, rho=2500.0,
                          added_mass=ballast, added_polar_inertia=ballast * 2.5**2)
-    bridge = tb.Bridge.girder([32.0] * 3, 10, section, track_eccentricity=2.5, track_height=1.64, damping=0.02)
+    bridge = tb.Bridge.girder([32.0] * 3, 10, section, track_eccentricity=2.5, track_height=1.64,
+                             damping="rayleigh:0.02")  # the file's { rayleigh = 0.02 }
     direct = tb.simulate(bridge, tb.Train.from_library("ice3_8car"), v, track=s.build_track(v),
                          dt=min(1e-3, 0.05 / v), approach=50.0, tail=1.0, record_nodes=result.record_nodes,
                          floor_points=[[8.0, 0.0], [-8.0, 0.0]])

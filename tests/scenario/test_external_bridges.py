@@ -131,7 +131,7 @@ def test_modal_table_run_equals_analysis_modes_on_the_girder(examples):
         if key == "dynamic_amplification":
             assert math.isnan(b[key]) and not math.isnan(a[key])
             continue
-        assert b[key] == pytest.approx(a[key], rel=1e-9, abs=1e-15), key
+        assert b[key] == pytest.approx(a[key], rel=1e-9, abs=1e-15, nan_ok=True), key  # NaN: not applicable in both
     # EN checks the amplification only against a given limit (e.g. Phi_2 of EN 1991-2)
     report = tb.check_result(theirs, limits={"dynamic_amplification": 1.5})
     reason = next(v for k, v in report.skipped.items() if "amplification" in k)

@@ -184,9 +184,15 @@ class BridgeModel:
         ...
     def track_line_extent(self, line: typing.SupportsInt | typing.SupportsIndex) -> tuple[float, float]:
         ...
+    def with_modal_damping(self, shapes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], coefficients: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> BridgeModel:
+        """
+        A copy with modal damping (M Phi) diag(c) (M Phi)^T: shapes Phi (n_free, r) mass-normalised, coefficients c (r,) = 2 zeta omega.
+        """
     @property
     def damping(self) -> scipy.sparse.csc_matrix:
-        ...
+        """
+        sparse C = a_m M + a_k K + dashpots (without the modal damping part)
+        """
     @property
     def discrete_damping(self) -> scipy.sparse.csc_matrix:
         """
@@ -198,7 +204,16 @@ class BridgeModel:
         free DOF number of each full DOF 6*node+component, -1 where fixed
         """
     @property
+    def has_modal_damping(self) -> bool:
+        ...
+    @property
     def mass(self) -> scipy.sparse.csc_matrix:
+        ...
+    @property
+    def modal_damping_coefficients(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def modal_damping_shapes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
     @property
     def n_free(self) -> int:
@@ -250,6 +265,16 @@ class BridgeIntegrator:
     @property
     def iteration_matrix(self) -> scipy.sparse.csc_matrix:
         ...
+    @property
+    def modal_damping_rank(self) -> int:
+        """
+        modes in the low-rank (Woodbury) part of S; 0 without modal damping
+        """
+    @property
+    def modal_damping_sparse(self) -> bool:
+        """
+        whether the low-rank part is held sparse (modes each on one part of the structure)
+        """
     @property
     def t(self) -> float:
         ...

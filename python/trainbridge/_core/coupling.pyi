@@ -29,7 +29,7 @@ class ElementSolveCache:
         """
         nodes it can hold
         """
-def run_coupled(bridge: trainbridge._core.bridge.BridgeIntegrator, vehicles: collections.abc.Sequence[trainbridge._core.vehicle.VehicleIntegrator], labels: collections.abc.Sequence[str], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], irregularity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], initial: str, record_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], record_velocity: bool, keep_dofs: bool, cache_bytes: typing.SupportsInt | typing.SupportsIndex, cache: ElementSolveCache, check_wheel_loads: bool) -> dict:
+def run_coupled(bridge: trainbridge._core.bridge.BridgeIntegrator, vehicles: collections.abc.Sequence[trainbridge._core.vehicle.VehicleIntegrator], labels: collections.abc.Sequence[str], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], irregularity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], initial: str, record_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], record_velocity: bool, keep_dofs: bool, cache_bytes: typing.SupportsInt | typing.SupportsIndex, cache: ElementSolveCache, check_wheel_loads: bool, speed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, longitudinal_inertia: bool = False) -> dict:
     """
     Fully coupled train-bridge run (vehicles and bridge solved together every step, GIL released).
     bridge: BridgeIntegrator (its dt and Newmark parameters are used; its state is overwritten);
@@ -38,7 +38,9 @@ def run_coupled(bridge: trainbridge._core.bridge.BridgeIntegrator, vehicles: col
     wheelset [m], advancing by speed x dt per step; track_line: (n_wheelsets_total,) int;
     irregularity: (n_samples, n_wheelsets_total, 9) rail excitation of the track itself;
     initial: 'static' | 'rest' (vehicle initial state, as VehicleIntegrator.run); cache_bytes: cap of
-    the element-solve cache, or cache: an ElementSolveCache of this integrator kept across runs (or None).  Returns a dict: forces (n_samples, n_wheelsets_total, 4) [P_left, P_right,
+    the element-solve cache, or cache: an ElementSolveCache of this integrator kept across runs (or None);
+    speed, acceleration: (n_samples, n_wheelsets_total) a speed that changes (None: the vehicles' one speed),
+    longitudinal_inertia: the pitch moments -m h a of the bodies.  Returns a dict: forces (n_samples, n_wheelsets_total, 4) [P_left, P_right,
     H_left, H_right]; contact_motion (n_samples, n_wheelsets_total, 9) deck part of the excitation;
     vehicle_u/v/a: lists (per vehicle) of (n_samples, n_dofs) when keep_dofs; node_displacement,
     node_acceleration (and node_velocity) (n_samples, n_record, 6); timing dict [s]; cached_nodes;
