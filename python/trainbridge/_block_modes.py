@@ -72,10 +72,9 @@ class Part:
 
     @property
     def kinds(self) -> list[str]:
-        e = self.energy
-        groups = np.stack([e[:, 0], e[:, 1] + e[:, 5], e[:, 2] + e[:, 4], e[:, 3]], axis=1)
-        names = np.array(["longitudinal", "lateral", "vertical", "torsional"])
-        return list(names[np.argmax(groups, axis=1)])
+        from trainbridge.bridge import mode_kinds
+
+        return mode_kinds(self.energy)
 
 
 #: Models of fewer free DOFs are solved whole: the whole-model solve is fast there, and their
@@ -171,22 +170,27 @@ def lowest_modes(parts: list[Part], n: int) -> tuple[np.ndarray, list[str]]:
             break
         for part in short:
             part.solve(min(2 * part.frequencies.size, n))
-    f = np.concatenate([np.repeat(part.frequencies, len(part.instances)) for part in parts])
-    kinds = [k for part in parts for k in np.repeat(part.kinds, len(part.instances)).tolist()]
-    order = np.argsort(f, kind="stable")[:n]
-    return f[order], [kinds[i] for i in order]
+    frequencies, listed = columns(parts, n)
+    kinds = {id(part): part.kinds for part in parts}
+    return frequencies, [kinds[id(part)][k] for _, part, k, _ in listed]
 
 
-def dense_shapes(parts: list[Part], n_free: int, frequencies: np.ndarray) -> np.ndarray:
-    """(n_free, len(frequencies)) mass-normalised shapes of the model's lowest modes (those of
+def columns(parts: list[Part], n: int) -> tuple[np.ndarray, list]:
+    """The model's lowest ``n`` modes among those the parts have solved, in the order of the
+    whole-model solver: their frequencies and (frequency, part, mode, occurrence DOFs) each."""
+    listed = sorted(((f, part, k, dofs) for part in parts for k, f in enumerate(part.frequencies)
+                     for dofs in part.instances), key=lambda c: c[0])[:n]
+    return np.array([c[0] for c in listed]), listed
+
+
+def dense_shapes(parts: list[Part], n_free: int, n: int) -> np.ndarray:
+    """(n_free, n) mass-normalised shapes of the model's lowest ``n`` modes (those of
     :func:`lowest_modes`, in its order), each part's shape placed at its occurrence's DOFs."""
-    columns = [(f, part, k, dofs) for part in parts for k, f in enumerate(part.frequencies)
-               for dofs in part.instances]
-    columns.sort(key=lambda c: c[0])
-    out = np.zeros((n_free, frequencies.size))
-    for j, (_, part, k, dofs) in enumerate(columns[:frequencies.size]):
+    listed = columns(parts, n)[1]
+    out = np.zeros((n_free, len(listed)))
+    for j, (_, part, k, dofs) in enumerate(listed):
         out[dofs, j] = part.shapes[:, k]
     return out
 
 
-__all__ = ["Part", "parts_of", "split_parts", "lowest_modes", "dense_shapes", "SPLIT_ABOVE_DOFS"]
+__all__ = ["Part", "parts_of", "split_parts", "lowest_modes", "columns", "dense_shapes", "SPLIT_ABOVE_DOFS"]

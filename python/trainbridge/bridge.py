@@ -220,10 +220,15 @@ class Modes:
         Bending about local y moves uz and ry, lateral bending uy and rz, torsion rx; the label is
         taken from the largest of (ux), (uy + rz), (uz + ry), (rx) in the global axes.
         """
-        e = self.component_energy
-        groups = np.stack([e[:, 0], e[:, 1] + e[:, 5], e[:, 2] + e[:, 4], e[:, 3]], axis=1)
-        names = np.array(["longitudinal", "lateral", "vertical", "torsional"])
-        return list(names[np.argmax(groups, axis=1)])
+        return mode_kinds(self.component_energy)
+
+
+def mode_kinds(component_energy) -> list[str]:
+    """The kind of each mode from its (n_modes, 6) kinetic-energy shares (:attr:`Modes.kinds`)."""
+    e = np.asarray(component_energy).reshape(-1, 6)
+    groups = np.stack([e[:, 0], e[:, 1] + e[:, 5], e[:, 2] + e[:, 4], e[:, 3]], axis=1)
+    names = np.array(["longitudinal", "lateral", "vertical", "torsional"])
+    return list(names[np.argmax(groups, axis=1)])
 
 
 @dataclass
@@ -1326,7 +1331,7 @@ def _part_modes(parts, model, n: int, shapes: bool = True) -> Modes:
     """The lowest ``n`` modes of a model of uncoupled parts (:mod:`trainbridge._block_modes`), as
     the whole-model solver gives them (``shapes=False``: frequencies and kinds only, no shapes);
     refused when their shapes would not fit in memory."""
-    from trainbridge._block_modes import dense_shapes, lowest_modes
+    from trainbridge._block_modes import columns, dense_shapes, lowest_modes
     from trainbridge._memory import available_memory, size_text
 
     frequencies, _ = lowest_modes(parts, n)
@@ -1336,11 +1341,9 @@ def _part_modes(parts, model, n: int, shapes: bool = True) -> Modes:
         raise InputError(f"modes up to the EN cut-off: {frequencies.size}+ modes of {model.n_free} free DOFs need "
                          f"{size_text(need)} of shapes, more than half the memory available ({size_text(limit)}); "
                          f"use Rayleigh damping (damping = {{ rayleigh = 0.02 }}) or give max_frequency")
-    columns = sorted(((f, part, k) for part in parts for k, f in enumerate(part.frequencies)
-                      for _ in part.instances), key=lambda c: c[0])[:frequencies.size]
-    energy = np.array([part.energy[k] for _, part, k in columns]).reshape(-1, 6)
+    energy = np.array([part.energy[k] for _, part, k, _ in columns(parts, n)[1]]).reshape(-1, 6)
     return Modes(frequencies=frequencies, component_energy=energy,
-                 shapes=dense_shapes(parts, model.n_free, frequencies) if shapes else np.zeros((0, frequencies.size)))
+                 shapes=dense_shapes(parts, model.n_free, n) if shapes else np.zeros((0, frequencies.size)))
 
 
 def _modes_of(model, n: int) -> Modes:
