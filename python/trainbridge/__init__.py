@@ -37,6 +37,8 @@ _LAZY_EXPORTS: dict[str, tuple[str, ...]] = {
     "trainbridge.bridge": ("Bridge", "BridgeResponse", "Modes", "Newmark", "Section"),
     "trainbridge.bridge_import": ("DeckGeometry",),
     "trainbridge.modal_bridge": ("ModalBridge",),
+    # sample bridges of the examples, the tests and docs/samples.md
+    "trainbridge.samples": ("samples",),
     # vehicles and trains, and the bundled library of both
     "trainbridge.library": ("library",),
     "trainbridge.train": ("Train",),
