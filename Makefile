@@ -28,7 +28,7 @@ test test-cpp test-python: BUILD_TESTS := ON
 bench: BUILD_TESTS := ON
 bench: BUILD_BENCH := ON
 
-.PHONY: demo test test-cpp test-python setup system-packages venv deps install bench stubs clean
+.PHONY: demo test test-cpp test-python lint setup system-packages venv deps install bench stubs clean
 
 DEMO_SCENARIO := examples/scenarios/box_girder_ice3.toml
 
@@ -39,7 +39,7 @@ demo: install
 	$(VENV)/bin/trainbridge plot build/demo/box_girder_ice3_300kmh.nc -o build/demo/figures
 	@echo "The command is $(VENV)/bin/trainbridge (or 'source $(VENV)/bin/activate', then trainbridge)."
 
-test: test-cpp test-python
+test: lint test-cpp test-python
 
 setup: install
 
@@ -86,6 +86,12 @@ test-cpp: install
 
 test-python: install
 	$(PY) -m pytest
+
+# Style and types (configured in pyproject.toml): ruff over the Python trees, mypy on the typed
+# public modules that [tool.mypy] lists.
+lint: deps
+	$(VENV)/bin/ruff check python tests examples bench docs
+	$(VENV)/bin/mypy
 
 bench: install
 	TRAINBRIDGE_BENCH_DIR="$$(cat $(CORE_TREE_FILE))/bench/cpp" $(PY) bench/run_benchmarks.py

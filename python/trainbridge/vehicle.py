@@ -144,7 +144,8 @@ class Vehicle:
     Build one with a factory (:meth:`four_axle_car`, :meth:`six_axle_car`, :meth:`two_axle_car`,
     :meth:`sprung_masses`, :meth:`moving_forces`, :meth:`single_wheelset`), from a parameter set
     (:meth:`from_parameters`), from the library (:meth:`from_library`), from a TOML file
-    (:meth:`from_file`) or from the matrices of a multibody program (:meth:`from_matrices`).  Parameters are SI and per suspension unit (per axle box, per side of a
+    (:meth:`from_file`) or from the matrices of a multibody program (:meth:`from_matrices`).
+    Parameters are SI and per suspension unit (per axle box, per side of a
     bogie); the symbols are those of ``docs/conventions.md`` ("Vehicle model").
     """
 

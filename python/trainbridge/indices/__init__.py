@@ -52,13 +52,13 @@ from trainbridge.indices.registry import INDICES, Evaluation, Index, parse_limit
 from trainbridge.indices.sweep import PEAKS, SPEED_MARGIN, design_values, envelope_from_peaks, peaks, sweep_envelope
 
 __all__ = [
-    "INDICES", "Evaluation", "Index", "parse_limit",
-    "CODES", "LIMIT_NAMES", "PEAKS", "SPEED_MARGIN", "THRESHOLDS", "Check", "CheckReport", "car_body_acceleration",
-    "check_result", "comfort_index_nmv", "contact_loss", "deck_acceleration", "deck_acceleration_cutoff", "deck_acceleration_cutoffs",
-    "deck_acceleration_limit", "deck_displacement", "deck_twist", "deflection_limit", "derailment_factor",
-    "design_values", "dynamic_amplification", "envelope_from_peaks", "en1990_comfort_level", "en1990_cutoff_frequency", "iso2631_rms",
-    "peaks", "phi_dynamic_factor", "prudhomme_utilisation", "resonance_speeds", "span_deflections", "sperling",
-    "sperling_grade", "sperling_harmonic", "sperling_index", "sperling_weighting", "sweep_envelope", "thresholds",
-    "twist_limit", "weighted_acceleration", "weighted_rms", "weighting_response", "wheel_unloading",
+    "INDICES", "Evaluation", "Index", "parse_limit", "CODES", "LIMIT_NAMES", "PEAKS", "SPEED_MARGIN", "THRESHOLDS",
+    "Check", "CheckReport", "car_body_acceleration", "check_result", "comfort_index_nmv", "contact_loss",
+    "deck_acceleration", "deck_acceleration_cutoff", "deck_acceleration_cutoffs", "deck_acceleration_limit",
+    "deck_displacement", "deck_twist", "deflection_limit", "derailment_factor", "design_values",
+    "dynamic_amplification", "envelope_from_peaks", "en1990_comfort_level", "en1990_cutoff_frequency",
+    "iso2631_rms", "peaks", "phi_dynamic_factor", "prudhomme_utilisation", "resonance_speeds", "span_deflections",
+    "sperling", "sperling_grade", "sperling_harmonic", "sperling_index", "sperling_weighting", "sweep_envelope",
+    "thresholds", "twist_limit", "weighted_acceleration", "weighted_rms", "weighting_response", "wheel_unloading",
     "wheelset_lateral_force", "wheelset_lateral_limit",
 ]

@@ -4,7 +4,8 @@
 (``"EN"``: EN 1990 Annex A2, EN 14363, Prud'homme; ``"TB10621"``: the Chinese high-speed design
 code TB 10621-2014 with GB 5599-85), with any limit overridden by name. The indices, their
 limits and standards are those of the registry (:mod:`trainbridge.indices.registry`).
-Arguments override ``result.metadata["checks"]`` (``code``, ``limits``, ``line_speed``). Each :class:`Check` row gives value, limit, unit, utilisation = value/limit,
+Arguments override ``result.metadata["checks"]`` (``code``, ``limits``, ``line_speed``). Each
+:class:`Check` row gives value, limit, unit, utilisation = value/limit,
 pass/fail, the standard and where the governing value occurs; :meth:`CheckReport.table` prints
 them aligned.
 """

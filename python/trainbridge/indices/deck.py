@@ -129,7 +129,8 @@ def deck_acceleration(result, cutoff: float | None = None, deck: DeckDescription
 
     ``cutoff`` [Hz] defaults to the cut-off of each node's member (:func:`deck_acceleration_cutoffs`:
     a simply supported span's own max(30 Hz, 1.5 f1, f3) from metadata ``span_frequencies``, else
-    :func:`en1990_cutoff_frequency` of the metadata frequencies and mode kinds). The EN rule keeps the modes up to that frequency; a direct FE integration
+    :func:`en1990_cutoff_frequency` of the metadata frequencies and mode kinds). The EN rule keeps the modes up to that frequency; a direct FE
+    integration
     contains all modes, so the record is filtered by
     :func:`trainbridge.indices._common.deck_acceleration_lowpass`: a Chebyshev type II low-pass
     whose pass-band edge is the cut-off, run forward and backward (zero phase, so that the peak is
@@ -366,6 +367,7 @@ def resonance_speeds(f0: float, length: float, n: int = 4) -> list[float]:
 
 
 __all__ = ["EN_DECK_ACCELERATION", "EN_DEFLECTION_RATIO", "TB_DECK_ACCELERATION", "deck_acceleration",
-           "deck_acceleration_cutoff", "deck_acceleration_cutoffs", "deck_acceleration_limit", "deck_displacement", "deck_node_columns",
+           "deck_acceleration_cutoff", "deck_acceleration_cutoffs", "deck_acceleration_limit", "deck_displacement",
+           "deck_node_columns",
            "deck_twist", "deflection_limit", "dynamic_amplification", "en1990_cutoff_frequency", "member_frequencies",
            "phi_dynamic_factor", "resonance_speeds", "span_deflections", "span_groups", "track_type", "twist_limit"]
