@@ -4,255 +4,36 @@ A :class:`Bridge` collects nodes, beam elements, springs, masses, supports and t
 immutable C++ model is assembled once, when first needed, and every later change rebuilds it.
 Axes, DOF order and signs follow ``docs/conventions.md`` (X along the track, Z up, Y left; node
 DOFs ``ux, uy, uz, rx, ry, rz``).
+
+This module is the facade: the value types (:class:`Section`, :class:`TrackLine`,
+:class:`Newmark`, :class:`Modes`, :class:`BridgeResponse`) live in :mod:`trainbridge._bridge_types`,
+the eigen modes and the modal-damping plan in :mod:`trainbridge._bridge_modes`, the static pass in
+:mod:`trainbridge._bridge_static`, the girder generator in :mod:`trainbridge._girder` and the
+checks of a pass's arrays in :mod:`trainbridge._bridge_inputs`; import them all from here.
 """
 
 from __future__ import annotations
 
 import math
-import numbers
 import warnings
-from dataclasses import dataclass, field, replace
-from typing import Iterable, NamedTuple, Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 
 from trainbridge import _core
-from trainbridge.errors import InputError, SolverError, TrainbridgeWarning
-
-DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
-_DOF_INDEX = {name: k for k, name in enumerate(DOF_NAMES)}
-
-# Plausible ranges (low, high, unit) of the section properties in SI units; the upper bounds and those
-# of E, G, A, I, J are the scenario file's [bridge.section] ones. Wide enough for any structure
-# (elastomer to steel and beyond, a wire to a 1000 m² caisson), narrow enough that the matrices stay
-# within what double-precision solvers separate: a value of 1e-300 or 1e300 reached the eigen solver
-# as a bare failure. The properties of SECTION_ZERO_ALLOWED may also be 0 (absent: no such mass, or
-# Euler-Bernoulli bending for the shear areas).
-SECTION_RANGES: dict[str, tuple[float, float, str]] = {
-    "E": (1e3, 1e13, "Pa"), "G": (1e3, 1e13, "Pa"), "A": (1e-8, 1e3, "m²"),
-    "Iy": (1e-16, 1e5, "m⁴"), "Iz": (1e-16, 1e5, "m⁴"), "J": (1e-16, 1e5, "m⁴"),
-    "rho": (1e-2, 1e5, "kg/m³"), "polar_inertia": (1e-6, 1e9, "kg m²/m"), "added_mass": (1e-6, 1e6, "kg/m"),
-    "added_polar_inertia": (1e-6, 1e9, "kg m²/m"), "shear_area_y": (1e-8, 1e3, "m²"),
-    "shear_area_z": (1e-8, 1e3, "m²"),
-}
-SECTION_ZERO_ALLOWED = ("rho", "polar_inertia", "added_mass", "added_polar_inertia", "shear_area_y", "shear_area_z")
-
-
-@dataclass(frozen=True)
-class Section:
-    """Beam cross-section, material and distributed masses (SI units).
-
-    ``Iy`` bends about the element's local y axis (vertical bending of a horizontal girder),
-    ``Iz`` about local z (lateral bending), ``J`` is the torsion constant. ``added_mass`` and
-    ``added_polar_inertia`` describe superimposed dead load (ballast, track, barriers) with its own
-    torsional inertia. Give ``shear_area_y``/``shear_area_z`` (or ``shear_factor``) for
-    shear-deformable (Timoshenko) bending with rotary inertia.
-
-    ``polar_inertia`` is the structural section's mass moment of inertia per length about the beam
-    axis [kg m²/m]. **Give it.** When it is absent it is derived as ``rho·(Iy + Iz)`` (the polar
-    second moment of area times the density), which is right only if ``rho`` is the material's
-    density and ``Iy``, ``Iz`` are the real section's; a section whose ``A`` (and with it ``rho``)
-    was chosen to give a mass per length gets a torsional inertia that can be several times too
-    small, and with it a torsional frequency too high and a coupled run that does not converge.
-    A bridge that uses such a section warns (:class:`trainbridge.TrainbridgeWarning`, a
-    ``UserWarning``) with the value derived (:attr:`polar_inertia_note`).
-
-    Every property must be a finite real number in :data:`SECTION_RANGES` (positive for ``E``,
-    ``G``, ``A``, ``Iy``, ``Iz``, ``J``), with a positive mass and torsional mass inertia per
-    length; anything else is an :class:`~trainbridge.InputError` naming the property and the value.
-    """
-
-    E: float
-    A: float
-    Iy: float
-    Iz: float
-    J: float
-    rho: float
-    G: float | None = None
-    nu: float | None = None
-    polar_inertia: float | None = None
-    added_mass: float = 0.0
-    added_polar_inertia: float = 0.0
-    shear_area_y: float = 0.0
-    shear_area_z: float = 0.0
-    name: str = ""
-
-    def __post_init__(self):
-        label = f"section {self.name!r}" if self.name else "section"
-        if not isinstance(self.name, str):
-            raise InputError(f"section name: expected a string, got {self.name!r}")
-        optional = ("G", "nu", "polar_inertia")
-        for key in ("E", "A", "Iy", "Iz", "J", "rho", "added_mass", "added_polar_inertia", "shear_area_y",
-                    "shear_area_z") + optional:
-            value = getattr(self, key)
-            if value is None and key in optional:
-                continue
-            # numpy scalars are numbers too; a bool or a string is a mistake, not 1.0 or a value to parse
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise InputError(f"{label}: {key} must be a number, got {value!r}")
-            object.__setattr__(self, key, float(value))
-        if self.G is None:
-            if self.nu is None:
-                raise InputError(f"{label}: give the shear modulus G or Poisson's ratio nu")
-            if not (-1.0 < self.nu < 0.5):
-                raise InputError(f"{label}: nu must lie in (-1, 0.5), got {self.nu}")
-            if math.isfinite(self.E):
-                object.__setattr__(self, "G", self.E / (2.0 * (1.0 + self.nu)))
-        for key in ("E", "G", "A", "Iy", "Iz", "J"):
-            value = getattr(self, key)
-            if not (math.isfinite(value) and value > 0):
-                raise InputError(f"{label}: {key} must be a positive finite number, got {value!r}")
-        for key in ("rho", "added_mass", "added_polar_inertia", "shear_area_y", "shear_area_z", "polar_inertia"):
-            value = getattr(self, key)
-            if value is not None and not (math.isfinite(value) and value >= 0):
-                raise InputError(f"{label}: {key} must be >= 0 and finite, got {value!r}")
-        for key, (low, high, unit) in SECTION_RANGES.items():
-            value = getattr(self, key)
-            if value is not None and not (low <= value <= high) and not (value == 0 and key in SECTION_ZERO_ALLOWED):
-                derived = " (from E and nu)" if key == "G" and self.nu is not None else ""
-                raise InputError(f"{label}: {key} = {value:g} {unit}{derived} is outside the plausible range "
-                                 f"[{low:g}, {high:g}] {unit}; is it in SI units?")
-        if self.mass_per_length <= 0:
-            raise InputError(f"{label}: mass per length rho*A + added_mass must be > 0, got rho = {self.rho:g} "
-                             f"kg/m³, A = {self.A:g} m², added_mass = {self.added_mass:g} kg/m")
-        if self.polar_inertia_per_length <= 0:
-            how = (f"polar_inertia = {self.polar_inertia:g}" if self.polar_inertia is not None
-                   else f"derived rho (Iy + Iz) with rho = {self.rho:g} kg/m³")
-            raise InputError(f"{label}: the torsional mass inertia per length must be > 0, got {how} and "
-                             f"added_polar_inertia = {self.added_polar_inertia:g} kg m²/m; give polar_inertia")
-
-    @property
-    def mass_per_length(self) -> float:
-        """Total mass per length [kg/m]."""
-        return self.rho * self.A + self.added_mass
-
-    @property
-    def polar_inertia_per_length(self) -> float:
-        """Total mass moment of inertia per length about the axis [kg m²/m]."""
-        own = self.rho * (self.Iy + self.Iz) if self.polar_inertia is None else self.polar_inertia
-        return own + self.added_polar_inertia
-
-    @property
-    def polar_inertia_note(self) -> str | None:
-        """How the torsional mass inertia was derived, with its value, when ``polar_inertia`` is not
-        given (None when it is): the text of the warning a bridge gives for this section."""
-        if self.polar_inertia is not None:
-            return None
-        label = f"section {self.name!r}" if self.name else "section"
-        own = self.rho * (self.Iy + self.Iz)
-        note = (f"{label}: polar_inertia not given: the torsional mass inertia is derived as rho (Iy + Iz) = "
-                f"{self.rho:g} kg/m³ × ({self.Iy:g} + {self.Iz:g}) m⁴ = {own:.4g} kg m²/m, right only if rho is "
-                f"the material density and Iy, Iz the real section's (rho A = {self.rho * self.A:.4g} kg/m)")
-        if self.added_mass > 0 and self.added_polar_inertia == 0:
-            note += f"; the added mass {self.added_mass:g} kg/m carries no torsional inertia (added_polar_inertia = 0)"
-        return note + "; give polar_inertia (and added_polar_inertia) to state them"
-
-    def timoshenko(self, shear_factor: float) -> "Section":
-        """The same section with shear areas ``shear_factor·A`` in both bending planes."""
-        if not (0 < shear_factor <= 1.5):
-            raise InputError(f"shear_factor must lie in (0, 1.5], got {shear_factor}")
-        return replace(self, shear_area_y=shear_factor * self.A, shear_area_z=shear_factor * self.A)
-
-    def _to_core(self) -> _core.bridge.SectionProperties:
-        s = _core.bridge.SectionProperties()
-        s.E, s.G, s.A, s.Iy, s.Iz, s.J, s.rho = self.E, self.G, self.A, self.Iy, self.Iz, self.J, self.rho
-        s.polar_inertia = -1.0 if self.polar_inertia is None else self.polar_inertia
-        s.added_mass, s.added_polar_inertia = self.added_mass, self.added_polar_inertia
-        s.shear_area_y, s.shear_area_z, s.name = self.shear_area_y, self.shear_area_z, self.name
-        return s
-
-
-TRACK_INTERPOLATIONS = ("hermite", "linear")
-
-
-@dataclass(frozen=True)
-class TrackLine:
-    """A rail line along a chain of nodes, in the direction of travel.
-
-    ``interpolation`` says how the deck motion is interpolated between two track nodes:
-    ``"hermite"`` (the beam's cubic shape functions; needs the rotations ry, rz at the nodes) or
-    ``"linear"`` (translations and roll linear between the nodes, the chord's slope, no curvature
-    within a segment: for imported decks whose nodes have no rotational DOFs, e.g. solid or shell
-    meshes). The wheel loads are distributed by the transpose of the same rule.
-    """
-
-    nodes: tuple[int, ...]
-    start_abscissa: float = 0.0
-    eccentricity: float = 0.0
-    height: float = 0.0
-    half_gauge: float = 0.75
-    name: str = ""
-    interpolation: str = "hermite"
-
-    def __post_init__(self):
-        if self.interpolation not in TRACK_INTERPOLATIONS:
-            raise InputError(f"track line {self.name!r}: interpolation must be one of {TRACK_INTERPOLATIONS}, "
-                             f"got {self.interpolation!r}")
-
-
-@dataclass(frozen=True)
-class Newmark:
-    """Newmark-β / HHT-α parameters. ``Newmark.hht(alpha)`` gives the dissipative HHT set."""
-
-    beta: float = 0.25
-    gamma: float = 0.5
-    alpha: float = 0.0
-
-    @classmethod
-    def hht(cls, alpha: float) -> "Newmark":
-        if not (-1.0 / 3.0 <= alpha <= 0.0):
-            raise InputError(f"HHT alpha must lie in [-1/3, 0], got {alpha}")
-        return cls(beta=(1.0 - alpha) ** 2 / 4.0, gamma=0.5 - alpha, alpha=alpha)
-
-
-@dataclass(frozen=True)
-class Modes:
-    """Natural modes: frequencies [Hz], mass-normalised shapes over the free DOFs, and hints."""
-
-    frequencies: np.ndarray
-    shapes: np.ndarray
-    component_energy: np.ndarray  # (n_modes, 6) kinetic-energy share per DOF component
-
-    @property
-    def kinds(self) -> list[str]:
-        """Mode type hints from the dominant kinetic energy: vertical, lateral, torsional, longitudinal.
-
-        Bending about local y moves uz and ry, lateral bending uy and rz, torsion rx; the label is
-        taken from the largest of (ux), (uy + rz), (uz + ry), (rx) in the global axes.
-        """
-        return mode_kinds(self.component_energy)
-
-
-def mode_kinds(component_energy) -> list[str]:
-    """The kind of each mode from its (n_modes, 6) kinetic-energy shares (:attr:`Modes.kinds`)."""
-    e = np.asarray(component_energy).reshape(-1, 6)
-    groups = np.stack([e[:, 0], e[:, 1] + e[:, 5], e[:, 2] + e[:, 4], e[:, 3]], axis=1)
-    names = np.array(["longitudinal", "lateral", "vertical", "torsional"])
-    return list(names[np.argmax(groups, axis=1)])
-
-
-@dataclass
-class BridgeResponse:
-    """Result of a bridge pass on the time grid ``time`` (n_samples,)."""
-
-    time: np.ndarray
-    contact_motion: np.ndarray  # (n_samples, n_contacts, 9)
-    record_nodes: list[int] = field(default_factory=list)
-    node_displacement: np.ndarray | None = None  # (n_samples, n_record, 6)
-    node_velocity: np.ndarray | None = None
-    node_acceleration: np.ndarray | None = None
-    reaction_nodes: list[int] = field(default_factory=list)
-    reactions: np.ndarray | None = None  # (n_samples, n_reaction, 6)
-
-    CHANNELS = ("z", "z_dot", "z_ddot", "roll", "roll_dot", "roll_ddot", "y", "y_dot", "y_ddot")
-
-    def contact(self, channel: str) -> np.ndarray:
-        """One deck-motion channel at every contact, (n_samples, n_contacts)."""
-        try:
-            k = self.CHANNELS.index(channel)
-        except ValueError:
-            raise InputError(f"unknown deck channel {channel!r}; expected one of {self.CHANNELS}") from None
-        return self.contact_motion[:, :, k]
+# the names below that this module does not use itself are imported from here by other modules
+from trainbridge._bridge_inputs import checked_coordinates as checked_coordinates
+from trainbridge._bridge_inputs import contact_channel_mass, contact_inputs
+from trainbridge._bridge_modes import ModalPlan, modal_plan, modes_of, modes_to_cutoff, vertical_frequencies
+from trainbridge._bridge_static import checked_static_loads, static_displacements
+from trainbridge._bridge_types import SECTION_RANGES as SECTION_RANGES
+from trainbridge._bridge_types import SECTION_ZERO_ALLOWED as SECTION_ZERO_ALLOWED
+from trainbridge._bridge_types import TRACK_INTERPOLATIONS as TRACK_INTERPOLATIONS
+from trainbridge._bridge_types import mode_kinds as mode_kinds
+from trainbridge._bridge_types import (DOF_INDEX, DOF_NAMES, BridgeResponse, DampingRow, Modes, Newmark, Section,
+                                       TrackLine, is_real, rayleigh_coefficients)
+from trainbridge._girder import build_girder
+from trainbridge.errors import InputError, TrainbridgeWarning, warn_caller
 
 
 class Bridge:
@@ -340,7 +121,7 @@ class Bridge:
             self._sections.append(section)
             note = section.polar_inertia_note
             if note is not None:  # once per section and bridge: the value the model will use
-                warnings.warn(f"bridge {self.name!r}: {note}", TrainbridgeWarning, stacklevel=4)
+                warn_caller(f"bridge {self.name!r}: {note}")
         return self._section_index[key]
 
     def add_beam(self, node_i: int, node_j: int, section: Section, up: Sequence[float] | None = None) -> int:
@@ -375,9 +156,9 @@ class Bridge:
         if isinstance(values, dict):
             out = np.zeros(6)
             for key, value in values.items():
-                if key not in _DOF_INDEX:
+                if key not in DOF_INDEX:
                     raise InputError(f"{what}: unknown DOF {key!r}; expected one of {DOF_NAMES}")
-                out[_DOF_INDEX[key]] = value
+                out[DOF_INDEX[key]] = value
             values = out
         arr = np.zeros(6) if values is None else np.asarray(values, dtype=float)
         if arr.shape != (6,) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
@@ -415,9 +196,9 @@ class Bridge:
         self._check_node(node, "fix")
         names = DOF_NAMES if dofs == "all" else ([dofs] if isinstance(dofs, str) else list(dofs))
         for name in names:
-            if name not in _DOF_INDEX:
+            if name not in DOF_INDEX:
                 raise InputError(f"fix node {node}: unknown DOF {name!r}; expected one of {DOF_NAMES}")
-            self._fixed.add((int(node), _DOF_INDEX[name]))
+            self._fixed.add((int(node), DOF_INDEX[name]))
         self._changed()
 
     def add_track_line(self, nodes: Sequence[int], start_abscissa: float | None = None, eccentricity: float = 0.0,
@@ -468,7 +249,7 @@ class Bridge:
 
         if above_cutoff not in ("stiffness", "none"):
             raise InputError(f"modal damping: above_cutoff must be 'stiffness' or 'none', got {above_cutoff!r}")
-        if max_frequency is not None and not (_is_real(max_frequency) and math.isfinite(max_frequency)
+        if max_frequency is not None and not (is_real(max_frequency) and math.isfinite(max_frequency)
                                               and max_frequency > 0):
             raise InputError(f"modal damping: max_frequency must be a positive frequency [Hz], got {max_frequency!r}")
         if not isinstance(ratio, EN1991_2Damping):
@@ -504,7 +285,7 @@ class Bridge:
                 raise InputError(f"Rayleigh damping: expected two (frequency, ratio) pairs, got {len(pairs)}")
             try:
                 (f1, z1), (f2, z2) = pairs
-                ok = all(_is_real(v) and math.isfinite(v) for v in (f1, z1, f2, z2))
+                ok = all(is_real(v) and math.isfinite(v) for v in (f1, z1, f2, z2))
             except (TypeError, ValueError):
                 ok = False
             if not ok:
@@ -548,13 +329,7 @@ class Bridge:
         if self._damping[0] == "coefficients":
             return self._damping[1], self._damping[2]
         ratio = self._damping[1]
-        undamped = self._build(0.0, 0.0)
-        modes = _modes_of(undamped, min(24, undamped.n_free - 1))
-        vertical: list[float] = []
-        for f, kind in zip(modes.frequencies, modes.kinds):
-            # repeated frequencies (identical simply supported spans) count once
-            if kind == "vertical" and all(abs(f - g) > 1e-6 * g for g in vertical):
-                vertical.append(float(f))
+        vertical = vertical_frequencies(self._build(0.0, 0.0), 24)
         if len(vertical) < 2:
             raise InputError("Rayleigh damping by ratio: fewer than two distinct vertical frequencies among the "
                              "lowest 24 modes; give two (frequency, ratio) pairs instead")
@@ -601,28 +376,20 @@ class Bridge:
             self._model = model
         return self._model
 
-    def _modal_plan(self) -> "_ModalPlan":
+    def _modal_plan(self) -> ModalPlan:
         """The modes up to the cut-off and the coefficients of :meth:`set_modal_damping`, computed once
         per model on the undamped one (damping changes neither K nor M, so neither the modes)."""
         if self._modal_plan_cache is None:
             _, rule, max_frequency, above = self._damping
             undamped = self._build(0.0, 0.0)
             _core.bridge.check_supported(undamped)
-            modes, cutoff = _modes_to_cutoff(undamped, max_frequency)
-            n = modes.frequencies.size
-            self._modes_cache.setdefault(n, modes)  # the same K and M as the damped model
-            ratio = float(rule) if _is_real(rule) else rule.ratio(self._rule_span(rule))
-            omega = 2 * math.pi * modes.frequencies
-            kept = modes.frequencies <= cutoff * (1 + 1e-6)  # repeated frequencies of identical spans
-            omega_c = 2 * math.pi * cutoff
-            a_k = 2 * ratio / omega_c if above == "stiffness" else 0.0
-            coefficients = np.maximum(2 * ratio * omega[kept] - a_k * omega[kept] ** 2, 0.0)
-            shapes = _localised_modes(undamped, modes.frequencies[kept], np.asarray(modes.shapes)[:, kept])
-            self._modal_plan_cache = _ModalPlan(ratio=ratio, cutoff=cutoff, stiffness_coefficient=a_k,
-                                                frequencies=modes.frequencies[kept], shapes=shapes,
-                                                coefficients=np.ascontiguousarray(coefficients),
-                                                rule=rule, above_cutoff=above)
+            plan, modes = modal_plan(undamped, rule, self._damping_ratio_of, max_frequency, above)
+            self._modes_cache.setdefault(modes.frequencies.size, modes)  # the same K and M as the damped model
+            self._modal_plan_cache = plan
         return self._modal_plan_cache
+
+    def _damping_ratio_of(self, rule) -> float:
+        return float(rule) if is_real(rule) else rule.ratio(self._rule_span(rule))
 
     def _rule_span(self, rule) -> float | None:
         from trainbridge.damping import determinant_span
@@ -653,7 +420,7 @@ class Bridge:
         φᵢᵀ C φᵢ / (2 ωᵢ) of the mass-normalised mode: the Rayleigh or modal value of
         :meth:`damping_ratios` plus the share of the springs' dashpots (exact for the first two; the
         diagonal, classical-damping part for dashpots)."""
-        if max_frequency is not None and not (_is_real(max_frequency) and math.isfinite(max_frequency)
+        if max_frequency is not None and not (is_real(max_frequency) and math.isfinite(max_frequency)
                                               and max_frequency > 0):
             raise InputError(f"damping_table: max_frequency must be a positive frequency [Hz], got {max_frequency!r}")
         n_free = self.model.n_free
@@ -661,7 +428,7 @@ class Bridge:
             return []
         dashpots = self.model.discrete_damping
         try:
-            modes, cutoff = _modes_to_cutoff(self.model, max_frequency, self, shapes=bool(dashpots.nnz))
+            modes, cutoff = modes_to_cutoff(self.model, max_frequency, self, shapes=bool(dashpots.nnz))
             keep = modes.frequencies <= cutoff * (1 + 1e-6)
         except InputError:
             modes = self.modes(min(10, n_free - 1))
@@ -683,7 +450,7 @@ class Bridge:
         if kind == "modal":
             plan = self._modal_plan()
             rule = plan.rule
-            origin = (rule.describe(self._rule_span(rule)) + ": " if not _is_real(rule) else "")
+            origin = (rule.describe(self._rule_span(rule)) + ": " if not is_real(rule) else "")
             above = ("stiffness-proportional above it (ζ f/f_c)" if plan.above_cutoff == "stiffness"
                      else "undamped above it")
             return (f"modal: {origin}ζ = {100 * plan.ratio:.3g} % in every mode up to {plan.cutoff:.4g} Hz "
@@ -760,7 +527,7 @@ class Bridge:
     def free_dof(self, node: int, dof: str) -> int:
         """Free DOF number of a node's DOF, -1 if it is fixed."""
         self._check_node(node, "free_dof")
-        return int(self.model.dof_map[6 * node + _DOF_INDEX[dof]])
+        return int(self.model.dof_map[6 * node + DOF_INDEX[dof]])
 
     def modes(self, n: int) -> Modes:
         """The ``n`` lowest natural modes (frequencies in Hz, type hints in ``kinds``)."""
@@ -769,7 +536,7 @@ class Bridge:
         if n >= self.model.n_free:
             raise InputError(f"number of modes must be < the number of free DOFs ({self.model.n_free}), got {n}")
         if n not in self._modes_cache:
-            self._modes_cache[n] = _modes_of(self.model, n)
+            self._modes_cache[n] = modes_of(self.model, n)
         return self._modes_cache[n]
 
     def frequencies(self, n: int) -> np.ndarray:
@@ -884,72 +651,24 @@ class Bridge:
         ``(n_samples, n_record, 6)`` displacements (ux..rz) of ``record_nodes``; zero rows where no
         wheel is on the bridge.
 
-        The loads are distributed onto the nodes exactly as in a dynamic pass (the C++
-        ``contact_nodal_loads``, the transpose of the deck interpolation), and K is factorised once
-        by CHOLMOD. Of two exact ways the cheaper is taken, by operation count:
-
-        - reciprocity (K symmetric): ``X = K⁻¹ E``, the influence vectors of the recorded free DOFs
-          (one unit load each, in blocks of 256), then ``u_rec = F X`` for the sparse load matrix F
-          of all samples: 6·n_record solves whatever the number of positions, and a sparse–dense
-          product with 12 non-zeros per wheel and sample (few record nodes, many positions);
-        - direct: ``K⁻¹ fᵀ`` for every sample that loads the bridge, in blocks of 256 samples, of
-          which the record DOFs are kept (many record nodes, e.g. every deck node).
+        The loads are distributed onto the nodes exactly as in a dynamic pass, and K is factorised
+        once; of two exact ways (reciprocity: 6·n_record solves; direct: one solve per loaded
+        sample) the cheaper is taken by operation count (:mod:`trainbridge._bridge_static`).
 
         A 10⁴-DOF model, 5000 positions × 8 wheelsets: 0.4 s with 60 record nodes, about 3 s with
         every one of its 1683 deck nodes recorded.
         """
-        import scipy.sparse as sparse
-
-        position = np.asarray(position, dtype=float)
-        if position.ndim != 2:
-            raise InputError(f"position: expected shape (n_samples, n_wheelsets), got {position.shape}")
-        ns, nc = position.shape
-        forces = np.asarray(forces, dtype=float)
-        if forces.shape == (nc, 4):
-            forces = np.broadcast_to(forces, (ns, nc, 4))
-        elif forces.shape != (ns, nc, 4):
-            raise InputError(f"forces: expected shape ({nc}, 4) or ({ns}, {nc}, 4), got {forces.shape}")
-        if not (np.all(np.isfinite(position)) and np.all(np.isfinite(forces))):
-            raise InputError("run_static_loads: position and forces must be finite")
+        position, forces = checked_static_loads(position, forces)
         record = [int(n) for n in record_nodes]
         for n in record:
             self._check_node(n, "run_static_loads record node")
-        lines = np.ascontiguousarray(np.broadcast_to(np.asarray(track_line, dtype=np.int32), (nc,)))
-        model = self.model
-        n_free = model.n_free
-        out = np.zeros((ns, len(record), 6))
-        if not record or ns == 0:
-            return out
-        dofs, samples, values = _core.bridge.contact_load_triplets(
-            model=model, track_line=lines, position=np.ascontiguousarray(position),
-            forces=np.ascontiguousarray(forces))
-        # rows = samples: F[k] is the nodal load vector of sample k (duplicates summed)
-        load = sparse.csr_matrix((values, (samples, dofs)), shape=(ns, n_free))
+        return static_displacements(self.model, self._stiffness_solver, position, forces, track_line, record)
+
+    def _stiffness_solver(self):
         key = ("static",)
         if key not in self._integrators:  # cleared with the other factors when the model changes
-            self._integrators[key] = _core.bridge.StiffnessSolver(model=model)
-        solver = self._integrators[key]
-        free = np.asarray(model.dof_map)[6 * np.asarray(record)[:, None] + np.arange(6)]  # (n_record, 6), -1 fixed
-        node_idx, comp_idx = np.nonzero(free >= 0)
-        record_dofs = free[node_idx, comp_idx]
-        loaded = np.unique(samples)
-        # operation counts: a solve costs about 4 nnz(K) (the factor of a frame keeps a narrow band)
-        solve_cost = 4.0 * self.stiffness_matrix().nnz
-        reciprocal_cost = record_dofs.size * (solve_cost + 2.0 * values.size)
-        direct_cost = loaded.size * (solve_cost + n_free)
-        block = 256  # right-hand sides per solve call: n_free x 256 doubles (20 MB at 10^4 DOFs)
-        if reciprocal_cost <= direct_cost:
-            for first in range(0, record_dofs.size, block):
-                cols = slice(first, first + block)
-                unit = np.zeros((n_free, record_dofs[cols].size))
-                unit[record_dofs[cols], np.arange(unit.shape[1])] = 1.0
-                out[:, node_idx[cols], comp_idx[cols]] = np.asarray(load @ solver.solve(unit))
-        else:
-            for first in range(0, loaded.size, block):
-                rows = loaded[first:first + block]
-                response = solver.solve(load[rows].T.toarray())  # (n_free, len(rows))
-                out[rows[:, None], node_idx[None, :], comp_idx[None, :]] = response[record_dofs].T
-        return out
+            self._integrators[key] = _core.bridge.StiffnessSolver(model=self.model)
+        return self._integrators[key]
 
     def run_moving_forces(self, axle_loads, axle_offsets, speed: float, dt: float, duration: float | None = None,
                           start: float | None = None, track_line: int = 0, eccentric_split: float = 0.5,
@@ -1058,78 +777,9 @@ class Bridge:
         A value that is not a number, not finite or not positive where a length or a stiffness
         must be is an :class:`~trainbridge.InputError` naming the parameter and the value.
         """
-        raw = np.atleast_1d(np.asarray(spans, dtype=object))
-        if spans is None or raw.ndim != 1 or not all(_is_real(s) for s in raw):
-            raise InputError(f"spans: expected a list of span lengths [m], got {spans!r}")
-        spans = [float(s) for s in raw]
-        if not spans or any(not (math.isfinite(s) and s > 0) for s in spans):
-            raise InputError(f"spans: expected positive lengths [m], got {spans}")
-        if isinstance(elements_per_span, bool) or not isinstance(elements_per_span, (int, np.integer)) \
-                or elements_per_span < 1:
-            raise InputError(f"elements_per_span: expected a positive integer, got {elements_per_span!r}")
-        if section is None:
-            raise InputError("girder: a section is required")
-        for key, value in (("x0", x0), ("track_eccentricity", track_eccentricity), ("track_height", track_height),
-                           ("half_gauge", half_gauge)):
-            if not (_is_real(value) and math.isfinite(value)):
-                raise InputError(f"girder {key}: expected a finite number [m], got {value!r}")
-        bridge = cls(name)
-        bearing, pier = {}, {}
-        for what, given, out in (("bearing_stiffness", bearing_stiffness, bearing), ("pier_stiffness", pier_stiffness, pier)):
-            for key, value in (given or {}).items():
-                if not (_is_real(value) and math.isfinite(value) and value > 0):
-                    raise InputError(f"girder {what}[{key!r}]: expected a positive finite stiffness [N/m], got {value!r} "
-                                     f"(leave the key out for a rigid restraint)")
-                out[key] = float(value)
-        for key in list(bearing) + list(pier):
-            if key not in ("ux", "uy", "uz"):
-                raise InputError(f"bearing/pier stiffness: unknown key {key!r}; expected 'ux', 'uy' or 'uz'")
-        ne = int(elements_per_span)
-        x = x0
-        track_nodes: list[int] = []
-        supports: list[tuple[int, float, bool, bool]] = []  # (node, x, longitudinally fixed, interior)
-        previous_end = None
-        for k, length in enumerate(spans):
-            xs = x + length * np.arange(ne + 1) / ne
-            if continuous and previous_end is not None:
-                ids = np.concatenate([[previous_end], bridge.add_nodes(np.column_stack([xs[1:], 0 * xs[1:], 0 * xs[1:]]))])
-            else:
-                ids = bridge.add_nodes(np.column_stack([xs, 0 * xs, 0 * xs]))
-            bridge.add_beams(np.column_stack([ids[:-1], ids[1:]]), section)
-            if continuous:
-                if previous_end is None:
-                    supports.append((int(ids[0]), float(xs[0]), True, False))
-                supports.append((int(ids[-1]), float(xs[-1]), False, k < len(spans) - 1))
-                track_nodes.extend(ids[1:].tolist() if track_nodes else ids.tolist())
-            else:
-                supports.append((int(ids[0]), float(xs[0]), True, k > 0))
-                supports.append((int(ids[-1]), float(xs[-1]), False, k < len(spans) - 1))
-                track_nodes.extend(ids.tolist())
-            previous_end = int(ids[-1])
-            x += length
-        pier_tops: dict[float, int] = {}
-        for node, xn, longitudinal, interior in supports:
-            restrained = ["uy", "uz"] + (["ux"] if longitudinal else [])
-            bridge.fix(node, "rx")  # fork support: no twist at the bearing
-            if pier and interior:
-                top = pier_tops.get(round(xn, 9))
-                if top is None:
-                    top = bridge.add_node(xn, 0.0, 0.0)
-                    pier_tops[round(xn, 9)] = top
-                    bridge.add_spring(top, None, stiffness={k: v for k, v in pier.items()}, name=f"pier at x={xn:g}")
-                    bridge.fix(top, ["rx", "ry", "rz"] + [d for d in ("ux", "uy", "uz") if d not in pier])
-                bridge.add_spring(node, top, stiffness={d: bearing.get(d, 1e10) for d in restrained},
-                                  name=f"bearing at x={xn:g}")
-                continue
-            rigid = [d for d in restrained if d not in bearing]
-            if rigid:
-                bridge.fix(node, rigid)
-            sprung = {d: bearing[d] for d in restrained if d in bearing}
-            if sprung:
-                bridge.add_spring(node, None, stiffness=sprung, name=f"bearing at node {node}")
-        bridge.add_track_line(track_nodes, start_abscissa=x0, eccentricity=track_eccentricity, height=track_height,
-                              half_gauge=half_gauge, name="track")
-        bridge._girder_layout = (tuple(spans), bool(continuous))
+        bridge, bridge._girder_layout = build_girder(
+            cls, spans, elements_per_span, section, continuous, bearing_stiffness, pier_stiffness,
+            track_eccentricity, track_height, half_gauge, name, x0)
         if damping is not None:
             from trainbridge.damping import parse_damping
 
@@ -1172,7 +822,7 @@ class Bridge:
         ``total_mass`` and the scenario facts ``track_type`` and ``rail_spacing`` [m]."""
         from trainbridge.deck import describe_frame_bridge
 
-        uz = _DOF_INDEX["uz"]
+        uz = DOF_INDEX["uz"]
         grounded = {node for node, dof in self._fixed if dof == uz}
         grounded |= {i for i, j, k, _, _ in self._springs if j < 0 and k[uz] > 0}
         links = [(i, j) for i, j, k, _, _ in self._springs if j >= 0 and k[uz] > 0]
@@ -1182,208 +832,8 @@ class Bridge:
                                      rail_spacing=rail_spacing, span_frequencies=span_frequencies)
 
 
-def _is_real(value) -> bool:
-    """A real number (numpy scalars included), not a bool or a string."""
-    return isinstance(value, numbers.Real) and not isinstance(value, bool)
-
-
-def checked_coordinates(coordinates, what: str = "coordinates") -> np.ndarray:
-    """(n, 3) finite node coordinates [m] as floats; InputError naming ``what`` and the row otherwise."""
-    xyz = np.asarray(coordinates, dtype=float)
-    if xyz.ndim != 2 or xyz.shape[1] != 3:
-        raise InputError(f"{what}: expected shape (n, 3), got {xyz.shape}")
-    if not np.all(np.isfinite(xyz)):
-        row = int(np.argwhere(~np.isfinite(xyz))[0, 0])
-        raise InputError(f"{what}: row {row} is not finite: {xyz[row].tolist()}")
-    return xyz
-
-
-def contact_inputs(dt, position, forces, speed=None, acceleration=None, track_line=0):
-    """Checked, C-contiguous arrays of a moving-contact pass: position (n_samples, n_contacts),
-    forces (n_samples, n_contacts, 4), speed and acceleration broadcast to (n_samples, n_contacts)
-    (speed by central differences of position when not given; acceleration may stay None), and the
-    track line of every contact."""
-    position = np.ascontiguousarray(position, dtype=float)
-    if position.ndim != 2:
-        raise InputError(f"position: expected shape (n_samples, n_contacts), got {position.shape}")
-    ns, nc = position.shape
-    forces = np.ascontiguousarray(forces, dtype=float)
-    if forces.shape != (ns, nc, 4):
-        raise InputError(f"forces: expected shape ({ns}, {nc}, 4), got {forces.shape}")
-    if speed is None:
-        speed = np.gradient(position, dt, axis=0) if ns > 1 else np.zeros_like(position)
-    speed = np.ascontiguousarray(np.broadcast_to(speed, (ns, nc)), dtype=float)
-    if acceleration is not None:
-        acceleration = np.ascontiguousarray(np.broadcast_to(acceleration, (ns, nc)), dtype=float)
-    lines = np.ascontiguousarray(np.broadcast_to(np.asarray(track_line, dtype=np.int32), (nc,)))
-    return position, forces, speed, acceleration, lines
-
-
-def rayleigh_coefficients(f1: float, zeta1: float, f2: float, zeta2: float) -> tuple[float, float]:
-    """(a_m, a_k) of C = a_m M + a_k K giving ratio zeta_i at frequency f_i [Hz] (i = 1, 2).
-
-    From zeta(omega) = a_m / (2 omega) + a_k omega / 2 at the two circular frequencies.
-    """
-    w1, w2 = 2 * math.pi * f1, 2 * math.pi * f2
-    a = np.array([[1 / (2 * w1), w1 / 2], [1 / (2 * w2), w2 / 2]])
-    am, ak = np.linalg.solve(a, [zeta1, zeta2])
-    if am < 0 or ak < 0:
-        raise InputError(f"Rayleigh damping from ({f1} Hz, {zeta1}) and ({f2} Hz, {zeta2}) gives a negative "
-                         f"coefficient (a_m={am:.3g}, a_k={ak:.3g}); choose other frequencies or ratios")
-    return float(am), float(ak)
-
-
-class DampingRow(NamedTuple):
-    """A row of :meth:`Bridge.damping_table`."""
-
-    mode: int  # from 1
-    frequency: float  # [Hz]
-    kind: str  # the mode's kind (Modes.kinds)
-    ratio: float  # damping ratio (fraction)
-
-
-@dataclass(frozen=True)
-class _ModalPlan:
-    ratio: float
-    cutoff: float
-    stiffness_coefficient: float
-    frequencies: np.ndarray
-    shapes: np.ndarray
-    coefficients: np.ndarray
-    rule: object
-    above_cutoff: str
-
-
-def _localised_modes(model, frequencies: np.ndarray, shapes: np.ndarray) -> np.ndarray:
-    """``shapes`` (n_free, r) mass-normalised modes, with every group of repeated frequencies turned
-    into modes that each live on one connected part of the structure (the simply supported spans
-    of a chain), where K and M are block diagonal over those parts.
-
-    The eigen solver returns any basis of a repeated eigenvalue's space, mixing identical spans;
-    the restriction of an eigenvector to one part is itself an eigenvector of that eigenvalue (K and
-    M have no coupling terms between parts), so an M-orthonormal basis of the restrictions, part by
-    part, spans the same space with exact zeros elsewhere. The modal damping it defines is the same
-    (the same ratio in a repeated eigenvalue's whole space), but its low-rank factor is block
-    sparse: the step then costs Σ n_part r_part instead of n r (C++ stores it sparse). A mode of
-    its own frequency only loses its round-off (below 1e-10 of its modal mass) on the other parts."""
-    from scipy.sparse.csgraph import connected_components
-
-    pattern = (abs(model.stiffness) + abs(model.mass)).tocsr()
-    n_parts, part = connected_components(pattern, directed=False)
-    if n_parts < 2:
-        return shapes
-    mass = model.mass.tocsr()
-    out = shapes.copy()
-    order = np.argsort(frequencies, kind="stable")
-    groups, start = [], 0
-    for k in range(1, order.size + 1):  # runs of equal frequencies (relative 1e-6)
-        if k == order.size or frequencies[order[k]] > frequencies[order[start]] * (1 + 1e-6):
-            groups.append(order[start:k])
-            start = k
-    for group in groups:  # a single mode too: its round-off on the other parts is dropped
-        block = shapes[:, group]
-        columns = []
-        for p in np.unique(part[np.any(block != 0.0, axis=1)]):
-            rows = np.flatnonzero(part == p)
-            v = block[rows]
-            gram = v.T @ (mass[rows][:, rows] @ v)
-            w, q = np.linalg.eigh(0.5 * (gram + gram.T))
-            keep = w > 1e-10  # of the group's unit modal masses: below it the part holds round-off only
-            local = np.zeros((shapes.shape[0], int(keep.sum())))
-            local[rows] = v @ (q[:, keep] / np.sqrt(w[keep]))
-            columns.append(local)
-        basis = np.concatenate(columns, axis=1) if columns else block
-        if basis.shape[1] == group.size:  # else (round-off in a near-repeated group): keep the solver's
-            out[:, group] = basis
-    return out
-
-
-def _modes_to_cutoff(model, max_frequency: float | None, bridge: "Bridge | None" = None,
-                     shapes: bool = True) -> tuple[Modes, float]:
-    """The lowest modes of ``model`` past ``max_frequency`` [Hz] (default the EN 1990 A2 cut-off of
-    :func:`trainbridge.indices.deck.en1990_cutoff_frequency`, from the vertical modes), and that
-    frequency. Modes are computed in growing batches (through ``bridge``'s cache when given)."""
-    from trainbridge.indices.deck import en1990_cutoff_frequency
-
-    n_free = model.n_free
-    count = min(24, n_free - 1)
-    from trainbridge._block_modes import parts_of
-
-    parts = parts_of(model)  # a chain of separate spans: each distinct span solved once
-    while True:
-        if parts is not None:
-            modes = _part_modes(parts, model, count, shapes)
-        else:
-            modes = bridge.modes(count) if bridge is not None else _modes_of(model, count)
-        f = modes.frequencies
-        if max_frequency is not None:
-            cutoff = max_frequency
-        elif f.size >= 3:
-            cutoff = en1990_cutoff_frequency(f, modes.kinds)
-        else:  # a model of fewer than 4 free DOFs: every mode it has
-            cutoff = float(f[-1])
-        if f[-1] > cutoff * (1 + 1e-6) or count >= n_free - 1:
-            return modes, float(cutoff)
-        count = min(2 * count, n_free - 1)
-
-
-def _part_modes(parts, model, n: int, shapes: bool = True) -> Modes:
-    """The lowest ``n`` modes of a model of uncoupled parts (:mod:`trainbridge._block_modes`), as
-    the whole-model solver gives them (``shapes=False``: frequencies and kinds only, no shapes);
-    refused when their shapes would not fit in memory."""
-    from trainbridge._block_modes import columns, dense_shapes, lowest_modes
-    from trainbridge._memory import available_memory, size_text
-
-    frequencies, _ = lowest_modes(parts, n)
-    need = 8 * model.n_free * frequencies.size
-    limit = available_memory()
-    if shapes and limit is not None and need > limit // 2:
-        raise InputError(f"modes up to the EN cut-off: {frequencies.size}+ modes of {model.n_free} free DOFs need "
-                         f"{size_text(need)} of shapes, more than half the memory available ({size_text(limit)}); "
-                         f"use Rayleigh damping (damping = {{ rayleigh = 0.02 }}) or give max_frequency")
-    energy = np.array([part.energy[k] for _, part, k, _ in columns(parts, n)[1]]).reshape(-1, 6)
-    return Modes(frequencies=frequencies, component_energy=energy,
-                 shapes=dense_shapes(parts, model.n_free, n) if shapes else np.zeros((0, frequencies.size)))
-
-
-def _modes_of(model, n: int) -> Modes:
-    try:
-        omega2, shapes, energy = _core.bridge.compute_modes(model=model, n_modes=int(n))
-    except RuntimeError as err:
-        if isinstance(err, SolverError):
-            raise
-        # the eigen solver's own failure (e.g. "TridiagEigen: eigen decomposition failed") says nothing
-        # of the model: a stiffness or mass spanning more orders of magnitude than it can separate
-        raise SolverError(f"the eigen solution of the bridge failed ({err}) for {n} modes of {model.n_free} free "
-                          f"DOFs: the stiffnesses or masses span too many orders of magnitude; check the "
-                          f"section properties, springs and point masses for a value in the wrong unit") from err
-    freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * math.pi)
-    return Modes(frequencies=freqs, shapes=shapes, component_energy=energy)
-
-
 __all__ = ["Bridge", "BridgeResponse", "DOF_NAMES", "Modes", "Newmark", "Section", "TrackLine",
            "rayleigh_coefficients"]
-
-
-# --- modal path, shared with trainbridge.modal_bridge ---
-def contact_channel_mass(contact_mass, half_gauge) -> np.ndarray:
-    """The moving-mass matrices of the modal pass, (n_contacts, 3, 3) C-contiguous, from
-    ``contact_mass`` (n_contacts, 4, 3): per contact the change of its wheel forces (P_left,
-    P_right, H_left, H_right) per unit deck acceleration (z'', roll'', y''); ``half_gauge``
-    (n_contacts,) b0 of each contact's track line.
-
-    The deck-channel inertia G with (f_z, f_roll, f_y) = -G (z'', roll'', y'') follows from the
-    wheel forces' distribution f_z = -(P_L + P_R), f_roll = -b0 (P_L - P_R), f_y = H_L + H_R."""
-    b0 = np.asarray(half_gauge, dtype=float).reshape(-1)
-    nc = b0.size
-    mass = np.asarray(contact_mass, dtype=float)
-    if mass.shape != (nc, 4, 3) or not np.all(np.isfinite(mass)):
-        raise InputError(f"contact_mass: expected finite values of shape ({nc}, 4, 3), got {mass.shape}")
-    q = np.zeros((nc, 3, 4))
-    q[:, 0, :2] = -1.0
-    q[:, 1, 0], q[:, 1, 1] = -b0, b0
-    q[:, 2, 2:] = 1.0
-    return np.ascontiguousarray(-np.einsum("cij,cjk->cik", q, mass))
 
 
 def rayleigh_modal_damping(bridge: Bridge, frequencies) -> np.ndarray:
@@ -1392,4 +842,3 @@ def rayleigh_modal_damping(bridge: Bridge, frequencies) -> np.ndarray:
     ratio), so a modal pass with every mode equals the FE pass. The name is kept from when Rayleigh
     was the only damping."""
     return bridge.damping_ratios(frequencies)
-# --- end modal path ---

@@ -59,5 +59,19 @@ class TrainbridgeWarning(UserWarning):
     """A non-fatal oddity the user should look at (e.g. a coarse time step)."""
 
 
+def warn_caller(message: str, category: type[Warning] = TrainbridgeWarning) -> None:
+    """Warn with ``message``, attributed to the first caller outside the package (the user's line,
+    however deep in the package the warning arises)."""
+    import os
+    import sys
+    import warnings
+
+    package = os.path.dirname(os.path.abspath(__file__)) + os.sep
+    level, frame = 2, sys._getframe(1)  # stacklevel 2: the caller of this function
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
+        level, frame = level + 1, frame.f_back
+    warnings.warn(message, category, stacklevel=level)
+
+
 __all__ = ["TrainbridgeError", "InputError", "NoSpaceError", "SolverError", "ConvergenceError", "SubsystemError",
            "TrainbridgeWarning"]
