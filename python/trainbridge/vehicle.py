@@ -788,22 +788,30 @@ class VehicleResponse:
         i = labels.index(label)
         return self.u[:, i], self.v[:, i], self.a[:, i]
 
-    # --- running-safety indices (TB 10621, EN 14363) -------------------------------------
+    # --- running-safety indices (TB 10621, EN 14363), the formulas of the index registry ----------
+    # (trainbridge.indices.safety, imported on call: the vehicle model does not load the indices)
     def wheel_unloading(self) -> np.ndarray:
         """Wheel-load reduction rate ``(P_static - P) / P_static`` per wheel ``(n_steps+1, n_ws, 2)``
-        (limit 0.6, TB 10621 / EN 14363)."""
-        p0 = self.vehicle.static_wheel_loads[None, :, :]
-        return (p0 - self.wheel_loads) / p0
+        against each wheel's own static load (limit 0.6, TB 10621 / EN 14363); the check's
+        ``wheel_unloading`` uses the axle's mean static load, the same for a symmetric vehicle."""
+        from trainbridge.indices.safety import unloading_ratio
+
+        return unloading_ratio(self.wheel_loads, self.vehicle.static_wheel_loads[None, :, :])
 
     def derailment_coefficient(self) -> np.ndarray:
         """Lateral over vertical wheel force ``|H| / P`` per wheel ``(n_steps+1, n_ws, 2)``
-        (Q/P in Chinese notation, Y/Q in European; limit 0.8)."""
-        return np.abs(self.lateral_forces) / self.wheel_loads
+        (Q/P in Chinese notation, Y/Q in European; limit 0.8); infinite where ``P <= 0``, as the
+        check's ``derailment_factor``."""
+        from trainbridge.indices.safety import lateral_over_vertical
+
+        return lateral_over_vertical(self.lateral_forces, self.wheel_loads)
 
     def wheelset_lateral_force(self) -> np.ndarray:
         """Wheelset lateral force ``H_left + H_right`` ``(n_steps+1, n_ws)`` (N), to compare with
         :func:`prudhomme_limit`."""
-        return self.lateral_forces.sum(axis=2)
+        from trainbridge.indices.safety import axle_lateral_force
+
+        return axle_lateral_force(self.lateral_forces)
 
 
 def prudhomme_limit(static_axle_load, alpha: float = 1.0):

@@ -27,6 +27,29 @@ EN14363_CUTOFF = 20.0
 EN14363_SLIDING_LENGTH = 2.0
 
 
+# ---------------------------------------------------------------------- the formulas, on force arrays
+# One definition each, used by the indices below (on a Result) and by VehicleResponse's methods.
+def lateral_over_vertical(lateral, vertical) -> np.ndarray:
+    """``|H| / P`` per wheel (Q/P = Y/Q) from lateral and vertical wheel forces of one shape [N];
+    infinite where ``P <= 0`` (the wheel has lost contact)."""
+    vertical = np.asarray(vertical, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(vertical > 0, np.abs(lateral) / np.where(vertical > 0, vertical, 1.0), np.inf)
+
+
+def unloading_ratio(vertical, static) -> np.ndarray:
+    """``(P_static - P) / P_static``: the wheel-load reduction rate of wheel loads ``vertical`` [N]
+    against the static loads ``static`` [N] (broadcast); >= 1 where the wheel has lost contact."""
+    static = np.asarray(static, dtype=float)
+    return (static - np.asarray(vertical, dtype=float)) / static
+
+
+def axle_lateral_force(lateral) -> np.ndarray:
+    """``H_left + H_right`` [N] from lateral wheel forces ``(..., 2)`` [left, right]."""
+    lateral = np.asarray(lateral, dtype=float)
+    return lateral[..., 0] + lateral[..., 1]
+
+
 def _processed_forces(result, lowpass: float | None) -> np.ndarray:
     forces = np.asarray(result.forces, dtype=float)
     if lowpass is None:
@@ -65,10 +88,7 @@ def derailment_factor(result, window="bridge", lowpass: float | None = None,
     of a test zone; here every time sample is kept and the maximum is used (conservative).
     """
     f = _processed_forces(result, lowpass)
-    load = f[:, :, 0:2]
-    lateral = np.abs(f[:, :, 2:4])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(load > 0, lateral / np.where(load > 0, load, 1.0), np.inf)
+    ratio = lateral_over_vertical(f[:, :, 2:4], f[:, :, 0:2])
     if sliding_mean_length is not None:
         lost = ~np.isfinite(ratio)
         ratio = _sliding(result, np.where(lost, 0.0, ratio), sliding_mean_length)
@@ -93,7 +113,7 @@ def wheel_unloading(result, window="bridge", lowpass: float | None = None) -> np
     if np.any(mean_static <= 0):
         bad = int(np.argmax(mean_static <= 0))
         raise InputError(f"wheel_unloading: wheelset {bad + 1} has a static wheel load <= 0 ({mean_static[bad]} N)")
-    unloading = (mean_static[None, :, None] - f[:, :, 0:2]) / mean_static[None, :, None]
+    unloading = unloading_ratio(f[:, :, 0:2], mean_static[None, :, None])
     mask, _ = wheelset_window(result, window)
     return masked(unloading, mask)
 
@@ -110,7 +130,7 @@ def wheelset_lateral_force(result, window="bridge", lowpass: float | None = None
     :func:`derailment_factor`: every sample kept, maximum instead of the 99.85 % percentile).
     """
     f = _processed_forces(result, lowpass)
-    h = f[:, :, 2] + f[:, :, 3]
+    h = axle_lateral_force(f[:, :, 2:4])
     h = _sliding(result, h, sliding_mean_length)
     mask, _ = wheelset_window(result, window)
     return masked(h, mask)
@@ -145,5 +165,6 @@ def contact_loss(result, window="bridge") -> np.ndarray:
     return masked((loads <= 0).astype(float), mask)
 
 
-__all__ = ["EN14363_CUTOFF", "EN14363_SLIDING_LENGTH", "contact_loss", "derailment_factor", "prudhomme_utilisation",
-           "wheel_unloading", "wheelset_lateral_force", "wheelset_lateral_limit"]
+__all__ = ["EN14363_CUTOFF", "EN14363_SLIDING_LENGTH", "axle_lateral_force", "contact_loss", "derailment_factor",
+           "lateral_over_vertical", "prudhomme_utilisation", "unloading_ratio", "wheel_unloading",
+           "wheelset_lateral_force", "wheelset_lateral_limit"]
