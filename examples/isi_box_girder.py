@@ -11,19 +11,18 @@ Run: ``.venv/bin/python examples/isi_box_girder.py`` (or ``make demo``).
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 
 import trainbridge as tb
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from moving_force_girder import box_girder_bridge  # noqa: E402
+
+def box_girder_bridge() -> tb.Bridge:
+    """The sample box girder (docs/samples.md), 10 elements per span, 2 % in every mode up to the cut-off."""
+    return tb.samples.box_girder_3x32(10, damping=0.02)
 
 
 def main(speed_kmh: float = 300.0, save: str | None = "isi_box_girder.npz") -> tb.Result:
-    bridge = box_girder_bridge(10)
+    bridge = box_girder_bridge()
     train = tb.Train.from_library("ice3_8car")
     # German low-disturbance irregularities, 2-80 m wavelengths, a fixed seed; the profile covers
     # the 50 m approach, the bridge, the train and the run-out.

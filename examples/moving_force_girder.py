@@ -1,9 +1,9 @@
 """An 8-car ICE3-type train as moving axle loads over three 32 m simply supported box girders.
 
-The box girder of the published ICE3 train-bridge data set (R1, R2 of
-trainbridge/data/trains/ice3.toml: PC box girder, 12 t/m superimposed dead load with
-its polar inertia, track 2.5 m off the axis and 1.64 m above it, 2 % damping in every mode up to
-the EN cut-off), crossed at 300 km/h. Prints the lowest modes, the peak mid-span deflection and deck acceleration of each span
+The box girder of the published ICE3 train-bridge data set (``trainbridge.samples.box_girder_3x32``,
+docs/samples.md: PC box girder of R1, 12 t/m superimposed dead load with its polar inertia, track
+2.5 m off the axis and 1.64 m above it; here 2 % damping in every mode up to the EN cut-off),
+crossed at 300 km/h. Prints the lowest modes, the peak mid-span deflection and deck acceleration of each span
 and the dynamic amplification against a slow (quasi-static) crossing.
 
 Run: ``.venv/bin/python examples/moving_force_girder.py`` (or ``make demo``).
@@ -18,17 +18,9 @@ import numpy as np
 import trainbridge as tb
 
 
-def box_girder_bridge(elements_per_span: int = 16) -> tb.Bridge:
-    """3 x 32 m simply supported PC box girders (section of R1/R2)."""
-    ballast = 12_000.0  # kg/m superimposed dead load (R1/R2: about 12 t/m to reach f1 = 5.1 Hz)
-    section = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.650, rho=2500.0,
-                         added_mass=ballast, added_polar_inertia=ballast * 2.5**2, name="32 m PC box")
-    return tb.Bridge.girder([32.0, 32.0, 32.0], elements_per_span, section, track_eccentricity=2.5,
-                            track_height=1.14 + 0.5, damping=0.02, name="3 x 32 m box girders")
-
-
 def main(speed_kmh: float = 300.0, dt: float = 1e-3) -> dict:
-    bridge = box_girder_bridge()
+    # the sample box girder (docs/samples.md), 16 elements per span, 2 % in every mode up to the cut-off
+    bridge = tb.samples.box_girder_3x32(16, damping=0.02)
     train = tb.Train.from_library("ice3_8car")
     modes = bridge.modes(6)
     print(f"{bridge}: {bridge.n_dofs} free DOFs, total mass {bridge.total_mass / 1e3:.0f} t")

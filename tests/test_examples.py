@@ -44,7 +44,7 @@ def test_isi_box_girder_example(tmp_path):
     result = module.main(save=str(tmp_path / "demo.npz"))
     assert result.iteration.converged
     assert (tmp_path / "demo.npz").exists()
-    bridge = module.box_girder_bridge(10)
+    bridge = module.box_girder_bridge()
     train = tb.Train.from_library("ice3_8car")
     track = tb.generate_profile(tb.irregularity.spectrum_set("german_low"), length=800.0, dx=0.25, band=(2.0, 80.0),
                                 seed=2013, x_start=-350.0)

@@ -1,7 +1,7 @@
 """External bridges: passes and wall time per pass of the live OpenSees bridge and the batch bridge
 against our own FE bridge on the same girder, and the share of the exchange in a batch pass.
 
-The 3 x 32 m box girder of examples/external/box_girder_model.py (OpenSees elasticBeamColumn,
+The 3 x 32 m box girder of trainbridge.samples.opensees_box_girder (OpenSees elasticBeamColumn,
 ``elements_per_span`` per span, lumped missing torsional inertia), a ``n_cars``-car ICE3-type
 train at 300 km/h on German low-disturbance track (seed 2013), dt = 1 ms, 20 m approach, 0.3 s
 tail. Three ISI runs: on our import of the matrices OpenSees prints (our own FE pass), with the
@@ -35,9 +35,9 @@ from trainbridge.bridge import TrackLine  # noqa: E402
 from trainbridge.external import BatchBridge, OpenSeesBridge  # noqa: E402
 from trainbridge.interop.bridges import load_bridge  # noqa: E402
 
+from trainbridge.samples import opensees_box_girder as model  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "examples" / "external"))
-import box_girder_model as model  # noqa: E402
 
 JOB = ROOT / "examples" / "external" / "opensees_batch_job.py"
 

@@ -1,6 +1,7 @@
 """A batch job as an external FE program would run it: one bridge pass of the OpenSeesPy box girder
-model (box_girder_model.py) in its own process, exchanging the files of docs/external-bridges.md,
-"Batch programs". It does not import trainbridge.
+model (trainbridge.samples.opensees_box_girder, the model of box_girder_model.py) in its own process,
+exchanging the files of docs/external-bridges.md, "Batch programs". Of trainbridge it uses that
+model alone: the files are read and written here, with numpy, xarray and json.
 
     python opensees_batch_job.py [PASS_DIR] [--input netcdf|csv] [--output netcdf|csv]
                                  [--elements-per-span N]
@@ -16,14 +17,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import box_girder_model  # noqa: E402
+from trainbridge.samples import opensees_box_girder as box_girder_model
 
 DOFS = ("ux", "uy", "uz", "rx", "ry", "rz")
 QUANTITIES = ("displacement", "velocity", "acceleration")

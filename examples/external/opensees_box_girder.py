@@ -4,8 +4,8 @@ our own FE bridge) and on our own girder by the fully coupled solver.
 
     python examples/external/opensees_box_girder.py
 
-The model is examples/external/box_girder_model.py (OpenSees' elasticBeamColumn with consistent
-mass, fork supports, 2 % Rayleigh damping). ``OpenSeesBridge("box_girder_model.py", ...)`` runs the
+The model is trainbridge.samples.opensees_box_girder, which examples/external/box_girder_model.py
+runs (OpenSees' elasticBeamColumn with consistent mass, fork supports, 2 % Rayleigh damping). ``OpenSeesBridge("box_girder_model.py", ...)`` runs the
 script as it is (16 elements per span); this example passes ``build`` with 8 elements per span as
 a callable to keep the run short, as OpenSees' time step costs grow with the number of elements
 (bench/README.md, "External bridges").
@@ -14,9 +14,7 @@ a callable to keep the run short, as OpenSees' time step costs grow with the num
 from __future__ import annotations
 
 import functools
-import importlib.util
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -24,26 +22,18 @@ import trainbridge as tb
 from trainbridge.bridge import TrackLine
 from trainbridge.external import OpenSeesBridge
 from trainbridge.interop.bridges import load_bridge
-
-HERE = Path(__file__).resolve().parent
+from trainbridge.samples import opensees_box_girder
 
 
 def girder_model():
-    spec = importlib.util.spec_from_file_location("box_girder_model", HERE / "box_girder_model.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    """The OpenSees model's module (its numbers, node tags and ``build``)."""
+    return opensees_box_girder
 
 
 def own_girder(model, elements_per_span: int) -> tb.Bridge:
-    """Our own Bridge.girder with the section of examples/scenarios/box_girder_ice3.toml and the
-    OpenSees script's Rayleigh coefficients."""
-    section = tb.Section(E=model.E, nu=model.NU, A=model.AREA, Iy=model.I_VERTICAL, Iz=model.I_LATERAL,
-                         J=model.TORSION, rho=model.RHO, added_mass=model.BALLAST_MASS,
-                         added_polar_inertia=model.BALLAST_POLAR)
-    bridge = tb.Bridge.girder(list(model.SPANS), elements_per_span=elements_per_span, section=section,
-                              track_eccentricity=model.TRACK_ECCENTRICITY, track_height=model.TRACK_HEIGHT,
-                              half_gauge=model.HALF_GAUGE, name="own box girder")
+    """Our own Bridge.girder: the sample box girder (docs/samples.md, the OpenSees model's numbers)
+    with the OpenSees script's Rayleigh coefficients."""
+    bridge = tb.samples.box_girder_3x32(elements_per_span, damping=None, name="own box girder")
     a_m, a_k = model.rayleigh_coefficients()
     bridge.set_rayleigh_damping(mass_coefficient=a_m, stiffness_coefficient=a_k)
     return bridge

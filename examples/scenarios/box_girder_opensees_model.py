@@ -1,5 +1,5 @@
-"""The OpenSeesPy box girder of box_girder_opensees.toml: examples/external/box_girder_model.py
-(elasticBeamColumn with consistent mass, 16 elements per span, fork supports, 2 % Rayleigh damping
+"""The OpenSeesPy box girder of box_girder_opensees.toml: trainbridge.samples.opensees_box_girder, the
+model of examples/external/box_girder_model.py (elasticBeamColumn with consistent mass, 16 elements per span, fork supports, 2 % Rayleigh damping
 at f1 and 4 f1) with its ``torsional_inertia="companion"``: the polar inertia OpenSees' beam mass
 lacks is carried with the consistent pattern of trainbridge's own beam, so the model is the twin of
 ``trainbridge.Bridge.girder`` (the default, lumped rotary mass, lowers the first torsional frequency
@@ -10,20 +10,9 @@ OpenSeesBridge runs this file as ``__main__``; it builds the model in OpenSees' 
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
+from trainbridge.samples import opensees_box_girder
 
 ELEMENTS_PER_SPAN = 16
-_MODEL = Path(__file__).resolve().parents[1] / "external" / "box_girder_model.py"
-
-
-def girder_model():
-    """examples/external/box_girder_model.py as a module."""
-    spec = importlib.util.spec_from_file_location("box_girder_model", _MODEL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
 
 if __name__ == "__main__":
-    girder_model().build(ELEMENTS_PER_SPAN, torsional_inertia="companion")
+    opensees_box_girder.build(ELEMENTS_PER_SPAN, torsional_inertia="companion")

@@ -19,8 +19,10 @@ def _load(name):
 
 
 def girder_model():
-    """The example's model module (box_girder_model.py)."""
-    return _load("box_girder_model")
+    """The example's model module (trainbridge.samples.opensees_box_girder, which box_girder_model.py runs)."""
+    from trainbridge.samples import opensees_box_girder
+
+    return opensees_box_girder
 
 
 def track_line(model, elements_per_span=16):
