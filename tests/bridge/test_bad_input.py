@@ -8,6 +8,7 @@ import pytest
 
 import trainbridge as tb
 from trainbridge import InputError, SolverError, TrainbridgeWarning
+from tolerances import ROUND_OFF
 
 SEC = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.65, rho=2500.0, name="box")
 
@@ -268,7 +269,7 @@ def test_derived_torsional_inertia_warns_with_the_value_and_how():
     """rho (Iy + Iz) = 2500 x (10.947 + 86.216) = 242 907.5 kg m²/m, worked by hand; the added mass
     without an added polar inertia is named too. The warning is a UserWarning (TrainbridgeWarning)."""
     section = tb.Section(**dict(GOOD, polar_inertia=None, added_mass=1.2e4), name="box")
-    assert section.polar_inertia_per_length == pytest.approx(242907.5, rel=1e-12)
+    assert section.polar_inertia_per_length == pytest.approx(242907.5, rel=ROUND_OFF)
     with pytest.warns(UserWarning) as caught:
         tb.Bridge.girder([20.0, 20.0], 4, section, name="viaduct")
     (warning,) = [w for w in caught if "polar_inertia" in str(w.message)]  # once per section and bridge
@@ -289,4 +290,4 @@ def test_given_torsional_inertia_does_not_warn():
     # each end (consistent mass of a bar in torsion), so the rx-rx entry of an inner node is 2 Ip L / 3
     node, L = 2, 5.0
     rx = bridge.free_dof(node, "rx")
-    assert bridge.mass_matrix()[rx, rx] == pytest.approx(2 * 2.4e5 * L / 3, rel=1e-12)
+    assert bridge.mass_matrix()[rx, rx] == pytest.approx(2 * 2.4e5 * L / 3, rel=ROUND_OFF)

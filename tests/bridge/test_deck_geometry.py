@@ -18,6 +18,7 @@ from trainbridge.bridge_import import DeckGeometry
 from trainbridge.errors import InputError
 
 from import_cases import ECCENTRICITY, HALF_GAUGE, HEIGHT, LABEL_OFFSET, box_girder, moving_wheelsets
+from tolerances import ROUND_OFF
 
 def deck_of(bridge):
     line = bridge._track_lines[0]
@@ -43,9 +44,9 @@ def test_contact_motion_from_node_histories_equals_the_pass():
     assert motion.shape == response.contact_motion.shape
     peak = np.abs(response.contact_motion).max(axis=(0, 1))
     assert np.all(peak > 0)
-    np.testing.assert_allclose(motion, response.contact_motion, rtol=0, atol=1e-12 * peak.max())
+    np.testing.assert_allclose(motion, response.contact_motion, rtol=0, atol=ROUND_OFF * peak.max())
     for channel in range(9):
-        assert np.abs(motion[..., channel] - response.contact_motion[..., channel]).max() <= 1e-12 * peak[channel]
+        assert np.abs(motion[..., channel] - response.contact_motion[..., channel]).max() <= ROUND_OFF * peak[channel]
     # off the bridge (the second wheelset before it arrives) the deck is rigid
     assert np.all(motion[position[:, 1] < 0, 1] == 0.0)
 
@@ -143,4 +144,4 @@ def test_skeleton_runs_a_modal_pass_of_imported_modes():
     out = integrator.run_pass(track_line=np.zeros(2, np.int32), position=position, speed=speed, acceleration=None,
                               forces=forces, record_nodes=[], record_velocity=False, reaction_nodes=[])
     peak = np.abs(own.contact_motion).max()
-    np.testing.assert_allclose(out["contact_motion"], own.contact_motion, rtol=0, atol=1e-12 * peak)
+    np.testing.assert_allclose(out["contact_motion"], own.contact_motion, rtol=0, atol=ROUND_OFF * peak)

@@ -15,6 +15,7 @@ from trainbridge.bridge import Bridge, TrackLine
 from trainbridge.errors import InputError
 
 from import_cases import LABEL_OFFSET, box_girder, moving_wheelsets
+from tolerances import ROUND_OFF
 
 
 def exported(bridge, seed=7):
@@ -49,7 +50,7 @@ def test_frequencies_and_rayleigh_damping_are_those_of_the_own_model(girder):
     np.testing.assert_allclose(imported.rayleigh_coefficients, girder.rayleigh_coefficients, rtol=1e-9)
     assert imported.n_dofs == girder.n_dofs
     assert imported.node_labels[5] == 1005 and imported.node_index(1005) == 5
-    assert imported.model.track_line_extent(0) == pytest.approx(girder.model.track_line_extent(0), abs=1e-12)
+    assert imported.model.track_line_extent(0) == pytest.approx(girder.model.track_line_extent(0), abs=ROUND_OFF)
 
 
 def test_moving_force_and_static_passes_equal_the_own_model(girder):

@@ -13,6 +13,7 @@ import pytest
 import trainbridge as tb
 from trainbridge.bridge import Newmark
 from references.analytic import newmark_average_acceleration_free_undamped, sdof_step_load
+from tolerances import ROUND_OFF
 
 L, EI, MU = 2.0, 4.0e6, 300.0
 K = 12 * EI / L**3
@@ -56,7 +57,7 @@ def test_average_acceleration_reproduces_the_exact_discrete_solution():
         integ.step(load_current=zero, load_next=zero)
         u.append(integ.u[0])
     expected, _, _ = newmark_average_acceleration_free_undamped(omega, u0, v0, dt, 200)
-    np.testing.assert_allclose(u, expected, rtol=0, atol=1e-12 * u0)
+    np.testing.assert_allclose(u, expected, rtol=0, atol=ROUND_OFF * u0)
 
 
 @pytest.mark.parametrize("newmark", [Newmark(), Newmark.hht(-0.1), Newmark.hht(-0.3)], ids=["newmark", "hht-0.1", "hht-0.3"])

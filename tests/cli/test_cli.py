@@ -26,6 +26,7 @@ from trainbridge.cli import main
 from trainbridge.cli import sweep as sweep_module
 from trainbridge.sweep import cases as sweep_cases
 from trainbridge.results import Result
+from tolerances import ROUND_OFF
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples" / "scenarios"
@@ -122,7 +123,7 @@ def test_sweep_with_two_workers_equals_single_runs(tmp_path, capsys):
         r = Result.load(f)
         deck = r.metadata["bridge_info"]["deck_nodes"]
         assert envelope["deck_displacement"].values[k] == pytest.approx(-r.node_displacement[:, deck, 2].min(),
-                                                                        rel=1e-12)
+                                                                        rel=ROUND_OFF)
 
 
 def test_sweep_on_a_dask_local_cluster(tmp_path):
@@ -246,7 +247,7 @@ def test_check_exit_codes_follow_the_limits(tmp_path, capsys):
     rows = {r["name"]: r for r in report["rows"]}
     r = Result.load(results)
     deck = r.metadata["bridge_info"]["deck_nodes"]
-    assert rows["deck_displacement"]["value"] == pytest.approx(-r.node_displacement[:, deck, 2].min(), rel=1e-12)
+    assert rows["deck_displacement"]["value"] == pytest.approx(-r.node_displacement[:, deck, 2].min(), rel=ROUND_OFF)
     assert rows["deck_displacement"]["limit"] == pytest.approx(25.0 / 600)
     assert main(["check", str(results), "--limit", "deck_deflection_ratio=30000"]) == 1  # L/30000 = 0.83 mm
     table = capsys.readouterr().out
@@ -341,7 +342,7 @@ def test_bundled_examples_end_to_end_from_a_clean_directory(tmp_path, monkeypatc
     envelope = read_dataset(out / "envelope.nc")
     by_train = {f.name.split("-")[0]: peaks(Result.load(f))["deck_acceleration"] for f in files}
     governing = max(by_train, key=by_train.get)
-    assert envelope["deck_acceleration"].values[0] == pytest.approx(by_train[governing], rel=1e-12)
+    assert envelope["deck_acceleration"].values[0] == pytest.approx(by_train[governing], rel=ROUND_OFF)
     assert list(np.atleast_1d(envelope["deck_acceleration"].attrs["governing_train"])) == [governing]
     capsys.readouterr()
     # HSLM runs as moving forces: running safety and comfort are not applicable (not missing); the

@@ -11,6 +11,7 @@ from trainbridge.coupled import run_coupled
 from references.analytic import sprung_mass_on_beam_reference
 
 from coupling.coupling_models import box_girder_3x32, sine_irregularity
+from tolerances import ROUND_OFF
 
 MID = 20  # midspan node of the 40-element Biggs beam
 
@@ -68,11 +69,11 @@ def test_moving_force_limit_equals_plain_bridge_pass(biggs):
     position = (0.0 + case["v"] * t)[:, None]  # the grid run_coupled builds from a front at 0
     ref = bridge.run_moving_loads(dt, position, out["forces"], speed=np.full_like(position, case["v"]),
                                   record_nodes=[MID], check_dt=False)
-    np.testing.assert_allclose(out["forces"][:, 0, :2].sum(axis=1), case["m_v"] * 9.81, rtol=1e-12)
+    np.testing.assert_allclose(out["forces"][:, 0, :2].sum(axis=1), case["m_v"] * 9.81, rtol=ROUND_OFF)
     # rounding of two identical algorithms: at most a few ulps of the largest value
     np.testing.assert_allclose(out["node_displacement"], ref.node_displacement, rtol=0, atol=1e-14)
     np.testing.assert_allclose(out["contact_motion"], ref.contact_motion, rtol=0,
-                               atol=1e-12 * np.abs(ref.contact_motion).max())
+                               atol=ROUND_OFF * np.abs(ref.contact_motion).max())
 
 
 @pytest.mark.parametrize("newmark", [tb.Newmark(), tb.Newmark.hht(-0.1)], ids=["newmark", "hht"])
@@ -151,8 +152,8 @@ def test_vehicles_start_as_the_isi_vehicle_pass(initial):
     out = run_coupled(bridge, train, speed, dt, irr, front0, initial=initial)
     assert np.all(out["contact_motion"] == 0.0)
     ref = train.run([irr], speed, dt, threads=1, initial=initial)[0]
-    np.testing.assert_allclose(out["forces"], ref.forces, rtol=1e-12, atol=1e-9)
-    np.testing.assert_allclose(out["vehicle_u"][0], ref.u, rtol=0, atol=1e-12 * np.abs(ref.u).max())
+    np.testing.assert_allclose(out["forces"], ref.forces, rtol=ROUND_OFF, atol=1e-9)
+    np.testing.assert_allclose(out["vehicle_u"][0], ref.u, rtol=0, atol=ROUND_OFF * np.abs(ref.u).max())
 
 
 def test_contact_loss_names_vehicle_wheel_and_time():

@@ -10,6 +10,7 @@ from trainbridge.coupled import (run_bridge_with_moving_masses, run_coupled, tra
 from references.analytic import biggs_sprung_mass_case
 
 from coupling.coupling_models import biggs_beam, box_girder_3x32, sine_irregularity
+from tolerances import ROUND_OFF
 
 G = 9.81
 MID = 20  # midspan node of the 40-element Biggs beam
@@ -135,7 +136,7 @@ def test_moving_masses_equal_coupled_rigid_contact_wheelsets(newmark):
     static = np.zeros((n + 1, 2, 4))
     static[:, :, :2] = wheelset.static_wheel_loads[0]
     mass = train_contact_mass(train, speed, dt, newmark)
-    np.testing.assert_allclose(mass[0], _mass_matrix(2400.0, 1200.0, wheelset.b0), rtol=1e-12)
+    np.testing.assert_allclose(mass[0], _mass_matrix(2400.0, 1200.0, wheelset.b0), rtol=ROUND_OFF)
     out = run_bridge_with_moving_masses(bridge, dt, position, static, speed=np.full_like(position, speed),
                                         contact_mass=mass, record_nodes=[14], newmark=newmark)
     scale = np.abs(coupled["node_displacement"]).max()
@@ -175,7 +176,7 @@ def test_wheelset_contact_mass_of_a_car():
     assert M.shape == (4, 4, 3)
     p = car.parameters
     for w in range(4):
-        np.testing.assert_allclose(M[w], _mass_matrix(p["m_w"], p["J_wx"], car.b0), rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(M[w], _mass_matrix(p["m_w"], p["J_wx"], car.b0), rtol=ROUND_OFF, atol=1e-9)
 
 
 def test_bad_contact_matrix_shape():

@@ -11,6 +11,7 @@ import pytest
 import trainbridge as tb
 from trainbridge.damping import EN1991_2Damping
 from trainbridge.errors import InputError
+from tolerances import ROUND_OFF
 
 E, MU, F1, L = 3.45e10, 15e3, 5.0, 15.0
 EI = (F1 * 2 * L**2 / math.pi) ** 2 * MU
@@ -30,7 +31,7 @@ def test_rayleigh_table_is_its_formula():
     rows = b.damping_table()
     f = np.array([r.frequency for r in rows])
     w = 2 * math.pi * f
-    assert [r.ratio for r in rows] == pytest.approx(am / (2 * w) + ak * w / 2, rel=1e-12)
+    assert [r.ratio for r in rows] == pytest.approx(am / (2 * w) + ak * w / 2, rel=ROUND_OFF)
     assert [r.mode for r in rows] == list(range(1, len(rows) + 1))
     assert f.max() == pytest.approx(45.0, rel=2e-3) and f.max() <= 45.0 * 1.01
     assert b.frequencies(len(rows) + 1)[-1] > f.max()
@@ -40,7 +41,7 @@ def test_rayleigh_table_is_its_formula():
 def test_modal_table_is_the_ratio_and_above_the_cut_off():
     b = girder(0.02)
     rows = b.damping_table()
-    assert [r.ratio for r in rows] == pytest.approx([0.02] * len(rows), rel=1e-12)
+    assert [r.ratio for r in rows] == pytest.approx([0.02] * len(rows), rel=ROUND_OFF)
     above = b.damping_table(max_frequency=200.0)
     cutoff = b._modal_plan().cutoff
     for r in above:  # above the cut-off the stiffness-proportional part alone: 2 % f/f_c
@@ -70,9 +71,9 @@ def test_en_rule_on_a_girder():
     b = girder("en1991-2:prestressed_concrete+additional")
     assert b.damping_table()[0].ratio == pytest.approx(0.0135 + 0.00653, abs=6e-6)
     c = girder(EN1991_2Damping("prestressed_concrete"), spans=(L, L), continuous=True)
-    assert c.damping_table()[0].ratio == pytest.approx(0.0114, rel=1e-12)
+    assert c.damping_table()[0].ratio == pytest.approx(0.0114, rel=ROUND_OFF)
     d = girder(EN1991_2Damping("steel", span=30.0))
-    assert d.damping_table()[0].ratio == pytest.approx(0.005, rel=1e-12)
+    assert d.damping_table()[0].ratio == pytest.approx(0.005, rel=ROUND_OFF)
 
 
 def test_rule_without_a_span_on_a_frame():
@@ -112,8 +113,8 @@ def test_modal_bridge_follows_the_bridge():
     """ModalBridge(bridge, n) (the modal path) gives each mode the bridge's ratio: 2 % in all six."""
     b = girder(0.02)
     modal = tb.ModalBridge(b, 6)
-    assert np.asarray(modal.damping_ratios) == pytest.approx([0.02] * 6, rel=1e-12)
+    assert np.asarray(modal.damping_ratios) == pytest.approx([0.02] * 6, rel=ROUND_OFF)
     r = girder("rayleigh:0.02")
     assert np.asarray(tb.ModalBridge(r, 6).damping_ratios) == pytest.approx(
-        [row.ratio for row in r.damping_table()][:6], rel=1e-12)
+        [row.ratio for row in r.damping_table()][:6], rel=ROUND_OFF)
     assert EN1991_2Damping("reinforced_concrete", span=12.0).ratio() == pytest.approx((1.5 + 0.07 * 8) / 100)

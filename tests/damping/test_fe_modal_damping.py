@@ -17,6 +17,7 @@ import pytest
 
 import trainbridge as tb
 from references.analytic import moving_force_response, simply_supported_bending_frequencies
+from tolerances import ROUND_OFF
 
 L, MU, F1_TARGET = 15.0, 15e3, 5.0
 E = 3.45e10
@@ -123,7 +124,7 @@ def test_rayleigh_free_decay_gives_its_formula():
     q, _ = free_decay(bridge, modes.shapes[:, i].copy(), modes.frequencies[i])
     assert ratio_from_decrement(decrement(q)) == pytest.approx(expected, rel=3e-3)
     table = {row.mode: row for row in bridge.damping_table()}
-    assert table[i + 1].ratio == pytest.approx(expected, rel=1e-12)
+    assert table[i + 1].ratio == pytest.approx(expected, rel=ROUND_OFF)
 
 
 def test_moving_force_matches_fryba_modal_series():

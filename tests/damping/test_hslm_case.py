@@ -18,6 +18,7 @@ import pytest
 import trainbridge as tb
 from trainbridge.indices.deck import deck_acceleration
 from trainbridge.moving_force import moving_force_sweep
+from tolerances import ROUND_OFF
 
 E, MU, F1, L = 3.45e10, 15e3, 5.0, 20.0
 EI = (F1 * 2 * L**2 / math.pi) ** 2 * MU
@@ -50,7 +51,7 @@ def test_hslm_a1_350_kmh_modal_against_rayleigh():
     train = tb.Train.hslm_a(1)
     modal, rayleigh = girder(0.02), girder("rayleigh:0.02")
     rows = modal.damping_table()
-    assert [r.ratio for r in rows if r.kind == "vertical"] == pytest.approx([0.02] * 3, rel=1e-12)
+    assert [r.ratio for r in rows if r.kind == "vertical"] == pytest.approx([0.02] * 3, rel=ROUND_OFF)
     old = [r.ratio for r in rayleigh.damping_table() if r.kind == "vertical"]
     assert old[:2] == pytest.approx([0.02, 0.02], rel=1e-6) and old[2] == pytest.approx(0.02 * (5 * 20 / (45 * 25) + 45 / 25), rel=3e-3)
     fe_modal = fe_peaks(modal, train, speed, dt)

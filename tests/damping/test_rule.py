@@ -13,6 +13,7 @@ import pytest
 from trainbridge.damping import (EN1991_2Damping, additional_damping, determinant_span, en1991_2_damping,
                                  lower_bound_damping, parse_damping)
 from trainbridge.errors import InputError
+from tolerances import ROUND_OFF
 
 # Table 6.6 by hand, in %: steel/composite 0.5 + 0.125 (20 - L), prestressed 1.0 + 0.07 (20 - L),
 # filler beam / reinforced 1.5 + 0.07 (20 - L) for L < 20 m; 0.5, 1.0, 1.5 from 20 m.
@@ -35,8 +36,8 @@ def test_table_6_6(span, column):
     """EN 1991-2:2003 Table 6.6 at L = 5 ... 40 m for every bridge type (fractions, not %).
     Tolerance 1e-12: the same arithmetic, only round-off differs."""
     expected = TABLE_6_6_BY_HAND[span][column] / 100
-    assert lower_bound_damping(TYPES[column], span) == pytest.approx(expected, abs=1e-12)
-    assert en1991_2_damping(TYPES[column], span) == pytest.approx(expected, abs=1e-12)
+    assert lower_bound_damping(TYPES[column], span) == pytest.approx(expected, abs=ROUND_OFF)
+    assert en1991_2_damping(TYPES[column], span) == pytest.approx(expected, abs=ROUND_OFF)
 
 
 def test_table_6_6_printed_values():
@@ -60,10 +61,10 @@ def test_additional_damping_by_hand(span):
     """Eq. (6.13) written out here: Δζ = (0.0187 L − 0.00064 L²)/(1 − 0.0441 L − 0.0044 L² + 0.000255 L³) %."""
     L = span
     expected = (0.0187 * L - 0.00064 * L**2) / (1 - 0.0441 * L - 0.0044 * L**2 + 0.000255 * L**3) / 100
-    assert additional_damping(span) == pytest.approx(expected, rel=1e-12)
+    assert additional_damping(span) == pytest.approx(expected, rel=ROUND_OFF)
     for kind in TYPES:
         assert en1991_2_damping(kind, span, additional=True) == pytest.approx(
-            lower_bound_damping(kind, span) + expected, rel=1e-12)
+            lower_bound_damping(kind, span) + expected, rel=ROUND_OFF)
 
 
 def test_additional_damping_never_negative():

@@ -9,6 +9,7 @@ import pytest
 
 from trainbridge.scenario import ScenarioError
 from trainbridge.scenario import load_scenario
+from tolerances import ROUND_OFF
 
 BASE = """
 [bridge]
@@ -50,7 +51,7 @@ def vertical_ratios(bridge):
 
 def test_bare_ratio_is_every_mode(tmp_path):
     b = bridge_of(tmp_path, "damping = 0.02")
-    assert vertical_ratios(b) == pytest.approx([0.02] * len(vertical_ratios(b)), rel=1e-12)
+    assert vertical_ratios(b) == pytest.approx([0.02] * len(vertical_ratios(b)), rel=ROUND_OFF)
     assert len(vertical_ratios(b)) >= 2
     assert bridge_of(tmp_path, "damping = { modal = 0.03 }").damping_ratios([1.0])[0] == pytest.approx(0.03)
 
@@ -60,7 +61,7 @@ def test_en_rule(tmp_path):
     b = bridge_of(tmp_path, 'damping = { rule = "EN 1991-2", type = "prestressed_concrete", additional = true }')
     assert vertical_ratios(b)[0] == pytest.approx(0.0135 + 0.00653, abs=6e-6)
     b = bridge_of(tmp_path, 'damping = { rule = "EN 1991-2", type = "steel_composite", span = "10 m" }')
-    assert vertical_ratios(b)[0] == pytest.approx((0.5 + 0.125 * 10) / 100, rel=1e-12)
+    assert vertical_ratios(b)[0] == pytest.approx((0.5 + 0.125 * 10) / 100, rel=ROUND_OFF)
 
 
 def test_rayleigh_forms(tmp_path):
@@ -101,4 +102,4 @@ def test_info_prints_damping_per_mode(tmp_path):
     assert "damping: modal: EN 1991-2 Table 6.6 prestressed concrete, L = 15 m" in out
     assert "damping per mode: 1: " in out and "1.35 %" in out
     rows = s.summary()["bridge"]["damping"]["modes"]
-    assert rows[0]["mode"] == 1 and rows[0]["ratio"] == pytest.approx(0.0135, rel=1e-12)
+    assert rows[0]["mode"] == 1 and rows[0]["ratio"] == pytest.approx(0.0135, rel=ROUND_OFF)

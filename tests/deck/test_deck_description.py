@@ -31,6 +31,7 @@ import trainbridge as tb
 from trainbridge.deck import DeckDescription
 from trainbridge.errors import InputError
 from trainbridge.indices import deck as deck_indices
+from tolerances import ROUND_OFF
 
 E = 3.5e10  # Pa
 IY = 3.0  # m^4, vertical bending
@@ -83,7 +84,7 @@ def test_equal_simply_supported_spans(equal_chain):
     assert deck.nodes == tuple(range(3 * (ELEMENTS + 1)))
     assert deck.node_span == tuple(np.repeat([0, 1, 2], ELEMENTS + 1).tolist())
     expected_x = np.concatenate([20.0 * j + 20.0 * np.arange(ELEMENTS + 1) / ELEMENTS for j in range(3)])
-    np.testing.assert_allclose(deck.coordinates[:, 0], expected_x, rtol=0, atol=1e-12)  # exact mesh positions
+    np.testing.assert_allclose(deck.coordinates[:, 0], expected_x, rtol=0, atol=ROUND_OFF)  # exact mesh positions
     assert deck.track_offsets == ((0.0,),) * len(deck.nodes)
     assert deck.span_frequencies is not None and len(deck.span_frequencies) == 3
     for own in deck.span_frequencies:
@@ -93,7 +94,7 @@ def test_equal_simply_supported_spans(equal_chain):
     np.testing.assert_allclose(vertical(deck)[:3], vertical(deck)[0], rtol=1e-6)  # one f1 per identical span
     # the cut-off needs three distinct vertical frequencies: 9 f1 must be among the modes reported
     assert deck_indices.member_frequencies(vertical(deck)).size >= 3
-    assert deck.n_dofs == bridge.n_dofs and deck.total_mass == pytest.approx(MU * 60.0, rel=1e-12)
+    assert deck.n_dofs == bridge.n_dofs and deck.total_mass == pytest.approx(MU * 60.0, rel=ROUND_OFF)
 
 
 def test_the_frequency_error_falls_as_the_fourth_power_of_the_element_size():

@@ -16,6 +16,7 @@ from trainbridge._cf import cf_unit
 from trainbridge.results import Result, read_dataset, write_dataset_atomic
 
 from .conftest import ELEMENTS_PER_SPAN, SPANS
+from tolerances import ROUND_OFF
 
 UDUNITS = shutil.which("udunits2")
 _REGISTRY = pint.UnitRegistry()
@@ -101,11 +102,11 @@ def test_mesh_is_the_girder(tmp_path, moving_force_run):
     x, y, z = (ds[f"mesh_node_{a}"].values for a in "xyz")
     starts = np.cumsum((0.0,) + SPANS[:-1])
     want = np.concatenate([s0 + np.arange(ELEMENTS_PER_SPAN + 1) * L / ELEMENTS_PER_SPAN for s0, L in zip(starts, SPANS)])
-    np.testing.assert_allclose(np.sort(x[run.record_nodes]), np.sort(want), rtol=0, atol=1e-12)  # m, rounding
+    np.testing.assert_allclose(np.sort(x[run.record_nodes]), np.sort(want), rtol=0, atol=ROUND_OFF)  # m, rounding
     np.testing.assert_array_equal(ds["node_x"].values, x[run.record_nodes])
     assert np.all(y[run.record_nodes] == 0.0)
     ends = ds["mesh_element_nodes"].values
-    beams = [e for e in ends if np.isclose(abs(x[e[1]] - x[e[0]]), 2.5, rtol=0, atol=1e-12)]
+    beams = [e for e in ends if np.isclose(abs(x[e[1]] - x[e[0]]), 2.5, rtol=0, atol=ROUND_OFF)]
     assert len(beams) == sum(1 for _ in SPANS) * ELEMENTS_PER_SPAN
     back = Result.load(tmp_path / "run.nc")
     np.testing.assert_array_equal(back.mesh_nodes, run.mesh_nodes)

@@ -8,6 +8,7 @@ import pytest
 from opensees_helpers import MODEL_SCRIPT, first_of_kind, opensees_bridge, own_girder, track_line
 
 from references.analytic import simply_supported_bending_frequencies
+from tolerances import ROUND_OFF
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +89,7 @@ def test_exported_matrices_are_our_girder(girder_model):
     for ours, theirs in ((own.stiffness_matrix(), exported.K), (own.mass_matrix(), exported.M),
                          (own.damping_matrix(), exported.C)):
         ours = ours.tocsr()[order][:, order].toarray()
-        assert np.abs(theirs.toarray() - ours).max() <= 1e-12 * np.abs(ours).max()
+        assert np.abs(theirs.toarray() - ours).max() <= ROUND_OFF * np.abs(ours).max()
 
 
 def test_deck_description(live, girder_model):

@@ -6,6 +6,7 @@ import pytest
 from opensees_helpers import opensees_bridge, own_girder
 
 from trainbridge.subsystems import BridgeLoad, FEBridge, RunPlan
+from tolerances import ROUND_OFF
 
 ELEMENTS = 8  # per span
 
@@ -77,6 +78,6 @@ def test_reset_returns_the_domain_to_rest(girder_model):
         assert np.array_equal(first.node_displacement, again.node_displacement)
         # linear: half the load, half the response (1e-12: rounding)
         np.testing.assert_allclose(second.contact_motion, 0.5 * first.contact_motion, rtol=0,
-                                   atol=1e-12 * np.abs(first.contact_motion).max())
+                                   atol=ROUND_OFF * np.abs(first.contact_motion).max())
     finally:
         bridge.close()

@@ -22,6 +22,7 @@ import pytest
 import trainbridge._block_modes as block_modes
 from trainbridge import Bridge, InputError, Section
 from trainbridge._block_modes import lowest_modes, split_parts
+from tolerances import ROUND_OFF
 
 SECTION = Section(name="beam", E=2.87e9, nu=0.25, A=2.303, Iy=2.90, Iz=29.0, J=2.90, rho=1000.0, polar_inertia=3.19e4)
 
@@ -103,7 +104,7 @@ def test_lowest_modes_count_each_occurrence():
     parts = split_parts(bridge.model)
     f, kinds = lowest_modes(parts, 4)
     assert f.size == 4
-    np.testing.assert_allclose(f[:3], f[0], rtol=1e-12)
+    np.testing.assert_allclose(f[:3], f[0], rtol=ROUND_OFF)
     assert f[3] > f[0] * 1.01
 
 

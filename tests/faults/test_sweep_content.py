@@ -19,6 +19,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+from tolerances import ROUND_OFF
 
 distributed = pytest.importorskip("distributed")
 
@@ -174,7 +175,7 @@ def test_resume_recomputes_a_case_of_another_content(tmp_path, recwarn):
     assert (summary.computed, summary.skipped) == (1, 1)
     entry = _manifest(out)["cases"]["v0110.00kmh"]
     assert entry["content_sha256"] == manifest["content_sha256"]
-    assert entry["peaks"]["deck_displacement"] == pytest.approx(good, rel=1e-12)
+    assert entry["peaks"]["deck_displacement"] == pytest.approx(good, rel=ROUND_OFF)
 
 
 def test_resume_recomputes_a_results_file_of_another_content(tmp_path, recwarn):
@@ -198,7 +199,7 @@ def test_resume_recomputes_a_results_file_of_another_content(tmp_path, recwarn):
         summary = run_sweep(scenario, tmp_path / "out", speeds=speeds, workers=1, histories="all")
     assert (summary.computed, summary.skipped, len(summary.recomputed)) == (1, 1, 1)  # 90 km/h: its own file
     entry = _manifest(tmp_path / "out")["cases"]["v0110.00kmh"]
-    assert entry["peaks"]["deck_displacement"] == pytest.approx(good, rel=1e-12)
+    assert entry["peaks"]["deck_displacement"] == pytest.approx(good, rel=ROUND_OFF)
 
 
 def test_relative_output_directory_on_dask(cluster, tmp_path, monkeypatch):

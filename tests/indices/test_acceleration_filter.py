@@ -22,6 +22,7 @@ from trainbridge import _core
 from trainbridge.indices._common import (DECK_FILTER_PASS_RIPPLE, DECK_FILTER_STOP_GAIN, DECK_FILTER_STOP_RATIO,
                                          deck_acceleration_lowpass, deck_filter_design)
 from trainbridge.moving_force import _filter
+from tolerances import ROUND_OFF
 
 
 def _gain(ratio, cutoff, dt):
@@ -97,7 +98,7 @@ def test_kernel_filter_is_the_deck_checks_filter(dt, cutoff):
         sos, zi, padlen = _filter(cutoff, dt)
         mine = _core.bridge.zero_phase_filter(x, sos, zi, padlen)
         reference = deck_acceleration_lowpass(x, dt, cutoff)
-        assert np.max(np.abs(mine - reference)) <= 1e-12 * np.max(np.abs(x))
+        assert np.max(np.abs(mine - reference)) <= ROUND_OFF * np.max(np.abs(x))
         if dt == 1e-2:
             assert np.array_equal(mine, x) and sos.shape[0] == 0
 

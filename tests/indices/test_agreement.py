@@ -22,6 +22,7 @@ from trainbridge.indices import check_result, sweep_envelope
 from trainbridge.indices.registry import INDICES
 from trainbridge.results import Result
 from trainbridge.sweep.check import check_envelope
+from tolerances import ROUND_OFF
 
 #: Two unequal spans (so the deflection limit L/600 differs per span), a motor car and a trailer
 #: (so the Prud'homme limit differs per wheelset), a German low-disturbance track sample, floor
@@ -123,7 +124,7 @@ def test_the_agreed_rows_are_the_definitions(case_and_sweep):
     w = -r.node_displacement[:, :, 2]
     per_span = [(w[:, node_span == s].max(), (spans[s][1] - spans[s][0]) / 600.0) for s in (0, 1)]
     value, limit = max(per_span, key=lambda p: p[0] / p[1])
-    assert (rep["deck_displacement"].value, rep["deck_displacement"].limit) == pytest.approx((value, limit), rel=1e-12)
+    assert (rep["deck_displacement"].value, rep["deck_displacement"].limit) == pytest.approx((value, limit), rel=ROUND_OFF)
     with pytest.warns(DeprecationWarning, match="now called 'deck_displacement'"):
         assert rep["deck_deflection"] is rep["deck_displacement"]  # the former name still finds the row
     # Prud'homme: utilisation |H| / (10 kN + P0/3) per wheelset decides; that wheelset's limit is shown
@@ -134,13 +135,13 @@ def test_the_agreed_rows_are_the_definitions(case_and_sweep):
     util = np.where(on, h / prud[None, :], -np.inf)
     k, ws = np.unravel_index(int(np.argmax(util)), util.shape)
     row = rep["wheelset_lateral_force"]
-    assert (row.value, row.limit) == pytest.approx((h[k, ws], prud[ws]), rel=1e-12)
+    assert (row.value, row.limit) == pytest.approx((h[k, ws], prud[ws]), rel=ROUND_OFF)
     assert len(set(np.round(prud, 6))) == 2  # motor car and trailer: two limits, the governing one shown
     assert f"wheelset {ws + 1} (vehicle {int(r.wheelset_vehicle[ws]) + 1})" in row.where  # counted from 1
     # contact loss: the largest unfiltered (P_mean - P) / P_mean on the bridge, lost at 1
     mean = 0.5 * (r.static_forces[:, 0] + r.static_forces[:, 1])
     unloading = np.where(on[:, :, None], (mean[None, :, None] - r.forces[:, :, 0:2]) / mean[None, :, None], -np.inf)
-    assert rep["contact_loss"].value == pytest.approx(unloading.max(), rel=1e-12)
+    assert rep["contact_loss"].value == pytest.approx(unloading.max(), rel=ROUND_OFF)
     assert rep["contact_loss"].limit == 1.0
 
 
@@ -209,7 +210,7 @@ def test_peak_places_are_where_the_checked_value_is(case_and_sweep):
     k = int(np.argmin(np.abs(r.time - t)))
     w = int(rep["wheelset_lateral_force"].where.split()[1]) - 1  # "wheelset N (vehicle M)", N from 1
     assert (x, t) == (r.wheelset_position[k, w], r.time[k])
-    assert abs(r.forces[k, w, 2] + r.forces[k, w, 3]) == pytest.approx(value, rel=1e-12)
+    assert abs(r.forces[k, w, 2] + r.forces[k, w, 3]) == pytest.approx(value, rel=ROUND_OFF)
 
 
 def test_a_sweep_over_trains_is_checked_at_the_largest_utilisation(tmp_path):
@@ -236,5 +237,5 @@ def test_a_sweep_over_trains_is_checked_at_the_largest_utilisation(tmp_path):
         write_dataset_atomic(env, tmp_path / f"envelope-{train}.nc")
     write_dataset_atomic(combined, tmp_path / "envelope.nc")
     row = check_sweep(tmp_path)["wheelset_lateral_force"]
-    assert (row.value, row.limit) == (18e3, 50e3) and row.utilisation == pytest.approx(0.36, rel=1e-12)
+    assert (row.value, row.limit) == (18e3, 50e3) and row.utilisation == pytest.approx(0.36, rel=ROUND_OFF)
     assert "train B" in row.where

@@ -9,6 +9,7 @@ import pytest
 from trainbridge import InputError
 from trainbridge.indices import LIMIT_NAMES, check_result, deck_acceleration
 from trainbridge.indices.checks import display_unit
+from tolerances import ROUND_OFF
 
 
 def hand_values(r):
@@ -44,24 +45,24 @@ def test_report_rows_by_hand_with_one_failing_and_one_passing_override(small_run
     assert names == ["deck_acceleration", "deck_displacement", "deck_twist", "derailment_factor", "wheel_unloading",
                      "wheelset_lateral_force", "contact_loss", "car_body_acceleration_vertical"]
     q = rep["derailment_factor"]
-    assert q.value == pytest.approx(hand["derailment_factor"], rel=1e-12)
-    assert q.utilisation == pytest.approx(2.0, rel=1e-12) and not q.passed
+    assert q.value == pytest.approx(hand["derailment_factor"], rel=ROUND_OFF)
+    assert q.utilisation == pytest.approx(2.0, rel=ROUND_OFF) and not q.passed
     u = rep["wheel_unloading"]
-    assert u.value == pytest.approx(hand["wheel_unloading"], rel=1e-12)
-    assert u.utilisation == pytest.approx(0.5, rel=1e-12) and u.passed
+    assert u.value == pytest.approx(hand["wheel_unloading"], rel=ROUND_OFF)
+    assert u.utilisation == pytest.approx(0.5, rel=ROUND_OFF) and u.passed
     d = rep["deck_displacement"]
     assert (d.value, d.limit) == pytest.approx((hand["deck_deflection"], 24.0 / 600))
-    assert rep["wheelset_lateral_force"].utilisation == pytest.approx(hand["prudhomme_utilisation"], rel=1e-12)
-    assert rep["car_body_acceleration_vertical"].value == pytest.approx(hand["car_body_vertical"], rel=1e-12)
+    assert rep["wheelset_lateral_force"].utilisation == pytest.approx(hand["prudhomme_utilisation"], rel=ROUND_OFF)
+    assert rep["car_body_acceleration_vertical"].value == pytest.approx(hand["car_body_vertical"], rel=ROUND_OFF)
     assert rep["car_body_acceleration_vertical"].limit == 1.0
-    assert rep["contact_loss"].value == pytest.approx(hand["wheel_unloading"], rel=1e-12)
+    assert rep["contact_loss"].value == pytest.approx(hand["wheel_unloading"], rel=ROUND_OFF)
     assert rep["contact_loss"].passed  # no wheel load reaches zero
     a = rep["deck_acceleration"]
-    assert a.limit == 3.5 and a.value == pytest.approx(np.abs(deck_acceleration(small_run)).max(), rel=1e-12)
+    assert a.limit == 3.5 and a.value == pytest.approx(np.abs(deck_acceleration(small_run)).max(), rel=ROUND_OFF)
     assert rep["deck_twist"].limit == 1.5e-3
     assert not rep.passed
     for row in rep.rows:
-        assert row.utilisation == pytest.approx(row.value / row.limit, rel=1e-12)
+        assert row.utilisation == pytest.approx(row.value / row.limit, rel=ROUND_OFF)
         assert row.passed == (row.value <= row.limit if row.name != "contact_loss" else row.value < row.limit)
 
 
@@ -132,7 +133,7 @@ def test_dynamic_amplification_check_when_a_limit_is_given(small_run):
     rep = check_result(small_run, limits={"dynamic_amplification": 1.1264})
     row = rep["dynamic_amplification"]
     hand = (-small_run.node_displacement[:, :, 2]).max() / (-small_run.static_node_displacement[:, :, 2]).max()
-    assert row.value == pytest.approx(hand, rel=1e-12)
+    assert row.value == pytest.approx(hand, rel=ROUND_OFF)
     assert row.passed == (hand <= 1.1264)
 
 
@@ -144,7 +145,7 @@ def test_en14363_processing_option(small_run):
     raw = check_result(small_run)
     en = check_result(small_run, safety_processing="EN14363")
     expected = np.nanmax(derailment_factor(small_run, lowpass=20.0, sliding_mean_length=2.0))
-    assert en["derailment_factor"].value == pytest.approx(expected, rel=1e-12)
+    assert en["derailment_factor"].value == pytest.approx(expected, rel=ROUND_OFF)
     assert en["derailment_factor"].value != raw["derailment_factor"].value
     assert "EN 14363 processing" in en["derailment_factor"].standard
     assert en["contact_loss"].value == raw["contact_loss"].value

@@ -9,6 +9,7 @@ from trainbridge import InputError
 from trainbridge.indices import (car_body_acceleration, comfort_index_nmv, en1990_comfort_level, sperling_grade,
                                  sperling_harmonic, sperling_index, weighted_rms, weighting_response)
 from trainbridge.results import VehicleHistory
+from tolerances import ROUND_OFF
 
 # validation-cases.md §5a (COMPUTED): amplitude [m/s²], frequency [Hz], Wz vertical, Wz lateral
 SPERLING_TABLE = [(0.5, 1.0, 2.5893, 2.8334), (0.5, 2.0, 2.7752, 3.0368), (1.0, 1.0, 3.1878, 3.4883),
@@ -140,4 +141,4 @@ def test_floor_vertical_acceleration_is_the_car_body_bounce(small_run):
     (conventions.md: z̈ = Z̈c + y Üc − x V̈c), to rounding."""
     vh = small_run.vehicles[0]
     vertical = car_body_acceleration(small_run, "vertical", window="all")[0][:, 0]
-    np.testing.assert_allclose(vertical, vh.a[:, vh.dof_labels.index("car_body.Z")], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(vertical, vh.a[:, vh.dof_labels.index("car_body.Z")], rtol=0, atol=ROUND_OFF)

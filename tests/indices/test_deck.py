@@ -10,6 +10,7 @@ from trainbridge.indices import (deck_acceleration, deck_twist, deflection_limit
                                  en1990_cutoff_frequency, phi_dynamic_factor, resonance_speeds, span_deflections,
                                  twist_limit)
 from trainbridge.indices._common import zero_phase_lowpass
+from tolerances import ROUND_OFF
 
 
 def test_en1990_cutoff_rule():
@@ -91,12 +92,12 @@ def test_twist_of_a_linear_roll_field(synthetic):
     r = deck_result(synthetic, disp=disp, x=x)
     r.time = np.arange(n_t) * 0.01
     twist, starts = deck_twist(r)
-    np.testing.assert_allclose(twist, 1.435 * kappa * 3.0 * np.broadcast_to(g[:, None], twist.shape), rtol=1e-12,
+    np.testing.assert_allclose(twist, 1.435 * kappa * 3.0 * np.broadcast_to(g[:, None], twist.shape), rtol=ROUND_OFF,
                                atol=1e-18)
     assert starts.min() == 0.0 and starts.max() == pytest.approx(9.0)
     disp[:, :, 3] = kappa * np.minimum(x, 4.5)[None, :] * g[:, None]
     twist, starts = deck_twist(r)
-    assert np.max(np.abs(twist)) == pytest.approx(1.435 * kappa * 3.0, rel=1e-12)
+    assert np.max(np.abs(twist)) == pytest.approx(1.435 * kappa * 3.0, rel=ROUND_OFF)
     assert np.all(twist[:, starts >= 4.5] == 0.0)
     with pytest.raises(InputError, match="shorter than the base"):
         deck_twist(r, base=20.0)

@@ -15,6 +15,7 @@ from trainbridge.indices import check_result, peaks, sweep_envelope, thresholds
 from trainbridge.indices.checks import TABLE_WIDTH
 from trainbridge.results import Result, VehicleHistory
 from trainbridge.sweep.check import check_envelope
+from tolerances import ROUND_OFF
 
 
 
@@ -139,7 +140,7 @@ def test_limits_accept_units_like_the_scenario():
     InputError naming the limit."""
     t = thresholds("EN", {"deck_acceleration": "3.5m/s2", "deck_twist": "1.5 mm", "deck_deflection_ratio": "600"})
     assert (t["deck_acceleration"], t["deck_twist"], t["deck_deflection_ratio"]) == (3.5, 1.5e-3, 600.0)
-    assert thresholds("EN", {"deck_acceleration": "350 cm/s^2"})["deck_acceleration"] == pytest.approx(3.5, rel=1e-12)
+    assert thresholds("EN", {"deck_acceleration": "350 cm/s^2"})["deck_acceleration"] == pytest.approx(3.5, rel=ROUND_OFF)
     with pytest.raises(InputError, match="deck_acceleration.*acceleration"):
         thresholds("EN", {"deck_acceleration": "3.5 mm"})
     with pytest.raises(InputError, match="unknown limit 'deck_deflection'"):
@@ -152,7 +153,7 @@ def test_the_limit_option_takes_units():
     from trainbridge.indices.registry import parse_limit_option
 
     assert parse_limit_option("deck_acceleration=3.5m/s2") == ("deck_acceleration", 3.5)
-    assert parse_limit_option("deck_twist=1.5mm") == ("deck_twist", pytest.approx(1.5e-3, rel=1e-12))
+    assert parse_limit_option("deck_twist=1.5mm") == ("deck_twist", pytest.approx(1.5e-3, rel=ROUND_OFF))
     assert parse_limit_option("prudhomme_alpha=0.85") == ("prudhomme_alpha", 0.85)
     for bad in ("deck_acceleration", "deck_acceleration=", "deck_acceleration=3.5mm", "nope=1"):
         with pytest.raises(InputError, match=f"--limit '{bad}'"):

@@ -8,6 +8,7 @@ import pytest
 from trainbridge import InputError, prudhomme_limit
 from trainbridge.indices import (contact_loss, derailment_factor, prudhomme_utilisation, wheel_unloading,
                                  wheelset_lateral_force, wheelset_lateral_limit)
+from tolerances import ROUND_OFF
 
 
 def spiked(make):
@@ -26,23 +27,23 @@ def test_derailment_factor_by_hand(synthetic):
     r = spiked(synthetic)
     q = derailment_factor(r)
     assert q.shape == (101, 2, 2)
-    assert np.nanmax(q) == pytest.approx(0.2, rel=1e-12)
-    assert q[60, 0, 0] == pytest.approx(0.2, rel=1e-12) and q[60, 0, 1] == pytest.approx(0.15, rel=1e-12)
+    assert np.nanmax(q) == pytest.approx(0.2, rel=ROUND_OFF)
+    assert q[60, 0, 0] == pytest.approx(0.2, rel=ROUND_OFF) and q[60, 0, 1] == pytest.approx(0.15, rel=ROUND_OFF)
     assert np.isnan(q[20, 0, 0])  # off the bridge
-    assert np.nanmax(derailment_factor(r, window="all")) == pytest.approx(3.0, rel=1e-12)
+    assert np.nanmax(derailment_factor(r, window="all")) == pytest.approx(3.0, rel=ROUND_OFF)
     # an explicit abscissa window around x = -3 m catches only the off-bridge spike
-    assert np.nanmax(derailment_factor(r, window=(-3.5, -2.5))) == pytest.approx(3.0, rel=1e-12)
+    assert np.nanmax(derailment_factor(r, window=(-3.5, -2.5))) == pytest.approx(3.0, rel=ROUND_OFF)
 
 
 def test_wheel_unloading_by_hand(synthetic):
     """ΔP/P̄ = (P̄ − P)/P̄ with P̄ the axle's mean static wheel load 60 kN: (60 − 45)/60 = 0.25 on
     the bridge; (60 − 10)/60 = 0.8333 over the whole run."""
     r = spiked(synthetic)
-    assert np.nanmax(wheel_unloading(r)) == pytest.approx(0.25, rel=1e-12)
-    assert np.nanmax(wheel_unloading(r, window="all")) == pytest.approx(50 / 60, rel=1e-12)
+    assert np.nanmax(wheel_unloading(r)) == pytest.approx(0.25, rel=ROUND_OFF)
+    assert np.nanmax(wheel_unloading(r, window="all")) == pytest.approx(50 / 60, rel=ROUND_OFF)
     # unequal static loads: P̄ is their mean, (50 + 70)/2 = 60 kN, so P = 45 kN is still 0.25
     r.static_forces[0, 0:2] = [50e3, 70e3]
-    assert wheel_unloading(r)[60, 0, 0] == pytest.approx(0.25, rel=1e-12)
+    assert wheel_unloading(r)[60, 0, 0] == pytest.approx(0.25, rel=ROUND_OFF)
 
 
 def test_wheelset_lateral_force_and_prudhomme_by_hand(synthetic):
@@ -50,10 +51,10 @@ def test_wheelset_lateral_force_and_prudhomme_by_hand(synthetic):
     utilisation 0.36 (EN 14363 α = 1); α = 0.85 (freight) gives 42.5 kN."""
     r = spiked(synthetic)
     h = wheelset_lateral_force(r)
-    assert np.nanmax(np.abs(h)) == pytest.approx(18e3, rel=1e-12)
-    np.testing.assert_allclose(wheelset_lateral_limit(r), [50e3, 50e3], rtol=1e-12)
-    np.testing.assert_allclose(wheelset_lateral_limit(r, alpha=0.85), [42.5e3, 42.5e3], rtol=1e-12)
-    assert np.nanmax(prudhomme_utilisation(r)) == pytest.approx(0.36, rel=1e-12)
+    assert np.nanmax(np.abs(h)) == pytest.approx(18e3, rel=ROUND_OFF)
+    np.testing.assert_allclose(wheelset_lateral_limit(r), [50e3, 50e3], rtol=ROUND_OFF)
+    np.testing.assert_allclose(wheelset_lateral_limit(r, alpha=0.85), [42.5e3, 42.5e3], rtol=ROUND_OFF)
+    assert np.nanmax(prudhomme_utilisation(r)) == pytest.approx(0.36, rel=ROUND_OFF)
     # opposite lateral forces on the two wheels cancel in the axle force (conventions.md: both + left)
     r.forces[60, 0, 2:4] = [9e3, -9e3]
     assert np.nanmax(np.abs(wheelset_lateral_force(r))) == 0.0
@@ -73,8 +74,8 @@ def test_sliding_mean_over_two_metres(synthetic):
     r.forces[65, 0, 2] = 30e3
     raw = wheelset_lateral_force(r, window="all")
     mean = wheelset_lateral_force(r, window="all", sliding_mean_length=2.0)
-    assert np.nanmax(raw) == pytest.approx(30e3, rel=1e-12)
-    assert np.nanmax(mean) == pytest.approx((20 * 12e3 + 30e3) / 21, rel=1e-12)
+    assert np.nanmax(raw) == pytest.approx(30e3, rel=ROUND_OFF)
+    assert np.nanmax(mean) == pytest.approx((20 * 12e3 + 30e3) / 21, rel=ROUND_OFF)
 
 
 def test_lowpass_removes_high_frequency_lateral_force(synthetic):
@@ -101,14 +102,14 @@ def test_contact_loss_flag(synthetic):
     assert flag[70, 0, 1] == 1.0 and np.nansum(flag) == 1.0
     assert math.isinf(derailment_factor(r)[70, 0, 1])
     assert math.isinf(derailment_factor(r, sliding_mean_length=2.0)[70, 0, 1])
-    assert wheel_unloading(r)[70, 0, 1] == pytest.approx(61 / 60, rel=1e-12)
+    assert wheel_unloading(r)[70, 0, 1] == pytest.approx(61 / 60, rel=ROUND_OFF)
 
 
 def test_window_without_spans_is_the_whole_run(synthetic):
     """No bridge_info.spans: the default window falls back to the whole run (said in the check
     report), so the off-bridge spike counts."""
     r = spiked(lambda: synthetic(spans=None))
-    assert np.nanmax(derailment_factor(r)) == pytest.approx(3.0, rel=1e-12)
+    assert np.nanmax(derailment_factor(r)) == pytest.approx(3.0, rel=ROUND_OFF)
 
 
 def test_bad_window_and_alpha(synthetic):

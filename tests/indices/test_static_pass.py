@@ -13,6 +13,7 @@ from trainbridge.indices import dynamic_amplification
 from trainbridge.results import Result
 
 from cases import light_girder
+from tolerances import ROUND_OFF
 
 L, E, G_MOD = 24.0, 3.45e10, 1.4375e10
 IY, IZ, J = 2.0, 30.0, 5.0
@@ -84,7 +85,7 @@ def test_reciprocal_and_direct_paths_agree():
     all_nodes = list(range(bridge.n_nodes))
     u_few = bridge.run_static_loads(position, forces, record_nodes=few)
     u_all = bridge.run_static_loads(position, forces, record_nodes=all_nodes)
-    np.testing.assert_allclose(u_all[:, few], u_few, rtol=0, atol=1e-12 * np.abs(u_few).max())
+    np.testing.assert_allclose(u_all[:, few], u_few, rtol=0, atol=ROUND_OFF * np.abs(u_few).max())
     assert np.all(np.abs(u_few[:, :, [1, 2, 3]]).max(axis=(0, 1)) > 0)  # lateral, vertical and roll all occur
 
 

@@ -9,6 +9,7 @@ import pytest
 from trainbridge import InputError
 from trainbridge.indices import PEAKS, check_result, design_values, peaks, sweep_envelope
 from trainbridge.indices.sweep import CASE_LIMITS
+from tolerances import ROUND_OFF
 
 CONTRACT_PEAKS = {"deck_acceleration", "deck_displacement", "deck_twist", "dynamic_amplification",
                   "derailment_factor", "wheel_unloading", "wheelset_lateral_force", "prudhomme_utilisation",
@@ -29,9 +30,9 @@ def test_peaks_have_the_contract_names_and_hand_values(small_run):
     assert set(p) == CONTRACT_PEAKS | {f"{name}_limit" for name in CASE_LIMITS}  # + each case's own limits
     assert all(math.isfinite(v) for k, v in p.items() if k not in LOAD_EFFECT_PEAKS and k != "dynamic_factor_limit")
     assert all(math.isnan(p[k]) for k in LOAD_EFFECT_PEAKS)
-    assert p["deck_displacement"] == pytest.approx((-small_run.node_displacement[:, :, 2]).max(), rel=1e-12)
+    assert p["deck_displacement"] == pytest.approx((-small_run.node_displacement[:, :, 2]).max(), rel=ROUND_OFF)
     hand = (-small_run.node_displacement[:, :, 2]).max() / (-small_run.static_node_displacement[:, :, 2]).max()
-    assert p["dynamic_amplification"] == pytest.approx(hand, rel=1e-12)
+    assert p["dynamic_amplification"] == pytest.approx(hand, rel=ROUND_OFF)
     # contact loss: the largest unfiltered dP/P on the bridge (the check's value; loss at 1)
     assert p["contact_loss"] == pytest.approx(check_result(small_run)["contact_loss"].value, rel=0) and 0 < p["contact_loss"] < 1
 
@@ -58,7 +59,7 @@ def test_envelope_layout_limits_and_resonance_speeds(small_sweep):
     for name in CONTRACT_PEAKS:
         assert {"limit", "unit", "standard"} <= set(env[name].attrs)
     for k, r in enumerate(small_sweep):
-        assert env["deck_displacement"].values[k] == pytest.approx(peaks(r)["deck_displacement"], rel=1e-12)
+        assert env["deck_displacement"].values[k] == pytest.approx(peaks(r)["deck_displacement"], rel=ROUND_OFF)
     assert env["deck_acceleration"].attrs["limit"] == 3.5
     assert env["deck_displacement"].attrs["limit"] == pytest.approx(24.0 / 600)
     assert env["deck_twist"].attrs["limit"] == 1.5e-3  # line speed 250 km/h
@@ -66,7 +67,7 @@ def test_envelope_layout_limits_and_resonance_speeds(small_sweep):
     info = small_sweep[0].metadata["bridge_info"]
     f0 = min(f for f, k in zip(info["frequencies"], info["mode_kinds"]) if k == "vertical")
     assert f0 == pytest.approx(3.0, rel=2e-2)  # the light girder is tuned to 3 Hz
-    np.testing.assert_allclose(env.attrs["resonance_speeds"], [f0 * 24.775 / i for i in (1, 2, 3, 4)], rtol=1e-12)
+    np.testing.assert_allclose(env.attrs["resonance_speeds"], [f0 * 24.775 / i for i in (1, 2, 3, 4)], rtol=ROUND_OFF)
     assert env.attrs["speed_margin"] == 0.2
     assert env.attrs["max_design_speed"] == pytest.approx(1.2 * 250 / 3.6)
     assert env.attrs["covers_design_speed"] == 1

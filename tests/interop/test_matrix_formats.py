@@ -25,6 +25,7 @@ import trainbridge as tb
 from trainbridge.errors import InputError
 from trainbridge.interop import (FORMATS, MatrixSet, bridge_matrix_set, export_bridge, load_bridge, read_matrices,
                                  write_matrices)
+from tolerances import ROUND_OFF
 
 # Round trips are exact: every writer prints 17 significant digits (Matrix Market the shortest
 # round-trip form), which identify an IEEE 754 double uniquely (IEEE 754-2008, 5.12.2), and the
@@ -482,7 +483,7 @@ def test_matrices_in_n_mm_t_are_converted_to_si(girder, tmp_path):
     for role in ("K", "M"):
         scale = abs(getattr(si, role)).max()
         assert abs(getattr(back, role) - getattr(si, role)).max() <= 1e-14 * scale, role
-    np.testing.assert_allclose(back.coordinates, si.coordinates, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(back.coordinates, si.coordinates, rtol=0, atol=ROUND_OFF)
     imported = load_bridge(tmp_path / "mm", units="N-mm-t")
     mu = 2500.0 * 8.8889 + 12_000.0
     f1 = math.pi / (2 * 32.0**2) * math.sqrt(34.5e9 * 10.947 / mu)

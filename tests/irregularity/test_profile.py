@@ -12,6 +12,7 @@ import pytest
 from trainbridge.errors import InputError
 from trainbridge import irregularity as ir
 from trainbridge.irregularity import profile as profile_module
+from tolerances import ROUND_OFF
 
 
 def test_rails_from_components_follow_conventions():
@@ -56,11 +57,11 @@ def test_series_derivatives_exact_single_harmonic(method):
             ref = [a * np.cos(omega * xs + phi), -a * omega * np.sin(omega * xs + phi),
                    -a * omega**2 * np.cos(omega * xs + phi)][d]
             got = p.evaluate_components(xs, d, method="horner").cross_level
-            np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * a * omega**d)
+            np.testing.assert_allclose(got, ref, rtol=0, atol=ROUND_OFF * a * omega**d)
             continue
         rails = p.evaluate(x, d, method=method)
-        np.testing.assert_allclose(rails.z_left, 0.5 * expected[d], rtol=0, atol=1e-12 * a * omega**d)
-        np.testing.assert_allclose(rails.z_right, -0.5 * expected[d], rtol=0, atol=1e-12 * a * omega**d)
+        np.testing.assert_allclose(rails.z_left, 0.5 * expected[d], rtol=0, atol=ROUND_OFF * a * omega**d)
+        np.testing.assert_allclose(rails.z_right, -0.5 * expected[d], rtol=0, atol=ROUND_OFF * a * omega**d)
         assert np.all(rails.y_left == 0) and np.all(rails.y_right == 0)
 
 
@@ -168,7 +169,7 @@ def test_sample_and_grid():
     p = ir.generate_profile("fra_5", 1000.0, 0.375, seed=1)
     x, rails = p.sample()
     assert x[0] == 0.0 and x[-1] <= 1000.0 and x[-1] > 1000.0 - 0.375
-    np.testing.assert_allclose(np.diff(x), 0.375, rtol=1e-12)
+    np.testing.assert_allclose(np.diff(x), 0.375, rtol=ROUND_OFF)
     assert rails.as_array().shape == (4, x.size)
 
 

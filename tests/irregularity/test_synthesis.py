@@ -13,6 +13,7 @@ from scipy import integrate, signal
 
 from trainbridge.errors import InputError
 from trainbridge import irregularity as ir
+from tolerances import ROUND_OFF
 
 TWO_PI = 2 * math.pi
 
@@ -58,14 +59,14 @@ def test_midpoint_scheme_variance(name, band, dx):
     omega_k = lo + (np.arange(1, n + 1) - 0.5) * d_omega
     period = TWO_PI / d_omega
     p = ir.generate_profile(name, period, dx, band, seed=17, scheme="midpoint", n_harmonics=n)
-    assert p.period == pytest.approx(period, rel=1e-12)
+    assert p.period == pytest.approx(period, rel=ROUND_OFF)
     for comp in ir.COMPONENTS:
         harm = p.harmonics[comp]
         np.testing.assert_allclose(harm.omega, omega_k, rtol=1e-13)
         spec = p.spectra[comp]
         midpoint_sum = float(np.sum(spec.psd(omega_k)) * d_omega)
         variance = p.variance()[comp]
-        assert variance == pytest.approx(midpoint_sum, rel=1e-12)
+        assert variance == pytest.approx(midpoint_sum, rel=ROUND_OFF)
         assert variance == pytest.approx(quad_variance(spec, band), rel=0.01)
 
 

@@ -10,6 +10,7 @@ import numpy as np
 
 import trainbridge as tb
 from trainbridge.subsystems import TrainSubsystem
+from tolerances import ROUND_OFF
 
 
 def test_coupled_floor_accelerations_equal_a_vehicle_pass_over_the_coupled_excitation():
@@ -30,4 +31,4 @@ def test_coupled_floor_accelerations_equal_a_vehicle_pass_over_the_coupled_excit
         assert history.floor_accelerations.shape == ref.floor_accelerations.shape == (len(result.time), 2, 2)
         np.testing.assert_array_equal(history.floor_points, np.asarray(points))
         scale = np.abs(ref.floor_accelerations).max()
-        assert np.abs(history.floor_accelerations - ref.floor_accelerations).max() <= 1e-12 * scale
+        assert np.abs(history.floor_accelerations - ref.floor_accelerations).max() <= ROUND_OFF * scale

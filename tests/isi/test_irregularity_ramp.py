@@ -11,6 +11,7 @@ import pytest
 import trainbridge as tb
 from cases import light_girder
 from trainbridge.isi import fade_in
+from tolerances import ROUND_OFF
 
 
 def test_fade_in_keeps_the_triplets_exact_time_derivatives():
@@ -69,7 +70,7 @@ def test_fade_in_ends_before_the_bridge(runs):
     irr_f = (faded.rail_excitation - faded.deck_motion)[after]
     irr_a = (abrupt.rail_excitation - abrupt.deck_motion)[after]
     scale = np.abs(faded.rail_excitation).max(axis=(0, 1))
-    assert np.all(np.abs(irr_f - irr_a) <= 1e-12 * scale)
+    assert np.all(np.abs(irr_f - irr_a) <= ROUND_OFF * scale)
 
 
 def test_fade_in_longer_than_the_approach_is_refused():

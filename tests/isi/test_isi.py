@@ -11,6 +11,7 @@ from trainbridge import ConvergenceError, InputError, ISIOptions, TrainbridgeWar
 from references.analytic import sprung_mass_on_beam_reference
 
 from cases import light_girder
+from tolerances import ROUND_OFF
 
 
 @pytest.mark.parametrize("scheme", ["none", "aitken", "iqn-ils"])
@@ -50,7 +51,7 @@ def test_moving_force_limit_equals_the_bridge_pass(biggs):
                                      check_dt=False)
     np.testing.assert_array_equal(r.forces, np.broadcast_to(r.static_forces, r.forces.shape))
     np.testing.assert_allclose(r.node_displacement, direct.node_displacement, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(r.deck_motion, direct.contact_motion, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r.deck_motion, direct.contact_motion, rtol=0, atol=ROUND_OFF)
 
 
 def test_all_schemes_reach_the_same_fixed_point():

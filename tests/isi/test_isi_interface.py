@@ -10,6 +10,7 @@ import pytest
 import trainbridge as tb
 from trainbridge import ISIOptions, _core
 from trainbridge import isi as isi_module
+from tolerances import ROUND_OFF
 
 
 def _whole_train_arrays(train, n_samples, rng):
@@ -52,10 +53,10 @@ def test_vehicle_pass_on_whole_train_arrays_equals_the_per_vehicle_pass():
         np.testing.assert_array_equal(out["a"], ref.a)
     np.testing.assert_array_equal(residual, ref_forces - forces_in)
     total = lambda key: sum(o[key] for o in outs)  # noqa: E731
-    assert total("residual2") == pytest.approx(np.sum((ref_forces - forces_in) ** 2), rel=1e-12)
-    assert total("dynamic2") == pytest.approx(np.sum((ref_forces - static) ** 2), rel=1e-12)
-    np.testing.assert_allclose(total("deck_change2"), np.sum((deck - before) ** 2, axis=(0, 1)), rtol=1e-12)
-    np.testing.assert_allclose(total("deck_norm2"), np.sum(deck**2, axis=(0, 1)), rtol=1e-12)
+    assert total("residual2") == pytest.approx(np.sum((ref_forces - forces_in) ** 2), rel=ROUND_OFF)
+    assert total("dynamic2") == pytest.approx(np.sum((ref_forces - static) ** 2), rel=ROUND_OFF)
+    np.testing.assert_allclose(total("deck_change2"), np.sum((deck - before) ** 2, axis=(0, 1)), rtol=ROUND_OFF)
+    np.testing.assert_allclose(total("deck_norm2"), np.sum(deck**2, axis=(0, 1)), rtol=ROUND_OFF)
     with pytest.raises(tb.InputError, match="forces must be a writeable C-contiguous float64"):
         _core.vehicle.run_train_on_track(
             integrators=integrators, first_wheelset=[sl.start for sl in slices], irregularity=irr, deck=deck,
@@ -71,14 +72,14 @@ def test_residual_and_combination_sweeps_equal_numpy():
     residual = np.empty(shape)
     r2, d2 = _core.isi.force_residual(target, given, forces, static, residual)
     np.testing.assert_array_equal(residual, target - given)
-    assert r2 == pytest.approx(np.sum((target - given) ** 2), rel=1e-12)
-    assert d2 == pytest.approx(np.sum((forces - static) ** 2), rel=1e-12)
+    assert r2 == pytest.approx(np.sum((target - given) ** 2), rel=ROUND_OFF)
+    assert d2 == pytest.approx(np.sum((forces - static) ** 2), rel=ROUND_OFF)
     rows = rng.standard_normal((5, 5000))
     c = rng.standard_normal(5)
     out = np.empty(5000)
     change2 = _core.isi.combine_rows(rows, c, 3, out)
     np.testing.assert_allclose(out, c @ rows, rtol=1e-13, atol=1e-13)
-    assert change2 == pytest.approx(np.sum((c @ rows - rows[3]) ** 2), rel=1e-12)
+    assert change2 == pytest.approx(np.sum((c @ rows - rows[3]) ** 2), rel=ROUND_OFF)
     with pytest.raises(tb.InputError, match="writeable C-contiguous float64"):
         _core.isi.force_residual(target, given, forces, static, residual[:, ::-1])
 

@@ -13,6 +13,7 @@ import pytest
 import trainbridge as tb
 from trainbridge import dynamic_factors as df
 from trainbridge.indices import check_result
+from tolerances import ROUND_OFF
 
 
 @pytest.fixture(scope="module")
@@ -34,14 +35,14 @@ def test_dynamic_factor_row_against_phi2(runs):
     row = rows["dynamic_factor"]
     f1 = bridge.frequencies(1)[0]
     phi2 = 1.44 / (math.sqrt(24.0) - 0.2) + 0.82  # eq. 6.4, within its bounds at 24 m
-    assert row.limit == pytest.approx(phi2, rel=1e-12)
+    assert row.limit == pytest.approx(phi2, rel=ROUND_OFF)
     phi_dyn = run.load_effects.dynamic_enhancement()
     best = np.nanmax(1 + phi_dyn + df.phi_second(24.0, f1, run.speed) / 2 - phi2)
-    assert row.value - phi2 == pytest.approx(best, rel=1e-9, abs=1e-12)
+    assert row.value - phi2 == pytest.approx(best, rel=1e-9, abs=ROUND_OFF)
     assert ("dynamic analysis governs" in row.where) == (row.value > phi2)
     from trainbridge.indices.registry import index
 
-    assert index("dynamic_factor").limit_for(run) == pytest.approx(phi2, rel=1e-12)  # a sweep's reference
+    assert index("dynamic_factor").limit_for(run) == pytest.approx(phi2, rel=ROUND_OFF)  # a sweep's reference
 
 
 def test_indices_not_applicable_without_load_effects(runs):

@@ -7,6 +7,7 @@ import pytest
 
 import trainbridge as tb
 from trainbridge.crossing import TrainRun, plan_trains
+from tolerances import ROUND_OFF
 
 motion = pytest.importorskip("trainbridge.motion")
 
@@ -27,12 +28,12 @@ def test_a_braking_train_meets_a_train_at_constant_speed(deck, hslm):
     front0 = plan.positions[0, s1.start]
     # closed form to round-off (1e-9 m: sums of O(100 m) terms)
     np.testing.assert_allclose(plan.positions[:, s1], front0 + travel[:, None] - offsets[None, :], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(plan.speeds[:, s1.start], v0 + a * tau, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(plan.accelerations[:, s1.start], np.where(t < t1, a, 0.0), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(plan.speeds[:, s1.start], v0 + a * tau, rtol=0, atol=ROUND_OFF)
+    np.testing.assert_allclose(plan.accelerations[:, s1.start], np.where(t < t1, a, 0.0), rtol=0, atol=ROUND_OFF)
     assert plan.has_acceleration
     # the vehicles' own plan runs forwards at the motion's speeds
     own = plan.train_plans[0]
-    np.testing.assert_allclose(own.speeds[:, 0], v0 + a * tau, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(own.speeds[:, 0], v0 + a * tau, rtol=0, atol=ROUND_OFF)
     # the fronts side by side at 12 m at one instant (within a step's travel)
     k = int(np.argmin(np.abs(plan.positions[:, s1.start] - 12.0)))
     assert abs(plan.positions[k, s2.start] - 12.0) < 70.0 * DT

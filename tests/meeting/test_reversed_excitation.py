@@ -11,6 +11,7 @@ import numpy as np
 import trainbridge as tb
 from trainbridge.crossing import TrainRun, TrainsSubsystem, plan_trains
 from trainbridge.irregularity.profile import SampledProfile
+from tolerances import ROUND_OFF
 
 DT = 1e-3
 SPEED = 50.0
@@ -56,4 +57,4 @@ def test_the_same_train_in_plus_x_reads_the_profile_through_the_fast_path(deck):
     fast = vehicles.rigid_track_excitation(plan, profile)
     b0 = train.vehicles[0].b0
     general = excitation_along(plan.positions, plan.speeds, plan.accelerations, b0, profile)
-    np.testing.assert_allclose(general, fast, rtol=0, atol=1e-12 * np.max(np.abs(fast)) + 1e-15)
+    np.testing.assert_allclose(general, fast, rtol=0, atol=ROUND_OFF * np.max(np.abs(fast)) + 1e-15)

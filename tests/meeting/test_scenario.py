@@ -13,6 +13,7 @@ import pytest
 import trainbridge as tb
 from trainbridge.crossing import TrainRun
 from trainbridge.scenario import ScenarioError, load_scenario
+from tolerances import ROUND_OFF
 
 DATA = Path(__file__).parent / "data"
 
@@ -42,7 +43,7 @@ def test_a_scenario_case_is_the_api_run(scenario):
                                                     TrainRun(train, 75.0, track_line=1, direction=-1)], None,
                           dt=2e-3, meeting_point=12.0, record_nodes=nodes)
     # the same call: bit-for-bit up to the order of operations (round-off)
-    assert np.max(np.abs(result.node_displacement - api.node_displacement)) <= 1e-12 * np.max(
+    assert np.max(np.abs(result.node_displacement - api.node_displacement)) <= ROUND_OFF * np.max(
         np.abs(api.node_displacement))
     assert result.metadata["meeting_point"] == 12.0
     assert result.metadata["wheelset_track_line"][-1] == 1

@@ -14,6 +14,7 @@ from trainbridge.interop.modal_table import (ModalTable, bridge_table, nodal_mas
 from trainbridge.modal_bridge import ModalBridge
 
 from modal.conftest import small_girder
+from tolerances import ROUND_OFF
 
 
 def test_csv_and_netcdf_round_trips_are_exact(box_girder, box_table_dir, tmp_path):
@@ -38,7 +39,7 @@ def test_exported_modes_are_mass_normalised_and_damped_as_the_model(box_girder, 
     from the model's coefficients (2 % at the first vertical mode, 5.10 Hz)."""
     table = read_modes(box_table_dir)
     mass = nodal_mass_matrix(box_girder, table.node_labels)
-    np.testing.assert_allclose(table.modal_mass_products(mass), np.eye(10), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(table.modal_mass_products(mass), np.eye(10), rtol=0, atol=ROUND_OFF)
     np.testing.assert_array_equal(table.frequencies, box_girder.frequencies(10))
     am, ak = box_girder.rayleigh_coefficients
     omega = 2 * np.pi * table.frequencies

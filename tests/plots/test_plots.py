@@ -12,6 +12,7 @@ import xarray as xr
 from results.result_case import RECORD_NODES, two_car_run
 from trainbridge import plots
 from trainbridge.errors import InputError
+from tolerances import ROUND_OFF
 
 matplotlib = pytest.importorskip("matplotlib")
 
@@ -108,7 +109,7 @@ def test_wheel_forces(run):
     # left and right static loads: one line when equal (this symmetric train), else one per side
     static = [line.get_ydata()[0] for line in drawn] * (2 if [d.get_gid() for d in drawn] == ["static:both"] else 1)
     assert len(static) == 2
-    assert any(np.allclose(static, 1e-3 * run.static_forces[w, :2], rtol=1e-12) for w in range(run.n_wheelsets))
+    assert any(np.allclose(static, 1e-3 * run.static_forces[w, :2], rtol=ROUND_OFF) for w in range(run.n_wheelsets))
     (limit,) = [line.get_ydata()[0] for line in lines(fig, "prudhomme:+1")]
     axle_loads = run.static_forces[:, :2].sum(axis=1)
     assert any(limit == pytest.approx(1e-3 * (10e3 + p0 / 3)) for p0 in axle_loads)
@@ -150,7 +151,7 @@ def test_sweep_envelope():
     # deflections are read in mm, as the check table shows them
     assert [line.get_ydata()[0] for line in lines(fig, "limit:")] == [3.5, pytest.approx(1e3 * 24.0 / 600.0)]
     np.testing.assert_allclose(lines(fig, "peak:deck_displacement")[0].get_ydata(),
-                               1e3 * ds.deck_displacement.values, rtol=1e-12)
+                               1e3 * ds.deck_displacement.values, rtol=ROUND_OFF)
     assert fig.axes[1].get_ylabel() == "deck displacement [mm]"
     assert len(lines(fig, "exceeds:deck_acceleration")) == 1
     np.testing.assert_allclose(lines(fig, "peak:deck_acceleration")[0].get_xdata(), ds.speed_kmh.values)

@@ -31,6 +31,7 @@ from trainbridge.irregularity import (
     generate_profile,
     spectrum_set,
 )
+from tolerances import ROUND_OFF
 
 
 def cosine_dip(x, x0, d, lam):
@@ -54,7 +55,7 @@ def test_dipped_weld_matches_the_cosine_form_and_its_derivatives():
         got = weld.evaluate_components(x, d)
         # the same closed form evaluated in another arrangement: round-off only (1e-12 of the scale)
         scale = np.max(np.abs(expected[d]))
-        np.testing.assert_allclose(got.vertical, expected[d], rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(got.vertical, expected[d], rtol=0, atol=ROUND_OFF * scale)
         np.testing.assert_array_equal(got.cross_level, 0.0)
     assert weld.value(40.0) == pytest.approx(-0.002, rel=1e-15)
 
@@ -65,8 +66,8 @@ def test_defect_on_one_rail_is_half_vertical_and_full_cross_level():
     for rail, (zl, zr) in {"left": (1, 0), "right": (0, 1), "both": (1, 1)}.items():
         rails = DippedWeld(40.0, 0.003, 0.8, rail=rail).evaluate(x, 2)
         ref = cosine_dip(x, 39.6, 0.003, 0.8)[2]
-        np.testing.assert_allclose(rails.z_left, zl * ref, atol=1e-12)  # round-off of the same form
-        np.testing.assert_allclose(rails.z_right, zr * ref, atol=1e-12)
+        np.testing.assert_allclose(rails.z_left, zl * ref, atol=ROUND_OFF)  # round-off of the same form
+        np.testing.assert_allclose(rails.z_right, zr * ref, atol=ROUND_OFF)
 
 
 def test_rounded_kink_has_curvature_one_over_radius_and_the_vertical_curve_middle_ordinate():
@@ -81,12 +82,12 @@ def test_rounded_kink_has_curvature_one_over_radius_and_the_vertical_curve_middl
     outside = np.abs(x - 10.0) > L / 2 + 1e-9
     np.testing.assert_allclose(curvature[inside], 1.0 / R, rtol=1e-14)  # a constant: round-off only
     np.testing.assert_array_equal(curvature[outside], 0.0)
-    assert ramp.value(10.0) == pytest.approx(s * L / 8.0, rel=1e-12)
+    assert ramp.value(10.0) == pytest.approx(s * L / 8.0, rel=ROUND_OFF)
     # at the kink itself the parabola's slope is the mean of the grades (both sides of round-off)
     for xk in (10.0, np.nextafter(10.0, 0.0), np.nextafter(10.0, 20.0)):
         assert ramp.value(xk, 1) == pytest.approx(s / 2.0, rel=1e-9)
     # the kink at x = 60 m bends the other way with the same radius
-    assert ramp.value(60.0, 2) == pytest.approx(-1.0 / R, rel=1e-12)
+    assert ramp.value(60.0, 2) == pytest.approx(-1.0 / R, rel=ROUND_OFF)
     # outside the transitions the profile is the polyline itself
     np.testing.assert_allclose(ramp.value(np.array([20.0, 40.0, 100.0])), [10 * s, 30 * s, 50 * s], rtol=1e-14)
     np.testing.assert_allclose(ramp.value(np.array([20.0, 40.0, 100.0]), 1), [s, s, 0.0], rtol=1e-14)

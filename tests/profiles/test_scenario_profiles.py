@@ -12,6 +12,7 @@ import pytest
 
 from trainbridge.irregularity import DippedWeld, PiecewiseLinearProfile, RailJoint, generate_profile, spectrum_set
 from trainbridge.scenario import ScenarioError, load_scenario
+from tolerances import ROUND_OFF
 
 BASE = """
 [bridge]
@@ -79,7 +80,7 @@ def test_track_keys_build_the_documented_sum(tmp_path):
         want = sum(p.evaluate(x, d).as_array() for p in parts) + expected_sample.evaluate(x, d).as_array()
         got = track.evaluate(x, d).as_array()
         # the same series and closed forms: round-off of the sums only
-        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.max(np.abs(want)))
+        np.testing.assert_allclose(got, want, rtol=0, atol=ROUND_OFF * np.max(np.abs(want)))
     assert sample.x_start == track.x_start  # the sample's extent bounds the run as before
     assert s.build_track() is track  # one sum per sample, kept for every speed
     text = s.summary_text()

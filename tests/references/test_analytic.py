@@ -38,6 +38,7 @@ from references.analytic import (
 )
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
+from tolerances import ROUND_OFF
 
 # PB "Problem": L = 32 m, EI = 3.45e10 * 10.947, m = 3.4e4 kg/m, P = 1.5e5 N, 300 km/h.
 PB_L, PB_EI, PB_MU, PB_P, PB_V = 32.0, 3.45e10 * 10.947, 3.4e4, 1.5e5, 300.0 / 3.6
@@ -201,7 +202,7 @@ def test_undamped_matches_fryba_series(alpha):
     t = np.linspace(0, L / v, 1001)
     ref = np.array([_fryba_undamped_series(L, EI, mu, P, v, xi, t, 60) for xi in x])
     got = moving_force_response(L, EI, mu, P, v, x, t, damping=0.0, n_modes=60, quasi_static_correction=False)
-    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    np.testing.assert_allclose(got, ref, rtol=0, atol=ROUND_OFF * np.abs(ref).max())
 
 
 def test_undamped_resonance_limit_exact():
@@ -508,8 +509,8 @@ def test_newmark_discrete_closed_form_matches_a_newmark_loop():
         an = 4 / dt**2 * (un - u[j]) - 4 / dt * v[j] - a
         v[j + 1] = v[j] + dt / 2 * (a + an)
         u[j + 1], a = un, an
-    np.testing.assert_allclose(u, u_ref, atol=1e-12 * abs(u_ref).max())
-    np.testing.assert_allclose(v, v_ref, atol=1e-12 * abs(v_ref).max())
+    np.testing.assert_allclose(u, u_ref, atol=ROUND_OFF * abs(u_ref).max())
+    np.testing.assert_allclose(v, v_ref, atol=ROUND_OFF * abs(v_ref).max())
     assert ratio == pytest.approx(0.2 / np.arctan(0.2), rel=1e-15)
 
 

@@ -16,6 +16,7 @@ import pytest
 
 import trainbridge as tb
 from trainbridge.indices.deck import deck_twist
+from tolerances import ROUND_OFF
 
 BASE, RAIL = 3.0, 1.435
 X = np.array([0.0, 1.3, 4.0, 5.5, 8.0, 8.0, 9.1, 12.7, 16.0])  # a joint at 8 m
@@ -45,7 +46,7 @@ def expected_starts():
 
 def test_rigid_rotation_gives_no_twist():
     twist, starts = deck_twist(deck_result(lambda x, t: 0.01 * np.sin(3 * t) + 0 * x))
-    np.testing.assert_allclose(starts, expected_starts(), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(starts, expected_starts(), rtol=0, atol=ROUND_OFF)
     assert np.max(np.abs(twist)) <= 1e-16  # equal rolls: the difference of two equal interpolations
 
 
@@ -53,7 +54,7 @@ def test_uniform_rate_of_twist():
     theta0, kappa = (lambda t: 0.002 * t), (lambda t: 1e-4 * (1 + 2 * t))
     twist, starts = deck_twist(deck_result(lambda x, t: theta0(t) + kappa(t) * x))
     expected = RAIL * kappa(T)[:, None] * BASE * np.ones(starts.size)[None, :]
-    np.testing.assert_allclose(twist, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+    np.testing.assert_allclose(twist, expected, rtol=0, atol=ROUND_OFF * np.max(np.abs(expected)))
 
 
 @pytest.mark.parametrize("kink", [5.5, 8.0, 12.7])  # an interior node, the joint, a node near the end
@@ -61,5 +62,5 @@ def test_roll_with_a_kink_at_a_node(kink):
     amplitude = lambda t: 1e-3 * np.cos(2 * t)  # noqa: E731
     twist, starts = deck_twist(deck_result(lambda x, t: amplitude(t) * np.abs(x - kink)))
     expected = RAIL * amplitude(T)[:, None] * (np.abs(starts + BASE - kink) - np.abs(starts - kink))[None, :]
-    np.testing.assert_allclose(starts, expected_starts(), rtol=0, atol=1e-12)
-    np.testing.assert_allclose(twist, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+    np.testing.assert_allclose(starts, expected_starts(), rtol=0, atol=ROUND_OFF)
+    np.testing.assert_allclose(twist, expected, rtol=0, atol=ROUND_OFF * np.max(np.abs(expected)))

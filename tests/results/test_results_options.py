@@ -20,6 +20,7 @@ from trainbridge.errors import InputError
 from trainbridge.indices import check_result
 from trainbridge.results import HISTORY_GROUPS, Result, read_dataset, write_dataset_atomic
 from trainbridge.scenario import ScenarioError, load_scenario
+from tolerances import ROUND_OFF
 
 GROUP_ARRAYS = {"deck": ("node_displacement", "node_acceleration", "static_node_displacement"),
                 "wheel_forces": ("forces",), "contact": ("deck_motion", "rail_excitation")}
@@ -259,7 +260,7 @@ def test_record_list_records_those_nodes_and_deck_checks_see_them(tmp_path, defa
     assert_bits_equal(result.node_displacement, default_run.node_displacement[:, cols], "listed nodes")
     rows = {r.name: r for r in check_result(result).rows}
     expected = np.max(-default_run.node_displacement[:, cols, 2])
-    assert rows["deck_displacement"].value == pytest.approx(expected, rel=1e-12)  # same numbers, max of them
+    assert rows["deck_displacement"].value == pytest.approx(expected, rel=ROUND_OFF)  # same numbers, max of them
 
 
 @pytest.mark.parametrize("output,key,message", [

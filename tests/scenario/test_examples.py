@@ -18,6 +18,7 @@ from references.analytic import (
     simply_supported_bending_frequencies,
 )
 from trainbridge.scenario import ScenarioError, load_scenario
+from tolerances import ROUND_OFF
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "examples" / "scenarios"
 EXAMPLES = ["box_girder_ice3", "hslm_15m", "biggs_sprung_mass"]
@@ -69,13 +70,13 @@ def test_masses_by_hand(scenarios):
     the library data: ICE3 motor car m_c + 2 m_t + 4 m_w = 48 + 6.4 + 9.6 t, trailer 44 + 4.8 + 9.6
     t; an HSLM-A1 moving-force train carries N_axles x P / g; the Biggs vehicle 5750 kg."""
     box, hslm, biggs = scenarios["box_girder_ice3"], scenarios["hslm_15m"], scenarios["biggs_sprung_mass"]
-    assert box.summary()["bridge"]["total_mass"] == pytest.approx(BOX_MU * 96.0, rel=1e-12)
-    assert box.summary()["bridge"]["mass_per_length"]["deck"] == pytest.approx(BOX_MU, rel=1e-12)
-    assert hslm.summary()["bridge"]["total_mass"] == pytest.approx(HSLM_MU * HSLM_SPAN, rel=1e-12)
-    assert biggs.summary()["bridge"]["total_mass"] == pytest.approx(BIGGS_MU * 25.0, rel=1e-12)
-    assert box.train_info()["mass"] == pytest.approx(2 * 64_000.0 + 6 * 58_400.0, rel=1e-12)
+    assert box.summary()["bridge"]["total_mass"] == pytest.approx(BOX_MU * 96.0, rel=ROUND_OFF)
+    assert box.summary()["bridge"]["mass_per_length"]["deck"] == pytest.approx(BOX_MU, rel=ROUND_OFF)
+    assert hslm.summary()["bridge"]["total_mass"] == pytest.approx(HSLM_MU * HSLM_SPAN, rel=ROUND_OFF)
+    assert biggs.summary()["bridge"]["total_mass"] == pytest.approx(BIGGS_MU * 25.0, rel=ROUND_OFF)
+    assert box.train_info()["mass"] == pytest.approx(2 * 64_000.0 + 6 * 58_400.0, rel=ROUND_OFF)
     a1 = hslm.train_info("hslm_a1")
-    assert a1["n_axles"] == 50 and a1["mass"] == pytest.approx(50 * 170e3 / 9.81, rel=1e-12)
+    assert a1["n_axles"] == 50 and a1["mass"] == pytest.approx(50 * 170e3 / 9.81, rel=ROUND_OFF)
     assert a1["coach_length"] == 18.0  # EN 1991-2 Table 6.3, D of A1
     assert biggs.train_info()["mass"] == 5750.0
 
@@ -84,7 +85,7 @@ def test_speeds_and_cases(scenarios):
     """Speeds in km/h convert by 1/3.6; a range includes its stop; HSLM sweeps trains x speeds."""
     assert scenarios["box_girder_ice3"].speeds == pytest.approx([250 / 3.6, 300 / 3.6, 360 / 3.6], rel=1e-15)
     hslm = scenarios["hslm_15m"]
-    assert hslm.speeds == pytest.approx([v / 3.6 for v in range(140, 421, 20)], rel=1e-12)
+    assert hslm.speeds == pytest.approx([v / 3.6 for v in range(140, 421, 20)], rel=ROUND_OFF)
     assert len(hslm.cases) == 10 * 15
     assert {c.train for c in hslm.cases} == {f"hslm_a{k}" for k in range(1, 11)}
     assert len({c.label for c in hslm.cases}) == len(hslm.cases)  # file names stay distinct
@@ -181,7 +182,7 @@ def test_box_girder_example_runs_like_the_direct_api(scenarios):
                          floor_points=[[8.0, 0.0], [-8.0, 0.0]])
     assert result.iteration.converged and result.iteration.passes == direct.iteration.passes
     np.testing.assert_allclose(result.node_displacement, direct.node_displacement, rtol=0,
-                               atol=1e-12 * np.abs(direct.node_displacement).max())
+                               atol=ROUND_OFF * np.abs(direct.node_displacement).max())
     assert [c[0] for c in calls] == list(range(1, result.iteration.passes + 1))  # one call per ISI pass
     spans = result.metadata["bridge_info"]["record_node_span"]
     xs = result.metadata["bridge_info"]["record_node_x"]
@@ -264,7 +265,7 @@ def test_model_file_equals_the_parametric_girder(tmp_path):
         "nu = 0.2\nA = 2.0\nIy = 0.5\nIz = 5.0\nJ = 1.0\nrho = 2500.0\n" + common)
     a, b = load_scenario(tmp_path / "file.toml"), load_scenario(tmp_path / "girder.toml")
     ia, ib = a.bridge_info(), b.bridge_info()
-    assert ia["n_dofs"] == ib["n_dofs"] and ia["total_mass"] == pytest.approx(ib["total_mass"], rel=1e-12)
+    assert ia["n_dofs"] == ib["n_dofs"] and ia["total_mass"] == pytest.approx(ib["total_mass"], rel=ROUND_OFF)
     np.testing.assert_allclose(ia["frequencies"], ib["frequencies"], rtol=1e-9)
     assert ia["spans"] == ib["spans"]
     assert a.build_bridge().rayleigh_coefficients == pytest.approx(b.build_bridge().rayleigh_coefficients, rel=1e-9)

@@ -19,6 +19,7 @@ import trainbridge as tb
 from scenario.external_scenarios import (BROKEN, SCENARIOS, broken_scenario, copy_examples, data_module,
                                          parametric, variant)
 from trainbridge.scenario import ScenarioError, load_scenario
+from tolerances import ROUND_OFF
 
 
 @pytest.fixture(scope="module")
@@ -159,7 +160,7 @@ def test_imported_labels_name_the_record_nodes(examples, tmp_path):
     scenario = load_scenario(path)
     record = scenario.record_nodes()
     assert record[:3] == [8, 25, 42]
-    assert scenario.bridge_info(record)["record_node_x"][0] == pytest.approx(16.0, abs=1e-12)
+    assert scenario.bridge_info(record)["record_node_x"][0] == pytest.approx(16.0, abs=ROUND_OFF)
     bad = variant(path, "record_nodes = [1008, 1025, 1042]", "record_nodes = [1008, 8]", "renumbered_bad.toml")
     with pytest.raises(ScenarioError) as info:
         load_scenario(bad)

@@ -3,6 +3,7 @@
 import pytest
 
 from trainbridge.scenario import units as u
+from tolerances import ROUND_OFF
 
 
 @pytest.mark.parametrize("text, dimension, si", [
@@ -21,7 +22,7 @@ from trainbridge.scenario import units as u
 ])
 def test_conversions(text, dimension, si):
     """1 km/h = 1/3.6 m/s, 1 t = 1000 kg, 1 GPa = 1e9 Pa, 1 kN = 1e3 N (SI definitions)."""
-    assert u.parse_quantity(text, dimension) == pytest.approx(si, rel=1e-12)
+    assert u.parse_quantity(text, dimension) == pytest.approx(si, rel=ROUND_OFF)
 
 
 @pytest.mark.parametrize("text, message", [

@@ -29,6 +29,7 @@ from trainbridge.results import Result, read_dataset
 from trainbridge.scenario import load_scenario
 from trainbridge.sweep import run_sweep
 from trainbridge.sweep.statistics import en1990_kn, sample_statistics
+from tolerances import ROUND_OFF
 
 TRAINBRIDGE = Path(sys.executable).with_name("trainbridge")
 
@@ -248,12 +249,12 @@ def test_statistics_over_samples_in_the_dataset_and_envelope(fe_sweep, tmp_path)
         values = ds[name].values  # (train, speed, sample)
         mean, std = values.mean(axis=2), values.std(axis=2, ddof=1)
         assert np.allclose(ds[f"{name}_mean"].values, mean, rtol=1e-14)
-        assert np.allclose(ds[f"{name}_std"].values, std, rtol=1e-12)
+        assert np.allclose(ds[f"{name}_std"].values, std, rtol=ROUND_OFF)
         char = mean + en1990_kn(5) * std
-        assert np.allclose(ds[f"{name}_characteristic"].values, char, rtol=1e-12)
+        assert np.allclose(ds[f"{name}_characteristic"].values, char, rtol=ROUND_OFF)
         best = np.argmax(char, axis=0)
         columns = np.arange(char.shape[1])
-        assert np.allclose(env[f"{name}_characteristic"].values, char[best, columns], rtol=1e-12)
+        assert np.allclose(env[f"{name}_characteristic"].values, char[best, columns], rtol=ROUND_OFF)
         assert np.allclose(env[f"{name}_mean"].values, mean[best, columns], rtol=1e-14)
         assert np.array_equal(env[name].values, values.max(axis=(0, 2)))
         assert "EN 1990" in env[f"{name}_characteristic"].attrs["rule"]
@@ -386,6 +387,6 @@ def test_irregularity_samples_of_a_real_sweep(tmp_path):
         alone = peaks(scenario.run(scenario.speeds[0], seed=12))[name]
         assert values[1] == alone
         assert float(ds[f"{name}_mean"].values[0, 0]) == pytest.approx(np.mean(values), rel=1e-14)
-        assert float(ds[f"{name}_std"].values[0, 0]) == pytest.approx(np.std(values, ddof=1), rel=1e-12)
+        assert float(ds[f"{name}_std"].values[0, 0]) == pytest.approx(np.std(values, ddof=1), rel=ROUND_OFF)
         assert float(ds[f"{name}_characteristic"].values[0, 0]) == pytest.approx(
-            np.mean(values) + en1990_kn(3) * np.std(values, ddof=1), rel=1e-12)
+            np.mean(values) + en1990_kn(3) * np.std(values, ddof=1), rel=ROUND_OFF)

@@ -18,6 +18,7 @@ import trainbridge as tb
 from trainbridge.errors import InputError
 from trainbridge.moving_force import moving_force_history
 from trainbridge.train_table import read_axle_table
+from tolerances import ROUND_OFF
 
 
 def write_csv(path, header, rows, sep=",", decimal=".", preamble=()):
@@ -61,10 +62,10 @@ def test_ice3_with_vehicles_semicolons_and_decimal_commas(tmp_path):
                      preamble=["ICE 3, 8 cars; pasted from the operator's sheet"])
     train = tb.Train.from_table(path, name="ICE 3 table")
     assert train.name == "ICE 3 table" and train.n_vehicles == 8
-    np.testing.assert_allclose(train.axle_positions, lib.axle_positions, rtol=0, atol=1e-12)  # round-off
+    np.testing.assert_allclose(train.axle_positions, lib.axle_positions, rtol=0, atol=ROUND_OFF)  # round-off
     np.testing.assert_allclose(train.axle_loads, lib.axle_loads, rtol=1e-15)
     np.testing.assert_allclose(train.positions, lib.positions + [v.wheelset_offsets[0] for v in lib.vehicles],
-                               rtol=0, atol=1e-12)
+                               rtol=0, atol=ROUND_OFF)
 
 
 def test_table_train_moving_force_response_equals_the_library_trains(tmp_path):

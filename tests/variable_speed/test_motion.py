@@ -7,6 +7,7 @@ from scipy import integrate
 
 from trainbridge.errors import InputError
 from trainbridge.motion import ConstantAcceleration, ConstantSpeed, SpeedProfile, as_motion, check_longitudinal_force
+from tolerances import ROUND_OFF
 
 
 def test_constant_acceleration_is_the_uniformly_accelerated_motion():
@@ -16,7 +17,7 @@ def test_constant_acceleration_is_the_uniformly_accelerated_motion():
     t1 = 10.0 / 1.5  # reaches 30 m/s
     x1 = 20.0 * t1 + 0.75 * t1**2
     expected = np.where(t < t1, 20.0 * t + 0.75 * t**2, x1 + 30.0 * (t - t1))
-    np.testing.assert_allclose(m.position(t), expected, rtol=1e-14, atol=1e-12)  # rounding only
+    np.testing.assert_allclose(m.position(t), expected, rtol=1e-14, atol=ROUND_OFF)  # rounding only
     np.testing.assert_allclose(m.speed(t), np.minimum(20.0 + 1.5 * t, 30.0), rtol=1e-15)
     np.testing.assert_array_equal(m.acceleration(t), np.where(t < t1, 1.5, 0.0))
 
@@ -29,7 +30,7 @@ def test_a_braking_train_stops_and_stays():
     np.testing.assert_allclose(m.position(t), [0.0, 400.0, 625.0, 625.0, 625.0], rtol=1e-15)
     np.testing.assert_array_equal(m.speed(t), [50.0, 30.0, 0.0, 0.0, 0.0])
     np.testing.assert_array_equal(m.acceleration(t), [-2.0, -2.0, 0.0, 0.0, 0.0])
-    assert m.time_at(625.0) == pytest.approx(25.0, rel=1e-12)
+    assert m.time_at(625.0) == pytest.approx(25.0, rel=ROUND_OFF)
     assert np.isinf(m.time_at(625.5))
 
 
@@ -40,7 +41,7 @@ def test_speed_profile_position_is_the_integral_of_its_speed():
         ref, _ = integrate.quad(lambda s: float(p.speed(s)), 0.0, t, points=[4.0, 9.0, 12.0], epsabs=1e-12)
         assert float(p.position(t)) == pytest.approx(ref, rel=1e-11, abs=1e-10)
     np.testing.assert_allclose(p.acceleration([0.0, 3.9, 4.0, 10.0, 12.0]), [-2.5, -2.5, 0.0, 5.0, 0.0])
-    np.testing.assert_allclose(p.time_at(p.position([0.5, 6.0, 11.0, 14.0])), [0.5, 6.0, 11.0, 14.0], rtol=1e-12)
+    np.testing.assert_allclose(p.time_at(p.position([0.5, 6.0, 11.0, 14.0])), [0.5, 6.0, 11.0, 14.0], rtol=ROUND_OFF)
 
 
 def test_constant_speed_and_as_motion():

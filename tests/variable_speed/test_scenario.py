@@ -11,6 +11,7 @@ import pytest
 import trainbridge as tb
 from trainbridge.motion import ConstantAcceleration
 from trainbridge.scenario import ScenarioError, load_scenario
+from tolerances import ROUND_OFF
 
 DATA = Path(__file__).parent / "data"
 
@@ -23,9 +24,9 @@ def test_a_braking_case_is_the_api_run():
         api = tb.simulate(s.build_bridge(), s.build_train(), None, motion=ConstantAcceleration(200 / 3.6, -1.2),
                           longitudinal_force="include", dt=1e-3, approach=10.0, tail=0.2,
                           record_nodes=s.record_nodes(), method=s.method())
-    assert np.max(np.abs(result.node_displacement - api.node_displacement)) <= 1e-12 * np.max(
+    assert np.max(np.abs(result.node_displacement - api.node_displacement)) <= ROUND_OFF * np.max(
         np.abs(api.node_displacement))
-    np.testing.assert_allclose(result.speeds, 200 / 3.6 - 1.2 * result.time, rtol=1e-12)
+    np.testing.assert_allclose(result.speeds, 200 / 3.6 - 1.2 * result.time, rtol=ROUND_OFF)
     assert result.metadata["longitudinal_force"] == "include"
     assert result.static_node_displacement is not None
 

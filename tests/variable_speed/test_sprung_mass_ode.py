@@ -20,6 +20,7 @@ from trainbridge.isi import ISIOptions
 from trainbridge.motion import ConstantAcceleration
 
 from variable_speed.reference import BIGGS, accelerating_sprung_mass, exit_time
+from tolerances import ROUND_OFF
 
 #: (v0 [m/s], a [m/s²]): braking from 54 to 18 km/h, accelerating from 36 to 62 km/h over 25 m
 CASES = [(15.0, -4.0), (10.0, 4.0)]
@@ -61,7 +62,7 @@ def test_midspan_deflection_follows_the_ode(v0, a, method):
     # 1e-3 keeps a 5x margin and stays 5x tighter than the constant-speed test's 0.5 %
     assert error <= 1e-3
     # the speed history is the motion's, recorded per sample
-    np.testing.assert_allclose(r.speeds, v0 + a * np.clip(r.time, 0, None), rtol=1e-12)
+    np.testing.assert_allclose(r.speeds, v0 + a * np.clip(r.time, 0, None), rtol=ROUND_OFF)
     assert r.speed == pytest.approx(max(v0, r.speeds.max()))
     # the test can tell the speed change: the same mass at the constant initial speed is far off
     _, constant = accelerating_sprung_mass(v0, 0.0, n_modes=4)  # 4 modes: the control needs no more

@@ -12,6 +12,7 @@ import scipy.linalg
 import trainbridge as tb
 from trainbridge import InputError
 from trainbridge.library import vehicle_names, vehicle_spec
+from tolerances import ROUND_OFF
 
 G = 9.81
 
@@ -68,7 +69,7 @@ def test_ice3_trailer_vertical_frequencies_match_independent_model_and_published
     idx = [veh.dof_labels.index(lab) for lab in
            ("car_body.Z", "car_body.V", "bogie_1.Z", "bogie_1.V", "bogie_2.Z", "bogie_2.V")]
     f_model = freqs(veh.K[np.ix_(idx, idx)], veh.M[np.ix_(idx, idx)])
-    np.testing.assert_allclose(f_model, f_ref, rtol=1e-12)  # same physics, round-off only
+    np.testing.assert_allclose(f_model, f_ref, rtol=ROUND_OFF)  # same physics, round-off only
     np.testing.assert_allclose(f_ref, [0.75, 0.84, 6.00, 6.00, 7.10, 7.10], atol=0.006)
 
 
@@ -82,7 +83,7 @@ def test_ice3_lateral_modes_match_hand_derived_model_and_method_values():
     f_ref = freqs(K, M)
     labels = ["car_body.Y", "car_body.U", "car_body.W"] + [f"bogie_{j}.{c}" for j in (1, 2) for c in "YUW"]
     idx = [veh.dof_labels.index(lab) for lab in labels]
-    np.testing.assert_allclose(freqs(veh.K[np.ix_(idx, idx)], veh.M[np.ix_(idx, idx)]), f_ref, rtol=1e-12)
+    np.testing.assert_allclose(freqs(veh.K[np.ix_(idx, idx)], veh.M[np.ix_(idx, idx)]), f_ref, rtol=ROUND_OFF)
     # the full rigid-track set (vertical + lateral) contains every printed value
     f_all = veh.natural_frequencies()
     for target, tol in ((0.40, 0.006), (0.94, 0.006), (0.87, 0.006), (6.9, 0.06), (14.9, 0.06), (28.7, 0.06)):
@@ -125,17 +126,17 @@ def test_static_loads_and_offsets_of_the_ice3_motor_car():
     veh = tb.Vehicle.from_library("ice3_motor")
     p = veh.parameters
     axle = (p["m_c"] / 4 + p["m_t"] / 2 + p["m_w"]) * G
-    np.testing.assert_allclose(veh.static_wheel_loads, axle / 2, rtol=1e-12)
-    np.testing.assert_allclose(veh.axle_loads.sum(), veh.mass * G, rtol=1e-12)
-    np.testing.assert_allclose(veh.wheelset_offsets, [2.45, 4.95, 19.825, 22.325], atol=1e-12)
+    np.testing.assert_allclose(veh.static_wheel_loads, axle / 2, rtol=ROUND_OFF)
+    np.testing.assert_allclose(veh.axle_loads.sum(), veh.mass * G, rtol=ROUND_OFF)
+    np.testing.assert_allclose(veh.wheelset_offsets, [2.45, 4.95, 19.825, 22.325], atol=ROUND_OFF)
     assert veh.length == 24.775 and veh.b0 == 0.75 and veh.wheel_radius == 0.46
 
 
 def test_asymmetric_end_car_places_its_axles_from_the_front_overhang():
     veh = tb.Vehicle.from_library("ave_s103_end_front")
-    np.testing.assert_allclose(veh.wheelset_offsets, [3.51, 6.01, 20.885, 23.385], atol=1e-12)
+    np.testing.assert_allclose(veh.wheelset_offsets, [3.51, 6.01, 20.885, 23.385], atol=ROUND_OFF)
     rear = tb.Vehicle.from_library("ave_s103_end_rear")
-    np.testing.assert_allclose(rear.length - rear.wheelset_offsets[::-1], veh.wheelset_offsets, atol=1e-12)
+    np.testing.assert_allclose(rear.length - rear.wheelset_offsets[::-1], veh.wheelset_offsets, atol=ROUND_OFF)
 
 
 def test_other_vehicle_kinds():

@@ -11,6 +11,7 @@ import pytest
 
 import trainbridge as tb
 from trainbridge import InputError, SolverError
+from tolerances import ROUND_OFF
 
 G = 9.81
 
@@ -23,8 +24,8 @@ def test_smooth_rigid_track_gives_static_wheel_loads_summing_to_the_train_weight
         np.testing.assert_array_equal(r.wheel_loads, np.broadcast_to(veh.static_wheel_loads, r.wheel_loads.shape))
         np.testing.assert_array_equal(r.lateral_forces, 0.0)
         total += r.wheel_loads[-1].sum()
-    assert total == pytest.approx(train.mass * G, rel=1e-12)
-    assert total == pytest.approx(train.weight, rel=1e-12)
+    assert total == pytest.approx(train.mass * G, rel=ROUND_OFF)
+    assert total == pytest.approx(train.weight, rel=ROUND_OFF)
 
 
 def test_harmonic_irregularity_steady_state_matches_the_frequency_response(harmonic_track, frf):
@@ -244,7 +245,7 @@ def test_running_safety_indices():
     q = r.derailment_coefficient()
     np.testing.assert_allclose(q, np.abs(r.lateral_forces) / r.wheel_loads)
     np.testing.assert_allclose(r.wheelset_lateral_force(), r.forces[:, :, 2] + r.forces[:, :, 3])
-    np.testing.assert_allclose(r.wheel_unloading()[0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(r.wheel_unloading()[0], 0.0, atol=ROUND_OFF)
     # validation-cases.md §5c: a 17 t axle (166.8 kN) gives 65.6 kN
     assert tb.prudhomme_limit(17e3 * G) == pytest.approx(65.6e3, rel=1e-3)
 
