@@ -13,7 +13,7 @@ import pytest
 
 import trainbridge as tb
 from trainbridge.errors import InputError
-from tolerances import ROUND_OFF
+import tolerances  # the suite's ROUND_OFF (1e-12); this file's own ROUND_OFF below is 1e-10
 
 # A peak of the dynamic forces rebuilt from the same matrices through another assembly order
 # differs by round-off only: O(1e-13) measured; 1e-10 of the peak leaves a wide margin.
@@ -50,8 +50,8 @@ def test_two_axle_car_pass_over_random_track_equals_the_native_model():
     native = half_car()
     v = rebuilt(native)
     assert v.kind == "matrices" and v.n_dofs == native.n_dofs and v.dof_labels == native.dof_labels
-    np.testing.assert_allclose(v.static_wheel_loads, native.static_wheel_loads, rtol=ROUND_OFF)
-    assert v.mass == pytest.approx(native.mass, rel=ROUND_OFF)  # both = weight / g
+    np.testing.assert_allclose(v.static_wheel_loads, native.static_wheel_loads, rtol=tolerances.ROUND_OFF)
+    assert v.mass == pytest.approx(native.mass, rel=tolerances.ROUND_OFF)  # both = weight / g
     speed, dt, n = 250 / 3.6, 1e-3, 3000
     e = native.rigid_track_excitation(speed, dt, n, profile=random_track(1), x_front=0.0)
     a, b = native.run(e, speed, dt), v.run(e, speed, dt)
@@ -93,7 +93,7 @@ def test_exported_creep_matrices_are_speed_specific():
     c2 = native.full_matrices(100.0)["C"]
     f = native.full_matrices(50.0)
     i = f["dof_labels"].index("wheelset_1.Y")
-    assert c1[i, i] - c2[i, i] == pytest.approx(2 * 1e7 / 50.0 - 2 * 1e7 / 100.0, rel=ROUND_OFF)
+    assert c1[i, i] - c2[i, i] == pytest.approx(2 * 1e7 / 50.0 - 2 * 1e7 / 100.0, rel=tolerances.ROUND_OFF)
     with pytest.raises(InputError, match="speed must be > 0"):
         native.full_matrices(0.0)
     np.testing.assert_array_equal(half_car().full_matrices(10.0)["C"], half_car().full_matrices(90.0)["C"])
@@ -118,7 +118,7 @@ def test_sprung_mass_from_matrices_reproduces_the_base_excitation_transmissibili
     C = c * np.array([[1.0, -1.0], [-1.0, 1.0]])
     v = tb.Vehicle.from_matrices(M, C, K, wheelsets=[{"offset": 5.0, "z": "wheel.Z"}],
                                  dof_labels=["body.Z", "wheel.Z"], length=10.0, name="sdof")
-    np.testing.assert_allclose(v.static_wheel_loads, [[m * 9.81 / 2, m * 9.81 / 2]], rtol=ROUND_OFF)
+    np.testing.assert_allclose(v.static_wheel_loads, [[m * 9.81 / 2, m * 9.81 / 2]], rtol=tolerances.ROUND_OFF)
     a, r = 1e-3, 1.6
     w = r * wn
     dt = 2e-3
@@ -222,7 +222,7 @@ def test_works_as_a_library_vehicle_does():
     train = tb.Train([v, tb.Vehicle.from_library("ice3_trailer")])
     assert train.n_axles == 6 and train.weight == pytest.approx(v.axle_loads.sum() + train[1].axle_loads.sum())
     mf = v.as_moving_forces()
-    np.testing.assert_allclose(mf.axle_loads, v.axle_loads, rtol=ROUND_OFF)
+    np.testing.assert_allclose(mf.axle_loads, v.axle_loads, rtol=tolerances.ROUND_OFF)
     with pytest.raises(InputError, match="built from matrices .* with Vehicle.from_matrices"):
         v.with_parameters(k=1.0)
     np.testing.assert_allclose(v.natural_frequencies(), half_car().natural_frequencies(), rtol=1e-10)
