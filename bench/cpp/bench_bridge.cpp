@@ -1,6 +1,6 @@
 // Bridge subsystem benchmarks: assembly, factorisation, one Newmark step and the bare solve on
 // the same factor, for girders and 3D ladder frames of about 1e3 ... 1e6 DOFs.
-// Run with OPENBLAS_NUM_THREADS=1 OMP_THREAD_LIMIT=2 (see toolchain.md §7); bench/run_benchmarks.py
+// Run with OPENBLAS_NUM_THREADS=1 OMP_THREAD_LIMIT=2 (README.md, Threading); bench/run_benchmarks.py
 // sets them.
 #include <benchmark/benchmark.h>
 

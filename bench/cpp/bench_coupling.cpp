@@ -1,8 +1,8 @@
 // Coupled-solver benchmark: the time step of the fully coupled train-bridge solver against the
-// plain bridge step (one ISI bridge pass) on the 3 x 32 m box girder of method.md §5 with an
-// 8-car ICE3-type train (motor, 6 trailers, motor; method.md §3.1) filling the bridge.
+// plain bridge step (one ISI bridge pass) on the 3 x 32 m box girder of docs/method.md §5 with an
+// 8-car ICE3-type train (motor, 6 trailers, motor; docs/method.md §3.1) filling the bridge.
 // Argument: elements per span (10 = the stand-in model; 40 a refined one).
-// Run with OPENBLAS_NUM_THREADS=1 OMP_THREAD_LIMIT=2 (toolchain.md §7).
+// Run with OPENBLAS_NUM_THREADS=1 OMP_THREAD_LIMIT=2 (README.md, Threading).
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -20,7 +20,7 @@ namespace {
 constexpr double speed = 300.0 / 3.6, dt = 1e-3;
 constexpr int steps = 400;  // 33 m of travel with the bridge full of wheelsets
 
-vehicle::CarParameters trailer() {  // method.md §3.1 (R2), k1x / k2x as assumed there
+vehicle::CarParameters trailer() {  // docs/method.md §3.1 (R2), k1x / k2x as assumed there
   vehicle::CarParameters p;
   p.name = "ice3_trailer";
   p.m_c = 44000; p.J_cx = 1.0e5; p.J_cy = 2.7e6; p.J_cz = 2.7e6;
@@ -54,7 +54,7 @@ struct Scenario {
 Scenario make_scenario(int elements_per_span) {
   Scenario s;
   bridge::BridgeSpec spec = bridge::make_girder(3, 32.0, elements_per_span, bridge::box_girder_section());
-  spec.track_lines[0].eccentricity = 2.5;  // method.md §5
+  spec.track_lines[0].eccentricity = 2.5;  // docs/method.md §5
   spec.track_lines[0].height = 1.64;
   spec.damping = {0.6, 2e-4};
   s.model = std::make_shared<bridge::BridgeModel>(spec);

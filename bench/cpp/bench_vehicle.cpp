@@ -14,7 +14,7 @@ using namespace trainbridge::vehicle;
 
 namespace {
 
-CarParameters ice3(bool motor) {  // method.md §3.1, R2 (k1x, k2x, f22 assumed as in the library)
+CarParameters ice3(bool motor) {  // docs/method.md §3.1, R2 (k1x, k2x, f22 assumed as in the library)
   CarParameters p;
   p.name = motor ? "ice3_motor" : "ice3_trailer";
   p.m_c = motor ? 48000 : 44000; p.J_cx = motor ? 1.15e5 : 1.0e5; p.J_cy = 2.7e6; p.J_cz = 2.7e6;

@@ -1,9 +1,9 @@
 """Passes to convergence of the ISI per acceleration scheme, over speeds 160–420 km/h, for the
 32 m box girder (22.2 t/m, f1 = 6.3 Hz) and light 24 m girders (22, 12, 6 t/m at f1 = 3 Hz and
-3 t/m at f1 = 2 Hz; and the torsionally light 24 m, 6 t/m girder of issue 10 with a torsional mass
+3 t/m at f1 = 2 Hz; and the torsionally light 24 m, 6 t/m girder with a torsional mass
 inertia of 653 kg m²/m), an 8-car ICE3-type train on German low-disturbance irregularities
 (2–80 m, fixed seed; with 1–2 m wavelengths the rigidly rail-following wheelsets unload the
-wheels completely at 420 km/h), tolerance 1e-4, at most 60 passes: the cases of method.md §1.6.
+wheels completely at 420 km/h), tolerance 1e-4, at most 60 passes: the cases of docs/method.md §1.6.
 
 Each converged FE-bridge run is also compared with the fully coupled solver on the same grid
 (``method="coupled"``, the discrete fixed point): ``error_forces`` = ‖F_isi − F_coupled‖ /
@@ -39,7 +39,7 @@ from cases import light_girder, narrow_light_girder  # noqa: E402
 SPEEDS_KMH = (160, 200, 240, 280, 320, 360, 420)
 SCHEMES = ("none", "relaxation", "aitken", "iqn-ils")
 # (label, scheme, moving masses, modes): the FE bridge with every scheme, and the FE bridge
-# carrying the wheelset masses (method.md §6 item 2), so that every row has the coupled solver's
+# carrying the wheelset masses (docs/method.md §6 item 2), so that every row has the coupled solver's
 # fixed point as its reference
 VARIANTS = tuple((s, s, False, None) for s in SCHEMES) + (("none + moving masses", "none", True, None),
                                                           ("iqn-ils + moving masses", "iqn-ils", True, None))
@@ -55,7 +55,7 @@ def bridges():
     for m in (22e3, 12e3, 6e3):
         yield light_girder(m, f1=3.0)
     yield light_girder(3e3, f1=2.0)
-    yield narrow_light_girder(6e3, polar_inertia=653.0)  # issue 10: torsionally light
+    yield narrow_light_girder(6e3, polar_inertia=653.0)  # torsionally light (tests/cases.py)
 
 
 def main(speeds=SPEEDS_KMH, variants=VARIANTS, which=None) -> list[dict]:

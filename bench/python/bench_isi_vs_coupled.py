@@ -1,4 +1,4 @@
-"""Wall time of ISI against the fully coupled solver on the stand-in benchmark of method.md §5:
+"""Wall time of ISI against the fully coupled solver on the stand-in benchmark of docs/method.md §5:
 3 x 32 m PC box girders (10 elements per span, ballast with polar inertia, track 2.5 m off the
 axis), 8-car ICE3-type train, German low-disturbance irregularities (2–80 m, fixed seed), 50 m
 approach, 1 s of free vibration. ISI at its default tolerance (1e-4) and scheme, split into the

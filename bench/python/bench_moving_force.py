@@ -2,7 +2,7 @@
 SciPy implementation of the same Newmark loop (scipy.sparse.linalg.splu factorised once, residual
 form), on the same mesh and the same matrices.
 
-The problem is that of ../shared/reference/peer-baselines.md: one 32 m span, EI = 3.45e10·10.947,
+The problem is that of docs/verification.md §1 (peer baseline): one 32 m span, EI = 3.45e10·10.947,
 μ = 3.4e4 kg/m, 2 % Rayleigh damping at modes 1 and 2, P = 150 kN at 300 km/h, dt = 1 ms, 884
 steps (the force crosses in 0.384 s, then 0.5 s of free vibration). Our model is the 3D girder
 (6 DOFs per node), so the SciPy loop runs on exactly our K, M, C and load vectors.
@@ -30,7 +30,7 @@ from scipy.sparse.linalg import splu  # noqa: E402
 import trainbridge as tb  # noqa: E402
 
 L, E, IY, MU, P, V, DT, STEPS = 32.0, 3.45e10, 10.947, 3.4e4, 1.5e5, 300 / 3.6, 1e-3, 884
-REFERENCE_PEAK = 0.338554e-3  # closed form sampled on the dt grid (peer-baselines.md)
+REFERENCE_PEAK = 0.338554e-3  # closed form sampled on the dt grid (docs/verification.md §1 (peer baseline))
 
 
 def girder(n_elements: int) -> tb.Bridge:

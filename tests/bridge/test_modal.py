@@ -30,7 +30,8 @@ def test_modal_pass_with_every_mode_equals_the_fe_pass():
 
 
 def test_ten_modes_reproduce_the_peer_baseline():
-    """peer-baselines.md: NumPy modal superposition with 10 modes gave 0.338597 mm (+0.010 % against
+    """docs/verification.md §1 (peer baseline): NumPy modal superposition with 10 modes gave
+    0.338597 mm (+0.010 % against
     the closed form 0.338563 mm) for its 32 m problem with 2 % Rayleigh at modes 1, 2; ours must be
     within 0.05 % of the closed form (10-mode truncation +0.008 % per the note, plus the mesh)."""
     bridge = tb.Bridge.girder([L], 40, SECTION)

@@ -15,7 +15,7 @@ from references.analytic import (
     simply_supported_bending_frequencies,
 )
 
-# peer-baselines.md "Problem": L = 32 m, EI = 3.45e10·10.947 N m², μ = 3.4e4 kg/m, P = 1.5e5 N.
+# docs/verification.md §1 (peer baseline): L = 32 m, EI = 3.45e10·10.947 N m², μ = 3.4e4 kg/m, P = 1.5e5 N.
 L, E, IY, MU, P = 32.0, 3.45e10, 10.947, 3.4e4, 1.5e5
 SECTION = tb.Section(E=E, nu=0.2, A=MU / 2500.0, Iy=IY, Iz=8 * IY, J=2 * IY, rho=2500.0, name="beam")
 F1 = simply_supported_bending_frequencies(L, E * IY, MU, 2)
@@ -30,7 +30,8 @@ def midspan_node(bridge, n_elements=40):
 
 
 def test_peer_baseline_peak_with_rayleigh_damping():
-    """peer-baselines.md: 300 km/h, Rayleigh 2 % at the analytic modes 1 and 2, dt = 1e-3 s, 884
+    """docs/verification.md §1 (peer baseline): 300 km/h, Rayleigh 2 % at the analytic modes 1 and 2,
+    dt = 1e-3 s, 884
     steps: the modal closed form's peak midspan deflection is 0.338563 mm (0.338554 mm sampled on
     the dt grid). A 40-element FE beam with Newmark average acceleration reached +0.002 % in the
     peers' runs; we hold 0.02 % (10x that, still 25x tighter than the issue's 0.5 %).

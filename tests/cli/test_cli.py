@@ -2,7 +2,7 @@
 plot, info, bad input and exit codes.
 
 The numerical reference of these tests is the published Biggs / Yang-Yau sprung-mass result
-(validation-cases.md §2a: peak mid-span deflection 2.4073 mm), reproduced through the command and
+(docs/verification.md §2a: peak mid-span deflection 2.4073 mm), reproduced through the command and
 its results file; everything else checks what the command promises (files, exit codes, resuming,
 one-line errors) against values computed here from the files it wrote.
 """
@@ -55,7 +55,7 @@ def _biggs_copy(tmp_path: Path, speeds_kmh=None) -> Path:
 def test_run_biggs_reproduces_the_published_peak(tmp_path, monkeypatch, capsys):
     """`trainbridge run` on the bundled Biggs example from a clean directory: the results file
     loads back into a Result whose mid-span deflection peak is Biggs / Yang-Yau's 2.4073 mm within
-    1 % (validation-cases.md §2a; 1 % is the case's stated tolerance for a 40-element FE model)."""
+    1 % (docs/verification.md §2a; 1 % is the case's stated tolerance for a 40-element FE model)."""
     monkeypatch.chdir(tmp_path)
     assert main(["run", str(BIGGS), "-o", "biggs.nc", "-q"]) == 0
     out = capsys.readouterr().out.strip().splitlines()

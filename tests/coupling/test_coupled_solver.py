@@ -24,7 +24,7 @@ def _biggs_run(biggs, dt, newmark=None):
 
 
 def test_biggs_sprung_mass_peaks_match_validation_case(biggs):
-    """Biggs (1964) / Yang & Yau (1997) sprung mass, validation-cases.md §2a (COMPUTED there with a
+    """Biggs (1964) / Yang & Yau (1997) sprung mass, docs/verification.md §2a (COMPUTED there with a
     20-mode monolithic ODE): peak midspan deflection 2.4073 mm, peak sprung-mass acceleration
     0.1480 m/s².  Tolerances are the note's own: 1 % on deflection, 3 % on the acceleration."""
     out = _biggs_run(biggs, 5e-4)  # T1 = 0.209 s: 420 steps per period, Newmark period error ~ 2e-5
@@ -78,7 +78,7 @@ def test_moving_force_limit_equals_plain_bridge_pass(biggs):
 
 @pytest.mark.parametrize("newmark", [tb.Newmark(), tb.Newmark.hht(-0.1)], ids=["newmark", "hht"])
 def test_coupled_run_is_the_fixed_point_of_the_isi_passes(newmark):
-    """The coupled solution is the ISI fixed point (method.md §1.6: ISI changes the procedure, not
+    """The coupled solution is the ISI fixed point (docs/method.md §1.6: ISI changes the procedure, not
     the discrete solution): a bridge pass under the coupled forces reproduces the coupled deck
     motion, and a vehicle pass over irregularity + that deck motion reproduces the coupled forces.
     3 x 32 m box girder with an eccentric track, two ICE3 cars with lateral dynamics, a smooth 3-D
@@ -215,7 +215,7 @@ def test_the_binding_releases_the_gil():
 
 def test_simulate_method_coupled_equals_converged_isi(biggs):
     """trainbridge.isi.simulate(method="coupled") (served by trainbridge.coupled.simulate_coupled)
-    is the discrete fixed point of simulate(method="isi") on the same grid (method.md §1.6): with
+    is the discrete fixed point of simulate(method="isi") on the same grid (docs/method.md §1.6): with
     the ISI converged to 1e-9 both agree to 1e-6 of the dynamic force and of the peak deflection
     (the ISI residual, amplified by at most the loop gain, stays far below that)."""
     from trainbridge.isi import ISIOptions, simulate
@@ -237,7 +237,7 @@ def test_simulate_method_coupled_equals_converged_isi(biggs):
 def test_simulate_coupled_car_with_floor_points_equals_converged_isi():
     """simulate(method="coupled") for an ICE3 trailer with lateral dynamics on the eccentric-track
     3 x 32 m girder and a 3-D irregularity, against the ISI converged to 1e-10 on the same grid
-    (method.md §1.6): forces and car-body floor accelerations agree to 1e-6 of their dynamic range
+    (docs/method.md §1.6): forces and car-body floor accelerations agree to 1e-6 of their dynamic range
     (ISI residual times its loop gain), the floor accelerations being defined by the same vehicle
     pass in both."""
     from trainbridge.isi import ISIOptions, simulate

@@ -67,7 +67,7 @@ def test_single_moving_mass_matches_monolithic_modal_ode():
     the differences are the FE discretisation (40 cubic elements) and Newmark's period error at
     dt = T1/420 (~2e-5); measured 2e-4.  The contact force contains the deck acceleration under the
     mass, whose content above ~100 Hz depends on the mode / element cut-off and on dt (undamped
-    Newmark keeps it), as every acceleration does (validation-cases.md, tolerances): it is compared
+    Newmark keeps it), as every acceleration does (docs/verification.md, tolerances): it is compared
     as a 10 ms moving average, within 1 % of m g (measured 0.54 %, 0.23 % at dt/2).  The
     moving-force answer differs by > 2 % from the reference, so the check does see the inertia."""
     case = biggs_sprung_mass_case()
@@ -147,7 +147,7 @@ def test_moving_masses_equal_coupled_rigid_contact_wheelsets(newmark):
 
 
 def test_isi_moving_mass_split_reproduces_the_coupled_deck_motion():
-    """The ISI moving-mass option (method.md §6 item 2): the vehicles send their forces WITHOUT the
+    """The ISI moving-mass option (docs/method.md §6 item 2): the vehicles send their forces WITHOUT the
     wheelset inertia on the deck acceleration, the bridge pass carries that inertia.  At the coupled
     solution this bridge pass must return the coupled deck motion (fixed point), to rounding
     (1e-7 of the response, as in the fixed-point test of the coupled solver)."""
@@ -169,7 +169,7 @@ def test_isi_moving_mass_split_reproduces_the_coupled_deck_motion():
 
 
 def test_wheelset_contact_mass_of_a_car():
-    """For the ICE3 trailer (method.md §3.1: m_w = 2400 kg, J_wx = 1100 kg m²) every wheelset's
+    """For the ICE3 trailer (docs/method.md §3.1: m_w = 2400 kg, J_wx = 1100 kg m²) every wheelset's
     contact mass is the rigid-wheelset map (conventions.md: wheel forces with m_w z'', J_wx theta'')."""
     car = tb.Vehicle.from_library("ice3_trailer")
     M = wheelset_contact_mass(car, 80.0, 1e-3)

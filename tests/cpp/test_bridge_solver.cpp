@@ -56,7 +56,7 @@ TEST(SparseSolver, NotPositiveDefiniteIsReportedWithTheColumn) {
   EXPECT_EQ(solver.failed_column(), 1);
 }
 
-// Lowest vertical frequency of one 32 m span, f1 = pi/(2 L^2) sqrt(EI/mu) (validation-cases.md
+// Lowest vertical frequency of one 32 m span, f1 = pi/(2 L^2) sqrt(EI/mu) (docs/verification.md
 // §7f), from the shift-invert Lanczos on the CHOLMOD factor: the 20-element cubic mesh error is
 // 4e-7, so 1e-6.
 TEST(ModalAnalysis, FirstVerticalFrequencyOfASimpleSpan) {

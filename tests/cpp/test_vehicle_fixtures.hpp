@@ -14,8 +14,8 @@ namespace tbv_test {
 using namespace trainbridge;
 using namespace trainbridge::vehicle;
 
-// ICE3-type trailer, method.md §3.1 (R2 values); k1x and k2x are the assumed values that
-// method.md §2.3 uses for its lateral eigen check.
+// ICE3-type trailer, docs/method.md §3.1 (R2 values); k1x and k2x are the assumed values that
+// docs/method.md §2.3 uses for its lateral eigen check.
 inline CarParameters ice3_trailer() {
   CarParameters p;
   p.name = "ice3_trailer";

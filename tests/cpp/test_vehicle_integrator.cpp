@@ -195,7 +195,7 @@ TEST(VehicleIntegrator, NewmarkConvergesAtSecondOrderOnAVehicleRun) {
 }
 
 TEST(VehicleIntegrator, FreeConedWheelsetHuntsWithTheKlingelWavelength) {
-  // validation-cases.md §7a: lambda_K = 2 pi sqrt(b r0 / lambda_e) = 8.2523 m for b = 0.75,
+  // docs/verification.md §7a: lambda_K = 2 pi sqrt(b r0 / lambda_e) = 8.2523 m for b = 0.75,
   // r0 = 0.46, lambda_e = 0.2.  Very stiff creep approaches the kinematic limit; tolerance 1 %.
   WheelsetParameters p;
   p.m_w = 1800;

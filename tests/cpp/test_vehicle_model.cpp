@@ -1,4 +1,4 @@
-// Vehicle model assembly: matrices against the hand-derived table of method.md §2.3 (converted to
+// Vehicle model assembly: matrices against the hand-derived table of docs/method.md §2.3 (converted to
 // the axes of docs/conventions.md), natural frequencies against published values, static loads,
 // and the checks on bad parameters.
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@ using namespace tbv_test;
 
 namespace {
 
-// method.md §2.3 table of the 4-axle car, written in method.md's frame (y right, z down, pitch
+// docs/method.md §2.3 table of the 4-axle car, written in docs/method.md's frame (y right, z down, pitch
 // nose-up, yaw nose-right) and converted: q_method = T q with T = -1 for Y, Z, V, W and +1 for U,
 // so K_ours(i, j) = t_i t_j K_method(i, j).  Damping has the same pattern with c for k.
 Matrix table_matrix(const VehicleModel& m, const CarParameters& p, bool damping) {
@@ -108,7 +108,7 @@ TEST(VehicleModel, MassMatrixIsDiagonalWithBodyInertias) {
 }
 
 TEST(VehicleModel, VerticalFrequenciesOfTheIce3TrailerMatchThePublishedValues) {
-  // method.md §2.3 quotes R3 (Shock and Vibration 2014, 304219, Table 1) for this set: car-body
+  // docs/method.md §2.3 quotes R3 (Shock and Vibration 2014, 304219, Table 1) for this set: car-body
   // bounce 0.75 Hz, pitch 0.84 Hz, bogie bounce 6.00 Hz, bogie pitch 7.10 Hz (2 printed decimals,
   // so the tolerance is half a unit of the last digit plus a rounding margin: 0.006 Hz).
   const VehicleModel m = four_axle_car(ice3_trailer());
@@ -125,7 +125,7 @@ TEST(VehicleModel, VerticalFrequenciesOfTheIce3TrailerMatchThePublishedValues) {
 }
 
 TEST(VehicleModel, PlanarAveS103MatchesTheComputedPitchPlaneFrequencies) {
-  // validation-cases.md §6 (COMPUTED from Goicolea 2014 data via TTB-2D): 0.8037, 1.0898,
+  // docs/verification.md §6 (COMPUTED from Goicolea 2014 data via TTB-2D): 0.8037, 1.0898,
   // 6.3167, 6.3233, 10.5249 (x2) Hz, tolerance 0.5 %.
   CarParameters p;
   p.name = "ave_s103";
@@ -142,7 +142,7 @@ TEST(VehicleModel, PlanarAveS103MatchesTheComputedPitchPlaneFrequencies) {
 }
 
 TEST(VehicleModel, StaticAxleLoadsOfFourAndSixAxleCars) {
-  // method.md §2.5/§2.6: (Mc/4 + Mt/2 + mw) g and (Mc/6 + Mt/3 + mw) g, shared equally by the wheels.
+  // docs/method.md §2.5/§2.6: (Mc/4 + Mt/2 + mw) g and (Mc/6 + Mt/3 + mw) g, shared equally by the wheels.
   const CarParameters p = ice3_motor();
   const double g = p.gravity;
   const VehicleModel m4 = four_axle_car(p);
@@ -158,13 +158,13 @@ TEST(VehicleModel, StaticAxleLoadsOfFourAndSixAxleCars) {
 }
 
 TEST(VehicleModel, SixAxleBogieMiddleAxleHasNoPitchLever) {
-  // method.md §2.6: K[Vt,Vt] = 4 k1z lt^2 (middle axle adds nothing), K[Zt,Zt] = 2 k2z + 6 k1z.
+  // docs/method.md §2.6: K[Vt,Vt] = 4 k1z lt^2 (middle axle adds nothing), K[Zt,Zt] = 2 k2z + 6 k1z.
   const CarParameters p = ice3_motor();
   const VehicleModel m = six_axle_car(p);
   const int v = dof(m, "bogie_1.V"), z = dof(m, "bogie_1.Z"), u = dof(m, "bogie_1.U"), y = dof(m, "bogie_1.Y");
   EXPECT_NEAR(m.stiffness()(v, v), 4 * p.k1z * p.l_t * p.l_t, 1e-6);
   EXPECT_NEAR(m.stiffness()(z, z), 2 * p.k2z + 6 * p.k1z, 1e-6);
-  // method.md: 2 k2y h2 - 6 k1y h3 in its frame; t_Y t_U = -1 in ours.
+  // docs/method.md: 2 k2y h2 - 6 k1y h3 in its frame; t_Y t_U = -1 in ours.
   EXPECT_NEAR(m.stiffness()(y, u), -(2 * p.k2y * p.h2 - 6 * p.k1y * p.h3), 1e-6);
   EXPECT_NEAR(m.stiffness()(dof(m, "bogie_1.W"), dof(m, "wheelset_2.Y")), 0.0, 1e-9);
 }

@@ -1,6 +1,6 @@
-"""A fuzz run over every file kind trainbridge reads, through the command line (issue 15, "Done
-when": "a fuzz run over every file kind the package reads ... ends with no exit 70, no traceback,
-no hang").
+"""A fuzz run over every file kind trainbridge reads, through the command line (the fault
+requirement: "a fuzz run over every file kind the package reads ... ends with no exit 70, no
+traceback, no hang").
 
 A base set of small, valid files is made once (a scenario of a sprung mass on a 25 m beam with a
 coarse step, its train file, a measured profile CSV, a bridge imported as matrices and one from a

@@ -1,5 +1,5 @@
 """Crafted files through the command line: every file the package reads is validated, bounded and
-never a door to another file (issue 15, "Files that are not what they claim" and "Internal errors
+never a door to another file (fault class: "Files that are not what they claim" and "Internal errors
 where the input is at fault").
 
 Each test runs ``.venv/bin/trainbridge`` in a subprocess with a timeout and asserts exit 2, a

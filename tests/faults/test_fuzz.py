@@ -1,5 +1,5 @@
 """The fuzz run of ``tests/faults/fuzz.py`` over every file kind the package reads, a fixed-seed
-subset (issue 15, "Done when": "a fuzz run over every file kind the package reads (scenario,
+subset (the fault requirement: "a fuzz run over every file kind the package reads (scenario,
 train, model, profile, results, manifest ...) ends with no exit 70, no traceback, no hang").
 
 The full run (``python tests/faults/fuzz.py --n 3000``) prints the counts by exit code and kind.

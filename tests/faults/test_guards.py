@@ -1,4 +1,4 @@
-"""Guards that refuse before running (issue 15, "Guards that should refuse before running").
+"""Guards that refuse before running (fault class: "Guards that should refuse before running").
 
 - a time step that cannot resolve the deck acceleration's cut-off: the check is not evaluated and
   names the step needed (was: 0.455 m/s2 passed at dt = 0.1 s where 1 ms gives 0.233);

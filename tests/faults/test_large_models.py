@@ -1,5 +1,5 @@
 """Large models: info finishes, and the memory guard holds for the library as for the command line
-(issue 15, "Models far beyond memory within the schema's ranges start anyway ... 200 spans x 1 000
+(fault class: "Models far beyond memory within the schema's ranges start anyway ... 200 spans x 1 000
 elements: info does not finish in 5 minutes").
 
 The 200-span viaduct did not finish because the deck description asked an eigen solver of the

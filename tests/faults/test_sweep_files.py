@@ -1,4 +1,4 @@
-"""Files of runs and sweeps under faults (issue 15, "Lost work and stray processes" and "Files that
+"""Files of runs and sweeps under faults (fault class: "Lost work and stray processes" and "Files that
 are not what they claim"): a full disk is a clean exit 2 naming the directory, with no temporary
 file left and the old file intact; the sweep lock never follows a link; temporary files whose
 writer is gone are cleaned.

@@ -1,4 +1,4 @@
-"""Processes of a local-pool sweep under faults (issue 15, "Lost work and stray processes"): a
+"""Processes of a local-pool sweep under faults (fault class: "Lost work and stray processes"): a
 killed worker loses no case, a killed sweep leaves no worker behind and no file written after it.
 
 Each test runs ``.venv/bin/trainbridge sweep`` in a subprocess on the cheapest scenario there is

@@ -34,7 +34,7 @@ def synthetic():
 def run_light_girder(speed_kmh=250.0, seed=3):
     """One ICE3 trailer car over the 24 m, 12 t/m light girder (tests/cases.py) on a German
     low-disturbance track sample, every deck node recorded, two floor points; with the
-    quasi-static pass and the metadata a scenario run stores (issue 6 contract)."""
+    quasi-static pass and the metadata a scenario run stores (docs/subsystems.md, "The deck description")."""
     bridge = light_girder(12e3)
     train = tb.Train([tb.Vehicle.from_library("ice3_trailer")])
     nodes = list(range(17))

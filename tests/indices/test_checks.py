@@ -14,7 +14,7 @@ from tolerances import ROUND_OFF
 
 def hand_values(r):
     """The indices recomputed directly from the result's arrays with numpy (definitions of
-    validation-cases.md §5c and EN 1990 A2), not through trainbridge.indices."""
+    docs/verification.md §5c and EN 1990 A2), not through trainbridge.indices."""
     on = (r.wheelset_position >= 0.0) & (r.wheelset_position <= 24.0)  # bridge_info.spans [[0, 24]]
     f = r.forces
     q_over_p = np.abs(f[:, :, 2:4]) / f[:, :, 0:2]

@@ -1,4 +1,4 @@
-"""Comfort indices against published tables and closed forms (validation-cases.md §5a, §5b)."""
+"""Comfort indices against published tables and closed forms (docs/verification.md §5a, §5b)."""
 
 import math
 
@@ -11,7 +11,7 @@ from trainbridge.indices import (car_body_acceleration, comfort_index_nmv, en199
 from trainbridge.results import VehicleHistory
 from tolerances import ROUND_OFF
 
-# validation-cases.md §5a (COMPUTED): amplitude [m/s²], frequency [Hz], Wz vertical, Wz lateral
+# docs/verification.md §5a (COMPUTED): amplitude [m/s²], frequency [Hz], Wz vertical, Wz lateral
 SPERLING_TABLE = [(0.5, 1.0, 2.5893, 2.8334), (0.5, 2.0, 2.7752, 3.0368), (1.0, 1.0, 3.1878, 3.4883),
                   (0.3, 5.0, 2.6093, 2.8553), (0.3, 10.0, 2.2680, 2.3809)]
 
@@ -56,7 +56,7 @@ def test_sperling_grades():
     assert sperling_grade(3.2, "locomotive") == "acceptable"
 
 
-# validation-cases.md §5b check values (gain × 1000)
+# docs/verification.md §5b check values (gain × 1000)
 WK_TABLE = [(1.0, 482), (2.0, 531), (8.0, 1036), (16.0, 768)]
 WD_TABLE = [(0.5, 853), (1.0, 1011), (2.0, 890), (4.0, 512), (8.0, 253), (16.0, 125)]
 

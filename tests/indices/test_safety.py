@@ -1,4 +1,4 @@
-"""Running-safety indices on force histories built by hand (validation-cases.md §5c definitions)."""
+"""Running-safety indices on force histories built by hand (docs/verification.md §5c definitions)."""
 
 import math
 
@@ -61,7 +61,7 @@ def test_wheelset_lateral_force_and_prudhomme_by_hand(synthetic):
 
 
 def test_prudhomme_17_tonne_axle():
-    """validation-cases.md §5c: a 17 t axle (166.8 kN) gives 65.6 kN (to the note's 0.1 kN)."""
+    """docs/verification.md §5c: a 17 t axle (166.8 kN) gives 65.6 kN (to the note's 0.1 kN)."""
     assert prudhomme_limit(17e3 * 9.81) == pytest.approx(65.6e3, abs=0.05e3)
 
 

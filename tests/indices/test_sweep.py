@@ -1,4 +1,4 @@
-"""peaks() and the sweep envelope (issue 6 contract item 4)."""
+"""peaks() and the sweep envelope (trainbridge.indices.sweep_envelope)."""
 
 import copy
 import math

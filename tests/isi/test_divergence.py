@@ -1,4 +1,4 @@
-"""Divergence detection on absolute levels, and the torsionally light deck of issue 10 (a 24 m
+"""Divergence detection on absolute levels, and the torsionally light deck (tests/cases.py; a 24 m
 girder of 6 t/m with a torsional mass inertia of 653 kg m²/m: the wheelset roll inertia is then the
 dominant added mass). References: the fully coupled solver (method="coupled") for the answer, and
 closed-form sequences for the monitor."""

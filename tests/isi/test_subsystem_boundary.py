@@ -162,7 +162,7 @@ def test_a_faulty_bridge_pass_is_an_error_naming_subsystem_and_pass(biggs, fault
 
 def test_the_coupled_solver_refuses_what_it_cannot_step(biggs):
     """method='coupled' steps both subsystems together, so it needs our own models; modes= is a
-    modal option of the ISI (issue 14: never silently ignored)."""
+    modal option of the ISI (refused, never silently ignored)."""
     case, bridge, train = biggs
     with pytest.raises(tb.InputError, match="needs our own FE bridge"):
         tb.simulate(FEBridge(bridge), train, case["v"], method="coupled")
@@ -177,7 +177,7 @@ def test_the_coupled_solver_refuses_what_it_cannot_step(biggs):
 def test_the_run_plan_is_the_grid_of_simulate(biggs):
     """RunPlan.for_crossing lays out the grid simulate runs on: front `approach` before the line,
     until the last axle has left plus `tail` (docs/subsystems.md), and rejects a speed whose grid
-    would not fit in memory with a clear message (issue 15 item 14: a speed of 1e-308 km/h)."""
+    would not fit in memory with a clear message (a speed of 1e-308 km/h)."""
     case, bridge, train = biggs
     plan = tb.plan_run(bridge, train, case["v"], 1e-3, approach=10.0, tail=0.5)
     r = tb.simulate(bridge, train, case["v"], dt=1e-3, approach=10.0, tail=0.5)

@@ -103,7 +103,7 @@ def biggs_tables(tmp_path_factory):
 @pytest.mark.slow
 @pytest.mark.parametrize("n_modes, published", [(1, (2.3839e-3, 0.1836)), (10, None)])
 def test_biggs_sprung_mass_on_imported_modes(biggs_tables, n_modes, published):
-    """validation-cases.md §2a (Biggs, Introduction to Structural Dynamics, 1964; Yang & Yau 1997):
+    """docs/verification.md §2a (Biggs, Introduction to Structural Dynamics, 1964; Yang & Yau 1997):
     the sprung mass crossing the 25 m beam at 100 km/h, by ISI on the imported 1- and 10-mode
     tables, against the monolithic modal ODE with the same number of sine modes
     (references.analytic.sprung_mass_on_beam_reference, DOP853): peak midspan deflection within
@@ -190,7 +190,7 @@ def test_deck_description_with_spans(small_table_dir):
 def test_biggs_sprung_mass_on_translations_only(biggs_tables):
     """A program that exports translations only (no rotation columns): the deck is interpolated
     linearly between the 41 nodes (0.625 m apart), and the 1-mode Biggs case still meets the
-    reference within the note's tolerances (validation-cases.md §2a; Biggs 1964, Yang & Yau
+    reference within the note's tolerances (docs/verification.md §2a; Biggs 1964, Yang & Yau
     1997): 1 % on the peak deflection, 3 % on the sprung-mass acceleration — the chord of a half
     sine over 1/40 of the span differs from it by (π/40)²/8 ≈ 8e-4 of its amplitude, and the
     contact spring sees the deck position, continuous under either rule (measured: -5e-4 and

@@ -23,7 +23,7 @@ def run():
 
 
 def envelope(line_speed=300 / 3.6):
-    """A synthetic envelope of the layout of contract item 4: dimension speed [m/s], coordinate
+    """A synthetic envelope of the layout of trainbridge.indices.sweep_envelope: dimension speed [m/s], coordinate
     speed_kmh, variables with limit/unit/standard attrs, resonance_speeds and speed_margin."""
     speeds = np.arange(160.0, 421.0, 10.0) / 3.6
     resonance = [3.0 * 24.0 / i for i in range(1, 5)]

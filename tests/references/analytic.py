@@ -4,7 +4,7 @@ Everything here is plain numpy/scipy written from textbook formulas. Nothing in 
 module imports ``trainbridge``: the references must stay independent of the code they
 check.
 
-Conventions (as in /work/shared/reference/validation-cases.md, "Conventions"):
+Conventions (as in docs/verification.md, "Conventions"):
 
 * SI units throughout.
 * Deflection ``w`` is positive DOWNWARD under a downward (positive) load ``P``.
@@ -60,7 +60,7 @@ __all__ = [
     "biggs_sprung_mass_case",
 ]
 
-GRAVITY = 9.81  # m/s^2, the value used for the COMPUTED numbers of validation-cases.md §2a
+GRAVITY = 9.81  # m/s^2, the value used for the COMPUTED numbers of docs/verification.md §2a
 
 
 # --------------------------------------------------------------------------------------
@@ -128,7 +128,7 @@ def _mode_numbers(n):
 def simply_supported_bending_frequencies(L, EI, mu, n):
     """Natural frequencies [Hz] of a simply supported Euler–Bernoulli beam.
 
-    ``f_n = (n^2 pi / (2 L^2)) sqrt(EI / mu)`` (validation-cases.md §7f; Frýba 1972 ch. 1,
+    ``f_n = (n^2 pi / (2 L^2)) sqrt(EI / mu)`` (docs/verification.md §7f; Frýba 1972 ch. 1,
     where ``omega_n = (n pi / L)^2 sqrt(EI/mu)``).
 
     Parameters: span ``L`` [m], bending stiffness ``EI`` [N m^2], mass per length ``mu``
@@ -142,7 +142,7 @@ def torsion_frequencies(L, GJ, polar_inertia_per_length, n):
     """Torsional natural frequencies [Hz] of a fork-supported (twist fixed at both ends,
     warping free) uniform bar under St Venant torsion.
 
-    ``f_Tn = (n / (2 L)) sqrt(GJ / (rho I_p))`` (validation-cases.md §7f), with mode shapes
+    ``f_Tn = (n / (2 L)) sqrt(GJ / (rho I_p))`` (docs/verification.md §7f), with mode shapes
     ``sin(n pi x / L)``. ``polar_inertia_per_length`` is ``rho I_p`` [kg m^2 / m], the mass
     polar moment of inertia per unit length about the shear centre.
     """
@@ -218,7 +218,7 @@ def _free_basis(omega, zeta, tau):
 def _forced_state(omega, zeta, F, Omega, t):
     """q, q' of q'' + 2 zeta omega q' + omega^2 q = F sin(Omega t), q(0) = q'(0) = 0.
 
-    Particular part A sin + B cos (validation-cases.md §1) plus the exact free response
+    Particular part A sin + B cos (docs/verification.md §1) plus the exact free response
     from (-B, -A Omega). The undamped resonant case (zeta = 0, Omega = omega) uses its
     limit q = F/(2 omega^2) (sin omega t - omega t cos omega t).
     """
@@ -246,7 +246,7 @@ def modal_moving_load_series(omega, zeta, F, Omega, t_exit, t, order=0):
     Each mode n obeys ``q'' + 2 zeta_n omega_n q' + omega_n^2 q = F_n sin(Omega_n t)`` for
     ``0 <= t <= t_exit`` from rest, and the same equation with zero right-hand side for
     ``t > t_exit`` (free vibration from the state at exit); ``q = 0`` for ``t < 0``.
-    This is the closed form of validation-cases.md §1 (Frýba 1972 ch. 1), extended to
+    This is the closed form of docs/verification.md §1 (Frýba 1972 ch. 1), extended to
     ``zeta_n >= 1``.
 
     ``omega, zeta, F, Omega``: 1-D arrays (one entry per mode); ``t``: any shape.
@@ -364,7 +364,7 @@ def moving_force_response(L, EI, mu, P, v, x, t, damping=0.0, n_modes=200, outpu
                           quasi_static_correction=True, chunk=2048):
     """Response of a simply supported Euler–Bernoulli beam to a constant force crossing it.
 
-    Modal closed form of Frýba (1972, ch. 1; validation-cases.md §1): forced phase while
+    Modal closed form of Frýba (1972, ch. 1; docs/verification.md §1): forced phase while
     the force is on the span (0 <= t <= L/v) and free vibration after it leaves, summed
     over modes n = 1..n_modes (odd and even). Each mode is solved exactly for its own
     damping ratio, including zeta_n >= 1.
@@ -430,7 +430,7 @@ def moving_force_daf(L, EI, mu, v, damping=0.0, n_modes=200, t_end=None, n_grid=
 
     DAF = max over t in [0, t_end] of the midspan deflection w(L/2, t), divided by the
     static midspan deflection under the same force at midspan, P L^3 / (48 EI)
-    (the normalisation of validation-cases.md, not Frýba's 2PL^3/(pi^4 EI)).
+    (the normalisation of docs/verification.md, not Frýba's 2PL^3/(pi^4 EI)).
     The response is linear in P, so P does not appear.
 
     ``t_end`` defaults to L/v + 2 T_1 (forced phase plus two fundamental periods of free
@@ -461,7 +461,7 @@ def moving_torque_response(L, GJ, polar_inertia_per_length, torque, v, x, t, dam
 
     Equation ``rho I_p theta_tt - GJ theta_xx = T delta(x - v t)`` with theta = 0 at both
     ends. Mode shapes sin(n pi x/L), omega_n = (n pi/L) sqrt(GJ/(rho I_p))
-    (validation-cases.md §7f) and modal mass rho I_p L/2, so every mode obeys the same
+    (docs/verification.md §7f) and modal mass rho I_p L/2, so every mode obeys the same
     equation as in the moving-force problem with F_n = 2T/(rho I_p L): this function
     shares its kernel with :func:`moving_force_response`.
 
@@ -889,7 +889,7 @@ def _sprung_mass_cached(*args):
 def sprung_mass_on_beam_reference(L, EI, mu, m_v, k_v, c_v, v, n_modes=20, zeta_bridge=0.0, g=GRAVITY,
                                   rtol=1e-10, atol=1e-14, max_step=None, n_out=9001):
     """Moving sprung mass (quarter car) on a simply supported Euler–Bernoulli beam, solved
-    MONOLITHICALLY as one ODE system (validation-cases.md §2a, "Independent computation";
+    MONOLITHICALLY as one ODE system (docs/verification.md §2a, "Independent computation";
     Biggs 1964, Yang & Yau 1997).
 
     Model: w(x,t) = sum_n q_n(t) sin(n pi x/L), modal mass mu L/2, modal damping zeta_bridge
@@ -924,7 +924,7 @@ def sprung_mass_on_beam_reference(L, EI, mu, m_v, k_v, c_v, v, n_modes=20, zeta_
 
 def biggs_sprung_mass_case():
     """Inputs of the Biggs (1964) / Yang & Yau (1997) sprung-mass example as listed in
-    validation-cases.md §2a (PUB-UNCONFIRMED there [M]): L = 25 m, E = 2.87e9 Pa, I = 2.90 m^4,
+    docs/verification.md §2a (PUB-UNCONFIRMED there [M]): L = 25 m, E = 2.87e9 Pa, I = 2.90 m^4,
     mu = 2303 kg/m, m_v = 5750 kg, k_v = 1595 kN/m, c_v = 0, v = 100 km/h, no bridge damping.
     Returns a dict of keyword arguments for :func:`sprung_mass_on_beam_reference`."""
     return dict(L=25.0, EI=2.87e9 * 2.90, mu=2303.0, m_v=5750.0, k_v=1.595e6, c_v=0.0, v=100.0 / 3.6)

@@ -1,11 +1,11 @@
 """Self-checks of tests/references/analytic.py against published or independently computed
 numbers. Sources:
 
-* VC = /work/shared/reference/validation-cases.md (§1 Frýba moving force, §2a Biggs /
+* VC = docs/verification.md (§1 Frýba moving force, §2a Biggs /
   Yang–Yau sprung mass, §7f beam frequencies);
-* PB = /work/shared/reference/peer-baselines.md ("Problem" section: 32 m beam, moving force
+* PB = docs/verification.md §1 (peer baseline) ("Problem" section: 32 m beam, moving force
   at 300 km/h, Frýba modal series reference);
-* MD = /work/shared/reference/method.md §5 (3 x 32 m box girder data).
+* MD = docs/method.md §5 (3 x 32 m box girder data).
 
 Every tolerance is stated next to the assertion with its reason.
 """

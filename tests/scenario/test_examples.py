@@ -109,7 +109,7 @@ def test_biggs_peak_deflection_matches_the_published_value(biggs_result):
 
 
 def test_run_fills_the_contract_metadata(biggs_result):
-    """Every metadata key of interface contract item 2, JSON-serialisable, and the record nodes
+    """Every metadata key a scenario run stores (docs/subsystems.md, "The deck description"), JSON-serialisable, and the record nodes
     are the user's nodes then every deck node."""
     result = biggs_result
     m = result.metadata
@@ -335,7 +335,7 @@ def test_limit_names_are_those_of_the_indices():
 
 
 def test_checks_metadata_reaches_the_indices(tmp_path):
-    """A limit override in the scenario file ends up as the check's limit (contract item 2
+    """A limit override in the scenario file ends up as the check's limit (the metadata
     'checks' read by trainbridge.indices.check_result)."""
     from trainbridge.indices import check_result
 

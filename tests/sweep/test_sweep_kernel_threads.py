@@ -1,4 +1,4 @@
-"""The modal kernel of a sweep on the local workers' threads (issue 11, HSLM sweep at the speed of
+"""The modal kernel of a sweep on the local workers' threads (an HSLM sweep at the speed of
 the physics: the kernel's cases are spread over the cores): ``workers=2`` writes the same sweep
 dataset, envelopes and summary, bit for bit, as ``workers=1``."""
 

@@ -11,7 +11,7 @@ from trainbridge.train import hslm_a_axle_positions
 
 G = 9.81
 
-# validation-cases.md §3a (EN 1991-2 Table 6.3): N, D, d, P [kN], axles, first-to-last axle [m]
+# docs/verification.md §3a (EN 1991-2 Table 6.3): N, D, d, P [kN], axles, first-to-last axle [m]
 HSLM = {
     1: (18, 18, 2.0, 170, 50, 397.525), 2: (17, 19, 3.5, 200, 48, 398.525), 3: (16, 20, 2.0, 180, 46, 397.525),
     4: (15, 21, 3.0, 190, 44, 394.525), 5: (14, 22, 2.0, 170, 42, 389.525), 6: (13, 23, 2.0, 180, 40, 382.525),

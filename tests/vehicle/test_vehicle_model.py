@@ -19,7 +19,7 @@ G = 9.81
 
 def lateral_table(p):
     """Lateral block [Yc Uc Wc | Yt1 Ut1 Wt1 | Yt2 Ut2 Wt2] with wheelsets held, from the table of
-    method.md §2.3 in its frame (y right, z down) converted by t = -1 for Y and W, +1 for U."""
+    docs/method.md §2.3 in its frame (y right, z down) converted by t = -1 for Y and W, +1 for U."""
     k1x, k1y, k1z, k2x, k2y, k2z = (p[k] for k in ("k1x", "k1y", "k1z", "k2x", "k2y", "k2z"))
     h1, h2, h3, b1, b2, lc, lt = (p[k] for k in ("h1", "h2", "h3", "b1", "b2", "l_c", "l_t"))
     idx = {"Yc": 0, "Uc": 1, "Wc": 2}
@@ -60,7 +60,7 @@ def freqs(K, M):
 
 
 def test_ice3_trailer_vertical_frequencies_match_independent_model_and_published_values(vertical_half_car):
-    """R3 (Hindawi S&V 2014, 304219, Table 1, quoted in method.md §2.3): car-body bounce 0.75 Hz,
+    """R3 (Hindawi S&V 2014, 304219, Table 1, quoted in docs/method.md §2.3): car-body bounce 0.75 Hz,
     pitch 0.84 Hz, bogie bounce 6.00 Hz, bogie pitch 7.10 Hz.  Printed to 2 decimals: 0.006 Hz."""
     veh = tb.Vehicle.from_library("ice3_trailer")
     p = veh.parameters
@@ -74,7 +74,7 @@ def test_ice3_trailer_vertical_frequencies_match_independent_model_and_published
 
 
 def test_ice3_lateral_modes_match_hand_derived_model_and_method_values():
-    """Lateral/roll/yaw block with the wheelsets held, against the table of method.md §2.3 and its
+    """Lateral/roll/yaw block with the wheelsets held, against the table of docs/method.md §2.3 and its
     printed modes for the R2 trailer with k1x = 1e7, k2x = 2.8e5 N/m: sway-roll 0.40 and 0.94 Hz,
     yaw 0.87, bogie roll 6.9, bogie lateral 14.9, bogie yaw 28.7 Hz (printed precision)."""
     veh = tb.Vehicle.from_library("ice3_trailer")
@@ -88,7 +88,7 @@ def test_ice3_lateral_modes_match_hand_derived_model_and_method_values():
     f_all = veh.natural_frequencies()
     for target, tol in ((0.40, 0.006), (0.94, 0.006), (0.87, 0.006), (6.9, 0.06), (14.9, 0.06), (28.7, 0.06)):
         assert np.min(np.abs(f_all - target)) <= tol, (target, f_all)
-    # the vertical/pitch and lateral/roll/yaw blocks decouple exactly (method.md §2.3)
+    # the vertical/pitch and lateral/roll/yaw blocks decouple exactly (docs/method.md §2.3)
     vert = [i for i, lab in enumerate(veh.dof_labels) if lab[-1] in "ZV"]
     lat = [i for i, lab in enumerate(veh.dof_labels) if lab[-1] in "YUW"]
     assert np.all(veh.K[np.ix_(vert, lat)] == 0) and np.all(veh.C[np.ix_(vert, lat)] == 0)

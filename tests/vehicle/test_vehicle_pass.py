@@ -1,5 +1,5 @@
 """Whole-run vehicle passes against frequency-domain and analytic references
-(validation-cases.md §7b, §7d) and the behaviour of the single and the train passes."""
+(docs/verification.md §7b, §7d) and the behaviour of the single and the train passes."""
 
 from __future__ import annotations
 
@@ -53,7 +53,7 @@ def test_harmonic_irregularity_steady_state_matches_the_frequency_response(harmo
 @pytest.mark.parametrize(("dof", "zeros"), [("car_body.Z", (34.75, 11.583333, 6.95, 5.0, 1.666667)),
                                             ("car_body.V", (17.375, 8.6875, 5.791667))])
 def test_geometric_filtering_zeros_of_a_two_bogie_car(dof, zeros, vertical_half_car, vertical_half_car_forcing):
-    """validation-cases.md §7d for the AVE S-103 (l_c = 8.6875 m, l_b = 1.25 m): car-body bounce
+    """docs/verification.md §7d for the AVE S-103 (l_c = 8.6875 m, l_b = 1.25 m): car-body bounce
     input ∝ |cos(2π l_c/Λ) cos(2π l_b/Λ)|, pitch input ∝ |sin(2π l_c/Λ)|.  The independent FRF has
     (numerical) zeros there, and the model's frequency response equals it at every wavelength."""
     veh = tb.Vehicle.from_library("ave_s103_intermediate")
@@ -114,7 +114,7 @@ def _kinematic_wheelset(f):
 @pytest.mark.parametrize(("ratio", "expected"), [(2.0, 4 / 3), (1.5, 1.8), (4.0, 16 / 15)])
 def test_wheelset_on_sinusoidal_alignment_tends_to_the_kinematic_closed_form(ratio, expected, harmonic_track,
                                                                            frf, harmonic_fit):
-    """validation-cases.md §7b: with infinite creep and no inertia, |y|/A = 1/|1 - (λ_K/Λ)²|,
+    """docs/verification.md §7b: with infinite creep and no inertia, |y|/A = 1/|1 - (λ_K/Λ)²|,
     λ_K = 2π sqrt(b0 r0 / λ_e) = 8.2523 m.  Stiff creep (1e9 N) and the real inertia leave
     < 1e-3; the time-domain pass from the steady state follows the FRF within 1e-3."""
     V = 300 / 3.6
@@ -246,7 +246,7 @@ def test_running_safety_indices():
     np.testing.assert_allclose(q, np.abs(r.lateral_forces) / r.wheel_loads)
     np.testing.assert_allclose(r.wheelset_lateral_force(), r.forces[:, :, 2] + r.forces[:, :, 3])
     np.testing.assert_allclose(r.wheel_unloading()[0], 0.0, atol=ROUND_OFF)
-    # validation-cases.md §5c: a 17 t axle (166.8 kN) gives 65.6 kN
+    # docs/verification.md §5c: a 17 t axle (166.8 kN) gives 65.6 kN
     assert tb.prudhomme_limit(17e3 * G) == pytest.approx(65.6e3, rel=1e-3)
 
 
