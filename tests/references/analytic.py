@@ -4,7 +4,7 @@ Everything here is plain numpy/scipy written from textbook formulas. Nothing in 
 module imports ``trainbridge``: the references must stay independent of the code they
 check.
 
-Conventions (as in docs/verification.md, "Conventions"):
+Conventions of the closed forms below (the package's own axes, Z up, are docs/conventions.md):
 
 * SI units throughout.
 * Deflection ``w`` is positive DOWNWARD under a downward (positive) load ``P``.

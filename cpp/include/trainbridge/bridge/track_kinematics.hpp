@@ -4,11 +4,12 @@
 #include <array>
 
 #include "trainbridge/bridge/bridge_model.hpp"
+#include "trainbridge/common/channels.hpp"
 
 namespace trainbridge::bridge {
 
 // Channels of deck motion at a contact point, as in docs/conventions.md.
-enum DeckChannel { deck_vertical = 0, deck_roll = 1, deck_lateral = 2 };
+enum DeckChannel { deck_vertical = load_vertical, deck_roll = load_roll, deck_lateral = load_lateral };
 
 // Rows over the 12 global DOFs of one element (node i then node j), for the deck channels and
 // their first and second derivatives along the track abscissa s.

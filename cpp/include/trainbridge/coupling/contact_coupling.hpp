@@ -33,13 +33,14 @@
 #include "trainbridge/bridge/newmark_integrator.hpp"
 #include "trainbridge/bridge/sparse_solver.hpp"
 #include "trainbridge/bridge/track_kinematics.hpp"
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/types.hpp"
 
 namespace trainbridge::coupling {
 
-inline constexpr int deck_channels = 9;   // z, z', z'', theta, .., y, .. per contact
-inline constexpr int force_channels = 4;  // P_left, P_right, H_left, H_right per contact
-inline constexpr int load_channels = 3;   // generalised contact loads: vertical, roll, lateral
+using trainbridge::deck_channels;   // z, z', z'', theta, .., y, .. per contact (common/channels.hpp)
+using trainbridge::force_channels;  // P_left, P_right, H_left, H_right per contact
+using trainbridge::load_channels;   // generalised contact loads: vertical, roll, lateral
 
 // A set of consecutive contacts whose forces depend on each other's deck motion.
 struct ContactGroup {

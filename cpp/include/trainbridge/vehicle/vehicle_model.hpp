@@ -17,6 +17,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/types.hpp"
 
 namespace trainbridge::vehicle {
@@ -30,16 +31,19 @@ const char* component_name(int component);  // "Y", "Z", "U", "V", "W"
 // rail of the body's wheelset (Z follows the track-centre vertical z, U follows the track roll).
 enum class DofKind : int { absent = 0, independent = 1, rail = 2 };
 
-// Per wheelset, the 9 rail-excitation channels of one time step, in this order.
+// Per wheelset, the rail-excitation channels of one time step (= the deck motion at a contact,
+// trainbridge/common/channels.hpp), in this order.
 enum ExcitationChannel : int {
-  ch_z = 0, ch_dz = 1, ch_ddz = 2,              // track-centre vertical (+ up) [m, m/s, m/s^2]
-  ch_theta = 3, ch_dtheta = 4, ch_ddtheta = 5,  // track roll (+ lifts the left rail) [rad ...]
-  ch_y = 6, ch_dy = 7, ch_ddy = 8               // track-centre lateral at rail head (+ left) [m ...]
+  ch_z = deck_z, ch_dz = deck_dz, ch_ddz = deck_ddz,                  // track-centre vertical (+ up) [m, m/s, m/s^2]
+  ch_theta = deck_theta, ch_dtheta = deck_dtheta, ch_ddtheta = deck_ddtheta,  // track roll (+ lifts the left rail) [rad ...]
+  ch_y = deck_y, ch_dy = deck_dy, ch_ddy = deck_ddy                   // track-centre lateral at rail head (+ left) [m ...]
 };
-inline constexpr int excitation_channels = 9;
-// Per wheelset, the 4 wheel-rail force channels (the wheel on the rail).
-enum ForceChannel : int { f_P_left = 0, f_P_right = 1, f_H_left = 2, f_H_right = 3 };
-inline constexpr int force_channels = 4;
+inline constexpr int excitation_channels = deck_channels;
+// Per wheelset, the wheel-rail force channels (the wheel on the rail).
+enum ForceChannel : int {
+  f_P_left = force_P_left, f_P_right = force_P_right, f_H_left = force_H_left, f_H_right = force_H_right
+};
+using trainbridge::force_channels;
 
 struct RigidBody {
   std::string name;          // "car_body", "bogie_1", "wheelset_3", ...
