@@ -204,7 +204,7 @@ class DeckGeometry:
 
         ``position`` (n_samples, n_contacts) track abscissae [m] at ``t_n = n dt``; ``forces``
         (n_samples, n_contacts, 4) ``P_left, P_right, H_left, H_right`` [N] (the wheel on the rail,
-        conventions.md); ``track_line`` one index or one per contact. A contact off its track line
+        docs/conventions.md); ``track_line`` one index or one per contact. A contact off its track line
         loads nothing.
         """
         if not (isinstance(dt, (int, float)) and np.isfinite(dt) and dt > 0):

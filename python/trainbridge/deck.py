@@ -60,7 +60,7 @@ class DeckDescription:
       repeats; for a description read from a results file, the record nodes that are deck nodes.
     - ``coordinates``: ``(n_nodes, 3)`` [m] global x, y, z of ``nodes`` (a results file stores x
       only: y and z are NaN there).
-    - ``track_offsets``: per deck node the sorted eccentricities e [m] (+ left, conventions.md) of
+    - ``track_offsets``: per deck node the sorted eccentricities e [m] (+ left, docs/conventions.md) of
       the track lines through it.
     - ``node_span``: per deck node the 0-based index into ``spans`` of the span it belongs to (the
       span holding the midpoint of its track segment), -1 outside every span.

@@ -9,7 +9,7 @@ supported span, ``record_node_track_offsets``, ``track_type``, ``rail_spacing``)
 ``DeckDescription.from_metadata``, or the one given as ``deck=`` (e.g. a bridge subsystem's own).
 Without ``deck_nodes`` every record node is taken as a deck node. Node displacements and accelerations are
 ``(n_samples, n_record, 6)`` in the DOF order ``ux, uy, uz, rx, ry, rz`` with ``uz`` + up
-(conventions.md), so the downward deflection is ``−uz``.
+(docs/conventions.md), so the downward deflection is ``−uz``.
 
 References: EN 1990:2002/A1:2005 Annex A2 (A2.4.4.2.1 deck acceleration, A2.4.4.2.2 twist,
 A2.4.4.2.3 vertical deformation), EN 1991-2:2003 6.4.4–6.4.6 (dynamic analysis, resonance speeds,
@@ -142,7 +142,7 @@ def deck_acceleration(result, cutoff: float | None = None, deck: DeckDescription
 
     Where: at the track centre, the vertical acceleration ``üz + e·r̈x`` of the deck at the
     eccentricity e (+ left, metadata ``record_node_track_offsets``) of the track line through the
-    node (a roll rx lifts a point at +y by ``y·rx``, conventions.md): the ballast whose stability
+    node (a roll rx lifts a point at +y by ``y·rx``, docs/conventions.md): the ballast whose stability
     EN 1990 A2.4.4.2.1 protects lies there, and on an eccentric track the torsional part is not
     small (3 × 32 m example: 0.83 against 0.53 m/s² at the box axis). With several track lines
     through a node, at each instant the one with the larger magnitude (the response is linear in

@@ -76,7 +76,7 @@ def derailment_factor(result, window="bridge", lowpass: float | None = None,
     same quantity as Y/Q in European notation (EN 14363: Y lateral, Q vertical): the lateral force
     of a wheel over its vertical force, here ``|H| / P`` per wheel. The absolute value is taken
     because the linear contact model has no flange contact (both wheels of an axle carry the same
-    lateral creep force, conventions.md); the standard's ratio is that of the flanging wheel's
+    lateral creep force, docs/conventions.md); the standard's ratio is that of the flanging wheel's
     guiding force, so this is the conservative reading. A wheel with ``P <= 0`` (contact lost) has
     an infinite factor. Limits: 0.8 (TB 10621-2014; EN 14363 for curve radii >= 250 m).
 
@@ -158,7 +158,7 @@ def prudhomme_utilisation(result, alpha: float = 1.0, window="bridge", lowpass: 
 def contact_loss(result, window="bridge") -> np.ndarray:
     """Contact-loss flag per wheel, ``(n_samples, n_wheelsets, 2)``: 1.0 where the wheel load
     ``P <= 0`` (the wheel does not press on the rail), 0.0 where it does, NaN outside the window.
-    The linear contact model cannot represent the lift-off itself (conventions.md): a flagged run
+    The linear contact model cannot represent the lift-off itself (docs/conventions.md): a flagged run
     has left the model's range and its later forces are not physical."""
     loads = np.asarray(result.forces, dtype=float)[:, :, 0:2]
     mask, _ = wheelset_window(result, window)
