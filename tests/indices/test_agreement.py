@@ -124,7 +124,8 @@ def test_the_agreed_rows_are_the_definitions(case_and_sweep):
     w = -r.node_displacement[:, :, 2]
     per_span = [(w[:, node_span == s].max(), (spans[s][1] - spans[s][0]) / 600.0) for s in (0, 1)]
     value, limit = max(per_span, key=lambda p: p[0] / p[1])
-    assert (rep["deck_displacement"].value, rep["deck_displacement"].limit) == pytest.approx((value, limit), rel=ROUND_OFF)
+    row = rep["deck_displacement"]
+    assert (row.value, row.limit) == pytest.approx((value, limit), rel=ROUND_OFF)
     with pytest.warns(DeprecationWarning, match="now called 'deck_displacement'"):
         assert rep["deck_deflection"] is rep["deck_displacement"]  # the former name still finds the row
     # Prud'homme: utilisation |H| / (10 kN + P0/3) per wheelset decides; that wheelset's limit is shown

@@ -140,7 +140,8 @@ def test_limits_accept_units_like_the_scenario():
     InputError naming the limit."""
     t = thresholds("EN", {"deck_acceleration": "3.5m/s2", "deck_twist": "1.5 mm", "deck_deflection_ratio": "600"})
     assert (t["deck_acceleration"], t["deck_twist"], t["deck_deflection_ratio"]) == (3.5, 1.5e-3, 600.0)
-    assert thresholds("EN", {"deck_acceleration": "350 cm/s^2"})["deck_acceleration"] == pytest.approx(3.5, rel=ROUND_OFF)
+    given = thresholds("EN", {"deck_acceleration": "350 cm/s^2"})
+    assert given["deck_acceleration"] == pytest.approx(3.5, rel=ROUND_OFF)
     with pytest.raises(InputError, match="deck_acceleration.*acceleration"):
         thresholds("EN", {"deck_acceleration": "3.5 mm"})
     with pytest.raises(InputError, match="unknown limit 'deck_deflection'"):
