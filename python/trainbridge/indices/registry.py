@@ -61,7 +61,8 @@ class Index:
     computed from the result, e.g. by track type or span length); a code absent from ``defaults``
     does not check the index unless a limit is given. ``limit_name`` is the parameter's name in
     ``[checks.limits]`` and ``--limit`` (None: not overridable); ``limit_unit`` its unit and
-    ``limit_meaning`` what the number is. ``needs``: ``"vehicle"`` (not applicable to moving
+    ``limit_meaning`` what the number is, ``limit_text`` the description of the ``[checks.limits]``
+    key (docs/scenario.md is made from it). ``needs``: ``"vehicle"`` (not applicable to moving
     forces), ``"car_body"`` (not applicable to vehicle models without a car body: sprung masses,
     single wheelsets), ``"lateral"`` (not applicable to planar vehicle models). ``strict``: passes only when
     value < limit (contact loss at dP/P = 1). ``aliases``: former names, still accepted.
@@ -79,6 +80,7 @@ class Index:
     limit_name: str | None = None
     limit_unit: str = "-"
     limit_meaning: str = "limit"
+    limit_text: str = ""
     needs: frozenset = frozenset()
     strict: bool = False
     aliases: tuple[str, ...] = ()
@@ -517,31 +519,37 @@ INDICES: tuple[Index, ...] = (
                       "f3): zero-phase Chebyshev II low-pass, pass band 0..f_c within 0.1 %, stop band from 1.5 f_c at "
                       "-60 dB"},
           {"EN": None, "TB10621": None}, _deck_acceleration, limit_name="deck_acceleration", limit_unit="m/s2",
-          limit_meaning="limit [m/s2]", reference_limit=_deck_acceleration_limit, resolves=_deck_acceleration_cutoff),
+          limit_meaning="limit [m/s2]", limit_text="peak deck vertical acceleration limit (m/s^2)",
+          reference_limit=_deck_acceleration_limit, resolves=_deck_acceleration_cutoff),
     Index("deck_displacement", "peak deck deflection", "m", "deck nodes, per span",
           {"EN": "EN 1990 A2.4.4.2.3 L/600 (defined under LM71; here the real train, dynamic)",
            "TB10621": "TB 10621-2014 L/1600-L/1900 (defined statically; here dynamic)"},
           {"EN": deck.EN_DEFLECTION_RATIO, "TB10621": None}, _deck_displacement, limit_name="deck_deflection_ratio",
-          limit_meaning="n of the limit L/n", aliases=("deck_deflection",), display=("mm", 1e3),
+          limit_meaning="n of the limit L/n", limit_text="n of the limit L/n", aliases=("deck_deflection",),
+          display=("mm", 1e3),
           reference_limit=_deflection_limit),
     Index("deck_twist", "deck twist over 3 m", "m", "deck nodes, over a 3 m base",
           {"EN": "EN 1990 A2.4.4.2.2 (defined under LM71; here the real train, dynamic)"},
           {"EN": None}, _deck_twist, limit_name="deck_twist", limit_unit="m", limit_meaning="limit [m per 3 m]",
+          limit_text="twist limit over 3 m (m)",
           display=("mm", 1e3), reference_limit=_twist_limit),
     Index("dynamic_amplification", "dynamic amplification", "-", "deck nodes, per span",
           {"EN": "EN 1991-2 6.4.6.5 (max dynamic / max static deflection)"}, {}, _dynamic_amplification,
-          limit_name="dynamic_amplification", limit_meaning="limit, e.g. EN 1991-2 Phi_2"),
+          limit_name="dynamic_amplification", limit_meaning="limit, e.g. EN 1991-2 Phi_2",
+          limit_text="dynamic / static deflection limit (e.g. EN 1991-2 Phi_2)"),
     Index("derailment_factor", "derailment factor Q/P = Y/Q", "-", "wheels, on the bridge",
           {"EN": "EN 14363 Y/Q (R >= 250 m); unfiltered", "TB10621": "TB 10621-2014 Q/P; unfiltered"},
-          {"EN": 0.8, "TB10621": 0.8}, _derailment, limit_name="derailment_factor", needs=_LAT),
+          {"EN": 0.8, "TB10621": 0.8}, _derailment, limit_name="derailment_factor", limit_text="Q/P = Y/Q limit",
+          needs=_LAT),
     Index("wheel_unloading", "wheel unloading dP/P", "-", "wheels, on the bridge",
           {"EN": "EN 14363 dQ/Q0; unfiltered", "TB10621": "TB 10621-2014 dP/P; unfiltered"},
-          {"EN": 0.6, "TB10621": 0.6}, _unloading, limit_name="wheel_unloading", needs=_VEH),
+          {"EN": 0.6, "TB10621": 0.6}, _unloading, limit_name="wheel_unloading", limit_text="dP/P limit", needs=_VEH),
     Index("wheelset_lateral_force", "wheelset lateral force H", "N", "wheelsets, on the bridge",
           {"EN": "Prud'homme / EN 14363 (SumY)lim = alpha (10 kN + P0/3); unfiltered",
            "TB10621": "TB 10621-2014 (Prud'homme 10 kN + P0/3); unfiltered"},
           {"EN": 1.0, "TB10621": 1.0}, _lateral_force, limit_name="prudhomme_alpha",
-          limit_meaning="alpha of alpha (10 kN + P0/3)", needs=_LAT, reference_limit=_prudhomme_limit),
+          limit_meaning="alpha of alpha (10 kN + P0/3)",
+          limit_text="alpha of alpha (10 kN + P0/3)", needs=_LAT, reference_limit=_prudhomme_limit),
     Index("contact_loss", "wheel unloading at contact loss dP/P", "-", "wheels, on the bridge",
           {"EN": "wheel load P > 0 (dP/P < 1); unfiltered always"}, {"EN": 1.0, "TB10621": 1.0}, _contact,
           needs=_VEH, strict=True),
@@ -549,23 +557,29 @@ INDICES: tuple[Index, ...] = (
           {"EN": "EN 1990 A2.4.4.3 b_v (1.0 very good / 1.3 good / 2.0 acceptable)",
            "TB10621": "TB 10621-2014 car-body vertical 1.3 m/s2"}, {"EN": 1.0, "TB10621": 1.3},
           _comfort("car_body_acceleration_vertical", "vertical", comfort.car_body_acceleration),
-          limit_name="car_body_acceleration_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY),
+          limit_name="car_body_acceleration_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY,
+          limit_text="car-body vertical acceleration limit (m/s^2)"),
     Index("car_body_acceleration_lateral", "car-body lateral acceleration", "m/s2", "car-body floor points",
           {"TB10621": "TB 10621-2014 car-body lateral 1.0 m/s2"}, {"TB10621": 1.0},
           _comfort("car_body_acceleration_lateral", "lateral", comfort.car_body_acceleration),
-          limit_name="car_body_acceleration_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY_LAT),
+          limit_name="car_body_acceleration_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY_LAT,
+          limit_text="car-body lateral acceleration limit (m/s^2)"),
     Index("sperling_vertical", "Sperling index Wz, vertical", "-", "car-body floor points",
           {"TB10621": "GB 5599-85 Sperling (2.5 excellent / 2.75 good / 3.0 acceptable)"}, {"TB10621": 2.75},
-          _comfort("sperling_vertical", "vertical", comfort.sperling), limit_name="sperling_vertical", needs=_BODY),
+          _comfort("sperling_vertical", "vertical", comfort.sperling), limit_name="sperling_vertical", needs=_BODY,
+          limit_text="Sperling index Wz limit, vertical"),
     Index("sperling_lateral", "Sperling index Wz, lateral", "-", "car-body floor points",
           {"TB10621": "GB 5599-85 Sperling (2.5 excellent / 2.75 good / 3.0 acceptable)"}, {"TB10621": 2.75},
-          _comfort("sperling_lateral", "lateral", comfort.sperling), limit_name="sperling_lateral", needs=_BODY_LAT),
+          _comfort("sperling_lateral", "lateral", comfort.sperling), limit_name="sperling_lateral", needs=_BODY_LAT,
+          limit_text="Sperling index Wz limit, lateral"),
     Index("iso2631_vertical", "ISO 2631-1 Wk weighted rms, vertical", "m/s2", "car-body floor points",
           {"EN": "ISO 2631-1 Wk weighted rms"}, {}, _comfort("iso2631_vertical", "vertical", comfort.iso2631_rms),
-          limit_name="iso2631_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY),
+          limit_name="iso2631_vertical", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY,
+          limit_text="ISO 2631-1 Wk weighted rms limit, vertical (m/s^2)"),
     Index("iso2631_lateral", "ISO 2631-1 Wd weighted rms, lateral", "m/s2", "car-body floor points",
           {"EN": "ISO 2631-1 Wd weighted rms"}, {}, _comfort("iso2631_lateral", "lateral", comfort.iso2631_rms),
-          limit_name="iso2631_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY_LAT),
+          limit_name="iso2631_lateral", limit_unit="m/s2", limit_meaning="limit [m/s2]", needs=_BODY_LAT,
+          limit_text="ISO 2631-1 Wd weighted rms limit, lateral (m/s^2)"),
     Index("prudhomme_utilisation", "Prud'homme utilisation abs(H) / (10 kN + P0/3)", "-", "wheelsets, on the bridge",
           {"EN": "|H| / (alpha (10 kN + P0/3)), alpha = 1; reported, checked as wheelset_lateral_force"}, {},
           _prudhomme_utilisation, needs=_LAT),
@@ -578,6 +592,7 @@ INDICES: tuple[Index, ...] = (
           {"EN": "EN 1991-2 6.4.6.5(3) against Phi2 (6.4.5.2, carefully maintained track; Phi3: track_maintenance = "
                  "standard), phi'' of Annex C; above Phi the dynamic analysis governs"},
           {"EN": None}, _dynamic_factor, limit_name="dynamic_factor", limit_meaning="limit (default Phi of L_phi)",
+          limit_text="limit of 1 + phi'_dyn + phi''/2 of the load effects (default: EN 1991-2 Phi2 / Phi3)",
           needs=_LOADS, reference_limit=_dynamic_factor_limit, advisory=True),
 )
 
@@ -596,6 +611,14 @@ def index(name: str) -> Index:
         raise InputError(f"unknown index {name!r}; expected one of {[i.name for i in INDICES]}") from None
 
 
+def limit_dimension(idx: Index) -> dict[str, int]:
+    """The physical dimension of ``idx``'s limit parameter (trainbridge.scenario.units form: an
+    acceleration, a length, or dimensionless), from its ``limit_unit``."""
+    from trainbridge.scenario.units import ACCELERATION, DIMENSIONLESS, LENGTH
+
+    return {"m/s2": ACCELERATION, "m": LENGTH}.get(idx.limit_unit, DIMENSIONLESS)
+
+
 def parse_limit(name: str, value) -> float:
     """A limit override given as a number (SI) or a string with a unit like the scenario takes
     (``"3.5 m/s2"``, ``"1.5 mm"``, ``"600"``), checked to be positive; InputError naming the
@@ -604,11 +627,11 @@ def parse_limit(name: str, value) -> float:
     if idx is None:
         raise InputError(f"checks limits: unknown limit {name!r}; valid names are {sorted(BY_LIMIT)}")
     if isinstance(value, str):
-        from trainbridge.scenario.units import ACCELERATION, DIMENSIONLESS, LENGTH, parse_quantity
-
         import re
 
-        dimension = {"m/s2": ACCELERATION, "m": LENGTH}.get(idx.limit_unit, DIMENSIONLESS)
+        from trainbridge.scenario.units import parse_quantity
+
+        dimension = limit_dimension(idx)
         text = re.sub(r"([A-Za-z])([23])\b", r"\1^\2", value.strip())  # m/s2 -> m/s^2, as people write it
         try:
             value = parse_quantity(text, dimension)
@@ -639,5 +662,6 @@ def parse_limit_option(item: str) -> tuple[str, float]:
 
 
 __all__ = ["BY_LIMIT", "BY_NAME", "CODES", "DECK_HINT", "Evaluation", "FLOOR_POINTS_HINT", "INDICES", "Index",
-           "MOVING_FORCES_REASON", "index", "is_moving_force_run", "parse_limit", "parse_limit_option",
+           "MOVING_FORCES_REASON", "index", "is_moving_force_run", "limit_dimension", "parse_limit",
+           "parse_limit_option",
            "vehicles_without_car_body", "planar_vehicles", "wheel_text"]

@@ -63,7 +63,7 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal, Optional
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, StrictBool, StrictInt, StrictStr
-from pydantic import TypeAdapter
+from pydantic import TypeAdapter, create_model
 from pydantic import ValidationError
 from pydantic_core import PydanticKnownError
 
@@ -839,31 +839,22 @@ class OutputSpec(Table):
 
 
 # ----------------------------------------------------------------------------------------- checks
-class LimitsSpec(Table):
-    """[checks.limits]: overrides of the code's limits, by the names of trainbridge.indices
-    (LIMIT_NAMES), SI numbers or strings with a unit."""
+def _limit_fields() -> dict[str, Any]:
+    """The [checks.limits] keys: one per overridable limit of the index registry, in its order,
+    with the registry's dimension and description (trainbridge.indices.registry: an index and its
+    limit are defined there once)."""
+    from trainbridge.indices.registry import INDICES, limit_dimension
 
-    deck_acceleration: Optional[Q(u.ACCELERATION, gt=0)] = Field(
-        None, description="peak deck vertical acceleration limit (m/s^2)")
-    deck_deflection_ratio: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(None, description="n of the limit L/n")
-    deck_twist: Optional[Q(u.LENGTH, gt=0)] = Field(None, description="twist limit over 3 m (m)")
-    dynamic_amplification: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(
-        None, description="dynamic / static deflection limit (e.g. EN 1991-2 Phi_2)")
-    derailment_factor: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(None, description="Q/P = Y/Q limit")
-    wheel_unloading: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(None, description="dP/P limit")
-    prudhomme_alpha: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(None, description="alpha of alpha (10 kN + P0/3)")
-    car_body_acceleration_vertical: Optional[Q(u.ACCELERATION, gt=0)] = Field(
-        None, description="car-body vertical acceleration limit (m/s^2)")
-    car_body_acceleration_lateral: Optional[Q(u.ACCELERATION, gt=0)] = Field(
-        None, description="car-body lateral acceleration limit (m/s^2)")
-    sperling_vertical: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(None, description="Sperling index Wz limit, vertical")
-    sperling_lateral: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(None, description="Sperling index Wz limit, lateral")
-    iso2631_vertical: Optional[Q(u.ACCELERATION, gt=0)] = Field(
-        None, description="ISO 2631-1 Wk weighted rms limit, vertical (m/s^2)")
-    iso2631_lateral: Optional[Q(u.ACCELERATION, gt=0)] = Field(
-        None, description="ISO 2631-1 Wd weighted rms limit, lateral (m/s^2)")
-    dynamic_factor: Optional[Q(u.DIMENSIONLESS, gt=0)] = Field(
-        None, description="limit of 1 + phi'_dyn + phi''/2 of the load effects (default: EN 1991-2 Phi2 / Phi3)")
+    return {i.limit_name: (Optional[Q(limit_dimension(i), gt=0)], Field(None, description=i.limit_text))
+            for i in INDICES if i.limit_name}
+
+
+#: [checks.limits]: overrides of the code's limits, by the names of trainbridge.indices
+#: (LIMIT_NAMES), SI numbers or strings with a unit; its keys are those of the index registry.
+LimitsSpec = create_model(
+    "LimitsSpec", __base__=Table, __module__=__name__, **_limit_fields(),
+    __doc__="""[checks.limits]: overrides of the code's limits, by the names of trainbridge.indices
+    (LIMIT_NAMES), SI numbers or strings with a unit.""")
 
 
 class ChecksSpec(Table):
