@@ -1,21 +1,18 @@
 """Shared cases of the imported-bridge tests (tests/bridge/test_deck_geometry.py,
 tests/bridge/test_from_matrices.py): the 3 x 32 m box girder of
-examples/scenarios/box_girder_ice3.toml and two moving wheelsets."""
+examples/scenarios/box_girder_ice3.toml (trainbridge.samples.box_girder_3x32) and two moving wheelsets."""
 
 import numpy as np
 
-from trainbridge.bridge import Bridge, Section
+from trainbridge import samples
 
-# The 32 m PC box of examples/scenarios/box_girder_ice3.toml (with its superimposed dead load)
-BOX = Section(E=34.5e9, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.65, rho=2500.0, added_mass=12e3,
-              added_polar_inertia=75e3, name="32 m PC box")
-ECCENTRICITY, HEIGHT, HALF_GAUGE = 2.5, 1.64, 0.75
+# the sample's track line (docs/samples.md)
+ECCENTRICITY, HEIGHT, HALF_GAUGE = samples.BOX_TRACK_ECCENTRICITY, samples.BOX_TRACK_HEIGHT, samples.BOX_HALF_GAUGE
 LABEL_OFFSET = 1000  # the "other program" numbers its nodes from 1000
 
 
 def box_girder(elements_per_span=10, damping="rayleigh:0.02"):
-    return Bridge.girder([32.0, 32.0, 32.0], elements_per_span=elements_per_span, section=BOX,
-                         track_eccentricity=ECCENTRICITY, track_height=HEIGHT, half_gauge=HALF_GAUGE, damping=damping)
+    return samples.box_girder_3x32(elements_per_span, damping=damping)
 
 
 def moving_wheelsets(dt, speed=83.0, tail=0.2):

@@ -42,11 +42,9 @@ DOFS4 = np.array([[101, 0], [101, 2], [102, 2], [102, 4]])  # ux, uz of node 101
 
 
 def box_girder() -> tb.Bridge:
-    """3 x 32 m box girders, section of examples/scenarios/box_girder_ice3.toml, 16 elements per span."""
-    section = tb.Section(E=34.5e9, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.65, rho=2500.0,
-                         added_mass=12_000.0, added_polar_inertia=75_000.0, name="32 m PC box")
-    return tb.Bridge.girder([32.0, 32.0, 32.0], 16, section, track_eccentricity=2.5, track_height=1.64,
-                            half_gauge=0.75, damping=0.02, name="3 x 32 m box girders")
+    """3 x 32 m box girders (trainbridge.samples, the bridge of examples/scenarios/box_girder_ice3.toml),
+    16 elements per span, 2 % in every mode up to the cut-off."""
+    return tb.samples.box_girder_3x32(16, damping=0.02)
 
 
 @pytest.fixture(scope="module")

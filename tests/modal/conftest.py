@@ -7,15 +7,10 @@ from trainbridge.interop.modal_table import export_modes
 
 
 def box_girder_scenario(elements_per_span: int = 10) -> tb.Bridge:
-    """The 3 x 32 m PC box girders of examples/scenarios/box_girder_ice3.toml (section of
-    method.md §5 R1/R2 as listed there: A = 8.8889 m², Iy = 10.947 m⁴, Iz = 86.216 m⁴, J = 22.65 m⁴,
-    E = 34.5 GPa, 2500 kg/m³, 12 t/m superimposed dead load with 75 000 kg m²/m polar inertia;
-    track 2.5 m off the axis and 1.64 m above it; 2 % Rayleigh damping at the first two vertical
-    modes; 10 elements per span)."""
-    section = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.65, rho=2500.0,
-                         added_mass=12000.0, added_polar_inertia=75000.0, name="32 m PC box")
-    return tb.Bridge.girder([32.0] * 3, elements_per_span, section, track_eccentricity=2.5, track_height=1.64,
-                            half_gauge=0.75, damping="rayleigh:0.02", name="3 x 32 m box girders")
+    """The 3 x 32 m PC box girders of examples/scenarios/box_girder_ice3.toml
+    (trainbridge.samples.box_girder_3x32, numbers and sources in docs/samples.md: 2 % Rayleigh
+    damping at the first two vertical modes; 10 elements per span)."""
+    return tb.samples.box_girder_3x32(elements_per_span)
 
 
 def small_girder() -> tb.Bridge:

@@ -12,9 +12,8 @@ from trainbridge.bridge import TrackLine
 from trainbridge.interop.modal_table import bridge_table, read_modes, write_modes
 from trainbridge.modal_bridge import ModalBridge
 from trainbridge.subsystems import BridgeLoad
+from trainbridge.samples import biggs_beam, biggs_sprung_mass
 from references.analytic import biggs_sprung_mass_case, sprung_mass_on_beam_reference
-
-from coupling.coupling_models import biggs_beam
 
 
 def _track(bridge: tb.Bridge) -> TrackLine:
@@ -82,13 +81,12 @@ def test_imported_box_girder_equals_the_own_modal_bridge(box_girder, box_table_d
 
 
 BIGGS = biggs_sprung_mass_case()
-BIGGS_TRAIN = tb.Train([tb.Vehicle.sprung_masses(offsets=[0.0], sprung_mass=BIGGS["m_v"], stiffness=BIGGS["k_v"],
-                                                 damping=0.0, unsprung_mass=0.0, name="Biggs sprung mass")])
+BIGGS_TRAIN = biggs_sprung_mass()
 
 
 @pytest.fixture(scope="module")
 def biggs_tables(tmp_path_factory):
-    """The 40-element Biggs beam's lowest 1 and 10 vertical modes (tests/coupling/coupling_models.py),
+    """The 40-element Biggs beam's lowest 1 and 10 vertical modes (trainbridge.samples.biggs_beam),
     exported as CSV tables; the mode numbers keep their places among all modes (1, 6, 11, ...)."""
     bridge = biggs_beam()
     table = bridge_table(bridge, 120)

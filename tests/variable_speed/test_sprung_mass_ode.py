@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import trainbridge as tb
+from trainbridge import samples
 from trainbridge.isi import ISIOptions
 from trainbridge.motion import ConstantAcceleration
 
@@ -28,13 +29,8 @@ CASES = [(15.0, -4.0), (10.0, 4.0)]
 
 @functools.lru_cache(maxsize=None)
 def models():
-    E = 2.87e9
-    section = tb.Section(E=E, nu=0.25, A=BIGGS["mu"] / 1000.0, Iy=BIGGS["EI"] / E, Iz=10 * BIGGS["EI"] / E,
-                         J=BIGGS["EI"] / E, rho=1000.0, name="Biggs beam")
-    bridge = tb.Bridge.girder([BIGGS["L"]], 40, section, name="Biggs 25 m")
-    vehicle = tb.Vehicle.sprung_masses(offsets=[0.0], sprung_mass=BIGGS["m_v"], stiffness=BIGGS["k_v"], damping=0.0,
-                                       unsprung_mass=0.0, name="Biggs sprung mass")
-    return bridge, tb.Train([vehicle])
+    """The Biggs beam (40 elements) and sprung mass: the package's samples (docs/samples.md)."""
+    return samples.biggs_beam(40), samples.biggs_sprung_mass()
 
 
 def run(v0, a, method, dt=2e-4):
