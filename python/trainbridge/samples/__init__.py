@@ -10,7 +10,8 @@ closed-form frequencies they give, in ``docs/samples.md``:
   Biggs (1964) and Yang & Yau (1997) (``examples/scenarios/biggs_sprung_mass.toml``);
 - :func:`hslm_slab_15m`: the 15 m reinforced-concrete slab swept by the HSLM-A trains
   (``examples/scenarios/hslm_15m.toml``);
-- :func:`fryba_beam_32m`: a 32 m beam for moving-force checks against Frýba's closed form.
+- :func:`fryba_beam_32m`: a 32 m beam for moving-force checks against Frýba's closed form;
+- :mod:`trainbridge.samples.opensees_box_girder`: the box girder as an OpenSeesPy model.
 
 The bundled scenario files describe the same bridges in TOML; ``tests/test_samples.py`` checks
 that each sample is the bridge its scenario file builds.
