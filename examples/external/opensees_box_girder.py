@@ -6,8 +6,9 @@ our own FE bridge) and on our own girder by the fully coupled solver.
 
 The model is trainbridge.samples.opensees_box_girder, which examples/external/box_girder_model.py
 runs (OpenSees' elasticBeamColumn with consistent mass, fork supports, 2 % Rayleigh damping).
-``OpenSeesBridge("box_girder_model.py", ...)`` runs the script as it is (16 elements per span);
-this example passes ``build`` with 8 elements per span as a callable to keep the run short, as OpenSees' time step costs grow with the number of elements
+``OpenSeesBridge("box_girder_model.py", ...)`` runs the script as it is (16 elements per span); this
+example passes ``build`` with 8 elements per span as a callable to keep the run short, as OpenSees'
+time step costs grow with the number of elements
 (bench/README.md, "External bridges").
 """
 
