@@ -13,12 +13,17 @@ results and sweep datasets) opens it through :func:`open_regular`, so that
   whose datasets declare more bytes than the machine's memory (a compressed dataset of zeros).
 
 Names that become file names follow one rule (:func:`name_problem`, :func:`safe_file_name`).
+Every file the package writes is written by :func:`write_atomic`: complete under its final name
+or not there at all.
 """
 
 from __future__ import annotations
 
 import os
+import secrets
 import stat
+from pathlib import Path
+from typing import Any, Callable
 
 from trainbridge.errors import InputError
 
@@ -211,6 +216,57 @@ def _physical_memory() -> int:
         return 0
 
 
+# ---------------------------------------------------------------------------------- writing
+#: Called with the final path right before a file written by :func:`write_atomic` is renamed
+#: to it (None: nothing): a sweep's worker process sets it to refuse writing once the sweep
+#: that started it is gone (trainbridge.sweep.cases).
+WRITE_GUARD: Callable[[Path], Any] | None = None
+
+
+def write_atomic(path: Path, write: Callable[[Path], Any], need: int | None = 0) -> Path:
+    """Call ``write(tmp)`` for a temporary path beside ``path``, fsync it and rename it to ``path``.
+
+    The temporary name starts with a dot and ends in ``.partial``: no results suffix, so neither a
+    glob for finished files nor :meth:`Result.load` by suffix mistakes a left-over for a result.
+    On any error the temporary file is removed and ``path`` is untouched. ``need``: the bytes the
+    file is expected to take; a file system with less free is refused before writing, and a write
+    that runs out of space is a :class:`~trainbridge.errors.NoSpaceError` ("no space left on
+    <directory>", exit 2).
+    """
+    from trainbridge import _space
+
+    path = Path(path)
+    directory = path.parent
+    if not directory.is_dir():
+        raise InputError(f"{path}: the directory {directory} does not exist")
+    _space.check_space(directory, need or 0, path)
+    tmp = directory / f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.partial"
+    try:
+        write(tmp)
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)  # the data on disk before the rename makes it visible under the final name
+        finally:
+            os.close(fd)
+        if WRITE_GUARD is not None:
+            WRITE_GUARD(path)
+        os.replace(tmp, path)
+    except BaseException as err:
+        tmp.unlink(missing_ok=True)
+        if isinstance(err, (OSError, RuntimeError)) and _space.is_no_space(err):
+            raise _space.no_space(directory, path, err) from None
+        raise
+    try:  # the rename itself durable: fsync the directory entry (not possible on every platform)
+        fd = os.open(directory, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except OSError:
+        pass
+    return path
+
+
 def open_text(path, what: str = "file", encoding: str = "utf-8", errors: str = "strict", newline: str | None = None):
     """:func:`open_regular` as a text stream (``encoding``, ``errors``, ``newline`` as for :func:`open`)."""
     import io
@@ -219,4 +275,5 @@ def open_text(path, what: str = "file", encoding: str = "utf-8", errors: str = "
 
 
 __all__ = ["MAX_NAME_BYTES", "MAX_TABLE_BYTES", "MAX_TEXT_BYTES", "check_hdf5", "file_problem", "name_problem",
-           "open_regular", "open_text", "quote", "read_bytes", "read_text", "safe_file_name", "terminal_text"]
+           "open_regular", "open_text", "quote", "read_bytes", "read_text", "safe_file_name", "terminal_text",
+           "write_atomic"]

@@ -116,7 +116,7 @@ def table_frames(source, what=None, *, every: int = 1) -> dict:
 
 def write_csv(frames: dict, directory) -> list[Path]:
     """Each frame as ``<directory>/<name>.csv`` (created), written atomically; returns the paths."""
-    from trainbridge.results import _write_atomic
+    from trainbridge._files import write_atomic
 
     directory = Path(directory)
     if directory.exists() and not directory.is_dir():
@@ -124,7 +124,7 @@ def write_csv(frames: dict, directory) -> list[Path]:
     directory.mkdir(parents=True, exist_ok=True)
     written = []
     for name, frame in frames.items():
-        written.append(_write_atomic(directory / f"{name}.csv",
+        written.append(write_atomic(directory / f"{name}.csv",
                                      lambda tmp, f=frame: f.to_csv(tmp, index=False, float_format=_FLOAT_FORMAT)))
     return written
 
@@ -133,7 +133,7 @@ def write_xlsx(frames: dict, path) -> Path:
     """All frames in one workbook ``path`` (``.xlsx``), one sheet per frame, atomically."""
     import pandas as pd
 
-    from trainbridge.results import _write_atomic
+    from trainbridge._files import write_atomic
 
     path = Path(path)
     if path.suffix.lower() != ".xlsx":
@@ -154,7 +154,7 @@ def write_xlsx(frames: dict, path) -> Path:
             for name, frame in frames.items():
                 frame.to_excel(book, sheet_name=name[:31], index=False)
 
-    return _write_atomic(path, write)
+    return write_atomic(path, write)
 
 
 # ------------------------------------------------------------------------------- ParaView
@@ -198,7 +198,7 @@ def write_vtk(result, output, *, every: int = 1, source="result") -> list[Path]:
     """A ``.vtu`` file per exported step and the ``.pvd`` index (``output``: the ``.pvd`` path, or a
     directory that gets ``deck.pvd``); returns the index path and the step files."""
     meshio = _meshio()
-    from trainbridge.results import _write_atomic
+    from trainbridge._files import write_atomic
 
     points, cells, columns = deck_mesh(result, source)
     output = Path(output)
@@ -209,12 +209,12 @@ def write_vtk(result, output, *, every: int = 1, source="result") -> list[Path]:
     for n, step in enumerate(steps):
         name = f"{index.stem}_{n:06d}.vtu"
         mesh = meshio.Mesh(points, [("line", cells)], point_data=_point_data(result, columns, step))
-        written.append(_write_atomic(index.parent / name,
+        written.append(write_atomic(index.parent / name,
                                      lambda tmp, m=mesh: meshio.write(tmp, m, file_format="vtu")))
         entries.append(f'    <DataSet timestep="{float(result.time[step])!r}" group="" part="0" file="{name}"/>')
     text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
             "  <Collection>\n" + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
-    _write_atomic(index, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    write_atomic(index, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
     return [index] + written
 
 

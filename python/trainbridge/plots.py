@@ -41,7 +41,8 @@ import numpy as np
 
 from trainbridge.deck import DeckDescription
 from trainbridge.errors import InputError
-from trainbridge.results import FLOOR_DIRECTIONS, NODE_COMPONENTS, Result, _write_atomic
+from trainbridge._files import write_atomic
+from trainbridge.results import FLOOR_DIRECTIONS, NODE_COMPONENTS, Result
 
 #: at most this many record nodes get a legend entry each; more are coloured by their position
 LEGEND_LINES = 6
@@ -1004,7 +1005,7 @@ def save_figures(obj, directory, formats: Sequence[str] = ("png",)) -> list[Path
         fig = make(obj)
         for fmt in formats:
             path = directory / f"{name}.{fmt}"
-            written.append(_write_atomic(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=_DPI)))
+            written.append(write_atomic(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=_DPI)))
     return written
 
 

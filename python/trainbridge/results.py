@@ -55,8 +55,6 @@ What a file holds (:meth:`Result.save` options, also the scenario's ``[output]``
 from __future__ import annotations
 
 import json
-import os
-import secrets
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,6 +63,7 @@ from typing import Any, Callable
 import numpy as np
 
 from trainbridge._cf import CF_CONVENTIONS, cf_unit  # units strings: UDUNITS-2 and pint syntax at once (trainbridge._cf)
+from trainbridge._files import write_atomic
 from trainbridge.errors import InputError
 
 DECK_CHANNELS = ("z", "z_dot", "z_ddot", "roll", "roll_dot", "roll_ddot", "y", "y_dot", "y_ddot")
@@ -355,6 +354,10 @@ class Result:
     #: (n_samples,) the train front's speed [m/s] per sample when it changes (trainbridge.motion;
     #: ``speed`` is then its speed at t = 0), None at constant speed; see :attr:`speeds`
     speed_history: np.ndarray | None = None
+    #: (n_samples, n_wheelsets) the longitudinal force of every wheelset on the rails along +s [N]
+    #: that the bridge carried (``longitudinal_force="include"``, docs/variable-speed.md), None: none.
+    #: Not written to results files (the load effects that need it are computed with the run).
+    longitudinal_forces: np.ndarray | None = None
 
     @property
     def speeds(self) -> np.ndarray:
@@ -784,7 +787,7 @@ class Result:
             return _write_labelled_atomic(path, coords, variables, attrs, compress=bool(compress))
         if suffix == ".npz":
             arrays = self._npz_arrays(channels, precision)
-            return _write_atomic(path, lambda tmp: _write_npz(arrays, tmp, compress=bool(compress)),
+            return write_atomic(path, lambda tmp: _write_npz(arrays, tmp, compress=bool(compress)),
                                  need=0 if compress else sum(a.nbytes for a in arrays.values()))
         raise InputError(f"{path}: results file suffix {path.suffix!r} unknown; expected one of "
                          f"{', '.join(RESULT_SUFFIXES)}")
@@ -953,7 +956,7 @@ def write_dataset_atomic(ds, path, *, compress: bool = False) -> Path:
             if compress and var.dtype.itemsize * var.size >= _COMPRESS_MIN_BYTES:
                 enc.update(COMPRESSION)
         encoding[name] = enc
-    return _write_atomic(path, lambda tmp: out.to_netcdf(tmp, engine="h5netcdf", encoding=encoding))
+    return write_atomic(path, lambda tmp: out.to_netcdf(tmp, engine="h5netcdf", encoding=encoding))
 
 
 def _write_labelled_atomic(path: Path, coords: dict, variables: dict, attrs: dict, *, compress: bool) -> Path:
@@ -969,7 +972,7 @@ def _write_labelled_atomic(path: Path, coords: dict, variables: dict, attrs: dic
     extra = tuple(name for name in coords if merged[name][0] != (name,))
     root = _encode_attrs(dict(attrs))
     root.setdefault("trainbridge_version", _package_version())
-    return _write_atomic(path, lambda tmp: _netcdf.write_netcdf4(tmp, merged, root, coordinates=extra,
+    return write_atomic(path, lambda tmp: _netcdf.write_netcdf4(tmp, merged, root, coordinates=extra,
                                                                  compress=compress, version=_package_version()),
                          need=0 if compress else sum(v[1].nbytes for v in merged.values() if v[1].dtype.kind in "fiub"))
 
@@ -1071,53 +1074,9 @@ def read_dataset(path):
 
 
 # ---------------------------------------------------------------------------------- helpers
-#: Called with the final path right before a file written by :func:`_write_atomic` is renamed
-#: to it (None: nothing): a sweep's worker process sets it to refuse writing once the sweep
-#: that started it is gone (trainbridge.sweep.cases).
-WRITE_GUARD: Callable[[Path], Any] | None = None
-
-
-def _write_atomic(path: Path, write: Callable[[Path], Any], need: int = 0) -> Path:
-    """Call ``write(tmp)`` for a temporary path beside ``path``, fsync it and rename it to ``path``.
-
-    The temporary name starts with a dot and ends in ``.partial``: no results suffix, so neither a
-    glob for finished files nor :meth:`Result.load` by suffix mistakes a left-over for a result.
-    On any error the temporary file is removed and ``path`` is untouched. ``need``: the bytes the
-    file is expected to take; a file system with less free is refused before writing, and a write
-    that runs out of space is a :class:`~trainbridge.errors.NoSpaceError` ("no space left on
-    <directory>", exit 2).
-    """
-    from trainbridge import _space
-
-    directory = path.parent
-    if not directory.is_dir():
-        raise InputError(f"{path}: the directory {directory} does not exist")
-    _space.check_space(directory, need, path)
-    tmp = directory / f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.partial"
-    try:
-        write(tmp)
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)  # the data on disk before the rename makes it visible under the final name
-        finally:
-            os.close(fd)
-        if WRITE_GUARD is not None:
-            WRITE_GUARD(path)
-        os.replace(tmp, path)
-    except BaseException as err:
-        tmp.unlink(missing_ok=True)
-        if isinstance(err, (OSError, RuntimeError)) and _space.is_no_space(err):
-            raise _space.no_space(directory, path, err) from None
-        raise
-    try:  # the rename itself durable: fsync the directory entry (not possible on every platform)
-        fd = os.open(directory, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-    except OSError:
-        pass
-    return path
+#: The atomic write of every file the package writes (:func:`trainbridge._files.write_atomic`),
+#: under its earlier name.
+_write_atomic = write_atomic
 
 
 def _write_npz(arrays: dict[str, np.ndarray], tmp: Path, compress: bool = False) -> None:

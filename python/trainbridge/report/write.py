@@ -22,7 +22,7 @@ def write_report(path, output=None, pdf: bool = False) -> list[Path]:
     from trainbridge.report.content import build_report
     from trainbridge.report.html import render_html
     from trainbridge.report.pdf import print_pdf, require_browser
-    from trainbridge.results import _write_atomic
+    from trainbridge._files import write_atomic
 
     path = Path(path)
     output = Path(output) if output is not None else default_output(path)
@@ -34,7 +34,7 @@ def write_report(path, output=None, pdf: bool = False) -> list[Path]:
         raise InputError(f"-o {output}: the directory {output.parent} does not exist")
     browser = require_browser() if pdf else None
     text = render_html(build_report(path)).encode("utf-8")
-    written = [_write_atomic(output, lambda tmp: Path(tmp).write_bytes(text), need=len(text))]
+    written = [write_atomic(output, lambda tmp: Path(tmp).write_bytes(text), need=len(text))]
     if pdf:
         written.append(print_pdf(output, output.with_suffix(".pdf"), browser=browser))
     return written

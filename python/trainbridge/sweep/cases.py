@@ -882,7 +882,7 @@ def _worker_init(parent: int, lock: str | None, started) -> None:
     """Initializer of a local-pool worker: it ends when the sweep's process does (Linux
     ``prctl(PR_SET_PDEATHSIG, SIGKILL)``; elsewhere, and for the moment before, a thread that
     watches the parent's pid), and renames a file into the sweep directory only while that
-    process holds the directory's lock (:data:`trainbridge.results.WRITE_GUARD`)."""
+    process holds the directory's lock (:data:`trainbridge._files.WRITE_GUARD`)."""
     import sys
     import threading
 
@@ -905,9 +905,9 @@ def _worker_init(parent: int, lock: str | None, started) -> None:
     threading.Thread(target=watch, name="trainbridge-parent-watch", daemon=True).start()
     _STARTED[:] = [started]
     if lock is not None:
-        from trainbridge import results
+        from trainbridge import _files
 
-        results.WRITE_GUARD = lambda path: _check_owner(parent, lock, path)
+        _files.WRITE_GUARD = lambda path: _check_owner(parent, lock, path)
 
 
 def _check_owner(parent: int, lock: str, path) -> None:
