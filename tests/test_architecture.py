@@ -36,7 +36,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
                   "trainbridge.vehicle", "trainbridge.train", "trainbridge.train_table", "trainbridge.interop",
                   "trainbridge.interop.*", "trainbridge.load_effects", "trainbridge.subsystems", "trainbridge.isi",
                   "trainbridge.coupled", "trainbridge.crossing", "trainbridge.moving_force", "trainbridge.external",
-                  "trainbridge.external.*", "trainbridge.results")),
+                  "trainbridge.external.*", "trainbridge.results", "trainbridge._result_schema")),
     ("indices", ("trainbridge.indices", "trainbridge.indices.*")),
     ("scenario", ("trainbridge.scenario", "trainbridge.scenario.*")),
     ("sweep", ("trainbridge.sweep", "trainbridge.sweep.*")),
