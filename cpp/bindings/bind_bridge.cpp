@@ -188,9 +188,14 @@ template <typename Integrator>
 py::dict run_pass_impl(Integrator& self, IntArray track_line, DoubleArray position, DoubleArray speed,
                        std::optional<DoubleArray> acceleration, DoubleArray forces, std::vector<int> record_nodes,
                        bool record_velocity, std::vector<int> reaction_nodes,
-                       std::optional<DoubleArray> moving_masses = std::nullopt) {
+                       std::optional<DoubleArray> moving_masses = std::nullopt,
+                       std::optional<DoubleArray> longitudinal = std::nullopt) {
   ContactLoads loads = contact_loads(track_line, position, speed, acceleration, forces);
   const py::ssize_t ns = loads.n_samples, nc = loads.n_contacts;
+  if (longitudinal) {
+    require_shape(*longitudinal, {ns, nc}, "longitudinal (n_samples, n_contacts)");
+    loads.longitudinal = longitudinal->data();
+  }
   const auto nr = static_cast<py::ssize_t>(record_nodes.size());
   const auto nq = static_cast<py::ssize_t>(reaction_nodes.size());
   py::array_t<double> contact_motion({ns, nc, py::ssize_t(9)});
@@ -235,11 +240,13 @@ py::dict run_pass_impl(Integrator& self, IntArray track_line, DoubleArray positi
 // contacts off every track line are dropped (they load nothing). Duplicates are left to the caller
 // to sum (a sparse matrix constructor does).
 py::tuple contact_load_triplets(const BridgeModel& model, IntArray track_line, DoubleArray position,
-                                DoubleArray forces) {
+                                DoubleArray forces, std::optional<DoubleArray> longitudinal) {
   require_shape(position, {-1, -1}, "position (n_samples, n_contacts)");
   const py::ssize_t ns = position.shape(0), nc = position.shape(1);
   require_shape(track_line, {nc}, "track_line (n_contacts,)");
   require_shape(forces, {ns, nc, 4}, "forces (n_samples, n_contacts, 4)");
+  if (longitudinal) require_shape(*longitudinal, {ns, nc}, "longitudinal (n_samples, n_contacts)");
+  const double* fx = longitudinal ? longitudinal->data() : nullptr;
   const auto n_lines = static_cast<int>(model.track_lines().size());
   for (py::ssize_t c = 0; c < nc; ++c)
     TB_CHECK_ARG(track_line.data()[c] >= 0 && track_line.data()[c] < n_lines, "track line index ",
@@ -257,7 +264,10 @@ py::tuple contact_load_triplets(const BridgeModel& model, IntArray track_line, D
       for (py::ssize_t c = 0; c < nc; ++c) {
         interpolate_contact(model, track_line.data()[c], position.data()[k * nc + c], ci);
         if (!ci.on_bridge) continue;
-        contact_nodal_loads(ci, forces.data() + 4 * (k * nc + c), nodal);
+        if (fx)
+          contact_nodal_loads(ci, forces.data() + 4 * (k * nc + c), fx[k * nc + c], nodal);
+        else
+          contact_nodal_loads(ci, forces.data() + 4 * (k * nc + c), nodal);
         for (int j = 0; j < 12; ++j) {
           const int d = ci.free_dofs[static_cast<std::size_t>(j)];
           if (d < 0 || nodal[j] == 0.0) continue;
@@ -430,15 +440,16 @@ void bind_bridge(py::module_& m) {
       .def("run_pass",
            [](BridgeIntegrator& self, IntArray track_line, DoubleArray position, DoubleArray speed,
               std::optional<DoubleArray> acceleration, DoubleArray forces, std::vector<int> record_nodes,
-              bool record_velocity, std::vector<int> reaction_nodes) {
+              bool record_velocity, std::vector<int> reaction_nodes, std::optional<DoubleArray> longitudinal) {
              return run_pass_impl(self, track_line, position, speed, acceleration, forces, std::move(record_nodes),
-                                  record_velocity, std::move(reaction_nodes));
+                                  record_velocity, std::move(reaction_nodes), std::nullopt, longitudinal);
            },
            py::arg("track_line"), py::arg("position"), py::arg("speed"),
            py::arg("acceleration"), py::arg("forces"), py::arg("record_nodes"), py::arg("record_velocity"),
-           py::arg("reaction_nodes"),
+           py::arg("reaction_nodes"), py::arg("longitudinal") = py::none(),
            "Whole run from rest. position/speed/acceleration (n_samples, n_contacts), forces (n_samples, "
-           "n_contacts, 4). Returns contact_motion (n_samples, n_contacts, 9), node histories (n_samples, "
+           "n_contacts, 4), longitudinal (n_samples, n_contacts) or None: the longitudinal force on the rails "
+           "along +s at the rail head. Returns contact_motion (n_samples, n_contacts, 9), node histories (n_samples, "
            "n_record, 6), reactions (n_samples, n_reaction, 6).");
 
   py::class_<ModalBridgeIntegrator>(m, "ModalBridgeIntegrator")
@@ -453,6 +464,7 @@ void bind_bridge(py::module_& m) {
       .def("run_pass", &run_pass_impl<ModalBridgeIntegrator>, py::arg("track_line"), py::arg("position"),
            py::arg("speed"), py::arg("acceleration"), py::arg("forces"), py::arg("record_nodes"),
            py::arg("record_velocity"), py::arg("reaction_nodes"), py::arg("moving_masses") = py::none(),
+           py::arg("longitudinal") = py::none(),
            "As BridgeIntegrator.run_pass, by modal superposition; moving_masses (n_contacts, 3, 3) adds inertia "
            "moving with the deck on the channels (z, roll, lateral).");
 
@@ -518,9 +530,10 @@ void bind_bridge(py::module_& m) {
         "n_nodes, 6) of a bridge solved elsewhere, exactly as a pass reports it (total time derivatives); fixed "
         "DOFs read as zero.");
   m.def("contact_load_triplets", &contact_load_triplets, py::arg("model"), py::arg("track_line"), py::arg("position"),
-        py::arg("forces"),
-        "Nodal loads of wheel forces (n_samples, n_contacts, 4) at positions (n_samples, n_contacts) as triplets "
-        "(free DOF, sample, value), distributed as in a pass.");
+        py::arg("forces"), py::arg("longitudinal") = py::none(),
+        "Nodal loads of wheel forces (n_samples, n_contacts, 4) (and longitudinal forces (n_samples, n_contacts) "
+        "or None) at positions (n_samples, n_contacts) as triplets (free DOF, sample, value), distributed as in a "
+        "pass.");
   py::class_<CholmodSolver>(m, "StiffnessSolver", "K of a model factorised once by CHOLMOD, for static solves.")
       .def(py::init([](const BridgeModel& model) {
              auto solver = std::make_unique<CholmodSolver>();

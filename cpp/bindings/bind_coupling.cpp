@@ -33,7 +33,7 @@ py::dict run_coupled_binding(bridge::BridgeIntegrator& bridge, const std::vector
                              bool record_velocity, bool keep_dofs, std::size_t cache_bytes,
                              std::shared_ptr<ElementSolveCache> cache, bool check_wheel_loads,
                              std::optional<DoubleArray> speed, std::optional<DoubleArray> acceleration,
-                             bool longitudinal_inertia) {
+                             bool longitudinal_inertia, std::optional<DoubleArray> longitudinal) {
   TB_CHECK_SIZE("labels (one per vehicle)", vehicles.size(), labels.size());
   py::ssize_t nw = 0;
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
@@ -59,6 +59,10 @@ py::dict run_coupled_binding(bridge::BridgeIntegrator& bridge, const std::vector
     TB_CHECK_ARG(speed.has_value(), "run_coupled: acceleration needs speed");
     require_shape(*acceleration, {ns, nw}, "acceleration (n_samples, n_wheelsets_total)");
     in.acceleration = acceleration->data();
+  }
+  if (longitudinal) {
+    require_shape(*longitudinal, {ns, nw}, "longitudinal (n_samples, n_wheelsets_total)");
+    in.longitudinal = longitudinal->data();
   }
   CoupledOptions opt;
   opt.longitudinal_inertia = longitudinal_inertia;
@@ -124,9 +128,14 @@ py::dict moving_mass_binding(bridge::BridgeIntegrator& bridge, IntArray track_li
                              DoubleArray speed, std::optional<DoubleArray> acceleration, DoubleArray forces,
                              std::optional<DoubleArray> contact_mass, std::optional<DoubleArray> contact_damping,
                              std::optional<DoubleArray> contact_stiffness, std::vector<int> record_nodes,
-                             bool record_velocity, std::size_t cache_bytes, std::shared_ptr<ElementSolveCache> cache) {
-  const bridge::ContactLoads loads = contact_loads(track_line, position, speed, acceleration, forces);
+                             bool record_velocity, std::size_t cache_bytes, std::shared_ptr<ElementSolveCache> cache,
+                             std::optional<DoubleArray> longitudinal) {
+  bridge::ContactLoads loads = contact_loads(track_line, position, speed, acceleration, forces);
   const py::ssize_t ns = loads.n_samples, nc = loads.n_contacts;
+  if (longitudinal) {
+    require_shape(*longitudinal, {ns, nc}, "longitudinal (n_samples, n_contacts)");
+    loads.longitudinal = longitudinal->data();
+  }
   if (contact_mass) require_shape(*contact_mass, {nc, 4, 3}, "contact_mass (n_contacts, 4, 3)");
   if (contact_damping) require_shape(*contact_damping, {nc, 4, 3}, "contact_damping (n_contacts, 4, 3)");
   if (contact_stiffness) require_shape(*contact_stiffness, {nc, 4, 3}, "contact_stiffness (n_contacts, 4, 3)");
@@ -187,6 +196,7 @@ void bind_coupling(py::module_& m) {
         py::arg("record_nodes"), py::arg("record_velocity"), py::arg("keep_dofs"), py::arg("cache_bytes"),
         py::arg("cache"), py::arg("check_wheel_loads"), py::arg("speed") = py::none(),
         py::arg("acceleration") = py::none(), py::arg("longitudinal_inertia") = false,
+        py::arg("longitudinal") = py::none(),
         "Fully coupled train-bridge run (vehicles and bridge solved together every step, GIL released).\n"
         "bridge: BridgeIntegrator (its dt and Newmark parameters are used; its state is overwritten);\n"
         "vehicles: list of VehicleIntegrator (same dt, Newmark parameters and one speed) in train order;\n"
@@ -196,7 +206,8 @@ void bind_coupling(py::module_& m) {
         "initial: 'static' | 'rest' (vehicle initial state, as VehicleIntegrator.run); cache_bytes: cap of\n"
         "the element-solve cache, or cache: an ElementSolveCache of this integrator kept across runs (or None);\n"
         "speed, acceleration: (n_samples, n_wheelsets_total) a speed that changes (None: the vehicles' one speed),\n"
-        "longitudinal_inertia: the pitch moments -m h a of the bodies.  Returns a dict: forces (n_samples, n_wheelsets_total, 4) [P_left, P_right,\n"
+        "longitudinal_inertia: the pitch moments -m h a of the bodies; longitudinal: (n_samples, n_wheelsets_total)\n"
+        "the longitudinal force of each wheelset on the rails along +s (a known bridge load) or None.  Returns a dict: forces (n_samples, n_wheelsets_total, 4) [P_left, P_right,\n"
         "H_left, H_right]; contact_motion (n_samples, n_wheelsets_total, 9) deck part of the excitation;\n"
         "vehicle_u/v/a: lists (per vehicle) of (n_samples, n_dofs) when keep_dofs; node_displacement,\n"
         "node_acceleration (and node_velocity) (n_samples, n_record, 6); timing dict [s]; cached_nodes;\n"
@@ -204,11 +215,12 @@ void bind_coupling(py::module_& m) {
   m.def("run_moving_mass_pass", &moving_mass_binding, py::arg("bridge"), py::arg("track_line"), py::arg("position"),
         py::arg("speed"), py::arg("acceleration"), py::arg("forces"), py::arg("contact_mass"),
         py::arg("contact_damping"), py::arg("contact_stiffness"), py::arg("record_nodes"), py::arg("record_velocity"),
-        py::arg("cache_bytes"), py::arg("cache"),
+        py::arg("cache_bytes"), py::arg("cache"), py::arg("longitudinal") = py::none(),
         "Bridge pass from rest (as BridgeIntegrator.run_pass) with forces linear in the deck motion at each contact:\n"
         "F = forces + contact_mass d'' + contact_damping d' + contact_stiffness d, d = (z, theta, y) there.\n"
         "position, speed, acceleration (or None): (n_samples, n_contacts); forces: (n_samples, n_contacts, 4);\n"
-        "contact_*: (n_contacts, 4, 3) or None (zero); cache: ElementSolveCache or None.  Returns a dict: contact_motion (n_samples, n_contacts, 9),\n"
+        "contact_*: (n_contacts, 4, 3) or None (zero); cache: ElementSolveCache or None; longitudinal:\n"
+        "(n_samples, n_contacts) the longitudinal forces on the rails or None.  Returns a dict: contact_motion (n_samples, n_contacts, 9),\n"
         "total_forces (n_samples, n_contacts, 4), node_displacement, node_acceleration (and node_velocity)\n"
         "(n_samples, n_record, 6), timing dict [s].  GIL released.");
   m.def(

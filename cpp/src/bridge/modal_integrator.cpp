@@ -32,6 +32,10 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
   if (nc > 0)
     TB_CHECK_ARG(loads.track_line && loads.position && loads.speed && loads.forces,
                  "modal pass: track_line, position, speed and forces are required");
+  if (loads.longitudinal)
+    for (Index k = 0; k < ns * nc; ++k)
+      TB_CHECK_ARG(std::isfinite(loads.longitudinal[k]), "modal pass: non-finite longitudinal force of contact ",
+                   k % nc, " at step ", k / nc);
   const double alpha = p_.alpha, beta = p_.beta, gamma = p_.gamma, dt = dt_;
   const Vector c = 2.0 * zeta_.cwiseProduct(omega2_.cwiseSqrt());  // modal damping 2 zeta omega
   const Vector& k = omega2_;
@@ -40,6 +44,9 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
   std::vector<ContactInterpolation> interp(static_cast<std::size_t>(nc));
   Matrix rows(9 * std::max<Index>(nc, 1), m);  // row 9 c + 3 channel + derivative
   std::vector<char> on(static_cast<std::size_t>(nc), 0);
+  // With a longitudinal force: per contact the modal row of ContactInterpolation::longitudinal.
+  const bool longitudinal = loads.longitudinal != nullptr && nc > 0;
+  Matrix longitudinal_rows(longitudinal ? nc : 0, m);
   const auto modal_rows = [&](Index sample) {
     for (Index ci = 0; ci < nc; ++ci) {
       const Index kk = sample * nc + ci;
@@ -56,6 +63,14 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
             if (dof >= 0) row += ip.rows[ch][d][j] * shapes_.row(dof);
           }
         }
+      if (longitudinal) {
+        auto row = longitudinal_rows.row(ci);
+        row.setZero();
+        for (int j = 0; j < 12; ++j) {
+          const int dof = ip.free_dofs[static_cast<std::size_t>(j)];
+          if (dof >= 0) row += ip.longitudinal[j] * shapes_.row(dof);
+        }
+      }
     }
   };
   // Modal load of the given wheel forces: channel forces (fz, fr, fy) on the derivative-0 rows.
@@ -66,6 +81,7 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
       const double* F = loads.forces + 4 * (sample * nc + ci);
       const double g[3] = {-(F[0] + F[1]), -interp[static_cast<std::size_t>(ci)].half_gauge * (F[0] - F[1]), F[2] + F[3]};
       for (int ch = 0; ch < 3; ++ch) p += g[ch] * rows.row(9 * ci + 3 * ch).transpose();
+      if (longitudinal) p += loads.longitudinal[sample * nc + ci] * longitudinal_rows.row(ci).transpose();
     }
   };
 

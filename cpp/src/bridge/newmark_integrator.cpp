@@ -324,7 +324,8 @@ void BridgeIntegrator::validate_loads(const ContactLoads& loads) const {
       const bool ok = std::isfinite(loads.position[k]) && std::isfinite(loads.speed[k]) &&
                       (!loads.acceleration || std::isfinite(loads.acceleration[k])) &&
                       std::isfinite(loads.forces[4 * k]) && std::isfinite(loads.forces[4 * k + 1]) &&
-                      std::isfinite(loads.forces[4 * k + 2]) && std::isfinite(loads.forces[4 * k + 3]);
+                      std::isfinite(loads.forces[4 * k + 2]) && std::isfinite(loads.forces[4 * k + 3]) &&
+                      (!loads.longitudinal || std::isfinite(loads.longitudinal[k]));
       TB_CHECK_ARG(ok, "bridge pass: non-finite position, speed or force of contact ", c, " at step ", n,
                    " (t = ", n * dt_, " s)");
     }
@@ -426,7 +427,10 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
       interpolate_contact(model, loads.track_line[c], loads.position[k], ci);
       if (!ci.on_bridge) continue;
       double nodal[12];
-      contact_nodal_loads(ci, loads.forces + 4 * k, nodal);
+      if (loads.longitudinal)
+        contact_nodal_loads(ci, loads.forces + 4 * k, loads.longitudinal[k], nodal);
+      else
+        contact_nodal_loads(ci, loads.forces + 4 * k, nodal);
       for (int j = 0; j < 12; ++j) {
         const double value = nodal[j];
         const int d = ci.free_dofs[static_cast<std::size_t>(j)] >= 0

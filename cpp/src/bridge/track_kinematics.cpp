@@ -6,6 +6,21 @@
 
 namespace trainbridge::bridge {
 
+namespace {
+// A row over the element's 12 local DOFs to the global frame (row_local T), block by block.
+void to_global(const ElementGeometry& el, const double local[12], double global[12]) {
+  if (el.aligned) {
+    std::copy(local, local + 12, global);
+    return;
+  }
+  for (int b = 0; b < 4; ++b) {
+    const Eigen::Map<const Eigen::RowVector3d> loc(&local[3 * b]);
+    Eigen::Map<Eigen::RowVector3d> glob(&global[3 * b]);
+    glob = loc * el.rotation;
+  }
+}
+}  // namespace
+
 void interpolate_contact(const BridgeModel& model, int line_index, double s, ContactInterpolation& out) {
   const TrackLine& line = model.track_lines()[static_cast<std::size_t>(line_index)];
   out.on_bridge = false;
@@ -53,17 +68,21 @@ void interpolate_contact(const BridgeModel& model, int line_index, double s, Con
       local[deck_lateral][k] = scale * sigma * (v[k] - height * rx[k]);
     }
     // Row over global DOFs: (row_local T), block by block with the 3x3 rotation.
-    for (int c = 0; c < 3; ++c) {
-      if (el.aligned) {
-        std::copy(local[c], local[c] + 12, out.rows[c][d]);
-        continue;
-      }
-      for (int b = 0; b < 4; ++b) {
-        const Eigen::Map<const Eigen::RowVector3d> loc(&local[c][3 * b]);
-        Eigen::Map<Eigen::RowVector3d> glob(&out.rows[c][d][3 * b]);
-        glob = loc * el.rotation;
-      }
+    for (int c = 0; c < 3; ++c) to_global(el, local[c], out.rows[c][d]);
+  }
+  {
+    // Longitudinal displacement of the point (0, sigma e, h) along +s = sigma x_local:
+    // sigma (u + h ry - sigma e rz), ry = -dw/dx and rz = dv/dx the bending slopes (d/dx = d/dxi / l).
+    double local[12] = {0};
+    local[0] = sigma * lin[0][0], local[6] = sigma * lin[0][1];
+    const double w_slope[4] = {h[1][0] / l, -h[1][1] / l, h[1][2] / l, -h[1][3] / l};  // on w1, ry1, w2, ry2
+    const double v_slope[4] = {h[1][0] / l, h[1][1] / l, h[1][2] / l, h[1][3] / l};    // on v1, rz1, v2, rz2
+    const int w_dofs[4] = {2, 4, 8, 10}, v_dofs[4] = {1, 5, 7, 11};
+    for (int k = 0; k < 4; ++k) {
+      local[w_dofs[k]] += -sigma * height * w_slope[k];
+      local[v_dofs[k]] += -e * v_slope[k];
     }
+    to_global(el, local, out.longitudinal);
   }
   for (int k = 0; k < 6; ++k) {
     out.full_dofs[k] = dofs_per_node * el.node_i + k;
@@ -81,6 +100,11 @@ void contact_nodal_loads(const ContactInterpolation& ci, const double* F, double
   const double fy = F[2] + F[3];
   for (int j = 0; j < 12; ++j)
     loads[j] = ci.rows[deck_vertical][0][j] * fz + ci.rows[deck_roll][0][j] * fr + ci.rows[deck_lateral][0][j] * fy;
+}
+
+void contact_nodal_loads(const ContactInterpolation& ci, const double* F, double longitudinal, double loads[12]) {
+  contact_nodal_loads(ci, F, loads);
+  for (int j = 0; j < 12; ++j) loads[j] += ci.longitudinal[j] * longitudinal;
 }
 
 void contact_deck_motion(const ContactInterpolation& ci, const double u[12], const double v[12], const double a[12],

@@ -206,7 +206,8 @@ void ContactCoupledBridge::locate(const double* position) {
                                 interp_[static_cast<std::size_t>(c)]);
 }
 
-void ContactCoupledBridge::assemble(const double* F_all, Vector& f, std::vector<int>& touched) {
+void ContactCoupledBridge::assemble(const double* F_all, const double* longitudinal, Vector& f,
+                                    std::vector<int>& touched) {
   for (int d : touched) f[d] = 0.0;
   touched.clear();
   for (Index c = 0; c < n_contacts_; ++c) {
@@ -214,7 +215,10 @@ void ContactCoupledBridge::assemble(const double* F_all, Vector& f, std::vector<
     if (!ci.on_bridge) continue;
     // Same load distribution as BridgeIntegrator::run_pass (track_kinematics.hpp).
     double nodal[element_dofs];
-    contact_nodal_loads(ci, F_all + force_channels * c, nodal);
+    if (longitudinal)
+      contact_nodal_loads(ci, F_all + force_channels * c, longitudinal[c], nodal);
+    else
+      contact_nodal_loads(ci, F_all + force_channels * c, nodal);
     for (int j = 0; j < element_dofs; ++j) {
       const int d = ci.free_dofs[static_cast<std::size_t>(j)];
       if (d < 0) continue;
@@ -543,7 +547,8 @@ void ContactCoupledBridge::finish(Phase phase, const double* speed, const double
 }
 
 void ContactCoupledBridge::initialize(const double* position, const double* speed, const double* acceleration,
-                                      const double* known_forces, double* deck_motion, double* total_forces) {
+                                      const double* known_forces, double* deck_motion, double* total_forces,
+                                      const double* longitudinal) {
   auto t0 = Clock::now();
   for (int d : touched_current_) f_current_[d] = 0.0;
   touched_current_.clear();
@@ -579,7 +584,8 @@ void ContactCoupledBridge::initialize(const double* position, const double* spee
 }
 
 void ContactCoupledBridge::advance(Index step, const double* position, const double* speed, const double* acceleration,
-                                   const double* known_forces, double* deck_motion, double* total_forces) {
+                                   const double* known_forces, double* deck_motion, double* total_forces,
+                                   const double* longitudinal) {
   auto t0 = Clock::now();
   locate(position);
   assemble(known_forces, f_next_, touched_next_);

@@ -241,6 +241,10 @@ class VehicleStepper {
     if (n_ > 0) {
       ge_.noalias() = G_e_ * e;
       a_c_ += (1.0 + al) * ge_;  // now a_{n+1}
+  if (in.longitudinal)
+    for (Index k = 0; k < ns * nw_total; ++k)
+      TB_CHECK_ARG(std::isfinite(in.longitudinal[k]), "run_coupled: longitudinal force of wheelset ", k % nw_total + 1,
+                   " at step ", k / nw_total, " is not finite");
       u_ = u_ + dt * v_ + (dt * dt * (0.5 - be)) * a_ + (be * dt * dt) * a_c_;
       v_ = v_ + (dt * (1.0 - ga)) * a_ + (ga * dt) * a_c_;
       a_ = a_c_;
@@ -386,6 +390,7 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
     TB_CHECK_SIZE("run_coupled: vehicle_a (one per vehicle)", n_veh, out.vehicle_a.size());
   }
   check_record_nodes(model, out.record_nodes);
+    ok = ok && (!loads.longitudinal || std::isfinite(loads.longitudinal[k]));
 
   std::vector<VehicleStepper> steppers;
   steppers.reserve(n_veh);
@@ -464,7 +469,11 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
   const auto accels_at = [&](Index sample) {
     return variable && in.acceleration ? in.acceleration + sample * nw_total : nullptr;
   };
-  coupled.initialize(positions_at(0), speeds_at(0), accels_at(0), known.data(), deck.data(), total.data());
+  const auto longitudinal_at = [&](Index sample) {
+    return in.longitudinal ? in.longitudinal + sample * nw_total : nullptr;
+  };
+  coupled.initialize(positions_at(0), speeds_at(0), accels_at(0), known.data(), deck.data(), total.data(),
+                     longitudinal_at(0));
   t0 = Clock::now();
   finish_vehicles(0, true);
   out.timing.vehicles += seconds_since(t0);
@@ -487,7 +496,7 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
     }
     out.timing.vehicles += seconds_since(t0);
     coupled.advance(sample, positions_at(sample), speeds_at(sample), accels_at(sample), known.data(), deck.data(),
-                    total.data());
+                    total.data(), longitudinal_at(sample));
     t0 = Clock::now();
     finish_vehicles(sample, false);
     out.timing.vehicles += seconds_since(t0);
@@ -553,11 +562,12 @@ void run_moving_mass_pass(bridge::BridgeIntegrator& bridge, const bridge::Contac
                  out.node_acceleration);
   };
   const auto accel = [&](Index sample) { return loads.acceleration ? loads.acceleration + sample * nc : nullptr; };
-  coupled.initialize(loads.position, loads.speed, accel(0), loads.forces, deck.data(), total.data());
+  const auto longitudinal = [&](Index sample) { return loads.longitudinal ? loads.longitudinal + sample * nc : nullptr; };
+  coupled.initialize(loads.position, loads.speed, accel(0), loads.forces, deck.data(), total.data(), longitudinal(0));
   write(0);
   for (Index sample = 1; sample < ns; ++sample) {
     coupled.advance(sample, loads.position + sample * nc, loads.speed + sample * nc, accel(sample),
-                    loads.forces + sample * 4 * nc, deck.data(), total.data());
+                    loads.forces + sample * 4 * nc, deck.data(), total.data(), longitudinal(sample));
     write(sample);
   }
   if (timing) *timing = coupled.timing();

@@ -90,6 +90,12 @@ class Index:
     #: deck acceleration's low-pass cut-off); the result's time step must resolve it with
     #: :data:`STEPS_PER_PERIOD` steps per period, else the index is not evaluated (None: no requirement)
     resolves: Callable[..., float] | None = field(default=None, repr=False, compare=False)
+    #: for an index whose limit can differ between the cases of a sweep (the governing span or
+    #: wheelset, the run speed's twist class): ``case_limits(stored, speeds, own, asked)`` gives the
+    #: per-case limits [SI] under the asked check settings ``asked`` (code, limits, line speed of
+    #: checks.run_settings) from the limits the cases stored under their own ``own``, or None for
+    #: the reference limit of every case; None here: one limit for the whole sweep
+    case_limits: Callable[..., np.ndarray | None] | None = field(default=None, repr=False, compare=False)
     #: informative: its row compares the value with the limit and says which governs, but never
     #: fails a check (the EN 1991-2 6.4.6.5(3) comparison of the dynamic factor with Phi)
     advisory: bool = False
@@ -482,6 +488,32 @@ def _prudhomme_limit(result, alpha, ctx) -> float:
     return (1.0 if alpha is None else float(alpha)) * float(np.min(base)) if base.size else math.nan
 
 
+# ---------------------------------------------------------------------- limits per case of a sweep
+def _reference_case_limits(stored, speeds, own, asked) -> None:
+    """The deflection: every case takes the reference limit (the spans are the sweep's)."""
+    return None
+
+
+def _twist_case_limits(stored, speeds, own, asked) -> np.ndarray:
+    """The twist limit of each case's speed class (or of the line speed), or the one given."""
+    if "deck_twist" not in asked["limits"]:
+        return np.full(len(stored), math.nan)
+    value, line = asked["limits"]["deck_twist"], asked["line_speed"]
+    if value is not None:
+        return np.full(len(stored), float(value))
+    return np.array([deck.twist_limit(line if line is not None else v) for v in speeds])
+
+
+def _prudhomme_case_limits(stored, speeds, own, asked) -> np.ndarray | None:
+    """Each case's Prud'homme limit (its governing wheelset's) scaled to the asked alpha."""
+    if not (np.isfinite(stored).all() and own["limits"].get("prudhomme_alpha")):
+        return None
+    new = asked["limits"].get("prudhomme_alpha")
+    if new is None:
+        return np.full(len(stored), math.nan)
+    return stored * float(new) / float(own["limits"]["prudhomme_alpha"])
+
+
 # ---------------------------------------------------------------------- the registry
 def _dynamic_enhancement(component: str) -> Callable:
     def evaluate(result, limit, ctx) -> Evaluation:
@@ -527,12 +559,12 @@ INDICES: tuple[Index, ...] = (
           {"EN": deck.EN_DEFLECTION_RATIO, "TB10621": None}, _deck_displacement, limit_name="deck_deflection_ratio",
           limit_meaning="n of the limit L/n", limit_text="n of the limit L/n", aliases=("deck_deflection",),
           display=("mm", 1e3),
-          reference_limit=_deflection_limit),
+          reference_limit=_deflection_limit, case_limits=_reference_case_limits),
     Index("deck_twist", "deck twist over 3 m", "m", "deck nodes, over a 3 m base",
           {"EN": "EN 1990 A2.4.4.2.2 (defined under LM71; here the real train, dynamic)"},
           {"EN": None}, _deck_twist, limit_name="deck_twist", limit_unit="m", limit_meaning="limit [m per 3 m]",
           limit_text="twist limit over 3 m (m)",
-          display=("mm", 1e3), reference_limit=_twist_limit),
+          display=("mm", 1e3), reference_limit=_twist_limit, case_limits=_twist_case_limits),
     Index("dynamic_amplification", "dynamic amplification", "-", "deck nodes, per span",
           {"EN": "EN 1991-2 6.4.6.5 (max dynamic / max static deflection)"}, {}, _dynamic_amplification,
           limit_name="dynamic_amplification", limit_meaning="limit, e.g. EN 1991-2 Phi_2",
@@ -549,7 +581,8 @@ INDICES: tuple[Index, ...] = (
            "TB10621": "TB 10621-2014 (Prud'homme 10 kN + P0/3); unfiltered"},
           {"EN": 1.0, "TB10621": 1.0}, _lateral_force, limit_name="prudhomme_alpha",
           limit_meaning="alpha of alpha (10 kN + P0/3)",
-          limit_text="alpha of alpha (10 kN + P0/3)", needs=_LAT, reference_limit=_prudhomme_limit),
+          limit_text="alpha of alpha (10 kN + P0/3)", needs=_LAT, reference_limit=_prudhomme_limit,
+          case_limits=_prudhomme_case_limits),
     Index("contact_loss", "wheel unloading at contact loss dP/P", "-", "wheels, on the bridge",
           {"EN": "wheel load P > 0 (dP/P < 1); unfiltered always"}, {"EN": 1.0, "TB10621": 1.0}, _contact,
           needs=_VEH, strict=True),

@@ -27,9 +27,9 @@ SPEED_MARGIN = 0.2
 PEAKS: dict[str, tuple[str, str]] = {i.name: (i.unit, i.standard("EN")) for i in INDICES}
 
 #: Indices whose limit can differ between the cases of a sweep (the governing span or wheelset,
-#: the run speed's twist class): :func:`peaks` gives each case's ``<name>_limit`` too, and the
-#: envelope keeps it per speed.
-CASE_LIMITS = ("deck_displacement", "deck_twist", "wheelset_lateral_force")
+#: the run speed's twist class; ``Index.case_limits`` of the registry): :func:`peaks` gives each
+#: case's ``<name>_limit`` too, and the envelope keeps it per speed.
+CASE_LIMITS = tuple(i.name for i in INDICES if i.case_limits is not None)
 
 #: Peaks of the vehicles (running safety, comfort): not applicable to a train of moving forces.
 VEHICLE_PEAKS = tuple(i.name for i in INDICES if "vehicle" in i.needs)
@@ -111,19 +111,8 @@ def _case_limits(rows, speeds, reference, code, limits, line_speed, name: str, r
     same = all(own[key] == asked[key] for key in ("code", "limits", "line_speed"))
     if same and np.isfinite(stored).all():
         return stored
-    if name == "deck_twist":
-        if "deck_twist" not in asked["limits"]:
-            return np.full(len(rows), math.nan)
-        value, line = asked["limits"]["deck_twist"], asked["line_speed"]
-        if value is not None:
-            return np.full(len(rows), float(value))
-        return np.array([deck.twist_limit(line if line is not None else v) for v in speeds])
-    if name == "wheelset_lateral_force" and np.isfinite(stored).all() and own["limits"].get("prudhomme_alpha"):
-        new = asked["limits"].get("prudhomme_alpha")
-        if new is None:
-            return np.full(len(rows), math.nan)
-        return stored * float(new) / float(own["limits"]["prudhomme_alpha"])
-    return np.full(len(rows), reference_limit)
+    per_case = BY_NAME[name].case_limits(stored, speeds, own, asked)
+    return np.full(len(rows), reference_limit) if per_case is None else per_case
 
 
 def _first_vertical_frequency(deck) -> float | None:

@@ -34,6 +34,9 @@ struct ContactLoads {
   const double* speed = nullptr;       // [n_samples][n_contacts] ds/dt [m/s]
   const double* acceleration = nullptr;  // [n_samples][n_contacts] d2s/dt2, may be null (zero)
   const double* forces = nullptr;      // [n_samples][n_contacts][4]: P_left, P_right, H_left, H_right [N]
+  // [n_samples][n_contacts] the longitudinal force on the rails along +s [N] (channels.hpp), at the
+  // rail head; null: none (the pass then makes exactly the operations it makes without one)
+  const double* longitudinal = nullptr;
 };
 
 // Outputs of a pass; any pointer may be null (not recorded).  All C-ordered.

@@ -20,6 +20,12 @@ struct ContactInterpolation {
   std::array<int, 12> full_dofs{};  // full DOF number (6*node + component)
   // rows[channel][derivative][dof]
   double rows[3][3][12];
+  // Row of the longitudinal displacement (along +s) of the track-centre point at rail-head height,
+  // the rigid offset (0, e, h) of docs/conventions.md: axial u linear, plus h ry - e rz with the
+  // section rotations of the bending interpolation (Hermite slopes, or the chord's for "linear").
+  // Its transpose distributes a longitudinal wheel-rail force (virtual work): the axial force and
+  // the moments h F (ry) and -e F (rz) of its eccentricity.
+  double longitudinal[12];
   double half_gauge = 0.0;
 };
 
@@ -29,6 +35,9 @@ void interpolate_contact(const BridgeModel& model, int line, double s, ContactIn
 // Nodal loads on the element's 12 DOFs of the wheel forces (P_left, P_right, H_left, H_right) at
 // the contact: the transpose of the deck interpolation (virtual work).
 void contact_nodal_loads(const ContactInterpolation& ci, const double* forces, double loads[12]);
+// The same plus a longitudinal force (the wheelset on the rails along +s, at the rail head: traction
+// or braking; channels.hpp, longitudinal_force_channels) through ContactInterpolation::longitudinal.
+void contact_nodal_loads(const ContactInterpolation& ci, const double* forces, double longitudinal, double loads[12]);
 
 // Deck motion (z, z', z'', roll.., lateral..) at a contact moving with speed V and acceleration A,
 // from the element DOFs' displacement, velocity and acceleration (zero for fixed DOFs): total time

@@ -105,13 +105,17 @@ class ContactCoupledBridge {
 
   // Bridge at rest at t = 0 with contacts at `position` (n_contacts), speeds and accelerations
   // along the track; known_forces (4 n_contacts) as in the class comment.  Writes the deck motion
-  // (9 n_contacts, zero off the bridge) and the total forces (4 n_contacts).
+  // (9 n_contacts, zero off the bridge) and the total forces (4 n_contacts).  longitudinal
+  // (n_contacts, may be null): the longitudinal forces on the rails (bridge::ContactLoads), a known
+  // load that does not depend on the deck motion, so the capacitance system keeps its 3 channels.
   void initialize(const double* position, const double* speed, const double* acceleration,
-                  const double* known_forces, double* deck_motion, double* total_forces);
+                  const double* known_forces, double* deck_motion, double* total_forces,
+                  const double* longitudinal = nullptr);
   // Advance from t_n to t_{n+1} = (step) dt; arguments as initialize() at t_{n+1}.
   // Allocation-free once every element on the path has been visited (or the cache is full).
   void advance(Index step, const double* position, const double* speed, const double* acceleration,
-               const double* known_forces, double* deck_motion, double* total_forces);
+               const double* known_forces, double* deck_motion, double* total_forces,
+               const double* longitudinal = nullptr);
 
   // Contacts currently on the bridge (after initialize / advance).
   Index contacts_on_bridge() const { return static_cast<Index>(active_.size()); }
@@ -123,7 +127,7 @@ class ContactCoupledBridge {
  private:
   enum class Phase { initial, step };
   void locate(const double* position);
-  void assemble(const double* known_forces, Vector& f, std::vector<int>& touched);
+  void assemble(const double* known_forces, const double* longitudinal, Vector& f, std::vector<int>& touched);
   void deck_motion_at(Index contact, const Vector& u, const Vector& v, const Vector& a, double V, double A,
                       double* out) const;
   // Solves the capacitance system and applies the correction; returns false if no coupling.

@@ -53,6 +53,9 @@ struct CoupledInputs {
   // PassOptions::speeds) and the deck kinematics at each contact take both.
   const double* speed = nullptr;
   const double* acceleration = nullptr;
+  // [n_samples][n_wheelsets_total] the longitudinal force of each wheelset on the rails along +s
+  // (bridge::ContactLoads::longitudinal), a known load of the bridge; null: none.
+  const double* longitudinal = nullptr;
 };
 
 struct CoupledOptions {
