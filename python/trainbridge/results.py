@@ -66,18 +66,17 @@ from trainbridge._cf import CF_CONVENTIONS, cf_unit  # units strings: UDUNITS-2 
 from trainbridge._files import write_atomic
 from trainbridge.errors import InputError
 
-DECK_CHANNELS = ("z", "z_dot", "z_ddot", "roll", "roll_dot", "roll_ddot", "y", "y_dot", "y_ddot")
-FORCE_CHANNELS = ("P_left", "P_right", "H_left", "H_right")
-NODE_COMPONENTS = ("ux", "uy", "uz", "rx", "ry", "rz")
-FLOOR_DIRECTIONS = ("lateral", "vertical")  # order of VehicleHistory.floor_accelerations[..., :]
-FLOOR_COORDINATES = ("x", "y")  # order of VehicleHistory.floor_points[:, :]
+from trainbridge._result_schema import (DECK_CHANNELS, FIELDS, FIXED_SIZES, FLOOR_COORDINATES, FLOOR_DIRECTIONS,
+                                       FORCE_CHANNELS, LABELS, NODE_COMPONENTS, NODE_PARTS, VEHICLE_FIELDS,
+                                       dof_parts, join_parts, part_names, split_variables)
 
 NETCDF_SUFFIXES = (".nc", ".nc4", ".h5")
 RESULT_SUFFIXES = NETCDF_SUFFIXES + (".npz",)
 FORMAT_NAME = "trainbridge.Result"
 #: 1: the npz files before the labelled layout; 2: NetCDF histories of several units in one variable
-#: (``units_by_<dim>``); 3: CF layout, one unit a variable (docs/export.md). All still read.
-FORMAT_VERSION = 3
+#: (``units_by_<dim>``); 3: CF layout, one unit a variable (docs/export.md); 4: the ``.npz`` holds
+#: the variables and attributes of the NetCDF layout (the NetCDF files as in 3). All still read.
+FORMAT_VERSION = 4
 
 #: The history groups a results file may hold (``channels``), with what each holds.
 HISTORY_GROUPS = {
@@ -88,11 +87,11 @@ HISTORY_GROUPS = {
     "iteration": "residuals and relaxation factors per pass of the coupling iteration",
 }
 #: The parts of a node history in a results file, one unit each: (name, columns of NODE_COMPONENTS, base unit).
-_NODE_PARTS = (("translation", slice(0, 3), "m"), ("rotation", slice(3, 6), "rad"))
+_NODE_PARTS = NODE_PARTS
 #: Result attributes of the groups held by the Result itself (the vehicles' arrays are per vehicle).
-_GROUP_ARRAYS = {"deck": ("node_displacement", "node_acceleration", "static_node_displacement"),
-                 "wheel_forces": ("forces",), "contact": ("deck_motion", "rail_excitation")}
-_VEHICLE_HISTORIES = ("u", "v", "a", "floor_accelerations")
+_GROUP_ARRAYS = {group: tuple(name for name, f in FIELDS.items() if f.group == group)
+                 for group in ("deck", "wheel_forces", "contact")}
+_VEHICLE_HISTORIES = tuple(key for key, f in VEHICLE_FIELDS.items() if f.group == "vehicles")
 #: Storage precisions of the history groups.
 PRECISIONS = ("float64", "float32")
 
@@ -115,29 +114,13 @@ _ZIP_SIGNATURE = b"PK\x03\x04"
 _NETCDF3_SIGNATURES = (b"CDF\x01", b"CDF\x02", b"CDF\x05")
 
 
-#: What a results file holds, one schema for both formats: every array of a :class:`Result` with
-#: its dimensions (those of :meth:`Result.to_dataset`; ``dof`` and ``floor_point`` are per vehicle)
+#: What a results file holds (derived from :data:`trainbridge._result_schema.FIELDS` and
+#: ``VEHICLE_FIELDS``, the one schema of both formats): every array of a :class:`Result` with its
+#: dimensions (those of :meth:`Result.to_dataset`; ``dof`` and ``floor_point`` are per vehicle)
 #: and kind ("f" numbers, "i" integer values). The loaders refuse what does not fit, naming the
 #: variable: a result is never read from strings, booleans or arrays of another shape.
-RESULT_LAYOUT = {
-    "time": (("time",), "f"), "speed": ((), "f"), "dt": ((), "f"),
-    "wheelset_position": (("time", "wheelset"), "f"), "wheelset_vehicle": (("wheelset",), "i"),
-    "static_forces": (("wheelset", "wheel_force"), "f"),
-    "forces": (("time", "wheelset", "wheel_force"), "f"),
-    "deck_motion": (("time", "wheelset", "deck_channel"), "f"),
-    "rail_excitation": (("time", "wheelset", "deck_channel"), "f"),
-    "node": (("node",), "i"),
-    "node_displacement": (("time", "node", "component"), "f"),
-    "node_acceleration": (("time", "node", "component"), "f"),
-    "static_node_displacement": (("time", "node", "component"), "f"),
-    "u": (("time", "dof"), "f"), "v": (("time", "dof"), "f"), "a": (("time", "dof"), "f"),
-    "floor_points": (("floor_point", "floor_coordinate"), "f"),
-    "floor_accelerations": (("time", "floor_point", "floor_direction"), "f"),
-    "mesh_nodes": (("mesh_node", "xyz"), "f"), "mesh_elements": (("mesh_element", "element_end"), "i"),
-}
-_FIXED_SIZES = {"wheel_force": len(FORCE_CHANNELS), "deck_channel": len(DECK_CHANNELS),
-                "component": len(NODE_COMPONENTS), "floor_direction": len(FLOOR_DIRECTIONS),
-                "floor_coordinate": len(FLOOR_COORDINATES), "xyz": 3, "element_end": 2}
+RESULT_LAYOUT = {name: (f.dims, f.kind) for name, f in {**FIELDS, **VEHICLE_FIELDS}.items()}
+_FIXED_SIZES = FIXED_SIZES
 
 
 def _check_layout(items, source: str, n_vehicles: int, dof_counts: dict[int, int]) -> None:
@@ -277,7 +260,7 @@ class IterationRecord:
 
 _ITERATION_LISTS = ("force_residual", "deck_residual", "relaxation")
 #: Arrays a results file stores in parts of one unit each (:func:`_joined`).
-_SPLIT_KEYS = ("deck_motion", "rail_excitation", "node_displacement", "node_acceleration", "static_node_displacement")
+_SPLIT_KEYS = tuple(name for name, spec in FIELDS.items() if spec.split is not None)
 
 
 @dataclass
@@ -501,91 +484,49 @@ class Result:
         cast = _caster(precision)
 
         n_vehicles = len(self.vehicles)
+        labels = {dim: (dim, np.array(names), {"long_name": long_name}) for dim, (names, long_name) in LABELS.items()}
         coords: dict[str, Any] = {
-            "time": ("time", self.time, {"units": "s", "long_name": "time", "standard_name": "time", "axis": "T"}),
+            "time": ("time", self.time, {"units": "s", "long_name": FIELDS["time"].long_name, "standard_name": "time",
+                                         "axis": "T"}),
             "wheelset": ("wheelset", np.arange(self.n_wheelsets),
                          {"long_name": "wheelset number from the train front (0-based, over all vehicles)"}),
-            "wheelset_vehicle": ("wheelset", self.wheelset_vehicle,
-                                 {"long_name": "vehicle of each wheelset (index along dimension vehicle)"}),
-            "wheel_force": ("wheel_force", np.array(FORCE_CHANNELS),
-                            {"long_name": "wheel-rail force channel (docs/conventions.md)"}),
-            "deck_channel": ("deck_channel", np.array(DECK_CHANNELS),
-                             {"long_name": "deck-motion channel at a contact point (docs/conventions.md)"}),
-            "node": ("node", np.asarray(list(self.record_nodes), dtype=np.int64), {"long_name": "bridge node id"}),
-            "component": ("component", np.array(NODE_COMPONENTS), {"long_name": "node DOF component (global axes)"}),
-            "translation": ("translation", np.array(NODE_COMPONENTS[:3]),
-                            {"long_name": "node translation component (global axes)"}),
-            "rotation": ("rotation", np.array(NODE_COMPONENTS[3:]),
-                         {"long_name": "node rotation component (about the global axes)"}),
+            "wheelset_vehicle": ("wheelset", self.wheelset_vehicle, {"long_name": FIELDS["wheelset_vehicle"].long_name}),
+            "wheel_force": labels["wheel_force"], "deck_channel": labels["deck_channel"],
+            "node": ("node", np.asarray(list(self.record_nodes), dtype=np.int64), {"long_name": FIELDS["node"].long_name}),
+            "component": labels["component"], "translation": labels["translation"], "rotation": labels["rotation"],
             "vehicle": ("vehicle", np.arange(n_vehicles), {"long_name": "vehicle number from the train front (0-based)"}),
             "vehicle_name": ("vehicle", np.array([vh.name for vh in self.vehicles], dtype=str),
                              {"long_name": "vehicle name"}),
-            "floor_direction": ("floor_direction", np.array(FLOOR_DIRECTIONS),
-                                {"long_name": "direction of a car-body floor acceleration"}),
-            "floor_coordinate": ("floor_coordinate", np.array(FLOOR_COORDINATES),
-                                 {"long_name": "floor point coordinate from the car-body CG (x forward, y left)"}),
+            "floor_direction": labels["floor_direction"], "floor_coordinate": labels["floor_coordinate"],
         }
-        deck_units = _deck_units()
-        variables: dict[str, Any] = {
-            "speed": ((), np.float64(self.speed), {"units": "m s^-1", "long_name": "train speed"}),
-            "dt": ((), np.float64(self.dt), {"units": "s", "long_name": "time step"}),
-            "wheelset_position": (("time", "wheelset"), self.wheelset_position,
-                                  {"units": "m", "long_name": "track abscissa of each wheelset"}),
-            "static_forces": (("wheelset", "wheel_force"), self.static_forces,
-                              {"units": "N", "long_name": "static wheel-rail forces"}),
-        }
-        if "wheel_forces" in kept:
-            variables["forces"] = (
-                ("time", "wheelset", "wheel_force"), cast(self.forces, "forces"),
-                {"units": "N", "long_name": "wheel-rail forces, the wheel on the rail (P + down, H + left)"})
-        if "contact" in kept:  # one variable per channel: CF gives a variable one unit
-            for name, long_name in (("deck_motion", "deck motion under each wheelset"),
-                                    ("rail_excitation", "rail excitation under each wheelset (deck motion + "
-                                                        "irregularity)")):
-                value = getattr(self, name)
-                if value is None:
-                    continue
-                value = cast(value, name)
-                for c, channel in enumerate(DECK_CHANNELS):
-                    variables[f"{name}_{channel}"] = (("time", "wheelset"), value[:, :, c],
-                                                      {"units": deck_units[c], "long_name": f"{long_name}: {channel}"})
-        node_arrays = (("node_displacement", 0, "displacement of the record nodes"),
-                       ("node_acceleration", 2, "acceleration of the record nodes"),
-                       ("static_node_displacement", 0,
-                        "displacement of the record nodes under the wheel loads applied statically"))
-        for name, order, long_name in node_arrays:
-            value = getattr(self, name) if "deck" in kept else None
-            if value is not None:  # translations and rotations apart: CF gives a variable one unit
-                value = cast(value, name)
-                for part, columns, base in _NODE_PARTS:
-                    variables[f"{name}_{part}"] = (("time", "node", part), value[:, :, columns],
-                                                   {"units": _unit(base, order), "long_name": f"{long_name}: {part}s"})
+        variables: dict[str, Any] = {}
+        for name, spec in FIELDS.items():  # the Result's own arrays but the coordinates and the mesh
+            if name in coords or name.startswith("mesh_") or (spec.group is not None and spec.group not in kept):
+                continue
+            value = getattr(self, spec.attribute or name)
+            if value is None:
+                continue  # arrays a Result made by hand may lack (e.g. no deck motion): absent, as omitted groups
+            if not spec.dims:
+                value = np.float64(value)
+            variables.update(split_variables(name, spec, value if spec.group is None else cast(value, name)))
         for k, vh in enumerate(self.vehicles):
-            dof_dim, floor_dim = f"vehicle_{k}_dof", f"vehicle_{k}_floor_point"
+            dof_dim = f"vehicle_{k}_dof"
             coords[dof_dim] = (dof_dim, np.array(list(vh.dof_labels), dtype=str),
                                {"long_name": f"DOF label of vehicle {k} ({vh.name})"})
-            parts = _dof_parts(vh.dof_labels)  # translations (m) and rotations (rad) apart: one unit a variable
-            for part, columns in parts.items():
+            for part, columns in dof_parts(vh.dof_labels).items():
                 coords[f"vehicle_{k}_{part}_dof"] = (
                     f"vehicle_{k}_{part}_dof", np.array([vh.dof_labels[d] for d in columns], dtype=str),
                     {"long_name": f"{part} DOF label of vehicle {k} ({vh.name})"})
-            for key, order, what in (("u", 0, "displacement"), ("v", 1, "velocity"), ("a", 2, "acceleration")):
-                value = getattr(vh, key) if "vehicles" in kept else None
-                if value is not None:
-                    value = cast(value, f"vehicle {k} {key}")
-                    for part, columns in parts.items():
-                        variables[f"vehicle_{k}_{key}_{part}"] = (
-                            ("time", f"vehicle_{k}_{part}_dof"), value[:, columns],
-                            {"units": _unit("m" if part == "translation" else "rad", order),
-                             "long_name": f"DOF {what} of vehicle {k} ({vh.name}) from static equilibrium: {part}s"})
-            if vh.floor_points is not None:
-                variables[f"vehicle_{k}_floor_points"] = (
-                    (floor_dim, "floor_coordinate"), vh.floor_points,
-                    {"units": "m", "long_name": f"car-body floor points of vehicle {k} from its car-body CG"})
-            if vh.floor_accelerations is not None and "vehicles" in kept:
-                variables[f"vehicle_{k}_floor_acceleration"] = (
-                    ("time", floor_dim, "floor_direction"), cast(vh.floor_accelerations, f"vehicle {k} floor accelerations"),
-                    {"units": "m s^-2", "long_name": f"car-body floor accelerations of vehicle {k} ({vh.name})"})
+            for key, spec in VEHICLE_FIELDS.items():
+                value = getattr(vh, key)
+                if value is None or (spec.group is not None and spec.group not in kept):
+                    continue
+                if spec.group is not None:
+                    value = cast(value, f"vehicle {k} {key.replace('_', ' ')}")
+                dims = tuple(f"vehicle_{k}_{d}" if d in ("dof", "floor_point") else d for d in spec.dims)
+                variables.update(split_variables(f"vehicle_{k}_{spec.stored or key}", spec, value, dims=dims,
+                                                 long_name=spec.long_name.format(k=k, name=vh.name),
+                                                 dof_labels=vh.dof_labels))
         self._mesh_variables(coords, variables)
         if self.load_effects is not None:  # section forces and reactions (trainbridge.load_effects)
             from trainbridge.load_effects import labelled as _load_effect_layout
@@ -640,10 +581,9 @@ class Result:
             "edge_dimension": "mesh_element"})
         for k, axis in enumerate("xyz"):
             variables[f"mesh_node_{axis}"] = ("mesh_node", nodes[:, k], {
-                "units": "m", "long_name": f"global {axis} of the bridge nodes (docs/conventions.md)"})
-        variables["mesh_element_nodes"] = (("mesh_element", "element_end"), elements, {
-            "cf_role": "edge_node_connectivity", "start_index": 0,
-            "long_name": "bridge nodes (indices along mesh_node) at the two ends of each beam element"})
+                "units": FIELDS["mesh_nodes"].units(), "long_name": FIELDS["mesh_nodes"].long_name.format(axis=axis)})
+        variables["mesh_element_nodes"] = (FIELDS["mesh_elements"].dims, elements, {
+            "cf_role": "edge_node_connectivity", "start_index": 0, "long_name": FIELDS["mesh_elements"].long_name})
         record = np.asarray(list(self.record_nodes), dtype=np.int64)
         if record.size and record.min() >= 0 and record.max() < len(nodes):
             for k, axis in enumerate("xyz"):
@@ -722,24 +662,12 @@ class Result:
         names = labels("vehicle_name") if "vehicle_name" in ds.variables else []
         for k, name in enumerate(names):
             dof_labels = labels(f"vehicle_{k}_dof")
-            kw = {key: array(f"vehicle_{k}_{key}", optional=True, key=key, vehicle=k,
-                             dof_labels=dof_labels if key != "floor_points" else None)
-                  for key in ("u", "v", "a", "floor_points")}
-            kw["floor_accelerations"] = array(f"vehicle_{k}_floor_acceleration", optional=True,
-                                              key="floor_accelerations", vehicle=k)
+            kw = {key: array(f"vehicle_{k}_{spec.stored or key}", optional=True, key=key, vehicle=k,
+                             dof_labels=dof_labels if spec.split == "dof_part" else None)
+                  for key, spec in VEHICLE_FIELDS.items()}
             vehicles.append(VehicleHistory(name, dof_labels, **kw))
-        fields = dict(time=array("time", key="time"), speed=array("speed", key="speed"), dt=array("dt", key="dt"),
-                      wheelset_position=array("wheelset_position", key="wheelset_position"),
-                      wheelset_vehicle=array("wheelset_vehicle", key="wheelset_vehicle"),
-                      static_forces=array("static_forces", key="static_forces"),
-                      forces=array("forces", group="wheel_forces", key="forces"),
-                      deck_motion=array("deck_motion", group="contact", key="deck_motion"),
-                      rail_excitation=array("rail_excitation", group="contact", key="rail_excitation"),
-                      record_nodes=array("node", key="node"),
-                      node_displacement=array("node_displacement", optional=True, key="node_displacement"),
-                      node_acceleration=array("node_acceleration", optional=True, key="node_acceleration"),
-                      static_node_displacement=array("static_node_displacement", optional=True,
-                                                     key="static_node_displacement"))
+        fields = {spec.attribute or name: array(name, optional=spec.optional, group=spec.group, key=name)
+                  for name, spec in FIELDS.items() if not name.startswith("mesh_")}
         if all(f"mesh_node_{axis}" in ds.variables for axis in "xyz"):
             axes = [np.asarray(ds[f"mesh_node_{axis}"].values) for axis in "xyz"]
             if any(a.ndim != 1 for a in axes) or len({a.shape for a in axes}) != 1:
@@ -782,52 +710,11 @@ class Result:
         """
         path = Path(path)
         suffix = path.suffix.lower()
-        if suffix in NETCDF_SUFFIXES:
+        if suffix in RESULT_SUFFIXES:
             coords, variables, attrs = self._labelled(channels, precision)
             return _write_labelled_atomic(path, coords, variables, attrs, compress=bool(compress))
-        if suffix == ".npz":
-            arrays = self._npz_arrays(channels, precision)
-            return write_atomic(path, lambda tmp: _write_npz(arrays, tmp, compress=bool(compress)),
-                                 need=0 if compress else sum(a.nbytes for a in arrays.values()))
         raise InputError(f"{path}: results file suffix {path.suffix!r} unknown; expected one of "
                          f"{', '.join(RESULT_SUFFIXES)}")
-
-    def _npz_arrays(self, channels=None, precision: str = "float64") -> dict[str, np.ndarray]:
-        kept = [g for g in _groups(channels) if g not in self.omitted_histories]
-        if precision not in PRECISIONS:
-            raise InputError(f"precision: expected one of {', '.join(PRECISIONS)}, got {precision!r}")
-        cast = _caster(precision)
-        group_of = {name: g for g, names in _GROUP_ARRAYS.items() for name in names}
-        arrays: dict[str, np.ndarray] = {}
-        for name in self._ARRAYS:
-            value, group = getattr(self, name), group_of.get(name)
-            if value is None or (group is not None and group not in kept):
-                continue
-            arrays[name] = value if group is None else cast(value, name)
-        vehicles_meta = []
-        for k, vh in enumerate(self.vehicles):
-            meta = {"name": vh.name, "dof_labels": list(vh.dof_labels), "arrays": []}
-            for key in _VEHICLE_ARRAYS:
-                value = getattr(vh, key)
-                history = key in _VEHICLE_HISTORIES
-                if value is not None and ("vehicles" in kept or not history):
-                    arrays[f"vehicle{k}_{key}"] = cast(value, f"vehicle {k} {key}") if history else value
-                    meta["arrays"].append(key)
-            vehicles_meta.append(meta)
-        iteration = None if self.iteration is None else self.iteration.as_dict()
-        if iteration is not None and "iteration" not in kept:
-            iteration.update({key: [] for key in _ITERATION_LISTS})
-        header = {"format": FORMAT_NAME, "version": FORMAT_VERSION, "trainbridge_version": _package_version(),
-                  "speed": self.speed, "dt": self.dt, "record_nodes": list(map(int, self.record_nodes)),
-                  "vehicles": vehicles_meta, "iteration": iteration, "metadata": self.metadata,
-                  "omitted_histories": [g for g in HISTORY_GROUPS if g not in kept],
-                  "precision": "float32" if "float32" in (precision, self.history_precision) else "float64"}
-        if self.load_effects is not None:
-            from trainbridge.load_effects import npz_arrays as _load_effect_arrays
-
-            arrays.update(_load_effect_arrays(self.load_effects))
-        arrays["header"] = np.frombuffer(_to_json(header, "metadata").encode(), dtype=np.uint8)
-        return arrays
 
     @classmethod
     def load(cls, path) -> "Result":
@@ -850,19 +737,14 @@ class Result:
 
     @classmethod
     def _load_npz(cls, path: Path) -> "Result":
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                if "header" not in data:
-                    raise InputError(f"{path}: not a trainbridge result file (a .npz without a header)")
-                header = json.loads(bytes(data["header"]).decode())
-                if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
-                    raise InputError(f"{path}: not a trainbridge result file (unexpected format "
-                                     f"{header.get('format') if isinstance(header, dict) else header!r})")
-                arrays = {name: _as_float64(data[name]) for name in data.files if name != "header"}
-        except InputError:
-            raise
-        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, UnicodeDecodeError) as err:
-            raise InputError(f"{path}: corrupt or truncated .npz results file ({type(err).__name__}: {err})") from None
+        header, arrays = _read_npz(path)
+        if "variables" not in header:  # format version 3 and before: the npz's own layout
+            return cls._load_npz_v3(path, header, {name: _as_float64(value) for name, value in arrays.items()})
+        return cls.from_dataset(_Stored(_npz_attrs(header, path), arrays), source=str(path))
+
+    @classmethod
+    def _load_npz_v3(cls, path: Path, header: dict, arrays: dict) -> "Result":
+        """A .npz results file of format version 1 to 3 (a header of its own, arrays by Result name)."""
         omitted = _name_list(header.get("omitted_histories"))
         if any(g not in HISTORY_GROUPS for g in omitted):
             raise InputError(f"{path}: header omitted_histories names unknown history groups {omitted}")
@@ -961,7 +843,9 @@ def write_dataset_atomic(ds, path, *, compress: bool = False) -> Path:
 
 def _write_labelled_atomic(path: Path, coords: dict, variables: dict, attrs: dict, *, compress: bool) -> Path:
     """Write the plain labelled layout (``name -> (dims, values, attrs)``; coords as in
-    :meth:`Result._labelled`) to ``path`` with :func:`trainbridge._netcdf.write_netcdf4`."""
+    :meth:`Result._labelled`) to ``path``: NetCDF4 with :func:`trainbridge._netcdf.write_netcdf4`,
+    or for a ``.npz`` the same variables as arrays and their dimensions and attributes as the
+    JSON array ``header`` (:func:`_npz_header`)."""
     from trainbridge import _netcdf
 
     merged: dict[str, Any] = {}
@@ -972,9 +856,53 @@ def _write_labelled_atomic(path: Path, coords: dict, variables: dict, attrs: dic
     extra = tuple(name for name in coords if merged[name][0] != (name,))
     root = _encode_attrs(dict(attrs))
     root.setdefault("trainbridge_version", _package_version())
+    need = 0 if compress else sum(v[1].nbytes for v in merged.values() if v[1].dtype.kind in "fiub")
+    if path.suffix.lower() == ".npz":
+        arrays = {name: values for name, (_, values, _) in merged.items()}
+        arrays["header"] = _npz_header(merged, root, tuple(coords))
+        return write_atomic(path, lambda tmp: _write_npz(arrays, tmp, compress=compress), need=need)
     return write_atomic(path, lambda tmp: _netcdf.write_netcdf4(tmp, merged, root, coordinates=extra,
                                                                  compress=compress, version=_package_version()),
-                         need=0 if compress else sum(v[1].nbytes for v in merged.values() if v[1].dtype.kind in "fiub"))
+                        need=need)
+
+
+def _npz_header(merged: dict, root: dict, coordinates: tuple[str, ...]) -> np.ndarray:
+    """The JSON header of a .npz results file (format version 4): ``format``, ``format_version``,
+    the root ``attrs``, the names of the ``coordinates`` and every variable's ``dims`` and
+    ``attrs`` (attributes encoded as for NetCDF: :func:`_encode_attrs`)."""
+    header = {"format": FORMAT_NAME, "format_version": FORMAT_VERSION, "attrs": root, "coordinates": list(coordinates),
+              "variables": {name: {"dims": list(dims), "attrs": var_attrs} for name, (dims, _, var_attrs) in merged.items()}}
+    return np.frombuffer(_to_json(header, "metadata").encode(), dtype=np.uint8)
+
+
+def _read_npz(path: Path) -> tuple[dict, dict]:
+    """The header (a dict) and the arrays of a trainbridge .npz results file; an InputError naming
+    the path when it is truncated, corrupt or not a trainbridge result."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if "header" not in data:
+                raise InputError(f"{path}: not a trainbridge result file (a .npz without a header)")
+            header = json.loads(bytes(data["header"]).decode())
+            if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
+                raise InputError(f"{path}: not a trainbridge result file (unexpected format "
+                                 f"{header.get('format') if isinstance(header, dict) else header!r})")
+            arrays = {name: data[name] for name in data.files if name != "header"}
+    except InputError:
+        raise
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, UnicodeDecodeError) as err:
+        raise InputError(f"{path}: corrupt or truncated .npz results file ({type(err).__name__}: {err})") from None
+    return header, arrays
+
+
+def _npz_attrs(header: dict, path: Path, name: str | None = None) -> dict:
+    """The decoded attributes of the .npz header's root (``name`` None) or of variable ``name``."""
+    where = "header" if name is None else f"header variables.{name}"
+    table = header.get("attrs") if name is None else (header.get("variables") or {}).get(name)
+    if name is not None:
+        table = table.get("attrs") if isinstance(table, dict) else None
+    if not isinstance(table, dict):
+        raise InputError(f"{path}: {where} attrs is {type(table).__name__}; expected a JSON object")
+    return _decode_attrs(table, path)
 
 
 class _Stored:
@@ -1228,23 +1156,13 @@ def _decode_attrs(attrs: dict, path: Path) -> dict:
     return out
 
 
-def _dof_parts(labels) -> dict[str, list[int]]:
-    """Indices of a vehicle's translational (m) and rotational (rad: U, V, W) DOFs among ``labels``."""
-    rotation = [d for d, label in enumerate(labels) if str(label).rsplit(".", 1)[-1] in ("U", "V", "W")]
-    return {"translation": [d for d in range(len(labels)) if d not in set(rotation)], "rotation": rotation}
-
-
 def _joined(ds, name: str, source: str, dof_labels=None):
     """The array ``name`` of the Result's own layout from a file that stores it in parts of one
     unit each (format 2 and later: ``<name>_translation`` / ``_rotation``, ``<name>_<channel>``,
     ``vehicle_<k>_<key>_translation`` / ``_rotation``); None when the file has none of the parts,
     an InputError naming the variable when it has only some or they disagree in shape."""
-    if name in ("deck_motion", "rail_excitation"):
-        parts = [f"{name}_{channel}" for channel in DECK_CHANNELS]
-    elif dof_labels is not None:
-        parts = [f"{name}_translation", f"{name}_rotation"]
-    else:
-        parts = [f"{name}_{part}" for part, _, _ in _NODE_PARTS]
+    key = name.split("_", 2)[2] if dof_labels is not None else name
+    parts = part_names(name, VEHICLE_FIELDS[key] if dof_labels is not None else FIELDS[name])
     present = [p for p in parts if p in ds.variables]
     if not present:
         return None
@@ -1253,15 +1171,7 @@ def _joined(ds, name: str, source: str, dof_labels=None):
         raise InputError(f"{source}: trainbridge result with {present[0]!r} but without the variable {missing!r}")
     values = [np.asarray(ds[p].values) for p in parts]
     try:
-        if name in ("deck_motion", "rail_excitation"):
-            return np.stack(values, axis=-1)
-        if dof_labels is None:
-            return np.concatenate(values, axis=-1)
-        columns = _dof_parts(dof_labels)
-        out = np.empty(values[0].shape[:-1] + (len(dof_labels),), dtype=np.result_type(*values))
-        for value, part in zip(values, ("translation", "rotation")):
-            out[..., columns[part]] = value
-        return out
+        return join_parts(values, VEHICLE_FIELDS[key] if dof_labels is not None else FIELDS[name], dof_labels)
     except (ValueError, IndexError) as err:
         raise InputError(f"{source}: variables {', '.join(map(repr, parts))} do not fit together ({err})") from None
 
@@ -1303,15 +1213,6 @@ def _mesh_elements(value, path):
     """A .npz file's mesh element nodes as int64 (None stays None), checked against its nodes by the
     caller's :func:`_check_layout` (shapes) and here (indices)."""
     return None if value is None else np.asarray(value, dtype=np.int64)
-
-
-def _unit(base: str, order: int) -> str:
-    """The unit of the order-th time derivative of a quantity in ``base`` (m or rad)."""
-    return base if order == 0 else f"{base} s^-1" if order == 1 else f"{base} s^-2"
-
-
-def _deck_units() -> list[str]:
-    return [_unit(base, order) for base in ("m", "rad", "m") for order in (0, 1, 2)]
 
 
 def _title(result: Result) -> str:

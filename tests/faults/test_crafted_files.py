@@ -174,7 +174,7 @@ def test_npz_string_forces_are_refused(npz):
     ("deck_motion", np.zeros((50, 2, 4)), ("'deck_motion'", "deck_channel")),
     ("time", np.zeros((7,)), ("time",)),
     ("wheelset_vehicle", np.array([0.5, 0.0]), ("'wheelset_vehicle'", "integer")),
-    ("vehicle0_u", np.zeros((50, 3)), ("'vehicle0_u'", "dof")),
+    ("vehicle_0_u", np.zeros((50, 3)), ("'vehicle_0_u'", "dof")),
 ])
 def test_npz_wrong_shapes_are_refused(npz, name, value, words):
     """Crafted .npz results (wrong shapes): exit 2 naming the array, not an internal error."""
@@ -187,12 +187,37 @@ def test_npz_wrong_shapes_are_refused(npz, name, value, words):
     ("iteration", {"method": "isi", "scheme": "plain", "passes": "two"}), ("iteration", {"bogus": 1}),
     ("dt", -1.0),
 ])
-def test_npz_crafted_header_is_refused(npz, key, value):
-    """Crafted .npz results (list metadata, wrong types in the header): exit 2 naming the key."""
+def test_npz_crafted_header_is_refused(tmp_path, key, value):
+    """Crafted .npz results of format version 3 (list metadata, wrong types in the header of its
+    own): exit 2 naming the key. The file: one that version wrote (tests/results/data)."""
+    npz = tmp_path / "run.npz"
+    npz.write_bytes((Path(__file__).parents[1] / "results" / "data" / "moving_force_load_effects.npz").read_bytes())
     header = _header(npz)
     header[key] = value
     _rewrite_npz(npz, header=header)
     refused(["check", npz], str(npz), key if key != "iteration" else "iteration record")
+
+
+@pytest.mark.parametrize("key, attribute, value, words", [
+    ("metadata", True, json.dumps(["a", "list"]), ("metadata",)),
+    ("speed", False, np.array("fast"), ("'speed'", "strings")),
+    ("node", False, np.array([[1]]), ("'node'", "shape")),
+    ("vehicle_name", False, np.array([1.0]), ("'vehicle_name'", "names")),
+    ("iteration", True, json.dumps({"method": "isi", "scheme": "plain", "passes": "two"}), ("iteration record",)),
+    ("iteration", True, json.dumps({"bogus": 1}), ("iteration record",)),
+    ("dt", False, np.float64(-1.0), ("'dt'",)),
+    ("attrs", None, ["a", "list"], ("header attrs",)),
+])
+def test_npz_crafted_variables_and_attributes_are_refused(npz, key, attribute, value, words):
+    """Crafted .npz results of today's layout (the NetCDF variables, their attributes in the JSON
+    header): a root attribute or a variable of the wrong type: exit 2 naming it."""
+    header = _header(npz)
+    if attribute is None:
+        header[key] = value
+    elif attribute:
+        header["attrs"][key] = value
+    _rewrite_npz(npz, header=header, **({} if attribute is not False else {key: value}))
+    refused(["check", npz], str(npz), *words)
 
 
 def test_netcdf_list_metadata_and_bad_version_are_refused(nc, tmp_path):

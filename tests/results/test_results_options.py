@@ -133,7 +133,7 @@ def test_float32_histories_are_flagged_and_load_as_float64(tmp_path, run, suffix
             assert f["forces"].dtype == np.float32 and f["time"].dtype == np.float64
     else:
         with np.load(path) as data:
-            assert json.loads(bytes(data["header"]))["precision"] == "float32"
+            assert json.loads(bytes(data["header"]))["attrs"]["precision"] == "float32"
             assert data["forces"].dtype == np.float32
     # half the bytes of the histories: the file is well under the float64 one
     assert path.stat().st_size < 0.6 * r.save(tmp_path / f"double{suffix}").stat().st_size

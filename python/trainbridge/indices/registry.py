@@ -96,6 +96,8 @@ class Index:
     #: checks.run_settings) from the limits the cases stored under their own ``own``, or None for
     #: the reference limit of every case; None here: one limit for the whole sweep
     case_limits: Callable[..., np.ndarray | None] | None = field(default=None, repr=False, compare=False)
+    #: what its limit needs when a sweep's results cannot give it (the check of a sweep says so)
+    limit_needs: str = ""
     #: informative: its row compares the value with the limit and says which governs, but never
     #: fails a check (the EN 1991-2 6.4.6.5(3) comparison of the dynamic factor with Phi)
     advisory: bool = False
@@ -559,12 +561,15 @@ INDICES: tuple[Index, ...] = (
           {"EN": deck.EN_DEFLECTION_RATIO, "TB10621": None}, _deck_displacement, limit_name="deck_deflection_ratio",
           limit_meaning="n of the limit L/n", limit_text="n of the limit L/n", aliases=("deck_deflection",),
           display=("mm", 1e3),
-          reference_limit=_deflection_limit, case_limits=_reference_case_limits),
+          reference_limit=_deflection_limit, case_limits=_reference_case_limits,
+          limit_needs="its limit L/n needs the span lengths, which the results lack"),
     Index("deck_twist", "deck twist over 3 m", "m", "deck nodes, over a 3 m base",
           {"EN": "EN 1990 A2.4.4.2.2 (defined under LM71; here the real train, dynamic)"},
           {"EN": None}, _deck_twist, limit_name="deck_twist", limit_unit="m", limit_meaning="limit [m per 3 m]",
           limit_text="twist limit over 3 m (m)",
-          display=("mm", 1e3), reference_limit=_twist_limit, case_limits=_twist_case_limits),
+          display=("mm", 1e3), reference_limit=_twist_limit, case_limits=_twist_case_limits,
+          limit_needs="its limit depends on the line speed (EN 1990 A2.4.4.2.2): give [checks] line_speed_kmh in "
+                      "the scenario"),
     Index("dynamic_amplification", "dynamic amplification", "-", "deck nodes, per span",
           {"EN": "EN 1991-2 6.4.6.5 (max dynamic / max static deflection)"}, {}, _dynamic_amplification,
           limit_name="dynamic_amplification", limit_meaning="limit, e.g. EN 1991-2 Phi_2",

@@ -138,10 +138,7 @@ def check_envelope(envelope):
             continue
         usable = np.isfinite(values) & np.isfinite(limits)
         if not usable.any():
-            skipped[name] = {"deck_twist": "its limit depends on the line speed (EN 1990 A2.4.4.2.2): give "
-                                           "[checks] line_speed_kmh in the scenario",
-                             "deck_displacement": "its limit L/n needs the span lengths, which the results lack"}.get(
-                name, "its limit cannot be computed from the results")
+            skipped[name] = idx.limit_needs or "its limit cannot be computed from the results"
             continue
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(limits > 0, values / limits, np.where(values > 0, np.inf, 0.0))  # limit 0: a flag
