@@ -77,7 +77,7 @@ TITLES: dict[type[BaseModel], str] = {
 _families = sorted({n.rsplit("_", 1)[0] for n in SPECTRUM_NAMES if "_" in n and n.rsplit("_", 1)[0] != "chinese"})
 _classes = {f: [n.rsplit("_", 1)[1] for n in SPECTRUM_NAMES if n.rsplit("_", 1)[0] == f] for f in _families}
 
-#: What the schema leaves to a before-validator or to the rules of trainbridge.scenario.core.
+#: What the schema leaves to a before-validator or to the rules of trainbridge.scenario.rules.
 OVERRIDES: dict[tuple[type[BaseModel], str], dict[str, str]] = {
     (schema.TrainSpecTable, "library"): {"type": "string or list of strings"},
     (schema.BridgeSpec, "spans"): {"type": "list of quantities, or of [s_start, s_end] pairs", "unit": "m",

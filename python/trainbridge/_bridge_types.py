@@ -150,13 +150,34 @@ class Section:
             raise InputError(f"shear_factor must lie in (0, 1.5], got {shear_factor}")
         return replace(self, shear_area_y=shear_factor * self.A, shear_area_z=shear_factor * self.A)
 
-    def _to_core(self) -> _core.bridge.SectionProperties:
-        s = _core.bridge.SectionProperties()
-        s.E, s.G, s.A, s.Iy, s.Iz, s.J, s.rho = self.E, self.G, self.A, self.Iy, self.Iz, self.J, self.rho
-        s.polar_inertia = -1.0 if self.polar_inertia is None else self.polar_inertia
-        s.added_mass, s.added_polar_inertia = self.added_mass, self.added_polar_inertia
-        s.shear_area_y, s.shear_area_z, s.name = self.shear_area_y, self.shear_area_z, self.name
-        return s
+
+def core_section(section: Section) -> _core.bridge.SectionProperties:
+    """The compiled core's record of ``section`` (an absent polar_inertia as -1: derived there)."""
+    s = _core.bridge.SectionProperties()
+    s.E, s.G, s.A, s.rho = section.E, section.G, section.A, section.rho
+    s.Iy, s.Iz, s.J = section.Iy, section.Iz, section.J
+    s.polar_inertia = -1.0 if section.polar_inertia is None else section.polar_inertia
+    s.added_mass, s.added_polar_inertia = section.added_mass, section.added_polar_inertia
+    s.shear_area_y, s.shear_area_z, s.name = section.shear_area_y, section.shear_area_z, section.name
+    return s
+
+
+class Spring(NamedTuple):
+    """A spring-dashpot of :meth:`Bridge.add_spring` (:attr:`Bridge.springs`)."""
+
+    node_i: int
+    node_j: int  # -1: to ground
+    stiffness: np.ndarray  # (6,) ux..rz [N/m, N m/rad]
+    damping: np.ndarray  # (6,) [N s/m, N m s/rad]
+    name: str
+
+
+class PointMass(NamedTuple):
+    """A lumped mass of :meth:`Bridge.add_mass` (:attr:`Bridge.point_masses`)."""
+
+    node: int
+    mass: float  # [kg]
+    rotary_inertia: np.ndarray  # (3,) about global X, Y, Z [kg m²]
 
 
 TRACK_INTERPOLATIONS = ("hermite", "linear")

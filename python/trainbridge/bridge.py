@@ -30,8 +30,8 @@ from trainbridge._bridge_types import SECTION_RANGES as SECTION_RANGES
 from trainbridge._bridge_types import SECTION_ZERO_ALLOWED as SECTION_ZERO_ALLOWED
 from trainbridge._bridge_types import TRACK_INTERPOLATIONS as TRACK_INTERPOLATIONS
 from trainbridge._bridge_types import mode_kinds as mode_kinds
-from trainbridge._bridge_types import (DOF_INDEX, DOF_NAMES, BridgeResponse, DampingRow, Modes, Newmark, Section,
-                                       TrackLine, is_real, rayleigh_coefficients)
+from trainbridge._bridge_types import (DOF_INDEX, DOF_NAMES, BridgeResponse, DampingRow, Modes, Newmark, PointMass,
+                                       Section, Spring, TrackLine, core_section, is_real, rayleigh_coefficients)
 from trainbridge._girder import build_girder
 from trainbridge.errors import InputError, TrainbridgeWarning, warn_caller
 
@@ -171,9 +171,9 @@ class Bridge:
         ``stiffness``/``damping``: six values (ux..rz) or a dict such as ``{"uz": 2e9}``.
         """
         self._check_editable("add_spring")
-        self._check_node(node_i, "spring")
+        self.check_node(node_i, "spring")
         if node_j is not None:
-            self._check_node(node_j, "spring")
+            self.check_node(node_j, "spring")
         k = self._six(stiffness, f"spring {name or len(self._springs)} stiffness")
         c = self._six(damping, f"spring {name or len(self._springs)} damping")
         self._springs.append((int(node_i), -1 if node_j is None else int(node_j), k, c, name))
@@ -183,7 +183,7 @@ class Bridge:
     def add_mass(self, node: int, mass: float, rotary_inertia: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
         """Lumped mass [kg] with rotary inertias about global X, Y, Z [kg m²] at a node."""
         self._check_editable("add_mass")
-        self._check_node(node, "point mass")
+        self.check_node(node, "point mass")
         ri = np.asarray(rotary_inertia, dtype=float)
         if not (math.isfinite(mass) and mass >= 0) or ri.shape != (3,) or np.any(~np.isfinite(ri)) or np.any(ri < 0):
             raise InputError(f"point mass at node {node}: mass and 3 rotary inertias must be >= 0, got {mass}, {rotary_inertia}")
@@ -193,7 +193,7 @@ class Bridge:
     def fix(self, node: int, dofs: str | Iterable[str] = "all") -> None:
         """Fix DOFs of a node: ``"all"``, one name (``"uz"``) or several (``["uy", "uz", "rx"]``)."""
         self._check_editable("fix")
-        self._check_node(node, "fix")
+        self.check_node(node, "fix")
         names = DOF_NAMES if dofs == "all" else ([dofs] if isinstance(dofs, str) else list(dofs))
         for name in names:
             if name not in DOF_INDEX:
@@ -296,7 +296,8 @@ class Bridge:
             self._damping = ("coefficients",) + rayleigh_coefficients(f1, z1, f2, z2)
         self._changed()
 
-    def _check_node(self, node, what: str):
+    def check_node(self, node, what: str = "node") -> None:
+        """An :class:`~trainbridge.InputError` naming ``what`` unless ``node`` is a node index of the bridge."""
         if not isinstance(node, (int, np.integer)) or not (0 <= node < self.n_nodes):
             raise InputError(f"{what}: node index must be an integer in [0, {self.n_nodes}), got {node!r}")
 
@@ -356,7 +357,7 @@ class Bridge:
             lines.append(s)
         fixed = np.array(sorted(self._fixed), dtype=np.int32).reshape(-1, 2)
         return _core.bridge.BridgeModel(
-            nodes=self._coordinates(), sections=[s._to_core() for s in self._sections],
+            nodes=self._coordinates(), sections=[core_section(s) for s in self._sections],
             elements=np.concatenate(self._elements), element_up=np.concatenate(self._element_up),
             springs=springs, masses=masses, fixed=fixed, track_lines=lines,
             rayleigh_mass=rayleigh_mass, rayleigh_stiffness=rayleigh_stiffness, lumped_mass=self.lumped_mass,
@@ -526,7 +527,7 @@ class Bridge:
 
     def free_dof(self, node: int, dof: str) -> int:
         """Free DOF number of a node's DOF, -1 if it is fixed."""
-        self._check_node(node, "free_dof")
+        self.check_node(node, "free_dof")
         return int(self.model.dof_map[6 * node + DOF_INDEX[dof]])
 
     def modes(self, n: int) -> Modes:
@@ -661,7 +662,7 @@ class Bridge:
         position, forces = checked_static_loads(position, forces)
         record = [int(n) for n in record_nodes]
         for n in record:
-            self._check_node(n, "run_static_loads record node")
+            self.check_node(n, "run_static_loads record node")
         return static_displacements(self.model, self._stiffness_solver, position, forces, track_line, record)
 
     def _stiffness_solver(self):
@@ -820,6 +821,51 @@ class Bridge:
         of the EN 1990 A2 cut-off), each simply supported span's own vertical frequencies
         (``span_frequencies``: True, False, or None for a chain of separate decks), ``n_dofs``,
         ``total_mass`` and the scenario facts ``track_type`` and ``rail_spacing`` [m]."""
+    # ------------------------------------------------------------------ what the model holds (read-only)
+    @property
+    def sections(self) -> tuple[Section, ...]:
+        """The sections of the beam elements, in the order first used (:attr:`element_sections`)."""
+        return tuple(self._sections)
+
+    @property
+    def element_sections(self) -> np.ndarray:
+        """(n_elements,) index into :attr:`sections` of each beam element (-1: a deck segment of a
+        bridge from :meth:`from_matrices`, geometry only), read-only."""
+        index = (np.concatenate(self._elements)[:, 2].astype(np.int64) if self._elements
+                 else np.zeros(0, np.int64))
+        index.setflags(write=False)
+        return index
+
+    @property
+    def element_up(self) -> np.ndarray:
+        """(n_elements, 3) the ``up`` vector given for each element (zeros: global Z), read-only."""
+        up = np.concatenate(self._element_up) if self._element_up else np.zeros((0, 3))
+        up.setflags(write=False)
+        return up
+
+    @property
+    def fixed_dofs(self) -> np.ndarray:
+        """(k, 2) int64 (node index, component 0..5 = ux..rz) of every fixed DOF, sorted, read-only."""
+        fixed = np.array(sorted(self._fixed), dtype=np.int64).reshape(-1, 2)
+        fixed.setflags(write=False)
+        return fixed
+
+    @property
+    def springs(self) -> tuple[Spring, ...]:
+        """The spring-dashpots of :meth:`add_spring`, by index (copies)."""
+        return tuple(Spring(i, j, k.copy(), c.copy(), name) for i, j, k, c, name in self._springs)
+
+    @property
+    def point_masses(self) -> tuple[PointMass, ...]:
+        """The lumped masses of :meth:`add_mass` (copies)."""
+        return tuple(PointMass(node, m, ri.copy()) for node, m, ri in self._masses)
+
+    @property
+    def is_imported(self) -> bool:
+        """True for a bridge from :meth:`from_matrices` (its structure is the imported matrices:
+        no beam elements of its own)."""
+        return self._imported is not None
+
         from trainbridge.deck import describe_frame_bridge
 
         uz = DOF_INDEX["uz"]

@@ -205,19 +205,23 @@ def plan_trains(bridge_sub, runs: Sequence[TrainRun], offsets: Sequence[np.ndarr
     if meeting_point is not None:
         if isinstance(meeting_point, bool) or not (isinstance(meeting_point, (int, float, np.floating))
                                                    and math.isfinite(meeting_point)):
-            raise InputError(f"meeting_point must be a finite track abscissa [m], got {meeting_point!r}")
+            raise InputError(f"meeting_point must be a finite track abscissa [m], got {meeting_point!r}",
+                             key="meeting_point")
         given = [k + 1 for k, run in enumerate(runs) if run.front_at_t0 is not None]
         if given:
             raise InputError(f"meeting_point sets the start positions; train(s) {given} also give front_at_t0: "
-                             f"leave one of them out")
+                             f"leave one of them out", key="meeting_point")
         for k, run in enumerate(runs):
             s0, s1 = bridge_sub.track_line_extent(int(run.track_line))
             if not s0 <= meeting_point <= s1:
                 raise InputError(f"meeting_point {meeting_point:g} m lies off track line {run.track_line + 1} of train "
-                                 f"{k + 1} ({run.label!r}), which runs from {s0:g} to {s1:g} m")
+                                 f"{k + 1} ({run.label!r}), which runs from {s0:g} to {s1:g} m", key="meeting_point")
         # the latest train to arrive from its default start sets the meeting instant
-        reach = [run.time_to_travel(run.direction * meeting_point - (u0 - approach), "the meeting point")
-                 for run, (u0, _) in zip(runs, extents)]
+        try:
+            reach = [run.time_to_travel(run.direction * meeting_point - (u0 - approach), "the meeting point")
+                     for run, (u0, _) in zip(runs, extents)]
+        except InputError as err:  # a train that never gets there
+            raise err.with_context(key="meeting_point")
         t_meet = max(reach)
         fronts_u = [run.direction * meeting_point - float(run.travel(t_meet)) for run in runs]
     else:

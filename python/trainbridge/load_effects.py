@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from trainbridge import _core
+from trainbridge._bridge_types import core_section
 from trainbridge.errors import InputError
 
 COMPONENTS = ("bending_moment", "shear_force", "torsional_moment")
@@ -104,10 +105,10 @@ def _line_abscissae(bridge, line: int) -> tuple[list[int], np.ndarray]:
 
 
 def _element_table(bridge) -> tuple[np.ndarray, dict]:
-    if getattr(bridge, "_imported", None) is not None or not bridge._elements:
+    if bridge.is_imported or bridge.n_elements == 0:
         raise InputError(f"load effects: bridge {bridge.name!r} has no beam elements of its own (a model from "
                          f"Bridge.from_matrices); section forces need the element matrices")
-    elements = np.concatenate(bridge._elements)
+    elements = _elements(bridge)
     pairs = {}
     for e, (i, j, _sec) in enumerate(elements):
         pairs.setdefault((int(i), int(j)), e)
@@ -115,8 +116,13 @@ def _element_table(bridge) -> tuple[np.ndarray, dict]:
 
 
 def _supports(bridge) -> set[int]:
-    nodes = {n for n, _c in bridge._fixed}
-    for i, j, *_rest in bridge._springs:
+    nodes = {int(n) for n, _c in bridge.fixed_dofs}
+    for i, j, *_rest in bridge.springs:
+def _elements(bridge) -> np.ndarray:
+    """(n_elements, 3) int: the end nodes i, j and the section index of each beam element."""
+    return np.column_stack([bridge.element_nodes, bridge.element_sections])
+
+
         nodes.add(int(i))
         if j >= 0:
             nodes.add(int(j))
@@ -255,7 +261,7 @@ def resolve_sections(bridge, sections) -> list[dict]:
 
 def needed_nodes(bridge, sections: list[dict]) -> list[int]:
     """Every node whose states the load effects of ``sections`` read (record them in the pass)."""
-    elements = np.concatenate(bridge._elements)
+    elements = _elements(bridge)
     nodes: set[int] = set()
     for s in sections:
         if s["kind"] == "section":
@@ -276,8 +282,8 @@ class _Element:
     share f_e of the wheel loads on it, distributed exactly as in a pass."""
 
     def __init__(self, bridge, e: int):
-        elements = np.concatenate(bridge._elements)
-        ups = np.concatenate(bridge._element_up)
+        elements = _elements(bridge)
+        ups = bridge.element_up
         i, j, sec = (int(v) for v in elements[e])
         self.nodes = (i, j)
         xyz = bridge.node_coordinates[[i, j]]
@@ -300,7 +306,7 @@ class _Element:
             spec.nodes, spec.start_abscissa = [0, 1], 0.0
             lines.append(spec)
         self.model = _core.bridge.BridgeModel(
-            nodes=np.ascontiguousarray(xyz), sections=[bridge._sections[sec]._to_core()],
+            nodes=np.ascontiguousarray(xyz), sections=[core_section(bridge.sections[sec])],
             elements=np.array([[0, 1, 0]], dtype=np.int32), element_up=np.ascontiguousarray(ups[[e]]),
             springs=[], masses=[], fixed=np.zeros((0, 2), dtype=np.int32), track_lines=lines,
             rayleigh_mass=0.0, rayleigh_stiffness=0.0, lumped_mass=bridge.lumped_mass)
@@ -365,7 +371,7 @@ def compute(bridge, sections: list[dict], *, nodes, displacement, velocity=None,
         if forces.ndim == 2:
             forces = np.broadcast_to(forces, (ns,) + forces.shape)
         lines = np.broadcast_to(np.asarray(track_line, dtype=np.int32), (position.shape[1],))
-    elements = np.concatenate(bridge._elements)
+    elements = _elements(bridge)
     cache: dict[int, tuple[_Element, np.ndarray]] = {}
 
     def states(e: int) -> tuple[np.ndarray, np.ndarray]:
@@ -389,7 +395,7 @@ def compute(bridge, sections: list[dict], *, nodes, displacement, velocity=None,
         return cache[e]
 
     point_mass: dict[int, np.ndarray] = {}
-    for node, m, ri in bridge._masses:
+    for node, m, ri in bridge.point_masses:
         point_mass.setdefault(node, np.zeros(6))
         point_mass[node] += np.concatenate([[m, m, m], ri])
     out = np.zeros((ns, len(sections), 3))
@@ -552,12 +558,6 @@ def from_labelled(read, source: str, n_samples: int) -> LoadEffects | None:
             raise InputError(f"{source}: variable static_load_effect has shape {static.shape}; expected {values.shape}")
     return LoadEffects(sections=sections, values=values, static_values=static, components=components,
                        units={c: UNITS.get(c, "") for c in components})
-
-
-def npz_arrays(effects: LoadEffects) -> dict[str, np.ndarray]:
-    """The arrays of ``effects`` for a .npz results file (names as the NetCDF variables)."""
-    coords, variables = labelled(effects)
-    return {name: np.asarray(v[1]) for name, v in {**coords, **variables}.items()}
 
 
 # ------------------------------------------------------------------------------ results

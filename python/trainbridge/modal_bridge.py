@@ -272,7 +272,7 @@ class ModalBridge(BridgeSubsystem):
                 raise InputError(f"{where}: track line {int(line)} does not exist (it has {self.n_track_lines})")
         if self.table is None:
             for n in load.record_nodes:
-                self.bridge._check_node(n, f"{where}: record node")
+                self.bridge.check_node(n, f"{where}: record node")
             return self.bridge.run_moving_loads(
                 load.dt, load.position, load.forces, speed=load.speed, acceleration=load.acceleration,
                 track_line=load.track_line, record_nodes=load.record_nodes, newmark=self.newmark, check_dt=False,

@@ -40,13 +40,13 @@ MAX_ACCELERATION = 10.0
 
 def _finite_number(value, name: str) -> float:
     if isinstance(value, bool):
-        raise InputError(f"{name} must be a number, got {value!r}")
+        raise InputError(f"{name} must be a number, got {value!r}", key=key)
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
+        raise InputError(f"{name} must be a number, got {value!r}", key=key) from None
     if not math.isfinite(number):
-        raise InputError(f"{name} must be finite, got {value!r}")
+        raise InputError(f"{name} must be finite, got {value!r}", key=key)
     return number
 
 
@@ -54,11 +54,11 @@ def _speed_value(value, name: str, *, allow_zero: bool) -> float:
     speed = _finite_number(value, name)
     if speed < 0.0 or (speed == 0.0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
-        raise InputError(f"{name} must be {bound} m/s, got {speed!r}")
+        raise InputError(f"{name} must be {bound} m/s, got {speed!r}", key=name.rpartition(": ")[2])
     if speed > MAX_SPEED:
         raise InputError(
             f"{name} = {speed!r} m/s is above {MAX_SPEED:g} m/s ({MAX_SPEED * 3.6:g} km/h): "
-            f"a speed in km/h given as m/s?"
+            f"a speed in km/h given as m/s?", key=name.rpartition(": ")[2]
         )
     return speed
 
@@ -173,7 +173,7 @@ class ConstantAcceleration(Motion):
         if abs(a) > MAX_ACCELERATION:
             raise InputError(
                 f"{name}: acceleration = {a!r} m/s^2 is beyond +-{MAX_ACCELERATION:g} m/s^2 (no train "
-                f"accelerates or brakes that hard; km/h per second given as m/s^2?)"
+                f"accelerates or brakes that hard; km/h per second given as m/s^2?)", key="acceleration"
             )
         v0 = _speed_value(initial_speed, f"{name}: initial_speed", allow_zero=a > 0.0)
         if final_speed is None:
@@ -183,17 +183,17 @@ class ConstantAcceleration(Motion):
             if a > 0.0 and vf <= v0:
                 raise InputError(
                     f"{name}: final_speed = {vf!r} m/s must be above initial_speed = {v0!r} m/s when "
-                    f"the train accelerates (acceleration = {a!r} m/s^2)"
+                    f"the train accelerates (acceleration = {a!r} m/s^2)", key="final_speed"
                 )
             if a < 0.0 and vf >= v0:
                 raise InputError(
                     f"{name}: final_speed = {vf!r} m/s must be below initial_speed = {v0!r} m/s when "
-                    f"the train brakes (acceleration = {a!r} m/s^2)"
+                    f"the train brakes (acceleration = {a!r} m/s^2)", key="final_speed"
                 )
             if a == 0.0 and vf != v0:
                 raise InputError(
                     f"{name}: final_speed = {vf!r} m/s differs from initial_speed = {v0!r} m/s but "
-                    f"the acceleration is 0"
+                    f"the acceleration is 0", key="final_speed"
                 )
         self.initial_speed = v0
         self.acceleration_value = a

@@ -258,7 +258,7 @@ class Train:
         outs = _core.vehicle.run_train(
             integrators=integrators, excitations=ex, rail_yaw=yaw, labels=labels, initial=initial, u0=u0, v0=v0,
             keep_dofs=keep_dofs, floor_points=fp, check_wheel_loads=check_wheel_loads, n_threads=int(threads))
-        return [VehicleResponse._from_core(v, float(speed), float(dt), o, fp if v.has_car_body else None)
+        return [VehicleResponse.from_core(v, float(speed), float(dt), o, fp if v.has_car_body else None)
                 for v, o in zip(self._vehicles, outs)]
 
 

@@ -650,7 +650,7 @@ class Vehicle:
                         v0=None if v0 is None else np.asarray(v0, float),
                         keep_dofs=keep_dofs, floor_points=fp, check_wheel_loads=check_wheel_loads,
                         label=f"vehicle '{self.name}'", **motion)
-        return VehicleResponse._from_core(self, float(speed), float(dt), out, fp)
+        return VehicleResponse.from_core(self, float(speed), float(dt), out, fp)
 
     def _motion_arrays(self, speeds, accelerations, n_samples: int, include: bool) -> dict:
         who = f"vehicle '{self.name}'"
@@ -756,7 +756,9 @@ class VehicleResponse:
     floor_points: np.ndarray | None
 
     @classmethod
-    def _from_core(cls, vehicle, speed, dt, out: dict, floor_points) -> VehicleResponse:
+    def from_core(cls, vehicle, speed, dt, out: dict, floor_points) -> VehicleResponse:
+        """The response of ``vehicle`` from the compiled core's pass output ``out`` (for the
+        vehicle and train passes; users get it from :meth:`Vehicle.run_pass`)."""
         return cls(vehicle, speed, dt, out["forces"], out.get("u"), out.get("v"), out.get("a"),
                    out.get("floor_accelerations"), floor_points)
 

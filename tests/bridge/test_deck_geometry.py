@@ -21,12 +21,12 @@ from import_cases import ECCENTRICITY, HALF_GAUGE, HEIGHT, LABEL_OFFSET, box_gir
 from tolerances import ROUND_OFF
 
 def deck_of(bridge):
-    line = bridge._track_lines[0]
+    line = bridge.track_lines[0]
     nodes = np.array(sorted(set(line.nodes)))
     labels = nodes + LABEL_OFFSET
     track = TrackLine(tuple(np.asarray(line.nodes) + LABEL_OFFSET), line.start_abscissa, line.eccentricity,
                       line.height, line.half_gauge, "track")
-    return nodes, DeckGeometry(labels, bridge._coordinates()[nodes], [track], name="girder deck")
+    return nodes, DeckGeometry(labels, bridge.node_coordinates[nodes], [track], name="girder deck")
 
 
 def test_contact_motion_from_node_histories_equals_the_pass():

@@ -26,11 +26,11 @@ def exported(bridge, seed=7):
     K = bridge.stiffness_matrix()[order][:, order]
     M = bridge.mass_matrix()[order][:, order]
     C = bridge.model.discrete_damping[order][:, order]
-    line = bridge._track_lines[0]
+    line = bridge.track_lines[0]
     track = TrackLine(tuple(np.asarray(line.nodes) + LABEL_OFFSET), line.start_abscissa, line.eccentricity,
                       line.height, line.half_gauge, "track")
     labels = np.arange(bridge.n_nodes) + LABEL_OFFSET
-    return dict(K=K, M=M, C=C, dofs=dofs, nodes=bridge._coordinates(), node_labels=labels, track_lines=[track])
+    return dict(K=K, M=M, C=C, dofs=dofs, nodes=bridge.node_coordinates, node_labels=labels, track_lines=[track])
 
 
 @pytest.fixture(scope="module")
@@ -84,15 +84,15 @@ def test_supports_as_fixed_equations_give_the_reactions():
     that keeps constraints as `fixed` flags hands over), eliminated by `fixed`: the support reactions
     of the own model, to 1e-9 of the peak (same arithmetic up to summation order)."""
     girder = box_girder(elements_per_span=6, damping=None)
-    supports = sorted(girder._fixed)
+    supports = [tuple(int(v) for v in pair) for pair in girder.fixed_dofs]
     free = box_girder(elements_per_span=6, damping=None)
     free._fixed = set()  # the same structure without supports: K, M over every DOF
     free._changed()
     model = free._build(0.0, 0.0)  # singular (no supports): assembled without the mechanism check
     n = girder.n_nodes
     dofs = np.column_stack([np.repeat(np.arange(n), 6), np.tile(np.arange(6), n)])
-    line = girder._track_lines[0]
-    imported = Bridge.from_matrices(model.stiffness, model.mass, dofs=dofs, nodes=girder._coordinates(),
+    line = girder.track_lines[0]
+    imported = Bridge.from_matrices(model.stiffness, model.mass, dofs=dofs, nodes=girder.node_coordinates,
                                     track_lines=[TrackLine(line.nodes, 0.0, 2.5, 1.64)], fixed=supports)
     dt = 2e-3
     position, speed, forces = moving_wheelsets(dt)

@@ -132,7 +132,7 @@ def test_an_edit_while_the_sweep_starts_mixes_nothing(cluster, tmp_path, monkeyp
     refused by the workers, naming the file, and never used."""
     scenario = _scenario(tmp_path / "s")
     assert _sweep(scenario, tmp_path / "reference", "--workers", "1") == 0
-    real_open = sweep_cases._open_manifest
+    real_open = sweep_cases.open_manifest
     edits = []
 
     def open_then_edit(directory, loaded):
@@ -140,7 +140,7 @@ def test_an_edit_while_the_sweep_starts_mixes_nothing(cluster, tmp_path, monkeyp
         edits.pop()()  # the file changes once the sweep has read and hashed it
         return manifest
 
-    monkeypatch.setattr(sweep_cases, "_open_manifest", open_then_edit)
+    monkeypatch.setattr(sweep_cases, "open_manifest", open_then_edit)
     edits.append(lambda: _edit_scenario(scenario))
     assert _sweep(scenario, tmp_path / "during", "--scheduler", cluster.scheduler_address) == 0
     manifest = _manifest(tmp_path / "during")

@@ -18,7 +18,7 @@ from references.analytic import biggs_sprung_mass_case, sprung_mass_on_beam_refe
 
 def _track(bridge: tb.Bridge) -> TrackLine:
     """The bridge's own track line with its nodes given by label (= our node numbers)."""
-    line = bridge._track_lines[0]
+    line = bridge.track_lines[0]
     return TrackLine(nodes=line.nodes, start_abscissa=line.start_abscissa, eccentricity=line.eccentricity,
                      height=line.height, half_gauge=line.half_gauge, name=line.name)
 

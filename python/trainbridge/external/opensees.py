@@ -40,8 +40,8 @@ def _opensees():
     try:
         import openseespy.opensees as ops
     except ImportError as err:  # pragma: no cover - the extra is a test dependency
-        raise InputError("trainbridge.external.OpenSeesBridge needs OpenSeesPy: pip install 'trainbridge[opensees]'"
-                         ) from err
+        raise InputError("trainbridge.external.OpenSeesBridge needs OpenSeesPy: pip install 'trainbridge[opensees]'",
+                         extra="opensees") from err
     return ops
 
 
@@ -117,11 +117,12 @@ class OpenSeesBridge(ExternalDeckBridge):
                 if not isinstance(n, (int, np.integer)) or int(n) not in tags:
                     raise InputError(f"{self.name}: track_lines[{k}] names node {n!r}, which the {self.model_source} "
                                      f"does not define ({len(tags)} nodes, tags {min(tags, default=0)} ... "
-                                     f"{max(tags, default=0)})")
+                                     f"{max(tags, default=0)})",
+                                     node=int(n) if isinstance(n, (int, np.integer)) else None, key=f"track_lines[{k}]")
                 ndf = len(ops.nodeDisp(int(n)))
                 if ndf != 6:
                     raise InputError(f"{self.name}: deck node {n} has {ndf} DOFs, expected 6 (model 'basic' -ndm 3 "
-                                     f"-ndf 6) in the {self.model_source}")
+                                     f"-ndf 6) in the {self.model_source}", node=int(n), key=f"track_lines[{k}]")
 
     def _ensure_domain(self):
         ops = _opensees()

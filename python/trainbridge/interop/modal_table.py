@@ -501,7 +501,7 @@ def bridge_table(bridge, n_modes: int, nodes: Sequence[int] | None = None) -> Mo
         nodes = list(dict.fromkeys(n for line in bridge.track_lines for n in line.nodes))
     nodes = [int(n) for n in nodes]
     for n in nodes:
-        bridge._check_node(n, "export_modes node")
+        bridge.check_node(n, "export_modes node")
     modes = bridge.modes(n_modes)
     model = bridge.model
     free = np.asarray(model.dof_map)[6 * np.asarray(nodes)[:, None] + np.arange(6)]  # (k, 6), -1 fixed

@@ -39,7 +39,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from trainbridge.errors import InputError
-from trainbridge.irregularity.profile import TrackProfile, _check_derivative, _check_rows
+from trainbridge.irregularity.profile import TrackProfile, check_derivative, check_rows
 
 RAILS: tuple[str, ...] = ("both", "left", "right")
 """Where a deterministic vertical profile acts."""
@@ -97,7 +97,7 @@ class DeterministicProfile(TrackProfile):
 
     def value(self, x, derivative: int = 0) -> np.ndarray:
         """The rail's vertical profile ``f`` (m), slope (m/m) or curvature (1/m) at ``x``."""
-        return self.shape(np.asarray(x, dtype=float), _check_derivative(derivative))
+        return self.shape(np.asarray(x, dtype=float), check_derivative(derivative))
 
     def grid(self) -> np.ndarray:
         a, b = self.support
@@ -380,7 +380,7 @@ class CompositeProfile(TrackProfile):
 
     def on_grid(self, starts, h: float, count: int, n_components: int = 4) -> np.ndarray:
         """The sum of the parts' :meth:`~TrackProfile.on_grid` (each on its own fast path)."""
-        starts, h, count, n_components = _check_rows(starts, h, count, n_components)
+        starts, h, count, n_components = check_rows(starts, h, count, n_components)
         self._check_x(np.array([starts.min(), starts.max() + h * (count - 1)]))
         out = self.parts[0].on_grid(starts, h, count, n_components)
         for p in self.parts[1:]:

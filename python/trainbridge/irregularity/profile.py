@@ -102,27 +102,29 @@ def components_from_rails(z_left, z_right, y_left, y_right) -> ComponentValues:
     return ComponentValues(0.5 * (zl + zr), zl - zr, 0.5 * (yl + yr), yl - yr)
 
 
-def _check_derivative(derivative) -> int:
+def check_derivative(derivative) -> int:
+    """``derivative`` (0, 1 or 2: the profile, its slope, its curvature) as an int, or an InputError."""
     if derivative not in (0, 1, 2) or isinstance(derivative, bool):
         raise InputError(f"parameter 'derivative' must be 0, 1 or 2, got {derivative!r}")
     return int(derivative)
 
 
-def _check_positive(value, name: str) -> float:
+def check_positive(value, name: str) -> float:
+    """``value`` as a finite length > 0 [m]; an InputError naming the parameter ``name`` otherwise."""
     try:
         value = float(value)
     except (TypeError, ValueError):
-        raise InputError(f"parameter {name!r} must be a number in m, got {value!r}") from None
+        raise InputError(f"parameter {name!r} must be a number in m, got {value!r}", key=name) from None
     if not math.isfinite(value) or value <= 0.0:
-        raise InputError(f"parameter {name!r} must be finite and > 0 m, got {value}")
+        raise InputError(f"parameter {name!r} must be finite and > 0 m, got {value}", key=name)
     return value
 
 
-def _check_rows(starts, h, count, n_components) -> tuple[np.ndarray, float, int, int]:
+def check_rows(starts, h, count, n_components) -> tuple[np.ndarray, float, int, int]:
     starts = np.asarray(starts, dtype=float).reshape(-1)
     if starts.size == 0 or not np.all(np.isfinite(starts)):
         raise InputError("parameter 'starts' must hold at least one finite position (m)")
-    h = _check_positive(h, "h")
+    h = check_positive(h, "h")
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InputError(f"parameter 'count' must be a positive integer, got {count!r}")
     if n_components not in (1, 2, 3, 4) or isinstance(n_components, bool):
@@ -184,7 +186,7 @@ class TrackProfile:
 
     def evaluate_components(self, x, derivative: int = 0) -> ComponentValues:
         """Components (vertical, cross_level, alignment, gauge) or their x-derivatives at ``x``."""
-        d = _check_derivative(derivative)
+        d = check_derivative(derivative)
         x = self._check_x(x)
         return ComponentValues(*self._components(x, d))
 
@@ -244,7 +246,7 @@ class TrackProfile:
         wheelsets of a run at constant speed (``h`` = speed × dt). A series profile evaluates each
         grid once and keeps it (:meth:`HarmonicProfile.on_grid`); this generic version evaluates the
         positions."""
-        starts, h, count, n_components = _check_rows(starts, h, count, n_components)
+        starts, h, count, n_components = check_rows(starts, h, count, n_components)
         x = self._check_x(np.ascontiguousarray(starts[:, None] + h * np.arange(count)[None, :]))
         out = np.empty((count, starts.size, 3 * n_components))
         for d in range(3):
@@ -264,7 +266,7 @@ class TrackProfile:
 
     def to_sampled(self, dx: float | None = None, degree: int = 5) -> "SampledProfile":
         """Resample onto a uniform grid of spacing ``dx`` (default: :attr:`dx`) as a spline profile."""
-        dx = self.dx if dx is None else _check_positive(dx, "dx")
+        dx = self.dx if dx is None else check_positive(dx, "dx")
         x = _uniform_grid(self.x_start, self.length, dx)
         comps = self._components(np.clip(x, self.x_start, self.x_end), 0)
         return SampledProfile(x, comps, dx=dx, band=self.band, degree=degree,
@@ -511,7 +513,7 @@ class HarmonicProfile(TrackProfile):
         self.x_end = float(x_end)
         if not self.x_end > self.x_start:
             raise InputError(f"HarmonicProfile: x_end ({x_end}) must exceed x_start ({x_start})")
-        self.dx = _check_positive(dx, "dx")
+        self.dx = check_positive(dx, "dx")
         self.band = band
         self.spectra = spectra
         self.source = source
@@ -526,7 +528,7 @@ class HarmonicProfile(TrackProfile):
             raise InputError(
                 f"parameter 'method' must be 'auto', 'czt', 'horner' or 'direct', got {method!r}"
             )
-        d = _check_derivative(derivative)
+        d = check_derivative(derivative)
         x = self._check_x(x)
         return ComponentValues(*self._components(x, d, method))
 
@@ -547,7 +549,7 @@ class HarmonicProfile(TrackProfile):
         (dt = 0.05 m / speed). A row is placed on its grid to within 1 nm (step and phase rounded to
         14 digits and 0.1 nm, so that the grid is a function of the row alone); where that is not
         possible the row is evaluated directly."""
-        starts, h, count, n_components = _check_rows(starts, h, count, n_components)
+        starts, h, count, n_components = check_rows(starts, h, count, n_components)
         self._check_x(np.array([starts.min(), starts.max() + h * (count - 1)]))
         out = np.empty((count, starts.size, 3 * n_components))
         step = float(f"{h:.13e}")  # the grid's step: the run's to 14 digits
@@ -630,7 +632,7 @@ class SampledProfile(TrackProfile):
         self.values = comps
         self.x_start = float(x[0])
         self.x_end = float(x[-1])
-        self.dx = float(np.median(np.diff(x))) if dx is None else _check_positive(dx, "dx")
+        self.dx = float(np.median(np.diff(x))) if dx is None else check_positive(dx, "dx")
         self.band = band
         self.degree = degree
         self.source = source
@@ -712,7 +714,7 @@ class TaperedProfile(TrackProfile):
     def window(self, x, derivative: int = 0) -> np.ndarray:
         """The window w(x) or its derivative (1/m^d)."""
         x = np.asarray(x, dtype=float)
-        d = _check_derivative(derivative)
+        d = check_derivative(derivative)
         w = [np.ones_like(x), np.zeros_like(x), np.zeros_like(x)]
         for ramp, sign in ((self.ramp_in, 1.0), (self.ramp_out, -1.0)):
             if ramp is None:

@@ -75,19 +75,19 @@ def resolve_band(band, name: str = "band") -> tuple[float, float]:
         if band not in NAMED_BANDS:
             raise InputError(
                 f"unknown wavelength band {band!r} (parameter {name!r}); expected a pair "
-                f"(lambda_min, lambda_max) in m or one of {', '.join(NAMED_BANDS)}"
+                f"(lambda_min, lambda_max) in m or one of {', '.join(NAMED_BANDS)}", key=name
             )
         return NAMED_BANDS[band]
     try:
         lam_min, lam_max = (float(v) for v in band)
     except (TypeError, ValueError):
         raise InputError(
-            f"parameter {name!r} must be a pair (lambda_min, lambda_max) of wavelengths in m, got {band!r}"
-        ) from None
+            f"parameter {name!r} must be a pair (lambda_min, lambda_max) of wavelengths in m, got {band!r}",
+            key=name) from None
     if not (math.isfinite(lam_min) and math.isfinite(lam_max)) or lam_min <= 0.0 or lam_max <= lam_min:
         raise InputError(
             f"parameter {name!r} = ({lam_min}, {lam_max}) m: expected finite wavelengths with "
-            f"0 < lambda_min < lambda_max"
+            f"0 < lambda_min < lambda_max", key=name
         )
     return lam_min, lam_max
 
@@ -148,7 +148,7 @@ class Spectrum:
             raise InputError(
                 f"parameter 'band' = ({band[0]}, {band[1]}) m is outside the validity of the "
                 f"{self.name} {self.component} spectrum, wavelengths {lam_lo}–{lam_hi} m "
-                f"(pass allow_extrapolation=True to use the formula outside it)"
+                f"(pass allow_extrapolation=True to use the formula outside it)", key="band"
             )
         return omega_l, omega_u
 

@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from trainbridge.errors import InputError
-from trainbridge.irregularity.profile import Harmonics, HarmonicProfile, _check_positive
+from trainbridge.irregularity.profile import Harmonics, HarmonicProfile, check_positive
 from trainbridge.irregularity.spectra import (
     COMPONENTS,
     ZeroSpectrum,
@@ -112,8 +112,8 @@ def generate_profile(spectra, length: float, dx: float, band=None, *, seed,
         ``2π/ΔΩ`` must cover the length.
     """
     spectrum_set = as_spectrum_set(spectra)
-    length = _check_positive(length, "length")
-    dx = _check_positive(dx, "dx")
+    length = check_positive(length, "length")
+    dx = check_positive(dx, "dx")
     try:
         x_start = float(x_start)
     except (TypeError, ValueError):
@@ -131,7 +131,7 @@ def generate_profile(spectra, length: float, dx: float, band=None, *, seed,
     if not dx < 0.5 * lam_min:
         raise InputError(
             f"parameter 'dx' = {dx} m does not resolve the shortest wavelength {lam_min} m of "
-            f"the band; expected dx < {0.5 * lam_min} m (λ_min/2; λ_min/8 or finer is advisable)"
+            f"the band; expected dx < {0.5 * lam_min} m (λ_min/2; λ_min/8 or finer is advisable)", key="dx"
         )
     if period is not None and n_harmonics is not None:
         raise InputError("give at most one of the parameters 'period' and 'n_harmonics'")
@@ -145,7 +145,7 @@ def generate_profile(spectra, length: float, dx: float, band=None, *, seed,
         period = max(length, 2.0 * lam_max,
                      2.0 * math.pi * DEFAULT_MIN_HARMONICS / (omega_u - omega_l))
     else:
-        period = _check_positive(period, "period")
+        period = check_positive(period, "period")
     if scheme == "midpoint":
         n = int(n_harmonics) if n_harmonics is not None else \
             math.ceil(period * (omega_u - omega_l) / (2.0 * math.pi) * (1 - 1e-12))

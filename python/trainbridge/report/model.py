@@ -21,7 +21,7 @@ def load_recorded_scenario(text: str | None, path: str | None):
     (None, why) when there is no text or it cannot be rebuilt (files moved, another version)."""
     if not text:
         return None, "the run records no scenario (made through the Python API)"
-    from trainbridge.scenario.core import load_scenario_text
+    from trainbridge.scenario.load import load_scenario_text
 
     try:
         return load_scenario_text(text, path or "scenario.toml"), None

@@ -11,7 +11,7 @@ files in ``examples/scenarios/`` show them in use); bridge model files are descr
 ``"<file>: <key path>: <problem>; expected <what>"``.
 """
 
-from trainbridge.scenario.core import Case, OutputSettings, Scenario, load_scenario, load_scenario_text
+from trainbridge.scenario.load import Case, OutputSettings, Scenario, load_scenario, load_scenario_text
 from trainbridge.scenario.errors import ScenarioError
 
 __all__ = ["Case", "OutputSettings", "Scenario", "ScenarioError", "load_scenario", "load_scenario_text"]

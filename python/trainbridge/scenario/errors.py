@@ -17,10 +17,12 @@ class ScenarioError(InputError):
     """A scenario (or bridge model) file is wrong: ``"<file>: <key path>: <problem>; expected <what>"``.
 
     Attributes: ``file`` (str), ``key`` (the key path, e.g. ``bridge.spans[2]``; for a TOML syntax
-    error ``line L, column C``), ``problem`` and ``expected`` (may be empty).
+    error ``line L, column C``), ``problem`` and ``expected`` (may be empty); :attr:`context` has
+    ``file`` and ``key`` too, plus what the library error it translates carried (e.g. its ``row``).
     """
 
-    def __init__(self, file, key: str, problem: str, expected: str = "", *, more: typing.Sequence[str] = ()):
+    def __init__(self, file, key: str, problem: str, expected: str = "", *, more: typing.Sequence[str] = (),
+                 **context):
         self.file = str(file)
         self.key = key
         self.problem = problem
@@ -30,7 +32,17 @@ class ScenarioError(InputError):
             text += f"; expected {expected}"
         for line in more:
             text += f"\n  also {line}"
-        super().__init__(text)
+        super().__init__(text, **{**context, "file": self.file, "key": key})
+
+    def __reduce__(self):  # crosses process boundaries (sweep workers) as it is: message, key, context
+        return (_restored, (type(self), str(self)), self.__dict__)
+
+
+def _restored(cls, text: str):
+    """An error of class ``cls`` with message ``text``, its attributes restored by pickle after."""
+    err = cls.__new__(cls)
+    Exception.__init__(err, text)
+    return err
 
 
 def key_path(loc: typing.Sequence[Any]) -> str:

@@ -342,17 +342,14 @@ def _opensees(ctx: _Context, o: schema.OpenSeesSpec, spec: schema.BridgeSpec, na
 def _opensees_error(ctx: _Context, err: InputError, lines) -> ScenarioError:
     """OpenSeesBridge's errors at the key they come from: a deck node the script does not define
     (or without 6 DOFs) at its place in the track lines; anything else at the script."""
-    import re
-
     text = str(err)
-    match = re.search(r"track_lines\[(\d+)\] names node (-?\d+)", text) or re.search(r"deck node (-?\d+) has", text)
-    if match is not None:
-        node = int(match.groups()[-1])
+    node = err.context.get("node")
+    if node is not None:
         for k, line in enumerate(lines):
             if node in line.nodes:
                 return ctx.error(f"track_lines[{k}].nodes[{list(line.nodes).index(node)}]", text,
                                  "the tag of a node the script defines, with 6 DOFs")
-    if "needs OpenSeesPy" in text:
+    if err.context.get("extra") == "opensees":
         return ctx.error("", text, "OpenSeesPy installed (pip install 'trainbridge[opensees]')")
     return ctx.error("script", text, "a script that builds the model (3D, 6 DOFs per deck node)")
 

@@ -7,7 +7,7 @@ error located by its key path. Quantities are SI numbers or strings with a unit 
 non-SI spelling ``docs/conventions.md`` allows, and only here.
 
 Rules that involve several keys (exclusive alternatives, ranges, files) are checked after the
-structure, in :mod:`trainbridge.scenario.core`, with the same key paths.
+structure, in :mod:`trainbridge.scenario.rules`, with the same key paths.
 
 The file, table by table (``|`` separates alternatives; defaults in brackets)::
 

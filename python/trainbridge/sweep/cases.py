@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from trainbridge.errors import InputError
-from trainbridge.sweep.manifest import _open_manifest, _write_manifest, journal_case
+from trainbridge.sweep.manifest import open_manifest, write_manifest, journal_case
 
 #: What a sweep writes as results files (histories): the governing case of each check, every
 #: case (the behaviour before the sweep dataset) or none; speeds listed in ``history_speeds``
@@ -203,6 +203,11 @@ def run_case(scenario_path: str, speed: float, train: str | None, output: str | 
 
         code, message = classify(err)
         info = {"status": "failed", "message": message, "exit_code": code, "seconds": time.perf_counter() - t0}
+        from trainbridge.errors import json_context
+
+        context = json_context(err)
+        if context:  # what the error is about (key, file, step, time ...), for programs reading the manifest
+            info["context"] = context
         if code == EXIT_INTERNAL:
             info["traceback"] = traceback.format_exc()
         from trainbridge._space import is_no_space
@@ -484,7 +489,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
     from trainbridge.sweep.dataset import reference_path
     from trainbridge.sweep.envelope import write_sweep_files
 
-    manifest = _open_manifest(directory, scenario)
+    manifest = open_manifest(directory, scenario)
     order = manifest.setdefault("trains", [])
     for name in scenario.train_names:  # the trains' order of the dataset (that of the scenario)
         if name not in order:
@@ -537,7 +542,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
                       f"of the scenario or of its files than {MANIFEST} records ({', '.join(summary.recomputed[:4])}"
                       f"{' ...' if len(summary.recomputed) > 4 else ''}); not used, computed again",
                       TrainbridgeWarning, stacklevel=3)
-    _write_manifest(directory, manifest)
+    write_manifest(directory, manifest)
 
     def wants_history(case) -> bool:
         return histories == "all" or any(_same_speed(case.speed, v) for v in history_speeds)
@@ -567,7 +572,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
             for case, info in _run_kernel(scenario, todo, threads=1 if scheduler else runner.workers):
                 info.update(source)
                 record(case, info)
-            _write_manifest(directory, manifest)  # all at once: one manifest, no journal
+            write_manifest(directory, manifest)  # all at once: one manifest, no journal
             for case in todo:
                 path = reference_path(directory, case.train)
                 if not path.exists():
@@ -597,7 +602,7 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
     finally:
         runner.close()
         bar.close()
-        _write_manifest(directory, manifest)
+        write_manifest(directory, manifest)
     summary.done = sum(1 for c in cases if manifest["cases"].get(c.file_stem, {}).get("status") == "done")
     # over every finished case of the directory (earlier runs' other --speeds too), as check_sweep
     written = write_sweep_files(directory, manifest, None, rule=rule, attrs={"solver": summary.solver})

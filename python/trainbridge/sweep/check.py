@@ -47,7 +47,7 @@ def check_sweep(path: Path, code=None, limits=None):
 
 
 def _train_envelopes(directory: Path, envelope) -> dict:
-    from trainbridge.scenario.core import safe_file_name
+    from trainbridge.scenario.settings import safe_file_name
 
     out = {}
     for train in [str(t) for t in envelope.attrs.get("trains", [])]:

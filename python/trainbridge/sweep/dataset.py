@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from trainbridge.errors import InputError
-from trainbridge.scenario.core import safe_file_name
+from trainbridge.scenario.settings import safe_file_name
 
 SWEEP_DATASET = "sweep.nc"
 NO_SEED = -1  # the seed coordinate of a deterministic sample (smooth track, measured profile)

@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from trainbridge.errors import InputError
-from trainbridge.scenario.core import safe_file_name
+from trainbridge.scenario.settings import safe_file_name
 
 ENVELOPE = "envelope.nc"
 

@@ -51,7 +51,9 @@ def inputs_digest(inputs: dict) -> str:
     return hashlib.sha256(json.dumps(plain, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
-def _open_manifest(directory: Path, scenario) -> dict:
+def open_manifest(directory: Path, scenario) -> dict:
+    """The manifest of the sweep in ``directory`` for ``scenario``: the one there, checked against
+    the scenario, or a new one."""
     path = directory / MANIFEST
     digest = _scenario_hash(scenario)
     content = _content_hash(scenario)
@@ -77,7 +79,7 @@ def _open_manifest(directory: Path, scenario) -> dict:
             "content_sha256": content, "input_files": inputs, "cases": {}}
 
 
-def _write_manifest(directory: Path, manifest: dict) -> None:
+def write_manifest(directory: Path, manifest: dict) -> None:
     """Write the manifest atomically (temporary file, fsync, rename); the journal it now holds
     is removed. One line of JSON: the C encoder writes a thousand cases in milliseconds, where an
     indented dump takes the pure-Python one, about a hundred times slower."""
