@@ -39,6 +39,7 @@ MAX_ACCELERATION = 10.0
 
 
 def _finite_number(value, name: str) -> float:
+    key = name.rpartition(": ")[2]  # the parameter of "ConstantAcceleration: final_speed"
     if isinstance(value, bool):
         raise InputError(f"{name} must be a number, got {value!r}", key=key)
     try:
