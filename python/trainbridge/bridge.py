@@ -811,16 +811,6 @@ class Bridge:
         ends.setflags(write=False)
         return ends
 
-    def deck_description(self, spans=None, n_modes: int = 6, track_type: str | None = None,
-                         rail_spacing: float | None = None, span_frequencies: bool | None = None):
-        """The :class:`trainbridge.deck.DeckDescription` the indices read: spans along the track
-        abscissa (``spans`` [[s_start, s_end], ...] as given, or derived from the vertical supports
-        along the track lines — ``uz`` fixed, sprung to ground or on a bearing to a node off the
-        track — and the joints between decks), the deck nodes with their coordinates, track
-        offsets and spans, the lowest ``n_modes`` modes (more, up to the third vertical frequency
-        of the EN 1990 A2 cut-off), each simply supported span's own vertical frequencies
-        (``span_frequencies``: True, False, or None for a chain of separate decks), ``n_dofs``,
-        ``total_mass`` and the scenario facts ``track_type`` and ``rail_spacing`` [m]."""
     # ------------------------------------------------------------------ what the model holds (read-only)
     @property
     def sections(self) -> tuple[Section, ...]:
@@ -866,6 +856,16 @@ class Bridge:
         no beam elements of its own)."""
         return self._imported is not None
 
+    def deck_description(self, spans=None, n_modes: int = 6, track_type: str | None = None,
+                         rail_spacing: float | None = None, span_frequencies: bool | None = None):
+        """The :class:`trainbridge.deck.DeckDescription` the indices read: spans along the track
+        abscissa (``spans`` [[s_start, s_end], ...] as given, or derived from the vertical supports
+        along the track lines — ``uz`` fixed, sprung to ground or on a bearing to a node off the
+        track — and the joints between decks), the deck nodes with their coordinates, track
+        offsets and spans, the lowest ``n_modes`` modes (more, up to the third vertical frequency
+        of the EN 1990 A2 cut-off), each simply supported span's own vertical frequencies
+        (``span_frequencies``: True, False, or None for a chain of separate decks), ``n_dofs``,
+        ``total_mass`` and the scenario facts ``track_type`` and ``rail_spacing`` [m]."""
         from trainbridge.deck import describe_frame_bridge
 
         uz = DOF_INDEX["uz"]
