@@ -115,14 +115,14 @@ def _element_table(bridge) -> tuple[np.ndarray, dict]:
     return elements, pairs
 
 
-def _supports(bridge) -> set[int]:
-    nodes = {int(n) for n, _c in bridge.fixed_dofs}
-    for i, j, *_rest in bridge.springs:
 def _elements(bridge) -> np.ndarray:
     """(n_elements, 3) int: the end nodes i, j and the section index of each beam element."""
     return np.column_stack([bridge.element_nodes, bridge.element_sections])
 
 
+def _supports(bridge) -> set[int]:
+    nodes = {int(n) for n, _c in bridge.fixed_dofs}
+    for i, j, *_rest in bridge.springs:
         nodes.add(int(i))
         if j >= 0:
             nodes.add(int(j))
