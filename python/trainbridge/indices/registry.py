@@ -137,7 +137,7 @@ class Index:
         if problem is not None:  # a value the step cannot resolve is not a value: not evaluated
             raise InputError(problem)
         ctx = {"code": code, "line_speed": line_speed, "processing": processing,
-               "has_limit": self.checked_by(code, {} if parameter is None else {self.limit_name: parameter})}
+               "has_limit": self.checked_by(code, self._override(parameter))}
         return self.evaluator(result, parameter, ctx)
 
     def limit_for(self, result, code: str = "EN", parameter: float | None = None, *,
@@ -148,7 +148,7 @@ class Index:
         is :meth:`evaluate`'s). NaN where the code sets none or the result lacks what it needs."""
         if parameter is None:
             parameter = self.defaults.get(code)
-        if not self.checked_by(code, {} if parameter is None else {self.limit_name: parameter}):
+        if not self.checked_by(code, self._override(parameter)):
             return math.nan
         if self.reference_limit is None:
             return math.nan if parameter is None else float(parameter)
@@ -156,6 +156,11 @@ class Index:
             return float(self.reference_limit(result, parameter, {"code": code, "line_speed": line_speed}))
         except InputError:
             return math.nan
+
+    def _override(self, parameter: float | None) -> dict[str, float]:
+        """The limit set that gives ``parameter`` to this index (empty: none given, or the index
+        has no overridable limit, whose checking then follows its code alone)."""
+        return {} if parameter is None or self.limit_name is None else {self.limit_name: parameter}
 
     def checked_by(self, code: str, limits: Mapping[str, Any] | None = None) -> bool:
         """True when the limit set of ``code`` with the overrides ``limits`` checks this index."""
@@ -226,7 +231,7 @@ def _node_text(result, column: int) -> str:
 
 def _record_x(result, column: int) -> float:
     info = (getattr(result, "metadata", None) or {}).get("bridge_info") or {}
-    xs = info.get("record_node_x")
+    xs: Any = info.get("record_node_x")
     try:
         return float(xs[column])
     except (TypeError, IndexError, ValueError):
@@ -249,7 +254,7 @@ def _train_of_wheelset(result, w: int, wheel: int | None) -> str | None:
     """'wheelset 2 (vehicle 1) right wheel of train 2 ('ICE 3', track line 2)' for a run of several
     trains (docs/meeting.md): the wheelset and vehicle counted within their train, the wheel on the
     train's own side (a train in -X has its left wheel on the bridge's right rail); None otherwise."""
-    meta = getattr(result, "metadata", None) or {}
+    meta: Any = getattr(result, "metadata", None) or {}
     trains, of_wheelset, of_vehicle = meta.get("trains"), meta.get("wheelset_train"), meta.get("vehicle_train")
     try:
         t = int(of_wheelset[w])
@@ -338,13 +343,14 @@ def _deck_displacement(result, ratio, ctx) -> Evaluation:
         column = list(result.record_nodes).index(top["node"])
         return Evaluation(top["deflection"], math.nan, f"{_node_text(result, column)}, t={top['time']:.3f} s",
                           x=_record_x(result, column), time=top["time"])
-    best = None
+    best: tuple[float, dict, float] | None = None
     for entry in known:
         length = entry["length"]
         limit = length / ratio if ratio is not None else deck.deflection_limit(length, ctx["code"])
         util = entry["deflection"] / limit
         if best is None or util > best[0]:
             best = (util, entry, limit)
+    assert best is not None  # known is not empty
     _, entry, limit = best
     column = list(result.record_nodes).index(entry["node"])
     return Evaluation(entry["deflection"], limit,
@@ -432,7 +438,8 @@ def _at(result, idx) -> dict:
 def _vehicle_peak(result, per_vehicle: list) -> tuple[float, str, dict]:
     """Largest |value| over vehicles and floor points of per-vehicle arrays ((n_samples, k) or (k,)),
     where it is in words, and its place (x of the vehicle's first wheelset) and time."""
-    best, where, place = -math.inf, "", {}
+    best, where = -math.inf, ""
+    place: dict[str, float] = {}
     for v, arr in enumerate(per_vehicle):
         if arr is None:
             continue

@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from trainbridge.errors import InputError
 from trainbridge.indices import checks, deck
 from trainbridge.indices._common import deck_of, train_info
-from trainbridge.indices.registry import BY_NAME, INDICES, is_moving_force_run
+from trainbridge.indices.registry import BY_NAME, INDICES, Evaluation, is_moving_force_run
 
 #: EN 1991-2 6.4.6.2(1): the speeds analysed reach 1.2 × the maximum line speed.
 SPEED_MARGIN = 0.2
@@ -42,7 +43,7 @@ def _standard(name: str, code: str) -> str:
 def _evaluations(result, code=None, limits=None, line_speed=None) -> dict:
     """name -> Evaluation (None where the result lacks the input or the model cannot produce it)."""
     settings = checks.run_settings(result, code, limits, line_speed)
-    out = {}
+    out: dict[str, Evaluation | None] = {}
     for idx in INDICES:
         if idx.applicable(result) is not None:
             out[idx.name] = None
@@ -111,7 +112,9 @@ def _case_limits(rows, speeds, reference, code, limits, line_speed, name: str, r
     same = all(own[key] == asked[key] for key in ("code", "limits", "line_speed"))
     if same and np.isfinite(stored).all():
         return stored
-    per_case = BY_NAME[name].case_limits(stored, speeds, own, asked)
+    case_limits = BY_NAME[name].case_limits
+    assert case_limits is not None  # name is one of CASE_LIMITS
+    per_case = case_limits(stored, speeds, own, asked)
     return np.full(len(rows), reference_limit) if per_case is None else per_case
 
 
@@ -183,7 +186,7 @@ def envelope_from_peaks(speeds, table, reference, code: str | None = None, limit
         name = idx.name
         # checked: 1 if the code's set (with the overrides) checks this peak, so that a check of the
         # envelope reports it as not evaluated when the runs or the limit lack what it needs
-        attrs = {"limit": limit_values[name], "unit": idx.unit, "standard": idx.standard(code),
+        attrs: dict[str, Any] = {"limit": limit_values[name], "unit": idx.unit, "standard": idx.standard(code),
                  "checked": int(name in checked), "quantity": idx.quantity, "evaluated_on": idx.evaluated_on}
         reason = idx.applicable(first)
         if reason is not None:  # NaN with its status, never 0 (docs/conventions.md)
