@@ -553,7 +553,7 @@ void ContactCoupledBridge::initialize(const double* position, const double* spee
   for (int d : touched_current_) f_current_[d] = 0.0;
   touched_current_.clear();
   locate(position);
-  assemble(known_forces, f_next_, touched_next_);
+  assemble(known_forces, longitudinal, f_next_, touched_next_);
   integrator_.initialize(f_next_);  // bridge at rest: M a0 = f0 (the ISI bridge pass does the same)
   timing_.trial_step += seconds_since(t0);
   t0 = Clock::now();
@@ -588,7 +588,7 @@ void ContactCoupledBridge::advance(Index step, const double* position, const dou
                                    const double* longitudinal) {
   auto t0 = Clock::now();
   locate(position);
-  assemble(known_forces, f_next_, touched_next_);
+  assemble(known_forces, longitudinal, f_next_, touched_next_);
   if (integrator_.parameters().alpha == 0.0)
     integrator_.step(f_next_, f_next_);  // plain Newmark does not use f_n (as run_pass)
   else

@@ -241,10 +241,6 @@ class VehicleStepper {
     if (n_ > 0) {
       ge_.noalias() = G_e_ * e;
       a_c_ += (1.0 + al) * ge_;  // now a_{n+1}
-  if (in.longitudinal)
-    for (Index k = 0; k < ns * nw_total; ++k)
-      TB_CHECK_ARG(std::isfinite(in.longitudinal[k]), "run_coupled: longitudinal force of wheelset ", k % nw_total + 1,
-                   " at step ", k / nw_total, " is not finite");
       u_ = u_ + dt * v_ + (dt * dt * (0.5 - be)) * a_ + (be * dt * dt) * a_c_;
       v_ = v_ + (dt * (1.0 - ga)) * a_ + (ga * dt) * a_c_;
       a_ = a_c_;
@@ -379,6 +375,10 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
                    w + 1, " advances by ", advance, " m at step ", sample, "; expected speed x dt = ", V * dt, " m");
     }
   }
+  if (in.longitudinal)
+    for (Index k = 0; k < ns * nw_total; ++k)
+      TB_CHECK_ARG(std::isfinite(in.longitudinal[k]), "run_coupled: longitudinal force of wheelset ", k % nw_total + 1,
+                   " at step ", k / nw_total, " is not finite");
   const Index n_irr = ns * nw_total * excitation_channels;
   for (Index k = 0; k < n_irr; ++k)
     TB_CHECK_ARG(std::isfinite(in.irregularity[k]), "run_coupled: irregularity excitation is not finite at step ",
@@ -390,7 +390,6 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
     TB_CHECK_SIZE("run_coupled: vehicle_a (one per vehicle)", n_veh, out.vehicle_a.size());
   }
   check_record_nodes(model, out.record_nodes);
-    ok = ok && (!loads.longitudinal || std::isfinite(loads.longitudinal[k]));
 
   std::vector<VehicleStepper> steppers;
   steppers.reserve(n_veh);
@@ -525,6 +524,7 @@ void run_moving_mass_pass(bridge::BridgeIntegrator& bridge, const bridge::Contac
     bool ok = std::isfinite(loads.position[k]) && std::isfinite(loads.speed[k]) &&
               (!loads.acceleration || std::isfinite(loads.acceleration[k]));
     for (int f = 0; f < 4; ++f) ok = ok && std::isfinite(loads.forces[4 * k + f]);
+    ok = ok && (!loads.longitudinal || std::isfinite(loads.longitudinal[k]));
     TB_CHECK_ARG(ok, "moving-mass pass: non-finite position, speed or force of contact ", k % nc, " at step ", k / nc,
                  " (t = ", static_cast<double>(k / nc) * bridge.dt(), " s)");
   }
