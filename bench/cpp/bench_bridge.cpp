@@ -86,8 +86,7 @@ void BM_Bridge_Step(benchmark::State& state) {
 
 // A whole pass: 32 wheelsets (an 8-car train) moving over the girder at 300 km/h, deck motion
 // under every wheel recorded; reported per step, including load distribution and outputs.
-void BM_Bridge_PassStep(benchmark::State& state) {
-  auto& fx = step_fixture(static_cast<int>(state.range(0)), state.range(1));
+void run_passes(benchmark::State& state, StepFixture& fx) {
   const Index nc = 32, ns = 200;
   std::vector<int> lines(nc, 0);
   std::vector<double> position(ns * nc), speed(ns * nc, 300 / 3.6), forces(ns * nc * 4, 7.0e4), motion(ns * nc * 9);
@@ -105,6 +104,43 @@ void BM_Bridge_PassStep(benchmark::State& state) {
   out.contact_motion = motion.data();
   for (auto _ : state) fx.integ->run_pass(loads, out);
   state.counters["steps"] = static_cast<double>(ns - 1);  // time per step = time / steps
+  add_counters(state, *fx.model);
+}
+
+void BM_Bridge_PassStep(benchmark::State& state) {
+  run_passes(state, step_fixture(static_cast<int>(state.range(0)), state.range(1)));
+}
+
+// One 32 m span of range(0) elements (the fine-mesh accuracy case of bench/python/bench_fine_mesh.py):
+// the pass with the stiffness correction (range(1) = 1, the default) or without it (0, the step
+// before the correction), and the bare solve on the same factor; run them interleaved.
+StepFixture& fine_fixture(int64_t elements) {
+  static std::map<int64_t, StepFixture> cache;
+  auto& fx = cache[elements];
+  if (!fx.integ) {
+    fx.model = std::make_shared<BridgeModel>(make_girder(1, 32.0, static_cast<int>(elements), box_girder_section()));
+    fx.integ = std::make_unique<BridgeIntegrator>(fx.model, 1e-3, NewmarkParameters{});
+    fx.b = Vector::Random(fx.model->n_free());
+    fx.x = Vector::Zero(fx.model->n_free());
+  }
+  return fx;
+}
+
+void BM_FineMesh_PassStep(benchmark::State& state) {
+  auto& fx = fine_fixture(state.range(0));
+  fx.integ->set_stiffness_correction(state.range(1) != 0);
+  run_passes(state, fx);
+  fx.integ->set_stiffness_correction(true);
+  state.counters["correction_entries"] = static_cast<double>(fx.integ->stiffness_correction_entries());
+}
+
+void BM_FineMesh_CholmodSolve2(benchmark::State& state) {
+  auto& fx = fine_fixture(state.range(0));
+  auto* cholmod = dynamic_cast<CholmodSolver*>(&fx.integ->permuted_solver());
+  for (auto _ : state) {
+    cholmod->solve_with_cholmod(fx.b, fx.x);
+    benchmark::DoNotOptimize(fx.x.data());
+  }
   add_counters(state, *fx.model);
 }
 
@@ -146,4 +182,10 @@ BENCHMARK(BM_Bridge_Step)->Apply(sizes);
 BENCHMARK(BM_Bridge_PassStep)->Apply(sizes);
 BENCHMARK(BM_Bridge_Solve)->Apply(sizes);
 BENCHMARK(BM_Bridge_CholmodSolve2)->Apply(sizes);
+BENCHMARK(BM_FineMesh_PassStep)
+    ->ArgsProduct({{400, 4000, 40000}, {0, 1}})
+    ->ArgNames({"elements", "correction"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_FineMesh_CholmodSolve2)->ArgsProduct({{400, 4000, 40000}})->ArgNames({"elements"})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK_MAIN();

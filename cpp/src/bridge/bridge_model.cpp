@@ -1,5 +1,6 @@
 #include "trainbridge/bridge/bridge_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <utility>
@@ -55,6 +56,32 @@ void add_block(std::vector<Triplet>& out, const int* dofs, int n, const double* 
       const double v = values[a + b * ld];
       if (v != 0.0) out.emplace_back(dofs[a], dofs[b], v);
     }
+}
+
+// The rounding remainder of assembled = sum of the triplets: each entry's sum formed exactly
+// enough (Neumaier's compensated sum: high part s, error e), minus the assembled entry (s and it
+// lie within a few ulps of each other, so s - assembled is exact). Entries without remainder are
+// left out.
+SparseMatrix assembly_remainder(std::vector<Triplet> parts, const SparseMatrix& assembled) {
+  std::sort(parts.begin(), parts.end(), [](const Triplet& x, const Triplet& y) {
+    return x.col() != y.col() ? x.col() < y.col() : x.row() < y.row();
+  });
+  std::vector<Triplet> remainder;
+  for (std::size_t k = 0; k < parts.size();) {
+    const int row = parts[k].row(), col = parts[k].col();
+    double s = 0.0, e = 0.0;
+    for (; k < parts.size() && parts[k].row() == row && parts[k].col() == col; ++k) {
+      const double x = parts[k].value(), t = s + x;
+      e += std::abs(s) >= std::abs(x) ? (s - t) + x : (x - t) + s;
+      s = t;
+    }
+    const double r = (s - assembled.coeff(row, col)) + e;
+    if (r != 0.0) remainder.emplace_back(row, col, r);
+  }
+  SparseMatrix out(assembled.rows(), assembled.cols());
+  out.setFromTriplets(remainder.begin(), remainder.end());
+  out.makeCompressed();
+  return out;
 }
 
 }  // namespace
@@ -245,6 +272,15 @@ BridgeModel::BridgeModel(const BridgeSpec& spec) : rayleigh_(spec.damping) {
   K_.makeCompressed();
   M_.makeCompressed();
   TB_CHECK_ARG(K_.nonZeros() == M_.nonZeros(), "internal: K and M patterns differ");
+  {
+    std::vector<Triplet> free_free;
+    free_free.reserve(full.K.size());
+    for (const Triplet& t : full.K) {
+      const int r = dof_map_[t.row()], c = dof_map_[t.col()];
+      if (r >= 0 && c >= 0) free_free.emplace_back(r, c, t.value());
+    }
+    K_remainder_ = assembly_remainder(std::move(free_free), K_);
+  }
 
   // --- track lines
   std::map<std::pair<int, int>, int> element_of_pair;

@@ -61,7 +61,8 @@ BridgeIntegrator::BridgeIntegrator(std::shared_ptr<const BridgeModel> model, dou
   iperm_.assign(static_cast<std::size_t>(n), 0);
   for (Index k = 0; k < n; ++k) iperm_[static_cast<std::size_t>(perm_[static_cast<std::size_t>(k)])] = static_cast<int>(k);
   const SparseMatrix S_p = permuted(S_, iperm_);
-  K_upper_ = permuted(model_->stiffness(), iperm_).triangularView<Eigen::Upper>();
+  const SparseMatrix K_upper_all = permuted(model_->stiffness(), iperm_).triangularView<Eigen::Upper>();
+  K_upper_ = K_upper_all;
   // K carries M's pattern too (shared for the modal and coupled paths); its explicit zeros and the
   // round-off of rotated element matrices cost sweep traffic for nothing. The diagonal is kept.
   {
@@ -69,6 +70,27 @@ BridgeIntegrator::BridgeIntegrator(std::shared_ptr<const BridgeModel> model, dou
     K_upper_.prune([tiny](Index i, Index j, double v) { return i == j || std::abs(v) > tiny; });
   }
   K_upper_.makeCompressed();
+  {
+    // What the sweep leaves out: the small entries it pruned and the assembly's rounding remainder
+    // (BridgeModel::stiffness_remainder()). At fine meshes the low modes live in the last bits of
+    // K's entries (cond K ~ (L/h)^4): without the remainder the peak of a moving force on a 32 m
+    // span of 4 000 elements is 0.2 % high, with it within 0.003 % (bench/README.md). A few
+    // entries, applied by a short loop after the sweep.
+    SparseMatrix correction =
+        SparseMatrix(K_upper_all - K_upper_) +
+        SparseMatrix(permuted(model_->stiffness_remainder(), iperm_).triangularView<Eigen::Upper>());
+    correction.prune([](Index, Index, double v) { return v != 0.0; });
+    for (int c = 0; c < correction.outerSize(); ++c)
+      for (SparseMatrix::InnerIterator it(correction, c); it; ++it)
+        if (it.row() == c) {  // the remainders sit mostly on the diagonal: a loop of their own, no branch
+          correction_diagonal_dof_.push_back(c);
+          correction_diagonal_.push_back(it.value());
+        } else {
+          correction_row_.push_back(static_cast<int>(it.row()));
+          correction_col_.push_back(c);
+          correction_value_.push_back(it.value());
+        }
+  }
   for (Index j = 0; j < K_upper_.outerSize(); ++j)  // the sweep relies on a stored diagonal, last in column
     TB_CHECK_ARG(K_upper_.outerIndexPtr()[j + 1] > K_upper_.outerIndexPtr()[j] &&
                      K_upper_.innerIndexPtr()[K_upper_.outerIndexPtr()[j + 1] - 1] == j,
@@ -261,6 +283,23 @@ void BridgeIntegrator::predict_and_residual() {
   }
 }
 
+void BridgeIntegrator::apply_stiffness_correction() {
+  // a -= K_c x_k for the symmetric correction K_c held as its upper triangle (row <= column).
+  double* a = a_.data();
+  const double* xk = x_stiff_.data();
+  const std::size_t n_diagonal = correction_diagonal_.size(), n_off = correction_value_.size();
+  for (std::size_t p = 0; p < n_diagonal; ++p) {
+    const int i = correction_diagonal_dof_[p];
+    a[i] -= correction_diagonal_[p] * xk[i];
+  }
+  for (std::size_t p = 0; p < n_off; ++p) {
+    const int i = correction_row_[p], j = correction_col_[p];
+    const double value = correction_value_[p];
+    a[i] -= value * xk[j];
+    a[j] -= value * xk[i];
+  }
+}
+
 void BridgeIntegrator::sweep() {
   // With Rayleigh damping the right-hand side is F - a_m M x_v - K x_k (HHT-weighted predictors
   // x_v, x_k). Since S = s_m M + s_k K, a_m M x_v = (a_m/s_m)(S x_v - s_k K x_v), and S^{-1} S x_v
@@ -275,6 +314,7 @@ void BridgeIntegrator::sweep() {
     if (pending_) predict_and_residual<false, true>();
     else predict_and_residual<false, false>();
   }
+  if (stiffness_correction_) apply_stiffness_correction();
   external_stale_ = true;
 }
 

@@ -58,6 +58,11 @@ class BridgeModel {
   // K and M share one sparsity pattern (verified at build), so a step computes M x + K y in
   // one sweep over the pattern.
   const SparseMatrix& stiffness() const { return K_; }
+  // The rounding remainder of the assembly: (every entry of K summed exactly from the element
+  // matrices) - K, entries where it is not zero. K + stiffness_remainder() carries the assembled
+  // stiffness to about twice double precision; at fine meshes (cond K ~ (L/h)^4) the rounding of
+  // K alone moves the low modes visibly (0.2 % at h = L/4000), so the time step applies both.
+  const SparseMatrix& stiffness_remainder() const { return K_remainder_; }
   const SparseMatrix& mass() const { return M_; }
   const SparseMatrix& discrete_damping() const { return C_discrete_; }  // dashpots only
   SparseMatrix damping() const;  // sparse C = a_m M + a_k K + dashpots (without the modal part below)
@@ -101,6 +106,7 @@ class BridgeModel {
   std::vector<SpringSpec> ground_springs_;
   std::vector<long long> node_labels_;
   SparseMatrix K_, M_, C_discrete_;
+  SparseMatrix K_remainder_;
   SparseMatrix K_rf_, C_rf_, M_rf_;
   RayleighDamping rayleigh_;
   Matrix modal_shapes_, modal_basis_, modal_reaction_basis_;

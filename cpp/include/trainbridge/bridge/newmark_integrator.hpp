@@ -4,7 +4,9 @@
 //   S = M + (1+alpha)(gamma dt C + beta dt^2 K),
 // with the predictors u~, v~.  S is factorised once per (model, dt, parameters); the solve
 // error enters the displacements only through beta dt^2, which keeps fine meshes accurate where
-// the textbook total form loses the low modes.
+// the textbook total form loses the low modes. The K product of the right-hand side applies K plus
+// the model's assembly remainder (BridgeModel::stiffness_remainder()): at fine meshes the rounding
+// of K's entries alone moves the low modes (docs/conventions.md, "The bridge step at fine meshes").
 // With modal damping (BridgeModel::with_modal_damping) S = S_0 + U U^T, S_0 sparse and U the
 // n x r scaled modal basis: S_0 is factorised once (CHOLMOD) and S solved by the Woodbury
 // identity (LowRankUpdatedSolver), allocation-free, for every caller of solver() and step().
@@ -67,6 +69,14 @@ class BridgeIntegrator {
   Index modal_damping_rank() const { return low_rank_ ? low_rank_->rank() : 0; }
   // Whether that part is held sparse (modes that each live on one part of the structure).
   bool modal_damping_sparse() const { return low_rank_ && low_rank_->is_sparse(); }
+  // Entries of K (upper triangle) applied after the main sweep: the assembly's rounding remainder
+  // and the small entries the sweep skips (see the constructor).
+  Index stiffness_correction_entries() const {
+    return static_cast<Index>(correction_diagonal_.size() + correction_value_.size());
+  }
+  // Off: the step applies the pruned assembled K alone, as before the correction existed (for
+  // benchmarks and accuracy studies only; on by default).
+  void set_stiffness_correction(bool on) { stiffness_correction_ = on; }
 
   // State access in the model's DOF numbering; reset() returns to rest. The corrector of a step is
   // applied lazily (fused into the next step's sweep), and the state is held in the factor's
@@ -90,6 +100,7 @@ class BridgeIntegrator {
   template <bool hht, bool pending>
   void predict_and_residual();
   void sweep();
+  void apply_stiffness_correction();
   void solve_step();
   void finalize() const;
   void corrected(Index internal_dof, double& u, double& v, double& a) const;
@@ -105,6 +116,13 @@ class BridgeIntegrator {
   std::vector<int> perm_, iperm_;
   SparseMatrix K_upper_;  // upper triangle of P K P^T incl. the diagonal, for the symmetric sweep
   SparseMatrix C_discrete_;  // P C_d P^T
+  // The rest of P K P^T's upper triangle (pruned small entries + assembly remainder): its diagonal
+  // entries (DOF, value) and its strictly upper ones as triplets.
+  std::vector<int> correction_diagonal_dof_;
+  std::vector<double> correction_diagonal_;
+  std::vector<int> correction_row_, correction_col_;
+  std::vector<double> correction_value_;
+  bool stiffness_correction_ = true;
   double shift_ = 0.0, back_ = 0.0;  // the M product folded into the solve (see step())
   std::unique_ptr<SpdSolver> solver_;            // of S_p (of its sparse part S_0 with modal damping)
   std::unique_ptr<LowRankUpdatedSolver> low_rank_;  // of S_p = S_0 + U U^T (modal damping only)
