@@ -60,11 +60,9 @@ CORE_WRAPPERS = frozenset({
 #: (importer, imported) -> why today's code imports upwards. Each is imported inside the function
 #: that needs it, so that loading the lower module does not load the higher one.
 EXCEPTIONS: dict[tuple[str, str], str] = {
-    ("trainbridge._bridge_modes", "trainbridge.indices.deck"):
-        "the number of modes a bridge computes follows the EN 1990 A2 cut-off frequency, defined with the deck "
-        "acceleration index",
     ("trainbridge.moving_force", "trainbridge.indices.deck"):
-        "the modal moving-force kernel keeps the modes up to the deck acceleration's EN 1990 A2 cut-off",
+        "the modal moving-force kernel evaluates the deck indices on its modes (the deck acceleration's cut-offs, "
+        "displacement, twist, amplification)",
     ("trainbridge.moving_force", "trainbridge.indices._common"):
         "the moving-force run stores the deck description the indices read (store_deck_description)",
     ("trainbridge.isi", "trainbridge.indices._common"):

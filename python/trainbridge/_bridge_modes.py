@@ -76,9 +76,9 @@ def localised_modes(model, frequencies: np.ndarray, shapes: np.ndarray) -> np.nd
 def modes_to_cutoff(model, max_frequency: float | None, bridge=None,
                      shapes: bool = True) -> tuple[Modes, float]:
     """The lowest modes of ``model`` past ``max_frequency`` [Hz] (default the EN 1990 A2 cut-off of
-    :func:`trainbridge.indices.deck.en1990_cutoff_frequency`, from the vertical modes), and that
+    :func:`trainbridge.deck.en1990_cutoff_frequency`, from the vertical modes), and that
     frequency. Modes are computed in growing batches (through ``bridge``'s cache when given)."""
-    from trainbridge.indices.deck import en1990_cutoff_frequency
+    from trainbridge.deck import en1990_cutoff_frequency
 
     n_free = model.n_free
     count = min(24, n_free - 1)

@@ -39,6 +39,31 @@ def member_frequencies(frequencies) -> np.ndarray:
     return f[keep]
 
 
+def en1990_cutoff_frequency(frequencies, kinds=None) -> float:
+    """EN 1990 A2.4.4.2.1(4) frequency limit [Hz] for the deck acceleration:
+    ``max(30 Hz, 1.5 f1, f3)``, f1 the fundamental and f3 the third mode's frequency.
+
+    ``kinds``: mode type per frequency (Bridge.modes().kinds, metadata ``mode_kinds``). When
+    given and at least three distinct frequencies are vertical, f1 and f3 are those of the
+    **vertical** modes (the deck acceleration checked is vertical; the third vertical mode gives
+    the same or a higher limit than the third of all modes, so no vertical mode the rule keeps is
+    filtered out), counted once per frequency (:func:`member_frequencies`: n identical simply
+    supported spans give each mode of the member n times); otherwise the rule is read literally
+    on all the modes given.
+    """
+    freq = np.asarray(frequencies, dtype=float)
+    if kinds is not None and len(kinds) != freq.size:
+        raise InputError(f"en1990_cutoff_frequency: {freq.size} frequencies but {len(kinds)} mode kinds")
+    f = np.sort(freq)
+    if kinds is not None:
+        vertical = member_frequencies(freq[np.asarray(kinds) == "vertical"])
+        if vertical.size >= 3:
+            f = vertical
+    if f.size < 3:
+        raise InputError(f"en1990_cutoff_frequency: the rule needs the third mode; got {f.size} frequencies")
+    return float(max(30.0, 1.5 * f[0], f[2]))
+
+
 def _frozen_array(values, shape_tail: tuple[int, ...]) -> np.ndarray:
     array = np.array(values, dtype=float).reshape((-1,) + shape_tail)
     array.setflags(write=False)
@@ -710,4 +735,5 @@ def _assign_part_modes(part, local) -> list[dict[int, list[float]]]:
 
 
 __all__ = ["DeckDescription", "MAX_CUTOFF_MODES", "N_SUMMARY_MODES", "TRACK_TYPES", "derived_spans",
-           "describe_frame_bridge", "describe_track_lines", "member_frequencies", "track_abscissae"]
+           "describe_frame_bridge", "describe_track_lines", "en1990_cutoff_frequency", "member_frequencies",
+           "track_abscissae"]

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from trainbridge.errors import InputError
-from trainbridge.deck import DeckDescription, member_frequencies
+from trainbridge.deck import DeckDescription, en1990_cutoff_frequency, member_frequencies
 from trainbridge.indices._common import G, deck_acceleration_lowpass, deck_of, spans
 
 #: EN 1990 A2.4.4.2.1(4): peak deck acceleration limits [m/s²] by track type.
@@ -66,31 +66,6 @@ def track_type(result, deck: DeckDescription | None = None) -> str:
 
 
 # ---------------------------------------------------------------------- acceleration
-def en1990_cutoff_frequency(frequencies, kinds=None) -> float:
-    """EN 1990 A2.4.4.2.1(4) frequency limit [Hz] for the deck acceleration:
-    ``max(30 Hz, 1.5 f1, f3)``, f1 the fundamental and f3 the third mode's frequency.
-
-    ``kinds``: mode type per frequency (Bridge.modes().kinds, metadata ``mode_kinds``). When
-    given and at least three distinct frequencies are vertical, f1 and f3 are those of the
-    **vertical** modes (the deck acceleration checked is vertical; the third vertical mode gives
-    the same or a higher limit than the third of all modes, so no vertical mode the rule keeps is
-    filtered out), counted once per frequency (:func:`member_frequencies`: n identical simply
-    supported spans give each mode of the member n times); otherwise the rule is read literally
-    on all the modes given.
-    """
-    freq = np.asarray(frequencies, dtype=float)
-    if kinds is not None and len(kinds) != freq.size:
-        raise InputError(f"en1990_cutoff_frequency: {freq.size} frequencies but {len(kinds)} mode kinds")
-    f = np.sort(freq)
-    if kinds is not None:
-        vertical = member_frequencies(freq[np.asarray(kinds) == "vertical"])
-        if vertical.size >= 3:
-            f = vertical
-    if f.size < 3:
-        raise InputError(f"en1990_cutoff_frequency: the rule needs the third mode; got {f.size} frequencies")
-    return float(max(30.0, 1.5 * f[0], f[2]))
-
-
 def deck_acceleration_cutoff(result, deck: DeckDescription | None = None) -> float:
     """The EN 1990 A2.4.4.2.1 cut-off [Hz] of :func:`en1990_cutoff_frequency` for the deck's
     frequencies and mode kinds (InputError if they are not known)."""
