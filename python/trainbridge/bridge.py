@@ -598,7 +598,7 @@ class Bridge:
                          record_nodes: Sequence[int] = (), record_velocity: bool = False,
                          reaction_nodes: Sequence[int] = (), newmark: Newmark | None = None,
                          solver: str = "cholmod", check_dt: bool = True, modes: "int | Modes | None" = None,
-                         contact_mass=None) -> BridgeResponse:
+                         contact_mass=None, longitudinal=None) -> BridgeResponse:
         """One bridge pass from rest under moving wheelset loads.
 
         ``position`` (n_samples, n_contacts): track abscissa of every contact at t_n = n dt;
@@ -614,15 +614,25 @@ class Bridge:
         (:func:`trainbridge.coupled.train_contact_mass`) — added to ``forces`` implicitly with its
         convective terms (the ISI moving-mass option); the FE path takes the same argument in
         :func:`trainbridge.coupled.run_bridge_with_moving_masses`.
+
+        ``longitudinal`` (n_samples, n_contacts) or None: the longitudinal force of every contact on
+        the rails along +s [N] (traction or braking), applied at the rail head: the track line's
+        ``height`` above the beam axis and its ``eccentricity`` make it an axial force with the
+        moments about the section's axes (docs/variable-speed.md).
         """
+        from trainbridge.motion import longitudinal_input
+
         position, forces, speed, acceleration, lines = contact_inputs(dt, position, forces, speed, acceleration,
                                                                       track_line)
         ns, nc = position.shape
+        longitudinal = longitudinal_input(longitudinal, (ns, nc))
         if check_dt:
             self.check_time_step(dt)
         kwargs = dict(track_line=lines, position=position, speed=speed, acceleration=acceleration, forces=forces,
                       record_nodes=[int(n) for n in record_nodes], record_velocity=record_velocity,
                       reaction_nodes=[int(n) for n in reaction_nodes])
+        if longitudinal is not None:
+            kwargs["longitudinal"] = longitudinal
         if modes is not None:
             channel_mass = None
             if contact_mass is not None:

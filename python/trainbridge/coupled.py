@@ -133,7 +133,9 @@ def run_coupled(bridge: Bridge, train, speed: float, dt: float, irregularity_exc
     ``start_positions`` history (``speed`` is then ignored and may be None); each vehicle follows
     the speed of its first wheelset, its creep terms (∝ 1/V) rebuilt every step, and the deck
     kinematics at every contact take both. ``longitudinal_force="include"``: the bodies' pitch
-    moments −m h a (:func:`trainbridge.motion.check_longitudinal_force`).
+    moments −m h a (:func:`trainbridge.motion.check_longitudinal_force`), and every wheelset's
+    longitudinal force ``−m_w s̈`` on the deck at the rail head (:func:`trainbridge.motion.wheelset_masses`,
+    a known load of each step), returned as ``longitudinal`` ``(n_samples, n_wheelsets)``.
     """
     from trainbridge.motion import check_longitudinal_force
 
@@ -190,6 +192,12 @@ def run_coupled(bridge: Bridge, train, speed: float, dt: float, irregularity_exc
     lines = np.full(n_ws, int(track_line), dtype=np.int32)
     integ = bridge.integrator(float(dt), newmark)
     motion = dict(speed=spd, acceleration=acc, longitudinal_inertia=include) if variable else {}
+    longitudinal = None
+    if include and variable and np.any(acc != 0):
+        from trainbridge.motion import longitudinal_forces, wheelset_masses
+
+        longitudinal = longitudinal_forces(np.concatenate([wheelset_masses(v) for v in train.vehicles]), acc)
+        motion["longitudinal"] = longitudinal
     out = _cc.run_coupled(bridge=integ, vehicles=integrators,
                           labels=_vehicle_labels(train), position=position, track_line=lines, irregularity=irr,
                           initial=initial, record_nodes=[int(n) for n in record_nodes],
@@ -200,7 +208,10 @@ def run_coupled(bridge: Bridge, train, speed: float, dt: float, irregularity_exc
         out["reactions"] = bridge.run_moving_loads(
             float(dt), position, out["forces"], speed=spd if variable else np.full_like(position, float(speed)),
             acceleration=acc if variable else None, track_line=int(track_line),
-            reaction_nodes=[int(n) for n in reaction_nodes], newmark=newmark, check_dt=False).reactions
+            reaction_nodes=[int(n) for n in reaction_nodes], newmark=newmark, check_dt=False,
+            longitudinal=longitudinal).reactions
+    if longitudinal is not None:
+        out["longitudinal"] = longitudinal
     return out
 
 
@@ -243,7 +254,8 @@ def run_bridge_with_moving_masses(bridge: Bridge, dt: float, position, forces, s
                                   contact_damping=None, contact_stiffness=None, acceleration=None, track_line=0,
                                   record_nodes: Sequence[int] = (), record_velocity: bool = False,
                                   reaction_nodes: Sequence[int] = (), newmark: Newmark | None = None,
-                                  cache_bytes: int | None = None, check_dt: bool = True) -> MovingMassResponse:
+                                  cache_bytes: int | None = None, check_dt: bool = True,
+                                  longitudinal=None) -> MovingMassResponse:
     """A bridge pass from rest under moving contacts that carry masses (dampers, springs) moving
     with the deck, solved implicitly per step on the one bridge factor.
 
@@ -256,14 +268,18 @@ def run_bridge_with_moving_masses(bridge: Bridge, dt: float, position, forces, s
     None this is exactly :meth:`Bridge.run_moving_loads`.  ``reaction_nodes``: support reactions
     from one plain pass under ``total_forces`` (the same bridge response to rounding, reactions
     defined exactly as in :meth:`Bridge.run_moving_loads`).  ``check_dt``: warn as
-    :meth:`Bridge.check_time_step` if ``dt`` cannot resolve the bridge's modes.
+    :meth:`Bridge.check_time_step` if ``dt`` cannot resolve the bridge's modes.  ``longitudinal``:
+    as in :meth:`Bridge.run_moving_loads` (a known load: it does not depend on the deck motion).
     """
+    from trainbridge.motion import longitudinal_input
+
     if not isinstance(bridge, Bridge):
         raise InputError(f"bridge: expected a trainbridge.Bridge, got {type(bridge).__name__}")
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise InputError(f"dt: expected a positive number [s], got {dt!r}")
     position, forces, speed, acceleration, lines = contact_inputs(dt, position, forces, speed, acceleration, track_line)
     ns, nc = position.shape
+    longitudinal = longitudinal_input(longitudinal, (ns, nc))
     cache = DEFAULT_CACHE_BYTES if cache_bytes is None else int(cache_bytes)
     if cache < 0:
         raise InputError(f"cache_bytes: expected >= 0, got {cache_bytes!r}")
@@ -276,13 +292,13 @@ def run_bridge_with_moving_masses(bridge: Bridge, dt: float, position, forces, s
         contact_damping=_contact_matrix(contact_damping, nc, "contact_damping"),
         contact_stiffness=_contact_matrix(contact_stiffness, nc, "contact_stiffness"),
         record_nodes=[int(n) for n in record_nodes], record_velocity=bool(record_velocity), cache_bytes=cache,
-        cache=_element_cache(integ, lines, cache))
+        cache=_element_cache(integ, lines, cache), **({} if longitudinal is None else {"longitudinal": longitudinal}))
     rec = bool(record_nodes)
     reactions = None
     if list(reaction_nodes):
         reactions = bridge.run_moving_loads(dt, position, out["total_forces"], speed=speed, acceleration=acceleration,
                                             track_line=track_line, reaction_nodes=[int(n) for n in reaction_nodes],
-                                            newmark=newmark, check_dt=False).reactions
+                                            newmark=newmark, check_dt=False, longitudinal=longitudinal).reactions
     return MovingMassResponse(
         time=np.arange(ns) * dt, contact_motion=out["contact_motion"], record_nodes=list(record_nodes),
         node_displacement=out["node_displacement"] if rec else None,
@@ -348,6 +364,7 @@ def simulate_coupled(setup, record_nodes, floor_points, t_start):
                   deck_motion=deck, rail_excitation=s.irregularity + deck, record_nodes=list(record_nodes),
                   node_displacement=out["node_displacement"] if rec else None,
                   node_acceleration=out["node_acceleration"] if rec else None, vehicles=vehicles, iteration=record,
+                  longitudinal_forces=out.get("longitudinal"),
                   metadata={"bridge": bridge.name, "train": getattr(train, "name", ""), "front_at_t0": s.front0,
                             "package_version": version})
 

@@ -380,6 +380,23 @@ class TrainsSubsystem(VehicleSubsystem):
                                           prof)
         return out
 
+    def longitudinal_forces(self, plan: RunPlan) -> np.ndarray | None:
+        """Every train's :meth:`TrainSubsystem.longitudinal_forces` in the bridge frame (the
+        plan's accelerations signed along the abscissa), zero for a train that has none; None
+        when no train has one."""
+        from trainbridge.motion import longitudinal_forces
+
+        parts = []
+        for sub, own, sl in zip(self.trains, plan.train_plans, self.slices):
+            own_forces = sub.longitudinal_forces(own)
+            parts.append(None if own_forces is None else
+                         longitudinal_forces(sub.wheelset_masses, plan.accelerations[:, sl]))
+        if all(p is None for p in parts):
+            return None
+        return np.ascontiguousarray(np.concatenate(
+            [np.zeros((plan.n_samples, sub.n_wheelsets)) if p is None else p for p, sub in zip(parts, self.trains)],
+            axis=1))
+
     def contact_inertia(self, plan: RunPlan) -> np.ndarray:
         parts = []
         for sub, run, own in zip(self.trains, self.runs, plan.train_plans):

@@ -414,6 +414,13 @@ class _Passes:
         self.lines = np.ascontiguousarray(plan.lines, dtype=np.int32)
         self.speed = np.ascontiguousarray(plan.speeds, dtype=float)
         self.acceleration = np.ascontiguousarray(plan.accelerations, dtype=float) if plan.has_acceleration else None
+        # traction or braking on the deck (longitudinal_force="include"), prescribed by the motion
+        longitudinal = getattr(setup.vehicles, "longitudinal_forces", None)
+        self.longitudinal = None if longitudinal is None else longitudinal(plan)
+        if self.longitudinal is not None and not getattr(setup.bridge, "supports_longitudinal_force", False):
+            raise InputError(f"longitudinal_force='include': the bridge subsystem {setup.bridge.name!r} does not "
+                             f"apply longitudinal forces (supports_longitudinal_force); use longitudinal_force="
+                             f"'ignore' or our own trainbridge.Bridge / ModalBridge")
         setup.bridge.prepare(plan)
         setup.vehicles.prepare(plan)
 
@@ -437,7 +444,8 @@ class _Passes:
         load = BridgeLoad(dt=s.dt, position=s.positions, speed=self.speed, acceleration=self.acceleration,
                           track_line=self.lines,
                           forces=forces, record_nodes=self.record_nodes if record else (),
-                          contact_mass=self.inertia_map if self.moving_masses else None, label=label)
+                          contact_mass=self.inertia_map if self.moving_masses else None, label=label,
+                          longitudinal=self.longitudinal)
         out = run_bridge_pass(s.bridge, load)
         self.t_bridge += _time.perf_counter() - t0
         if record:
@@ -881,7 +889,7 @@ def _assemble(setup: _Setup, passes: _Passes, forces, deck, record) -> Result:
                   deck_motion=deck, rail_excitation=setup.irregularity + deck, record_nodes=list(passes.record_nodes),
                   node_displacement=bridge_out.node_displacement if recorded else None,
                   node_acceleration=bridge_out.node_acceleration if recorded else None,
-                  vehicles=setup.vehicles.histories(), iteration=record,
+                  vehicles=setup.vehicles.histories(), iteration=record, longitudinal_forces=passes.longitudinal,
                   metadata={"bridge": setup.bridge.name, "train": setup.vehicles.name,
                             "front_at_t0": setup.front0, "package_version": _package_version()})
 

@@ -37,7 +37,10 @@ from trainbridge._bridge_types import core_section
 from trainbridge.errors import InputError
 
 COMPONENTS = ("bending_moment", "shear_force", "torsional_moment")
-UNITS = {"bending_moment": "N m", "shear_force": "N", "torsional_moment": "N m"}
+UNITS = {"bending_moment": "N m", "shear_force": "N", "torsional_moment": "N m", "axial_force": "N"}
+#: the fourth component of a run that carried longitudinal forces (traction or braking): local Fx on
+#: the part beyond the cut (+ compression), at a support the reaction's Fx (+ in +X)
+AXIAL = "axial_force"
 PRESETS = ("midspans", "supports", "reactions", "abutments")
 KINDS = ("section", "support")
 
@@ -314,8 +317,9 @@ class _Element:
         self.M = np.asarray(self.model.mass.toarray())
         self.rotation = _local_axes(xyz, ups[e])
 
-    def loads(self, position: np.ndarray, forces: np.ndarray, lines: np.ndarray) -> np.ndarray:
-        """f_e (n_samples, 12): the element's share of the wheel loads, wheels on [s_start, s_end)."""
+    def loads(self, position: np.ndarray, forces: np.ndarray, lines: np.ndarray, longitudinal=None) -> np.ndarray:
+        """f_e (n_samples, 12): the element's share of the wheel loads (and of the longitudinal forces
+        (n_samples, n_wheelsets) or None), wheels on [s_start, s_end)."""
         ns, nw = position.shape
         out = np.zeros((ns, 12))
         if not self.extent:
@@ -330,6 +334,7 @@ class _Element:
         if not on.any():
             return out
         masked = np.where(on[:, :, None], forces, 0.0)
+        extra = {} if longitudinal is None else {"longitudinal": np.ascontiguousarray(np.where(on, longitudinal, 0.0))}
         dofs, samples, values = _core.bridge.contact_load_triplets(
             model=self.model, track_line=mini_line, position=np.ascontiguousarray(position),
             forces=np.ascontiguousarray(masked))
@@ -351,7 +356,8 @@ def _local_axes(xyz: np.ndarray, up: np.ndarray) -> np.ndarray:
 
 # ------------------------------------------------------------------------------ evaluation
 def compute(bridge, sections: list[dict], *, nodes, displacement, velocity=None, acceleration=None,
-            position=None, forces=None, track_line=0, rayleigh=None) -> np.ndarray:
+            position=None, forces=None, track_line=0, rayleigh=None, longitudinal=None,
+            axial: bool = False) -> np.ndarray:
     """Load effects (n_samples, n_sections, 3) from nodal states.
 
     ``nodes``: the node indices of the histories ``displacement``/``velocity``/``acceleration``
@@ -359,7 +365,9 @@ def compute(bridge, sections: list[dict], *, nodes, displacement, velocity=None,
     inertia out (a static state). ``position`` (n_samples, n_wheelsets), ``forces`` (n_samples,
     n_wheelsets, 4) or (n_wheelsets, 4) and ``track_line`` (one or per wheelset): the wheel loads whose
     share on an element is subtracted. ``rayleigh`` (a_m, a_k): the element damping C_e = a_m M_e +
-    a_k K_e (default: the bridge's Rayleigh coefficients).
+    a_k K_e (default: the bridge's Rayleigh coefficients). ``longitudinal`` (n_samples, n_wheelsets):
+    the longitudinal forces on the rails, their share subtracted too; ``axial``: a fourth component,
+    :data:`AXIAL` (local Fx on the part beyond the cut, + compression; at a support the reaction Fx).
     """
     u = np.asarray(displacement, dtype=float)
     ns = u.shape[0]
@@ -390,7 +398,7 @@ def compute(bridge, sections: list[dict], *, nodes, displacement, velocity=None,
             if acceleration is not None:
                 f += np.asarray(acceleration)[:, idx, :].reshape(ns, 12) @ el.M.T
             if position is not None:
-                f -= el.loads(position, forces, lines)
+                f -= el.loads(position, forces, lines, longitudinal)
             cache[e] = (el, f)
         return cache[e]
 
@@ -398,7 +406,7 @@ def compute(bridge, sections: list[dict], *, nodes, displacement, velocity=None,
     for node, m, ri in bridge.point_masses:
         point_mass.setdefault(node, np.zeros(6))
         point_mass[node] += np.concatenate([[m, m, m], ri])
-    out = np.zeros((ns, len(sections), 3))
+    out = np.zeros((ns, len(sections), 4 if axial else 3))
     for c, s in enumerate(sections):
         if s["kind"] == "section":
             el, f = states(s["element"])
@@ -409,6 +417,8 @@ def compute(bridge, sections: list[dict], *, nodes, displacement, velocity=None,
             out[:, c, 0] = sign * moment[:, 1]
             out[:, c, 1] = sign * force[:, 2]
             out[:, c, 2] = sign * moment[:, 0]
+            if axial:
+                out[:, c, 3] = sign * force[:, 0]
         else:
             node = s["node"]
             total = np.zeros((ns, 6))
@@ -421,6 +431,8 @@ def compute(bridge, sections: list[dict], *, nodes, displacement, velocity=None,
             out[:, c, 0] = total[:, 4]
             out[:, c, 1] = total[:, 2]
             out[:, c, 2] = total[:, 3]
+            if axial:
+                out[:, c, 3] = total[:, 0]
     return out
 
 
@@ -456,14 +468,23 @@ def _modal_residual(bridge, n_modes: int, nodes, position, forces, track_line) -
 
 
 def from_pass(bridge, sections, *, dt: float, position, forces, static_forces=None, track_line=0, newmark=None,
-              modes=None) -> LoadEffects:
+              modes=None, longitudinal=None) -> LoadEffects:
     """Load effects of one bridge pass under the wheel forces ``forces`` (n_samples, n_wheelsets, 4) at
     ``position`` (n_samples, n_wheelsets): the pass is run (FE, or ``modes`` modes) recording the
     nodes the sections need with their velocities; with ``static_forces`` (n_wheelsets, 4) the
-    quasi-static effects of those loads at the same positions are computed too."""
+    quasi-static effects of those loads at the same positions are computed too. ``longitudinal``
+    (n_samples, n_wheelsets) or None: the longitudinal forces on the rails (traction, braking) the
+    pass carries too; the effects then have the fourth component :data:`AXIAL` (the static pass
+    holds the wheel loads only: its axial effects are those of no longitudinal force)."""
     resolved = check_sections(bridge, sections)
     nodes = needed_nodes(bridge, resolved)
     position = np.asarray(position, dtype=float)
+    extra = {} if longitudinal is None else {"longitudinal": longitudinal}
+    axial = longitudinal is not None
+    if axial and modes is not None:
+        raise InputError("load effects: a modal pass (modes=...) with longitudinal forces has no static "
+                         "correction of its left-out modes for them (the mode-acceleration method here takes the "
+                         "wheel loads only); compute the load effects on the FE path (modes=None)")
     response = bridge.run_moving_loads(dt, position, forces, track_line=track_line, record_nodes=nodes,
                                        record_velocity=True, newmark=newmark, check_dt=False, modes=modes)
     displacement = response.node_displacement
@@ -471,12 +492,16 @@ def from_pass(bridge, sections, *, dt: float, position, forces, static_forces=No
         displacement = displacement + _modal_residual(bridge, int(modes), nodes, position, forces, track_line)
     values = compute(bridge, resolved, nodes=nodes, displacement=displacement,
                      velocity=response.node_velocity, acceleration=response.node_acceleration,
-                     position=position, forces=forces, track_line=track_line)
+                     position=position, forces=forces, track_line=track_line, axial=axial, **extra)
     static = None
     if static_forces is not None:
         u_static = bridge.run_static_loads(position, static_forces, track_line=track_line, record_nodes=nodes)
         static = compute(bridge, resolved, nodes=nodes, displacement=u_static, position=position,
-                         forces=static_forces, track_line=track_line)
+                         forces=static_forces, track_line=track_line, axial=axial)
+    if axial:
+        components = COMPONENTS + (AXIAL,)
+        return LoadEffects(sections=public_sections(resolved), values=values, static_values=static,
+                           components=components, units={c: UNITS[c] for c in components})
     return LoadEffects(sections=public_sections(resolved), values=values, static_values=static)
 
 
@@ -593,7 +618,7 @@ def for_result(bridge, result, sections, *, track_line=None, modes=None, newmark
         track_line = result.metadata.get("wheelset_track_line", result.metadata.get("track_line", 0))
     return from_pass(own, sections, dt=result.dt, position=result.wheelset_position, forces=result.forces,
                      static_forces=result.static_forces, track_line=np.asarray(track_line, dtype=np.int32),
-                     newmark=newmark, modes=modes)
+                     newmark=newmark, modes=modes, longitudinal=getattr(result, "longitudinal_forces", None))
 
 
 def check_sections(bridge, sections) -> list[dict]:

@@ -58,6 +58,7 @@ class ModalBridge(BridgeSubsystem):
     """
 
     supports_moving_masses = True
+    supports_longitudinal_force = True
 
     def __init__(self, bridge: Bridge, n_modes: int, *, newmark: Newmark | None = None, name: str | None = None):
         if not isinstance(bridge, Bridge):
@@ -276,7 +277,7 @@ class ModalBridge(BridgeSubsystem):
             return self.bridge.run_moving_loads(
                 load.dt, load.position, load.forces, speed=load.speed, acceleration=load.acceleration,
                 track_line=load.track_line, record_nodes=load.record_nodes, newmark=self.newmark, check_dt=False,
-                modes=self.n_modes, contact_mass=load.contact_mass)
+                modes=self.n_modes, contact_mass=load.contact_mass, longitudinal=load.longitudinal)
         record = self.table.node_index(list(load.record_nodes), what=f"{where}: record node").tolist()
         channel_mass = None
         if load.contact_mass is not None:
@@ -288,7 +289,7 @@ class ModalBridge(BridgeSubsystem):
             speed=np.ascontiguousarray(load.speed, dtype=float),
             acceleration=None if load.acceleration is None else np.ascontiguousarray(load.acceleration, dtype=float),
             forces=np.ascontiguousarray(load.forces, dtype=float), record_nodes=record, record_velocity=False,
-            reaction_nodes=[], moving_masses=channel_mass)
+            reaction_nodes=[], moving_masses=channel_mass, longitudinal=load.longitudinal)
         rec = bool(record)
         return BridgeResponse(time=load.time, contact_motion=out["contact_motion"],
                               record_nodes=list(load.record_nodes),

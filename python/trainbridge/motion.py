@@ -416,11 +416,47 @@ def check_longitudinal_force(value, where: str = "longitudinal_force") -> str:
     (the body's suspension carries it) transfers load from the front to the rear wheelsets when
     accelerating (rear to front when braking): m a h / L between two wheelsets L apart under one
     body. Bodies without a pitch DOF (a single sprung mass) transfer nothing. The longitudinal
-    force on the rails (the traction or braking force, sum of m a) is not applied to the deck: the
-    deck's contact load has no longitudinal channel (docs/variable-speed.md)."""
+    force on the rails (the traction or braking force, sum of m a) is applied to the deck at the
+    rail head of every wheelset, ``-m_w a`` with :func:`wheelset_masses` (docs/variable-speed.md)."""
     if value not in LONGITUDINAL_FORCE:
         raise InputError(f"{where}: expected one of {', '.join(map(repr, LONGITUDINAL_FORCE))}, got {value!r}")
     return str(value)
+
+
+def wheelset_masses(vehicle) -> np.ndarray:
+    """(n_wheelsets,) the mass whose longitudinal inertia each wheelset of ``vehicle`` takes up at
+    rail level [kg]: the vehicle's mass shared as its static axle loads share its weight,
+    ``m_w = m P0_w / Σ P0`` (each wheelset its own mass and the part of the bodies above it that
+    it carries; equal shares when the vehicle has no static load). The vehicle's bodies have no
+    longitudinal DOF: how the horizontal force divides between the wheelsets is not fixed by its
+    model (at rail level it enters no pitch moment about rail level), and this split is the one
+    its vertical statics give — for a symmetric vehicle (a car on two equal bogies) the equal split."""
+    loads = np.asarray(vehicle.static_wheel_loads, dtype=float).sum(axis=1)
+    total = float(loads.sum())
+    share = loads / total if total > 0 else np.full(loads.shape, 1.0 / max(loads.size, 1))
+    return float(vehicle.mass) * share
+
+
+def longitudinal_forces(masses, accelerations) -> np.ndarray:
+    """(n_samples, n_wheelsets) the longitudinal force of every wheelset on the rails along +s
+    [N]: ``-m_w s̈`` with ``s̈`` (n_samples, n_wheelsets) its acceleration along the track abscissa
+    (signed: a train in −X that brakes has s̈ > 0). A braking train pushes the deck the way it
+    runs (docs/conventions.md: the wheel on the rail)."""
+    return np.ascontiguousarray(-np.asarray(masses, dtype=float)[None, :] * np.asarray(accelerations, dtype=float))
+
+
+def longitudinal_input(longitudinal, shape: tuple, where: str = "longitudinal") -> np.ndarray | None:
+    """``longitudinal`` (None, or forces along +s of shape ``shape`` = (n_samples, n_contacts)) as a
+    C-contiguous float array; an InputError naming ``where`` for a wrong shape or a non-finite value."""
+    if longitudinal is None:
+        return None
+    arr = np.ascontiguousarray(longitudinal, dtype=float)
+    if arr.shape != tuple(shape):
+        raise InputError(f"{where}: expected the longitudinal forces of shape {tuple(shape)} (n_samples, n_contacts), "
+                         f"got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{where}: the longitudinal forces are not finite")
+    return arr
 
 
 def vehicle_motion(plan, longitudinal_inertia: bool = False) -> dict:

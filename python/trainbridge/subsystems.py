@@ -267,7 +267,10 @@ class BridgeLoad:
     rates of every contact (``acceleration`` None: zero); ``track_line`` (n_contacts,);
     ``forces`` (n_samples, n_contacts, 4) total wheel–rail forces P_left, P_right, H_left, H_right
     [N], the wheel on the rail; ``record_nodes`` in the subsystem's own node numbering;
-    ``contact_mass`` (n_contacts, 4, 3), the inertia that moves with the deck (moving-mass option).
+    ``contact_mass`` (n_contacts, 4, 3), the inertia that moves with the deck (moving-mass option);
+    ``longitudinal`` (n_samples, n_contacts) or None: the longitudinal force of every wheelset on
+    the rails along +s [N], at the rail head (traction or braking, docs/variable-speed.md; only
+    for a subsystem with ``supports_longitudinal_force``).
     """
 
     dt: float
@@ -279,10 +282,11 @@ class BridgeLoad:
     record_nodes: tuple = ()
     contact_mass: np.ndarray | None = None
     label: str = ""
+    longitudinal: np.ndarray | None = None
 
     @classmethod
     def build(cls, dt: float, position, forces, speed=None, acceleration=None, track_line=0, record_nodes=(),
-              contact_mass=None, label: str = "") -> "BridgeLoad":
+              contact_mass=None, label: str = "", longitudinal=None) -> "BridgeLoad":
         """Checked, C-contiguous arrays (speed by differences of position when not given)."""
         position, forces, speed, acceleration, lines = contact_inputs(dt, position, forces, speed, acceleration,
                                                                       track_line)
@@ -291,7 +295,11 @@ class BridgeLoad:
             if contact_mass.shape != (position.shape[1], 4, 3) or not np.all(np.isfinite(contact_mass)):
                 raise InputError(f"contact_mass: expected finite values of shape ({position.shape[1]}, 4, 3), got "
                                  f"{contact_mass.shape}")
-        return cls(float(dt), position, speed, acceleration, lines, forces, tuple(record_nodes), contact_mass, label)
+        from trainbridge.motion import longitudinal_input
+
+        longitudinal = longitudinal_input(longitudinal, position.shape)
+        return cls(float(dt), position, speed, acceleration, lines, forces, tuple(record_nodes), contact_mass, label,
+                   longitudinal)
 
     @property
     def n_samples(self) -> int:
@@ -316,6 +324,9 @@ class BridgeSubsystem(abc.ABC):
     name: str = "bridge"
     #: whether :attr:`BridgeLoad.contact_mass` is honoured (the ISI moving-mass option)
     supports_moving_masses: bool = False
+    #: whether :attr:`BridgeLoad.longitudinal` is applied (traction and braking on the deck); a run
+    #: that has one refuses a subsystem without it
+    supports_longitudinal_force: bool = False
 
     @property
     def n_track_lines(self) -> int:
@@ -355,6 +366,7 @@ class FEBridge(BridgeSubsystem):
     imported matrices), integrated by Newmark/HHT on one CHOLMOD factor per (model, dt)."""
 
     supports_moving_masses = True
+    supports_longitudinal_force = True
 
     def __init__(self, bridge: Bridge, newmark: Newmark | None = None, solver: str = "cholmod"):
         if not isinstance(bridge, Bridge):
@@ -388,6 +400,8 @@ class FEBridge(BridgeSubsystem):
     def run_pass(self, load: BridgeLoad) -> BridgeResponse:
         kwargs = dict(speed=load.speed, acceleration=load.acceleration, track_line=load.track_line,
                       record_nodes=load.record_nodes, newmark=self.newmark, check_dt=False)
+        if load.longitudinal is not None:
+            kwargs["longitudinal"] = load.longitudinal
         if load.contact_mass is not None:
             from trainbridge import coupled
 
@@ -525,6 +539,12 @@ class VehicleSubsystem(abc.ABC):
         return excitation_on_rigid_track(self.wheelset_offsets, self.half_contact_distance, plan.speed, plan.dt,
                                          plan.n_steps, profile, plan.front_at_t0)
 
+    def longitudinal_forces(self, plan: RunPlan) -> np.ndarray | None:
+        """(n_samples, n_wheelsets): the longitudinal force of every wheelset on the rails along +s
+        [N] that the bridge is to carry (traction or braking, docs/variable-speed.md), or None (the
+        default: none is applied)."""
+        return None
+
     def contact_inertia(self, plan: RunPlan) -> np.ndarray | None:
         """(n_wheelsets, 4, 3) wheel forces per unit rail acceleration (z̈, θ̈, ÿ) — the inertia that
         follows the rail, for the moving-mass option — or None if not known."""
@@ -556,6 +576,11 @@ class VehicleSubsystem(abc.ABC):
         if sweep is None:
             return None
         return interface_sums(out, deck, sweep)
+
+
+#: The arguments of a train pass without convergence sums, and at the constant speed.
+_NO_SWEEP = {"deck_before": None, "force_input": None, "residual": None, "static_forces": None}
+_CONSTANT_SPEED = {"speeds": None, "accelerations": None, "longitudinal_inertia": False}
 
 
 def interface_sums(forces: np.ndarray, deck: np.ndarray | None, sweep: dict) -> dict:
@@ -688,6 +713,23 @@ class TrainSubsystem(VehicleSubsystem):
                                                                                  self.train.vehicles)])
         return train_excitation_on_rigid_track(plan.front_at_t0 - self._offsets, b0, plan.speed, plan.dt,
                                                plan.n_steps, profile)
+
+    @property
+    def wheelset_masses(self) -> np.ndarray:
+        """(n_wheelsets,) the mass whose inertia each wheelset takes up at rail level [kg]
+        (:func:`trainbridge.motion.wheelset_masses`)."""
+        from trainbridge.motion import wheelset_masses
+
+        return np.concatenate([wheelset_masses(v) for v in self.train.vehicles])
+
+    def longitudinal_forces(self, plan: RunPlan) -> np.ndarray | None:
+        """With ``longitudinal_force="include"`` and an acceleration: ``-m_w s̈`` per wheelset
+        (:attr:`wheelset_masses`, ``plan.accelerations`` signed along the abscissa), else None."""
+        if self.longitudinal_force != "include" or not plan.has_acceleration:
+            return None
+        from trainbridge.motion import longitudinal_forces
+
+        return longitudinal_forces(self.wheelset_masses, plan.accelerations)
 
     def contact_inertia(self, plan: RunPlan) -> np.ndarray:
         # the columns of F_e on the rail accelerations (z'', roll'', y'') of each wheelset

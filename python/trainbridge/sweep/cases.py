@@ -962,6 +962,12 @@ def kernel_applies(scenario) -> str | None:
     our own linear bridge), else why not."""
     if getattr(getattr(scenario, "spec", None), "trains", None):
         return "several trains ([[trains]]) run through the ISI, each case on its own"
+    analysis = getattr(getattr(scenario, "spec", None), "analysis", None)
+    if getattr(analysis, "acceleration", None):
+        # the kernel sums each mode's response to loads at one constant speed; a train that changes
+        # speed (and its longitudinal force on the deck) runs through the time-stepping path
+        return ("a train that accelerates or brakes ([analysis] acceleration) is computed on the time-stepping "
+                "path (the modal kernel runs each case at one constant speed)")
     output = getattr(getattr(scenario, "spec", None), "output", None)
     if getattr(output, "sections", None) or getattr(output, "load_effects", False):
         # section forces need the element end forces of the recorded nodal states (M_e ü_e and the
