@@ -242,9 +242,9 @@ class BridgeIntegrator:
         ...
     def reset(self) -> None:
         ...
-    def run_pass(self, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], speed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None, forces: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], record_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], record_velocity: bool, reaction_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> dict:
+    def run_pass(self, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], speed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None, forces: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], record_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], record_velocity: bool, reaction_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], longitudinal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> dict:
         """
-        Whole run from rest. position/speed/acceleration (n_samples, n_contacts), forces (n_samples, n_contacts, 4). Returns contact_motion (n_samples, n_contacts, 9), node histories (n_samples, n_record, 6), reactions (n_samples, n_reaction, 6).
+        Whole run from rest. position/speed/acceleration (n_samples, n_contacts), forces (n_samples, n_contacts, 4), longitudinal (n_samples, n_contacts) or None: the longitudinal force on the rails along +s at the rail head. Returns contact_motion (n_samples, n_contacts, 9), node histories (n_samples, n_record, 6), reactions (n_samples, n_reaction, 6).
         """
     def set_state(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], v: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
@@ -287,7 +287,7 @@ class BridgeIntegrator:
 class ModalBridgeIntegrator:
     def __init__(self, model: BridgeModel, omega_squared: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], shapes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], damping_ratio: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dt: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, gamma: typing.SupportsFloat | typing.SupportsIndex, alpha: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-    def run_pass(self, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], speed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None, forces: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], record_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], record_velocity: bool, reaction_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], moving_masses: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> dict:
+    def run_pass(self, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], speed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None, forces: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], record_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], record_velocity: bool, reaction_nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], moving_masses: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, longitudinal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> dict:
         """
         As BridgeIntegrator.run_pass, by modal superposition; moving_masses (n_contacts, 3, 3) adds inertia moving with the deck on the channels (z, roll, lateral).
         """
@@ -312,9 +312,9 @@ def compute_modes(model: BridgeModel, n_modes: typing.SupportsInt | typing.Suppo
     """
     Lowest modes: (omega^2 (m,), shapes (n_free, m) mass-normalised, energy share per component (m, 6)).
     """
-def contact_load_triplets(model: BridgeModel, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], forces: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
+def contact_load_triplets(model: BridgeModel, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], forces: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], longitudinal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> tuple:
     """
-    Nodal loads of wheel forces (n_samples, n_contacts, 4) at positions (n_samples, n_contacts) as triplets (free DOF, sample, value), distributed as in a pass.
+    Nodal loads of wheel forces (n_samples, n_contacts, 4) (and longitudinal forces (n_samples, n_contacts) or None) at positions (n_samples, n_contacts) as triplets (free DOF, sample, value), distributed as in a pass.
     """
 def contact_motion_from_histories(model: BridgeModel, track_line: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], speed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], v: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
     """
