@@ -16,7 +16,15 @@ Results files
   importing xarray; :func:`read_dataset` with xarray). Any NetCDF4 or HDF5 reader (NetCDF-C's
   ``ncdump`` included) sees the dimensions, coordinates, units and long names; the metadata is
   JSON in the attribute ``metadata``, the scenario text in ``scenario``.
-- ``.npz``: NumPy's zip of arrays with a JSON header (no labels, no extra dependency).
+- ``.npz``: NumPy's zip of the same variables as arrays, with their dimensions and attributes (the
+  NetCDF file's, JSON-encoded as there) in the JSON array ``header`` (no extra dependency; format
+  version 4; :func:`read_dataset` gives the same Dataset as for the NetCDF file). Files of the
+  versions before (the ``.npz``'s own header and arrays) still load.
+
+Both formats are written from one layout, :meth:`Result.to_dataset`, and read back through one
+reader, :meth:`Result.from_dataset`; what they hold is described once, in
+:mod:`trainbridge._result_schema` (every array's dimensions, kind, unit, long name, history group,
+whether it may be absent, and how it is stored in parts of one unit each).
 
 Both keep every array bit for bit (dtype and shape) at the default ``precision="float64"``. Every
 file is written atomically: under a hidden temporary name in the same directory
@@ -341,6 +349,27 @@ class Result:
     #: that the bridge carried (``longitudinal_force="include"``, docs/variable-speed.md), None: none.
     #: Not written to results files (the load effects that need it are computed with the run).
     longitudinal_forces: np.ndarray | None = None
+
+    @classmethod
+    def assemble(cls, setup, forces: np.ndarray, deck: np.ndarray, *, record_nodes, vehicles, iteration,
+                 bridge: str, train: str, node_displacement=None, node_acceleration=None,
+                 longitudinal_forces=None) -> "Result":
+        """The Result of one run of any solver on the time grid and wheelsets of ``setup`` (its
+        ``time``, ``speed``, ``dt``, ``positions``, ``wheelset_vehicle``, ``static_forces``,
+        ``irregularity`` and ``front0``): the wheel forces and the deck motion under the wheels,
+        the rail excitation (deck motion + irregularity), the record nodes' histories (None without
+        record nodes), the vehicles' histories, the iteration record and the metadata every run
+        carries (bridge and train names, the front's abscissa at t = 0, the package version)."""
+        record_nodes = list(record_nodes)
+        recorded = bool(record_nodes)
+        return cls(time=setup.time, speed=setup.speed, dt=setup.dt, wheelset_position=setup.positions,
+                   wheelset_vehicle=setup.wheelset_vehicle, static_forces=setup.static_forces, forces=forces,
+                   deck_motion=deck, rail_excitation=setup.irregularity + deck, record_nodes=record_nodes,
+                   node_displacement=node_displacement if recorded else None,
+                   node_acceleration=node_acceleration if recorded else None, vehicles=vehicles,
+                   iteration=iteration, longitudinal_forces=longitudinal_forces,
+                   metadata={"bridge": bridge, "train": train, "front_at_t0": setup.front0,
+                             "package_version": package_version()})
 
     @property
     def speeds(self) -> np.ndarray:
@@ -967,7 +996,8 @@ def _attribute(value):
 
 
 def read_dataset(path):
-    """Read a NetCDF4/HDF5 file into memory as an :class:`xarray.Dataset` (file closed on return).
+    """Read a NetCDF4/HDF5 file (or a ``.npz`` results file: the same variables and attributes)
+    into memory as an :class:`xarray.Dataset` (file closed on return).
 
     Nothing is decoded that would change a stored number (no fill-value masking, no time or
     timedelta conversion); attributes listed in ``json_attributes`` are decoded from JSON. A
@@ -981,6 +1011,8 @@ def read_dataset(path):
 
     path = Path(path)
     kind = _sniff(path, "file")  # a missing file, a FIFO or a device: an InputError
+    if kind == "zip":
+        return _npz_dataset(path)
     if kind != "hdf5":
         raise InputError(f"{path}: not a NetCDF4/HDF5 file (it starts with {kind!r})")
     try:  # checked and read through one handle: the file checked is the file read
@@ -999,6 +1031,29 @@ def read_dataset(path):
     for var in ds.variables.values():
         var.attrs = _decode_attrs(var.attrs, path)
     return ds
+
+
+def _npz_dataset(path: Path):
+    """The :class:`xarray.Dataset` of a .npz results file of format version 4: the variables and
+    attributes of the NetCDF file the same Result gives (:func:`_npz_header`)."""
+    import xarray as xr
+
+    header, arrays = _read_npz(path)
+    described = header.get("variables")
+    if not isinstance(described, dict):
+        raise InputError(f"{path}: a .npz results file of format version {header.get('version')} (before the "
+                         "labelled layout); read it with trainbridge.Result.load")
+    coordinates = set(header.get("coordinates") or [])
+    coords, variables = {}, {}
+    for name, value in arrays.items():
+        meta = described.get(name)
+        if not isinstance(meta, dict) or not isinstance(meta.get("dims"), list):
+            raise InputError(f"{path}: variable {name!r} is not described in the header (its dims and attrs)")
+        (coords if name in coordinates else variables)[name] = (tuple(meta["dims"]), value, _npz_attrs(header, path, name))
+    try:
+        return xr.Dataset(variables, coords=coords, attrs=_npz_attrs(header, path))
+    except ValueError as err:
+        raise InputError(f"{path}: variables of inconsistent shapes ({err})") from None
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -1087,10 +1142,15 @@ def _sniff(path: Path, what: str = "results file") -> str:
     return repr(head) if head else "nothing (an empty file)"
 
 
-def _package_version() -> str:
+def package_version() -> str:
+    """The package's version (that of its compiled core): what a Result's metadata and every file
+    the package writes record as the writer."""
     from trainbridge import _core
 
     return str(_core.__version__)
+
+
+_package_version = package_version
 
 
 def json_default(value):
