@@ -34,6 +34,7 @@ def test_moving_force_girder_example():
     assert np.all(result["daf"] > 1.0)
 
 
+@pytest.mark.slow  # 11 s in the full suite on the loaded 2-core machine (load ~7)
 def test_isi_box_girder_example(tmp_path):
     """The demo's ISI run converges, and its mid-span deflection histories equal the fully coupled
     solver's (a second method in the project) to 1e-3 of the peak: ISI runs at its default 1e-4
@@ -95,6 +96,7 @@ def stated_verdict(path):
     return match.group(1), named("not evaluated"), named("fails")
 
 
+@pytest.mark.slow  # 145 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("name, options", CHECKED_EXAMPLES)
 def test_example_check_gives_the_verdict_its_comment_states(name, options, tmp_path, capsys):
     """Every bundled scenario's ``--check`` ends as its comment says, for the reason it says: the

@@ -31,6 +31,7 @@ def test_import_trainbridge_loads_no_heavy_library():
     assert loaded == [], f"import trainbridge loaded {loaded}"
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_every_public_name_resolves_and_is_listed():
     """Every name of ``__all__`` is reachable as an attribute and by ``from trainbridge import``,
     ``dir()`` lists it, and an unknown name is still an AttributeError."""

@@ -8,17 +8,19 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import trainbridge as tb
+from trainbridge import samples
 from references.analytic import moving_force_response
 
 L, E, IY, MU, P = 32.0, 3.45e10, 10.947, 3.4e4, 1.5e5
-SECTION = tb.Section(E=E, nu=0.2, A=MU / 2500.0, Iy=IY, Iz=8 * IY, J=2 * IY, rho=2500.0)
+# the model: the sample 32 m beam with these numbers (trainbridge.samples.fryba_beam_32m, docs/samples.md)
+beam = samples.fryba_beam_32m
 
 
 def test_modal_pass_with_every_mode_equals_the_fe_pass():
     """With all modes but the highest kept and Rayleigh ratios per mode, modal superposition is an
     exact change of basis of the same Newmark recursion: displacements and deck motion agree to
     1e-9 of their peak (the dropped mode's share plus rounding; measured 5e-13)."""
-    bridge = tb.Bridge.girder([L], 20, SECTION, track_eccentricity=1.5, damping=0.02)
+    bridge = beam(20, track_eccentricity=1.5, damping=0.02)
     kwargs = dict(speed=300 / 3.6, dt=1e-3, duration=0.883, record_nodes=[10])
     fe = bridge.run_moving_forces([P, P], [0.0, 3.0], **kwargs)
     modal = bridge.run_moving_forces([P, P], [0.0, 3.0], modes=bridge.n_dofs - 1, **kwargs)
@@ -34,7 +36,7 @@ def test_ten_modes_reproduce_the_peer_baseline():
     0.338597 mm (+0.010 % against
     the closed form 0.338563 mm) for its 32 m problem with 2 % Rayleigh at modes 1, 2; ours must be
     within 0.05 % of the closed form (10-mode truncation +0.008 % per the note, plus the mesh)."""
-    bridge = tb.Bridge.girder([L], 40, SECTION)
+    bridge = beam(40)
     f = [math.pi * n**2 / (2 * L**2) * math.sqrt(E * IY / MU) for n in (1, 2)]
     bridge.set_rayleigh_damping((f[0], 0.02), (f[1], 0.02))
     r = bridge.run_moving_forces([P], [0.0], speed=300 / 3.6, dt=1e-3, duration=0.883, record_nodes=[20], modes=10)
@@ -65,13 +67,14 @@ def moving_mass_reference(m, v, n_modes=20, g=9.81):
     return t, w_mid
 
 
+@pytest.mark.slow  # 17 s in the full suite on the loaded 2-core machine (load ~7)
 def test_moving_mass_on_the_modal_path():
     """A heavy moving mass (60 t on a 1088 t span, so the inertia changes the peak by about 1 %) at
     200 km/h vs the independent moving-mass ODE above with the same 20 modes: peak midspan
     deflection within 0.2 % (FE mode shapes vs exact sine modes at 40 elements, Newmark at
     dt = 2e-4 s), and the moving mass must matter: the massless moving force differs by more."""
     m, v = 60e3, 200 / 3.6
-    bridge = tb.Bridge.girder([L], 40, SECTION)
+    bridge = beam(40)
     dt = 2e-4
     ns = int(round(L / v / dt)) + 1
     t = np.arange(ns) * dt
@@ -90,7 +93,7 @@ def test_moving_mass_on_the_modal_path():
 
 
 def test_contact_mass_needs_the_modal_path():
-    bridge = tb.Bridge.girder([L], 10, SECTION)
+    bridge = beam(10)
     with pytest.raises(tb.InputError, match="contact_mass needs the modal path"):
         bridge.run_moving_loads(1e-3, np.zeros((3, 1)), np.zeros((3, 1, 4)), contact_mass=np.zeros((1, 4, 3)),
                                 check_dt=False)

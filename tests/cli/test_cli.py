@@ -99,6 +99,7 @@ def _case_files(directory: Path) -> list[Path]:
     return sorted(p for p in directory.glob("v*kmh.nc"))
 
 
+@pytest.mark.slow  # 13 s in the full suite on the loaded 2-core machine (load ~7)
 def test_sweep_with_two_workers_equals_single_runs(tmp_path, capsys):
     """A two-worker sweep writes one file per speed and the envelope; each case equals the same
     case run alone by `trainbridge run` (to the ISI tolerance, see _same_case), and the
@@ -126,6 +127,7 @@ def test_sweep_with_two_workers_equals_single_runs(tmp_path, capsys):
                                                                         rel=ROUND_OFF)
 
 
+@pytest.mark.slow  # 12 s in the full suite on the loaded 2-core machine (load ~7)
 def test_sweep_on_a_dask_local_cluster(tmp_path):
     """`--scheduler` runs the cases on a Dask LocalCluster started here; the files are the same
     as those of the local pool (to the ISI tolerance, see _same_case)."""
@@ -172,6 +174,7 @@ def test_interrupted_sweep_resumes_without_loss_or_recomputation(tmp_path, monke
     assert "2 computed now, 1 kept" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # 16 s in the full suite on the loaded 2-core machine (load ~7)
 def test_killed_sweep_keeps_finished_cases(tmp_path):
     """A sweep process killed with SIGKILL (a crash: no clean-up at all) leaves only complete
     results under final names; the re-run finishes the rest and every file loads."""
@@ -254,6 +257,7 @@ def test_check_exit_codes_follow_the_limits(tmp_path, capsys):
     assert "deck_displacement" in table and "FAIL" in table
 
 
+@pytest.mark.slow  # 15 s in the full suite on the loaded 2-core machine (load ~7)
 def test_plot_writes_figures_of_a_run_and_of_a_sweep(tmp_path, capsys):
     scenario = _biggs_copy(tmp_path)
     results = tmp_path / "biggs.nc"
@@ -296,6 +300,7 @@ def test_malformed_scenarios_give_one_line_and_exit_2(path, capsys):
     assert path.name in err and "Traceback" not in err
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_errors_of_the_real_process_have_no_traceback(tmp_path):
     """Through the installed entry point: a missing scenario, a corrupt results file and a bad
     option give exit 2 and no traceback; --debug shows the traceback."""
@@ -322,6 +327,7 @@ def test_speed_lists_parse_in_kmh():
             parse_speeds(text)
 
 
+@pytest.mark.slow  # 70 s in the full suite on the loaded 2-core machine (load ~7)
 def test_bundled_examples_end_to_end_from_a_clean_directory(tmp_path, monkeypatch, capsys):
     """The box-girder example run and checked, and the HSLM example swept over its ten trains on
     two workers, from an empty working directory. The HSLM envelope is the maximum over the trains
@@ -368,6 +374,7 @@ def test_check_of_a_moving_force_run_leaves_the_vehicle_checks_out(tmp_path, mon
     assert rows and all(line.rstrip().endswith("N/A") for line in rows)  # shown as N/A, never PASS
 
 
+@pytest.mark.slow  # 9 s in the full suite on the loaded 2-core machine (load ~7)
 def test_resuming_ignores_comments_and_accepts_more_speeds(tmp_path, capsys):
     """A comment added to the scenario, or a longer speed list, does not change what a case
     computes: the sweep resumes in its directory (a changed model parameter is refused, see

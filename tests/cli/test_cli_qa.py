@@ -120,6 +120,7 @@ def _copy_sweep(sweep_dir, tmp_path):
     return scenario, dest
 
 
+@pytest.mark.slow  # 13 s in the full suite on the loaded 2-core machine (load ~7)
 def test_rerun_with_other_speeds_keeps_the_earlier_cases_in_the_envelope(sweep_dir, tmp_path, capsys):
     """A sweep re-run in the same directory with other --speeds computes only those, and the
     envelope (and so `check DIR`) covers every finished case of the directory: it covered only
@@ -151,6 +152,7 @@ def _json_parts(text: str) -> list[str]:
     return parts
 
 
+@pytest.mark.slow  # 8 s in the full suite on the loaded 2-core machine (load ~7)
 def test_failed_case_keeps_the_sweep_check_from_passing(tmp_path, monkeypatch, capsys):
     """A case that failed (e.g. the ISI diverged near a resonance) is missing from the envelope;
     `check DIR` and `check envelope.nc` must not then pass: they passed on the other speeds."""
@@ -201,6 +203,7 @@ def test_sweep_check_by_another_code_cites_that_code(sweep_dir, capsys):
         assert "TB 10621" in rows[name]["standard"] and "EN 1990" not in rows[name]["standard"]
 
 
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 def test_an_envelope_file_under_another_name_is_checked_and_plotted(sweep_dir, tmp_path, capsys):
     """An envelope copied into a report folder under another name is still recognised as an
     envelope (by its content): it was taken for a single result and refused."""
@@ -368,6 +371,7 @@ def test_a_manifest_from_before_the_input_hashes_is_still_resumed(sweep_dir, tmp
     assert "input_files" in json.loads((out / "sweep.json").read_text())
 
 
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 def test_a_train_envelope_checked_with_limits_stays_that_trains(tmp_path, capsys):
     """`check envelope-<train>.nc --limit ...` rebuilds that train's envelope: it rebuilt the
     maximum over every train of the sweep, so the table named another train's peak."""
@@ -390,6 +394,7 @@ def test_a_train_envelope_checked_with_limits_stays_that_trains(tmp_path, capsys
     assert value == first
 
 
+@pytest.mark.slow  # 5 s in the full suite on the loaded 2-core machine (load ~7)
 def test_a_results_file_given_as_an_envelope_is_named(tmp_path):
     """check_sweep / load_envelope given the results file of one run (e.g. a file of the sweep
     directory) say it is one case, not an envelope: check_sweep failed with a TypeError."""

@@ -34,6 +34,7 @@ def test_biggs_sprung_mass_peaks_match_validation_case(biggs):
     assert a_peak == pytest.approx(0.1480, rel=0.03)
 
 
+@pytest.mark.slow  # 41 s in the full suite on the loaded 2-core machine (load ~7)
 def test_biggs_history_matches_monolithic_modal_ode(biggs):
     """Against the independent monolithic modal ODE of tests/references/analytic.py (20 modes,
     DOP853 at rtol 1e-10): the whole midspan-deflection history within 0.5 % of its peak and the

@@ -61,6 +61,7 @@ def _mass_matrix(m, J, b0):
     return M
 
 
+@pytest.mark.slow  # 121 s in the full suite on the loaded 2-core machine (load ~7)
 def test_single_moving_mass_matches_monolithic_modal_ode():
     """A 11.5 t mass (0.2 of the beam mass) crossing the Biggs beam at 100 km/h against the
     independent modal ODE above (20 modes).  Midspan deflection history within 0.5 % of its peak:

@@ -69,6 +69,7 @@ def test_units_of_udunits_and_pint_agree_with_the_spellings():
         assert _REGISTRY.Unit(new if new != "1" else "dimensionless") == _REGISTRY.Unit(meaning)
 
 
+@pytest.mark.slow  # 12 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("which", ["moving_force_run", "vehicle_run", "load_effect_run"])
 def test_results_file_units_parse_with_udunits_and_pint(tmp_path, request, which):
     run = request.getfixturevalue(which)
@@ -85,6 +86,7 @@ def test_results_file_units_parse_with_udunits_and_pint(tmp_path, request, which
         np.testing.assert_array_equal(back.load_effects.static_values, run.load_effects.static_values)
 
 
+@pytest.mark.slow  # 5 s in the full suite on the loaded 2-core machine (load ~7)
 def test_sweep_datasets_units_parse_with_udunits_and_pint(sweep_directory):
     for name in ("sweep.nc", "envelope.nc"):
         ds = read_dataset(sweep_directory / name)
@@ -93,6 +95,7 @@ def test_sweep_datasets_units_parse_with_udunits_and_pint(sweep_directory):
         assert units["deck_acceleration"] == "m s^-2" and units["speed"] == "m s^-1"
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_mesh_is_the_girder(tmp_path, moving_force_run):
     """Node coordinates and connectivity against the girder's geometry: per span nodes at
     x = s0 + 2.5 m k (k = 0 ... 8), each element joining two neighbours 2.5 m apart."""

@@ -7,6 +7,7 @@ import xml.etree.ElementTree as ET
 
 import meshio
 import numpy as np
+import pytest
 
 from trainbridge.cli import main
 from trainbridge.export import export
@@ -33,6 +34,7 @@ def assert_mesh(points, cells, run):
     assert np.all(points[:, 1] == 0.0) and len(record_x) == len(SPANS) * (ELEMENTS_PER_SPAN + 1)
 
 
+@pytest.mark.slow  # 20 s in the full suite on the loaded 2-core machine (load ~7)
 def test_vtk_series_reads_back(tmp_path, moving_force_file, moving_force_run):
     run = moving_force_run
     every = 9
@@ -50,6 +52,7 @@ def test_vtk_series_reads_back(tmp_path, moving_force_file, moving_force_run):
         np.testing.assert_array_equal(mesh.point_data["acceleration"], run.node_acceleration[step][:, :3])
 
 
+@pytest.mark.slow  # 5 s in the full suite on the loaded 2-core machine (load ~7)
 def test_xdmf_series_reads_back(tmp_path, moving_force_file, moving_force_run, capsys):
     run = moving_force_run
     assert main(["export", str(moving_force_file), "--format", "xdmf", "-o", str(tmp_path / "deck.xdmf"),

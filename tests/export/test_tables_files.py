@@ -12,6 +12,7 @@ from trainbridge.export import export
 from trainbridge.results import read_dataset
 
 
+@pytest.mark.slow  # 96 s in the full suite on the loaded 2-core machine (load ~7)
 def test_csv_round_trip_of_a_results_file(tmp_path, moving_force_file, moving_force_run):
     run = moving_force_run
     written = export(moving_force_file, "csv", tmp_path / "out")
@@ -29,6 +30,7 @@ def test_csv_round_trip_of_a_results_file(tmp_path, moving_force_file, moving_fo
     assert "deck_acceleration" in set(peaks["index"])
 
 
+@pytest.mark.slow  # 524 s in the full suite on the loaded 2-core machine (load ~7)
 def test_xlsx_round_trip_one_sheet_per_table(tmp_path, moving_force_file, moving_force_run):
     run = moving_force_run
     (path,) = export(moving_force_file, "xlsx", tmp_path / "girder.xlsx", every=4)
@@ -44,6 +46,7 @@ def test_xlsx_round_trip_one_sheet_per_table(tmp_path, moving_force_file, moving
     assert back.shape == (len(run.time[::4]), len(run.history_frame().columns) + 1)
 
 
+@pytest.mark.slow  # 17 s in the full suite on the loaded 2-core machine (load ~7)
 def test_sweep_tables(tmp_path, sweep_directory):
     envelope = read_dataset(sweep_directory / "envelope.nc")
     written = export(sweep_directory, "csv", tmp_path / "sweep", what=["envelope", "checks"])

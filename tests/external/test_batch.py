@@ -48,6 +48,7 @@ def live_response(girder_model):
 
 
 # the NetCDF job imports xarray and h5netcdf in a new process: ~10 s on a loaded 2-core machine
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("formats", [pytest.param(("netcdf", "netcdf"), marks=pytest.mark.slow), ("csv", "csv")])
 def test_batch_job_gives_the_live_result(girder_model, live_response, tmp_path, formats):
     """The same OpenSees model and analysis in a separate process, fed by loads.nc or loads.csv and

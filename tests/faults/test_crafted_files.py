@@ -528,6 +528,7 @@ def test_names_from_a_file_are_escaped_in_output_and_warnings(tmp_path):
     assert "Biggs\\x1b[2J beam" in out
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_vehicle_parameters_beyond_floating_point_are_input_errors(tmp_path):
     """Internal errors where the input is at fault: a train file whose stiffness is 1e308 (finite,
     but its matrices overflow) was an internal error in the modes of the vehicle."""
@@ -541,6 +542,7 @@ def test_vehicle_parameters_beyond_floating_point_are_input_errors(tmp_path):
     assert "Traceback" not in err and code in (2, 3), (code, err)
 
 
+@pytest.mark.slow  # 16 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("where, value, key", [("attrs", "\x1b[2Jjunk", "line_speed"),
                                               ("limit", "high", "limit"), ("values", "strings", "deck_acceleration")])
 def test_crafted_sweep_envelope_is_an_input_error(tmp_path, where, value, key):
@@ -561,6 +563,7 @@ def test_crafted_sweep_envelope_is_an_input_error(tmp_path, where, value, key):
     assert "\x1b" not in err
 
 
+@pytest.mark.slow  # 9 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("where, key", [("dims", "deck_acceleration"), ("checked", "checked")])
 def test_envelope_index_off_the_speed_axis_or_a_text_checked_flag_is_an_input_error(tmp_path, where, key):
     """Found by the fuzz run (tests/faults/fuzz.py, structured mutations of envelope.nc): an index

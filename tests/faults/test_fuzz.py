@@ -13,6 +13,8 @@ import sys
 import tomllib
 from pathlib import Path
 
+import pytest
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import fuzz  # noqa: E402
@@ -61,6 +63,7 @@ def test_mutations_change_the_file_and_are_reproducible(tmp_path):
     assert outputs[0][0] != fuzz.TINY.encode() and outputs[0][1] != fuzz.profile_csv().encode()
 
 
+@pytest.mark.slow  # 56 s in the full suite on the loaded 2-core machine (load ~7)
 def test_a_fixed_seed_subset_of_every_file_kind_gives_no_exit_70_no_traceback_no_hang(tmp_path):
     """300 mutations (seed 0) of every file kind through info, run, check, plot and a sweep resume:
     no exit 70, no exit code the CLI does not define, no traceback, no hang (60 s per case), no

@@ -108,6 +108,7 @@ def test_lowest_modes_count_each_occurrence():
     assert f[3] > f[0] * 1.01
 
 
+@pytest.mark.slow  # 10 s in the full suite on the loaded 2-core machine (load ~7)
 def test_info_of_a_long_viaduct_finishes(tmp_path):
     """trainbridge info on 120 separate spans x 40 elements (145 000 free DOFs, 360 span
     frequencies): it finishes (here within the 300 s the issue allowed; it took about 20 s at

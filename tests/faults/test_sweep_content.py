@@ -89,6 +89,7 @@ def cluster(tmp_path_factory):
         os.chdir(before)
 
 
+@pytest.mark.slow  # 9 s in the full suite on the loaded 2-core machine (load ~7)
 def test_an_edit_between_two_sweeps_on_one_cluster_is_computed(cluster, tmp_path):
     """Dask workers cached the scenario by path for their whole life: a sweep started after the
     scenario file was edited was computed with the old content under the new hash. The second
@@ -108,6 +109,7 @@ def test_an_edit_between_two_sweeps_on_one_cluster_is_computed(cluster, tmp_path
         assert {e["content_sha256"] for e in manifest["cases"].values()} == {manifest["content_sha256"]}
 
 
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 def test_a_train_file_edit_between_two_sweeps_on_one_cluster_is_computed(cluster, tmp_path):
     """Ship the hashes of every file the scenario reads (here its train file): a sweep on the same
     long-lived worker after the train file was edited gives the peaks of a local-pool run of the
@@ -125,6 +127,7 @@ def test_a_train_file_edit_between_two_sweeps_on_one_cluster_is_computed(cluster
         _manifest(tmp_path / "first")["cases"]["v0110.00kmh"]["input_sha256"]
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_an_edit_while_the_sweep_starts_mixes_nothing(cluster, tmp_path, monkeypatch):
     """Editing the scenario while a sweep starts mixed contents (the workers re-read the file,
     their cases stored under the original hash): the scenario edited right after the sweep read
@@ -155,6 +158,7 @@ def test_an_edit_while_the_sweep_starts_mixes_nothing(cluster, tmp_path, monkeyp
                and e["exit_code"] == 2 for e in cases.values())
 
 
+@pytest.mark.slow  # 5 s in the full suite on the loaded 2-core machine (load ~7)
 def test_resume_recomputes_a_case_of_another_content(tmp_path, recwarn):
     """A resume used cases computed from another content beside the manifest's: a finished case
     whose recorded content hash differs from the manifest's is not used; it is computed again and
@@ -178,6 +182,7 @@ def test_resume_recomputes_a_case_of_another_content(tmp_path, recwarn):
     assert entry["peaks"]["deck_displacement"] == pytest.approx(good, rel=ROUND_OFF)
 
 
+@pytest.mark.slow  # 11 s in the full suite on the loaded 2-core machine (load ~7)
 def test_resume_recomputes_a_results_file_of_another_content(tmp_path, recwarn):
     """Resume added cases of the original content beside the edited ones: a results file without
     its manifest entry (a sweep killed between the two) counts as finished only when the scenario
@@ -258,6 +263,7 @@ def _without_dask_tls() -> dict:
     return {k: v for k, v in os.environ.items() if not k.startswith("DASK_DISTRIBUTED__COMM__TLS")}
 
 
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 def test_a_tls_cluster_with_the_tls_options(tmp_path):
     """Dask: accept Dask's TLS security for clusters that are not private. A real TLS
     LocalCluster (certificates by openssl, encryption required) runs the sweep given

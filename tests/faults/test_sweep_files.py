@@ -122,6 +122,7 @@ def test_a_write_that_runs_out_of_space_is_a_clean_error(scenario, small_disk, t
     assert leftovers(small_disk) == []
 
 
+@pytest.mark.slow  # 12 s in the full suite on the loaded 2-core machine (load ~7)
 def test_sweep_on_a_full_disk_exits_2_and_keeps_its_pool(scenario, small_disk):
     """A sweep (two workers) whose case files do not fit: exit 2 with "no space left on <dir>"
     (before: the worker died and every case was "worker process lost", without a word about

@@ -142,6 +142,7 @@ def scenario(tmp_path):
     return write_scenario(tmp_path)
 
 
+@pytest.mark.slow  # 33 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="finds the worker processes in /proc")
 def test_a_killed_worker_fails_no_case_and_the_same_run_finishes_them(scenario, tmp_path):
     """A local-pool worker killed (SIGKILL) in the middle of a sweep fails no other case: the pool
@@ -169,6 +170,7 @@ def test_a_killed_worker_fails_no_case_and_the_same_run_finishes_them(scenario, 
     assert not workers_of(proc.pid)
 
 
+@pytest.mark.slow  # 17 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="finds the worker processes in /proc")
 def test_a_killed_sweep_leaves_no_worker_and_no_file_written_after_it(scenario, tmp_path):
     """The sweep's main process killed with SIGKILL: its workers end within a few seconds (they
@@ -235,6 +237,7 @@ if os.environ.get("FAULT_KILL_KMH"):
 '''
 
 
+@pytest.mark.slow  # 24 s in the full suite on the loaded 2-core machine (load ~7)
 def test_a_case_that_kills_its_worker_twice_is_failed_and_only_that_one(scenario, tmp_path):
     """A case whose own worker dies every time it runs (here: it kills itself) is reported failed
     after two losses, "worker process lost while running this case"; the cases that ran beside it

@@ -137,6 +137,7 @@ def _modes_up_to_f3(EI, train, speed, x, entry_times, t):
     return -w.T  # w is downward
 
 
+@pytest.mark.slow  # 8 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("kmh", [140.0, 300.0])
 def test_fe_path_and_kernel_against_the_modes_up_to_f3(kmh):
     """HSLM-A1 (EN 1991-2 Annex E) at 140 and 300 km/h over the 15 m span whose cut-off is

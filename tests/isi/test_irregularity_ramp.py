@@ -50,6 +50,7 @@ def runs():
             tb.simulate(bridge, train, 250 / 3.6, irregularity_ramp=0.0, **kw))
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_vehicles_start_in_equilibrium_with_the_fade_in(runs):
     """At t = 0 the excitation and its rates are zero, so the wheel forces are the static loads
     (to rounding: the vehicles' static equilibrium is solved, 1e-9 of the axle load); without the

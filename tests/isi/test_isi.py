@@ -54,6 +54,7 @@ def test_moving_force_limit_equals_the_bridge_pass(biggs):
     np.testing.assert_allclose(r.deck_motion, direct.contact_motion, rtol=0, atol=ROUND_OFF)
 
 
+@pytest.mark.slow  # 10 s in the full suite on the loaded 2-core machine (load ~7)
 def test_all_schemes_reach_the_same_fixed_point():
     """The acceleration scheme changes the path, not the answer: converged histories of the plain,
     Aitken and IQN-ILS schemes agree to a few times the tolerance (ISI changes the solution
@@ -70,6 +71,7 @@ def test_all_schemes_reach_the_same_fixed_point():
         assert np.linalg.norm(r.dynamic_forces - dyn) <= 1e-5 * np.linalg.norm(dyn)
 
 
+@pytest.mark.slow  # 10 s in the full suite on the loaded 2-core machine (load ~7)
 def test_divergence_is_detected_and_reported():
     """A 24 m girder at 3 t/m under an ICE3 train: the plain scheme diverges (the added-mass
     instability of partitioned schemes, Causin, Gerbeau & Nobile 2005) and the driver stops with the pass history and a suggestion instead of
@@ -85,6 +87,7 @@ def test_divergence_is_detected_and_reported():
     assert not r.iteration.converged
 
 
+@pytest.mark.slow  # 10 s in the full suite on the loaded 2-core machine (load ~7)
 def test_neighbouring_speed_initial_guess_saves_passes():
     """A converged result at 200 km/h, resampled by wheel position, starts the 205 km/h run closer
     to its fixed point than the rigid bridge does: fewer passes, same answer (to the tolerance)."""
@@ -128,6 +131,7 @@ def test_bad_input(biggs):
         tb.simulate(bridge, train, 30.0, track=profile)
 
 
+@pytest.mark.slow  # 10 s in the full suite on the loaded 2-core machine (load ~7)
 def test_moving_masses_converge_faster_to_the_same_answer():
     """Causin, Gerbeau & Nobile 2005 (the added-mass effect): moving the wheelset inertia to the bridge side removes the lagged added
     mass. On the 24 m, 6 t/m girder (modal bridge, 12 modes) the moving-mass iteration needs at most
@@ -148,6 +152,7 @@ def test_moving_masses_converge_faster_to_the_same_answer():
     assert np.linalg.norm(moving.forces - plain.forces) <= 1e-4 * np.linalg.norm(plain.dynamic_forces)
 
 
+@pytest.mark.slow  # 12 s in the full suite on the loaded 2-core machine (load ~7)
 def test_modal_and_fe_bridges_give_the_same_isi_answer():
     """With enough modes (all but one of a 16-element girder) the modal bridge reproduces the FE
     bridge inside the iteration too: converged deck motion within 1e-6 of its peak."""

@@ -2,27 +2,15 @@
 of Zhang & Xia, Comput. Struct. 2013 (3 x 32 m PC box girders with ballast and an eccentric track, 8-car ICE3-type train,
 German low-disturbance irregularities, several speeds)."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import trainbridge as tb
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-
-
-def _box_girder_bridge():
-    spec = importlib.util.spec_from_file_location("moving_force_girder", EXAMPLES / "moving_force_girder.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.box_girder_bridge(10)
-
 
 @pytest.fixture(scope="module")
 def case():
-    bridge = _box_girder_bridge()
+    bridge = tb.samples.box_girder_3x32(10, damping=0.02)  # the ISI example's model (docs/samples.md)
     train = tb.Train.from_library("ice3_8car")
     # 2-80 m: with the rigid wheel-rail correspondence the 1-2 m wavelengths unload the wheels
     # completely at the highest speeds (vehicle notes in data/trains/ice3.toml)
@@ -31,6 +19,7 @@ def case():
     return bridge, train, track
 
 
+@pytest.mark.slow  # 23 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("speed_kmh", [160, 250, 330])
 def test_converged_isi_equals_the_coupled_solver(case, speed_kmh):
     """ISI changes the solution procedure, not the discrete solution (Zhang & Xia 2013): iterated to

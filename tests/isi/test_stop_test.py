@@ -119,6 +119,7 @@ CASES = [  # (bridge, speed, options): heavy and light girders, several speeds a
 ]
 
 
+@pytest.mark.slow  # 22 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("name, speed_kmh, options", CASES)
 def test_converged_means_within_tolerance_of_the_coupled_solver(train, track, name, speed_kmh, options):
     """Whenever the iteration reports converged at tolerance 1e-4, its wheel forces and its deck

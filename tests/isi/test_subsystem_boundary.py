@@ -61,6 +61,7 @@ class NumpySprungMasses(VehicleSubsystem):
         return forces
 
 
+@pytest.mark.slow  # 8 s in the full suite on the loaded 2-core machine (load ~7)
 def test_a_users_numpy_vehicle_reproduces_biggs_sprung_mass(biggs):
     """Biggs (Introduction to Structural Dynamics, 1964) / Yang & Yau (1997) sprung mass on a 25 m
     beam at 100 km/h, with the vehicle solved outside trainbridge (a numpy Newmark loop behind the

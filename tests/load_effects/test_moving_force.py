@@ -58,6 +58,7 @@ def _pass(bridge, c, dt, sections):
     return np.arange(n) * dt, values, out, nodes
 
 
+@pytest.mark.slow  # 9 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("c", [40.0, 90.0])
 def test_midspan_moment_against_fryba_modal_closed_form(c):
     """Within 1 % of the static peak PL/4 at every step, and the peak within 1 %. Error budget,
@@ -120,6 +121,7 @@ def test_modal_pass_with_the_static_correction_of_the_modes_left_out():
     assert np.max(np.abs(modal.values[:, 1:, 1] - fe.values[:, 1:, 1])) < 0.03 * P
 
 
+@pytest.mark.slow  # 8 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("c", [40.0, 90.0])
 def test_shear_at_a_quarter_point_against_fryba(c):
     """The shear force at x = 5 m against the series V = dM/dx of the same closed form, at the

@@ -16,6 +16,7 @@ from trainbridge.sweep import run_sweep
 from load_effects.test_scenario import BASE  # tests/ is on sys.path (conftest.py)
 
 
+@pytest.mark.slow  # 15 s in the full suite on the loaded 2-core machine (load ~7)
 def test_sweep_dataset_and_envelope_carry_the_load_effect_indices(tmp_path):
     text = BASE.format(output="load_effects = true", checks="").replace(
         "speed_kmh = 200", "speed_range_kmh = { start = 160, stop = 200, step = 40 }")

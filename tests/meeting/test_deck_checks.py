@@ -31,6 +31,7 @@ def _quiet(fn, *args, **kwargs):
         return fn(*args, **kwargs)
 
 
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 def test_deck_checks_see_both_trains(deck, hslm, nodes):
     runs = [TrainRun(hslm, 80.0, track_line=0, direction=+1), TrainRun(hslm, 70.0, track_line=1, direction=-1)]
     both = _quiet(tb.simulate, deck, runs, None, dt=DT, meeting_point=9.0, record_nodes=nodes)

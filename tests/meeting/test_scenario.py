@@ -94,6 +94,7 @@ def test_meeting_without_trains(tmp_path):
     assert err.value.key == "meeting"
 
 
+@pytest.mark.slow  # 11 s in the full suite on the loaded 2-core machine (load ~7)
 def test_sweep_puts_the_meeting_points_on_the_train_axis(scenario, tmp_path):
     """Meetings at 8 m and 16 m of equal trains at equal speeds are mirror images about midspan
     (rotation by 180° about the vertical axis at midspan): equal deck peaks."""

@@ -83,6 +83,7 @@ def _fe_peaks(bridge, train, speed, dt):
 FE_CASES = [(0.0, 180.0), (0.0, 300.0), (0.0, 324.0), (1.5, 300.0)]
 
 
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("eccentricity, kmh", FE_CASES)
 def test_hslm_against_the_fe_path(eccentricity, kmh):
     """HSLM-A1 on 2 x 20 m simply supported spans (f1 = 5 Hz, 15 t/m, 2 % Rayleigh damping, 20

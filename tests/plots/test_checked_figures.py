@@ -227,6 +227,7 @@ def test_car_body_figure_is_the_checked_quantity(run, code):
 
 
 # ---------------------------------------------------------------------------------- moving forces
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 def test_moving_force_run_figures_without_warnings(hslm, tmp_path):
     """A moving-force result plots with every warning an error (while plotting; the run's own
     warnings about its input are not the figures'): only the deck figure is written (no flat
@@ -247,6 +248,7 @@ def test_moving_force_run_figures_without_warnings(hslm, tmp_path):
     assert "moving forces" in " ".join(t.get_text() for t in ax.texts).replace("\n", " ")
 
 
+@pytest.mark.slow  # 5 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("channels, figures", [
     (["deck"], ["deck_histories"]),
     (["contact", "iteration"], ["deck_histories", "iteration_residuals"]),
@@ -508,6 +510,7 @@ def test_envelope_statistics_of_one_sample_are_not_drawn():
         assert not [c for ax in fig.axes for c in ax.collections if (c.get_gid() or "").startswith("band:")]
 
 
+@pytest.mark.slow  # 10 s in the full suite on the loaded 2-core machine (load ~7)
 def test_hslm_envelope_of_real_runs(hslm, tmp_path):
     """Two HSLM trains at three speeds, each run's peaks by :func:`trainbridge.indices.peaks`:
     the envelope over the per-train dataset draws the larger deck acceleration at each speed

@@ -81,6 +81,7 @@ def test_deck_histories(run):
     assert "vertical displacement uz [mm]" in labels and "vertical acceleration [m/s²]" in labels
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_deck_histories_with_many_record_nodes_use_a_colour_scale(run):
     """More than LEGEND_LINES record nodes: still a line each, coloured by x with a colour bar
     instead of an unreadable legend."""
@@ -173,6 +174,7 @@ def test_sweep_envelope():
         plots.sweep_envelope(ds, variables=["nothing"])
 
 
+@pytest.mark.slow  # 17 s in the full suite on the loaded 2-core machine (load ~7)
 def test_save_figures(tmp_path, run):
     """A result gives four figures, an envelope one, in every format asked for, nothing else."""
     written = plots.save_figures(run, tmp_path / "run", formats=("png", "pdf"))

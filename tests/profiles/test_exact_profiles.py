@@ -214,6 +214,7 @@ def test_sprung_mass_over_the_profile_matches_solve_ivp(case):
 # ---------------------------------------------------------------------------------------------
 # sums with random irregularities
 # ---------------------------------------------------------------------------------------------
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 def test_sum_with_a_spectrum_sample_adds_values_slopes_and_curvatures_on_every_path():
     sample = generate_profile(spectrum_set("german_low"), length=200.0, dx=0.25, seed=3)
     weld = DippedWeld(60.0, 0.002, 1.0, rail="right")

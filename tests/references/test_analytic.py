@@ -573,6 +573,7 @@ def test_biggs_midspan_acceleration_by_mode_count(n_modes, expected):
     assert abs(a) == pytest.approx(expected, abs=1.5e-3)
 
 
+@pytest.mark.slow  # 17 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("damping", [0.0, Rayleigh(0.6, 2e-4)])
 def test_soft_sprung_mass_reduces_to_moving_force(damping):
     """Cross-check of two independent code paths: with a very soft spring (k_v = 1 N/m) the

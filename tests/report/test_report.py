@@ -237,6 +237,7 @@ def assert_modes(driver) -> None:
 
 
 # -------------------------------------------------------------------------------------- tests
+@pytest.mark.slow  # 41 s in the full suite on the loaded 2-core machine (load ~7)
 @needs_browser
 def test_report_of_one_result(driver, one):
     html, expected = one
@@ -259,6 +260,7 @@ def test_report_of_one_result(driver, one):
         assert outside not in source
 
 
+@pytest.mark.slow  # 85 s in the full suite on the loaded 2-core machine (load ~7)
 @needs_browser
 def test_report_of_a_sweep(driver, sweep):
     html, expected = sweep
@@ -310,6 +312,7 @@ def test_pdf_without_a_browser_exits_2_naming_what_to_install(tmp_path):
     assert not list(tmp_path.glob("*.html")) and not list(tmp_path.glob("*.pdf"))
 
 
+@pytest.mark.slow  # 15 s in the full suite on the loaded 2-core machine (load ~7)
 def test_bad_inputs_exit_2(tmp_path):
     """A missing path, a file that is not a results file, an output that is not .html: exit 2
     with a message naming the file."""
@@ -331,6 +334,7 @@ def test_bad_inputs_exit_2(tmp_path):
     assert done.returncode == 2 and f"trainbridge report {empty}" in done.stderr
 
 
+@pytest.mark.slow  # 18 s in the full suite on the loaded 2-core machine (load ~7)
 def test_report_of_a_python_api_result_says_what_it_does_not_know(tmp_path):
     """A result of the Python API records no scenario: the report takes the model from the run's
     metadata (spans and frequencies as recorded), says the damping is not known, shows the

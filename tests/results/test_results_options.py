@@ -335,6 +335,7 @@ def test_netcdf_c_reads_the_file(tmp_path, run):
     assert "node = 4, 8, 12 ;" in data
 
 
+@pytest.mark.slow  # 8 s in the full suite on the loaded 2-core machine (load ~7)
 def test_files_written_by_xarray_still_load(tmp_path, run, monkeypatch):
     """Results files of the earlier writer (xarray's h5netcdf engine, compressed: the fallback of
     write_dataset_atomic, forced here) load bit for bit through the h5py reader of Result.load,

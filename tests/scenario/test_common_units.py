@@ -49,6 +49,7 @@ def test_wrong_dimension_is_named_as_before():
         units.parse_quantity("5 parsec/fortnight", units.LENGTH)
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_a_scenario_in_common_units_loads_without_pint():
     """The bundled HSLM scenario writes its values as '34 GPa', '6.3 t/m', ...: loading it does not
     import pint (about 1-3 s of start-up)."""

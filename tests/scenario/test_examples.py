@@ -145,6 +145,7 @@ def test_memory_estimate_counts_the_result_arrays(scenarios, biggs_result):
     assert s.memory_estimate(s.speeds[0])["result"] == counted
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_hslm_run_matches_the_moving_force_closed_form(scenarios):
     """HSLM-A5 at 200 km/h over the 15 m span: the mid-span history equals the superposed Frýba
     closed form (Frýba, Vibration of solids and structures under moving loads, 1972; 42 axles at
@@ -165,18 +166,16 @@ def test_hslm_run_matches_the_moving_force_closed_form(scenarios):
     assert np.abs(w - ref).max() <= 1e-2 * ref.max()
 
 
+@pytest.mark.slow  # 14 s in the full suite on the loaded 2-core machine (load ~7)
 def test_box_girder_example_runs_like_the_direct_api(scenarios):
-    """The scenario's run at 300 km/h equals trainbridge.simulate on objects built by hand from the
-    numbers in the file (same profile object): the scenario layer only translates (to rounding)."""
+    """The scenario's run at 300 km/h equals trainbridge.simulate on objects built in Python with the
+    numbers of the file (the sample box girder, trainbridge.samples, whose numbers tests/test_samples.py
+    checks against the file; the same profile object): the scenario layer only translates (to rounding)."""
     s = scenarios["box_girder_ice3"]
     v = 300 / 3.6
     calls = []
     result = s.run(v, progress=lambda *a: calls.append(a))
-    ballast = 12_000.0
-    section = tb.Section(E=3.45e10, nu=0.2, A=8.8889, Iy=10.947, Iz=86.216, J=22.650, rho=2500.0,
-                         added_mass=ballast, added_polar_inertia=ballast * 2.5**2)
-    bridge = tb.Bridge.girder([32.0] * 3, 10, section, track_eccentricity=2.5, track_height=1.64,
-                             damping="rayleigh:0.02")  # the file's { rayleigh = 0.02 }
+    bridge = tb.samples.box_girder_3x32(10, damping="rayleigh:0.02")  # the file's { rayleigh = 0.02 }
     direct = tb.simulate(bridge, tb.Train.from_library("ice3_8car"), v, track=s.build_track(v),
                          dt=min(1e-3, 0.05 / v), approach=50.0, tail=1.0, record_nodes=result.record_nodes,
                          floor_points=[[8.0, 0.0], [-8.0, 0.0]])

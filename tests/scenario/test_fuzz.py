@@ -139,6 +139,7 @@ FUZZ = settings(max_examples=120, deadline=5000, database=None, suppress_health_
                                                                         HealthCheck.too_slow])
 
 
+@pytest.mark.slow  # 5 s in the full suite on the loaded 2-core machine (load ~7)
 @FUZZ
 @given(doc=mutated(BASE))
 def test_mutated_scenarios_fail_cleanly(tmp_path, doc):
@@ -147,6 +148,7 @@ def test_mutated_scenarios_fail_cleanly(tmp_path, doc):
     _load(path)
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 @FUZZ
 @given(doc=mutated(MODEL))
 def test_mutated_model_files_fail_cleanly(tmp_path, doc):

@@ -89,6 +89,7 @@ def fe_sweep(tmp_path_factory):
     return load_scenario(path), base / "sweep", summary
 
 
+@pytest.mark.slow  # 20 s in the full suite on the loaded 2-core machine (load ~7)
 def test_dataset_peaks_equal_the_cases_run_alone(fe_sweep):
     """Each (train, speed) of sweep.nc equals trainbridge.indices.peaks of the same case run alone
     by Scenario.run (the path of `trainbridge run`): the same solver and the same index code, so
@@ -110,6 +111,7 @@ def test_dataset_peaks_equal_the_cases_run_alone(fe_sweep):
                 assert (np.isnan(want) and np.isnan(got)) or got == want, (train, kmh, name, got, want)
 
 
+@pytest.mark.slow  # 8 s in the full suite on the loaded 2-core machine (load ~7)
 def test_where_and_when_are_those_of_the_records(fe_sweep):
     """<index>_x and <index>_time of the deck deflection are the node position and the time of the
     largest -uz over the deck nodes, read from the case's own results file with numpy; those of
@@ -138,6 +140,7 @@ def test_where_and_when_are_those_of_the_records(fe_sweep):
         assert float(at["deck_acceleration_x"]) == x[m]
 
 
+@pytest.mark.slow  # 7 s in the full suite on the loaded 2-core machine (load ~7)
 def test_envelope_governing_train_and_summary(fe_sweep):
     """envelope.nc at each speed is the largest per-case peak over trains and samples, and
     <index>_governing_train the train of numpy's argmax; summary.csv repeats them (mm for the
@@ -162,6 +165,7 @@ def test_envelope_governing_train_and_summary(fe_sweep):
     assert summary.report is not None and summary.solver == "fe"
 
 
+@pytest.mark.slow  # 13 s in the full suite on the loaded 2-core machine (load ~7)
 def test_histories_only_for_the_governing_cases(tmp_path):
     """histories = "governing" writes the results file of the case that governs each index and
     no other: the argmax of that index over the per-case peaks of sweep.nc."""
@@ -281,6 +285,7 @@ def _done(directory: Path) -> int:
     return sum(1 for e in cases.values() if e.get("status") == "done")
 
 
+@pytest.mark.slow  # 88 s in the full suite on the loaded 2-core machine (load ~7)
 def test_killed_and_resumed_sweep_gives_the_same_dataset_bit_for_bit(tmp_path):
     """SIGKILL (no clean-up) once some but not all of 8 cases are done, then the same command
     again: sweep.nc and envelope.nc equal those of an uninterrupted sweep, values, coordinates
@@ -313,6 +318,7 @@ def test_killed_and_resumed_sweep_gives_the_same_dataset_bit_for_bit(tmp_path):
 
 
 # -------------------------------------------------------------------------- the modal kernel
+@pytest.mark.slow  # 29 s in the full suite on the loaded 2-core machine (load ~7)
 def test_moving_force_sweep_through_the_modal_kernel_equals_the_fe_path(tmp_path):
     """solver "modal" (one call of trainbridge.moving_force.moving_force_sweep for every train and
     speed) against solver "fe" (each case time-stepped): the same envelope within 0.5 % (the goal
@@ -337,6 +343,7 @@ def test_moving_force_sweep_through_the_modal_kernel_equals_the_fe_path(tmp_path
     assert ea.attrs["moving_forces"] == eb.attrs["moving_forces"] == 1
 
 
+@pytest.mark.slow  # 9 s in the full suite on the loaded 2-core machine (load ~7)
 def test_command_line_prints_the_per_speed_summary_and_the_verdict(tmp_path, capsys):
     """`trainbridge sweep` prints one line per speed with the governing value and train of each
     check, the verdict of the sweep check, and copies summary.csv where --summary-csv says."""
@@ -357,6 +364,7 @@ def test_command_line_prints_the_per_speed_summary_and_the_verdict(tmp_path, cap
     assert not list(out.glob("*kmh*.nc"))  # histories = none
 
 
+@pytest.mark.slow  # 11 s in the full suite on the loaded 2-core machine (load ~7)
 def test_irregularity_samples_of_a_real_sweep(tmp_path):
     """The Biggs sprung mass (examples/scenarios/biggs_sprung_mass.toml) over a German low-
     disturbance track, three irregularity samples (seeds 11, 12, 13) at one speed: sweep.nc holds

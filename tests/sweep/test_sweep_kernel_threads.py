@@ -12,6 +12,7 @@ from trainbridge.sweep import run_sweep
 from tests.sweep.test_sweep_dataset import _scenario
 
 
+@pytest.mark.slow  # 23 s in the full suite on the loaded 2-core machine (load ~7)
 def test_kernel_threads_give_the_single_thread_dataset_bit_for_bit(tmp_path, monkeypatch):
     """run_sweep(solver="modal") with 1 and with 2 workers: every variable of sweep.nc and
     envelope.nc the same bytes, summary.csv the same; and the kernel was asked for 2 threads."""

@@ -47,6 +47,7 @@ def midspan_error(result, v0, a):
     return np.max(np.abs(w - w_ref)) / np.max(np.abs(w_ref)), w_ref
 
 
+@pytest.mark.slow  # 99 s in the full suite on the loaded 2-core machine (load ~7)
 @pytest.mark.parametrize("v0, a", CASES)
 @pytest.mark.parametrize("method", ["isi", "coupled"])
 def test_midspan_deflection_follows_the_ode(v0, a, method):
@@ -67,6 +68,7 @@ def test_midspan_deflection_follows_the_ode(v0, a, method):
         > 10 * 5e-3 * np.max(np.abs(w_ref))
 
 
+@pytest.mark.slow  # 6 s in the full suite on the loaded 2-core machine (load ~7)
 def test_isi_and_coupled_agree_and_the_time_step_error_is_small():
     """ISI and the coupled solver reach the same discrete solution (1e-6 of the peak: the ISI
     tolerance 1e-9 on the forces); halving dt changes the midspan deflection by < 2e-3 of its
