@@ -28,7 +28,7 @@ test test-cpp test-python: BUILD_TESTS := ON
 bench: BUILD_TESTS := ON
 bench: BUILD_BENCH := ON
 
-.PHONY: demo test test-cpp test-python lint setup system-packages venv deps install bench stubs clean
+.PHONY: demo test test-cpp test-python test-quick lint setup system-packages venv deps install bench stubs clean
 
 DEMO_SCENARIO := examples/scenarios/box_girder_ice3.toml
 
@@ -86,6 +86,10 @@ test-cpp: install
 
 test-python: install
 	$(PY) -m pytest
+
+# The Python tests without those marked slow (README, "Tests")
+test-quick: install
+	$(PY) -m pytest -m "not slow"
 
 # Style and types (configured in pyproject.toml): ruff over the Python trees, mypy on the typed
 # public modules that [tool.mypy] lists.
