@@ -353,20 +353,10 @@ def simulate_coupled(setup, record_nodes, floor_points, t_start):
                              wall_time_total=_time.perf_counter() - t_start,
                              message=f"coupled solver: {timing['coupling']:.3g} s of interface coupling, "
                                      f"{out['cached_nodes']} nodes of cached solves")
-    rec = bool(list(record_nodes))
-    try:
-        from trainbridge import _core as core
-        version = str(core.__version__)
-    except Exception:  # pragma: no cover
-        version = ""
-    return Result(time=s.time, speed=s.speed, dt=s.dt, wheelset_position=s.positions,
-                  wheelset_vehicle=s.wheelset_vehicle, static_forces=s.static_forces, forces=out["forces"],
-                  deck_motion=deck, rail_excitation=s.irregularity + deck, record_nodes=list(record_nodes),
-                  node_displacement=out["node_displacement"] if rec else None,
-                  node_acceleration=out["node_acceleration"] if rec else None, vehicles=vehicles, iteration=record,
-                  longitudinal_forces=out.get("longitudinal"),
-                  metadata={"bridge": bridge.name, "train": getattr(train, "name", ""), "front_at_t0": s.front0,
-                            "package_version": version})
+    return Result.assemble(s, out["forces"], deck, record_nodes=record_nodes, vehicles=vehicles, iteration=record,
+                           bridge=bridge.name, train=getattr(train, "name", ""),
+                           node_displacement=out.get("node_displacement"), node_acceleration=out.get("node_acceleration"),
+                           longitudinal_forces=out.get("longitudinal"))
 
 
 class _MotionSetup:

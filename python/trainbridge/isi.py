@@ -882,22 +882,12 @@ def _check_contact(result: Result, setup: _Setup) -> None:
 
 
 def _assemble(setup: _Setup, passes: _Passes, forces, deck, record) -> Result:
-    bridge_out = passes.last_bridge
-    recorded = bridge_out is not None and bool(passes.record_nodes)
-    return Result(time=setup.time, speed=setup.speed, dt=setup.dt, wheelset_position=setup.positions,
-                  wheelset_vehicle=setup.wheelset_vehicle, static_forces=setup.static_forces, forces=forces,
-                  deck_motion=deck, rail_excitation=setup.irregularity + deck, record_nodes=list(passes.record_nodes),
-                  node_displacement=bridge_out.node_displacement if recorded else None,
-                  node_acceleration=bridge_out.node_acceleration if recorded else None,
-                  vehicles=setup.vehicles.histories(), iteration=record, longitudinal_forces=passes.longitudinal,
-                  metadata={"bridge": setup.bridge.name, "train": setup.vehicles.name,
-                            "front_at_t0": setup.front0, "package_version": _package_version()})
-
-
-def _package_version() -> str:
-    from trainbridge import _core
-
-    return str(_core.__version__)
+    bridge_out = passes.last_bridge  # None: no bridge pass ran (its histories None)
+    return Result.assemble(setup, forces, deck, record_nodes=passes.record_nodes, vehicles=setup.vehicles.histories(),
+                           iteration=record, bridge=setup.bridge.name, train=setup.vehicles.name,
+                           node_displacement=getattr(bridge_out, "node_displacement", None),
+                           node_acceleration=getattr(bridge_out, "node_acceleration", None),
+                           longitudinal_forces=passes.longitudinal)
 
 
 def _simulate_coupled(setup: _Setup, record_nodes, floor_points, t_start) -> Result:
