@@ -239,3 +239,22 @@ def test_bad_longitudinal_input_is_an_input_error():
     with pytest.raises(InputError, match="not finite"):
         bridge.run_moving_loads(1e-3, position, np.zeros((3, 1, 4)), longitudinal=np.full((3, 1), np.nan),
                                 check_dt=False)
+
+
+def test_the_modal_sweep_kernel_leaves_a_changing_speed_to_the_time_stepping_path():
+    """The kernel runs every case at one constant speed: a scenario whose train brakes is not given to
+    it ("auto" takes the FE path), and asking for it by name is an InputError that says why."""
+    from types import SimpleNamespace
+
+    from trainbridge.sweep.cases import _use_kernel, kernel_applies
+
+    spec = SimpleNamespace(trains=None, analysis=SimpleNamespace(acceleration=-1.2),
+                           output=SimpleNamespace(sections=None, load_effects=False),
+                           train=SimpleNamespace(moving_forces=True))
+    scenario = SimpleNamespace(spec=spec, bridge_kind="girder", path="braking.toml")
+    assert "accelerates or brakes" in kernel_applies(scenario)
+    assert not _use_kernel(scenario, "auto")
+    with pytest.raises(InputError, match="accelerates or brakes"):
+        _use_kernel(scenario, "modal")
+    spec.analysis.acceleration = None
+    assert kernel_applies(scenario) is None
