@@ -111,3 +111,23 @@ def test_a_failed_sweep_case_records_the_context_as_json():
     assert record == {"step": 64, "time": 0.064, "where": "('a', 1)"}
     assert json.loads(json.dumps(record)) == record
     assert json_context(ValueError("not ours")) == {}
+
+
+def test_a_pass_that_blows_up_says_at_which_step_and_time():
+    """The compiled core's bridge pass reports the step and time of a non-finite response in the
+    error's context (the bindings' translation), the same numbers as its message. A load of
+    1e300 N on a girder of 1e-10 kg/m overflows the accelerations at once (1e300 / 1e-9 kg > the
+    largest double), so the first check, at step 0, finds it."""
+    section = tb.Section(E=1e10, A=1e-8, Iy=1e-8, Iz=1e-8, J=1e-8, rho=1e-2, nu=0.2, polar_inertia=1e-6)
+    bridge = tb.Bridge.girder([10.0], 4, section)
+    dt = 1e-3
+    position = np.full((3, 1), 5.0)
+    forces = np.zeros((3, 1, 4))
+    forces[:, :, :2] = 1e300
+    with pytest.raises(SolverError) as caught:
+        bridge.run_moving_loads(dt, position, forces, speed=0.0, check_dt=False)
+    err = caught.value
+    assert "non-finite at step" in str(err)
+    step = err.context["step"]
+    assert f"at step {step} (t = {step * dt:g} s)" in str(err)
+    assert err.context["time"] == pytest.approx(step * dt, rel=1e-12)  # the same product as the message's

@@ -181,14 +181,15 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
       lu.compute(A);
       const double pivot = lu.matrixLU().diagonal().cwiseAbs().minCoeff();
       if (!(pivot > 1e-14 * lu.matrixLU().diagonal().cwiseAbs().maxCoeff()))
-        throw SolverError(detail::concat("modal pass: the moving-mass system is singular at step ", sample));
+        throw SolverError(detail::concat("modal pass: the moving-mass system is singular at step ", sample), sample,
+                          sample * dt);
       qdd = lu.solve(rhs);
     }
     q = up + beta * dt * dt * qdd;
     qd = vp + gamma * dt * qdd;
     if (!q.allFinite())
       throw SolverError(detail::concat("modal pass: the response became non-finite at step ", sample, " (t = ",
-                                       sample * dt, " s)"));
+                                       sample * dt, " s)"), sample, sample * dt);
     write_outputs(sample);
     std::swap(p_cur, p_next);
   }

@@ -560,7 +560,7 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
     if ((sample & 63) == 0 || sample == ns - 1) {
       if (!std::isfinite(u_.squaredNorm()))
         throw SolverError(detail::concat("bridge pass: the response became non-finite at step ", sample, " (t = ",
-                                         sample * dt_, " s)"));
+                                         sample * dt_, " s)"), sample, sample * dt_);
     }
     write_outputs(sample);
     std::swap(f_current, f_next);

@@ -495,7 +495,8 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
   lu_solve_in_place(capacitance_, n3, pivots_, rhs_small_);
   for (Index r = 0; r < n3; ++r) q_[r] = rhs_small_[r];
   if (!q_.head(n3).allFinite())
-    throw SolverError(detail::concat("coupled bridge step: non-finite interface load at step ", step, " (t = ", t, " s)"));
+    throw SolverError(detail::concat("coupled bridge step: non-finite interface load at step ", step, " (t = ", t, " s)"),
+                      step, t);
 
   // Correction of the acceleration: scale S^-1 E q by one solve (as cheap as a product with the
   // full columns would be, and it lets the cache hold track rows only).
@@ -603,7 +604,8 @@ void ContactCoupledBridge::advance(Index step, const double* position, const dou
   for (Index j = 0; j < deck_channels * n_contacts_; ++j) finite = finite && std::isfinite(deck_motion[j]);
   if (!finite)
       throw SolverError(detail::concat("coupled bridge step: the bridge response became non-finite at step ", step, " (t = ",
-                                       static_cast<double>(step) * integrator_.dt(), " s)"));
+                                       static_cast<double>(step) * integrator_.dt(), " s)"),
+                        step, static_cast<double>(step) * integrator_.dt());
   std::swap(f_current_, f_next_);
   std::swap(touched_current_, touched_next_);
   timing_.outputs += seconds_since(t0);

@@ -13,10 +13,21 @@ class InputError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-// Numerical trouble: a factorisation that fails, a mechanism, NaN in a result.
+// Numerical trouble: a factorisation that fails, a mechanism, NaN in a result.  A failure within a
+// time-stepping pass also says at which step (0-based, as the arrays count) and time [s]: the
+// bindings put them into the Python error's context (keys "step" and "time").
 class SolverError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  SolverError(const std::string& message, long long step, double time)
+      : std::runtime_error(message), step_(step), time_(time) {}
+  bool has_step() const noexcept { return step_ >= 0; }
+  long long step() const noexcept { return step_; }
+  double time() const noexcept { return time_; }
+
+ private:
+  long long step_ = -1;  // -1: not within a pass
+  double time_ = 0.0;
 };
 
 namespace detail {
