@@ -12,13 +12,13 @@ namespace {
 void raise_as(const char* name, const char* message) {
   py::object cls = py::module_::import("trainbridge.errors").attr(name);
   PyErr_SetString(cls.ptr(), message);
+}
 
 // A solver error of a pass, with its step and time in the error's context.
 void raise_at_step(const SolverError& e) {
   py::object cls = py::module_::import("trainbridge.errors").attr("SolverError");
   py::object error = cls(e.what(), py::arg("step") = e.step(), py::arg("time") = e.time());
   PyErr_SetObject(cls.ptr(), error.ptr());
-}
 }
 }  // namespace
 
