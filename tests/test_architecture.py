@@ -76,7 +76,7 @@ EXCEPTIONS: dict[tuple[str, str], str] = {
     ("trainbridge.indices.checks", "trainbridge.tables"):
         "CheckReport.to_dataframe hands over to the frames module",
     ("trainbridge.export", "trainbridge.cli.commands"):
-        "export recognises a sweep envelope file with the command line's test (_is_envelope); to move below the CLI",
+        "export recognises a sweep envelope file with the command line's test (is_envelope); to move below the CLI",
     ("trainbridge.sweep.cases", "trainbridge.cli"):
         "a failed case of a sweep gets the command line's exit code and message (classify); to move below the CLI",
     ("trainbridge.sweep.cases", "trainbridge.cli.progress"):

@@ -47,15 +47,15 @@ def export(source, fmt: str, output=None, *, what=None, every: int = 1) -> list[
     (:data:`FORMATS`) to ``output`` (default beside the source); ``what``: the tables
     (:data:`TABLES`; None: all the source has; not for vtk/xdmf); ``every``: every N-th time
     step (histories, vtk, xdmf). Returns the paths written."""
-    from trainbridge.tables import _stride
+    from trainbridge.tables import checked_stride
 
     source = Path(source)
     if fmt not in FORMATS:
         raise InputError(f"--format {fmt!r}: expected one of {', '.join(FORMATS)}")
-    every = _stride(every)
+    every = checked_stride(every)
     if not source.exists():
         raise InputError(f"{source}: no such file or directory")
-    sweep = source.is_dir() or _is_envelope(source)
+    sweep = source.is_dir() or is_envelope(source)
     if fmt in ("vtk", "xdmf"):
         if sweep:
             raise InputError(f"{source}: a sweep holds no histories; export one case's results file with "
@@ -75,7 +75,7 @@ def table_frames(source, what=None, *, every: int = 1) -> dict:
     from trainbridge import tables
 
     source = Path(source)
-    sweep = source.is_dir() or _is_envelope(source)
+    sweep = source.is_dir() or is_envelope(source)
     available = SWEEP_TABLES if sweep else RESULT_TABLES
     names = list(available) if not what else ([what] if isinstance(what, str) else list(what))
     for name in names:
@@ -260,8 +260,8 @@ def _read(path: Path, reader):
     return reader(path)
 
 
-def _is_envelope(path: Path) -> bool:
-    from trainbridge.cli.commands import _is_envelope as is_envelope
+def is_envelope(path: Path) -> bool:
+    from trainbridge.cli.commands import is_envelope
 
     return path.is_file() and is_envelope(path)
 

@@ -132,7 +132,7 @@ def history_frame(result, groups=None, *, layout: str = "wide", every: int = 1):
 
     if layout not in LAYOUTS:
         raise InputError(f"history frame: layout {layout!r}; expected one of {', '.join(LAYOUTS)}")
-    every = _stride(every)
+    every = checked_stride(every)
     columns = history_columns(result, groups)
     time = np.asarray(result.time)[::every]
     if layout == "wide":
@@ -249,7 +249,7 @@ def _frame_groups(groups) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _stride(every) -> int:
+def checked_stride(every) -> int:
     if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
         raise InputError(f"every: expected a whole number of time steps >= 1, got {every!r}")
     return int(every)

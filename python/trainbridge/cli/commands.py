@@ -150,7 +150,7 @@ def parse_speeds(text: str) -> list[float]:
 def command_check(args) -> int:
     limits = _parse_limits(args.limit)
     path = args.results
-    if path.is_dir() or _is_envelope(path):
+    if path.is_dir() or is_envelope(path):
         from trainbridge.cli.sweep import check_sweep
 
         report = check_sweep(path, code=args.code, limits=limits)
@@ -191,7 +191,7 @@ def command_plot(args) -> int:
         raise InputError(f"--format {args.format!r}: expected a comma list of png, pdf, svg")
     import matplotlib  # noqa: F401 - before any work: a missing [plot] extra is reported (exit 2) by main
     path = args.results
-    if path.is_dir() or _is_envelope(path):
+    if path.is_dir() or is_envelope(path):
         from trainbridge.cli.sweep import load_envelope
 
         obj = load_envelope(path)
@@ -298,7 +298,7 @@ def _load_result(path: Path):
     return Result.load(path)
 
 
-def _is_envelope(path: Path) -> bool:
+def is_envelope(path: Path) -> bool:
     """A sweep envelope file, told by its content (a speed dimension and the speed margin, no
     Result format attribute) whatever its name; by the name ``envelope*`` if it cannot be read."""
     if not path.is_file():

@@ -190,7 +190,7 @@ def display_unit(name: str, unit: str) -> tuple[str, float]:
 
 
 # ---------------------------------------------------------------------- evaluation helpers
-def _row(name, quantity, value, limit, unit, standard, where, strict=False, advisory=False) -> Check:
+def check_row(name, quantity, value, limit, unit, standard, where, strict=False, advisory=False) -> Check:
     value, limit = float(value), float(limit)
     util = value / limit if limit != 0 else (math.inf if value > 0 else 0.0)
     passed = bool(value < limit) if strict else bool(value <= limit)
@@ -200,7 +200,7 @@ def _row(name, quantity, value, limit, unit, standard, where, strict=False, advi
 def row_of(index: Index, evaluation: Evaluation, standard: str) -> Check:
     """The check row of ``index`` evaluated as ``evaluation`` (the one row maker of case and sweep
     checks)."""
-    return _row(index.name, index.quantity, evaluation.value, evaluation.limit, index.unit, standard,
+    return check_row(index.name, index.quantity, evaluation.value, evaluation.limit, index.unit, standard,
                 evaluation.where, strict=index.strict, advisory=index.advisory)
 
 

@@ -168,12 +168,12 @@ def _result_report(path: Path) -> ReportContent:
     if text:
         hashes.append(("scenario text", _sha256_text(text)))
         if scenario is not None:
-            from trainbridge.sweep.manifest import _content_hash, _input_hashes
+            from trainbridge.sweep.manifest import content_hash, input_hashes
 
-            hashes.append(("scenario content (without the speed keys)", _content_hash(scenario)))
+            hashes.append(("scenario content (without the speed keys)", content_hash(scenario)))
             try:
                 hashes += [(f"file {key} ({entry['path']})", entry["sha256"])
-                           for key, entry in _input_hashes(scenario).items()]
+                           for key, entry in input_hashes(scenario).items()]
             except OSError as err:
                 why_not = f"the input files cannot be read here ({err})"
     else:
@@ -254,13 +254,13 @@ def _governing_stems(manifest: dict, names, line_speed) -> dict[str, str]:
 def _statistics_tables(envelope) -> list[Table]:
     """Per checked index: the value at each speed with its statistics over the samples, its limit
     and the governing train (the envelope's variables, units of the checks table)."""
-    from trainbridge.sweep.summary import _display, _governing, _limits, summary_columns
+    from trainbridge.sweep.summary import summary_display, governing_trains, envelope_limits, summary_columns
 
     kmh = 3.6 * np.asarray(envelope["speed"].values, dtype=float)
     order = np.argsort(kmh)
     tables = []
     for name in summary_columns(envelope):
-        unit, factor = _display(name, str(envelope[name].attrs.get("unit", "")))
+        unit, factor = summary_display(name, str(envelope[name].attrs.get("unit", "")))
 
         def column(suffix):
             key = f"{name}{suffix}"
@@ -269,8 +269,8 @@ def _statistics_tables(envelope) -> list[Table]:
             return factor * np.asarray(envelope[key].values, dtype=float)
 
         value, mean, std, characteristic = column(""), column("_mean"), column("_std"), column("_characteristic")
-        limit = factor * _limits(envelope, name)
-        governing = _governing(envelope, name)
+        limit = factor * envelope_limits(envelope, name)
+        governing = governing_trains(envelope, name)
         rows = [[Cell(number(kmh[k])), Cell(number(value[k]), {"value": repr(float(value[k] / factor))}),
                  Cell(number(mean[k])), Cell(number(std[k])), Cell(number(characteristic[k])), Cell(number(limit[k])),
                  Cell(governing[k])] for k in order]

@@ -161,11 +161,11 @@ def _worker_scenario(scenario_path: str, digest: str | None, text: str | None = 
 def _source_hashes(scenario, inputs: dict | None) -> dict:
     """What a case records of the scenario it was computed from: ``content_sha256`` (as the
     manifest's) and ``input_sha256`` (of the input files' hashes, :func:`inputs_digest`)."""
-    from trainbridge.sweep.manifest import _content_hash, inputs_digest
+    from trainbridge.sweep.manifest import content_hash, inputs_digest
 
     content = getattr(scenario, "_sweep_content_sha256", None)
     if content is None:
-        content = scenario._sweep_content_sha256 = _content_hash(scenario)
+        content = scenario._sweep_content_sha256 = content_hash(scenario)
     return {"content_sha256": content,
             "input_sha256": inputs_digest(inputs if inputs is not None else scenario.input_sha256())}
 
@@ -626,11 +626,11 @@ def _file_content_is(path: Path, content_sha256: str) -> bool:
     from types import SimpleNamespace
 
     from trainbridge.results import Result
-    from trainbridge.sweep.manifest import _content_hash
+    from trainbridge.sweep.manifest import content_hash
 
     try:
         text = Result.load(path).metadata.get("scenario")
-        return isinstance(text, str) and _content_hash(SimpleNamespace(text=text)) == content_sha256
+        return isinstance(text, str) and content_hash(SimpleNamespace(text=text)) == content_sha256
     except (InputError, ValueError, OSError):  # unreadable: not a finished case
         return False
 

@@ -82,7 +82,7 @@ def check_envelope(envelope):
     import numpy as np
 
     from trainbridge.indices import CheckReport
-    from trainbridge.indices.checks import _row, row_of
+    from trainbridge.indices.checks import check_row, row_of
     from trainbridge.indices.registry import FLOOR_POINTS_HINT, INDICES, MOVING_FORCES_REASON, Evaluation
 
     not_applicable = {}
@@ -151,7 +151,7 @@ def check_envelope(envelope):
         used[idx.limit_name or name] = float(limits[k])
         standard = str(var.attrs.get("standard", "")) or idx.standard(str(envelope.attrs.get("code", "EN")))
         if name == "contact_loss" and float(limits[k]) == 0.0:  # an envelope written before: the 0/1 flag, limit 0
-            rows.append(_row(name, idx.quantity, float(values[k]), 0.0, idx.unit, standard, where))
+            rows.append(check_row(name, idx.quantity, float(values[k]), 0.0, idx.unit, standard, where))
             continue
         rows.append(row_of(idx, Evaluation(float(values[k]), float(limits[k]), where), standard))
     return CheckReport(rows=rows, code=str(envelope.attrs.get("code", "EN")), limits=used, skipped=skipped,

@@ -130,7 +130,7 @@ def build_sweep(directory: Path, manifest: dict, cases=None, code=None, limits=N
     from trainbridge.indices import PEAKS
     from trainbridge.indices.sweep import envelope_from_peaks
     from trainbridge.sweep import statistics
-    from trainbridge.sweep.envelope import _mark_incomplete, combine_envelopes
+    from trainbridge.sweep.envelope import mark_incomplete, combine_envelopes
 
     directory = Path(directory)
     grid = _Cases(directory, manifest, None if cases is None else [c.file_stem for c in cases])
@@ -219,18 +219,18 @@ def build_sweep(directory: Path, manifest: dict, cases=None, code=None, limits=N
         env.attrs["train"] = labels[k] if train is not None else env.attrs.get("train", labels[k])
     if list(per_train) == [None]:
         envelope = per_train[None]
-        _mark_incomplete(envelope, manifest, cases, None)
+        mark_incomplete(envelope, manifest, cases, None)
         envelope = envelope.assign({f"{name}_governing_train": (
             "speed", np.where(np.isfinite(envelope[name].values), labels[0], "").astype(object), _governing_attrs(name))
             for name in names if name in envelope.data_vars})
         per_train[None] = envelope
     else:
         for train, env in per_train.items():
-            _mark_incomplete(env, manifest, cases, train)
+            mark_incomplete(env, manifest, cases, train)
         envelope = combine_envelopes(per_train)
         from trainbridge.sweep.envelope import _ALL
 
-        _mark_incomplete(envelope, manifest, cases, _ALL)
+        mark_incomplete(envelope, manifest, cases, _ALL)
     envelope.attrs["characteristic_rule"] = rule_text
     envelope.attrs["samples"] = int(n_sample)
 

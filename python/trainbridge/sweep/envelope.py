@@ -50,7 +50,7 @@ def write_sweep_files(directory: Path, manifest: dict, cases=None, code=None, li
     return dataset_path, envelope_path, dataset, combined
 
 
-_ALL = object()  # _mark_incomplete: the cases of every train
+_ALL = object()  # mark_incomplete: the cases of every train
 
 
 def build_envelope(directory: Path, manifest: dict, cases=None, code=None, limits=None, rule=None):
@@ -65,7 +65,7 @@ def build_envelope(directory: Path, manifest: dict, cases=None, code=None, limit
     return combined, envelopes
 
 
-def _mark_incomplete(envelope, manifest: dict, cases, train) -> None:
+def mark_incomplete(envelope, manifest: dict, cases, train) -> None:
     stems = set(manifest["cases"]) if cases is None else {c.file_stem for c in cases}
     failed, unconverged = [], []
     for stem, entry in sorted(manifest["cases"].items(), key=lambda item: (str(item[1].get("train")),

@@ -19,7 +19,7 @@ def _scenario_hash(scenario) -> str:
     return hashlib.sha256(scenario.text.encode()).hexdigest()
 
 
-def _content_hash(scenario) -> str:
+def content_hash(scenario) -> str:
     """Hash of what the scenario computes: its parsed content (comments and layout do not count)
     without the speed keys (a sweep may be extended to more speeds in the same directory)."""
     import tomllib
@@ -35,7 +35,7 @@ def _content_hash(scenario) -> str:
     return hashlib.sha256(canonical.encode()).hexdigest()
 
 
-def _input_hashes(scenario) -> dict[str, dict[str, str]]:
+def input_hashes(scenario) -> dict[str, dict[str, str]]:
     """key -> {path, sha256} of the files the scenario reads (model, train, profile, the files of
     an external bridge), hashed once per scenario (:meth:`Scenario.input_sha256`): the hashes
     the workers verify before they use the files."""
@@ -56,8 +56,8 @@ def open_manifest(directory: Path, scenario) -> dict:
     the scenario, or a new one."""
     path = directory / MANIFEST
     digest = _scenario_hash(scenario)
-    content = _content_hash(scenario)
-    inputs = _input_hashes(scenario)
+    content = content_hash(scenario)
+    inputs = input_hashes(scenario)
     if path.exists():
         manifest = read_manifest(path)  # a regular file of JSON with the structure of a manifest
         same = (manifest["content_sha256"] == content if "content_sha256" in manifest  # from this version on

@@ -18,7 +18,7 @@ import numpy as np
 SUMMARY_CSV = "summary.csv"
 
 
-def _display(name: str, unit: str) -> tuple[str, float]:
+def summary_display(name: str, unit: str) -> tuple[str, float]:
     """(unit, factor) of the check table for ``name`` (SI when the registry gives none)."""
     try:
         from trainbridge.indices.registry import BY_NAME
@@ -43,13 +43,13 @@ def summary_columns(envelope) -> list[str]:
     return names
 
 
-def _limits(envelope, name: str) -> np.ndarray:
+def envelope_limits(envelope, name: str) -> np.ndarray:
     if f"{name}_limit" in envelope.data_vars:
         return np.asarray(envelope[f"{name}_limit"].values, dtype=float)
     return np.full(envelope.sizes["speed"], float(envelope[name].attrs.get("limit", math.nan)))
 
 
-def _governing(envelope, name: str) -> list[str]:
+def governing_trains(envelope, name: str) -> list[str]:
     if f"{name}_governing_train" in envelope.data_vars:
         return [str(t) for t in envelope[f"{name}_governing_train"].values]
     trains = envelope[name].attrs.get("governing_train")
@@ -71,10 +71,10 @@ def summary_rows(envelope) -> tuple[list[str], list[list]]:
     header = ["speed [km/h]"]
     columns = []
     for name in names:
-        unit, factor = _display(name, str(envelope[name].attrs.get("unit", "")))
+        unit, factor = summary_display(name, str(envelope[name].attrs.get("unit", "")))
         header += [f"{name} [{unit}]", f"{name} limit [{unit}]", f"{name} governing train"]
-        parts = [np.asarray(envelope[name].values, dtype=float) * factor, _limits(envelope, name) * factor,
-                 _governing(envelope, name)]
+        parts = [np.asarray(envelope[name].values, dtype=float) * factor, envelope_limits(envelope, name) * factor,
+                 governing_trains(envelope, name)]
         if several and f"{name}_characteristic" in envelope.data_vars:
             header.append(f"{name} characteristic [{unit}]")
             parts.append(np.asarray(envelope[f"{name}_characteristic"].values, dtype=float) * factor)
@@ -114,13 +114,13 @@ def summary_table(envelope, width: int = 100) -> str:
         return "(no checked index is given by the cases of this sweep)"
     cells, heads = [], []
     for name in names:
-        unit, factor = _display(name, str(envelope[name].attrs.get("unit", "")))
+        unit, factor = summary_display(name, str(envelope[name].attrs.get("unit", "")))
         values = np.asarray(envelope[name].values, dtype=float) * factor
-        limits = _limits(envelope, name) * factor
+        limits = envelope_limits(envelope, name) * factor
         finite = limits[np.isfinite(limits)]
         limit = (f"<= {np.min(finite):.4g}" + ("*" if np.ptp(finite) > 0 else "")) if finite.size else "no limit"
         heads.append((name.replace("_", " "), f"[{unit}] {limit}"))
-        trains = _governing(envelope, name)
+        trains = governing_trains(envelope, name)
         column = []
         for k in range(len(speeds)):
             text = "-" if not math.isfinite(values[k]) else f"{values[k]:.4g}"
