@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "trainbridge/bridge/newmark_integrator.hpp"
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
 namespace trainbridge::bindings {
@@ -47,7 +48,7 @@ inline bridge::ContactLoads contact_loads(const IntArray& track_line, const Doub
   require_shape(track_line, {nc}, "track_line (n_contacts,)");
   require_shape(speed, {ns, nc}, "speed (n_samples, n_contacts)");
   if (acceleration) require_shape(*acceleration, {ns, nc}, "acceleration (n_samples, n_contacts)");
-  require_shape(forces, {ns, nc, 4}, "forces (n_samples, n_contacts, 4)");
+  require_shape(forces, {ns, nc, force_channels}, "forces (n_samples, n_contacts, 4)");
   bridge::ContactLoads loads;
   loads.n_samples = ns;
   loads.n_contacts = nc;

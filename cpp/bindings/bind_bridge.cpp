@@ -10,12 +10,14 @@
 #include "array_checks.hpp"
 #include "bindings.hpp"
 #include "trainbridge/bridge/bridge_model.hpp"
+#include "trainbridge/bridge/load_triplets.hpp"
 #include "trainbridge/bridge/modal_analysis.hpp"
 #include "trainbridge/bridge/modal_integrator.hpp"
 #include "trainbridge/bridge/modal_moving_force.hpp"
 #include "trainbridge/bridge/newmark_integrator.hpp"
 #include "trainbridge/bridge/sparse_solver.hpp"
 #include "trainbridge/bridge/track_kinematics.hpp"
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
 namespace py = pybind11;
@@ -26,22 +28,9 @@ using namespace trainbridge::bridge;
 
 namespace {
 
-// Triplets of an imported global matrix (full DOF numbering); its shape must be (6 n_nodes)^2.
+// Triplets of an optional imported global matrix (full DOF numbering); its shape must be (6 n_nodes)^2.
 MatrixTriplets imported_triplets(const std::optional<SparseMatrix>& matrix, Index n_full, const char* what) {
-  MatrixTriplets out;
-  if (!matrix) return out;
-  TB_CHECK_ARG(matrix->rows() == n_full && matrix->cols() == n_full, what, ": expected shape (", n_full, ", ", n_full,
-               ") (6 DOFs per node), got (", matrix->rows(), ", ", matrix->cols(), ")");
-  out.rows.reserve(static_cast<std::size_t>(matrix->nonZeros()));
-  out.cols.reserve(out.rows.capacity());
-  out.values.reserve(out.rows.capacity());
-  for (Index c = 0; c < matrix->outerSize(); ++c)
-    for (SparseMatrix::InnerIterator it(*matrix, c); it; ++it) {
-      out.rows.push_back(static_cast<int>(it.row()));
-      out.cols.push_back(static_cast<int>(it.col()));
-      out.values.push_back(it.value());
-    }
-  return out;
+  return matrix ? imported_matrix_triplets(*matrix, n_full, what) : MatrixTriplets{};
 }
 
 // The modal moving-force kernel: every train at every speed, peaks and the modal histories of the
@@ -79,7 +68,7 @@ py::dict moving_force_cases(std::shared_ptr<BridgeModel> model, int track_line, 
     z.padlen = f[2].cast<Index>();
     mf.filters.push_back(std::move(z));
   }
-  require_shape(axle_channel, {static_cast<py::ssize_t>(axle_offset.size()), 3}, "axle_channel (n_axles, 3)");
+  require_shape(axle_channel, {static_cast<py::ssize_t>(axle_offset.size()), load_channels}, "axle_channel (n_axles, 3)");
   MovingForceCases cases;
   cases.train_first = std::move(train_first);
   cases.axle_offset = std::move(axle_offset);
@@ -198,7 +187,7 @@ py::dict run_pass_impl(Integrator& self, IntArray track_line, DoubleArray positi
   }
   const auto nr = static_cast<py::ssize_t>(record_nodes.size());
   const auto nq = static_cast<py::ssize_t>(reaction_nodes.size());
-  py::array_t<double> contact_motion({ns, nc, py::ssize_t(9)});
+  py::array_t<double> contact_motion({ns, nc, py::ssize_t(deck_channels)});
   py::array_t<double> displacement({ns, nr, py::ssize_t(6)});
   py::array_t<double> acceleration_out({ns, nr, py::ssize_t(6)});
   py::array_t<double> velocity_out({record_velocity ? ns : 0, nr, py::ssize_t(6)});
@@ -216,7 +205,7 @@ py::dict run_pass_impl(Integrator& self, IntArray track_line, DoubleArray positi
   if constexpr (std::is_same_v<Integrator, ModalBridgeIntegrator>) {
     MovingMasses mm;
     if (moving_masses) {
-      require_shape(*moving_masses, {nc, 3, 3}, "moving_masses (n_contacts, 3, 3)");
+      require_shape(*moving_masses, {nc, load_channels, load_channels}, "moving_masses (n_contacts, 3, 3)");
       mm.matrices = moving_masses->data();
     }
     TB_CHECK_ARG(out.reaction_nodes.empty(), "modal pass: support reactions are not available in modal form");
@@ -235,51 +224,24 @@ py::dict run_pass_impl(Integrator& self, IntArray track_line, DoubleArray positi
   return result;
 }
 
-// Nodal loads of wheel forces at fixed positions, as triplets (free DOF, sample, value): the
-// distribution a pass uses (interpolate_contact + contact_nodal_loads); loads on fixed DOFs and
-// contacts off every track line are dropped (they load nothing). Duplicates are left to the caller
-// to sum (a sparse matrix constructor does).
-py::tuple contact_load_triplets(const BridgeModel& model, IntArray track_line, DoubleArray position,
-                                DoubleArray forces, std::optional<DoubleArray> longitudinal) {
+// Nodal loads of wheel forces at fixed positions as triplets (free DOF, sample, value), distributed
+// as in a pass (bridge::contact_load_triplets).
+py::tuple contact_load_triplets_impl(const BridgeModel& model, IntArray track_line, DoubleArray position,
+                                     DoubleArray forces, std::optional<DoubleArray> longitudinal) {
   require_shape(position, {-1, -1}, "position (n_samples, n_contacts)");
   const py::ssize_t ns = position.shape(0), nc = position.shape(1);
   require_shape(track_line, {nc}, "track_line (n_contacts,)");
-  require_shape(forces, {ns, nc, 4}, "forces (n_samples, n_contacts, 4)");
+  require_shape(forces, {ns, nc, force_channels}, "forces (n_samples, n_contacts, 4)");
   if (longitudinal) require_shape(*longitudinal, {ns, nc}, "longitudinal (n_samples, n_contacts)");
-  const double* fx = longitudinal ? longitudinal->data() : nullptr;
-  const auto n_lines = static_cast<int>(model.track_lines().size());
-  for (py::ssize_t c = 0; c < nc; ++c)
-    TB_CHECK_ARG(track_line.data()[c] >= 0 && track_line.data()[c] < n_lines, "track line index ",
-                 track_line.data()[c], " of contact ", c, " out of range [0, ", n_lines, ")");
-  std::vector<int> dofs, samples;
-  std::vector<double> values;
+  LoadTriplets t;
   {
     py::gil_scoped_release release;
-    dofs.reserve(static_cast<std::size_t>(12 * ns * nc));
-    samples.reserve(dofs.capacity());
-    values.reserve(dofs.capacity());
-    ContactInterpolation ci;
-    double nodal[12];
-    for (py::ssize_t k = 0; k < ns; ++k)
-      for (py::ssize_t c = 0; c < nc; ++c) {
-        interpolate_contact(model, track_line.data()[c], position.data()[k * nc + c], ci);
-        if (!ci.on_bridge) continue;
-        if (fx)
-          contact_nodal_loads(ci, forces.data() + 4 * (k * nc + c), fx[k * nc + c], nodal);
-        else
-          contact_nodal_loads(ci, forces.data() + 4 * (k * nc + c), nodal);
-        for (int j = 0; j < 12; ++j) {
-          const int d = ci.free_dofs[static_cast<std::size_t>(j)];
-          if (d < 0 || nodal[j] == 0.0) continue;
-          dofs.push_back(d);
-          samples.push_back(static_cast<int>(k));
-          values.push_back(nodal[j]);
-        }
-      }
+    t = contact_load_triplets(model, ns, nc, track_line.data(), position.data(), forces.data(),
+                              longitudinal ? longitudinal->data() : nullptr);
   }
-  const auto n = static_cast<py::ssize_t>(values.size());
-  return py::make_tuple(py::array_t<int>(n, dofs.data()), py::array_t<int>(n, samples.data()),
-                        py::array_t<double>(n, values.data()));
+  const auto n = static_cast<py::ssize_t>(t.values.size());
+  return py::make_tuple(py::array_t<int>(n, t.dofs.data()), py::array_t<int>(n, t.samples.data()),
+                        py::array_t<double>(n, t.values.data()));
 }
 
 py::array_t<double> contact_motion_from_histories_impl(const BridgeModel& model, IntArray track_line,
@@ -295,7 +257,7 @@ py::array_t<double> contact_motion_from_histories_impl(const BridgeModel& model,
   require_shape(u, {ns, nn, 6}, "u (n_samples, n_nodes, 6)");
   require_shape(v, {ns, nn, 6}, "v (n_samples, n_nodes, 6)");
   require_shape(a, {ns, nn, 6}, "a (n_samples, n_nodes, 6)");
-  py::array_t<double> motion({ns, nc, py::ssize_t(9)});
+  py::array_t<double> motion({ns, nc, py::ssize_t(deck_channels)});
   double* out = motion.mutable_data();
   const double* acc = acceleration ? acceleration->data() : nullptr;
   {
@@ -406,7 +368,7 @@ void bind_bridge(py::module_& m) {
         }
         return py::make_tuple(r.omega_squared, r.shapes, r.component_energy);
       },
-      py::arg("model"), py::arg("n_modes"), py::arg("shift") = 0.0, py::arg("tolerance") = 1e-10,
+      py::arg("model"), py::arg("n_modes"), py::arg("shift"), py::arg("tolerance"),
       "Lowest modes: (omega^2 (m,), shapes (n_free, m) mass-normalised, energy share per component (m, 6)).");
 
   py::class_<BridgeIntegrator>(m, "BridgeIntegrator")
@@ -463,7 +425,7 @@ void bind_bridge(py::module_& m) {
       .def_property_readonly("n_modes", &ModalBridgeIntegrator::n_modes)
       .def("run_pass", &run_pass_impl<ModalBridgeIntegrator>, py::arg("track_line"), py::arg("position"),
            py::arg("speed"), py::arg("acceleration"), py::arg("forces"), py::arg("record_nodes"),
-           py::arg("record_velocity"), py::arg("reaction_nodes"), py::arg("moving_masses") = py::none(),
+           py::arg("record_velocity"), py::arg("reaction_nodes"), py::arg("moving_masses"),
            py::arg("longitudinal") = py::none(),
            "As BridgeIntegrator.run_pass, by modal superposition; moving_masses (n_contacts, 3, 3) adds inertia "
            "moving with the deck on the channels (z, roll, lateral).");
@@ -473,8 +435,8 @@ void bind_bridge(py::module_& m) {
         py::arg("n_groups"), py::arg("acceleration_rows"), py::arg("acceleration_filter"), py::arg("filters"),
         py::arg("twist_rows"), py::arg("train_first"), py::arg("axle_offset"), py::arg("axle_channel"),
         py::arg("speed"), py::arg("dt"), py::arg("front_at_t0"), py::arg("n_samples"), py::arg("history_cases"),
-        py::arg("threads"), py::arg("displacement_residual") = py::none(), py::arg("twist_residual") = py::none(),
-        py::arg("acceleration_group") = std::vector<int>{},
+        py::arg("threads"), py::arg("displacement_residual"), py::arg("twist_residual"),
+        py::arg("acceleration_group"),
         "Modal moving-force response of every train at every speed by the exact per-mode propagator: peaks "
         "(displacement per group, filtered acceleration, twist) with their row and sample, and for "
         "history_cases the modal q (n_samples, m) and filtered q'' (n_filters, n_samples, m). "
@@ -502,7 +464,7 @@ void bind_bridge(py::module_& m) {
         [](std::shared_ptr<BridgeModel> model, int track_line, const Matrix& influence, std::vector<int> group,
            int n_groups, std::vector<Index> train_first, std::vector<double> axle_offset, DoubleArray axle_channel,
            std::vector<double> front_start, std::vector<double> spacing, std::vector<Index> n_positions) {
-          require_shape(axle_channel, {static_cast<py::ssize_t>(axle_offset.size()), 3}, "axle_channel (n_axles, 3)");
+          require_shape(axle_channel, {static_cast<py::ssize_t>(axle_offset.size()), load_channels}, "axle_channel (n_axles, 3)");
           TB_CHECK_ARG(train_first.size() >= 2, "train_first: expected n_trains + 1 >= 2 entries");
           MovingForceCases cases;
           cases.train_first = std::move(train_first);
@@ -529,7 +491,7 @@ void bind_bridge(py::module_& m) {
         "Deck motion (n_samples, n_contacts, 9) under moving contacts from node histories u, v, a (n_samples, "
         "n_nodes, 6) of a bridge solved elsewhere, exactly as a pass reports it (total time derivatives); fixed "
         "DOFs read as zero.");
-  m.def("contact_load_triplets", &contact_load_triplets, py::arg("model"), py::arg("track_line"), py::arg("position"),
+  m.def("contact_load_triplets", &contact_load_triplets_impl, py::arg("model"), py::arg("track_line"), py::arg("position"),
         py::arg("forces"), py::arg("longitudinal") = py::none(),
         "Nodal loads of wheel forces (n_samples, n_contacts, 4) (and longitudinal forces (n_samples, n_contacts) "
         "or None) at positions (n_samples, n_contacts) as triplets (free DOF, sample, value), distributed as in a "
@@ -546,12 +508,7 @@ void bind_bridge(py::module_& m) {
              Matrix x = rhs;
              {
                py::gil_scoped_release release;
-               Vector column(x.rows());
-               for (Index k = 0; k < x.cols(); ++k) {
-                 column = x.col(k);
-                 self.solve_in_place(column);
-                 x.col(k) = column;
-               }
+               solve_columns(self, x);
              }
              return x;
            }, py::arg("rhs"), "X = K^{-1} rhs for rhs (n_free, m), column by column.");

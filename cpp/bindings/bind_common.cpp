@@ -1,7 +1,6 @@
-#include <cholmod.h>
-
 #include "bindings.hpp"
 #include "trainbridge/common/errors.hpp"
+#include "trainbridge/common/library_versions.hpp"
 
 namespace py = pybind11;
 
@@ -38,8 +37,7 @@ void bind_common(py::module_& m) {
   m.def(
       "cholmod_version",
       []() {
-        int v[3];
-        ::cholmod_version(v);
+        const std::array<int, 3> v = cholmod_version();
         return py::make_tuple(v[0], v[1], v[2]);
       },
       "CHOLMOD version (major, minor, patch) the core is linked against.");

@@ -6,6 +6,7 @@
 
 #include "array_checks.hpp"
 #include "bindings.hpp"
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 #include "trainbridge/coupling/coupled_solver.hpp"
 
@@ -40,7 +41,7 @@ py::dict run_coupled_binding(bridge::BridgeIntegrator& bridge, const std::vector
     TB_CHECK_ARG(vehicles[k] != nullptr, "vehicles[", k, "] is None");
     nw += vehicles[k]->model().n_wheelsets();
   }
-  require_shape(irregularity, {-1, nw, 9}, "irregularity (n_samples, n_wheelsets_total, 9)");
+  require_shape(irregularity, {-1, nw, deck_channels}, "irregularity (n_samples, n_wheelsets_total, 9)");
   const py::ssize_t ns = irregularity.shape(0);
   require_shape(position, {ns, nw}, "position (n_samples, n_wheelsets_total)");
   require_shape(track_line, {nw}, "track_line (n_wheelsets_total,)");
@@ -77,8 +78,8 @@ py::dict run_coupled_binding(bridge::BridgeIntegrator& bridge, const std::vector
   opt.check_wheel_loads = check_wheel_loads;
 
   const auto nr = static_cast<py::ssize_t>(record_nodes.size());
-  py::array_t<double> forces({ns, nw, py::ssize_t(4)});
-  py::array_t<double> contact_motion({ns, nw, py::ssize_t(9)});
+  py::array_t<double> forces({ns, nw, py::ssize_t(force_channels)});
+  py::array_t<double> contact_motion({ns, nw, py::ssize_t(deck_channels)});
   py::array_t<double> disp({ns, nr, py::ssize_t(6)}), vel({record_velocity ? ns : 0, nr, py::ssize_t(6)}),
       acc({ns, nr, py::ssize_t(6)});
   CoupledOutputs out;
@@ -136,15 +137,15 @@ py::dict moving_mass_binding(bridge::BridgeIntegrator& bridge, IntArray track_li
     require_shape(*longitudinal, {ns, nc}, "longitudinal (n_samples, n_contacts)");
     loads.longitudinal = longitudinal->data();
   }
-  if (contact_mass) require_shape(*contact_mass, {nc, 4, 3}, "contact_mass (n_contacts, 4, 3)");
-  if (contact_damping) require_shape(*contact_damping, {nc, 4, 3}, "contact_damping (n_contacts, 4, 3)");
-  if (contact_stiffness) require_shape(*contact_stiffness, {nc, 4, 3}, "contact_stiffness (n_contacts, 4, 3)");
+  if (contact_mass) require_shape(*contact_mass, {nc, force_channels, load_channels}, "contact_mass (n_contacts, 4, 3)");
+  if (contact_damping) require_shape(*contact_damping, {nc, force_channels, load_channels}, "contact_damping (n_contacts, 4, 3)");
+  if (contact_stiffness) require_shape(*contact_stiffness, {nc, force_channels, load_channels}, "contact_stiffness (n_contacts, 4, 3)");
   ContactMatrices mats;
   mats.mass = contact_mass ? contact_mass->data() : nullptr;
   mats.damping = contact_damping ? contact_damping->data() : nullptr;
   mats.stiffness = contact_stiffness ? contact_stiffness->data() : nullptr;
   const auto nr = static_cast<py::ssize_t>(record_nodes.size());
-  py::array_t<double> contact_motion({ns, nc, py::ssize_t(9)}), total({ns, nc, py::ssize_t(4)});
+  py::array_t<double> contact_motion({ns, nc, py::ssize_t(deck_channels)}), total({ns, nc, py::ssize_t(force_channels)});
   py::array_t<double> disp({ns, nr, py::ssize_t(6)}), vel({record_velocity ? ns : 0, nr, py::ssize_t(6)}),
       acc({ns, nr, py::ssize_t(6)});
   bridge::PassOutputs out;
@@ -228,7 +229,7 @@ void bind_coupling(py::module_& m) {
       [](const vehicle::VehicleIntegrator& vi) {
         const std::vector<double> v = wheelset_contact_mass(vi);
         const auto nw = static_cast<py::ssize_t>(vi.model().n_wheelsets());
-        py::array_t<double> out({nw, py::ssize_t(4), py::ssize_t(3)});
+        py::array_t<double> out({nw, py::ssize_t(force_channels), py::ssize_t(load_channels)});
         std::copy(v.begin(), v.end(), out.mutable_data());
         return out;
       },

@@ -13,6 +13,13 @@ from trainbridge import _core
 from trainbridge._bridge_types import Modes
 from trainbridge.errors import InputError, SolverError
 
+#: Shift-invert point sigma of the Lanczos iteration [rad^2/s^2]: 0 finds the lowest modes of a
+#: supported structure (a mechanism is reported by the core's check instead).
+EIGEN_SHIFT = 0.0
+#: Relative convergence tolerance of the Ritz values (Spectra): 1e-10 leaves frequency errors far
+#: below the FE discretisation error of any usable mesh.
+EIGEN_TOLERANCE = 1e-10
+
 
 @dataclass(frozen=True)
 class ModalPlan:
@@ -123,7 +130,8 @@ def part_modes(parts, model, n: int, shapes: bool = True) -> Modes:
 
 def modes_of(model, n: int) -> Modes:
     try:
-        omega2, shapes, energy = _core.bridge.compute_modes(model=model, n_modes=int(n))
+        omega2, shapes, energy = _core.bridge.compute_modes(model=model, n_modes=int(n), shift=EIGEN_SHIFT,
+                                                             tolerance=EIGEN_TOLERANCE)
     except RuntimeError as err:
         if isinstance(err, SolverError):
             raise

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "trainbridge/bridge/track_kinematics.hpp"
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
 namespace trainbridge::bridge {
@@ -83,7 +84,7 @@ void zero_phase_filter(const ZeroPhaseFilter& f, double* x, Index n, Index strid
 namespace {
 
 // Per track segment the cubic (in xi = (s - s_start) / length) of every mode's deck motion on the
-// three channels: coefficient k of channel ch and mode i at [((seg * 3 + ch) * 4 + k) * m + i].
+// three channels: coefficient k of channel ch and mode i at [((seg * load_channels + ch) * 4 + k) * m + i].
 struct SegmentTable {
   std::vector<double> s_start, length, coef;
   double s_begin = 0, s_end = 0;
@@ -108,7 +109,7 @@ SegmentTable tabulate(const BridgeModel& model, int track_line, const Matrix& sh
     for (int k = 0; k < 4; ++k) vandermonde(r, k) = std::pow(nodes[r], k);
   const Eigen::Matrix4d inverse = vandermonde.inverse();
   ContactInterpolation ip;
-  Matrix values(5, 3 * m);  // row: node, column: channel * m + mode
+  Matrix values(5, load_channels * m);  // row: node, column: channel * m + mode
   for (Index g = 0; g < ns; ++g) {
     const TrackSegment& seg = line.segments[static_cast<std::size_t>(g)];
     const double l = model.elements()[static_cast<std::size_t>(seg.element)].length;
@@ -118,22 +119,22 @@ SegmentTable tabulate(const BridgeModel& model, int track_line, const Matrix& sh
       interpolate_contact(model, track_line, seg.s_start + nodes[r] * l, ip);
       values.row(r).setZero();
       if (!ip.on_bridge) continue;
-      for (int ch = 0; ch < 3; ++ch)
+      for (int ch = 0; ch < load_channels; ++ch)
         for (int j = 0; j < 12; ++j) {
           const int dof = ip.free_dofs[static_cast<std::size_t>(j)];
           if (dof >= 0 && ip.rows[ch][0][j] != 0.0)
             values.row(r).segment(ch * m, m) += ip.rows[ch][0][j] * shapes.row(dof);
         }
     }
-    const Matrix c = inverse * values.topRows(4);  // 4 x 3m
+    const Matrix c = inverse * values.topRows(4);  // 4 x (load_channels m)
     const Eigen::RowVectorXd check = c.row(0) + 0.9 * (c.row(1) + 0.9 * (c.row(2) + 0.9 * c.row(3)));
     const double scale = std::max(values.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
     if (!((check - values.row(4)).cwiseAbs().maxCoeff() <= 1e-9 * scale))
       throw SolverError(detail::concat("moving-force kernel: the deck motion along track segment ", g,
                                        " is not a cubic of the abscissa (interpolation rule unknown to the kernel)"));
-    for (int ch = 0; ch < 3; ++ch)
+    for (int ch = 0; ch < load_channels; ++ch)
       for (int k = 0; k < 4; ++k)
-        for (Index i = 0; i < m; ++i) t.coef[static_cast<std::size_t>(((g * 3 + ch) * 4 + k) * m + i)] = c(k, ch * m + i);
+        for (Index i = 0; i < m; ++i) t.coef[static_cast<std::size_t>(((g * load_channels + ch) * 4 + k) * m + i)] = c(k, ch * m + i);
   }
   return t;
 }
@@ -144,7 +145,7 @@ SegmentTable tabulate(const BridgeModel& model, int track_line, const Matrix& sh
 struct AxleLoads {
   const SegmentTable& table;
   const double* offset;
-  const double* channel;  // 3 per axle
+  const double* channel;  // load_channels per axle
   Index na;
   Index* cursor;          // na
   Index lo = 0, hi = 0;
@@ -167,11 +168,11 @@ struct AxleLoads {
       Index& g = cursor[a];
       while (g + 1 < nseg && table.s_start[static_cast<std::size_t>(g + 1)] <= s) ++g;
       const double xi = std::clamp((s - at(table.s_start, g)) / at(table.length, g), 0.0, 1.0);
-      for (int ch = 0; ch < 3; ++ch) {
-        const double f = channel[3 * a + ch];
+      for (int ch = 0; ch < load_channels; ++ch) {
+        const double f = channel[load_channels * a + ch];
         if (f == 0.0) continue;
         l1 += std::abs(f);
-        const double* c = table.coef.data() + ((g * 3 + ch) * 4) * m;
+        const double* c = table.coef.data() + ((g * load_channels + ch) * 4) * m;
         for (Index i = 0; i < m; ++i) p[i] += f * (c[i] + xi * (c[m + i] + xi * (c[2 * m + i] + xi * c[3 * m + i])));
       }
     }
@@ -198,10 +199,10 @@ bool add_loads_at(const SegmentTable& table, const double* offset, const double*
     const auto it = std::upper_bound(table.s_start.begin(), table.s_start.end(), s);
     const Index g = std::max<Index>(0, static_cast<Index>(it - table.s_start.begin()) - 1);
     const double xi = std::clamp((s - at(table.s_start, g)) / at(table.length, g), 0.0, 1.0);
-    for (int ch = 0; ch < 3; ++ch) {
-      const double f = channel[3 * a + ch];
+    for (int ch = 0; ch < load_channels; ++ch) {
+      const double f = channel[load_channels * a + ch];
       if (f == 0.0) continue;
-      const double* c = table.coef.data() + ((g * 3 + ch) * 4) * m;
+      const double* c = table.coef.data() + ((g * load_channels + ch) * 4) * m;
       for (Index i = 0; i < m; ++i) p[i] += f * (c[i] + xi * (c[m + i] + xi * (c[2 * m + i] + xi * c[3 * m + i])));
     }
   }
@@ -214,9 +215,9 @@ double shape_bound(const SegmentTable& table) {
   double bound = 0.0;
   const Index m = table.m, nseg = static_cast<Index>(table.s_start.size());
   for (Index g = 0; g < nseg; ++g)
-    for (int ch = 0; ch < 3; ++ch)
+    for (int ch = 0; ch < load_channels; ++ch)
       for (Index i = 0; i < m; ++i) {
-        const double* c = table.coef.data() + ((g * 3 + ch) * 4) * m + i;
+        const double* c = table.coef.data() + ((g * load_channels + ch) * 4) * m + i;
         bound = std::max(bound, std::abs(c[0]) + std::abs(c[m]) + std::abs(c[2 * m]) + std::abs(c[3 * m]));
       }
   return bound;
@@ -324,7 +325,7 @@ void run_case(const MovingForceModel& mf, const SegmentTable& table, const Segme
   const Index a0 = cases.train_first[static_cast<std::size_t>(train)];
   const Index na = cases.train_first[static_cast<std::size_t>(train + 1)] - a0;
   const double* offset = cases.axle_offset.data() + a0;
-  const double* channel = cases.axle_channel.data() + 3 * a0;
+  const double* channel = cases.axle_channel.data() + load_channels * a0;
 
   AxleLoads axles{table, offset, channel, na, w.cursor.data()};
   double* load_l1 = w.load_l1.data();
@@ -460,7 +461,7 @@ void run_moving_force_cases(const MovingForceModel& mf, const MovingForceCases& 
   TB_CHECK_ARG(nt >= 1 && cases.train_first.front() == 0, "moving-force kernel: need at least one train");
   const Index n_axles = cases.train_first.back();
   TB_CHECK_SIZE("axle offsets", n_axles, static_cast<Index>(cases.axle_offset.size()));
-  TB_CHECK_SIZE("axle channel loads", 3 * n_axles, static_cast<Index>(cases.axle_channel.size()));
+  TB_CHECK_SIZE("axle channel loads", load_channels * n_axles, static_cast<Index>(cases.axle_channel.size()));
   Index max_axles = 0;
   for (Index k = 0; k < nt; ++k) {
     const Index count = cases.train_first[static_cast<std::size_t>(k + 1)] - cases.train_first[static_cast<std::size_t>(k)];
@@ -562,7 +563,7 @@ void static_influence_peaks(const BridgeModel& model, int track_line, const Matr
   TB_CHECK_SIZE("front_start", nt, static_cast<Index>(front_start.size()));
   TB_CHECK_SIZE("spacing", nt, static_cast<Index>(spacing.size()));
   TB_CHECK_SIZE("n_positions", nt, static_cast<Index>(n_positions.size()));
-  TB_CHECK_SIZE("axle channel loads", 3 * cases.train_first.back(), static_cast<Index>(cases.axle_channel.size()));
+  TB_CHECK_SIZE("axle channel loads", load_channels * cases.train_first.back(), static_cast<Index>(cases.axle_channel.size()));
   for (Index k = 0; k < nt; ++k) {
     TB_CHECK_ARG(std::isfinite(spacing[static_cast<std::size_t>(k)]) && spacing[static_cast<std::size_t>(k)] > 0,
                  "static pass: spacing must be > 0");
@@ -578,7 +579,7 @@ void static_influence_peaks(const BridgeModel& model, int track_line, const Matr
   std::vector<Index> cursor(static_cast<std::size_t>(std::max<Index>(max_axles, 1)));
   for (Index k = 0; k < nt; ++k) {
     const Index a0 = cases.train_first[static_cast<std::size_t>(k)];
-    AxleLoads axles{table, cases.axle_offset.data() + a0, cases.axle_channel.data() + 3 * a0,
+    AxleLoads axles{table, cases.axle_offset.data() + a0, cases.axle_channel.data() + load_channels * a0,
                     cases.train_first[static_cast<std::size_t>(k + 1)] - a0, cursor.data()};
     for (int g = 0; g < n_groups; ++g) {
       peak[k * n_groups + g] = std::numeric_limits<double>::quiet_NaN();
