@@ -142,6 +142,7 @@ def test_skeleton_runs_a_modal_pass_of_imported_modes():
         model=deck.model, omega_squared=omega**2, shapes=np.asfortranarray(shapes), damping_ratio=zeta, dt=dt,
         beta=0.25, gamma=0.5, alpha=0.0)
     out = integrator.run_pass(track_line=np.zeros(2, np.int32), position=position, speed=speed, acceleration=None,
-                              forces=forces, record_nodes=[], record_velocity=False, reaction_nodes=[])
+                              forces=forces, record_nodes=[], record_velocity=False, reaction_nodes=[],
+                              moving_masses=None)
     peak = np.abs(own.contact_motion).max()
     np.testing.assert_allclose(out["contact_motion"], own.contact_motion, rtol=0, atol=ROUND_OFF * peak)
