@@ -191,9 +191,15 @@ void run_against_dense(const NewmarkParameters& p, int cache_slots, int n_steps)
     ++compared;
   }
   EXPECT_GT(compared, n_steps / 2);  // the contacts really were on the bridge
-  if (cache_slots == 0) EXPECT_GT(cb.fallback_solves(), 0u);
-  if (cache_slots > 0) EXPECT_LE(cb.cached_nodes(), static_cast<std::size_t>(cache_slots));
-  if (cache_slots > 0 && cache_slots < 2 * fx.n_contacts) EXPECT_GT(cb.fallback_solves(), 0u);  // 3 elements need up to 6 nodes
+  if (cache_slots == 0) {
+    EXPECT_GT(cb.fallback_solves(), 0u);
+  }
+  if (cache_slots > 0) {
+    EXPECT_LE(cb.cached_nodes(), static_cast<std::size_t>(cache_slots));
+  }
+  if (cache_slots > 0 && cache_slots < 2 * fx.n_contacts) {
+    EXPECT_GT(cb.fallback_solves(), 0u);  // 3 elements need up to 6 nodes
+  }
   ::testing::Test::RecordProperty("worst_error_over_tolerance", std::to_string(worst));
 }
 
