@@ -8,6 +8,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(TrainbridgeWarnings)
 # No link-time optimisation unless asked for: pybind11 would add -flto to the module only (the
 # core library is compiled without it), so its serial link re-optimised just the thin bindings,
 # 161 s of a 1207 s fresh build measured on the shared 2-core machine.

@@ -7,7 +7,7 @@ target_include_directories(trainbridge_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/
 target_link_libraries(trainbridge_core
   PUBLIC Eigen3::Eigen CHOLMOD::CHOLMOD
   PRIVATE Spectra::Spectra OpenMP::OpenMP_CXX)
-target_compile_options(trainbridge_core PRIVATE -Wall -Wextra -Wpedantic)
+trainbridge_warnings(trainbridge_core)
 # Eigen must not spawn its own threads inside our kernels.
 target_compile_definitions(trainbridge_core PUBLIC EIGEN_DONT_PARALLELIZE)
 
