@@ -1206,7 +1206,13 @@ def _decode_attrs(attrs: dict, path: Path) -> dict:
     names = attrs.get("json_attributes")
     if names is None:
         return dict(attrs)
-    names = [names] if isinstance(names, str) else [str(n) for n in names]
+    if isinstance(names, str):
+        names = [names]
+    elif isinstance(names, (list, tuple, np.ndarray)):
+        names = [str(n) for n in np.asarray(names, dtype=object).reshape(-1)]
+    else:
+        raise InputError(f"{path}: attribute 'json_attributes' is {type(names).__name__} {str(names)[:40]!r}; "
+                         "expected a list of attribute names")
     out = {k: v for k, v in attrs.items() if k != "json_attributes"}
     for key in names:
         try:

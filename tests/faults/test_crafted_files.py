@@ -207,6 +207,7 @@ def test_npz_crafted_header_is_refused(tmp_path, key, value):
     ("iteration", True, json.dumps({"bogus": 1}), ("iteration record",)),
     ("dt", False, np.float64(-1.0), ("'dt'",)),
     ("attrs", None, ["a", "list"], ("header attrs",)),
+    ("json_attributes", True, 5, ("'json_attributes'", "list of attribute names")),
 ])
 def test_npz_crafted_variables_and_attributes_are_refused(npz, key, attribute, value, words):
     """Crafted .npz results of today's layout (the NetCDF variables, their attributes in the JSON
