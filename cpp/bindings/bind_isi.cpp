@@ -1,5 +1,8 @@
-// Bindings of the ISI interface sweeps (trainbridge._core.isi): whole-history residual norms
-// computed in one pass without temporaries.  Used by trainbridge.isi.
+// Bindings of the ISI convergence measure (trainbridge._core.isi): whole-history residual and deck
+// sums computed in one pass without temporaries.  Used by trainbridge.isi and trainbridge.subsystems.
+#include <optional>
+
+#include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
@@ -55,6 +58,25 @@ void bind_isi(py::module_& m) {
       py::arg("target"), py::arg("input"), py::arg("forces"), py::arg("static_forces"), py::arg("residual"),
       "residual = target - input (written in place; may be target or input) in one sweep; returns "
       "(sum residual^2, sum (forces - static_forces)^2), static_forces (n_wheelsets, channels) per row.");
+  m.def(
+      "deck_change",
+      [](const py::array& deck, const std::optional<py::array>& before) {
+        require_shape(deck, {-1, -1, deck_channels}, "deck (n_samples, n_contacts, 9)");
+        const py::ssize_t ns = deck.shape(0), nc = deck.shape(1);
+        if (before) require_shape(*before, {ns, nc, deck_channels}, "before");
+        const double* d = readable_in_place(deck, "deck");
+        const double* b = before ? readable_in_place(*before, "before") : nullptr;
+        coupling::DeckChangeNorms out;
+        {
+          py::gil_scoped_release release;
+          out = coupling::deck_change(d, b, ns, nc * deck_channels);
+        }
+        return py::make_tuple(Vector(Eigen::Map<const Vector>(out.change2, deck_channels)),
+                              Vector(Eigen::Map<const Vector>(out.norm2, deck_channels)));
+      },
+      py::arg("deck"), py::arg("before"),
+      "Per deck channel (sum (deck - before)^2, sum deck^2) over (n_samples, n_contacts, 9) C-contiguous "
+      "float64 arrays, each (9,); before None: zero.");
   m.def(
       "combine_rows",
       [](const py::array& rows, const py::array& coefficients, py::ssize_t reference_row, py::array out) {

@@ -1,11 +1,14 @@
 // Python bindings of the vehicle subsystem (trainbridge._core.vehicle).  Thin: no defaults, no
 // logic beyond array shapes; trainbridge.vehicle is the public layer.
+#include <memory>
+
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
 #include "trainbridge/common/errors.hpp"
+#include "trainbridge/coupling/isi_interface.hpp"
 #include "trainbridge/vehicle/car_models.hpp"
 #include "trainbridge/vehicle/vehicle_integrator.hpp"
 
@@ -342,8 +345,7 @@ void bind_vehicle(py::module_& m) {
           },
           py::arg("excitation"), py::arg("rail_yaw"), py::arg("initial"), py::arg("u0"), py::arg("v0"),
           py::arg("keep_dofs"), py::arg("floor_points"), py::arg("check_wheel_loads"), py::arg("label"),
-          py::arg("speeds") = py::none(), py::arg("accelerations") = py::none(),
-          py::arg("longitudinal_inertia") = false,
+          py::arg("speeds"), py::arg("accelerations"), py::arg("longitudinal_inertia"),
           "One whole-run pass.  speeds, accelerations: (n_steps+1,) a speed that changes [m/s, m/s^2]"
           " (None: the integrator's constant speed); longitudinal_inertia: the pitch moments -m h a.  excitation: (n_steps+1, n_wheelsets, 9) float64 [z, dz, ddz, theta, dtheta,"
           " ddtheta, y, dy, ddy]; rail_yaw: (n_steps+1, n_wheelsets) or None; floor_points: (k, 2) or None."
@@ -421,12 +423,18 @@ void bind_vehicle(py::module_& m) {
                          forces.shape(2) == force_channels,
                      "run_train_on_track: forces must be a writeable C-contiguous float64 array (n_samples, "
                      "n_wheelsets, 4)");
-        double* f = static_cast<double*>(forces.mutable_data());
         if (deck_before)
           TB_CHECK_ARG(deck && deck_before->ndim() == 3 && deck_before->shape(0) == ns && deck_before->shape(1) == nw &&
                            deck_before->shape(2) == excitation_channels,
                        "run_train_on_track: deck_before needs deck and must have its shape");
-        double* res = nullptr;
+        coupling::TrainPassArrays arrays;
+        arrays.n_samples = ns;
+        arrays.n_wheelsets = nw;
+        arrays.irregularity = irregularity.data();
+        arrays.deck = deck ? deck->data() : nullptr;
+        arrays.forces = static_cast<double*>(forces.mutable_data());
+        arrays.deck_change = deck_change;
+        arrays.deck_before = deck_before ? deck_before->data() : nullptr;
         if (force_input) {
           TB_CHECK_ARG(force_input->ndim() == 3 && force_input->shape(0) == ns && force_input->shape(1) == nw &&
                            force_input->shape(2) == force_channels,
@@ -438,56 +446,33 @@ void bind_vehicle(py::module_& m) {
                        "run_train_on_track: residual must be a writeable C-contiguous float64 array shaped as forces");
           TB_CHECK_ARG(static_forces && static_forces->rows() == nw && static_forces->cols() == force_channels,
                        "run_train_on_track: static_forces must have shape (n_wheelsets, 4)");
-          res = static_cast<double*>(residual->mutable_data());
+          arrays.force_input = force_input->data();
+          arrays.residual = static_cast<double*>(residual->mutable_data());
+          arrays.static_forces = static_forces->data();
         }
-        std::vector<TrainJob> jobs(n);
+        std::vector<PassOptions> options(n);
         for (std::size_t k = 0; k < n; ++k) {
           TB_CHECK_ARG(integrators[k] != nullptr, "run_train_on_track: integrator ", k, " is None");
-          const VehicleModel& model = integrators[k]->model();
-          const py::ssize_t w0 = first_wheelset[k], nwk = model.n_wheelsets();
-          TB_CHECK_ARG(w0 >= 0 && w0 + nwk <= nw, "run_train_on_track: vehicle ", k, " ('", model.name(),
-                       "') has wheelsets ", w0, "..", w0 + nwk - 1, " outside 0..", nw - 1);
-          jobs[k].integrator = integrators[k];
-          const Eigen::OuterStride<> e_stride(excitation_channels * nw), f_stride(force_channels * nw);
-          new (&jobs[k].excitation) ConstStridedMap(irregularity.data() + excitation_channels * w0, ns,
-                                                    excitation_channels * nwk, e_stride);
-          if (deck)
-            new (&jobs[k].deck) ConstStridedMap(deck->data() + excitation_channels * w0, ns,
-                                                excitation_channels * nwk, e_stride);
-          new (&jobs[k].forces) StridedMap(f + force_channels * w0, ns, force_channels * nwk, f_stride);
-          InterfaceSweep& sw = jobs[k].sweep;
-          jobs[k].with_sweep = (deck_change && deck) || force_input;
-          sw.deck_change = deck_change;
-          if (deck_before)
-            new (&sw.deck_before) ConstStridedMap(deck_before->data() + excitation_channels * w0, ns,
-                                                  excitation_channels * nwk, e_stride);
-          if (force_input) {
-            new (&sw.force_input) ConstStridedMap(force_input->data() + force_channels * w0, ns, force_channels * nwk,
-                                                  f_stride);
-            new (&sw.residual) StridedMap(res + force_channels * w0, ns, force_channels * nwk, f_stride);
-            sw.static_forces = Eigen::Map<const Vector>(static_forces->data() + force_channels * w0,
-                                                        force_channels * nwk);
-          }
-          const bool has_floor = floor_points && model.has_car_body();
-          jobs[k].options = make_options(initial, std::nullopt, std::nullopt, keep_dofs,
-                                         has_floor ? floor_points : std::nullopt, check_wheel_loads, labels[k]);
-          set_motion(jobs[k].options, speeds, accelerations, longitudinal_inertia);
+          const bool has_floor = floor_points && integrators[k]->model().has_car_body();
+          options[k] = make_options(initial, std::nullopt, std::nullopt, keep_dofs,
+                                    has_floor ? floor_points : std::nullopt, check_wheel_loads, labels[k]);
+          set_motion(options[k], speeds, accelerations, longitudinal_inertia);
         }
+        const std::vector<Index> first(first_wheelset.begin(), first_wheelset.end());
         std::vector<VehicleResponse> results;
+        std::vector<coupling::TrainPassSums> sums;
         {
           py::gil_scoped_release release;
-          results = run_train(jobs, n_threads);
+          results = coupling::run_train_pass(integrators, first, arrays, options, n_threads, sums);
         }
         py::list out;
         for (std::size_t k = 0; k < n; ++k) {
-          const InterfaceSums sums = results[k].sums;
-          py::dict d =
-              response_dict(std::move(results[k]), integrators[k]->model(), jobs[k].options.floor_points.rows(), ns);
-          if (jobs[k].with_sweep) {
-            d["residual2"] = sums.residual2;
-            d["dynamic2"] = sums.dynamic2;
-            d["deck_change2"] = Vector(Eigen::Map<const Vector>(sums.deck_change2, excitation_channels));
-            d["deck_norm2"] = Vector(Eigen::Map<const Vector>(sums.deck_norm2, excitation_channels));
+          py::dict d = response_dict(std::move(results[k]), integrators[k]->model(), options[k].floor_points.rows(), ns);
+          if (sums[k].taken) {
+            d["residual2"] = sums[k].residual2;
+            d["dynamic2"] = sums[k].dynamic2;
+            d["deck_change2"] = Vector(Eigen::Map<const Vector>(sums[k].deck.change2, excitation_channels));
+            d["deck_norm2"] = Vector(Eigen::Map<const Vector>(sums[k].deck.norm2, excitation_channels));
           }
           out.append(d);
         }
@@ -495,10 +480,9 @@ void bind_vehicle(py::module_& m) {
       },
       py::arg("integrators"), py::arg("first_wheelset"), py::arg("irregularity"), py::arg("deck"), py::arg("forces"),
       py::arg("labels"), py::arg("initial"), py::arg("keep_dofs"), py::arg("floor_points"),
-      py::arg("check_wheel_loads"), py::arg("n_threads"), py::arg("deck_change") = false,
-      py::arg("deck_before") = py::none(), py::arg("force_input") = py::none(), py::arg("residual") = py::none(),
-      py::arg("static_forces") = py::none(), py::arg("speeds") = py::none(), py::arg("accelerations") = py::none(),
-      py::arg("longitudinal_inertia") = false,
+      py::arg("check_wheel_loads"), py::arg("n_threads"), py::arg("deck_change"), py::arg("deck_before"),
+      py::arg("force_input"), py::arg("residual"), py::arg("static_forces"), py::arg("speeds"),
+      py::arg("accelerations"), py::arg("longitudinal_inertia"),
       "A train pass over whole-train arrays, read and written in place: irregularity and deck (or None)"
       " (n_samples, n_wheelsets, 9), vehicle k on wheelsets first_wheelset[k] onwards, its excitation"
       " irregularity + deck added block by block; the wheel forces are written to forces (n_samples,"

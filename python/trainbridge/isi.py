@@ -831,8 +831,7 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
 def _deck_sums(deck: np.ndarray, before: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per deck channel Σ (deck − before)² and Σ before²: the deck residual is relative to the deck
     the run returns (``before``), as the estimate it checks."""
-    change = deck - before
-    return np.einsum("twc,twc->c", change, change), np.einsum("twc,twc->c", before, before)
+    return _core_isi.deck_change(np.ascontiguousarray(before, dtype=float), np.ascontiguousarray(deck, dtype=float))
 
 
 def _non_convergence_hint(options: ISIOptions, setup: _Setup) -> str:

@@ -584,24 +584,25 @@ _CONSTANT_SPEED = {"speeds": None, "accelerations": None, "longitudinal_inertia"
 
 
 def interface_sums(forces: np.ndarray, deck: np.ndarray | None, sweep: dict) -> dict:
-    """The sums of the ISI convergence test, in numpy (as the fused C++ vehicle pass forms them):
-    per deck channel Σ (deck − deck_before)² and Σ deck²; with ``force_input``: the residual
-    ``forces − force_input`` written into ``sweep["residual"]``, Σ residual², Σ (forces − static)²."""
+    """The sums of the ISI convergence test after a pass (the C++ vehicle pass takes the same sums
+    block by block, :class:`trainbridge._core.isi` defines them once): per deck channel
+    Σ (deck − deck_before)² and Σ deck²; with ``force_input``: the residual ``forces − force_input``
+    written into ``sweep["residual"]``, Σ residual², Σ (forces − static)²."""
+    from trainbridge import _core
+
     out: dict[str, Any] = {}
     if deck is not None:
         before = sweep.get("deck_before")
-        change = deck if before is None else deck - before
-        out["deck_change2"] = np.einsum("twc,twc->c", change, change)
-        out["deck_norm2"] = np.einsum("twc,twc->c", deck, deck)
+        out["deck_change2"], out["deck_norm2"] = _core.isi.deck_change(
+            np.ascontiguousarray(deck, dtype=float), None if before is None else np.ascontiguousarray(before, dtype=float))
     else:
         out["deck_change2"] = np.zeros(len(DECK_CHANNELS))
         out["deck_norm2"] = np.zeros(len(DECK_CHANNELS))
     if sweep.get("force_input") is not None:
-        residual = sweep["residual"]
-        np.subtract(forces, sweep["force_input"], out=residual)
-        dynamic = forces - sweep["static_forces"][None]
-        out["residual2"] = math.fsum(np.einsum("twc,twc->w", residual, residual))
-        out["dynamic2"] = math.fsum(np.einsum("twc,twc->w", dynamic, dynamic))
+        forces = np.ascontiguousarray(forces, dtype=float)
+        out["residual2"], out["dynamic2"] = _core.isi.force_residual(
+            forces, np.ascontiguousarray(sweep["force_input"], dtype=float), forces,
+            np.ascontiguousarray(sweep["static_forces"], dtype=float), sweep["residual"])
     return out
 
 
@@ -761,7 +762,8 @@ class TrainSubsystem(VehicleSubsystem):
                 integrators=self._integrators, first_wheelset=self._first, irregularity=irregularity,
                 deck=deck, forces=out, labels=self.labels, initial="static", keep_dofs=keep,
                 floor_points=self.floor_points if keep else None, check_wheel_loads=False, n_threads=self.threads,
-                deck_change=sweep is not None, **(sweep or {}), **self._motion)
+                deck_change=sweep is not None, **{**_NO_SWEEP, **(sweep or {})},
+                **{**_CONSTANT_SPEED, **self._motion})
         except SolverError as err:
             raise SolverError(f"{label}: {err}") from None
         if keep:

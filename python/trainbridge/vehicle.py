@@ -635,7 +635,7 @@ class Vehicle:
 
         e = self.check_excitation(excitation)
         include = check_longitudinal_force(longitudinal_force) == "include"
-        motion = {}
+        motion: dict = {"speeds": None, "accelerations": None, "longitudinal_inertia": False}  # constant speed
         if speeds is not None or accelerations is not None:
             motion = self._motion_arrays(speeds, accelerations, e.shape[0], include)
             if speed is None:

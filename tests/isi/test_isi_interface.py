@@ -47,7 +47,7 @@ def test_vehicle_pass_on_whole_train_arrays_equals_the_per_vehicle_pass():
         integrators=integrators, first_wheelset=[sl.start for sl in slices], irregularity=irr, deck=deck,
         forces=forces, labels=[v.name for v in train.vehicles], initial="static", keep_dofs=True, floor_points=None,
         check_wheel_loads=False, n_threads=2, deck_change=True, deck_before=before, force_input=forces_in,
-        residual=residual, static_forces=static)
+        residual=residual, static_forces=static, speeds=None, accelerations=None, longitudinal_inertia=False)
     np.testing.assert_array_equal(forces, ref_forces)
     for out, ref in zip(outs, reference):
         np.testing.assert_array_equal(out["a"], ref.a)
@@ -61,7 +61,9 @@ def test_vehicle_pass_on_whole_train_arrays_equals_the_per_vehicle_pass():
         _core.vehicle.run_train_on_track(
             integrators=integrators, first_wheelset=[sl.start for sl in slices], irregularity=irr, deck=deck,
             forces=forces[::2], labels=[v.name for v in train.vehicles], initial="static", keep_dofs=False,
-            floor_points=None, check_wheel_loads=False, n_threads=1)
+            floor_points=None, check_wheel_loads=False, n_threads=1, deck_change=False, deck_before=None,
+            force_input=None, residual=None, static_forces=None, speeds=None, accelerations=None,
+            longitudinal_inertia=False)
 
 
 def test_residual_and_combination_sweeps_equal_numpy():

@@ -16,62 +16,33 @@ using vehicle::excitation_channels;
 using vehicle::InitialState;
 using vehicle::VehicleIntegrator;
 
-// One vehicle advanced step by step.  It mirrors VehicleIntegrator (its constructor and run()
-// with the default rail yaw) term by term, so that the coupled solution is the fixed point of
-// the ISI vehicle pass; the vehicle integrator keeps its step operator private, so the same
-// matrices are rebuilt here from its public model, speed terms, dt and Newmark parameters.
+// One vehicle advanced step by step with its integrator's step operator (vehicle::VehicleStep),
+// so that the coupled solution is the fixed point of the ISI vehicle pass.  The state and the
+// forcing of the last step live here; a step is taken twice: once with the irregularity alone
+// (the predictor: the forces for zero deck motion, which with step_coupling() are affine in the
+// deck motion) and once with the final excitation (the corrector, which commits the state).
 class VehicleStepper {
  public:
-  VehicleStepper(const VehicleIntegrator& vi, std::string label) : vi_(vi), label_(std::move(label)) {
-    const vehicle::VehicleModel& model = vi.model();
-    const vehicle::SpeedTerms& t = vi.terms();
-    n_ = model.n_dofs();
-    nw_ = model.n_wheelsets();
-    const Index ne = excitation_channels * nw_;
-    X_eff_ = t.X;
-    F_e_eff_ = t.F_e;
-    if (model.has_wheelset_yaw())  // default rail yaw psi = (dy/dt) / V, as VehicleIntegrator
-      for (Index w = 0; w < nw_; ++w) {
-        X_eff_.col(excitation_channels * w + ch_dy) += t.X_yaw.col(w) / vi.speed();
-        F_e_eff_.col(excitation_channels * w + ch_dy) += t.F_yaw.col(w) / vi.speed();
-      }
-    const NewmarkParameters& nm = vi.newmark();
-    const double a = nm.alpha, b = nm.beta, g = nm.gamma, dt = vi.dt();
-    G_e_.setZero(n_, ne);
-    P_.setZero(n_, 3 * n_);
-    if (n_ > 0) {
-      const Matrix S = model.mass() + (1.0 + a) * g * dt * t.C + (1.0 + a) * b * dt * dt * t.K;
-      Eigen::PartialPivLU<Matrix> lu(S);
-      P_.leftCols(n_) = -lu.solve(t.K);
-      P_.middleCols(n_, n_) = -lu.solve(t.C + (1.0 + a) * dt * t.K);
-      P_.rightCols(n_) = -(1.0 + a) * lu.solve(dt * (1.0 - g) * t.C + dt * dt * (0.5 - b) * t.K);
-      G_e_ = lu.solve(X_eff_);
-    }
-    // Forces of a step per unit rail excitation of that step, through the Newmark step.
-    step_coupling_ = (1.0 + a) * (b * dt * dt * t.F_u + g * dt * t.F_v) * G_e_ + F_e_eff_;
+  VehicleStepper(const VehicleIntegrator& vi, std::string label)
+      : vi_(vi), step_(vi.step()), label_(std::move(label)), ws_(step_, 1) {
+    n_ = step_.n_dofs();
+    nw_ = step_.n_wheelsets();
+    step_coupling_ = step_.step_coupling();
     // At t = 0 the state follows from the displacement and velocity channels only, which the deck
     // at rest leaves zero: the forces depend on the deck (acceleration) through F_e alone.
-    initial_coupling_ = F_e_eff_;
-    for (Vector* w : {&u_, &v_, &a_, &u_c_, &v_c_, &a_c_}) w->setZero(n_);
-    e_prev_.setZero(ne);
-    ge_.setZero(n_);
+    initial_coupling_ = step_.excitation_forces_eff();
+    for (Vector* w : {&state_, &trial_}) w->setZero(3 * n_);
+    g_prev_.setZero(1, n_);
+    g_new_.setZero(1, n_);
   }
 
   // Variable speed from t = 0 on (r0 = 1 / V(0)): the step coupling is rebuilt per step in
   // predict_variable(), the initial coupling here; the pointers handed to the bridge stay valid.
   void set_variable(double r0, bool longitudinal) {
-    variable_ = true;
-    const Index ne = excitation_channels * nw_, nf = vehicle::force_channels * nw_;
-    longitudinal_ = longitudinal && n_ > 0 && vi_.pitch_inertia().cwiseAbs().maxCoeff() > 0.0;
+    mode_.variable = true;
+    mode_.longitudinal = longitudinal && n_ > 0 && step_.pitch_inertia().cwiseAbs().maxCoeff() > 0.0;
     r_prev_ = r_next_ = r0;
-    X_r_.resize(n_, ne);
-    Fv_r_.resize(nf, n_);
-    Fe_r_ = vi_.excitation_forces_0() + r0 * vi_.excitation_forces_1();
-    initial_coupling_ = Fe_r_;
-    S_r_.resize(n_, n_);
-    lu_ = Eigen::PartialPivLU<Matrix>(n_);
-    M_r_.resize(nf, n_);
-    for (Vector* w : {&w_, &z_, &rhs_, &tmp_, &f_prev_}) w->setZero(n_);
+    initial_coupling_ = step_.excitation_forces_0() + r0 * step_.excitation_forces_1();
   }
   void set_motion_at_start(double speed, double acceleration) {
     v_start_ = speed;
@@ -98,183 +69,86 @@ class VehicleStepper {
     motion_options(opt);
     const vehicle::VehicleResponse r = vi_.run(e0, opt);
     if (n_ > 0) {
-      u_ = r.u.row(0).transpose();
-      v_ = r.v.row(0).transpose();
+      state_.head(n_) = r.u.row(0).transpose();
+      state_.segment(n_, n_) = r.v.row(0).transpose();
     }
     Eigen::Map<Vector>(known_forces, vehicle::force_channels * nw_) = r.forces.row(0).transpose();
   }
 
   // With the final excitation of t = 0 (deck accelerations included): the initial acceleration
-  // and the forces, again by the vehicle integrator (given u0, v0).
+  // and the forces, again by the vehicle integrator (given u0, v0), and the forcing of t = 0.
   void finish_initial(const double* e0_ptr, double* forces) {
     const Eigen::Map<const RowMatrix> e0(e0_ptr, 1, excitation_channels * nw_);
     vehicle::PassOptions opt;
     opt.initial = InitialState::given;
-    opt.u0 = u_;
-    opt.v0 = v_;
+    opt.u0 = state_.head(n_);
+    opt.v0 = state_.segment(n_, n_);
     opt.check_wheel_loads = false;
     opt.label = label_;
     motion_options(opt);
     const vehicle::VehicleResponse r = vi_.run(e0, opt);
-    if (n_ > 0) a_ = r.a.row(0).transpose();
-    e_prev_ = e0.row(0).transpose();
-    if (variable_ && n_ > 0) {  // the forcing of t = 0, f = X(V) e + pitch moments
-      X_r_ = vi_.forcing_0() + r_prev_ * vi_.forcing_1();
-      f_prev_.noalias() = X_r_ * e_prev_;
-      if (longitudinal_) f_prev_ += a_start_ * vi_.pitch_inertia();
-    }
+    if (n_ > 0) state_.tail(n_) = r.a.row(0).transpose();
+    step_.forcing(e0, e0, &r_prev_, &a_start_, mode_, g_prev_, ws_);
     Eigen::Map<Vector>(forces, vehicle::force_channels * nw_) = r.forces.row(0).transpose();
   }
 
   // Predictor of step n -> n+1: the forces for zero deck motion (excitation = irregularity).
-  void predict(const double* irregularity_next, double* known_forces) {
-    const vehicle::SpeedTerms& t = vi_.terms();
-    const NewmarkParameters& nm = vi_.newmark();
-    const double al = nm.alpha, be = nm.beta, ga = nm.gamma, dt = vi_.dt();
-    Eigen::Map<Vector> F(known_forces, vehicle::force_channels * nw_);
-    const Eigen::Map<const Vector> irr(irregularity_next, excitation_channels * nw_);
-    F.noalias() = step_coupling_ * irr;
-    F += t.P0;
-    if (n_ == 0) return;
-    // a_{n+1} = P [u v a]_n + (1+alpha) g_{n+1} - alpha g_n with g = S^-1 X e (VehicleIntegrator).
-    a_c_.noalias() = P_.leftCols(n_) * u_;
-    a_c_.noalias() += P_.middleCols(n_, n_) * v_;
-    a_c_.noalias() += P_.rightCols(n_) * a_;
-    ge_.noalias() = G_e_ * e_prev_;
-    a_c_ -= al * ge_;
-    u_c_ = u_ + dt * v_ + (dt * dt * (0.5 - be)) * a_ + (be * dt * dt) * a_c_;
-    v_c_ = v_ + (dt * (1.0 - ga)) * a_ + (ga * dt) * a_c_;
-    F.noalias() += t.F_u * u_c_;
-    F.noalias() += t.F_v * v_c_;
-  }
+  void predict(const double* irregularity_next, double* known_forces) { take_step(irregularity_next, trial_, known_forces); }
 
   // Predictor at a speed that changes: the step n -> n+1 at 1/V = r_next and train acceleration
-  // acc_next (HHT-alpha with C(t), as VehicleIntegrator's variable path); rebuilds the step coupling.
+  // acc_next; rebuilds the step coupling.
   void predict_variable(const double* irregularity_next, double r_next, double acc_next, double* known_forces) {
-    const vehicle::SpeedTerms& t = vi_.terms();
-    const NewmarkParameters& nm = vi_.newmark();
-    const double al = nm.alpha, be = nm.beta, ga = nm.gamma, dt = vi_.dt();
     r_next_ = r_next;
     acc_next_ = acc_next;
-    Eigen::Map<Vector> F(known_forces, vehicle::force_channels * nw_);
-    const Eigen::Map<const Vector> irr(irregularity_next, excitation_channels * nw_);
-    Fe_r_ = vi_.excitation_forces_0() + r_next * vi_.excitation_forces_1();
-    if (n_ == 0) {
-      F.noalias() = Fe_r_ * irr;
-      F += t.P0;
-      return;
-    }
-    const Matrix& C1 = vi_.damping_1();
-    S_r_ = vi_.iteration_matrix_0() + ((1.0 + al) * ga * dt * r_next) * C1;
-    lu_.compute(S_r_);
-    X_r_ = vi_.forcing_0() + r_next * vi_.forcing_1();
-    G_e_.noalias() = lu_.solve(X_r_);
-    Fv_r_ = vi_.velocity_forces_0() + r_next * vi_.velocity_forces_1();
-    M_r_ = (1.0 + al) * (be * dt * dt) * t.F_u + (1.0 + al) * (ga * dt) * Fv_r_;
-    step_coupling_ = Fe_r_;
-    step_coupling_.noalias() += M_r_ * G_e_;
-    // the known part: everything but (1+alpha) S^-1 X e_{n+1}
-    w_ = v_ + (dt * (1.0 - ga)) * a_;
-    z_ = u_ + ((1.0 + al) * dt) * v_ + ((1.0 + al) * dt * dt * (0.5 - be)) * a_;
-    rhs_ = -al * f_prev_;
-    rhs_.noalias() -= t.K * z_;
-    tmp_.noalias() = vi_.damping_0() * w_;
-    tmp_.noalias() += r_next * (C1 * w_);
-    rhs_ -= (1.0 + al) * tmp_;
-    if (al != 0.0) {
-      tmp_.noalias() = vi_.damping_0() * v_;
-      tmp_.noalias() += r_prev_ * (C1 * v_);
-      rhs_ += al * tmp_;
-    }
-    if (longitudinal_) rhs_ += ((1.0 + al) * acc_next) * vi_.pitch_inertia();
-    a_c_.noalias() = lu_.solve(rhs_);
-    u_c_ = u_ + dt * v_ + (dt * dt * (0.5 - be)) * a_ + (be * dt * dt) * a_c_;
-    v_c_ = v_ + (dt * (1.0 - ga)) * a_ + (ga * dt) * a_c_;
-    F.noalias() = step_coupling_ * irr;
-    F += t.P0;
-    F.noalias() += t.F_u * u_c_;
-    F.noalias() += Fv_r_ * v_c_;
+    step_.step_coupling(r_next, step_coupling_, ws_);
+    take_step(irregularity_next, trial_, known_forces);
   }
 
-  // Corrector with the final excitation of t_{n+1}; writes the forces computed from the state.
+  // Corrector with the final excitation of t_{n+1}; commits the state, writes the forces.
   void correct(const double* e_ptr, double* forces) {
-    if (variable_) {
-      correct_variable(e_ptr, forces);
-      return;
-    }
-    const NewmarkParameters& nm = vi_.newmark();
-    const double al = nm.alpha, be = nm.beta, ga = nm.gamma, dt = vi_.dt();
-    const Eigen::Map<const Vector> e(e_ptr, excitation_channels * nw_);
-    if (n_ > 0) {
-      ge_.noalias() = G_e_ * e;
-      // Same update order as VehicleIntegrator::run's advance().
-      const Vector& a_old = a_;
-      a_c_ += (1.0 + al) * ge_;  // now a_{n+1}
-      u_ = u_ + dt * v_ + (dt * dt * (0.5 - be)) * a_old + (be * dt * dt) * a_c_;
-      v_ = v_ + (dt * (1.0 - ga)) * a_old + (ga * dt) * a_c_;
-      a_ = a_c_;
-    }
-    e_prev_ = e;
-    write_forces(e, forces);
+    take_step(e_ptr, trial_, forces);
+    state_.swap(trial_);
+    g_prev_.swap(g_new_);
+    r_prev_ = r_next_;
   }
 
-  const Vector& u() const { return u_; }
-  const Vector& v() const { return v_; }
-  const Vector& a() const { return a_; }
+  auto u() const { return state_.head(n_); }
+  auto v() const { return state_.segment(n_, n_); }
+  auto a() const { return state_.tail(n_); }
 
  private:
   void motion_options(vehicle::PassOptions& opt) const {
-    if (!variable_) return;
+    if (!mode_.variable) return;
     opt.speeds = Vector::Constant(1, v_start_);
     opt.accelerations = Vector::Constant(1, a_start_);
-    opt.longitudinal_inertia = longitudinal_;
+    opt.longitudinal_inertia = mode_.longitudinal;
   }
 
-  void correct_variable(const double* e_ptr, double* forces) {
-    const vehicle::SpeedTerms& t = vi_.terms();
-    const NewmarkParameters& nm = vi_.newmark();
-    const double al = nm.alpha, be = nm.beta, ga = nm.gamma, dt = vi_.dt();
-    const Eigen::Map<const Vector> e(e_ptr, excitation_channels * nw_);
-    Eigen::Map<Vector> F(forces, vehicle::force_channels * nw_);
-    F.noalias() = Fe_r_ * e;
-    F += t.P0;
+  // The step from the committed state under excitation e (of t_{n+1}) into s_new, its forces.
+  void take_step(const double* e_ptr, Vector& s_new, double* forces) {
+    const Eigen::Map<const RowMatrix> e(e_ptr, 1, excitation_channels * nw_);
+    Eigen::Map<RowMatrix> F(forces, 1, vehicle::force_channels * nw_);
+    step_.forcing(e, e, &r_next_, &acc_next_, mode_, g_new_, ws_);
     if (n_ > 0) {
-      ge_.noalias() = G_e_ * e;
-      a_c_ += (1.0 + al) * ge_;  // now a_{n+1}
-      u_ = u_ + dt * v_ + (dt * dt * (0.5 - be)) * a_ + (be * dt * dt) * a_c_;
-      v_ = v_ + (dt * (1.0 - ga)) * a_ + (ga * dt) * a_c_;
-      a_ = a_c_;
-      f_prev_.noalias() = X_r_ * e;
-      if (longitudinal_) f_prev_ += acc_next_ * vi_.pitch_inertia();
-      F.noalias() += t.F_u * u_;
-      F.noalias() += Fv_r_ * v_;
+      if (mode_.variable)
+        step_.advance_variable(state_.data(), g_prev_.data(), g_new_.data(), r_prev_, r_next_, s_new.data(), ws_);
+      else
+        step_.advance(state_.data(), g_prev_.data(), g_new_.data(), s_new.data(), ws_);
     }
-    r_prev_ = r_next_;
-    e_prev_ = e;
-  }
-
-  void write_forces(const Eigen::Map<const Vector>& e, double* forces) {
-    const vehicle::SpeedTerms& t = vi_.terms();
-    Eigen::Map<Vector> F(forces, vehicle::force_channels * nw_);
-    F.noalias() = F_e_eff_ * e;
-    F += t.P0;
-    if (n_ > 0) {
-      F.noalias() += t.F_u * u_;
-      F.noalias() += t.F_v * v_;
-    }
+    const Eigen::Map<const RowMatrix> s(s_new.data(), 1, 3 * n_);
+    step_.forces(e, e, s, &r_next_, mode_, F, ws_);
   }
 
   const VehicleIntegrator& vi_;
+  const vehicle::VehicleStep& step_;
   std::string label_;
   Index n_ = 0, nw_ = 0;
-  Matrix X_eff_, F_e_eff_, P_, G_e_, step_coupling_, initial_coupling_;
-  Vector u_, v_, a_, u_c_, v_c_, a_c_, e_prev_, ge_;
-  // variable speed (set_variable): per-step speed terms and work arrays, allocated once
-  bool variable_ = false, longitudinal_ = false;
+  vehicle::StepMode mode_;  // the default rail yaw (dy/dt) / V, as the ISI vehicle pass
+  vehicle::StepWorkspace ws_;
+  Matrix step_coupling_, initial_coupling_;
+  Vector state_, trial_;     // [u v a] committed (t_n) and of the step taken (t_{n+1})
+  RowMatrix g_prev_, g_new_;  // 1 x n: the forcing of t_n and t_{n+1} (VehicleStep::forcing)
   double r_prev_ = 0.0, r_next_ = 0.0, acc_next_ = 0.0, v_start_ = 0.0, a_start_ = 0.0;
-  Matrix X_r_, Fv_r_, Fe_r_, S_r_, M_r_;
-  Eigen::PartialPivLU<Matrix> lu_;
-  Vector w_, z_, rhs_, tmp_, f_prev_;
 };
 
 void record_nodes(const bridge::BridgeModel& model, const bridge::BridgeState& s, const std::vector<int>& nodes,
@@ -299,21 +173,13 @@ void check_record_nodes(const bridge::BridgeModel& model, const std::vector<int>
 }
 
 void check_wheel_forces(const VehicleStepper& v, const double* forces, Index step, double dt, bool check_loads) {
-  for (Index w = 0; w < v.n_wheelsets(); ++w) {
+  for (Index w = 0; w < v.n_wheelsets(); ++w)
     for (int f = 0; f < vehicle::force_channels; ++f)
       if (!std::isfinite(forces[vehicle::force_channels * w + f]))
         throw SolverError(detail::concat(v.label(), ": non-finite wheel-rail force at wheelset ", w + 1, " at t = ",
-                                         static_cast<double>(step) * dt, " s (step ", step, ")"));
-    if (!check_loads) continue;
-    for (int side = 0; side < 2; ++side) {
-      const double P = forces[vehicle::force_channels * w + side];
-      if (P < 0.0)
-        throw SolverError(detail::concat(v.label(), ": ", side == 0 ? "left" : "right", " wheel of wheelset ", w + 1,
-                                         " lifts off (P = ", P, " N) at t = ", static_cast<double>(step) * dt,
-                                         " s (step ", step,
-                                         "); the linear wheel-rail contact cannot represent contact loss"));
-    }
-  }
+                                         static_cast<double>(step) * dt, " s (step ", step, ")"),
+                          step, static_cast<double>(step) * dt);
+  if (check_loads) vehicle::check_wheel_loads(v.label(), forces, v.n_wheelsets(), step, dt);
 }
 
 }  // namespace

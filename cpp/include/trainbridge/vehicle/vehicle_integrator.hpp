@@ -2,10 +2,10 @@
 // Whole-run integration of a vehicle over a prescribed rail excitation (one ISI vehicle pass),
 // and the parallel pass of a train of independent vehicles.
 //
-// For (model, speed, dt, Newmark parameters) the integrator builds the speed-dependent matrices
-// and factorises the Newmark iteration matrix S = M + (1+a) g dt C + (1+a) b dt^2 K once; a run
-// then costs one small dense mat-vec per step plus blocked matrix products for the forcing and
-// the outputs.  run() is const and allocates only its outputs and one block workspace, so one
+// For (model, speed, dt, Newmark parameters) the integrator builds the step operator
+// (VehicleStep: the speed-dependent matrices and the Newmark iteration matrix
+// S = M + (1+a) g dt C + (1+a) b dt^2 K factorised once); a run then costs one small dense mat-vec
+// per step plus blocked matrix products for the forcing and the outputs.  run() is const and allocates only its outputs and one block workspace, so one
 // integrator can serve many passes (ISI iterations) and several threads at once.
 #include <string>
 #include <vector>
@@ -15,6 +15,7 @@
 #include "trainbridge/common/newmark.hpp"
 #include "trainbridge/common/types.hpp"
 #include "trainbridge/vehicle/vehicle_model.hpp"
+#include "trainbridge/vehicle/vehicle_step.hpp"
 
 namespace trainbridge::vehicle {
 
@@ -48,22 +49,16 @@ struct PassOptions {
 using ConstStridedMap = Eigen::Map<const RowMatrix, 0, Eigen::OuterStride<>>;
 using StridedMap = Eigen::Map<RowMatrix, 0, Eigen::OuterStride<>>;
 
-// Sums over the exchanged histories that an inter-system iteration (ISI) needs after a vehicle
-// pass, taken block by block while the histories are in cache (and in parallel over vehicles)
-// instead of in separate sweeps over whole-train arrays.  Views of this vehicle's columns.
-struct InterfaceSweep {
-  bool deck_change = false;  // sum (deck - deck_before)^2 and deck^2 per channel
-  ConstStridedMap deck_before{nullptr, 0, 0, Eigen::OuterStride<>(0)};  // 0 rows: the rigid bridge (zero)
-  // residual = forces - force_input (written), sums of residual^2 and (forces - static_forces)^2;
-  // 0 rows: none
-  ConstStridedMap force_input{nullptr, 0, 0, Eigen::OuterStride<>(0)};
-  StridedMap residual{nullptr, 0, 0, Eigen::OuterStride<>(0)};
-  Vector static_forces;  // 4 n_wheelsets
-};
-
-struct InterfaceSums {
-  double residual2 = 0.0, dynamic2 = 0.0;
-  double deck_change2[excitation_channels] = {}, deck_norm2[excitation_channels] = {};
+// Reads the histories of a pass block by block while they are in cache (the convergence sums of
+// an inter-system iteration, coupling::InterfaceSweep, are one).  Called once per block of steps,
+// in step order, from the thread that runs the vehicle, after the block's wheel forces are known.
+class PassObserver {
+ public:
+  virtual ~PassObserver() = default;
+  // first_step: the block's first step; forces: its wheel forces (rows x 4 n_wheelsets); deck: its
+  // rows of the deck motion added to the excitation (0 rows: none).
+  virtual void observe(Index first_step, const Eigen::Ref<const RowMatrix>& forces,
+                       const Eigen::Ref<const RowMatrix>& deck) = 0;
 };
 
 struct VehicleResponse {
@@ -71,7 +66,6 @@ struct VehicleResponse {
                            // (0 rows when the pass wrote them to the caller's array)
   RowMatrix u, v, a;       // (n_steps+1) x n_dofs (0 x 0 without keep_dofs)
   RowMatrix floor_accel;   // (n_steps+1) x (2 n_points): [lateral, vertical] per point [m/s^2]
-  InterfaceSums sums;      // of the InterfaceSweep asked for (zero otherwise)
 };
 
 class VehicleIntegrator {
@@ -79,23 +73,15 @@ class VehicleIntegrator {
   VehicleIntegrator(VehicleModel model, double speed, double dt, const NewmarkParameters& newmark);
 
   const VehicleModel& model() const { return model_; }
-  double speed() const { return terms_.speed; }
-  double dt() const { return dt_; }
-  const NewmarkParameters& newmark() const { return newmark_; }
-  const SpeedTerms& terms() const { return terms_; }
+  double speed() const { return step_.terms().speed; }
+  double dt() const { return step_.dt(); }
+  const NewmarkParameters& newmark() const { return step_.newmark(); }
+  const SpeedTerms& terms() const { return step_.terms(); }
   // The pitch moments [N m per m/s^2] the longitudinal inertia puts on the DOFs (PassOptions::longitudinal_inertia).
-  const Vector& pitch_inertia() const { return pitch_inertia_; }
-  // Variable speed: A(V) = A0 + A1 / V with the default rail yaw (dy/dt)/V folded in (X1, Fe1) and
-  // S0 = M + (1+a) g dt C0 + (1+a) b dt^2 K; for a solver that steps the vehicle itself.
-  const Matrix& damping_0() const { return C0_; }
-  const Matrix& damping_1() const { return C1_; }
-  const Matrix& forcing_0() const { return X0_; }
-  const Matrix& forcing_1() const { return X1_eff_; }
-  const Matrix& velocity_forces_0() const { return Fv0_; }
-  const Matrix& velocity_forces_1() const { return Fv1_; }
-  const Matrix& excitation_forces_0() const { return Fe0_; }
-  const Matrix& excitation_forces_1() const { return Fe1_eff_; }
-  const Matrix& iteration_matrix_0() const { return S0_; }
+  const Vector& pitch_inertia() const { return step_.pitch_inertia(); }
+  // The step operator every pass advances the vehicle with (also for a solver that steps the
+  // vehicle itself, as the coupled solver).
+  const VehicleStep& step() const { return step_; }
 
   // excitation: (n_steps+1) x (9 n_wheelsets), row n = step n, column 9 w + channel (see
   // ExcitationChannel), total time derivatives.  rail_yaw: (n_steps+1) x n_wheelsets rail yaw angle
@@ -107,40 +93,20 @@ class VehicleIntegrator {
   // The same pass over the rail excitation excitation + deck (deck: same shape, added block by
   // block, so that the ISI hands the irregularity and the deck motion separately without forming
   // their sum), writing the wheel forces to forces_out ((n_steps+1) x 4 n_wheelsets) instead of
-  // the response when it has rows.
+  // the response when it has rows; observer (may be null) sees every block of steps.
   VehicleResponse run(const Eigen::Ref<const RowMatrix>& excitation, const Eigen::Ref<const RowMatrix>& rail_yaw,
                       const PassOptions& options, const Eigen::Ref<const RowMatrix>& deck,
-                      Eigen::Ref<RowMatrix> forces_out, const InterfaceSweep* sweep = nullptr) const;
+                      Eigen::Ref<RowMatrix> forces_out, PassObserver* observer = nullptr) const;
 
  private:
   VehicleModel model_;
-  double dt_;
-  NewmarkParameters newmark_;
-  SpeedTerms terms_;
-  Matrix X_eff_, F_e_eff_;  // with the default rail yaw (dy/dt)/V folded into the dy/dt columns
-  // Each wheelset's forces read only its own rail excitation (F_e block diagonal): the per-step
-  // product then costs 36 n_w instead of 36 n_w^2 (a 50-axle HSLM train of moving forces).
-  bool fe_block_diagonal_ = false, fe_eff_block_diagonal_ = false;
-  Matrix F_state_;          // 4 n_wheelsets x 3n: wheel forces from [u v a]
-  Matrix P_;                // n x 3n: a_{n+1} = P [u; v; a]_n + (1+alpha) g_{n+1} - alpha g_n
-  Matrix G_, G_eff_, G_yaw_;  // S^-1 X, S^-1 X_eff, S^-1 X_yaw
+  VehicleStep step_;
+  // The initial state: K^+ for the static equilibrium, the null space of K (modes held only by
+  // creep damping, e.g. the lateral rigid-body mode of a car without wheelset yaw) and the LU of
+  // N^T C N, for the quasi-static initial velocity.
   Eigen::CompleteOrthogonalDecomposition<Matrix> k_static_;
-  // Null space of K (modes held only by creep damping, e.g. the lateral rigid-body mode of a car
-  // without wheelset yaw) and the LU of N^T C N, for the quasi-static initial velocity.
   Matrix null_;
   Eigen::PartialPivLU<Matrix> null_damping_;
-
-  // Variable speed: every speed term split as A(V) = A0 + A1 / V (VehicleModel::speed_independent_terms);
-  // S0 = M + (1+a) g dt C0 + (1+a) b dt^2 K, the iteration matrix without creep damping.
-  Matrix S0_, F_state0_;
-  Eigen::PartialPivLU<Matrix> lu0_;
-  Matrix C0_, C1_, X0_, X1_, X1_eff_, Fv0_, Fv1_, Fe0_, Fe1_, Fe1_eff_;
-  bool creep_damping_ = false, x1_ = false, fv1_ = false, fe1_ = false, fe1_eff_ = false, fe0_block_diagonal_ = false;
-  Vector pitch_inertia_;  // n: -m h per independent pitch DOF (the moment per unit acceleration)
-  // The creep damping C1 lives on k DOFs (the wheelsets' lateral and yaw): S(V) = S0 + s P D P^T,
-  // solved per step by the Woodbury identity on the one factor of S0 (W = S0^-1 P, Q = P^T W).
-  std::vector<Index> creep_dofs_;
-  Matrix creep_D_, creep_W_, creep_Q_;
 };
 
 // One vehicle of a train pass.  The maps view caller-owned arrays that outlive the call (strided:
@@ -153,8 +119,7 @@ struct TrainJob {
   ConstStridedMap deck{nullptr, 0, 0, Eigen::OuterStride<>(0)};
   StridedMap forces{nullptr, 0, 0, Eigen::OuterStride<>(0)};
   PassOptions options;
-  InterfaceSweep sweep;
-  bool with_sweep = false;
+  PassObserver* observer = nullptr;  // may be null
 };
 
 // Runs every job; n_threads = 1 runs them in the calling thread (no thread is created),
