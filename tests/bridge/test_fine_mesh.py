@@ -12,7 +12,6 @@ Newmark step at fine meshes")."""
 
 import math
 
-import numpy as np
 import pytest
 
 import trainbridge as tb
