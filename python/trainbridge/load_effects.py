@@ -337,7 +337,7 @@ class _Element:
         extra = {} if longitudinal is None else {"longitudinal": np.ascontiguousarray(np.where(on, longitudinal, 0.0))}
         dofs, samples, values = _core.bridge.contact_load_triplets(
             model=self.model, track_line=mini_line, position=np.ascontiguousarray(position),
-            forces=np.ascontiguousarray(masked))
+            forces=np.ascontiguousarray(masked), **extra)
         np.add.at(out, (np.asarray(samples), np.asarray(dofs)), np.asarray(values))
         return out
 
@@ -486,7 +486,7 @@ def from_pass(bridge, sections, *, dt: float, position, forces, static_forces=No
                          "correction of its left-out modes for them (the mode-acceleration method here takes the "
                          "wheel loads only); compute the load effects on the FE path (modes=None)")
     response = bridge.run_moving_loads(dt, position, forces, track_line=track_line, record_nodes=nodes,
-                                       record_velocity=True, newmark=newmark, check_dt=False, modes=modes)
+                                       record_velocity=True, newmark=newmark, check_dt=False, modes=modes, **extra)
     displacement = response.node_displacement
     if modes is not None:  # the static response of the modes left out (mode-acceleration method)
         displacement = displacement + _modal_residual(bridge, int(modes), nodes, position, forces, track_line)
