@@ -258,3 +258,21 @@ def test_the_modal_sweep_kernel_leaves_a_changing_speed_to_the_time_stepping_pat
         _use_kernel(scenario, "modal")
     spec.analysis.acceleration = None
     assert kernel_applies(scenario) is None
+
+
+def test_a_train_braking_in_minus_x_pushes_the_deck_in_minus_x():
+    """docs/conventions.md (trains running in −X): a train in −X has s' < 0, and braking s'' > 0, so its
+    longitudinal forces -m_w s'' on the rails point along −X, and the deck's free (roller) end moves −X."""
+    s = load_scenario(DATA / "braking.toml")
+    bridge, train = s.build_bridge(), s.build_train()
+    run = tb.TrainRun(train, motion=ConstantAcceleration(200 / 3.6, -1.2), direction=-1)
+    end = _node_at(bridge, 24.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", tb.TrainbridgeWarning)
+        r = tb.simulate(bridge, [run], None, longitudinal_force="include", dt=1e-3, approach=10.0, tail=0.2,
+                        record_nodes=[end])
+    m_w = wheelset_masses(train.vehicles[0])
+    np.testing.assert_allclose(r.longitudinal_forces, np.broadcast_to(-1.2 * m_w, r.longitudinal_forces.shape),
+                               rtol=1e-12)
+    on = np.all((r.wheelset_position >= 0.0) & (r.wheelset_position <= 24.0), axis=1)
+    assert on.any() and np.all(r.node_displacement[on, 0, 0] < 0)
