@@ -18,6 +18,7 @@
 #include "trainbridge/bridge/modal_analysis.hpp"
 #include "trainbridge/bridge/modal_integrator.hpp"
 #include "trainbridge/common/channels.hpp"
+#include "test_pass_fixtures.hpp"
 
 using namespace trainbridge;
 using namespace trainbridge::bridge;
@@ -35,20 +36,8 @@ struct StandingForce {
 
   // Midspan uz history of n_samples under P (down) at midspan, one mode of damping ratio zeta.
   std::vector<double> midspan(Index n_samples, double zeta) const {
-    std::vector<double> position(static_cast<std::size_t>(n_samples), L / 2), speed(position.size(), 0.0);
-    std::vector<double> forces(position.size() * force_channels, 0.0);
-    for (Index k = 0; k < n_samples; ++k) {
-      forces[static_cast<std::size_t>(force_channels * k + force_P_left)] = 0.5 * P;
-      forces[static_cast<std::size_t>(force_channels * k + force_P_right)] = 0.5 * P;
-    }
-    std::vector<int> track_line{0};
-    ContactLoads loads;
-    loads.n_samples = n_samples;
-    loads.n_contacts = 1;
-    loads.track_line = track_line.data();
-    loads.position = position.data();
-    loads.speed = speed.data();
-    loads.forces = forces.data();
+    const testing_fixtures::SingleContact standing(n_samples, dt, L / 2, 0.0, L, [](Index) { return P; });
+    const std::vector<double>& position = standing.position;
     std::vector<double> u(position.size() * 6), a(position.size() * 6);
     PassOutputs out;
     out.record_nodes = {mid_node};
@@ -56,7 +45,7 @@ struct StandingForce {
     out.node_acceleration = a.data();
     ModalBridgeIntegrator integrator(model, modes.omega_squared, modes.shapes, Vector::Constant(1, zeta), dt,
                                      NewmarkParameters{});
-    integrator.run_pass(loads, out);
+    integrator.run_pass(standing.loads(), out);
     std::vector<double> mid(position.size());
     for (std::size_t k = 0; k < mid.size(); ++k) mid[k] = u[6 * k + 2];
     return mid;

@@ -17,6 +17,7 @@
 #include "trainbridge/bridge/newmark_integrator.hpp"
 #include "trainbridge/common/channels.hpp"
 #include "trainbridge/coupling/coupled_solver.hpp"
+#include "test_pass_fixtures.hpp"
 
 using namespace trainbridge;
 using namespace trainbridge::bridge;
@@ -30,33 +31,14 @@ struct Pass {
   std::vector<double> contact_motion, midspan;
 };
 
-// Inputs of one contact on track line 0: positions s0 + v t, P shared by the two rails (or the
-// given vertical force history), optional contact mass m on the vertical channel.
-struct OneContact {
-  Index n_samples;
-  std::vector<int> track_line{0};
-  std::vector<double> position, speed, forces;
-  OneContact(Index n, double s0, double v, const std::vector<double>* vertical = nullptr)
-      : n_samples(n), position(static_cast<std::size_t>(n)), speed(position.size(), v),
-        forces(position.size() * force_channels, 0.0) {
-    for (Index k = 0; k < n; ++k) {
-      position[static_cast<std::size_t>(k)] = std::min(s0 + v * dt * static_cast<double>(k), L);
-      const double f = vertical ? (*vertical)[static_cast<std::size_t>(k)] : P;
-      forces[static_cast<std::size_t>(force_channels * k + force_P_left)] = 0.5 * f;
-      forces[static_cast<std::size_t>(force_channels * k + force_P_right)] = 0.5 * f;
-    }
-  }
-  ContactLoads loads() const {
-    ContactLoads l;
-    l.n_samples = n_samples;
-    l.n_contacts = 1;
-    l.track_line = track_line.data();
-    l.position = position.data();
-    l.speed = speed.data();
-    l.forces = forces.data();
-    return l;
-  }
-};
+using testing_fixtures::SingleContact;
+
+// One contact from s0 at speed v carrying P (or the given vertical force history).
+SingleContact one_contact(Index n, double s0, double v, const std::vector<double>* vertical = nullptr) {
+  return SingleContact(n, dt, s0, v, L, [vertical](Index k) {
+    return vertical ? (*vertical)[static_cast<std::size_t>(k)] : P;
+  });
+}
 
 struct Outputs {
   std::vector<double> motion, u, a;
@@ -79,7 +61,7 @@ std::vector<double> vertical_contact_mass(double m) {
   return mc;
 }
 
-Outputs moving_mass_pass(const std::shared_ptr<BridgeModel>& model, const OneContact& c, double m) {
+Outputs moving_mass_pass(const std::shared_ptr<BridgeModel>& model, const SingleContact& c, double m) {
   BridgeIntegrator integrator(model, dt, NewmarkParameters{});
   Outputs o(c.n_samples);
   const std::vector<double> mc = vertical_contact_mass(m);
@@ -89,7 +71,7 @@ Outputs moving_mass_pass(const std::shared_ptr<BridgeModel>& model, const OneCon
   return o;
 }
 
-Outputs force_pass(const std::shared_ptr<BridgeModel>& model, const OneContact& c) {
+Outputs force_pass(const std::shared_ptr<BridgeModel>& model, const SingleContact& c) {
   BridgeIntegrator integrator(model, dt, NewmarkParameters{});
   Outputs o(c.n_samples);
   integrator.run_pass(c.loads(), o.out);
@@ -111,7 +93,7 @@ TEST(MovingMassPass, StandingMassIsAPointMassOfTheStructure) {
   with_mass_spec.masses.push_back(pm);
   auto with_mass = std::make_shared<BridgeModel>(with_mass_spec);
   const Index n = 301;
-  const OneContact standing(n, L / 2, 0.0);
+  const SingleContact standing = one_contact(n, L / 2, 0.0);
   const Outputs a = moving_mass_pass(bare, standing, m), b = force_pass(with_mass, standing),
                 plain = force_pass(bare, standing);
   double peak = 0.0, worst = 0.0, effect = 0.0;
@@ -131,13 +113,13 @@ TEST(MovingMassPass, LightMovingMassIsTheForcePlusItsFirstOrderInertia) {
   const double m = 1.0e3, v = 60.0;
   auto model = std::make_shared<BridgeModel>(make_girder(1, L, elements, box_girder_section()));
   const Index n = static_cast<Index>(std::lround(L / v / dt)) + 1;
-  const OneContact moving(n, 0.0, v);
+  const SingleContact moving = one_contact(n, 0.0, v);
   const Outputs zero_order = force_pass(model, moving);
   std::vector<double> corrected(static_cast<std::size_t>(n));
   for (Index k = 0; k < n; ++k)
     corrected[static_cast<std::size_t>(k)] =
         P + m * zero_order.motion[static_cast<std::size_t>(deck_channels * k + deck_ddz)];
-  const Outputs first_order = force_pass(model, OneContact(n, 0.0, v, &corrected));
+  const Outputs first_order = force_pass(model, one_contact(n, 0.0, v, &corrected));
   const Outputs mass = moving_mass_pass(model, moving, m);
   double effect = 0.0, remainder = 0.0;
   for (Index k = 0; k < n; ++k) {

@@ -19,6 +19,7 @@
 #include "trainbridge/bridge/generators.hpp"
 #include "trainbridge/bridge/newmark_integrator.hpp"
 #include "trainbridge/common/channels.hpp"
+#include "test_pass_fixtures.hpp"
 
 using namespace trainbridge;
 using namespace trainbridge::bridge;
@@ -43,26 +44,11 @@ struct MovingForcePass {
   SectionProperties section = box_girder_section();
   std::shared_ptr<BridgeModel> model = std::make_shared<BridgeModel>(make_girder(1, L, elements, section));
   Index n_samples = static_cast<Index>(std::lround(L / v / dt)) + 1;
-  std::vector<double> position, speed, forces, contact_motion, displacement, acceleration;
-  std::vector<int> track_line{0};
+  testing_fixtures::SingleContact contact{n_samples, dt, 0.0, v, L, [](Index) { return P; }};
+  std::vector<double> contact_motion, displacement, acceleration;
 
   void run() {
-    position.resize(static_cast<std::size_t>(n_samples));
-    speed.assign(position.size(), v);
-    forces.assign(position.size() * force_channels, 0.0);
-    for (Index k = 0; k < n_samples; ++k) {
-      // the last sample sits on the far support exactly; keep it on the span
-      position[static_cast<std::size_t>(k)] = std::min(v * dt * static_cast<double>(k), L);
-      forces[static_cast<std::size_t>(force_channels * k + force_P_left)] = 0.5 * P;
-      forces[static_cast<std::size_t>(force_channels * k + force_P_right)] = 0.5 * P;
-    }
-    ContactLoads loads;
-    loads.n_samples = n_samples;
-    loads.n_contacts = 1;
-    loads.track_line = track_line.data();
-    loads.position = position.data();
-    loads.speed = speed.data();
-    loads.forces = forces.data();
+    const std::vector<double>& position = contact.position;
     contact_motion.assign(position.size() * deck_channels, 0.0);
     displacement.assign(position.size() * 6, 0.0);
     acceleration.assign(position.size() * 6, 0.0);
@@ -72,7 +58,7 @@ struct MovingForcePass {
     out.node_displacement = displacement.data();
     out.node_acceleration = acceleration.data();
     BridgeIntegrator integrator(model, dt, NewmarkParameters{});
-    integrator.run_pass(loads, out);
+    integrator.run_pass(contact.loads(), out);
   }
 };
 
@@ -103,7 +89,7 @@ TEST(RunPass, MovingForceOnASimpleSpanMatchesFrybasSeries) {
     const double mid = -pass.displacement[static_cast<std::size_t>(6 * k + 2)];
     worst_mid = std::max(worst_mid, std::abs(mid - fryba_deflection(L, EI, mu, P, v, L / 2, t, 60)));
     const double under = -pass.contact_motion[static_cast<std::size_t>(deck_channels * k + deck_z)];
-    const double x = pass.position[static_cast<std::size_t>(k)];
+    const double x = pass.contact.position[static_cast<std::size_t>(k)];
     worst_contact = std::max(worst_contact, std::abs(under - fryba_deflection(L, EI, mu, P, v, x, t, 60)));
   }
   EXPECT_LT(worst_mid, 2e-3 * peak);
