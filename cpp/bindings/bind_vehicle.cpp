@@ -403,9 +403,7 @@ void bind_vehicle(py::module_& m) {
       [](const std::vector<const VehicleIntegrator*>& integrators, const std::vector<py::ssize_t>& first_wheelset,
          const CArray& irregularity, const std::optional<CArray>& deck, py::array forces,
          const std::vector<std::string>& labels, const std::string& initial, bool keep_dofs,
-         const std::optional<RowMatrix>& floor_points, bool check_wheel_loads, int n_threads, bool deck_change,
-         const std::optional<CArray>& deck_before, const std::optional<CArray>& force_input,
-         std::optional<py::array> residual, const std::optional<RowMatrix>& static_forces,
+         const std::optional<RowMatrix>& floor_points, bool check_wheel_loads, int n_threads,
          const std::optional<Vector>& speeds, const std::optional<Vector>& accelerations, bool longitudinal_inertia) {
         const std::size_t n = integrators.size();
         TB_CHECK_SIZE("run_train_on_track: first_wheelset", n, first_wheelset.size());
@@ -423,33 +421,12 @@ void bind_vehicle(py::module_& m) {
                          forces.shape(2) == force_channels,
                      "run_train_on_track: forces must be a writeable C-contiguous float64 array (n_samples, "
                      "n_wheelsets, 4)");
-        if (deck_before)
-          TB_CHECK_ARG(deck && deck_before->ndim() == 3 && deck_before->shape(0) == ns && deck_before->shape(1) == nw &&
-                           deck_before->shape(2) == excitation_channels,
-                       "run_train_on_track: deck_before needs deck and must have its shape");
         coupling::TrainPassArrays arrays;
         arrays.n_samples = ns;
         arrays.n_wheelsets = nw;
         arrays.irregularity = irregularity.data();
         arrays.deck = deck ? deck->data() : nullptr;
         arrays.forces = static_cast<double*>(forces.mutable_data());
-        arrays.deck_change = deck_change;
-        arrays.deck_before = deck_before ? deck_before->data() : nullptr;
-        if (force_input) {
-          TB_CHECK_ARG(force_input->ndim() == 3 && force_input->shape(0) == ns && force_input->shape(1) == nw &&
-                           force_input->shape(2) == force_channels,
-                       "run_train_on_track: force_input must have the shape of forces");
-          TB_CHECK_ARG(residual && residual->dtype().is(py::dtype::of<double>()) &&
-                           (residual->flags() & py::array::c_style) && residual->writeable() &&
-                           residual->ndim() == 3 && residual->shape(0) == ns && residual->shape(1) == nw &&
-                           residual->shape(2) == force_channels,
-                       "run_train_on_track: residual must be a writeable C-contiguous float64 array shaped as forces");
-          TB_CHECK_ARG(static_forces && static_forces->rows() == nw && static_forces->cols() == force_channels,
-                       "run_train_on_track: static_forces must have shape (n_wheelsets, 4)");
-          arrays.force_input = force_input->data();
-          arrays.residual = static_cast<double*>(residual->mutable_data());
-          arrays.static_forces = static_forces->data();
-        }
         std::vector<PassOptions> options(n);
         for (std::size_t k = 0; k < n; ++k) {
           TB_CHECK_ARG(integrators[k] != nullptr, "run_train_on_track: integrator ", k, " is None");
@@ -460,37 +437,24 @@ void bind_vehicle(py::module_& m) {
         }
         const std::vector<Index> first(first_wheelset.begin(), first_wheelset.end());
         std::vector<VehicleResponse> results;
-        std::vector<coupling::TrainPassSums> sums;
         {
           py::gil_scoped_release release;
-          results = coupling::run_train_pass(integrators, first, arrays, options, n_threads, sums);
+          results = coupling::run_train_pass(integrators, first, arrays, options, n_threads);
         }
         py::list out;
         for (std::size_t k = 0; k < n; ++k) {
-          py::dict d = response_dict(std::move(results[k]), integrators[k]->model(), options[k].floor_points.rows(), ns);
-          if (sums[k].taken) {
-            d["residual2"] = sums[k].residual2;
-            d["dynamic2"] = sums[k].dynamic2;
-            d["deck_change2"] = Vector(Eigen::Map<const Vector>(sums[k].deck.change2, excitation_channels));
-            d["deck_norm2"] = Vector(Eigen::Map<const Vector>(sums[k].deck.norm2, excitation_channels));
-          }
-          out.append(d);
+          out.append(response_dict(std::move(results[k]), integrators[k]->model(), options[k].floor_points.rows(), ns));
         }
         return out;
       },
       py::arg("integrators"), py::arg("first_wheelset"), py::arg("irregularity"), py::arg("deck"), py::arg("forces"),
       py::arg("labels"), py::arg("initial"), py::arg("keep_dofs"), py::arg("floor_points"),
-      py::arg("check_wheel_loads"), py::arg("n_threads"), py::arg("deck_change"), py::arg("deck_before"),
-      py::arg("force_input"), py::arg("residual"), py::arg("static_forces"), py::arg("speeds"),
-      py::arg("accelerations"), py::arg("longitudinal_inertia"),
+      py::arg("check_wheel_loads"), py::arg("n_threads"), py::arg("speeds"), py::arg("accelerations"),
+      py::arg("longitudinal_inertia"),
       "A train pass over whole-train arrays, read and written in place: irregularity and deck (or None)"
       " (n_samples, n_wheelsets, 9), vehicle k on wheelsets first_wheelset[k] onwards, its excitation"
       " irregularity + deck added block by block; the wheel forces are written to forces (n_samples,"
       " n_wheelsets, 4).  Otherwise as run_train; the dicts carry u, v, a, floor_accelerations, no forces."
-      "  ISI sweeps, taken per vehicle while its histories are in cache: deck_change sums per channel"
-      " (deck - deck_before)^2 (deck_before None: zero) and deck^2 (dict keys deck_change2, deck_norm2, (9,));"
-      " force_input writes residual = forces - force_input and sums residual^2 and (forces - static_forces)^2"
-      " (residual2, dynamic2; static_forces (n_wheelsets, 4)).  Sum the dicts' values over vehicles."
       "  speeds, accelerations (n_samples,): the train's speed history (every vehicle), as VehicleIntegrator.run.");
 }
 

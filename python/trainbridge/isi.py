@@ -746,9 +746,9 @@ def _simulate_isi(setup: _Setup, options: ISIOptions, record_nodes, t_start, pro
             deck_new = passes.bridge(bridge_in, record=True, label=f"ISI pass {k}")
         target = scheme.output_buffer(bridge_in)
         residual = scheme.residual_buffer()
-        # The residual sums are taken inside the vehicle pass, per vehicle while its histories are
-        # in cache: deck change against the previous pass, and the fixed-point residual (what the
-        # vehicles return against what the bridge was given) where the returned forces are the field.
+        # The residual sums of the vehicle pass (subsystems.interface_sums): deck change against the
+        # previous pass, and the fixed-point residual (what the vehicles return against what the
+        # bridge was given) where the returned forces are the field.
         sweep = {"deck_before": deck}
         if options.moving_masses:
             forces_new = vehicle_forces

@@ -560,9 +560,8 @@ class VehicleSubsystem(abc.ABC):
     def run_pass_into(self, irregularity: np.ndarray, deck: np.ndarray | None, out: np.ndarray, *, label: str = "",
                       keep: bool = False, sweep: dict | None = None) -> dict | None:
         """The pass the ISI driver calls: forces into ``out`` under ``irregularity + deck`` (deck None:
-        a rigid bridge); with ``sweep`` also the sums of its convergence test (keys and meaning as
-        :func:`trainbridge._core.vehicle.run_train_on_track`). This default checks the forces at the
-        boundary and forms the sums in numpy; our own trains fuse them into the pass."""
+        a rigid bridge); with ``sweep`` also the sums of its convergence test (:func:`interface_sums`).
+        This default checks the forces at the boundary."""
         excitation = irregularity if deck is None else irregularity + deck
         try:
             forces = self.run_pass(excitation, label=label, keep=keep)
@@ -578,14 +577,13 @@ class VehicleSubsystem(abc.ABC):
         return interface_sums(out, deck, sweep)
 
 
-#: The arguments of a train pass without convergence sums, and at the constant speed.
-_NO_SWEEP = {"deck_before": None, "force_input": None, "residual": None, "static_forces": None}
+#: The speed arguments of a train pass at the constant speed.
 _CONSTANT_SPEED = {"speeds": None, "accelerations": None, "longitudinal_inertia": False}
 
 
 def interface_sums(forces: np.ndarray, deck: np.ndarray | None, sweep: dict) -> dict:
-    """The sums of the ISI convergence test after a pass (the C++ vehicle pass takes the same sums
-    block by block, :class:`trainbridge._core.isi` defines them once): per deck channel
+    """The sums of the ISI convergence test after a pass, defined once in :mod:`trainbridge._core.isi`
+    (one sweep over the whole arrays): per deck channel
     Σ (deck − deck_before)² and Σ deck²; with ``force_input``: the residual ``forces − force_input``
     written into ``sweep["residual"]``, Σ residual², Σ (forces − static)²."""
     from trainbridge import _core
@@ -762,21 +760,14 @@ class TrainSubsystem(VehicleSubsystem):
                 integrators=self._integrators, first_wheelset=self._first, irregularity=irregularity,
                 deck=deck, forces=out, labels=self.labels, initial="static", keep_dofs=keep,
                 floor_points=self.floor_points if keep else None, check_wheel_loads=False, n_threads=self.threads,
-                deck_change=sweep is not None, **{**_NO_SWEEP, **(sweep or {})},
                 **{**_CONSTANT_SPEED, **self._motion})
         except SolverError as err:
             raise SolverError(f"{label}: {err}") from None
         if keep:
             self._kept = outputs
-        if sweep is None:
-            return None
-        sums = {"deck_change2": sum(o["deck_change2"] for o in outputs),
-                "deck_norm2": sum(o["deck_norm2"] for o in outputs)}
-        if sweep.get("force_input") is not None:
-            # summed in vehicle order: the same value whatever the thread count
-            sums["residual2"] = math.fsum(o["residual2"] for o in outputs)
-            sums["dynamic2"] = math.fsum(o["dynamic2"] for o in outputs)
-        return sums
+        # The convergence sums in one sweep after the pass (measured faster than fusing them into
+        # the pass per vehicle: bench/README.md, "ISI convergence sums").
+        return None if sweep is None else interface_sums(out, deck, sweep)
 
     def histories(self) -> list:
         from trainbridge.results import VehicleHistory

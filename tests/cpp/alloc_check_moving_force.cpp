@@ -4,40 +4,11 @@
 // in this test binary (glibc forwards to __libc_*).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-
 #include "trainbridge/bridge/generators.hpp"
 #include "trainbridge/bridge/modal_analysis.hpp"
 #include "trainbridge/bridge/modal_moving_force.hpp"
 
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void __libc_free(void*);
-}
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-extern "C" __attribute__((noinline)) void allocation_seen() { allocations.fetch_add(1, std::memory_order_relaxed); }
-
-extern "C" void* malloc(size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocation_seen();
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(size_t a, size_t b) {
-  if (counting.load(std::memory_order_relaxed)) allocation_seen();
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, size_t n) {
-  if (counting.load(std::memory_order_relaxed)) allocation_seen();
-  return __libc_realloc(p, n);
-}
-extern "C" void free(void* p) { __libc_free(p); }
+#include "alloc_counter.hpp"
 
 using namespace trainbridge;
 using namespace trainbridge::bridge;

@@ -10,6 +10,7 @@ import pytest
 import trainbridge as tb
 from trainbridge import ISIOptions, _core
 from trainbridge import isi as isi_module
+from trainbridge.subsystems import interface_sums
 from tolerances import ROUND_OFF
 
 
@@ -24,8 +25,8 @@ def _whole_train_arrays(train, n_samples, rng):
 def test_vehicle_pass_on_whole_train_arrays_equals_the_per_vehicle_pass():
     """Vehicles reading their wheelsets of the whole-train irregularity and deck arrays, and
     writing into one force array, give the forces of Train.run over the per-vehicle sums bit for
-    bit (the same additions and products); the sums taken inside the pass equal numpy's over the
-    whole arrays to rounding (1e-12: different summation order)."""
+    bit (the same additions and products); the convergence sums after the pass equal numpy's over
+    the whole arrays to rounding (1e-12: different summation order)."""
     rng = np.random.default_rng(4)
     train = tb.Train.from_library("ice3_8car")
     speed, dt, ns = 70.0, 1e-3, 700  # more than two blocks of 256 steps
@@ -46,13 +47,14 @@ def test_vehicle_pass_on_whole_train_arrays_equals_the_per_vehicle_pass():
     outs = _core.vehicle.run_train_on_track(
         integrators=integrators, first_wheelset=[sl.start for sl in slices], irregularity=irr, deck=deck,
         forces=forces, labels=[v.name for v in train.vehicles], initial="static", keep_dofs=True, floor_points=None,
-        check_wheel_loads=False, n_threads=2, deck_change=True, deck_before=before, force_input=forces_in,
-        residual=residual, static_forces=static, speeds=None, accelerations=None, longitudinal_inertia=False)
+        check_wheel_loads=False, n_threads=2, speeds=None, accelerations=None, longitudinal_inertia=False)
+    sums = interface_sums(forces, deck, {"deck_before": before, "force_input": forces_in, "residual": residual,
+                                         "static_forces": static})
     np.testing.assert_array_equal(forces, ref_forces)
     for out, ref in zip(outs, reference):
         np.testing.assert_array_equal(out["a"], ref.a)
     np.testing.assert_array_equal(residual, ref_forces - forces_in)
-    total = lambda key: sum(o[key] for o in outs)  # noqa: E731
+    total = sums.__getitem__
     assert total("residual2") == pytest.approx(np.sum((ref_forces - forces_in) ** 2), rel=ROUND_OFF)
     assert total("dynamic2") == pytest.approx(np.sum((ref_forces - static) ** 2), rel=ROUND_OFF)
     np.testing.assert_allclose(total("deck_change2"), np.sum((deck - before) ** 2, axis=(0, 1)), rtol=ROUND_OFF)
@@ -61,8 +63,7 @@ def test_vehicle_pass_on_whole_train_arrays_equals_the_per_vehicle_pass():
         _core.vehicle.run_train_on_track(
             integrators=integrators, first_wheelset=[sl.start for sl in slices], irregularity=irr, deck=deck,
             forces=forces[::2], labels=[v.name for v in train.vehicles], initial="static", keep_dofs=False,
-            floor_points=None, check_wheel_loads=False, n_threads=1, deck_change=False, deck_before=None,
-            force_input=None, residual=None, static_forces=None, speeds=None, accelerations=None,
+            floor_points=None, check_wheel_loads=False, n_threads=1, speeds=None, accelerations=None,
             longitudinal_inertia=False)
 
 

@@ -1,7 +1,6 @@
 #include "trainbridge/coupling/isi_interface.hpp"
 
 #include <algorithm>
-#include <memory>
 #include <vector>
 
 #include "trainbridge/common/errors.hpp"
@@ -90,90 +89,19 @@ double combine_rows(const double* rows, Index n_rows, Index n, const double* coe
   return change2;
 }
 
-InterfaceSweep::InterfaceSweep(bool deck_change, vehicle::ConstStridedMap deck_before,
-                               vehicle::ConstStridedMap force_input, vehicle::StridedMap residual, Vector static_forces)
-    : deck_change_(deck_change),
-      deck_before_(deck_before),
-      force_input_(force_input),
-      residual_(residual),
-      static_forces_(std::move(static_forces)) {
-  if (force_input_.rows() > 0) {
-    TB_CHECK_ARG(residual_.rows() == force_input_.rows() && residual_.cols() == force_input_.cols() &&
-                     static_forces_.size() == force_input_.cols(),
-                 "interface sweep: residual and static forces must match the force input (", force_input_.rows(),
-                 " x ", force_input_.cols(), ")");
-    residual2_.assign(static_cast<std::size_t>(force_input_.cols()), 0.0);
-    dynamic2_ = residual2_;
-  }
-}
-
-void InterfaceSweep::observe(Index s0, const Eigen::Ref<const RowMatrix>& forces, const Eigen::Ref<const RowMatrix>& deck) {
-  const Index rows = forces.rows();
-  if (!residual2_.empty()) {
-    TB_CHECK_ARG(s0 + rows <= force_input_.rows() && forces.cols() == force_input_.cols(),
-                 "interface sweep: force input of ", force_input_.rows(), " x ", force_input_.cols(),
-                 " values for forces of steps up to ", s0 + rows - 1, " x ", forces.cols());
-    accumulate_force_residual(forces.data(), forces.outerStride(), force_input_.data() + s0 * force_input_.outerStride(),
-                              force_input_.outerStride(), forces.data(), forces.outerStride(), static_forces_.data(),
-                              residual_.data() + s0 * residual_.outerStride(), residual_.outerStride(), rows,
-                              forces.cols(), residual2_.data(), dynamic2_.data());
-  }
-  if (deck_change_ && deck.rows() > 0) {
-    if (change2_.empty()) {
-      change2_.assign(static_cast<std::size_t>(deck.cols()), 0.0);
-      norm2_ = change2_;
-    }
-    const bool before = deck_before_.rows() > 0;
-    if (before)
-      TB_CHECK_ARG(s0 + rows <= deck_before_.rows() && deck.cols() == deck_before_.cols(),
-                   "interface sweep: previous deck motion of ", deck_before_.rows(), " x ", deck_before_.cols(),
-                   " values for a deck of steps up to ", s0 + rows - 1, " x ", deck.cols());
-    accumulate_deck_change(deck.data(), deck.outerStride(),
-                           before ? deck_before_.data() + s0 * deck_before_.outerStride() : nullptr,
-                           deck_before_.outerStride(), rows, deck.cols(), change2_.data(), norm2_.data());
-  }
-}
-
-double InterfaceSweep::residual2() const {
-  double s = 0.0;
-  for (double v : residual2_) s += v;
-  return s;
-}
-
-double InterfaceSweep::dynamic2() const {
-  double s = 0.0;
-  for (double v : dynamic2_) s += v;
-  return s;
-}
-
-DeckChangeNorms InterfaceSweep::deck_sums() const {
-  DeckChangeNorms out;
-  for (std::size_t j = 0; j < change2_.size(); ++j) {
-    out.change2[j % deck_channels] += change2_[j];
-    out.norm2[j % deck_channels] += norm2_[j];
-  }
-  return out;
-}
-
 std::vector<vehicle::VehicleResponse> run_train_pass(const std::vector<const vehicle::VehicleIntegrator*>& vehicles,
                                                      const std::vector<Index>& first_wheelset,
                                                      const TrainPassArrays& a,
-                                                     const std::vector<vehicle::PassOptions>& options, int n_threads,
-                                                     std::vector<TrainPassSums>& sums) {
+                                                     const std::vector<vehicle::PassOptions>& options, int n_threads) {
   using vehicle::ConstStridedMap;
   using vehicle::StridedMap;
   const std::size_t n = vehicles.size();
   TB_CHECK_SIZE("train pass: first_wheelset (one per vehicle)", n, first_wheelset.size());
   TB_CHECK_SIZE("train pass: options (one per vehicle)", n, options.size());
   TB_CHECK_ARG(a.irregularity && a.forces, "train pass: the irregularity and the force array are required");
-  TB_CHECK_ARG(!a.deck_before || a.deck, "train pass: deck_before needs deck");
-  TB_CHECK_ARG(!a.force_input || (a.residual && a.static_forces),
-               "train pass: force_input needs residual and static_forces");
   const Index ns = a.n_samples, nw = a.n_wheelsets;
   const Eigen::OuterStride<> e_stride(deck_channels * nw), f_stride(force_channels * nw);
-  const ConstStridedMap no_deck(nullptr, 0, 0, Eigen::OuterStride<>(0));
   std::vector<vehicle::TrainJob> jobs(n);
-  std::vector<std::unique_ptr<InterfaceSweep>> sweeps(n);
   for (std::size_t k = 0; k < n; ++k) {
     TB_CHECK_ARG(vehicles[k] != nullptr, "train pass: vehicle ", k, " has no integrator");
     const vehicle::VehicleModel& model = vehicles[k]->model();
@@ -189,26 +117,8 @@ std::vector<vehicle::VehicleResponse> run_train_pass(const std::vector<const veh
     if (a.deck) new (&job.deck) ConstStridedMap(excitation_view(a.deck));
     new (&job.forces) StridedMap(a.forces + force_channels * w0, ns, force_channels * nwk, f_stride);
     job.options = options[k];
-    if ((a.deck_change && a.deck) || a.force_input) {
-      const bool f = a.force_input != nullptr;
-      sweeps[k] = std::make_unique<InterfaceSweep>(
-          a.deck_change, a.deck_before ? excitation_view(a.deck_before) : no_deck,
-          f ? ConstStridedMap(a.force_input + force_channels * w0, ns, force_channels * nwk, f_stride) : no_deck,
-          f ? StridedMap(a.residual + force_channels * w0, ns, force_channels * nwk, f_stride)
-            : StridedMap(nullptr, 0, 0, Eigen::OuterStride<>(0)),
-          f ? Vector(Eigen::Map<const Vector>(a.static_forces + force_channels * w0, force_channels * nwk)) : Vector());
-      job.observer = sweeps[k].get();
-    }
   }
   std::vector<vehicle::VehicleResponse> results = vehicle::run_train(jobs, n_threads);
-  sums.assign(n, TrainPassSums{});
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!sweeps[k]) continue;
-    sums[k].taken = true;
-    sums[k].residual2 = sweeps[k]->residual2();
-    sums[k].dynamic2 = sweeps[k]->dynamic2();
-    sums[k].deck = sweeps[k]->deck_sums();
-  }
   return results;
 }
 

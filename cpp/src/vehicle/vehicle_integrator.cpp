@@ -48,7 +48,7 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
 
 VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, const Eigen::Ref<const RowMatrix>& yaw,
                                        const PassOptions& options, const Eigen::Ref<const RowMatrix>& deck,
-                                       Eigen::Ref<RowMatrix> forces_out, PassObserver* observer) const {
+                                       Eigen::Ref<RowMatrix> forces_out) const {
   const VehicleStep& st = step_;
   const SpeedTerms& tm = st.terms();
   const double dt = st.dt();
@@ -229,11 +229,6 @@ VehicleResponse VehicleIntegrator::run(const Eigen::Ref<const RowMatrix>& E, con
       forces_out.middleRows(s0, rows) = Fblk;
     else
       out.forces.middleRows(s0, rows) = Fblk;
-    if (observer) {
-      const RowMatrix no_deck(0, ne);
-      observer->observe(s0, Fblk, with_deck ? Eigen::Ref<const RowMatrix>(deck.middleRows(s0, rows))
-                                            : Eigen::Ref<const RowMatrix>(no_deck));
-    }
     if (options.keep_dofs && n > 0) {
       out.u.middleRows(s0, rows) = Sb.leftCols(n);
       out.v.middleRows(s0, rows) = Sb.middleCols(n, n);
@@ -261,7 +256,7 @@ std::vector<VehicleResponse> run_train(const std::vector<TrainJob>& jobs, int n_
     try {
       const TrainJob& job = jobs[k];
       StridedMap forces = job.forces;  // a view: writing through a copy writes the caller's array
-      results[k] = job.integrator->run(job.excitation, job.rail_yaw, job.options, job.deck, forces, job.observer);
+      results[k] = job.integrator->run(job.excitation, job.rail_yaw, job.options, job.deck, forces);
     } catch (...) {
       errors[k] = std::current_exception();
     }

@@ -7,9 +7,9 @@
 // The sums are (per column of a row of channels, summed at the end):
 //   force residual   residual = target - input,   sum residual^2,   sum (forces - static)^2
 //   deck change      sum (deck - before)^2,       sum deck^2        (per deck channel)
-// InterfaceSweep takes them inside a vehicle pass, block by block while the histories are in
-// cache (a vehicle::PassObserver); force_residual and deck_change over whole arrays.
-#include <memory>
+// taken after a vehicle pass over the whole arrays (force_residual, deck_change): measured on an
+// ISI run, one contiguous sweep after the pass costs less than the same sums fused into the pass
+// per vehicle and block (0.9x the run time, bench/README.md).
 #include <vector>
 
 #include "trainbridge/common/channels.hpp"
@@ -55,58 +55,20 @@ DeckChangeNorms deck_change(const double* deck, const double* before, Index n_ro
 double combine_rows(const double* rows, Index n_rows, Index n, const double* coefficients, Index reference_row,
                     double* out);
 
-// The sums of one vehicle's pass, taken while it runs: views of this vehicle's columns in the
-// whole-train arrays (vehicle::ConstStridedMap).
-class InterfaceSweep final : public vehicle::PassObserver {
- public:
-  // deck_change: sum the deck blocks the pass sees (against deck_before, 0 rows: zero);
-  // force_input with rows: write residual = forces - force_input and sum it and forces - static_forces.
-  InterfaceSweep(bool deck_change, vehicle::ConstStridedMap deck_before, vehicle::ConstStridedMap force_input,
-                 vehicle::StridedMap residual, Vector static_forces);
-  void observe(Index first_step, const Eigen::Ref<const RowMatrix>& forces,
-               const Eigen::Ref<const RowMatrix>& deck) override;
-
-  double residual2() const;
-  double dynamic2() const;
-  DeckChangeNorms deck_sums() const;  // per deck channel
-
- private:
-  bool deck_change_;
-  vehicle::ConstStridedMap deck_before_, force_input_;
-  vehicle::StridedMap residual_;
-  Vector static_forces_;
-  // per-column accumulators (independent sums: vectorised, summed at the end)
-  std::vector<double> residual2_, dynamic2_, change2_, norm2_;
-};
-
-// A train pass over whole-train arrays for the ISI, read and written in place (all C-ordered
+// A train pass over whole-train arrays, read and written in place (C-ordered
 // [n_samples][n_wheelsets][channels]): vehicle k on the wheelsets first_wheelset[k] onwards, its
-// excitation irregularity + deck (null: none), its wheel forces into forces; with deck_change the
-// deck sums against deck_before (null: zero), with force_input the residual forces - force_input
-// into residual and its sums (static_forces [n_wheelsets][4]).  Per vehicle its sums (zero when
-// none asked) and its response (forces written to the array instead).
+// excitation irregularity + deck (null: none), its wheel forces into forces; per vehicle its
+// response (without the forces, which went to the array).
 struct TrainPassArrays {
   Index n_samples = 0, n_wheelsets = 0;
   const double* irregularity = nullptr;
   const double* deck = nullptr;
   double* forces = nullptr;
-  bool deck_change = false;
-  const double* deck_before = nullptr;
-  const double* force_input = nullptr;
-  double* residual = nullptr;
-  const double* static_forces = nullptr;
-};
-
-struct TrainPassSums {
-  double residual2 = 0.0, dynamic2 = 0.0;
-  DeckChangeNorms deck;
-  bool taken = false;  // sums were asked for this pass
 };
 
 std::vector<vehicle::VehicleResponse> run_train_pass(const std::vector<const vehicle::VehicleIntegrator*>& vehicles,
                                                      const std::vector<Index>& first_wheelset,
                                                      const TrainPassArrays& arrays,
-                                                     const std::vector<vehicle::PassOptions>& options, int n_threads,
-                                                     std::vector<TrainPassSums>& sums);
+                                                     const std::vector<vehicle::PassOptions>& options, int n_threads);
 
 }  // namespace trainbridge::coupling

@@ -49,18 +49,6 @@ struct PassOptions {
 using ConstStridedMap = Eigen::Map<const RowMatrix, 0, Eigen::OuterStride<>>;
 using StridedMap = Eigen::Map<RowMatrix, 0, Eigen::OuterStride<>>;
 
-// Reads the histories of a pass block by block while they are in cache (the convergence sums of
-// an inter-system iteration, coupling::InterfaceSweep, are one).  Called once per block of steps,
-// in step order, from the thread that runs the vehicle, after the block's wheel forces are known.
-class PassObserver {
- public:
-  virtual ~PassObserver() = default;
-  // first_step: the block's first step; forces: its wheel forces (rows x 4 n_wheelsets); deck: its
-  // rows of the deck motion added to the excitation (0 rows: none).
-  virtual void observe(Index first_step, const Eigen::Ref<const RowMatrix>& forces,
-                       const Eigen::Ref<const RowMatrix>& deck) = 0;
-};
-
 struct VehicleResponse {
   RowMatrix forces;        // (n_steps+1) x (4 n_wheelsets): [P_left, P_right, H_left, H_right] per wheelset [N]
                            // (0 rows when the pass wrote them to the caller's array)
@@ -93,10 +81,10 @@ class VehicleIntegrator {
   // The same pass over the rail excitation excitation + deck (deck: same shape, added block by
   // block, so that the ISI hands the irregularity and the deck motion separately without forming
   // their sum), writing the wheel forces to forces_out ((n_steps+1) x 4 n_wheelsets) instead of
-  // the response when it has rows; observer (may be null) sees every block of steps.
+  // the response when it has rows.
   VehicleResponse run(const Eigen::Ref<const RowMatrix>& excitation, const Eigen::Ref<const RowMatrix>& rail_yaw,
                       const PassOptions& options, const Eigen::Ref<const RowMatrix>& deck,
-                      Eigen::Ref<RowMatrix> forces_out, PassObserver* observer = nullptr) const;
+                      Eigen::Ref<RowMatrix> forces_out) const;
 
  private:
   VehicleModel model_;
@@ -119,7 +107,6 @@ struct TrainJob {
   ConstStridedMap deck{nullptr, 0, 0, Eigen::OuterStride<>(0)};
   StridedMap forces{nullptr, 0, 0, Eigen::OuterStride<>(0)};
   PassOptions options;
-  PassObserver* observer = nullptr;  // may be null
 };
 
 // Runs every job; n_threads = 1 runs them in the calling thread (no thread is created),
