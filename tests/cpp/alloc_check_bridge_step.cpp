@@ -54,12 +54,3 @@ TEST(BridgeIntegratorAllocation, ModalDampingStepAllocatesNothing) {
     allocations = 0;
   }
 }
-
-// Sanity check that the counter sees allocations at all (otherwise the test above could not fail).
-TEST(BridgeIntegratorAllocation, CounterSeesAllocations) {
-  counting = true;
-  void* p = std::malloc(64);
-  counting = false;
-  std::free(p);
-  EXPECT_GE(allocations.exchange(0), 1);
-}

@@ -1,7 +1,10 @@
 #pragma once
 // Allocation counting for the alloc_check_* programs (one executable each): malloc, calloc and
 // realloc are interposed (glibc forwards to __libc_*), so that allocations inside C libraries such
-// as CHOLMOD are counted too.  Set `counting` around the code under test and read `allocations`.
+// as CHOLMOD are counted too.  Set `counting` around the code under test and read `allocations`;
+// every program that includes this also runs the sanity check below.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstdlib>
 
@@ -33,3 +36,12 @@ extern "C" void* realloc(void* p, size_t n) {
   return __libc_realloc(p, n);
 }
 extern "C" void free(void* p) { __libc_free(p); }
+
+// Sanity check that the counter sees allocations at all (otherwise no check could fail).
+TEST(AllocationCounter, SeesAllocations) {
+  counting = true;
+  void* p = std::malloc(64);
+  counting = false;
+  std::free(p);
+  EXPECT_GE(allocations.exchange(0), 1);
+}
