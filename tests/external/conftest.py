@@ -13,5 +13,6 @@ from opensees_helpers import girder_model as _girder_model  # noqa: E402
 
 @pytest.fixture(scope="session")
 def girder_model():
-    """The example's model module (trainbridge.samples.opensees_box_girder, run by examples/external/box_girder_model.py)."""
+    """The example's model module (trainbridge.samples.opensees_box_girder, run by
+    examples/external/box_girder_model.py)."""
     return _girder_model()
