@@ -24,6 +24,10 @@ export OMP_THREAD_LIMIT ?= $(shell nproc)
 # A tree that has the tests keeps them (they are up to date; dropping them would reconfigure).
 BUILD_TESTS ?= $(if $(shell grep -s 'TRAINBRIDGE_BUILD_TESTS:BOOL=ON' "$$(cat $(CORE_TREE_FILE) 2>/dev/null)/CMakeCache.txt"),ON,OFF)
 BUILD_BENCH ?= OFF
+# The developer build: warnings in trainbridge's own code are errors (cmake/TrainbridgeWarnings.cmake).
+# Every build of this Makefile is one, so the one tree is configured once with it and the core is
+# compiled once; `make WERROR=OFF ...` for a compiler newer than Debian 12's that warns of more.
+WERROR ?= ON
 test test-cpp test-python: BUILD_TESTS := ON
 bench: BUILD_TESTS := ON
 bench: BUILD_BENCH := ON
@@ -74,10 +78,11 @@ deps: $(VENV)/.deps
 # pip -v shows the build as it goes (CMake's configure, then ninja's [done/total] lines);
 # the first build of the core takes minutes, a rebuild after a change seconds.
 install: deps
-	@echo "building the C++ core and installing trainbridge in editable mode (tests $(BUILD_TESTS), benchmarks $(BUILD_BENCH))"
+	@echo "building the C++ core and installing trainbridge in editable mode (tests $(BUILD_TESTS), benchmarks $(BUILD_BENCH), warnings as errors $(WERROR))"
 	$(PY) -m pip install -v --no-deps --no-build-isolation -e . \
 	  --config-settings=cmake.define.TRAINBRIDGE_BUILD_TESTS=$(BUILD_TESTS) \
 	  --config-settings=cmake.define.TRAINBRIDGE_BUILD_BENCH=$(BUILD_BENCH) \
+	  --config-settings=cmake.define.TRAINBRIDGE_WERROR=$(WERROR) \
 	  2>&1 | grep --line-buffered -vE '^(Looking in |  Checking if build backend|  changing mode of )' ; \
 	  exit $${PIPESTATUS[0]}
 
