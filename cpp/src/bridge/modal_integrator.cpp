@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
 namespace trainbridge::bridge {
@@ -42,7 +43,7 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
 
   // Per contact and step: modal rows R[channel][derivative] (1 x m) = interpolation rows x shapes.
   std::vector<ContactInterpolation> interp(static_cast<std::size_t>(nc));
-  Matrix rows(9 * std::max<Index>(nc, 1), m);  // row 9 c + 3 channel + derivative
+  Matrix rows(deck_channels * std::max<Index>(nc, 1), m);  // row 9 c + 3 channel + derivative
   std::vector<char> on(static_cast<std::size_t>(nc), 0);
   // With a longitudinal force: per contact the modal row of ContactInterpolation::longitudinal.
   const bool longitudinal = loads.longitudinal != nullptr && nc > 0;
@@ -54,9 +55,9 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
       interpolate_contact(model, loads.track_line[ci], loads.position[kk], ip);
       on[static_cast<std::size_t>(ci)] = ip.on_bridge;
       if (!ip.on_bridge) continue;
-      for (int ch = 0; ch < 3; ++ch)
-        for (int d = 0; d < 3; ++d) {
-          auto row = rows.row(9 * ci + 3 * ch + d);
+      for (int ch = 0; ch < load_channels; ++ch)
+        for (int d = 0; d < channel_derivatives; ++d) {
+          auto row = rows.row(deck_channels * ci + channel_derivatives * ch + d);
           row.setZero();
           for (int j = 0; j < 12; ++j) {
             const int dof = ip.free_dofs[static_cast<std::size_t>(j)];
@@ -78,9 +79,9 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
     p.setZero();
     for (Index ci = 0; ci < nc; ++ci) {
       if (!on[static_cast<std::size_t>(ci)]) continue;
-      const double* F = loads.forces + 4 * (sample * nc + ci);
-      const double g[3] = {-(F[0] + F[1]), -interp[static_cast<std::size_t>(ci)].half_gauge * (F[0] - F[1]), F[2] + F[3]};
-      for (int ch = 0; ch < 3; ++ch) p += g[ch] * rows.row(9 * ci + 3 * ch).transpose();
+      const double* F = loads.forces + force_channels * (sample * nc + ci);
+      const double g[load_channels] = {-(F[0] + F[1]), -interp[static_cast<std::size_t>(ci)].half_gauge * (F[0] - F[1]), F[2] + F[3]};
+      for (int ch = 0; ch < load_channels; ++ch) p += g[ch] * rows.row(deck_channels * ci + channel_derivatives * ch).transpose();
       if (longitudinal) p += loads.longitudinal[sample * nc + ci] * longitudinal_rows.row(ci).transpose();
     }
   };
@@ -99,17 +100,17 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
     Kq = k.asDiagonal();
     for (Index ci = 0; ci < nc; ++ci) {
       if (!on[static_cast<std::size_t>(ci)]) continue;
-      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> G(masses.matrices + 9 * ci);
+      const Eigen::Map<const Eigen::Matrix<double, load_channels, load_channels, Eigen::RowMajor>> G(masses.matrices + load_channels * load_channels * ci);
       const Index kk = sample * nc + ci;
       const double V = loads.speed[kk], Acc = loads.acceleration ? loads.acceleration[kk] : 0.0;
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) {
+      for (int a = 0; a < load_channels; ++a)
+        for (int b = 0; b < load_channels; ++b) {
           const double g = G(a, b);
           if (g == 0.0) continue;
-          const auto r0a = rows.row(9 * ci + 3 * a);
-          Mq.noalias() += g * r0a.transpose() * rows.row(9 * ci + 3 * b);
-          Cq.noalias() += (2.0 * V * g) * r0a.transpose() * rows.row(9 * ci + 3 * b + 1);
-          Kq.noalias() += g * r0a.transpose() * (V * V * rows.row(9 * ci + 3 * b + 2) + Acc * rows.row(9 * ci + 3 * b + 1));
+          const auto r0a = rows.row(deck_channels * ci + channel_derivatives * a);
+          Mq.noalias() += g * r0a.transpose() * rows.row(deck_channels * ci + channel_derivatives * b);
+          Cq.noalias() += (2.0 * V * g) * r0a.transpose() * rows.row(deck_channels * ci + channel_derivatives * b + 1);
+          Kq.noalias() += g * r0a.transpose() * (V * V * rows.row(deck_channels * ci + channel_derivatives * b + 2) + Acc * rows.row(deck_channels * ci + channel_derivatives * b + 1));
         }
     }
   };
@@ -117,19 +118,19 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
   const auto write_outputs = [&](Index sample) {
     if (out.contact_motion) {
       for (Index ci = 0; ci < nc; ++ci) {
-        double* dst = out.contact_motion + 9 * (sample * nc + ci);
+        double* dst = out.contact_motion + deck_channels * (sample * nc + ci);
         if (!on[static_cast<std::size_t>(ci)]) {
-          std::memset(dst, 0, 9 * sizeof(double));
+          std::memset(dst, 0, deck_channels * sizeof(double));
           continue;
         }
         const Index kk = sample * nc + ci;
         const double V = loads.speed[kk], Acc = loads.acceleration ? loads.acceleration[kk] : 0.0;
-        for (int ch = 0; ch < 3; ++ch) {
-          const auto r0 = rows.row(9 * ci + 3 * ch), r1 = rows.row(9 * ci + 3 * ch + 1), r2 = rows.row(9 * ci + 3 * ch + 2);
+        for (int ch = 0; ch < load_channels; ++ch) {
+          const auto r0 = rows.row(deck_channels * ci + channel_derivatives * ch), r1 = rows.row(deck_channels * ci + channel_derivatives * ch + 1), r2 = rows.row(deck_channels * ci + channel_derivatives * ch + 2);
           const double n1u = r1.dot(q);
-          dst[3 * ch] = r0.dot(q);
-          dst[3 * ch + 1] = r0.dot(qd) + V * n1u;
-          dst[3 * ch + 2] = r0.dot(qdd) + 2.0 * V * r1.dot(qd) + V * V * r2.dot(q) + Acc * n1u;
+          dst[channel_derivatives * ch] = r0.dot(q);
+          dst[channel_derivatives * ch + 1] = r0.dot(qd) + V * n1u;
+          dst[channel_derivatives * ch + 2] = r0.dot(qdd) + 2.0 * V * r1.dot(qd) + V * V * r2.dot(q) + Acc * n1u;
         }
       }
     }

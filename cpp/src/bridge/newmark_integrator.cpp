@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
 namespace trainbridge::bridge {
@@ -363,8 +364,8 @@ void BridgeIntegrator::validate_loads(const ContactLoads& loads) const {
       const Index k = n * nc + c;
       const bool ok = std::isfinite(loads.position[k]) && std::isfinite(loads.speed[k]) &&
                       (!loads.acceleration || std::isfinite(loads.acceleration[k])) &&
-                      std::isfinite(loads.forces[4 * k]) && std::isfinite(loads.forces[4 * k + 1]) &&
-                      std::isfinite(loads.forces[4 * k + 2]) && std::isfinite(loads.forces[4 * k + 3]) &&
+                      std::isfinite(loads.forces[force_channels * k]) && std::isfinite(loads.forces[force_channels * k + 1]) &&
+                      std::isfinite(loads.forces[force_channels * k + 2]) && std::isfinite(loads.forces[force_channels * k + 3]) &&
                       (!loads.longitudinal || std::isfinite(loads.longitudinal[k]));
       TB_CHECK_ARG(ok, "bridge pass: non-finite position, speed or force of contact ", c, " at step ", n,
                    " (t = ", n * dt_, " s)");
@@ -468,9 +469,9 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
       if (!ci.on_bridge) continue;
       double nodal[12];
       if (loads.longitudinal)
-        contact_nodal_loads(ci, loads.forces + 4 * k, loads.longitudinal[k], nodal);
+        contact_nodal_loads(ci, loads.forces + force_channels * k, loads.longitudinal[k], nodal);
       else
-        contact_nodal_loads(ci, loads.forces + 4 * k, nodal);
+        contact_nodal_loads(ci, loads.forces + force_channels * k, nodal);
       for (int j = 0; j < 12; ++j) {
         const double value = nodal[j];
         const int d = ci.free_dofs[static_cast<std::size_t>(j)] >= 0
@@ -495,10 +496,10 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
     if (out.contact_motion) {
       for (Index c = 0; c < nc; ++c) {
         const Index k = sample * nc + c;
-        double* dst = out.contact_motion + 9 * k;
+        double* dst = out.contact_motion + deck_channels * k;
         const ContactInterpolation& ci = interp[static_cast<std::size_t>(c)];
         if (!ci.on_bridge) {
-          std::memset(dst, 0, 9 * sizeof(double));
+          std::memset(dst, 0, deck_channels * sizeof(double));
           continue;
         }
         const double V = loads.speed[k];

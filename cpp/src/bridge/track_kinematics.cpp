@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
 namespace trainbridge::bridge {
@@ -108,8 +109,8 @@ void contact_nodal_loads(const ContactInterpolation& ci, const double* F, double
 }
 
 void contact_deck_motion(const ContactInterpolation& ci, const double u[12], const double v[12], const double a[12],
-                         double V, double A, double motion[9]) {
-  for (int ch = 0; ch < 3; ++ch) {
+                         double V, double A, double motion[deck_channels]) {
+  for (int ch = 0; ch < load_channels; ++ch) {
     double n0u = 0, n0v = 0, n0a = 0, n1u = 0, n1v = 0, n2u = 0;
     for (int j = 0; j < 12; ++j) {
       n0u += ci.rows[ch][0][j] * u[j];
@@ -119,9 +120,9 @@ void contact_deck_motion(const ContactInterpolation& ci, const double u[12], con
       n1v += ci.rows[ch][1][j] * v[j];
       n2u += ci.rows[ch][2][j] * u[j];
     }
-    motion[3 * ch + 0] = n0u;
-    motion[3 * ch + 1] = n0v + V * n1u;
-    motion[3 * ch + 2] = n0a + 2.0 * V * n1v + V * V * n2u + A * n1u;
+    motion[channel_derivatives * ch + 0] = n0u;
+    motion[channel_derivatives * ch + 1] = n0v + V * n1u;
+    motion[channel_derivatives * ch + 2] = n0a + 2.0 * V * n1v + V * V * n2u + A * n1u;
   }
 }
 
@@ -141,10 +142,10 @@ void contact_motion_from_histories(const BridgeModel& model, Index n_samples, In
     const double* ak = a + k * per_sample;
     for (Index c = 0; c < n_contacts; ++c) {
       const Index kc = k * n_contacts + c;
-      double* out = motion + 9 * kc;
+      double* out = motion + deck_channels * kc;
       interpolate_contact(model, track_line[c], position[kc], ci);
       if (!ci.on_bridge) {
-        std::fill(out, out + 9, 0.0);
+        std::fill(out, out + deck_channels, 0.0);
         continue;
       }
       for (int j = 0; j < 12; ++j) {

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "trainbridge/bridge/sparse_solver.hpp"
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
 namespace trainbridge::coupling {
@@ -343,13 +344,13 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
     double* R = R_.data() + static_cast<std::size_t>(ii) * load_channels * element_dofs;
     for (int j = 0; j < element_dofs; ++j) {
       const bool free = ci.free_dofs[static_cast<std::size_t>(j)] >= 0;
-      for (int ch = 0; ch < 3; ++ch) {
+      for (int ch = 0; ch < load_channels; ++ch) {
         const double n0 = free ? ci.rows[ch][0][j] : 0.0, n1 = free ? ci.rows[ch][1][j] : 0.0,
                      n2 = free ? ci.rows[ch][2][j] : 0.0;
         R[ch * element_dofs + j] = n0;
-        W[(3 * ch + 0) * element_dofs + j] = cu * n0;
-        W[(3 * ch + 1) * element_dofs + j] = cv * n0 + V * cu * n1;
-        W[(3 * ch + 2) * element_dofs + j] = n0 + 2.0 * V * cv * n1 + cu * (V * V * n2 + A * n1);
+        W[(channel_derivatives * ch + 0) * element_dofs + j] = cu * n0;
+        W[(channel_derivatives * ch + 1) * element_dofs + j] = cv * n0 + V * cu * n1;
+        W[(channel_derivatives * ch + 2) * element_dofs + j] = n0 + 2.0 * V * cv * n1 + cu * (V * V * n2 + A * n1);
       }
     }
     deck_motion_at(c, trial.u, trial.v, trial.a, V, A, e_trial_.data() + deck_channels * ii);
@@ -445,9 +446,9 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
         const double gHL = G(force_channels * li + 2, deck_channels * lj + x);
         const double gHR = G(force_channels * li + 3, deck_channels * lj + x);
         // q = Q F with Q = [[-1, -1, 0, 0], [-b0, b0, 0, 0], [0, 0, 1, 1]] (track_kinematics.hpp)
-        H_(3 * ii + 0, deck_channels * jj + x) = -(gPL + gPR);
-        H_(3 * ii + 1, deck_channels * jj + x) = -b0 * (gPL - gPR);
-        H_(3 * ii + 2, deck_channels * jj + x) = gHL + gHR;
+        H_(load_channels * ii + 0, deck_channels * jj + x) = -(gPL + gPR);
+        H_(load_channels * ii + 1, deck_channels * jj + x) = -b0 * (gPL - gPR);
+        H_(load_channels * ii + 2, deck_channels * jj + x) = gHL + gHR;
       }
     }
   }
@@ -506,7 +507,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
     const double* Rj = R_.data() + static_cast<std::size_t>(jj) * load_channels * element_dofs;
     for (int m = 0; m < element_dofs; ++m) {
       const int d = cj.free_dofs[static_cast<std::size_t>(m)];
-      const double h = Rj[m] * q_[3 * jj] + Rj[element_dofs + m] * q_[3 * jj + 1] + Rj[2 * element_dofs + m] * q_[3 * jj + 2];
+      const double h = Rj[m] * q_[load_channels * jj] + Rj[element_dofs + m] * q_[load_channels * jj + 1] + Rj[2 * element_dofs + m] * q_[load_channels * jj + 2];
       if (d < 0 || h == 0.0) continue;
       solve_rhs_[d] += h;
       // The nodal load E q joins the load of this step (the next step's f_n under HHT).

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
 namespace trainbridge::coupling {
@@ -292,13 +293,13 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
   ContactCoupledBridge coupled(bridge, in.track_line, groups, options.cache_bytes, options.cache);
 
   const std::size_t nw = static_cast<std::size_t>(nw_total);
-  std::vector<double> speed(nw, V), known(4 * nw), total(4 * nw), deck(9 * nw), excitation(9 * nw),
-      forces(4 * nw);
+  std::vector<double> speed(nw, V), known(force_channels * nw), total(force_channels * nw), deck(deck_channels * nw), excitation(deck_channels * nw),
+      forces(force_channels * nw);
   const auto positions_at = [&](Index sample) { return in.position + sample * nw_total; };
   const auto write_sample = [&](Index sample) {
     const auto t0 = Clock::now();
-    if (out.forces) std::memcpy(out.forces + sample * 4 * nw_total, forces.data(), sizeof(double) * 4 * nw);
-    if (out.contact_motion) std::memcpy(out.contact_motion + sample * 9 * nw_total, deck.data(), sizeof(double) * 9 * nw);
+    if (out.forces) std::memcpy(out.forces + sample * force_channels * nw_total, forces.data(), sizeof(double) * force_channels * nw);
+    if (out.contact_motion) std::memcpy(out.contact_motion + sample * deck_channels * nw_total, deck.data(), sizeof(double) * deck_channels * nw);
     if (keep_dofs)
       for (std::size_t k = 0; k < n_veh; ++k) {
         const Index n = steppers[k].n_dofs();
@@ -312,11 +313,11 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
     out.timing.outputs += seconds_since(t0);
   };
   const auto finish_vehicles = [&](Index sample, bool initial) {
-    const double* irr = in.irregularity + sample * 9 * nw_total;
-    for (std::size_t j = 0; j < 9 * nw; ++j) excitation[j] = irr[j] + deck[j];
+    const double* irr = in.irregularity + sample * deck_channels * nw_total;
+    for (std::size_t j = 0; j < deck_channels * nw; ++j) excitation[j] = irr[j] + deck[j];
     for (std::size_t k = 0; k < n_veh; ++k) {
-      double* e = excitation.data() + 9 * first[k];
-      double* F = forces.data() + 4 * first[k];
+      double* e = excitation.data() + deck_channels * first[k];
+      double* F = forces.data() + force_channels * first[k];
       if (initial)
         steppers[k].finish_initial(e, F);
       else
@@ -328,7 +329,7 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
   // t = 0: vehicles in their initial state on the bridge at rest.
   auto t0 = Clock::now();
   for (std::size_t k = 0; k < n_veh; ++k)
-    steppers[k].initial_state(in.irregularity + 9 * first[k], options.initial, known.data() + 4 * first[k]);
+    steppers[k].initial_state(in.irregularity + deck_channels * first[k], options.initial, known.data() + force_channels * first[k]);
   out.timing.vehicles += seconds_since(t0);
   const auto speeds_at = [&](Index sample) { return variable ? in.speed + sample * nw_total : speed.data(); };
   const auto accels_at = [&](Index sample) {
@@ -346,7 +347,7 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
 
   for (Index sample = 1; sample < ns; ++sample) {
     t0 = Clock::now();
-    const double* irr = in.irregularity + sample * 9 * nw_total;
+    const double* irr = in.irregularity + sample * deck_channels * nw_total;
     for (std::size_t k = 0; k < n_veh; ++k) {
       if (variable) {
         double v = 0.0, a = 0.0;
@@ -354,9 +355,9 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
         if (!(v > 0.0) && in.vehicles[k]->model().has_creep())
           throw InputError(detail::concat(in.labels[k], ": the speed reaches 0 at step ", sample,
                                           ", but the model has wheel-rail creep (2 f / V)"));
-        steppers[k].predict_variable(irr + 9 * first[k], v > 0.0 ? 1.0 / v : 0.0, a, known.data() + 4 * first[k]);
+        steppers[k].predict_variable(irr + deck_channels * first[k], v > 0.0 ? 1.0 / v : 0.0, a, known.data() + force_channels * first[k]);
       } else {
-        steppers[k].predict(irr + 9 * first[k], known.data() + 4 * first[k]);
+        steppers[k].predict(irr + deck_channels * first[k], known.data() + force_channels * first[k]);
       }
     }
     out.timing.vehicles += seconds_since(t0);
@@ -389,7 +390,7 @@ void run_moving_mass_pass(bridge::BridgeIntegrator& bridge, const bridge::Contac
   for (Index k = 0; k < ns * nc; ++k) {
     bool ok = std::isfinite(loads.position[k]) && std::isfinite(loads.speed[k]) &&
               (!loads.acceleration || std::isfinite(loads.acceleration[k]));
-    for (int f = 0; f < 4; ++f) ok = ok && std::isfinite(loads.forces[4 * k + f]);
+    for (int f = 0; f < force_channels; ++f) ok = ok && std::isfinite(loads.forces[force_channels * k + f]);
     ok = ok && (!loads.longitudinal || std::isfinite(loads.longitudinal[k]));
     TB_CHECK_ARG(ok, "moving-mass pass: non-finite position, speed or force of contact ", k % nc, " at step ", k / nc,
                  " (t = ", static_cast<double>(k / nc) * bridge.dt(), " s)");
@@ -403,11 +404,11 @@ void run_moving_mass_pass(bridge::BridgeIntegrator& bridge, const bridge::Contac
     Matrix& G = coupling[static_cast<std::size_t>(c)];
     G.setZero(force_channels, deck_channels);
     for (int f = 0; f < force_channels; ++f)
-      for (int ch = 0; ch < 3; ++ch) {
-        const Index k = (c * force_channels + f) * 3 + ch;
-        if (matrices.stiffness) G(f, 3 * ch + 0) = matrices.stiffness[k];
-        if (matrices.damping) G(f, 3 * ch + 1) = matrices.damping[k];
-        if (matrices.mass) G(f, 3 * ch + 2) = matrices.mass[k];
+      for (int ch = 0; ch < load_channels; ++ch) {
+        const Index k = (c * force_channels + f) * load_channels + ch;
+        if (matrices.stiffness) G(f, channel_derivatives * ch + 0) = matrices.stiffness[k];
+        if (matrices.damping) G(f, channel_derivatives * ch + 1) = matrices.damping[k];
+        if (matrices.mass) G(f, channel_derivatives * ch + 2) = matrices.mass[k];
       }
     TB_CHECK_ARG(G.allFinite(), "moving-mass pass: contact matrices of contact ", c, " are not finite");
     ContactGroup g;
@@ -420,10 +421,10 @@ void run_moving_mass_pass(bridge::BridgeIntegrator& bridge, const bridge::Contac
   }
   std::vector<int> lines(loads.track_line, loads.track_line + nc);
   ContactCoupledBridge coupled(bridge, lines, groups, cache_bytes, std::move(cache));
-  std::vector<double> deck(static_cast<std::size_t>(9 * nc)), total(static_cast<std::size_t>(4 * nc));
+  std::vector<double> deck(static_cast<std::size_t>(deck_channels * nc)), total(static_cast<std::size_t>(force_channels * nc));
   const auto write = [&](Index sample) {
-    if (out.contact_motion) std::memcpy(out.contact_motion + sample * 9 * nc, deck.data(), sizeof(double) * deck.size());
-    if (total_forces) std::memcpy(total_forces + sample * 4 * nc, total.data(), sizeof(double) * total.size());
+    if (out.contact_motion) std::memcpy(out.contact_motion + sample * deck_channels * nc, deck.data(), sizeof(double) * deck.size());
+    if (total_forces) std::memcpy(total_forces + sample * force_channels * nc, total.data(), sizeof(double) * total.size());
     record_nodes(model, bridge.state(), out.record_nodes, sample, out.node_displacement, out.node_velocity,
                  out.node_acceleration);
   };
@@ -433,7 +434,7 @@ void run_moving_mass_pass(bridge::BridgeIntegrator& bridge, const bridge::Contac
   write(0);
   for (Index sample = 1; sample < ns; ++sample) {
     coupled.advance(sample, loads.position + sample * nc, loads.speed + sample * nc, accel(sample),
-                    loads.forces + sample * 4 * nc, deck.data(), total.data(), longitudinal(sample));
+                    loads.forces + sample * force_channels * nc, deck.data(), total.data(), longitudinal(sample));
     write(sample);
   }
   if (timing) *timing = coupled.timing();
@@ -444,9 +445,9 @@ std::vector<double> wheelset_contact_mass(const VehicleIntegrator& vi) {
   const Matrix& Fe = vi.terms().F_e;
   std::vector<double> out(static_cast<std::size_t>(nw * 12), 0.0);
   for (Index w = 0; w < nw; ++w)
-    for (int f = 0; f < 4; ++f)
-      for (int ch = 0; ch < 3; ++ch)
-        out[static_cast<std::size_t>((w * 4 + f) * 3 + ch)] = Fe(4 * w + f, excitation_channels * w + 3 * ch + 2);
+    for (int f = 0; f < force_channels; ++f)
+      for (int ch = 0; ch < load_channels; ++ch)
+        out[static_cast<std::size_t>((w * force_channels + f) * load_channels + ch)] = Fe(force_channels * w + f, excitation_channels * w + channel_derivatives * ch + 2);
   return out;
 }
 
