@@ -68,6 +68,28 @@ void check_axle_list(const Checker& chk, const std::vector<double>& offsets, std
   }
 }
 
+// A description with its name, the factory that built it, the contact geometry, the length and gravity.
+VehicleDescription describe(const std::string& name, const char* kind, double b0, double r0, double length,
+                            double gravity) {
+  VehicleDescription d;
+  d.name = name;
+  d.kind = kind;
+  d.half_contact_distance = b0;
+  d.wheel_radius = r0;
+  d.length = length;
+  d.gravity = gravity;
+  return d;
+}
+
+// The contact of a wheelset body (-1: none) at an offset, with a load not due to the bodies' weight.
+WheelsetContact contact(int body, double offset, double extra_load = 0.0) {
+  WheelsetContact c;
+  c.body = body;
+  c.offset = offset;
+  c.extra_load = extra_load;
+  return c;
+}
+
 double default_length(double length, const std::vector<double>& offsets) {
   // Unknown length: as much overhang behind the last axle as ahead of the first.
   return length > 0.0 ? length : offsets.back() + offsets.front();
@@ -126,13 +148,7 @@ VehicleModel build_car(const CarParameters& p, int axles_per_bogie, const char* 
                p.name, "': the axles do not fit in the car: front_overhang=", fo, ", l_c=", p.l_c, ", l_t=", p.l_t,
                ", length=", p.length);
 
-  VehicleDescription d;
-  d.name = p.name;
-  d.kind = kind;
-  d.half_contact_distance = p.b0;
-  d.wheel_radius = p.r0;
-  d.length = p.length;
-  d.gravity = p.gravity;
+  VehicleDescription d = describe(p.name, kind, p.b0, p.r0, p.length, p.gravity);
   d.car_body = 0;
   d.floor_height = p.floor_height;
 
@@ -171,9 +187,7 @@ VehicleModel build_car(const CarParameters& p, int axles_per_bogie, const char* 
         }
         d.units.push_back(unit(tb, wb, 2, off_w, s * p.b1, z_axle, p.k1z, p.c1z));
       }
-      WheelsetContact c;
-      c.body = wb;
-      c.offset = off_w;
+      WheelsetContact c = contact(wb, off_w);
       if (lat) {
         c.lateral_creep = p.f22;
         c.gravitational_stiffness = p.k_gy;
@@ -204,13 +218,7 @@ VehicleModel sprung_masses(const SprungMassParameters& p) {
   chk.positive("b0", p.b0);
   chk.positive("r0", p.r0);
   chk.positive("gravity", p.gravity);
-  VehicleDescription d;
-  d.name = p.name;
-  d.kind = "sprung_masses";
-  d.half_contact_distance = p.b0;
-  d.wheel_radius = p.r0;
-  d.gravity = p.gravity;
-  d.length = default_length(p.length, p.offsets);
+  VehicleDescription d = describe(p.name, "sprung_masses", p.b0, p.r0, default_length(p.length, p.offsets), p.gravity);
   for (std::size_t i = 0; i < n; ++i) {
     chk.positive("sprung_mass", p.sprung_mass[i]);
     chk.positive("stiffness", p.stiffness[i]);
@@ -223,10 +231,7 @@ VehicleModel sprung_masses(const SprungMassParameters& p) {
     d.bodies.push_back(body("wheelset_" + std::to_string(i + 1), p.unsprung_mass[i], 0, 0, 0, p.offsets[i], p.r0,
                             {A, R, A, A, A}, ws));
     d.units.push_back(unit(m, m + 1, 2, p.offsets[i], 0.0, p.r0, p.stiffness[i], p.damping[i]));
-    WheelsetContact c;
-    c.body = m + 1;
-    c.offset = p.offsets[i];
-    d.wheelsets.push_back(c);
+    d.wheelsets.push_back(contact(m + 1, p.offsets[i]));
   }
   return VehicleModel(std::move(d));
 }
@@ -246,13 +251,7 @@ VehicleModel two_axle_car(const TwoAxleCarParameters& p) {
   const double fo = p.front_overhang < 0.0 ? 0.5 * (p.length - 2.0 * p.l) : p.front_overhang;
   TB_CHECK_ARG(std::isfinite(fo) && fo >= 0.0 && fo + 2.0 * p.l <= p.length + 1e-12, "vehicle '", p.name,
                "': the axles do not fit in the car: front_overhang=", fo, ", l=", p.l, ", length=", p.length);
-  VehicleDescription d;
-  d.name = p.name;
-  d.kind = "two_axle_car";
-  d.half_contact_distance = p.b0;
-  d.wheel_radius = p.r0;
-  d.length = p.length;
-  d.gravity = p.gravity;
+  VehicleDescription d = describe(p.name, "two_axle_car", p.b0, p.r0, p.length, p.gravity);
   d.car_body = 0;
   d.bodies.push_back(body("car_body", p.m_c, 0, p.J_cy, 0, fo + p.l, p.r0, {A, I, A, I, A}));
   for (int i = 0; i < 2; ++i) {
@@ -260,10 +259,7 @@ VehicleModel two_axle_car(const TwoAxleCarParameters& p) {
     const int wb = static_cast<int>(d.bodies.size());
     d.bodies.push_back(body("wheelset_" + std::to_string(i + 1), p.m_w, 0, 0, 0, off, p.r0, {A, R, A, A, A}, i));
     d.units.push_back(unit(0, wb, 2, off, 0.0, p.r0, p.k, p.c));
-    WheelsetContact c;
-    c.body = wb;
-    c.offset = off;
-    d.wheelsets.push_back(c);
+    d.wheelsets.push_back(contact(wb, off));
   }
   return VehicleModel(std::move(d));
 }
@@ -273,18 +269,12 @@ VehicleModel moving_forces(const MovingForceParameters& p) {
   check_axle_list(chk, p.offsets, p.axle_loads.size(), "axle_loads");
   chk.positive("b0", p.b0);
   chk.positive("r0", p.r0);
-  VehicleDescription d;
-  d.name = p.name;
-  d.kind = "moving_forces";
-  d.half_contact_distance = p.b0;
-  d.wheel_radius = p.r0;
-  d.length = default_length(p.length, p.offsets);
+  // No bodies: the default gravity, as the description has it.
+  VehicleDescription d = describe(p.name, "moving_forces", p.b0, p.r0, default_length(p.length, p.offsets),
+                                  VehicleDescription{}.gravity);
   for (std::size_t i = 0; i < p.offsets.size(); ++i) {
     chk.nonneg("axle_loads", p.axle_loads[i]);
-    WheelsetContact c;
-    c.offset = p.offsets[i];
-    c.extra_load = p.axle_loads[i];
-    d.wheelsets.push_back(c);
+    d.wheelsets.push_back(contact(-1, p.offsets[i], p.axle_loads[i]));
   }
   return VehicleModel(std::move(d));
 }
@@ -308,21 +298,12 @@ VehicleModel single_wheelset(const WheelsetParameters& p) {
     chk.nonneg("f11", p.f11);
     chk.nonneg("conicity", p.conicity);
   }
-  VehicleDescription d;
-  d.name = p.name;
-  d.kind = "single_wheelset";
-  d.half_contact_distance = p.b0;
-  d.wheel_radius = p.r0;
-  d.length = 2.0 * p.r0;
-  d.gravity = p.gravity;
+  VehicleDescription d = describe(p.name, "single_wheelset", p.b0, p.r0, 2.0 * p.r0, p.gravity);
   d.bodies.push_back(body("wheelset_1", p.m_w, p.J_wx, 0.0, p.J_wz, p.r0, p.r0,
                           {I, R, R, A, p.wheelset_yaw ? I : A}, 0));
   d.units.push_back(unit(0, -1, 1, p.r0, 0.0, p.r0, p.k_y, p.c_y));
   if (p.wheelset_yaw) d.units.push_back(unit(0, -1, 5, p.r0, 0.0, p.r0, p.k_yaw, p.c_yaw));
-  WheelsetContact c;
-  c.body = 0;
-  c.offset = p.r0;
-  c.extra_load = p.axle_load;
+  WheelsetContact c = contact(0, p.r0, p.axle_load);
   c.lateral_creep = p.f22;
   c.gravitational_stiffness = p.k_gy;
   if (p.wheelset_yaw) {
