@@ -340,13 +340,9 @@ class TrainsSubsystem(VehicleSubsystem):
     def name(self) -> str:  # type: ignore[override]
         return " + ".join(run.label for run in self.runs)
 
-    @property
-    def wheelset_offsets(self) -> np.ndarray:
-        return self._offsets
-
-    @property
-    def static_forces(self) -> np.ndarray:
-        return self._static
+    # The same stored offsets and static forces as one train's subsystem.
+    wheelset_offsets = TrainSubsystem.wheelset_offsets
+    static_forces = TrainSubsystem.static_forces
 
     @property
     def half_contact_distance(self) -> float:
