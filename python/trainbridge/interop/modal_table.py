@@ -27,8 +27,8 @@ from typing import Sequence
 import numpy as np
 
 from trainbridge.bridge import DOF_NAMES
-from trainbridge._files import open_text
 from trainbridge.errors import InputError
+from trainbridge.interop.tables import csv_lines
 
 FREQUENCIES_FILE, SHAPES_FILE, NODES_FILE = "frequencies.csv", "shapes.csv", "nodes.csv"
 NETCDF_SUFFIXES = (".nc", ".nc4", ".h5")
@@ -252,14 +252,7 @@ class _CsvTable:
         if not path.exists():
             raise InputError(f"{path}: no such file (a modal table directory holds {FREQUENCIES_FILE}, "
                              f"{SHAPES_FILE} and {NODES_FILE})")
-        try:
-            with open_text(path, "modal table", newline="", encoding="utf-8-sig") as handle:  # regular only
-                lines = [(k + 1, row) for k, row in enumerate(csv.reader(handle))
-                         if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
-        except UnicodeDecodeError as err:  # binary content
-            raise InputError(f"{path}: byte {err.start + 1} is not UTF-8 text; expected a CSV text file") from None
-        except csv.Error as err:  # e.g. a NUL byte
-            raise InputError(f"{path}: not a CSV text file ({err})") from None
+        lines = csv_lines(path, "modal table", str(path), encoding="utf-8-sig")
         if not lines:
             raise InputError(f"{path}: empty file; expected a header row {','.join(required)}")
         header_line, header = lines[0]

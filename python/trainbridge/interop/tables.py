@@ -21,17 +21,23 @@ from trainbridge.interop.matrices import DOF_NAMES, checked_path, dof_component,
 INTERPOLATIONS = ("hermite", "linear")
 
 
+def csv_lines(path: Path, kind: str, where: str, encoding: str = "utf-8") -> list[tuple[int, list[str]]]:
+    """[(line number, fields)] of the rows of a CSV text file that are neither blank nor ``#`` comments;
+    ``kind`` names the file for :func:`open_text`, ``where`` starts the error messages."""
+    try:
+        with open_text(path, kind, newline="", encoding=encoding) as handle:  # a regular file only
+            return [(k + 1, row) for k, row in enumerate(csv.reader(handle))
+                    if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
+    except UnicodeDecodeError as err:  # binary content
+        raise InputError(f"{where}: byte {err.start + 1} is not UTF-8 text; expected a CSV text file") from None
+    except csv.Error as err:  # e.g. a NUL byte
+        raise InputError(f"{where}: not a CSV text file ({err})") from None
+
+
 def _rows(path: Path, what: str, required: tuple[str, ...], aliases: dict | None = None):
     """(column index by name, [(line number, fields)]) of a CSV file with a header row."""
     path = checked_path(path, what)
-    try:
-        with open_text(path, "table", newline="", encoding="utf-8") as handle:  # a regular file only
-            lines = [(k + 1, row) for k, row in enumerate(csv.reader(handle))
-                     if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
-    except UnicodeDecodeError as err:  # binary content
-        raise InputError(f"{path}: {what}: byte {err.start + 1} is not UTF-8 text; expected a CSV text file") from None
-    except csv.Error as err:  # e.g. a NUL byte
-        raise InputError(f"{path}: {what}: not a CSV text file ({err})") from None
+    lines = csv_lines(path, "table", f"{path}: {what}")
     if not lines:
         raise InputError(f"{path}: {what}: empty file; expected a header row with {', '.join(required)}")
     header = [cell.strip().lower() for cell in lines[0][1]]
