@@ -225,10 +225,9 @@ def matrix_from_entries(rows, cols, values, n: int, where: str, lines=None) -> s
     if bad.size:
         raise InputError(f"{where}: {at(bad[0])}: value {values[bad[0]]}; expected a finite number")
     position = rows * n + cols
-    order = np.argsort(position, kind="stable")
-    repeated = np.flatnonzero(np.diff(position[order]) == 0)
-    if repeated.size:
-        first, second = order[repeated[0]], order[repeated[0] + 1]
+    repeat = first_repeat(position)
+    if repeat is not None:
+        first, second = repeat
         raise InputError(f"{where}: {at(second)} repeats the entry of {place(lines[first])}; expected each "
                          f"matrix entry once")
     off = rows != cols
@@ -245,6 +244,15 @@ def matrix_from_entries(rows, cols, values, n: int, where: str, lines=None) -> s
                          f"{rows[lone] + 1}) although other entries are stored in both triangles; expected one "
                          f"triangle or the full symmetric matrix")
     return require_symmetric(matrix, where)
+
+
+def first_repeat(keys: np.ndarray) -> tuple[int, int] | None:
+    """(first, second): the indices of the first two equal keys in stable sorted order; None if all differ."""
+    order = np.argsort(keys, kind="stable")
+    repeated = np.flatnonzero(np.diff(keys[order]) == 0)
+    if not repeated.size:
+        return None
+    return int(order[repeated[0]]), int(order[repeated[0] + 1])
 
 
 def place(where) -> str:

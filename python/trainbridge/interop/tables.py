@@ -16,7 +16,7 @@ import numpy as np
 from trainbridge.bridge import TrackLine
 from trainbridge._files import open_text
 from trainbridge.errors import InputError
-from trainbridge.interop.matrices import DOF_NAMES, checked_path, dof_component, format_value, place
+from trainbridge.interop.matrices import DOF_NAMES, checked_path, dof_component, first_repeat, format_value, place
 
 INTERPOLATIONS = ("hermite", "linear")
 
@@ -86,10 +86,9 @@ def dofs_from_equations(equations: np.ndarray, node_dofs: np.ndarray, where: str
     if bad.size:
         raise InputError(f"{where}: {place(lines[bad[0]])}: equation {equations[bad[0]]} out of range 1..{n} for "
                          f"{n} equations (1-based){hint}")
-    order = np.argsort(equations, kind="stable")
-    repeated = np.flatnonzero(np.diff(equations[order]) == 0)
-    if repeated.size:
-        first, second = order[repeated[0]], order[repeated[0] + 1]
+    repeat = first_repeat(equations)
+    if repeat is not None:
+        first, second = repeat
         raise InputError(f"{where}: {place(lines[second])}: equation {equations[second]} repeats "
                          f"{place(lines[first])}{hint}; expected each equation once")
     dofs = np.empty((n, 2), dtype=np.int64)
