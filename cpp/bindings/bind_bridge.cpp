@@ -317,9 +317,8 @@ void bind_bridge(py::module_& m) {
   py::class_<BridgeModel, std::shared_ptr<BridgeModel>>(m, "BridgeModel")
       .def(py::init(&build_model), py::arg("nodes"), py::arg("sections"), py::arg("elements"), py::arg("element_up"),
            py::arg("springs"), py::arg("masses"), py::arg("fixed"), py::arg("track_lines"), py::arg("rayleigh_mass"),
-           py::arg("rayleigh_stiffness"), py::arg("lumped_mass"), py::arg("imported_stiffness") = py::none(),
-           py::arg("imported_mass") = py::none(), py::arg("imported_damping") = py::none(),
-           py::arg("node_labels") = py::none(),
+           py::arg("rayleigh_stiffness"), py::arg("lumped_mass"), py::arg("imported_stiffness"),
+           py::arg("imported_mass"), py::arg("imported_damping"), py::arg("node_labels"),
            "Assemble from nodes (n,3), elements (e,3: node_i, node_j, section; section -1 is a deck segment: "
            "geometry only), element_up (e,3), fixed (f,2). imported_*: global matrices (6n, 6n) in the full DOF "
            "numbering 6*node+component, added before the fixed DOFs are eliminated (damping joins the dashpots); "
@@ -408,7 +407,7 @@ void bind_bridge(py::module_& m) {
            },
            py::arg("track_line"), py::arg("position"), py::arg("speed"),
            py::arg("acceleration"), py::arg("forces"), py::arg("record_nodes"), py::arg("record_velocity"),
-           py::arg("reaction_nodes"), py::arg("longitudinal") = py::none(),
+           py::arg("reaction_nodes"), py::arg("longitudinal"),
            "Whole run from rest. position/speed/acceleration (n_samples, n_contacts), forces (n_samples, "
            "n_contacts, 4), longitudinal (n_samples, n_contacts) or None: the longitudinal force on the rails "
            "along +s at the rail head. Returns contact_motion (n_samples, n_contacts, 9), node histories (n_samples, "
@@ -426,7 +425,7 @@ void bind_bridge(py::module_& m) {
       .def("run_pass", &run_pass_impl<ModalBridgeIntegrator>, py::arg("track_line"), py::arg("position"),
            py::arg("speed"), py::arg("acceleration"), py::arg("forces"), py::arg("record_nodes"),
            py::arg("record_velocity"), py::arg("reaction_nodes"), py::arg("moving_masses"),
-           py::arg("longitudinal") = py::none(),
+           py::arg("longitudinal"),
            "As BridgeIntegrator.run_pass, by modal superposition; moving_masses (n_contacts, 3, 3) adds inertia "
            "moving with the deck on the channels (z, roll, lateral).");
 
@@ -492,7 +491,7 @@ void bind_bridge(py::module_& m) {
         "n_nodes, 6) of a bridge solved elsewhere, exactly as a pass reports it (total time derivatives); fixed "
         "DOFs read as zero.");
   m.def("contact_load_triplets", &contact_load_triplets_impl, py::arg("model"), py::arg("track_line"), py::arg("position"),
-        py::arg("forces"), py::arg("longitudinal") = py::none(),
+        py::arg("forces"), py::arg("longitudinal"),
         "Nodal loads of wheel forces (n_samples, n_contacts, 4) (and longitudinal forces (n_samples, n_contacts) "
         "or None) at positions (n_samples, n_contacts) as triplets (free DOF, sample, value), distributed as in a "
         "pass.");

@@ -195,9 +195,8 @@ void bind_coupling(py::module_& m) {
   m.def("run_coupled", &run_coupled_binding, py::arg("bridge"), py::arg("vehicles"), py::arg("labels"),
         py::arg("position"), py::arg("track_line"), py::arg("irregularity"), py::arg("initial"),
         py::arg("record_nodes"), py::arg("record_velocity"), py::arg("keep_dofs"), py::arg("cache_bytes"),
-        py::arg("cache"), py::arg("check_wheel_loads"), py::arg("speed") = py::none(),
-        py::arg("acceleration") = py::none(), py::arg("longitudinal_inertia") = false,
-        py::arg("longitudinal") = py::none(),
+        py::arg("cache"), py::arg("check_wheel_loads"), py::arg("speed"),
+        py::arg("acceleration"), py::arg("longitudinal_inertia"), py::arg("longitudinal"),
         "Fully coupled train-bridge run (vehicles and bridge solved together every step, GIL released).\n"
         "bridge: BridgeIntegrator (its dt and Newmark parameters are used; its state is overwritten);\n"
         "vehicles: list of VehicleIntegrator (same dt, Newmark parameters and one speed) in train order;\n"
@@ -216,7 +215,7 @@ void bind_coupling(py::module_& m) {
   m.def("run_moving_mass_pass", &moving_mass_binding, py::arg("bridge"), py::arg("track_line"), py::arg("position"),
         py::arg("speed"), py::arg("acceleration"), py::arg("forces"), py::arg("contact_mass"),
         py::arg("contact_damping"), py::arg("contact_stiffness"), py::arg("record_nodes"), py::arg("record_velocity"),
-        py::arg("cache_bytes"), py::arg("cache"), py::arg("longitudinal") = py::none(),
+        py::arg("cache_bytes"), py::arg("cache"), py::arg("longitudinal"),
         "Bridge pass from rest (as BridgeIntegrator.run_pass) with forces linear in the deck motion at each contact:\n"
         "F = forces + contact_mass d'' + contact_damping d' + contact_stiffness d, d = (z, theta, y) there.\n"
         "position, speed, acceleration (or None): (n_samples, n_contacts); forces: (n_samples, n_contacts, 4);\n"

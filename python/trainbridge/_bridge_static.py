@@ -55,7 +55,7 @@ def static_displacements(model, stiffness_solver: Callable[[], object], position
         return out
     dofs, samples, values = _core.bridge.contact_load_triplets(
         model=model, track_line=lines, position=np.ascontiguousarray(position),
-        forces=np.ascontiguousarray(forces))
+        forces=np.ascontiguousarray(forces), longitudinal=None)
     # rows = samples: F[k] is the nodal load vector of sample k (duplicates summed)
     load = sparse.csr_matrix((values, (samples, dofs)), shape=(ns, n_free))
     solver = stiffness_solver()

@@ -356,12 +356,14 @@ class Bridge:
             s.height, s.half_gauge, s.name, s.interpolation = t.height, t.half_gauge, t.name, t.interpolation
             lines.append(s)
         fixed = np.array(sorted(self._fixed), dtype=np.int32).reshape(-1, 2)
+        imported = self._imported or {}
         return _core.bridge.BridgeModel(
             nodes=self._coordinates(), sections=[core_section(s) for s in self._sections],
             elements=np.concatenate(self._elements), element_up=np.concatenate(self._element_up),
             springs=springs, masses=masses, fixed=fixed, track_lines=lines,
             rayleigh_mass=rayleigh_mass, rayleigh_stiffness=rayleigh_stiffness, lumped_mass=self.lumped_mass,
-            **(self._imported or {}))
+            imported_stiffness=imported.get("imported_stiffness"), imported_mass=imported.get("imported_mass"),
+            imported_damping=imported.get("imported_damping"), node_labels=imported.get("node_labels"))
 
     @property
     def model(self):
@@ -630,9 +632,7 @@ class Bridge:
             self.check_time_step(dt)
         kwargs = dict(track_line=lines, position=position, speed=speed, acceleration=acceleration, forces=forces,
                       record_nodes=[int(n) for n in record_nodes], record_velocity=record_velocity,
-                      reaction_nodes=[int(n) for n in reaction_nodes])
-        if longitudinal is not None:
-            kwargs["longitudinal"] = longitudinal
+                      reaction_nodes=[int(n) for n in reaction_nodes], longitudinal=longitudinal)
         if modes is not None:
             channel_mass = None
             if contact_mass is not None:

@@ -138,7 +138,8 @@ class DeckGeometry:
         self._model = _core.bridge.BridgeModel(
             nodes=xyz, sections=[], elements=elements.reshape(-1, 3), element_up=np.zeros((len(pairs), 3)),
             springs=[], masses=[], fixed=np.zeros((0, 2), np.int32), track_lines=[core_track_line(t) for t in by_index],
-            rayleigh_mass=0.0, rayleigh_stiffness=0.0, lumped_mass=False, node_labels=labels.tolist())
+            rayleigh_mass=0.0, rayleigh_stiffness=0.0, lumped_mass=False, imported_stiffness=None,
+            imported_mass=None, imported_damping=None, node_labels=labels.tolist())
 
     # ------------------------------------------------------------------ description
     @property
@@ -217,7 +218,7 @@ class DeckGeometry:
         if not (np.all(np.isfinite(position)) and np.all(np.isfinite(forces))):
             raise InputError("nodal_loads: position and forces must be finite")
         dofs, samples, values = _core.bridge.contact_load_triplets(
-            model=self._model, track_line=lines, position=position, forces=forces)
+            model=self._model, track_line=lines, position=position, forces=forces, longitudinal=None)
         # every DOF is free: the free DOF number is 6 * node + component
         loaded, column = np.unique(dofs, return_inverse=True)
         history = np.zeros((position.shape[0], loaded.size))

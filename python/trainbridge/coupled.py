@@ -191,19 +191,18 @@ def run_coupled(bridge: Bridge, train, speed: float, dt: float, irregularity_exc
     integrators = [v.integrator(float(speed), float(dt), newmark) for v in train.vehicles]
     lines = np.full(n_ws, int(track_line), dtype=np.int32)
     integ = bridge.integrator(float(dt), newmark)
-    motion = dict(speed=spd, acceleration=acc, longitudinal_inertia=include) if variable else {}
     longitudinal = None
     if include and variable and np.any(acc != 0):
         from trainbridge.motion import longitudinal_forces, wheelset_masses
 
         longitudinal = longitudinal_forces(np.concatenate([wheelset_masses(v) for v in train.vehicles]), acc)
-        motion["longitudinal"] = longitudinal
     out = _cc.run_coupled(bridge=integ, vehicles=integrators,
                           labels=_vehicle_labels(train), position=position, track_line=lines, irregularity=irr,
                           initial=initial, record_nodes=[int(n) for n in record_nodes],
                           record_velocity=bool(record_velocity), keep_dofs=bool(keep_dofs), cache_bytes=cache,
                           cache=_element_cache(integ, lines, cache), check_wheel_loads=bool(check_wheel_loads),
-                          **motion)
+                          speed=spd if variable else None, acceleration=acc if variable else None,
+                          longitudinal_inertia=bool(include) if variable else False, longitudinal=longitudinal)
     if list(reaction_nodes):
         out["reactions"] = bridge.run_moving_loads(
             float(dt), position, out["forces"], speed=spd if variable else np.full_like(position, float(speed)),
@@ -292,7 +291,7 @@ def run_bridge_with_moving_masses(bridge: Bridge, dt: float, position, forces, s
         contact_damping=_contact_matrix(contact_damping, nc, "contact_damping"),
         contact_stiffness=_contact_matrix(contact_stiffness, nc, "contact_stiffness"),
         record_nodes=[int(n) for n in record_nodes], record_velocity=bool(record_velocity), cache_bytes=cache,
-        cache=_element_cache(integ, lines, cache), **({} if longitudinal is None else {"longitudinal": longitudinal}))
+        cache=_element_cache(integ, lines, cache), longitudinal=longitudinal)
     rec = bool(record_nodes)
     reactions = None
     if list(reaction_nodes):

@@ -312,7 +312,8 @@ class _Element:
             nodes=np.ascontiguousarray(xyz), sections=[core_section(bridge.sections[sec])],
             elements=np.array([[0, 1, 0]], dtype=np.int32), element_up=np.ascontiguousarray(ups[[e]]),
             springs=[], masses=[], fixed=np.zeros((0, 2), dtype=np.int32), track_lines=lines,
-            rayleigh_mass=0.0, rayleigh_stiffness=0.0, lumped_mass=bridge.lumped_mass)
+            rayleigh_mass=0.0, rayleigh_stiffness=0.0, lumped_mass=bridge.lumped_mass, imported_stiffness=None,
+            imported_mass=None, imported_damping=None, node_labels=None)
         self.K = np.asarray(self.model.stiffness.toarray())
         self.M = np.asarray(self.model.mass.toarray())
         self.rotation = _local_axes(xyz, ups[e])
@@ -334,10 +335,10 @@ class _Element:
         if not on.any():
             return out
         masked = np.where(on[:, :, None], forces, 0.0)
-        extra = {} if longitudinal is None else {"longitudinal": np.ascontiguousarray(np.where(on, longitudinal, 0.0))}
+        along = None if longitudinal is None else np.ascontiguousarray(np.where(on, longitudinal, 0.0))
         dofs, samples, values = _core.bridge.contact_load_triplets(
             model=self.model, track_line=mini_line, position=np.ascontiguousarray(position),
-            forces=np.ascontiguousarray(masked), **extra)
+            forces=np.ascontiguousarray(masked), longitudinal=along)
         np.add.at(out, (np.asarray(samples), np.asarray(dofs)), np.asarray(values))
         return out
 
@@ -455,7 +456,7 @@ def _modal_residual(bridge, n_modes: int, nodes, position, forces, track_line) -
     model = bridge.model
     dofs, samples, values = _core.bridge.contact_load_triplets(
         model=model, track_line=lines, position=np.ascontiguousarray(position),
-        forces=np.ascontiguousarray(np.broadcast_to(forces, (ns, nw, 4))))
+        forces=np.ascontiguousarray(np.broadcast_to(forces, (ns, nw, 4))), longitudinal=None)
     load = sparse.csr_matrix((values, (samples, dofs)), shape=(ns, model.n_free))
     omega2 = (2 * np.pi * np.asarray(modes.frequencies)) ** 2
     shapes = np.asarray(modes.shapes)

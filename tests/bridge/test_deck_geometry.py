@@ -64,7 +64,7 @@ def test_nodal_loads_are_the_loads_the_pass_applies_and_balance_the_wheel_forces
     assert loads.values.shape == (ns, loads.node_labels.size) and loads.components.shape == loads.node_labels.shape
     model = bridge.model
     dofs, samples, values = _core.bridge.contact_load_triplets(
-        model=model, track_line=np.zeros(2, np.int32), position=position, forces=forces)
+        model=model, track_line=np.zeros(2, np.int32), position=position, forces=forces, longitudinal=None)
     reference = np.zeros((ns, model.n_free))
     np.add.at(reference, (samples, dofs), values)
     free = np.asarray(model.dof_map)[6 * (loads.node_labels - LABEL_OFFSET) + loads.components]
@@ -143,6 +143,6 @@ def test_skeleton_runs_a_modal_pass_of_imported_modes():
         beta=0.25, gamma=0.5, alpha=0.0)
     out = integrator.run_pass(track_line=np.zeros(2, np.int32), position=position, speed=speed, acceleration=None,
                               forces=forces, record_nodes=[], record_velocity=False, reaction_nodes=[],
-                              moving_masses=None)
+                              moving_masses=None, longitudinal=None)
     peak = np.abs(own.contact_motion).max()
     np.testing.assert_allclose(out["contact_motion"], own.contact_motion, rtol=0, atol=ROUND_OFF * peak)
