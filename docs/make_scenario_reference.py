@@ -25,7 +25,6 @@ from pathlib import Path
 import annotated_types as at
 from pydantic import BaseModel, BeforeValidator
 from pydantic.fields import FieldInfo
-from pydantic_core import PydanticUndefined
 
 from trainbridge import indices, vehicle
 from trainbridge.irregularity import NAMED_BANDS, SPECTRUM_NAMES
@@ -185,7 +184,8 @@ def describe(annotation, meta=()) -> tuple[str, str, list[str]]:
     origin = typing.get_origin(base)
     if origin in (typing.Union, types.UnionType):  # e.g. "deck" / "none" or a list of nodes
         parts = [describe(a) for a in typing.get_args(base) if a is not type(None)]
-        return " or ".join(p[0] for p in parts), next((p[1] for p in parts if p[1]), ""), [r for p in parts for r in p[2]]
+        return (" or ".join(p[0] for p in parts), next((p[1] for p in parts if p[1]), ""),
+                [r for p in parts for r in p[2]])
     if base is float:
         kind = "quantity" if unit and unit != "km/h" else "number"
         return kind, unit, [r for r in [_bounds(meta, unit)] if r]

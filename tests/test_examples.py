@@ -23,8 +23,8 @@ def load(name):
 
 def test_moving_force_girder_example():
     """The demo's first vertical frequency is the simply supported closed form with the ballast's
-    mass (μ = ρA + 12 t/m; Frýba 1999 / Clough & Penzien ω = (nπ/L)² √(EI/μ)) to the 16-element mesh error (< 1e-5), R1's
-    quoted 5.12 Hz within 1 %, and the three identical spans respond identically (to rounding)."""
+    mass (μ = ρA + 12 t/m; Frýba 1999 / Clough & Penzien ω = (nπ/L)² √(EI/μ)) to the 16-element mesh error (< 1e-5),
+    R1's quoted 5.12 Hz within 1 %, and the three identical spans respond identically (to rounding)."""
     result = load("moving_force_girder").main()
     mu = 2500.0 * 8.8889 + 12_000.0
     f1 = simply_supported_bending_frequencies(32.0, 3.45e10 * 10.947, mu, 1)[0]

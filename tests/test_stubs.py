@@ -16,7 +16,8 @@ COMMITTED = Path(__file__).resolve().parents[1] / "python" / "trainbridge" / "_c
 
 
 def _stubs(directory: Path) -> dict[str, str]:
-    return {p.relative_to(directory).as_posix(): p.read_text(encoding="utf-8") for p in sorted(directory.rglob("*.pyi"))}
+    return {p.relative_to(directory).as_posix(): p.read_text(encoding="utf-8")
+            for p in sorted(directory.rglob("*.pyi"))}
 
 
 def test_committed_stubs_are_valid_python():

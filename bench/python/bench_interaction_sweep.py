@@ -167,7 +167,8 @@ def main(speeds_kmh=(250.0, 300.0, 350.0), samples: int = 2, warm: bool = True) 
     before, after = summary["contenders"]["before"], summary["contenders"]["after"]
     # a sweep after: no results file per case; before: one per case (HEAD)
     per_case_after, per_case_before = after["total_without_write"], before["total"]
-    summary["projection_1000_cases_2_cores_s"] = {"before": 1000 * per_case_before / 2, "after": 1000 * per_case_after / 2}
+    summary["projection_1000_cases_2_cores_s"] = {"before": 1000 * per_case_before / 2,
+                                                  "after": 1000 * per_case_after / 2}
     summary["after_over_before"] = per_case_after / per_case_before
     print(f"projection from {len(cases)} measured cases each: 1000 cases on 2 cores (2 workers, one case each at a "
           f"time) before {1000 * per_case_before / 2:.0f} s, after {1000 * per_case_after / 2:.0f} s "

@@ -126,7 +126,8 @@ def print_table(rows):
         for scheme in [v[0] for v in VARIANTS]:
             cells = []
             for v in SPEEDS_KMH:
-                r = next((x for x in rows if x["bridge"] == name and x["scheme"] == scheme and x["speed_kmh"] == v), None)
+                r = next((x for x in rows if x["bridge"] == name and x["scheme"] == scheme and x["speed_kmh"] == v),
+                         None)
                 cells.append("  n/r" if r is None else (f"{r['passes']:5d}" if r["converged"] else "    –"))
             print(f"{scheme:24s}" + " ".join(cells))
         print("largest deviation from the coupled solver (forces, deck) per scheme:")

@@ -49,7 +49,8 @@ def main(speeds_kmh=(200, 300, 360), repeats=3, elements_per_span=10) -> list[di
             tb.simulate(bridge, train, v / 3.6, method="coupled", **kw)
             coupled.append(time.perf_counter() - t0)
         med = lambda k: statistics.median(x[k] for x in isi_runs)  # noqa: E731
-        row = {"elements_per_span": elements_per_span, "dofs": bridge.n_dofs, "speed_kmh": v, "steps": len(r.time), "passes": isi_runs[0][4], "isi_total_s": med(0),
+        row = {"elements_per_span": elements_per_span, "dofs": bridge.n_dofs, "speed_kmh": v, "steps": len(r.time),
+               "passes": isi_runs[0][4], "isi_total_s": med(0),
                "isi_iteration_s": med(1), "vehicle_passes_s": med(2), "bridge_passes_s": med(3),
                # the overhead per run (iteration minus its passes), then its median: medians of the
                # parts do not subtract

@@ -57,7 +57,8 @@ def main() -> None:
                 seconds, steps = pass_seconds(b)
                 times[name].append(seconds / steps)
         med = {k: statistics.median(v) for k, v in times.items()}
-        print(json.dumps({"spans": n_spans, "free_dofs": bridges["modal"].n_dofs, "rank": rank, "sparse": sparse, "steps": steps,
+        print(json.dumps({"spans": n_spans, "free_dofs": bridges["modal"].n_dofs, "rank": rank, "sparse": sparse,
+                          "steps": steps,
                           "rayleigh_us_per_step": round(med["rayleigh"] * 1e6, 2),
                           "modal_us_per_step": round(med["modal"] * 1e6, 2),
                           "modal_over_rayleigh": round(med["modal"] / med["rayleigh"], 3)}))

@@ -103,7 +103,8 @@ def run(n_elements: int, repeats: int = 3) -> dict:
     peak_ours = -r.node_displacement[:, 0, 2].min()
     peak_scipy = -hist[:, bridge.free_dof(mid, "uz")].min()
     return {"elements": n_elements, "dofs": bridge.n_dofs, "trainbridge_s": float(np.median(ours)),
-            "scipy_s": float(np.median(theirs)), "ratio_scipy_over_trainbridge": float(np.median(theirs) / np.median(ours)),
+            "scipy_s": float(np.median(theirs)),
+            "ratio_scipy_over_trainbridge": float(np.median(theirs) / np.median(ours)),
             "peak_mm_trainbridge": peak_ours * 1e3, "peak_mm_scipy": peak_scipy * 1e3,
             "error_trainbridge": peak_ours / REFERENCE_PEAK - 1, "error_scipy": peak_scipy / REFERENCE_PEAK - 1}
 

@@ -34,7 +34,8 @@ def build_girder(make: Callable, spans: Sequence[float], elements_per_span: int,
             raise InputError(f"girder {key}: expected a finite number [m], got {value!r}")
     bridge = make(name)
     bearing, pier = {}, {}
-    for what, given, out in (("bearing_stiffness", bearing_stiffness, bearing), ("pier_stiffness", pier_stiffness, pier)):
+    for what, given, out in (("bearing_stiffness", bearing_stiffness, bearing),
+                             ("pier_stiffness", pier_stiffness, pier)):
         for key, value in (given or {}).items():
             if not (is_real(value) and math.isfinite(value) and value > 0):
                 raise InputError(f"girder {what}[{key!r}]: expected a positive finite stiffness [N/m], got {value!r} "

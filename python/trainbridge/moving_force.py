@@ -152,7 +152,8 @@ def _bridge_modes(bridge, n_modes, deck, track_line: int) -> tuple[_Modal, float
         modes = own.modes(int(count))
         frequencies = np.asarray(modes.frequencies, dtype=float)
         modal = _Modal(own.model, frequencies, np.asarray(modes.shapes, dtype=float),
-                       rayleigh_modal_damping(own, frequencies), deck, own, float(own.track_lines[track_line].half_gauge),
+                       rayleigh_modal_damping(own, frequencies), deck, own,
+                       float(own.track_lines[track_line].half_gauge),
                        own.name or "bridge")
     else:
         frequencies = np.asarray(bridge.frequencies, dtype=float)

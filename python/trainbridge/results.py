@@ -56,8 +56,8 @@ What a file holds (:meth:`Result.save` options, also the scenario's ``[output]``
 - ``compress=True``: NetCDF variables of 4 KiB or more stored with the shuffle filter, zlib level
   1 and a Fletcher-32 checksum per chunk (HDF5 then reports a damaged chunk on reading instead of
   returning wrong numbers): 0.4-0.7 of the raw size for an order of magnitude more write time
-  (:data:`COMPRESSION`; 15x on the bundled ICE3 example, bench/README.md); ``.npz`` deflated. Off by default: an uncompressed file costs about what
-  copying its arrays in memory costs (bench/README.md "Writing results").
+  (:data:`COMPRESSION`; 15x on the bundled ICE3 example, bench/README.md); ``.npz`` deflated. Off by default: an
+  uncompressed file costs about what copying its arrays in memory costs (bench/README.md "Writing results").
 """
 
 from __future__ import annotations
@@ -70,7 +70,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from trainbridge._cf import CF_CONVENTIONS, cf_unit  # units strings: UDUNITS-2 and pint syntax at once (trainbridge._cf)
+# units strings: UDUNITS-2 and pint syntax at once (trainbridge._cf)
+from trainbridge._cf import CF_CONVENTIONS, cf_unit
 from trainbridge._files import write_atomic
 from trainbridge.errors import InputError
 
@@ -519,11 +520,14 @@ class Result:
                                          "axis": "T"}),
             "wheelset": ("wheelset", np.arange(self.n_wheelsets),
                          {"long_name": "wheelset number from the train front (0-based, over all vehicles)"}),
-            "wheelset_vehicle": ("wheelset", self.wheelset_vehicle, {"long_name": FIELDS["wheelset_vehicle"].long_name}),
+            "wheelset_vehicle": ("wheelset", self.wheelset_vehicle,
+                                 {"long_name": FIELDS["wheelset_vehicle"].long_name}),
             "wheel_force": labels["wheel_force"], "deck_channel": labels["deck_channel"],
-            "node": ("node", np.asarray(list(self.record_nodes), dtype=np.int64), {"long_name": FIELDS["node"].long_name}),
+            "node": ("node", np.asarray(list(self.record_nodes), dtype=np.int64),
+                     {"long_name": FIELDS["node"].long_name}),
             "component": labels["component"], "translation": labels["translation"], "rotation": labels["rotation"],
-            "vehicle": ("vehicle", np.arange(n_vehicles), {"long_name": "vehicle number from the train front (0-based)"}),
+            "vehicle": ("vehicle", np.arange(n_vehicles),
+                        {"long_name": "vehicle number from the train front (0-based)"}),
             "vehicle_name": ("vehicle", np.array([vh.name for vh in self.vehicles], dtype=str),
                              {"long_name": "vehicle name"}),
             "floor_direction": labels["floor_direction"], "floor_coordinate": labels["floor_coordinate"],
@@ -900,7 +904,8 @@ def _npz_header(merged: dict, root: dict, coordinates: tuple[str, ...]) -> np.nd
     the root ``attrs``, the names of the ``coordinates`` and every variable's ``dims`` and
     ``attrs`` (attributes encoded as for NetCDF: :func:`_encode_attrs`)."""
     header = {"format": FORMAT_NAME, "format_version": FORMAT_VERSION, "attrs": root, "coordinates": list(coordinates),
-              "variables": {name: {"dims": list(dims), "attrs": var_attrs} for name, (dims, _, var_attrs) in merged.items()}}
+              "variables": {name: {"dims": list(dims), "attrs": var_attrs}
+                            for name, (dims, _, var_attrs) in merged.items()}}
     return np.frombuffer(_to_json(header, "metadata").encode(), dtype=np.uint8)
 
 
@@ -1049,7 +1054,8 @@ def _npz_dataset(path: Path):
         meta = described.get(name)
         if not isinstance(meta, dict) or not isinstance(meta.get("dims"), list):
             raise InputError(f"{path}: variable {name!r} is not described in the header (its dims and attrs)")
-        (coords if name in coordinates else variables)[name] = (tuple(meta["dims"]), value, _npz_attrs(header, path, name))
+        (coords if name in coordinates else variables)[name] = (tuple(meta["dims"]), value,
+                                                                _npz_attrs(header, path, name))
     try:
         return xr.Dataset(variables, coords=coords, attrs=_npz_attrs(header, path))
     except ValueError as err:
@@ -1295,6 +1301,7 @@ def _index(channel: str, names: tuple[str, ...]) -> int:
         raise InputError(f"unknown channel {channel!r}; expected one of {names}") from None
 
 
-__all__ = ["CF_CONVENTIONS", "COMPRESSION", "DECK_CHANNELS", "FLOOR_COORDINATES", "FLOOR_DIRECTIONS", "FORCE_CHANNELS", "RESULT_LAYOUT",
+__all__ = ["CF_CONVENTIONS", "COMPRESSION", "DECK_CHANNELS", "FLOOR_COORDINATES", "FLOOR_DIRECTIONS", "FORCE_CHANNELS",
+           "RESULT_LAYOUT",
            "HISTORY_GROUPS", "IterationRecord", "NODE_COMPONENTS", "PRECISIONS", "RESULT_SUFFIXES", "Result",
            "VehicleHistory", "json_default", "read_dataset", "write_dataset_atomic"]

@@ -225,7 +225,8 @@ def test_numpy_scalars_are_numbers():
     ({"pier_stiffness": {"ux": -1e8}}, r"girder pier_stiffness\['ux'\]: .* got -100000000.0"),
     ({"pier_stiffness": {"uz": math.nan}}, r"girder pier_stiffness\['uz'\]: .* got nan"),
     ({"damping": "0.02"}, r"girder damping: expected a ratio or two \(frequency \[Hz\], ratio\) pairs, got '0.02'"),
-    ({"damping": math.nan}, r"girder damping: the damping ratio must lie in \[0, 1\) \(a fraction: 0\.02 for 2 %\), got nan"),
+    ({"damping": math.nan},
+     r"girder damping: the damping ratio must lie in \[0, 1\) \(a fraction: 0\.02 for 2 %\), got nan"),
     ({"damping": ((math.inf, 0.02), (5.0, 0.02))}, r"Rayleigh damping: expected two \(frequency \[Hz\], ratio\) "
                                                    r"pairs of finite numbers"),
     ({"section": None}, "girder: a section is required"),

@@ -44,7 +44,8 @@ def test_frequencies_and_rayleigh_damping_are_those_of_the_own_model(girder):
     vertical frequencies: 1e-9 relative)."""
     data = exported(girder)
     imported = Bridge.from_matrices(data["K"], data["M"], dofs=data["dofs"], nodes=data["nodes"],
-                                    node_labels=data["node_labels"], track_lines=data["track_lines"], damping="rayleigh:0.02")
+                                    node_labels=data["node_labels"], track_lines=data["track_lines"],
+                                    damping="rayleigh:0.02")
     np.testing.assert_allclose(imported.frequencies(10), girder.frequencies(10), rtol=1e-10)
     assert imported.modes(10).kinds == girder.modes(10).kinds
     np.testing.assert_allclose(imported.rayleigh_coefficients, girder.rayleigh_coefficients, rtol=1e-9)

@@ -9,7 +9,6 @@ from scipy.integrate import solve_ivp
 
 import trainbridge as tb
 from trainbridge import samples
-from references.analytic import moving_force_response
 
 L, E, IY, MU, P = 32.0, 3.45e10, 10.947, 3.4e4, 1.5e5
 # the model: the sample 32 m beam with these numbers (trainbridge.samples.fryba_beam_32m, docs/samples.md)

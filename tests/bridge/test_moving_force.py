@@ -2,7 +2,6 @@
 Solids and Structures under Moving Loads, 3rd ed., 1999, ch. 1),
 eccentric and lateral forces vs the torsion and lateral-bending closed forms, and reactions."""
 
-import math
 
 import numpy as np
 import pytest
@@ -150,8 +149,8 @@ def test_reactions_carry_the_load_at_low_speed():
 
 def test_deck_velocity_includes_the_convective_term():
     """The reported deck velocity/acceleration under a moving contact are total time derivatives
-    (N q̇ + V N′ q, N q̈ + 2V N′ q̇ + V² N″ q: the chain rule along the moving contact). Checked against central differences
-    of the reported displacement history, an independent O(dt²) estimate: within 0.5 % of the
+    (N q̇ + V N′ q, N q̈ + 2V N′ q̇ + V² N″ q: the chain rule along the moving contact). Checked against central
+    differences of the reported displacement history, an independent O(dt²) estimate: within 0.5 % of the
     peak for the velocity and 3 % for the acceleration at dt = T1/1000. The entry of the force
     excites the high modes, whose Newmark acceleration is not the second difference of the
     displacement, so Rayleigh damping (2 %) removes them and the first tenth of the crossing is

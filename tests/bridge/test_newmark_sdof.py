@@ -60,7 +60,8 @@ def test_average_acceleration_reproduces_the_exact_discrete_solution():
     np.testing.assert_allclose(u, expected, rtol=0, atol=ROUND_OFF * u0)
 
 
-@pytest.mark.parametrize("newmark", [Newmark(), Newmark.hht(-0.1), Newmark.hht(-0.3)], ids=["newmark", "hht-0.1", "hht-0.3"])
+@pytest.mark.parametrize("newmark", [Newmark(), Newmark.hht(-0.1), Newmark.hht(-0.3)],
+                         ids=["newmark", "hht-0.1", "hht-0.3"])
 def test_second_order_convergence_on_a_damped_step_load(newmark):
     """Damped (5 %) oscillator under a step load from rest vs Chopra's closed form
     (Dynamics of Structures, eq. 4.3.2 with damping). Average acceleration and HHT-α are second

@@ -106,8 +106,8 @@ def test_sweep_with_two_workers_equals_single_runs(tmp_path, capsys):
     envelope's peak deflection at each speed is the maximum of that case's record node history."""
     scenario = _biggs_copy(tmp_path)
     out = tmp_path / "sweep"
-    assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "2", "--histories", "all", "-o", str(out),
-                 "-q"]) == 0
+    assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "2", "--histories", "all",
+                 "-o", str(out), "-q"]) == 0
     files = _case_files(out)
     assert [f.name for f in files] == ["v0080.00kmh.nc", "v0100.00kmh.nc", "v0120.00kmh.nc"]
     manifest = json.loads((out / "sweep.json").read_text())
@@ -159,7 +159,8 @@ def test_interrupted_sweep_resumes_without_loss_or_recomputation(tmp_path, monke
         return real(*args, **kwargs)
 
     monkeypatch.setattr(sweep_cases, "run_case", interrupted)
-    argv = ["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "--histories", "all", "-o", str(out), "-q"]
+    argv = ["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "--histories", "all",
+            "-o", str(out), "-q"]
     assert main(argv) == 130
     first = out / "v0080.00kmh.nc"
     assert _case_files(out) == [first]
@@ -214,8 +215,8 @@ def test_failed_case_is_reported_and_the_others_go_on(tmp_path, monkeypatch, cap
         return real(path, speed, train, output, threads, **kwargs)
 
     monkeypatch.setattr(sweep_cases, "run_case", failing)
-    assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "--histories", "all", "-o", str(out),
-                 "-q"]) == 4
+    assert main(["sweep", str(scenario), "--speeds", "80:120:20", "--workers", "1", "--histories", "all",
+                 "-o", str(out), "-q"]) == 4
     err = capsys.readouterr().err
     assert "FAILED 100.00 km/h: ISI diverged at pass 7" in err
     assert [f.name for f in _case_files(out)] == ["v0080.00kmh.nc", "v0120.00kmh.nc"]

@@ -178,7 +178,8 @@ def test_bad_input_names_the_parameter():
     bridge = box_girder_3x32(4)
     train = tb.Train([tb.Vehicle.from_library("ice3_trailer")])
     ok = np.zeros((11, 4, 9))
-    with pytest.raises(tb.InputError, match=r"irregularity_excitation: expected shape \(n_steps\+1, 4, 9\), got \(11, 3, 9\)"):
+    with pytest.raises(tb.InputError,
+                       match=r"irregularity_excitation: expected shape \(n_steps\+1, 4, 9\), got \(11, 3, 9\)"):
         run_coupled(bridge, train, 50.0, 1e-3, np.zeros((11, 3, 9)), 0.0)
     with pytest.raises(tb.InputError, match=r"start_positions: expected .*\(4,\).*got shape \(3,\)"):
         run_coupled(bridge, train, 50.0, 1e-3, ok, np.zeros(3))
@@ -260,7 +261,8 @@ def test_simulate_coupled_car_with_floor_points_equals_converged_isi():
     kw = dict(dt=1.5e-3, approach=5.0, tail=0.1, floor_points=[[0.0, 0.0], [8.0, 1.2]], record_nodes=[9])
     speed = 250 / 3.6
     coupled = simulate(bridge, train, speed, Track(), method="coupled", **kw)
-    isi = simulate(bridge, train, speed, Track(), method="isi", options=ISIOptions(tolerance=1e-10, max_passes=60), **kw)
+    isi = simulate(bridge, train, speed, Track(), method="isi", options=ISIOptions(tolerance=1e-10, max_passes=60),
+                   **kw)
     dyn = np.abs(isi.forces - isi.static_forces[None]).max()
     np.testing.assert_allclose(coupled.forces, isi.forces, rtol=0, atol=1e-6 * dyn)
     fa, fi = coupled.vehicles[0].floor_accelerations, isi.vehicles[0].floor_accelerations

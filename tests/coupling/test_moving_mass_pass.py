@@ -126,8 +126,8 @@ def test_moving_masses_equal_coupled_rigid_contact_wheelsets(newmark):
     with their static loads and contact masses solve the same discrete equations, so they agree
     to rounding (1e-9 of the response), vertical and roll."""
     bridge = box_girder_3x32(8)
-    wheelset = tb.Vehicle.single_wheelset(m_w=2400.0, J_wx=1200.0, f22=0.0, k_y=1e6, axle_load=1.2e5, wheelset_yaw=False,
-                                          name="rigid wheelset")
+    wheelset = tb.Vehicle.single_wheelset(m_w=2400.0, J_wx=1200.0, f22=0.0, k_y=1e6, axle_load=1.2e5,
+                                          wheelset_yaw=False, name="rigid wheelset")
     train = tb.Train([wheelset, wheelset], positions=[0.0, 2.5])
     speed, dt = 250 / 3.6, 1e-3
     n = int((96.0 + 5.0) / speed / dt)
@@ -166,7 +166,8 @@ def test_isi_moving_mass_split_reproduces_the_coupled_deck_motion():
                                         contact_mass=mass, check_dt=False)
     scale = np.abs(c["contact_motion"]).max(axis=(0, 1))
     np.testing.assert_array_less(np.abs(out.contact_motion - c["contact_motion"]).max(axis=(0, 1)), 1e-7 * scale)
-    np.testing.assert_allclose(out.total_forces, c["forces"], rtol=0, atol=1e-7 * np.abs(c["forces"] - c["forces"][0]).max())
+    np.testing.assert_allclose(out.total_forces, c["forces"], rtol=0,
+                               atol=1e-7 * np.abs(c["forces"] - c["forces"][0]).max())
 
 
 def test_wheelset_contact_mass_of_a_car():

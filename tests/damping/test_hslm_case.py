@@ -53,7 +53,8 @@ def test_hslm_a1_350_kmh_modal_against_rayleigh():
     rows = modal.damping_table()
     assert [r.ratio for r in rows if r.kind == "vertical"] == pytest.approx([0.02] * 3, rel=ROUND_OFF)
     old = [r.ratio for r in rayleigh.damping_table() if r.kind == "vertical"]
-    assert old[:2] == pytest.approx([0.02, 0.02], rel=1e-6) and old[2] == pytest.approx(0.02 * (5 * 20 / (45 * 25) + 45 / 25), rel=3e-3)
+    assert old[:2] == pytest.approx([0.02, 0.02], rel=1e-6)
+    assert old[2] == pytest.approx(0.02 * (5 * 20 / (45 * 25) + 45 / 25), rel=3e-3)
     fe_modal = fe_peaks(modal, train, speed, dt)
     fe_rayleigh = fe_peaks(rayleigh, train, speed, dt)
     kernel = moving_force_sweep(modal, {"A1": train}, [speed], dt=dt, approach=0.0, tail=1.0)

@@ -104,7 +104,8 @@ def test_mesh_is_the_girder(tmp_path, moving_force_run):
     assert ds["mesh"].attrs["cf_role"] == "mesh_topology" and ds["mesh"].attrs["topology_dimension"] == 1
     x, y, z = (ds[f"mesh_node_{a}"].values for a in "xyz")
     starts = np.cumsum((0.0,) + SPANS[:-1])
-    want = np.concatenate([s0 + np.arange(ELEMENTS_PER_SPAN + 1) * L / ELEMENTS_PER_SPAN for s0, L in zip(starts, SPANS)])
+    want = np.concatenate([s0 + np.arange(ELEMENTS_PER_SPAN + 1) * L / ELEMENTS_PER_SPAN
+                           for s0, L in zip(starts, SPANS)])
     np.testing.assert_allclose(np.sort(x[run.record_nodes]), np.sort(want), rtol=0, atol=ROUND_OFF)  # m, rounding
     np.testing.assert_array_equal(ds["node_x"].values, x[run.record_nodes])
     assert np.all(y[run.record_nodes] == 0.0)

@@ -163,7 +163,8 @@ rail = "both"
 [analysis]""").replace("approach = 0.0", "approach = 5.0")
 # a run with load effects: its results file holds load_effect / static_load_effect
 SECTIONS = TINY.replace('name = "tiny"', 'name = "sections"').replace(
-    'file = "vehicle.toml"', 'file = "axles.csv"').replace("record_nodes = [3]", 'record_nodes = [3]\nsections = ["midspans", "reactions"]')
+    'file = "vehicle.toml"', 'file = "axles.csv"').replace(
+    "record_nodes = [3]", 'record_nodes = [3]\nsections = ["midspans", "reactions"]')
 
 
 def axles_csv() -> str:
@@ -182,7 +183,6 @@ def profile_csv() -> str:
 
 def make_base(directory: Path) -> Path:
     """The valid files every mutation starts from (runs the tiny scenario and a 2-case sweep)."""
-    from trainbridge.cli import main
 
     directory.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(EXAMPLES / "biggs_vehicle.toml", directory / "vehicle.toml")
@@ -641,7 +641,8 @@ def run_fuzz(n: int, seed: int, kinds: list[str] | None = None, timeout: float =
         while done < n:
             read, write = os.pipe()
             child = subprocess.Popen(
-                [sys.executable, __file__, "--_worker", "--channel", str(write), "--base", str(base), "--work", str(work),
+                [sys.executable, __file__, "--_worker", "--channel", str(write), "--base", str(base),
+                 "--work", str(work),
                  "--first", str(done), "--n", str(n), "--seed", str(seed), "--kinds", ",".join(kinds),
                  "--timeout", str(timeout), "--memory", str(memory)],
                 pass_fds=(write,), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

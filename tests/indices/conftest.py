@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import trainbridge as tb
-from trainbridge.results import Result, VehicleHistory
+from trainbridge.results import Result
 
 from cases import light_girder
 
@@ -22,7 +22,8 @@ def make_result(n_samples=101, dt=0.01, speed=10.0, n_wheelsets=2, spacing=2.5, 
     meta.update(metadata or {})
     return Result(time=t, speed=speed, dt=dt, wheelset_position=position,
                   wheelset_vehicle=np.zeros(n_wheelsets, dtype=int), static_forces=static, forces=forces,
-                  deck_motion=np.zeros((n_samples, n_wheelsets, 9)), rail_excitation=np.zeros((n_samples, n_wheelsets, 9)),
+                  deck_motion=np.zeros((n_samples, n_wheelsets, 9)),
+                  rail_excitation=np.zeros((n_samples, n_wheelsets, 9)),
                   vehicles=vehicles or [], metadata=meta)
 
 

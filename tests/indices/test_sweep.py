@@ -34,7 +34,8 @@ def test_peaks_have_the_contract_names_and_hand_values(small_run):
     hand = (-small_run.node_displacement[:, :, 2]).max() / (-small_run.static_node_displacement[:, :, 2]).max()
     assert p["dynamic_amplification"] == pytest.approx(hand, rel=ROUND_OFF)
     # contact loss: the largest unfiltered dP/P on the bridge (the check's value; loss at 1)
-    assert p["contact_loss"] == pytest.approx(check_result(small_run)["contact_loss"].value, rel=0) and 0 < p["contact_loss"] < 1
+    assert p["contact_loss"] == pytest.approx(check_result(small_run)["contact_loss"].value, rel=0)
+    assert 0 < p["contact_loss"] < 1
 
 
 def test_peaks_without_inputs_are_nan(synthetic):

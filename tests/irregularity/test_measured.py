@@ -85,8 +85,9 @@ def test_non_uniform_file_is_resampled(tmp_path):
 def test_bandpass_exact_on_commensurate_cosines(tmp_path):
     """On a record of length L, cosines cos(mπ(x−x0)/L) have an even extension that is smooth
     and 2L-periodic, so the ideal band-pass of bandpass() must keep those inside the band and
-    remove those outside (and the mean) to round-off (1e-14 m: FFT of 2·10⁴ points and the spline solve, ~1e-12 of the 1e-2 m content). Band 2–50 m; kept: λ = 2L/m of
-    10 m and 40 m; removed: 0.8 m (short), 125 m (long) and a constant."""
+    remove those outside (and the mean) to round-off (1e-14 m: FFT of 2·10⁴ points and the spline solve,
+    ~1e-12 of the 1e-2 m content). Band 2–50 m; kept: λ = 2L/m of 10 m and 40 m; removed: 0.8 m (short),
+    125 m (long) and a constant."""
     dx, length = 0.1, 1000.0
     x = np.arange(0, length + dx / 2, dx)
     wave = lambda lam: np.cos(2 * np.pi * x / lam)  # λ = 2L/m with m = 2L/λ integer

@@ -42,7 +42,8 @@ def test_german_low_vertical_spot_values():
     assert s.psd(1.0) == pytest.approx(1.6313e-7, abs=0.00005e-7)
 
 
-# German spectra (Zhai 2020), σ computed independently by exact quadrature (mm; cross-level angle in mrad and height in mm).
+# German spectra (Zhai 2020), σ computed independently by exact quadrature (mm; cross-level angle in mrad and
+# height in mm).
 GERMAN_SIGMA = [
     ("low", (1, 80), "2.074", "1.504", "1.1725", "1.759", "0.319"),
     ("low", (2, 120), "2.569", "1.863", "1.2069", "1.810", "0.329"),

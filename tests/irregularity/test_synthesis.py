@@ -1,8 +1,8 @@
 """Random samples by spectral representation: variance, PSD shape, seeds, independence, band.
 
 References: the target spectra's integrals by scipy quad (written here), the σ of the spectra
-computed independently by exact quadrature (tests/irregularity/test_spectra.py), and the sampling statistics of the Welch estimator (chi-square
-confidence band from its equivalent degrees of freedom, Percival & Walden 1993 §6.17).
+computed independently by exact quadrature (tests/irregularity/test_spectra.py), and the sampling statistics of the
+Welch estimator (chi-square confidence band from its equivalent degrees of freedom, Percival & Walden 1993 §6.17).
 """
 
 import math

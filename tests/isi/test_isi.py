@@ -1,7 +1,5 @@
 """The inter-system iteration against independent references, and its bookkeeping."""
 
-import math
-import warnings
 
 import numpy as np
 import pytest
@@ -74,8 +72,8 @@ def test_all_schemes_reach_the_same_fixed_point():
 @pytest.mark.slow  # 10 s in the full suite on the loaded 2-core machine (load ~7)
 def test_divergence_is_detected_and_reported():
     """A 24 m girder at 3 t/m under an ICE3 train: the plain scheme diverges (the added-mass
-    instability of partitioned schemes, Causin, Gerbeau & Nobile 2005) and the driver stops with the pass history and a suggestion instead of
-    returning an unconverged answer; with on_failure='flag' it returns the result flagged."""
+    instability of partitioned schemes, Causin, Gerbeau & Nobile 2005) and the driver stops with the pass history and
+    a suggestion instead of returning an unconverged answer; with on_failure='flag' it returns the result flagged."""
     bridge = light_girder(3e3, f1=2.0)
     train = tb.Train.from_library("ice3_8car")
     with pytest.raises(ConvergenceError, match="did not converge") as err:
@@ -133,8 +131,8 @@ def test_bad_input(biggs):
 
 @pytest.mark.slow  # 10 s in the full suite on the loaded 2-core machine (load ~7)
 def test_moving_masses_converge_faster_to_the_same_answer():
-    """Causin, Gerbeau & Nobile 2005 (the added-mass effect): moving the wheelset inertia to the bridge side removes the lagged added
-    mass. On the 24 m, 6 t/m girder (modal bridge, 12 modes) the moving-mass iteration needs at most
+    """Causin, Gerbeau & Nobile 2005 (the added-mass effect): moving the wheelset inertia to the bridge side removes
+    the lagged added mass. On the 24 m, 6 t/m girder (modal bridge, 12 modes) the moving-mass iteration needs at most
     two thirds of the plain scheme's passes (measured 12 vs 23), and both reach the same fixed point:
     the deck motion under the wheels and the dynamic wheel forces agree to 1e-4 of their norms (a
     few times the 1e-5 tolerance of each run)."""
@@ -143,7 +141,8 @@ def test_moving_masses_converge_faster_to_the_same_answer():
     track = tb.generate_profile(tb.irregularity.spectrum_set("german_low"), length=500.0, dx=0.25, band=(1.0, 80.0),
                                 seed=7, x_start=-250.0)
     kw = dict(track=track, approach=20.0, tail=0.3, modes=12)
-    plain = tb.simulate(bridge, train, 240 / 3.6, options=ISIOptions(scheme="none", tolerance=1e-5, max_passes=60), **kw)
+    plain = tb.simulate(bridge, train, 240 / 3.6, options=ISIOptions(scheme="none", tolerance=1e-5, max_passes=60),
+                        **kw)
     moving = tb.simulate(bridge, train, 240 / 3.6,
                          options=ISIOptions(scheme="none", tolerance=1e-5, moving_masses=True), **kw)
     assert moving.iteration.passes <= (2 * plain.iteration.passes) // 3

@@ -1,6 +1,6 @@
 """Converged ISI equals the fully coupled solution on a 3D case: a case after the benchmark
-of Zhang & Xia, Comput. Struct. 2013 (3 x 32 m PC box girders with ballast and an eccentric track, 8-car ICE3-type train,
-German low-disturbance irregularities, several speeds)."""
+of Zhang & Xia, Comput. Struct. 2013 (3 x 32 m PC box girders with ballast and an eccentric track, 8-car ICE3-type
+train, German low-disturbance irregularities, several speeds)."""
 
 import numpy as np
 import pytest
@@ -38,5 +38,5 @@ def test_converged_isi_equals_the_coupled_solver(case, speed_kmh):
     for vi, vc in zip(isi.vehicles, coupled.vehicles):
         assert np.abs(vi.a - vc.a).max() <= 1e-6 * np.abs(vc.a).max()
     # the peaks an engineer reads off
-    assert np.abs(isi.node_displacement[:, :, 2]).max() == pytest.approx(np.abs(coupled.node_displacement[:, :, 2]).max(),
-                                                                          rel=1e-6)
+    assert np.abs(isi.node_displacement[:, :, 2]).max() == pytest.approx(
+        np.abs(coupled.node_displacement[:, :, 2]).max(), rel=1e-6)

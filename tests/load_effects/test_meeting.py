@@ -6,7 +6,6 @@ torque, at every step (statics of the rigid girder: Σ R_z = Σ P, Σ R_Mx = Σ 
 import warnings
 
 import numpy as np
-import pytest
 
 import trainbridge as tb
 from trainbridge.crossing import TrainRun

@@ -50,7 +50,8 @@ def test_load_effects_round_trip(run, tmp_path, suffix):
     ds = result.to_dataset()
     for component in a.components:  # CF: one variable a unit (docs/export.md), joined again on load
         assert ds[f"load_effect_{component}"].dims == ("time", "section")
-    assert ds["load_effect_bending_moment"].attrs["units"] == "N m" and ds["load_effect_shear_force"].attrs["units"] == "N"
+    assert ds["load_effect_bending_moment"].attrs["units"] == "N m"
+    assert ds["load_effect_shear_force"].attrs["units"] == "N"
     assert list(ds["section"].values) == [s["label"] for s in a.sections]
 
 

@@ -105,7 +105,8 @@ def test_sweep_puts_the_meeting_points_on_the_train_axis(scenario, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", tb.TrainbridgeWarning)
         summary = run_sweep(scenario, tmp_path / "sweep", workers=1)
-    ds = summary.dataset if isinstance(summary.dataset, xr.Dataset) else xr.open_dataset(tmp_path / "sweep" / "sweep.nc")
+    ds = (summary.dataset if isinstance(summary.dataset, xr.Dataset)
+          else xr.open_dataset(tmp_path / "sweep" / "sweep.nc"))
     assert list(ds["train"].values) == ["meeting at 8 m", "meeting at 12 m", "meeting at 16 m"]
     assert ds.attrs.get("solver") != "modal"  # the moving-force kernel does not apply to [[trains]]
     for name in ("deck_twist", "deck_displacement"):

@@ -75,8 +75,9 @@ def test_imported_box_girder_equals_the_own_modal_bridge(box_girder, box_table_d
         assert np.abs(plain.contact_motion[:, :, 2] - b.contact_motion[:, :, 2]).max() > \
             1e-3 * np.abs(b.contact_motion[:, :, 2]).max()
     # the own modal bridge is the modal path of the Bridge itself
-    direct = box_girder.run_moving_loads(load.dt, load.position, load.forces, speed=load.speed, record_nodes=[5, 16, 27],
-                                         modes=10, contact_mass=load.contact_mass, check_dt=False)
+    direct = box_girder.run_moving_loads(load.dt, load.position, load.forces, speed=load.speed,
+                                         record_nodes=[5, 16, 27], modes=10, contact_mass=load.contact_mass,
+                                         check_dt=False)
     np.testing.assert_array_equal(b.contact_motion, direct.contact_motion)
 
 

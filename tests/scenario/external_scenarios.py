@@ -88,8 +88,9 @@ BROKEN = {
     "two_kinds": ("matrices", 'matrices = { path = "box_girder_matrices", format = "matrix_market" }',
                   'matrices = { path = "box_girder_matrices" }\nmodes = { path = "box_girder_modes", track_lines = '
                   '[{ nodes = [0, 1] }] }', "bridge.modes", "given together with bridge.matrices"),
-    "girder_key_beside_matrices": ("matrices", 'track_type = "ballasted"', 'track_type = "ballasted"\nelements_per_span = 4',
-                                   "bridge.elements_per_span", "not allowed together with bridge.matrices"),
+    "girder_key_beside_matrices": ("matrices", 'track_type = "ballasted"',
+                                   'track_type = "ballasted"\nelements_per_span = 4', "bridge.elements_per_span",
+                                   "not allowed together with bridge.matrices"),
     "missing_matrix_directory": ("matrices", 'path = "box_girder_matrices"', 'path = "no_such_dir"',
                                  "bridge.matrices.path", "does not exist"),
     "wrong_format": ("matrices", 'format = "matrix_market"', 'format = "harwell_boeing"',

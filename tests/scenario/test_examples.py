@@ -55,8 +55,8 @@ def test_every_example_loads_with_a_summary(scenarios):
 
 def test_hslm_15m_frequencies_match_the_closed_form(scenarios):
     """The 15 m span's vertical frequencies f_n = n^2 pi/(2 L^2) sqrt(EI/mu) (Euler-Bernoulli
-    simply supported beam, e.g. Frýba 1972, ch. 1) from the section in the file header: 20 cubic elements are exact to < 1e-4 for n <= 3
-    (the Hermite element's error falls as (n h/L)^4)."""
+    simply supported beam, e.g. Frýba 1972, ch. 1) from the section in the file header: 20 cubic elements are exact
+    to < 1e-4 for n <= 3 (the Hermite element's error falls as (n h/L)^4)."""
     s = scenarios["hslm_15m"]
     info = s.bridge_info()
     vertical = [f for f, k in zip(info["frequencies"], info["mode_kinds"]) if k == "vertical"]
@@ -109,8 +109,8 @@ def test_biggs_peak_deflection_matches_the_published_value(biggs_result):
 
 
 def test_run_fills_the_contract_metadata(biggs_result):
-    """Every metadata key a scenario run stores (docs/subsystems.md, "The deck description"), JSON-serialisable, and the record nodes
-    are the user's nodes then every deck node."""
+    """Every metadata key a scenario run stores (docs/subsystems.md, "The deck description"), JSON-serialisable, and
+    the record nodes are the user's nodes then every deck node."""
     result = biggs_result
     m = result.metadata
     assert json.loads(json.dumps(m)) == m

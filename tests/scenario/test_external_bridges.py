@@ -152,7 +152,8 @@ def test_imported_labels_name_the_record_nodes(examples, tmp_path):
     shift = 1000
     renumbered = dataclasses.replace(
         matrices, dofs=matrices.dofs + [shift, 0], node_labels=matrices.node_labels + shift,
-        track_lines=tuple(dataclasses.replace(t, nodes=tuple(n + shift for n in t.nodes)) for t in matrices.track_lines))
+        track_lines=tuple(dataclasses.replace(t, nodes=tuple(n + shift for n in t.nodes))
+                          for t in matrices.track_lines))
     write_matrices(renumbered, tmp_path / "renumbered", "csv")
     path = variant(examples["matrices"], 'matrices = { path = "box_girder_matrices", format = "matrix_market" }',
                    f'matrices = {{ path = "{tmp_path / "renumbered"}" }}', "renumbered.toml")

@@ -135,8 +135,8 @@ def test_the_base_documents_are_valid(tmp_path):
 
 
 # No example database: the runs stay independent of earlier ones and leave no files behind.
-FUZZ = settings(max_examples=120, deadline=5000, database=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
-                                                                        HealthCheck.too_slow])
+FUZZ = settings(max_examples=120, deadline=5000, database=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
 @pytest.mark.slow  # 5 s in the full suite on the loaded 2-core machine (load ~7)

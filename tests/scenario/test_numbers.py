@@ -115,7 +115,8 @@ def test_without_span_frequencies_the_whole_bridge_rule_applies(unequal_spans):
     del info["span_frequencies"]
     old = type(result)(**{**result.__dict__, "metadata": {**result.metadata, "bridge_info": info}})
     assert np.allclose(deck.deck_acceleration_cutoffs(old), _closed_form(12.0, 2), rtol=3e-3)
-    assert np.allclose(deck.deck_acceleration(old), deck.deck_acceleration(result, cutoff=deck.deck_acceleration_cutoff(old)))
+    assert np.allclose(deck.deck_acceleration(old),
+                       deck.deck_acceleration(result, cutoff=deck.deck_acceleration_cutoff(old)))
 
 
 def test_static_pass_is_the_influence_line_superposition(unequal_spans):

@@ -20,7 +20,8 @@ EXAMPLES = sorted((ROOT / "examples" / "scenarios").glob("*.toml"))
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("make_scenario_reference", ROOT / "docs" / "make_scenario_reference.py")
+    spec = importlib.util.spec_from_file_location("make_scenario_reference",
+                                                  ROOT / "docs" / "make_scenario_reference.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -40,8 +41,8 @@ def test_committed_reference_is_what_the_script_renders(script, doc):
     """A schema change (a key, a default, a bound, a description) without a regenerated page fails."""
     fresh = script.render(doc)
     if fresh != doc:
-        diff = "".join(difflib.unified_diff(doc.splitlines(True), fresh.splitlines(True), "docs/scenario.md (committed)",
-                                            "docs/scenario.md (rendered)"))
+        diff = "".join(difflib.unified_diff(doc.splitlines(True), fresh.splitlines(True),
+                                            "docs/scenario.md (committed)", "docs/scenario.md (rendered)"))
         pytest.fail("docs/scenario.md is stale; run `python docs/make_scenario_reference.py` and commit it:\n" + diff)
 
 

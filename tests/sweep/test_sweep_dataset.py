@@ -161,7 +161,8 @@ def test_envelope_governing_train_and_summary(fe_sweep):
     assert [float(r["speed [km/h]"]) for r in rows] == [200.0, 250.0, 300.0]
     deflection = [float(r["deck_displacement [mm]"]) for r in rows]
     assert np.allclose(deflection, 1e3 * env["deck_displacement"].values, rtol=1e-15)
-    assert [r["deck_displacement governing train"] for r in rows] == list(env["deck_displacement_governing_train"].values)
+    assert ([r["deck_displacement governing train"] for r in rows]
+            == list(env["deck_displacement_governing_train"].values))
     assert summary.report is not None and summary.solver == "fe"
 
 

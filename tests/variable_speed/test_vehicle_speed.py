@@ -30,7 +30,8 @@ def harmonic_excitation(vehicle, x_front, v, a, channel, amplitude=2e-3, wavelen
     e = np.zeros(x.shape + (9,))
     e[:, :, channel] = amplitude * np.sin(k * x)
     e[:, :, channel + 1] = amplitude * k * np.cos(k * x) * v[:, None]
-    e[:, :, channel + 2] = -amplitude * k * k * np.sin(k * x) * v[:, None] ** 2 + amplitude * k * np.cos(k * x) * a[:, None]
+    e[:, :, channel + 2] = (-amplitude * k * k * np.sin(k * x) * v[:, None] ** 2
+                            + amplitude * k * np.cos(k * x) * a[:, None])
     return e
 
 

@@ -123,7 +123,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Write the figures of a results file (histories, forces, car body, "
                                    "residuals) or of a sweep (envelopes with limits).")
     p.add_argument("results", type=Path, metavar="RESULTS")
-    p.add_argument("-o", "--output", type=Path, metavar="DIR", help="directory for the figures (default: beside RESULTS)")
+    p.add_argument("-o", "--output", type=Path, metavar="DIR",
+                   help="directory for the figures (default: beside RESULTS)")
     p.add_argument("--format", default="png", metavar="FMT", help="comma list of png, pdf, svg (default png)")
 
     p = sub.add_parser("info", parents=[common], help="model summary of a scenario",

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from trainbridge._files import terminal_text  # every text printed from a file: no control characters
-from trainbridge.cli import EXIT_CASES_FAILED, EXIT_CHECK_FAILED, EXIT_CHECK_INCOMPLETE, EXIT_INPUT, EXIT_OK
+from trainbridge.cli import EXIT_CASES_FAILED, EXIT_CHECK_FAILED, EXIT_CHECK_INCOMPLETE, EXIT_OK
 from trainbridge.errors import InputError, SolverError
 
 

@@ -125,7 +125,8 @@ def estimate(scenario) -> dict:
             "sweep_bytes_bound": histories != "all",
             "memory": {"peak_bytes": peak, "limit_bytes": limit, "limit_source": source,
                        "refused": limit is not None and peak > limit},
-            "calibration": {str(scenario.build_train(n).name): (None if v is None else {"bridge_s_per_step": v[0], "vehicle_s_per_step": v[1]})
+            "calibration": {str(scenario.build_train(n).name):
+                            (None if v is None else {"bridge_s_per_step": v[0], "vehicle_s_per_step": v[1]})
                             for n, v in per_step.items()},
             "rule": f"run = n_steps (passes (t_b + t_v) + t_b), t_b and t_v the seconds per step of a "
                     f"{CALIBRATION_STEPS}-step bridge and vehicle pass timed now ({SHORT_CALIBRATION_STEPS} steps of "

@@ -17,7 +17,8 @@ class ISIProgress:
         if not self.quiet:
             from tqdm import tqdm
 
-            self._bar = tqdm(desc=self.label, unit="pass", file=sys.stderr, leave=True, dynamic_ncols=True, disable=None,
+            self._bar = tqdm(desc=self.label, unit="pass", file=sys.stderr, leave=True, dynamic_ncols=True,
+                             disable=None,
                              bar_format="{desc}: {n_fmt} passes [{elapsed}] {postfix}")
         return self
 

@@ -104,9 +104,8 @@ def deck_acceleration(result, cutoff: float | None = None, deck: DeckDescription
 
     ``cutoff`` [Hz] defaults to the cut-off of each node's member (:func:`deck_acceleration_cutoffs`:
     a simply supported span's own max(30 Hz, 1.5 f1, f3) from metadata ``span_frequencies``, else
-    :func:`en1990_cutoff_frequency` of the metadata frequencies and mode kinds). The EN rule keeps the modes up to that frequency; a direct FE
-    integration
-    contains all modes, so the record is filtered by
+    :func:`en1990_cutoff_frequency` of the metadata frequencies and mode kinds). The EN rule keeps the modes up to
+    that frequency; a direct FE integration contains all modes, so the record is filtered by
     :func:`trainbridge.indices._common.deck_acceleration_lowpass`: a Chebyshev type II low-pass
     whose pass-band edge is the cut-off, run forward and backward (zero phase, so that the peak is
     not shifted or reduced by phase distortion). Every frequency up to the cut-off passes at full

@@ -183,7 +183,8 @@ def from_validation_error(file, error: ValidationError, root: type[BaseModel]) -
         elif kind == "string_pattern_mismatch":
             _, info, _ = _walk(root, loc)
             problem = f"got {_short(value)}"
-            expected = info.description if info is not None and info.description else f"text matching {ctx.get('pattern')}"
+            expected = (info.description if info is not None and info.description
+                        else f"text matching {ctx.get('pattern')}")
         elif kind in _TYPE_WORDS:
             problem, expected = f"got {_kind(value)} {_short(value)}", _TYPE_WORDS[kind]
         else:

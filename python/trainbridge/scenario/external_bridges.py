@@ -328,7 +328,8 @@ def _opensees(ctx: _Context, o: schema.OpenSeesSpec, spec: schema.BridgeSpec, na
     try:
         from trainbridge.external import OpenSeesBridge
 
-        bridge = OpenSeesBridge(str(script), list(lines), name=name, interpolation=_one_interpolation(ctx, o.track_lines),
+        bridge = OpenSeesBridge(str(script), list(lines), name=name,
+                                interpolation=_one_interpolation(ctx, o.track_lines),
                                 system=o.system, constraints=o.constraints)
     except InputError as err:
         raise _opensees_error(ctx, err, lines) from None

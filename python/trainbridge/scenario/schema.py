@@ -491,7 +491,8 @@ class ElementGroup(Table):
         None, description="a list of [node_i, node_j] pairs")
     chain: Optional[Annotated[list[NodeIndex], Field(min_length=2)]] = Field(
         None, description="a list of nodes joined one after the other")
-    up: Optional[Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=3, max_length=3)]] = Field(
+    up: Optional[Annotated[list[Annotated[float, Field(allow_inf_nan=False)]],
+                           Field(min_length=3, max_length=3)]] = Field(
         None, description="the elements' up vector [X, Y, Z] fixing local z (absent: global Z; global Y for "
                           "vertical elements; docs/conventions.md)")
 
@@ -594,7 +595,8 @@ class PiecewiseProfileSpec(Table):
         None, description="the length of the parabolic transition at every kink (m); or radius")
     radius: Optional[Q(u.LENGTH, gt=0, le=1e8)] = Field(
         None, description="the vertical-curve radius of every kink (m; transition length R x the change of slope)")
-    rail: _Rail = Field("both", description="the rail(s) the profile lifts: both (vertical), left or right (cross-level)")
+    rail: _Rail = Field("both",
+                        description="the rail(s) the profile lifts: both (vertical), left or right (cross-level)")
 
 
 class DefectSpec(Table):

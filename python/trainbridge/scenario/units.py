@@ -99,7 +99,8 @@ def parse_quantity(text: str, dimension: dict[str, int]) -> float:
     if known is not None:
         if known[1] != dimension:
             raise ValueError(f"{text!r} is {describe(known[1])}; expected {want}")
-        if common_units.lookup(unit_text) == common_units.lookup("km/h"):  # the one km/h conversion (trainbridge._speed)
+        # the one km/h conversion (trainbridge._speed)
+        if common_units.lookup(unit_text) == common_units.lookup("km/h"):
             from trainbridge._speed import kmh_to_ms
 
             return _finite(kmh_to_ms(magnitude), text, want)

@@ -279,8 +279,8 @@ def write_reference(result, path) -> Path:
 class SweepSummary:
     """What :func:`run_sweep` did: cases ``done`` (of the cases asked for), ``computed`` now,
     ``skipped`` (finished before), ``failed`` (label -> message), ``recomputed`` (labels of
-    cases finished before from another content of the scenario or its files, computed again), the files written (``dataset_path``
-    ``sweep.nc``, ``envelope_path`` ``envelope.nc``, ``history_files``), the ``solver`` used
+    cases finished before from another content of the scenario or its files, computed again), the files written
+    (``dataset_path`` ``sweep.nc``, ``envelope_path`` ``envelope.nc``, ``history_files``), the ``solver`` used
     ("fe" or "modal"), the ``dataset`` and ``envelope`` themselves and the ``report`` of the check
     of the envelope (None when no case finished)."""
 
@@ -530,7 +530,8 @@ def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_fai
             summary.skipped += 1
             continue
         if entry is not None and entry.get("status") == "failed" and not retry_failed and not _pool_loss(entry):
-            summary.failed[case.label] = entry.get("message", "failed before") + " (from an earlier run; --retry-failed)"
+            summary.failed[case.label] = (entry.get("message", "failed before")
+                                          + " (from an earlier run; --retry-failed)")
             continue
         todo.append(case)
     if summary.recomputed:
@@ -840,7 +841,8 @@ class _Runner:
         try:
             from distributed import Client, as_completed
         except ImportError:
-            raise InputError("--scheduler: Dask distributed is not installed; pip install 'trainbridge[dask]'") from None
+            raise InputError("--scheduler: Dask distributed is not installed; "
+                             "pip install 'trainbridge[dask]'") from None
         if self.client is None:  # a Client (connected by run_sweep), or an address
             self.client = self.scheduler if not isinstance(self.scheduler, str) else _connect(Client, self.scheduler)
         futures = {}

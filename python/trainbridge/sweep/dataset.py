@@ -66,7 +66,8 @@ class _Cases:
         self.entries = {s: cases[s] for s in stems if isinstance(cases[s], dict)}
         order = [t for t in manifest.get("trains", []) if t is not None]
         present = {e.get("train") for e in self.entries.values()}
-        self.trains = [t for t in order if t in present] + sorted(t for t in present if t is not None and t not in order)
+        self.trains = ([t for t in order if t in present]
+                       + sorted(t for t in present if t is not None and t not in order))
         if None in present:
             self.trains = [None] + self.trains
         speeds: dict[str, float] = {}

@@ -71,8 +71,8 @@ def open_manifest(directory: Path, scenario) -> dict:
                    for key in sorted(set(before) | set(inputs))
                    if before.get(key, {}).get("sha256") != inputs.get(key, {}).get("sha256")]
         if changed:
-            raise InputError(f"{directory}: holds a sweep made with other contents of {', '.join(changed)}; its results "
-                             "would mix with this one's: use another -o or delete the directory")
+            raise InputError(f"{directory}: holds a sweep made with other contents of {', '.join(changed)}; "
+                             "its results would mix with this one's: use another -o or delete the directory")
         _replay_journal(directory, manifest)
         return check_manifest(manifest, f"{path} (with {JOURNAL})")  # the journal's entries checked too
     return {"format": "trainbridge.sweep", "version": 1, "scenario": str(scenario.path), "scenario_sha256": digest,

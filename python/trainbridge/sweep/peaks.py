@@ -124,7 +124,8 @@ def _locations(result, wanted) -> dict[str, tuple[float, float, float]]:
                 continue
             a = np.abs(np.asarray(a, dtype=float))
             if a.ndim > 1:
-                a = np.nanmax(a.reshape(a.shape[0], -1), axis=1) if np.isfinite(a).any() else a.reshape(a.shape[0], -1)[:, 0]
+                flat = a.reshape(a.shape[0], -1)
+                a = np.nanmax(flat, axis=1) if np.isfinite(a).any() else flat[:, 0]
             if not a.size or not np.isfinite(a).any():
                 continue
             k = int(np.nanargmax(a))
