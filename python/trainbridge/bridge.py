@@ -140,7 +140,8 @@ class Bridge:
         bad = (conn < 0) | (conn >= n)
         if bad.any():
             row = int(np.argwhere(bad)[0, 0])
-            raise InputError(f"beam element {self.n_elements + row}: node index out of range [0, {n}): {conn[row].tolist()}")
+            raise InputError(f"beam element {self.n_elements + row}: node index out of range [0, {n}): "
+                             f"{conn[row].tolist()}")
         up_vec = np.zeros(3) if up is None else np.asarray(up, dtype=float)
         if up_vec.shape != (3,) or not np.all(np.isfinite(up_vec)):
             raise InputError(f"beam up vector: expected 3 finite numbers, got {up!r}")
@@ -186,7 +187,8 @@ class Bridge:
         self.check_node(node, "point mass")
         ri = np.asarray(rotary_inertia, dtype=float)
         if not (math.isfinite(mass) and mass >= 0) or ri.shape != (3,) or np.any(~np.isfinite(ri)) or np.any(ri < 0):
-            raise InputError(f"point mass at node {node}: mass and 3 rotary inertias must be >= 0, got {mass}, {rotary_inertia}")
+            raise InputError(f"point mass at node {node}: mass and 3 rotary inertias must be >= 0, "
+                             f"got {mass}, {rotary_inertia}")
         self._masses.append((int(node), float(mass), ri))
         self._changed()
 
@@ -292,7 +294,8 @@ class Bridge:
                 raise InputError(f"Rayleigh damping: expected two (frequency [Hz], ratio) pairs of finite numbers, "
                                  f"got {pairs!r}")
             if not (f1 > 0 and f2 > 0 and f1 != f2) or not (0 <= z1 < 1 and 0 <= z2 < 1):
-                raise InputError(f"Rayleigh damping: need two distinct positive frequencies and ratios in [0, 1), got {pairs}")
+                raise InputError("Rayleigh damping: need two distinct positive frequencies and ratios in [0, 1), "
+                                 f"got {pairs}")
             self._damping = ("coefficients",) + rayleigh_coefficients(f1, z1, f2, z2)
         self._changed()
 
@@ -693,7 +696,8 @@ class Bridge:
         loads = np.atleast_1d(np.asarray(axle_loads, dtype=float))
         offsets = np.atleast_1d(np.asarray(axle_offsets, dtype=float))
         if loads.shape != offsets.shape:
-            raise InputError(f"axle_loads and axle_offsets: expected equal lengths, got {loads.shape} and {offsets.shape}")
+            raise InputError(f"axle_loads and axle_offsets: expected equal lengths, got {loads.shape} and "
+                             f"{offsets.shape}")
         if not (np.all(np.isfinite(loads)) and np.all(np.isfinite(offsets))):
             raise InputError(f"axle_loads and axle_offsets: expected finite values, got {loads.tolist()} and "
                              f"{offsets.tolist()}"[:400])

@@ -354,7 +354,8 @@ def simulate_coupled(setup, record_nodes, floor_points, t_start):
                                      f"{out['cached_nodes']} nodes of cached solves")
     return Result.assemble(s, out["forces"], deck, record_nodes=record_nodes, vehicles=vehicles, iteration=record,
                            bridge=bridge.name, train=getattr(train, "name", ""),
-                           node_displacement=out.get("node_displacement"), node_acceleration=out.get("node_acceleration"),
+                           node_displacement=out.get("node_displacement"),
+                           node_acceleration=out.get("node_acceleration"),
                            longitudinal_forces=out.get("longitudinal"))
 
 
@@ -376,7 +377,8 @@ class _MotionSetup:
                                 tail=tail, irregularity_ramp=irregularity_ramp).train_plans[0]
         self.plan.check_profile_covers(track)
         sub = self.vehicles
-        b0 = np.concatenate([np.full(sl.stop - sl.start, v.b0) for sl, v in zip(sub.vehicle_slices, sub.train.vehicles)])
+        b0 = np.concatenate([np.full(sl.stop - sl.start, v.b0)
+                             for sl, v in zip(sub.vehicle_slices, sub.train.vehicles)])
         self.irregularity = np.ascontiguousarray(excitation_along(self.plan.positions, self.plan.speeds,
                                                                   self.plan.accelerations, b0, track))
         self.plan.fade_in(self.irregularity)
@@ -403,5 +405,5 @@ def simulate_coupled_motion(bridge, run, track, dt, *, newmark=None, approach, t
     return result
 
 
-__all__ = ["DEFAULT_CACHE_BYTES", "simulate_coupled_motion", "MovingMassResponse", "run_bridge_with_moving_masses", "run_coupled",
-           "simulate_coupled", "train_contact_mass", "wheelset_contact_mass"]
+__all__ = ["DEFAULT_CACHE_BYTES", "simulate_coupled_motion", "MovingMassResponse", "run_bridge_with_moving_masses",
+           "run_coupled", "simulate_coupled", "train_contact_mass", "wheelset_contact_mass"]

@@ -90,7 +90,8 @@ class TrainRun:
             raise InputError(f"TrainRun: train must be a trainbridge.Train, got {type(self.train).__name__}")
         if (self.speed is None) == (self.motion is None):
             raise InputError(f"TrainRun {self.label!r}: give exactly one of speed [m/s] and motion")
-        if self.speed is not None and (isinstance(self.speed, bool) or not isinstance(self.speed, (int, float, np.floating))
+        if self.speed is not None and (isinstance(self.speed, bool)
+                                       or not isinstance(self.speed, (int, float, np.floating))
                                        or not (math.isfinite(self.speed) and self.speed > 0)):
             raise InputError(f"TrainRun {self.label!r}: speed must be a positive number [m/s], got {self.speed!r}")
         if self.motion is not None and not all(callable(getattr(self.motion, k, None))

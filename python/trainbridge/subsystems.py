@@ -22,9 +22,9 @@ from __future__ import annotations
 import abc
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -453,9 +453,9 @@ def check_bridge_response(subsystem: BridgeSubsystem, load: BridgeLoad, response
         raise SubsystemError(f"{where}: {problem}", subsystem=subsystem.name, label=load.label)
     if not np.all(np.isfinite(motion)):
         n, c, k = np.argwhere(~np.isfinite(motion))[0]
-        raise SubsystemError(f"{where}: contact_motion is not finite ({float(motion[n, c, k])!r}) at t = {n * load.dt:g} s "
-                             f"(sample {n}), contact {c}, channel {DECK_CHANNELS[k]}", subsystem=subsystem.name,
-                             label=load.label)
+        raise SubsystemError(f"{where}: contact_motion is not finite ({float(motion[n, c, k])!r}) "
+                             f"at t = {n * load.dt:g} s (sample {n}), contact {c}, channel {DECK_CHANNELS[k]}",
+                             subsystem=subsystem.name, label=load.label)
     for key in ("node_displacement", "node_acceleration"):
         values = getattr(response, key)
         if not load.record_nodes:
@@ -592,7 +592,8 @@ def interface_sums(forces: np.ndarray, deck: np.ndarray | None, sweep: dict) -> 
     if deck is not None:
         before = sweep.get("deck_before")
         out["deck_change2"], out["deck_norm2"] = _core.isi.deck_change(
-            np.ascontiguousarray(deck, dtype=float), None if before is None else np.ascontiguousarray(before, dtype=float))
+            np.ascontiguousarray(deck, dtype=float),
+            None if before is None else np.ascontiguousarray(before, dtype=float))
     else:
         out["deck_change2"] = np.zeros(len(DECK_CHANNELS))
         out["deck_norm2"] = np.zeros(len(DECK_CHANNELS))
