@@ -261,7 +261,8 @@ class DeckGeometry:
                 sample, node, comp = np.argwhere(~np.isfinite(value))[0]
                 raise InputError(f"{key}: not finite at sample {sample}, node {self._labels[node]}, component {comp}")
             histories.append(value)
-        for key, value in (("position", position), ("speed", arrays["speed"]), ("acceleration", arrays["acceleration"])):
+        for key, value in (("position", position), ("speed", arrays["speed"]),
+                           ("acceleration", arrays["acceleration"])):
             if value is not None and not np.all(np.isfinite(value)):
                 raise InputError(f"{key}: must be finite")
         return _core.bridge.contact_motion_from_histories(
@@ -290,7 +291,8 @@ def _square_sparse(matrix, n_eq: int, what: str):
             raise InputError(f"{what}: expected a scipy.sparse matrix or a numeric array, got {type(matrix).__name__}")
         a = sparse.csr_matrix(dense.astype(float))
     if a.shape != (n_eq, n_eq):
-        raise InputError(f"{what}: expected a square matrix of size {n_eq} (one row per row of dofs), got shape {a.shape}")
+        raise InputError(f"{what}: expected a square matrix of size {n_eq} (one row per row of dofs), "
+                         f"got shape {a.shape}")
     a.sum_duplicates()
     return a
 
@@ -315,9 +317,10 @@ def _check_matrix(a, what: str, dofs) -> None:
         k = int(np.argmax(np.abs(diff.data)))
         if abs(diff.data[k]) > _SYMMETRY_TOLERANCE * peak:
             r, c = int(diff.row[k]), int(diff.col[k])
-            raise InputError(f"{what} is not symmetric: entry (row {r}, col {c}) = {a[r, c]:.6g} but (row {c}, col {r}) "
-                             f"= {a[c, r]:.6g} ({_equation_name(dofs, r)}, {_equation_name(dofs, c)}); the "
-                             f"difference is {abs(diff.data[k]) / peak:.2g} of the largest entry, more than "
+            raise InputError(f"{what} is not symmetric: entry (row {r}, col {c}) = {a[r, c]:.6g} "
+                             f"but (row {c}, col {r}) = {a[c, r]:.6g} ({_equation_name(dofs, r)}, "
+                             f"{_equation_name(dofs, c)}); the difference is {abs(diff.data[k]) / peak:.2g} "
+                             f"of the largest entry, more than "
                              f"{_SYMMETRY_TOLERANCE:g}")
 
 

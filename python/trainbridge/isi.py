@@ -2,12 +2,14 @@
 
 The vehicles and the bridge are each integrated over the whole run; they exchange the wheel–rail
 force histories (vehicles → bridge) and the deck motion under every wheelset (bridge → vehicles)
-until the fixed-point residuals of both fall below a tolerance (:mod:`trainbridge.convergence`). This is a block Gauss–Seidel iteration on whole
-time histories (waveform relaxation): pass 0 runs the vehicles on a rigid bridge; every later pass
-runs the bridge under the current forces and the vehicles over irregularity + deck motion.
+until the fixed-point residuals of both fall below a tolerance (:mod:`trainbridge.convergence`).
+This is a block Gauss–Seidel iteration on whole time histories (waveform relaxation): pass 0 runs
+the vehicles on a rigid bridge; every later pass runs the bridge under the current forces and the
+vehicles over irregularity + deck motion.
 
 The iteration acts on one field, the dynamic wheel-force histories F (relaxing one interface field
-consistently, as partitioned fluid–structure solvers do: Küttler & Wall, Comput. Mech. 43, 2008). With H(F) = vehicles(bridge(F)), the schemes are
+consistently, as partitioned fluid–structure solvers do: Küttler & Wall, Comput. Mech. 43, 2008).
+With H(F) = vehicles(bridge(F)), the schemes are
 
 - ``"none"``: F ← H(F) (the paper's plain scheme);
 - ``"relaxation"``: F ← F + ω (H(F) − F) with a constant ω;
@@ -456,7 +458,8 @@ class _Passes:
 # ---------------------------------------------------------------------------------- entry point
 def simulate(bridge: Bridge | BridgeSubsystem, train, speed: float, track=None, dt: float | None = None,
              method: str = "isi", options: ISIOptions | None = None, *, newmark: Newmark | None = None,
-             approach: float = DEFAULT_APPROACH, tail: float = DEFAULT_TAIL, record_nodes: Sequence[int] = (), floor_points=None, track_line: int = 0,
+             approach: float = DEFAULT_APPROACH, tail: float = DEFAULT_TAIL, record_nodes: Sequence[int] = (),
+             floor_points=None, track_line: int = 0,
              threads: int = 0, modes: int | None = None, progress=None,
              irregularity_ramp: float | None = None, meeting_point: float | None = None, sections=None,
              motion=None, longitudinal_force: str = "ignore") -> Result:

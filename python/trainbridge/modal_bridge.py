@@ -52,9 +52,9 @@ class ModalBridge(BridgeSubsystem):
     """A bridge by modal superposition (docs/subsystems.md).
 
     ``ModalBridge(bridge, n_modes)``: the lowest ``n_modes`` modes of our own ``bridge``, each with
-    the damping ratio the bridge's damping gives it (modal or Rayleigh, docs/damping.md); record nodes are the bridge's node numbers. For modes from another
-    program use :meth:`from_modes`, :meth:`from_table` or :meth:`from_file`; record nodes are then
-    the table's node labels.
+    the damping ratio the bridge's damping gives it (modal or Rayleigh, docs/damping.md); record
+    nodes are the bridge's node numbers. For modes from another program use :meth:`from_modes`,
+    :meth:`from_table` or :meth:`from_file`; record nodes are then the table's node labels.
     """
 
     supports_moving_masses = True

@@ -84,7 +84,8 @@ class ModalTable:
                 raise InputError(f"{where}: mode {numbers[k]}: frequency_hz must be a positive finite number, "
                                  f"got {float(f[k])!r}")
             if not (0.0 <= damping[k] < 1.0):
-                raise InputError(f"{where}: mode {numbers[k]}: damping_ratio must lie in [0, 1), got {float(damping[k])!r}")
+                raise InputError(f"{where}: mode {numbers[k]}: damping_ratio must lie in [0, 1), "
+                                 f"got {float(damping[k])!r}")
         unique, first, counts = np.unique(numbers, return_index=True, return_counts=True)
         if (counts > 1).any():
             raise InputError(f"{where}: mode {unique[counts > 1][0]} is given more than once")
@@ -327,11 +328,11 @@ def _read_csv_directory(directory: Path) -> ModalTable:
     damping = freq.floats("damping_ratio")
     for j in range(modes.size):
         if not frequencies[j] > 0:
-            raise InputError(f"{freq.path}, row {freq.lines[j]}: mode {modes[j]}: frequency_hz = {float(frequencies[j])!r}: "
-                             f"expected a positive frequency [Hz]")
+            raise InputError(f"{freq.path}, row {freq.lines[j]}: mode {modes[j]}: "
+                             f"frequency_hz = {float(frequencies[j])!r}: expected a positive frequency [Hz]")
         if not 0 <= damping[j] < 1:
-            raise InputError(f"{freq.path}, row {freq.lines[j]}: mode {modes[j]}: damping_ratio = {float(damping[j])!r}: "
-                             f"expected a ratio in [0, 1)")
+            raise InputError(f"{freq.path}, row {freq.lines[j]}: mode {modes[j]}: "
+                             f"damping_ratio = {float(damping[j])!r}: expected a ratio in [0, 1)")
     kinds = tuple(freq.text("kind")) if freq.has("kind") else None
 
     nodes = _CsvTable(directory / NODES_FILE, ("node", "x", "y", "z"))
@@ -352,8 +353,8 @@ def _read_csv_directory(directory: Path) -> ModalTable:
     inf = np.isinf(values)
     if inf.any():
         j, c = np.argwhere(inf)[0]
-        raise InputError(f"{shapes_csv.path}, row {shapes_csv.lines[j]}: {DOF_NAMES[c]} = {float(values[j, c])!r}: expected "
-                         f"a finite number (or an empty cell for an absent rotation)")
+        raise InputError(f"{shapes_csv.path}, row {shapes_csv.lines[j]}: {DOF_NAMES[c]} = {float(values[j, c])!r}: "
+                         f"expected a finite number (or an empty cell for an absent rotation)")
     mode_position = {int(k): j for j, k in enumerate(modes)}
     node_position = {_label_key(v): j for j, v in enumerate(labels.tolist())}
     shapes = np.full((modes.size, labels.size, 6), np.nan)
@@ -409,11 +410,11 @@ def _read_netcdf(path: Path) -> ModalTable:
     damping = np.asarray(ds["damping_ratio"].values, dtype=float)
     for k in range(n_modes):
         if not (math.isfinite(frequencies[k]) and frequencies[k] > 0):
-            raise InputError(f"{path}: frequency_hz[mode={numbers[k]}] (index {k}) = {float(frequencies[k])!r}: expected a "
-                             f"positive finite frequency [Hz]")
+            raise InputError(f"{path}: frequency_hz[mode={numbers[k]}] (index {k}) = {float(frequencies[k])!r}: "
+                             f"expected a positive finite frequency [Hz]")
         if not 0 <= damping[k] < 1:
-            raise InputError(f"{path}: damping_ratio[mode={numbers[k]}] (index {k}) = {float(damping[k])!r}: expected a ratio "
-                             f"in [0, 1)")
+            raise InputError(f"{path}: damping_ratio[mode={numbers[k]}] (index {k}) = {float(damping[k])!r}: "
+                             f"expected a ratio in [0, 1)")
     kinds = tuple(str(v) for v in ds["kind"].values) if "kind" in ds.variables else None
     xyz = np.column_stack([np.asarray(ds[c].values, dtype=float) for c in ("x", "y", "z")])
     return ModalTable(frequencies, damping, shapes, labels, xyz, numbers, kinds, source=str(path))
