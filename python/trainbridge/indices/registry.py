@@ -44,8 +44,11 @@ class Evaluation:
     """An index evaluated on one result: ``value`` [SI], the ``limit`` [SI] that applies where the
     value occurs (NaN where no limit applies), and ``where`` (text for people). ``limit_base``:
     for limits that scale with their parameter (Prud'homme α), the limit at parameter 1. ``x``
-    [m, track abscissa] and ``time`` [s]: where and when the value occurs (NaN where it has no
-    place or time: an rms over the crossing, a ratio of peaks)."""
+    [m, track abscissa] and ``time`` [s]: where and when ``value`` itself occurs, which for an
+    index whose limit depends on the place is the governing place (the span of the largest L/n
+    utilisation, the wheelset of the largest Prud'homme utilisation), not that of the largest
+    value elsewhere; NaN where it has no place or time (an rms over the crossing, a ratio of
+    peaks). The sweep's ``<index>_x`` / ``<index>_time`` are these."""
 
     value: float
     limit: float

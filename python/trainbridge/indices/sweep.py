@@ -62,8 +62,13 @@ def peaks(result) -> dict[str, float]:
     or where the model cannot produce the index (vehicle indices of moving forces, lateral indices
     of planar vehicles: not applicable, never 0). For :data:`CASE_LIMITS` also ``<name>_limit``,
     the limit that applies where the value occurs (NaN where none is known)."""
+    return _values(_evaluations(result))
+
+
+def _values(evaluations: dict) -> dict[str, float]:
+    """:func:`peaks` of the evaluations of :func:`_evaluations`."""
     out, limits = {}, {}
-    for name, evaluation in _evaluations(result).items():
+    for name, evaluation in evaluations.items():
         out[name] = math.nan if evaluation is None else float(evaluation.value)
         if name in CASE_LIMITS:
             limits[f"{name}_limit"] = math.nan if evaluation is None else float(evaluation.limit)
@@ -82,8 +87,20 @@ def peak_places(result) -> dict[str, tuple[float, float, float]]:
     of the check: for the wheelset lateral force the wheelset of the largest Prud'homme
     utilisation, for the deflection the span of the largest L/n utilisation). NaN where the index
     is not applicable, the result lacks its input, or it has no place or time (rms, ratios)."""
+    return _places(_evaluations(result))
+
+
+def peaks_and_places(result) -> tuple[dict[str, float], dict[str, tuple[float, float, float]]]:
+    """:func:`peaks` and :func:`peak_places` of ``result`` from one evaluation of each index (what
+    a sweep case stores: the values, the case limits, and where and when each value occurs)."""
+    evaluations = _evaluations(result)
+    return _values(evaluations), _places(evaluations)
+
+
+def _places(evaluations: dict) -> dict[str, tuple[float, float, float]]:
+    """:func:`peak_places` of the evaluations of :func:`_evaluations`."""
     out = {}
-    for name, evaluation in _evaluations(result).items():
+    for name, evaluation in evaluations.items():
         if evaluation is None:
             out[name] = (math.nan, math.nan, math.nan)
         else:
@@ -234,4 +251,4 @@ def design_values(envelope, line_speed: float | None = None) -> dict[str, float]
 
 
 __all__ = ["CASE_LIMITS", "PEAKS", "SPEED_MARGIN", "VEHICLE_PEAKS", "design_values", "envelope_from_peaks",
-           "peak_places", "peaks", "sweep_envelope"]
+           "peak_places", "peaks", "peaks_and_places", "sweep_envelope"]
