@@ -35,9 +35,20 @@ Outcome of a mutation: the exit code, whether a traceback was printed, the time.
 exit 70, an exit code the CLI does not define, a traceback, or a hang (no answer in ``--timeout``
 seconds). Usage::
 
-    python tests/faults/fuzz.py --n 3000 [--seed 0] [--kinds scenario,train] [--json out.json]
+    python tests/faults/fuzz.py --n 3000 [--seed 0] [--start 0] [--base DIR] [--kinds scenario,train] [--json out.json]
 
-prints the counts by exit code and file kind and each finding, and exits 1 if there is any.
+prints the counts by exit code and file kind and each finding, and exits 1 if there is any. The
+cases are a function of the seed and of the base files' bytes (a manifest holds timings and
+paths): ``--start K --base WORK/base`` replays cases K .. n-1 of an earlier run on its base files.
+
+A hang is an alarm that interrupted the command wherever it was, in an import too: the process
+may then hold a half-imported module (seen: a NameError in asyncio, "xarray has no attribute
+backends" in the next case) or a lock taken just before the alarm. The worker process therefore
+ends after a hang and the next case runs in a fresh one. A hang records where the alarm landed
+(the last frames), the process's CPU seconds against the wall seconds, the load average and the
+machine's CPU and I/O stall seconds over the case (``/proc/pressure``): a command that computed
+for the whole limit is a hang of its own, one that got a few CPU seconds in it waited for the
+machine.
 """
 
 from __future__ import annotations
@@ -536,7 +547,8 @@ def _alarm(signum, frame):
 
 
 def call(argv: list[str], timeout: float) -> tuple[int | str, str, str, float]:
-    """(exit code or "hang"/"escaped", stdout, stderr, seconds) of ``trainbridge ARGV`` in this process."""
+    """(exit code or "hang"/"escaped", stdout, stderr, seconds) of ``trainbridge ARGV`` in this process;
+    for a hang, stderr ends with the last frames the alarm interrupted."""
     from trainbridge.cli import main
 
     out, err = io.StringIO(), io.StringIO()
@@ -554,6 +566,9 @@ def call(argv: list[str], timeout: float) -> tuple[int | str, str, str, float]:
                 except SystemExit as stop:  # argparse
                     code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 2)
     except Hang:
+        import traceback
+
+        err.write("the alarm interrupted:\n" + "".join(traceback.format_exc(limit=-HANG_FRAMES)))
         code = "hang"
     except BaseException:  # noqa: BLE001 - anything main let through is a finding
         import traceback
@@ -566,13 +581,55 @@ def call(argv: list[str], timeout: float) -> tuple[int | str, str, str, float]:
     return code, out.getvalue(), err.getvalue(), time.perf_counter() - started
 
 
+#: The frames of a hang's traceback kept (where the alarm landed).
+HANG_FRAMES = 6
+
+#: The worker's exit code after a hang: ended on purpose, the next case in a fresh process.
+RESTART = 75
+
+PRESSURE = Path("/proc/pressure")
+
+
+def machine_state() -> dict:
+    """This process's CPU seconds (its children's too), the 1-minute load average and the
+    machine's cumulative stall seconds (``/proc/pressure/{cpu,io}``, "some": at least one task
+    waited; absent where the kernel has no PSI)."""
+    import resource
+
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    state = {"cpu": own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime,
+             "load": os.getloadavg()[0]}
+    for resource_name in ("cpu", "io"):
+        with contextlib.suppress(OSError, ValueError, IndexError):
+            some = (PRESSURE / resource_name).read_text().splitlines()[0]
+            state[f"{resource_name}_stall"] = int(some.rsplit("total=", 1)[1]) / 1e6
+    return state
+
+
+def hang_context(before: dict, after: dict, seconds: float) -> dict:
+    """What tells a hang of the command from a wait for the machine: the wall and CPU seconds of
+    the case, the load average at its start and end, the machine's stall seconds during it."""
+    context = {"wall_seconds": round(seconds, 1), "cpu_seconds": round(after["cpu"] - before["cpu"], 1),
+               "load": [round(before["load"], 2), round(after["load"], 2)]}
+    for key in ("cpu_stall", "io_stall"):
+        if key in before and key in after:
+            context[f"{key}_seconds"] = round(after[key] - before[key], 1)
+    return context
+
+
+def describe_hang(context: dict) -> str:
+    return ", ".join(f"{k} {v}" for k, v in context.items())
+
+
 def is_finding(code, err: str, out: str) -> bool:
     return code not in KNOWN_EXIT_CODES or "Traceback" in err or "Traceback" in out
 
 
-def run_cases(base: Path, work: Path, first: int, n: int, seed: int, kinds: list[str], timeout: float, emit) -> None:
+def run_cases(base: Path, work: Path, first: int, n: int, seed: int, kinds: list[str], timeout: float,
+              emit) -> int:
     """Mutations ``first`` .. ``n - 1`` in this process: ``emit({"start": k})`` before each, then
-    ``emit(outcome)`` (a process that dies in between names its case)."""
+    ``emit(outcome)`` (a process that dies in between names its case). Returns 0, or
+    :data:`RESTART` right after a hang (this process is not trusted with another case)."""
     for k in range(first, n):
         kind = kinds[k % len(kinds)]
         rng = random.Random(f"{seed}-{k}")
@@ -582,15 +639,23 @@ def run_cases(base: Path, work: Path, first: int, n: int, seed: int, kinds: list
         what = mutate(kind, case, rng)
         argv = _commands(kind, rng, case)
         emit({"start": k, "kind": kind, "mutation": what, "argv": argv[0]})
+        before = machine_state()
         code, out, err, took = call(argv, timeout)
+        context = hang_context(before, machine_state(), took) if code == "hang" else None
         finding = is_finding(code, err, out)
         if finding:
             keep = work / f"finding{k}"
             if not keep.exists():
                 shutil.copytree(case, keep, symlinks=True)
         shutil.rmtree(case, ignore_errors=True)
-        emit({"case": k, "kind": kind, "mutation": what, "argv": argv[0], "exit": code, "seconds": round(took, 3),
-              "finding": finding, "stderr": err[-3000:] if finding else ""})
+        outcome = {"case": k, "kind": kind, "mutation": what, "argv": argv[0], "exit": code,
+                   "seconds": round(took, 3), "finding": finding, "stderr": err[-3000:] if finding else ""}
+        if context is not None:
+            outcome["hang"] = context
+        emit(outcome)
+        if code == "hang":
+            return RESTART
+    return 0
 
 
 def _worker(args) -> int:
@@ -603,15 +668,15 @@ def _worker(args) -> int:
         channel.write(json.dumps(record, default=_json_safe) + "\n")
         channel.flush()
 
-    run_cases(args.base, args.work, args.first, args.n, args.seed, kinds, args.timeout, emit)
-    return 0
+    return run_cases(args.base, args.work, args.first, args.n, args.seed, kinds, args.timeout, emit)
 
 
 def run_fuzz(n: int, seed: int, kinds: list[str] | None = None, timeout: float = 30.0, work: Path | None = None,
-             log=None, verbose: bool = False, memory: float = 6.0) -> dict:
-    """Run ``n`` mutations (the kinds in turn, each mutation from ``seed``) in a child process,
-    started again after one that crashes or hangs (killed ``timeout`` + 30 s after a case started
-    without an answer); the counts by kind and exit code, and the findings."""
+             log=None, verbose: bool = False, memory: float = 6.0, start: int = 0, base: Path | None = None) -> dict:
+    """Run mutations ``start`` .. ``n - 1`` (the kinds in turn, each mutation from ``seed``) in a
+    child process, started again after one that crashes or hangs (it ends itself after an alarm,
+    is killed ``timeout`` + 30 s after a case started without an answer); the counts by kind and
+    exit code, and the findings. ``base``: the base files of an earlier run (default: made anew)."""
     import subprocess
     import threading
 
@@ -632,12 +697,13 @@ def run_fuzz(n: int, seed: int, kinds: list[str] | None = None, timeout: float =
         if outcome["finding"]:
             findings.append(outcome)
             if log:
-                print(f"FINDING case {outcome['case']} {kind} {outcome['mutation']}: {outcome['argv']} exit {code}\n"
-                      f"{outcome['stderr'][-1500:]}", file=log, flush=True)
+                hang = f" ({describe_hang(outcome['hang'])})" if outcome.get("hang") else ""
+                print(f"FINDING case {outcome['case']} {kind} {outcome['mutation']}: {outcome['argv']} exit {code}"
+                      f"{hang}\n{outcome['stderr'][-1500:]}", file=log, flush=True)
 
     try:
-        base = make_base(work / "base")
-        done = 0
+        base = make_base(work / "base") if base is None else Path(base).resolve()
+        done = start
         while done < n:
             read, write = os.pipe()
             child = subprocess.Popen(
@@ -650,14 +716,14 @@ def run_fuzz(n: int, seed: int, kinds: list[str] | None = None, timeout: float =
             lines: list = []
             reader = threading.Thread(target=lambda: lines.extend(os.fdopen(read)), daemon=True)
             reader.start()
-            started, seen, current = time.monotonic(), 0, None
+            started, seen, current, at_start = time.monotonic(), 0, None, machine_state()
             while True:
                 reader.join(0.2)
                 while seen < len(lines):
                     message = json.loads(lines[seen])
                     seen += 1
                     if "start" in message:
-                        current, started = message, time.monotonic()
+                        current, started, at_start = message, time.monotonic(), machine_state()
                         if verbose and log:
                             print(f"case {message['start']} {message['kind']} {message['mutation']}: {message['argv']}",
                                   file=log, flush=True)
@@ -673,15 +739,22 @@ def run_fuzz(n: int, seed: int, kinds: list[str] | None = None, timeout: float =
             code = child.wait()
             if done >= n:
                 break
+            if current is None and code == RESTART:  # after a hang: the next case in a fresh process
+                continue
             # the child died (or was killed) in the middle of a case: that case is a finding
             if current is None:
                 raise RuntimeError(f"the fuzz worker ended (exit {code}) between cases at {done}")
             k = current["start"]
-            record({"case": k, "kind": current["kind"], "mutation": current["mutation"], "argv": current["argv"],
-                    "exit": "hang" if time.monotonic() - started > timeout + 30 else f"crash {code}",
-                    "seconds": round(time.monotonic() - started, 3), "finding": True, "stderr": ""})
+            took = time.monotonic() - started
+            outcome = {"case": k, "kind": current["kind"], "mutation": current["mutation"], "argv": current["argv"],
+                       "exit": "hang" if took > timeout + 30 else f"crash {code}", "seconds": round(took, 3),
+                       "finding": True, "stderr": ""}
+            if outcome["exit"] == "hang":  # the child's CPU seconds are gone with it: the machine's side only
+                outcome["hang"] = {key: value for key, value in hang_context(at_start, machine_state(), took).items()
+                                   if key != "cpu_seconds"}
+            record(outcome)
             done = k + 1
-        return {"n": n, "seed": seed, "counts": {k: dict(v) for k, v in counts.items()},
+        return {"n": n, "start": start, "seed": seed, "counts": {k: dict(v) for k, v in counts.items()},
                 "seconds": {k: round(v, 1) for k, v in seconds.items()}, "slowest": slowest, "findings": findings}
     finally:
         if own:
@@ -700,6 +773,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--n", type=int, default=300, help="mutations (default 300)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--start", type=int, default=0, help="the first case (replays cases START .. N-1)")
     parser.add_argument("--kinds", help=f"comma list of {', '.join(KINDS)} (default all)")
     parser.add_argument("--timeout", type=float, default=90.0, help="seconds per mutation before it is a hang")
     parser.add_argument("--memory", type=float, default=6.0, help="address-space cap [GiB]")
@@ -709,7 +783,7 @@ def main(argv=None) -> int:
     parser.add_argument("--_worker", action="store_true", help=argparse.SUPPRESS)
     for name in ("--channel", "--first"):
         parser.add_argument(name, type=int, default=0, help=argparse.SUPPRESS)
-    parser.add_argument("--base", type=Path, help=argparse.SUPPRESS)
+    parser.add_argument("--base", type=Path, help="the base files of an earlier run (WORK/base), to replay its cases")
     args = parser.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     if args._worker:
@@ -719,9 +793,10 @@ def main(argv=None) -> int:
         args.work.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     report = run_fuzz(args.n, args.seed, kinds, args.timeout, args.work, log=sys.stderr, verbose=args.verbose,
-                      memory=args.memory)
+                      memory=args.memory, start=args.start, base=args.base)
     total = Counter()
-    print(f"{args.n} mutations, seed {args.seed}, {time.perf_counter() - started:.0f} s")
+    first = f" from case {args.start}" if args.start else ""
+    print(f"{args.n - args.start} mutations{first}, seed {args.seed}, {time.perf_counter() - started:.0f} s")
     for kind, counts in report["counts"].items():
         total.update(counts)
         print(f"  {kind:12s} " + ", ".join(f"exit {c}: {m}" for c, m in sorted(counts.items()))
@@ -730,7 +805,9 @@ def main(argv=None) -> int:
     print(f"slowest: {report['slowest'][0]:.1f} s ({report['slowest'][1]})")
     for f in report["findings"]:
         last = f["stderr"].strip().splitlines()[-1:] or [""]
-        print(f"FINDING case {f['case']} {f['kind']} ({f['mutation']}) {f['argv']}: exit {f['exit']}: {last[0][:300]}")
+        hang = f" ({describe_hang(f['hang'])})" if f.get("hang") else ""
+        print(f"FINDING case {f['case']} {f['kind']} ({f['mutation']}) {f['argv']}: exit {f['exit']}{hang}: "
+              f"{last[0][:300]}")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1, default=_json_safe))
     return 1 if report["findings"] else 0

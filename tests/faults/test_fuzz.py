@@ -75,3 +75,40 @@ def test_a_fixed_seed_subset_of_every_file_kind_gives_no_exit_70_no_traceback_no
     summary = [f"case {f['case']} {f['kind']} ({f['mutation']}) {f['argv']}: exit {f['exit']}: "
                f"{(f['stderr'].strip().splitlines() or [''])[-1][:300]}" for f in report["findings"]]
     assert not summary, "\n".join(summary)
+
+
+def test_a_hang_names_where_the_alarm_landed(monkeypatch):
+    """A command that does not answer in time is a hang; its stderr names the function the alarm
+    interrupted (where it was stuck), and its CPU seconds against its wall seconds are measured."""
+    import trainbridge.cli
+
+    def stuck_in_a_loop(argv):
+        while True:
+            pass
+
+    monkeypatch.setattr(trainbridge.cli, "main", stuck_in_a_loop)
+    before = fuzz.machine_state()
+    code, _out, err, seconds = fuzz.call(["info"], timeout=0.3)
+    context = fuzz.hang_context(before, fuzz.machine_state(), seconds)
+    assert code == "hang" and "stuck_in_a_loop" in err
+    assert 0.3 <= seconds < 5.0  # the alarm at 0.3 s; 5 s: a loaded machine's delay in answering it
+    assert context["wall_seconds"] == round(seconds, 1) and 0.0 <= context["cpu_seconds"] <= seconds + 0.1
+    assert len(context["load"]) == 2
+
+
+def test_the_worker_process_ends_after_a_hang(tmp_path, monkeypatch):
+    """After a hang the worker runs no further case: the alarm may have landed in an import (a
+    half-imported module: the next case's false exit 70 or InputError) or just after a lock was
+    taken (the next case waits for it), so the next case runs in a fresh process (RESTART)."""
+    base = tmp_path / "base"
+    base.mkdir()
+    (base / "tiny.toml").write_text(fuzz.TINY)
+    answers = iter([(0, "", "", 0.1), ("hang", "", "the alarm interrupted: ...", 2.0), (0, "", "", 0.1)])
+    monkeypatch.setattr(fuzz, "call", lambda argv, timeout: next(answers))
+    records = []
+    code = fuzz.run_cases(base, tmp_path, 0, 3, seed=1, kinds=["scenario"], timeout=2.0, emit=records.append)
+    assert code == fuzz.RESTART
+    assert [r.get("start", r.get("case")) for r in records] == [0, 0, 1, 1]  # case 2 not started here
+    hang = records[-1]
+    assert hang["exit"] == "hang" and hang["finding"] and set(hang["hang"]) >= {"wall_seconds", "cpu_seconds", "load"}
+    assert (tmp_path / "finding1" / "tiny.toml").exists()  # the mutated file kept for a replay
