@@ -27,7 +27,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("base", ("trainbridge.errors", "trainbridge._files", "trainbridge._space", "trainbridge._memory",
               "trainbridge._speed", "trainbridge._threading", "trainbridge._netcdf", "trainbridge._cf",
               "trainbridge.convergence", "trainbridge.dynamic_factors", "trainbridge.library", "trainbridge.motion",
-              "trainbridge.irregularity", "trainbridge.irregularity.*",
+              "trainbridge.irregularity", "trainbridge.irregularity.*", "trainbridge._exit_codes",
               # the package's one pint registry and unit parser: leaf modules kept under scenario/
               "trainbridge.scenario.units", "trainbridge.scenario.common_units")),
     ("pipeline", ("trainbridge.bridge", "trainbridge.bridge.*", "trainbridge._bridge_*", "trainbridge._girder",
@@ -75,12 +75,6 @@ EXCEPTIONS: dict[tuple[str, str], str] = {
         "Result.to_dataframe hands over to the frames module",
     ("trainbridge.indices.checks", "trainbridge.tables"):
         "CheckReport.to_dataframe hands over to the frames module",
-    ("trainbridge.export", "trainbridge.cli.commands"):
-        "export recognises a sweep envelope file with the command line's test (is_envelope); to move below the CLI",
-    ("trainbridge.sweep.cases", "trainbridge.cli"):
-        "a failed case of a sweep gets the command line's exit code and message (classify); to move below the CLI",
-    ("trainbridge.sweep.cases", "trainbridge.cli.progress"):
-        "the sweep draws the command line's progress bar (CaseProgress); to move below the CLI",
 }
 
 

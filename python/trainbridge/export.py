@@ -261,9 +261,9 @@ def _read(path: Path, reader):
 
 
 def is_envelope(path: Path) -> bool:
-    from trainbridge.cli.commands import is_envelope
+    from trainbridge.sweep.envelope import is_envelope  # the sweep's test of its own file
 
-    return path.is_file() and is_envelope(path)
+    return is_envelope(path)
 
 
 def _default_output(source: Path, fmt: str) -> Path:

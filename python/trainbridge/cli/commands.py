@@ -12,6 +12,7 @@ from pathlib import Path
 from trainbridge._files import terminal_text  # every text printed from a file: no control characters
 from trainbridge.cli import EXIT_CASES_FAILED, EXIT_CHECK_FAILED, EXIT_CHECK_INCOMPLETE, EXIT_OK
 from trainbridge.errors import InputError, SolverError
+from trainbridge.sweep.envelope import is_envelope  # (also importable from here, its former home)
 
 
 
@@ -296,21 +297,6 @@ def _load_result(path: Path):
     if not path.exists():
         raise InputError(f"{path}: no such results file")
     return Result.load(path)
-
-
-def is_envelope(path: Path) -> bool:
-    """A sweep envelope file, told by its content (a speed dimension and the speed margin, no
-    Result format attribute) whatever its name; by the name ``envelope*`` if it cannot be read."""
-    if not path.is_file():
-        return False
-    try:
-        import h5py
-
-        with h5py.File(path, "r") as handle:
-            fmt = handle.attrs.get("format")
-            return fmt is None and "speed" in handle and "speed_margin" in handle.attrs
-    except Exception:  # not HDF5 (or unreadable): the loaders give the precise error
-        return path.name.startswith("envelope") and path.suffix in (".nc", ".nc4", ".h5")
 
 
 __all__ = ["command_run", "command_sweep", "command_check", "command_plot", "command_info", "command_list",

@@ -1,8 +1,11 @@
-"""Progress bars on standard error (tqdm): ISI passes of one run, cases of a sweep."""
+"""Progress bars on standard error (tqdm): ISI passes of one run, cases of a sweep (the sweep's
+own, :mod:`trainbridge.sweep.progress`, importable from here too)."""
 
 from __future__ import annotations
 
 import sys
+
+from trainbridge.sweep.progress import CaseProgress
 
 
 class ISIProgress:
@@ -34,25 +37,4 @@ class ISIProgress:
         return False
 
 
-class CaseProgress:
-    """A bar over the cases of a sweep; ``done(label, ok)`` after each."""
-
-    def __init__(self, total: int, initial: int = 0, quiet: bool = False):
-        self._bar = None
-        if not quiet:
-            from tqdm import tqdm
-
-            self._bar = tqdm(total=total, initial=initial, desc="sweep", unit="case", file=sys.stderr, disable=None,
-                             dynamic_ncols=True)
-        self.failed = 0
-
-    def done(self, label: str, ok: bool) -> None:
-        self.failed += 0 if ok else 1
-        if self._bar is not None:
-            self._bar.set_postfix_str(f"last {label}" + (f", {self.failed} failed" if self.failed else ""),
-                                      refresh=False)
-            self._bar.update(1)
-
-    def close(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
+__all__ = ["CaseProgress", "ISIProgress"]

@@ -199,7 +199,7 @@ def run_case(scenario_path: str, speed: float, train: str | None, output: str | 
         info["seconds"] = time.perf_counter() - t0
         return info
     except Exception as err:  # reported, the sweep goes on
-        from trainbridge.cli import EXIT_INTERNAL, classify
+        from trainbridge._exit_codes import EXIT_INTERNAL, classify
 
         code, message = classify(err)
         info = {"status": "failed", "message": message, "exit_code": code, "seconds": time.perf_counter() - t0}
@@ -485,7 +485,7 @@ def _same_speed(a: float, b: float) -> bool:
 
 def _run_locked(scenario, directory, cases, workers, scheduler, quiet, retry_failed, histories, history_speeds,
                 solver, rule) -> SweepSummary:
-    from trainbridge.cli.progress import CaseProgress
+    from trainbridge.sweep.progress import CaseProgress
     from trainbridge.sweep.dataset import reference_path
     from trainbridge.sweep.envelope import write_sweep_files
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from trainbridge.errors import InputError
-from trainbridge.scenario.settings import safe_file_name
 
 ENVELOPE = "envelope.nc"
 
@@ -41,6 +40,7 @@ def write_sweep_files(directory: Path, manifest: dict, cases=None, code=None, li
         dataset.attrs.update(attrs)
         combined.attrs.update(attrs)
     from trainbridge._cf import annotate  # CF: Conventions, one UDUNITS/pint units per numeric variable
+    from trainbridge.scenario.settings import safe_file_name
 
     if list(envelopes) != [None]:
         for train, env in envelopes.items():
@@ -187,6 +187,25 @@ def load_envelope(path: Path):
     return envelope
 
 
+def is_envelope(path: Path) -> bool:
+    """A sweep envelope file, told by its content (a speed dimension and the speed margin, no
+    Result format attribute) whatever its name; by the name ``envelope*`` if it cannot be read.
+
+    The command line and :mod:`trainbridge.export` ask it to choose between a sweep's and a run's
+    reading of a file; it imports nothing at module level beyond the errors, so that loading this
+    module for the test stays cheap."""
+    if not path.is_file():
+        return False
+    try:
+        import h5py
+
+        with h5py.File(path, "r") as handle:
+            fmt = handle.attrs.get("format")
+            return fmt is None and "speed" in handle and "speed_margin" in handle.attrs
+    except Exception:  # not HDF5 (or unreadable): the loaders give the precise error
+        return path.name.startswith("envelope") and path.suffix in (".nc", ".nc4", ".h5")
+
+
 def _check_envelope(envelope, path) -> None:
     """InputError naming the file and the key unless what the checks and figures read of an
     envelope has its type: speeds numbers, the numeric attributes numbers, each index with a limit
@@ -230,5 +249,5 @@ def _check_envelope(envelope, path) -> None:
                                      "expected a string")
 
 
-__all__ = ["ENVELOPE", "STATISTICS", "build_envelope", "combine_envelopes", "load_envelope", "write_envelope",
-           "write_sweep_files"]
+__all__ = ["ENVELOPE", "STATISTICS", "build_envelope", "combine_envelopes", "is_envelope", "load_envelope",
+           "write_envelope", "write_sweep_files"]
