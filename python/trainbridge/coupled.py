@@ -62,7 +62,9 @@ def _element_cache(integrator, track_lines, cache_bytes: int):
 
 
 def _vehicle_labels(train) -> list[str]:
-    return [f"vehicle {k + 1} ('{v.name}')" for k, v in enumerate(train.vehicles)]
+    """The vehicles' names in the C++ messages, as the vehicle integrator's (Train.run) and the ISI
+    driver's: one lift-off report whatever the solver."""
+    return [f"vehicle {k + 1} ('{v.name}') of train '{train.name}'" for k, v in enumerate(train.vehicles)]
 
 
 def _positions(train, start_positions, speed: float, dt: float, n_samples: int) -> np.ndarray:

@@ -409,6 +409,13 @@ class TrainsSubsystem(VehicleSubsystem):
         return (f"{self.trains[k].describe_wheelset(w - self.slices[k].start)} of train {k + 1} ({run.label!r}, "
                 f"track line {run.track_line + 1})")
 
+    def wheel_owner(self, w: int, side: int) -> tuple[str, int, int]:
+        k = int(self.wheelset_train[w])
+        run = self.runs[k]
+        own = side if run.direction > 0 else 1 - side  # a train in -X has its left wheel on the bridge's right rail
+        who, wheelset, own = self.trains[k].wheel_owner(w - self.slices[k].start, own)
+        return f"{who} (train {k + 1}, track line {run.track_line + 1})", wheelset, own
+
     def run_pass(self, excitation: np.ndarray, *, label: str = "", keep: bool = False) -> np.ndarray:
         out = np.empty(excitation.shape[:2] + (4,))
         self.run_pass_into(np.ascontiguousarray(excitation, dtype=float), None, out, label=label, keep=keep)

@@ -32,7 +32,7 @@ import numpy as np
 from trainbridge import _core
 from trainbridge.bridge import Bridge, Newmark
 from trainbridge.convergence import DivergenceMonitor, StopTest, deck_norm2, largest_dynamic_force, ratio
-from trainbridge.errors import ConvergenceError, InputError, SolverError, TrainbridgeWarning
+from trainbridge.errors import ConvergenceError, InputError, TrainbridgeWarning
 from trainbridge.results import IterationRecord, Result
 from trainbridge.subsystems import (  # noqa: F401 - fade_in and DEFAULT_IRREGULARITY_RAMP re-exported
     DEFAULT_APPROACH,
@@ -44,6 +44,7 @@ from trainbridge.subsystems import (  # noqa: F401 - fade_in and DEFAULT_IRREGUL
     VehicleSubsystem,
     as_bridge_subsystem,
     as_vehicle_subsystem,
+    check_wheel_loads,
     fade_in,
     run_bridge_pass,
 )
@@ -873,14 +874,9 @@ def _divergence_message(k: int, why: str, record: IterationRecord, forces: np.nd
 
 
 def _check_contact(result: Result, setup: _Setup) -> None:
-    """A negative wheel load is contact loss, which the linear contact cannot represent."""
-    loads = result.forces[:, :, :2]
-    if loads.min() >= 0:
-        return
-    n, w, side = np.unravel_index(int(np.argmin(loads)), loads.shape)
-    raise SolverError(f"{setup.vehicles.describe_wheelset(int(w))}: the {'left' if side == 0 else 'right'} wheel "
-                      f"lifts off (P = {loads[n, w, side]:.6g} N) at t = {setup.time[n]:.6g} s (step {n}); the "
-                      f"linear wheel-rail contact cannot represent contact loss")
+    """A negative wheel load is contact loss, which the linear contact cannot represent: the one
+    report of the C++ check (subsystems.check_wheel_loads), on the converged forces."""
+    check_wheel_loads(setup.vehicles, result.forces, setup.time)
 
 
 def _assemble(setup: _Setup, passes: _Passes, forces, deck, record) -> Result:

@@ -557,6 +557,12 @@ class VehicleSubsystem(abc.ABC):
     def describe_wheelset(self, w: int) -> str:
         return f"wheelset {w + 1} of {self.name!r}"
 
+    def wheel_owner(self, w: int, side: int) -> tuple[str, int, int]:
+        """Who carries the ``side`` wheel (0 left, 1 right, on the bridge's rails) of wheelset ``w``:
+        the vehicle's name for people, the wheelset within it and the wheel on its own side (both
+        from 0), as :func:`lift_off_message` names them."""
+        return repr(self.name), w, side
+
     def run_pass_into(self, irregularity: np.ndarray, deck: np.ndarray | None, out: np.ndarray, *, label: str = "",
                       keep: bool = False, sweep: dict | None = None) -> dict | None:
         """The pass the ISI driver calls: forces into ``out`` under ``irregularity + deck`` (deck None:
@@ -625,6 +631,30 @@ def check_vehicle_forces(subsystem: VehicleSubsystem, shape: tuple[int, int], fo
                              f"{subsystem.describe_wheelset(int(w))}, channel {FORCE_CHANNELS[k]}",
                              subsystem=subsystem.name, label=label)
     return arr
+
+
+def lift_off_message(who: str, wheelset: int, side: int, load: float, time: float, step: int) -> str:
+    """The report of a wheel that lifts off, in the words of the C++ check that the coupled solver
+    and the vehicle integrator raise (``vehicle::check_wheel_loads``, cpp/src/vehicle/vehicle_step.cpp):
+    ``who`` the vehicle, ``wheelset`` its wheelset (from 0, reported from 1), ``side`` 0 left / 1
+    right, ``load`` the wheel load P [N] at ``time`` [s] of ``step``."""
+    return (f"{who}: {'left' if side == 0 else 'right'} wheel of wheelset {wheelset + 1} lifts off (P = {load:.6g} N) "
+            f"at t = {time:.6g} s (step {step}); the linear wheel-rail contact cannot represent contact loss")
+
+
+def check_wheel_loads(subsystem: VehicleSubsystem, forces, time) -> None:
+    """SolverError (:func:`lift_off_message`, context ``step`` and ``time``) at the first negative
+    wheel load P of ``forces`` (n_samples, n_wheelsets, 4) over the times ``time`` [s]: contact
+    loss, which the linear contact cannot represent. The first as the C++ check finds it: the
+    earliest step, then the first wheelset, the left wheel before the right."""
+    loads = np.asarray(forces)[:, :, :2]
+    negative = loads < 0.0
+    if not negative.any():
+        return
+    n, w, side = (int(i) for i in np.argwhere(negative)[0])  # C order: step, wheelset, wheel
+    who, wheelset, own_side = subsystem.wheel_owner(w, side)
+    at = float(np.asarray(time)[n])
+    raise SolverError(lift_off_message(who, wheelset, own_side, float(loads[n, w, side]), at, n), step=n, time=at)
 
 
 class TrainSubsystem(VehicleSubsystem):
@@ -745,6 +775,10 @@ class TrainSubsystem(VehicleSubsystem):
         local = w - self.vehicle_slices[k].start
         return f"wheelset {local + 1} of vehicle {k + 1} ('{self.train.vehicles[k].name}')"
 
+    def wheel_owner(self, w: int, side: int) -> tuple[str, int, int]:
+        k = int(self.wheelset_vehicle[w])
+        return self.labels[k], w - self.vehicle_slices[k].start, side  # the label the C++ check names
+
     def run_pass(self, excitation: np.ndarray, *, label: str = "", keep: bool = False) -> np.ndarray:
         out = np.empty(excitation.shape[:2] + (4,))
         self.run_pass_into(np.ascontiguousarray(excitation, dtype=float), None, out, label=label, keep=keep)
@@ -791,5 +825,5 @@ def as_vehicle_subsystem(train, newmark: Newmark | None = None, threads: int = 0
 
 __all__ = ["BridgeLoad", "BridgeSubsystem", "DECK_CHANNELS", "FEBridge", "FORCE_CHANNELS", "RunPlan",
            "TrainSubsystem", "VehicleSubsystem", "as_bridge_subsystem", "as_vehicle_subsystem",
-           "check_bridge_response", "check_vehicle_forces", "default_time_step", "fade_in", "interface_sums",
-           "run_bridge_pass"]
+           "check_bridge_response", "check_vehicle_forces", "check_wheel_loads", "default_time_step", "fade_in",
+           "interface_sums", "lift_off_message", "run_bridge_pass"]
