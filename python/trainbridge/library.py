@@ -27,7 +27,7 @@ import tomllib
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from trainbridge.errors import InputError
 
@@ -154,6 +154,21 @@ def read_file(path) -> tuple[dict[str, VehicleSpec], dict[str, TrainSpec]]:
 _HSLM_A_KEYS = {"N": "an integer >= 1", "D": "a length > 0 [m]", "d": "a length > 0 [m]", "P": "a force > 0 [N]"}
 
 
+_Spec = TypeVar("_Spec", "VehicleSpec", "TrainSpec")
+
+
+def file_entry(path, entries: dict[str, _Spec], name: str | None, what: str) -> _Spec:
+    """The entry ``name`` of the ``entries`` (vehicles or trains, ``what`` in the singular) that
+    :func:`read_file` read from ``path``; with no ``name`` the file's only one."""
+    if name is None:
+        if len(entries) != 1:
+            raise InputError(f"{path}: defines {len(entries)} {what}s ({', '.join(entries) or 'none'}); pass name=")
+        name = next(iter(entries))
+    if name not in entries:
+        raise InputError(f"{path}: no {what} '{name}'; defined: {', '.join(entries) or 'none'}")
+    return entries[name]
+
+
 def _hslm_a_data(entry: dict, where: str) -> dict:
     """The N, D, d, P of an hslm_a train table, each of its type and > 0; errors name the key."""
     extra = sorted(set(entry) - set(_HSLM_A_KEYS))
@@ -221,6 +236,7 @@ __all__ = [
     "DATA_DIR",
     "TrainSpec",
     "VehicleSpec",
+    "file_entry",
     "read_file",
     "train_names",
     "train_spec",

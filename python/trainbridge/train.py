@@ -84,13 +84,7 @@ class Train:
         """A train defined in a TOML file; its vehicles are defined in the same file or are
         library vehicles (layout: :mod:`trainbridge.library`)."""
         vehicles, trains = _library.read_file(path)
-        if name is None:
-            if len(trains) != 1:
-                raise InputError(f"{path}: defines {len(trains)} trains ({', '.join(trains) or 'none'}); pass name=")
-            name = next(iter(trains))
-        if name not in trains:
-            raise InputError(f"{path}: no train '{name}'; defined: {', '.join(trains) or 'none'}")
-        return cls._from_spec(trains[name], vehicles)
+        return cls._from_spec(_library.file_entry(path, trains, name, "train"), vehicles)
 
     @classmethod
     def from_table(cls, path, name: str | None = None, *, sheet: str | None = None) -> Train:

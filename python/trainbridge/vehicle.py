@@ -19,6 +19,7 @@ terms included).  The model is described in ``docs/conventions.md`` ("Vehicle mo
 
 from __future__ import annotations
 
+import inspect
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -138,6 +139,18 @@ def _struct_dict(p) -> dict[str, Any]:
     return out
 
 
+def _kind_constructor(kind: str, default_name: str, doc: str):
+    """The classmethod ``Vehicle.<kind>(name=default_name, **parameters)``: the vehicle of factory
+    ``kind`` from keyword parameters, one definition for every named constructor."""
+
+    def constructor(cls, name: str = default_name, **parameters) -> Vehicle:
+        return cls(kind, parameters, name=name)
+
+    constructor.__name__, constructor.__qualname__ = kind, f"Vehicle.{kind}"
+    constructor.__doc__ = inspect.cleandoc(doc)
+    return classmethod(constructor)
+
+
 class Vehicle:
     """An immutable rail vehicle model.
 
@@ -168,43 +181,27 @@ class Vehicle:
         """A vehicle of factory ``kind`` (see :data:`VEHICLE_KINDS`) from a parameter mapping."""
         return cls(kind, parameters, name=name)
 
-    @classmethod
-    def four_axle_car(cls, name: str = "four_axle_car", **parameters) -> Vehicle:
-        """Car body on two 2-axle bogies: 19 DOFs (car body, bogies Y Z U V W; wheelsets Y).
+    four_axle_car = _kind_constructor("four_axle_car", "four_axle_car", """
+        Car body on two 2-axle bogies: 19 DOFs (car body, bogies Y Z U V W; wheelsets Y).
 
         ``lateral=False`` gives the 6-DOF vertical-plane model; ``wheelset_yaw=True`` adds a yaw
         DOF per wheelset with longitudinal creep ``f11`` and ``conicity``.
-        """
-        return cls("four_axle_car", parameters, name=name)
-
-    @classmethod
-    def six_axle_car(cls, name: str = "six_axle_car", **parameters) -> Vehicle:
-        """Car body on two 3-axle bogies (axles at +l_t, 0, -l_t): 21 DOFs."""
-        return cls("six_axle_car", parameters, name=name)
-
-    @classmethod
-    def two_axle_car(cls, name: str = "two_axle_car", **parameters) -> Vehicle:
-        """Half car: a body with bounce and pitch on two axles (vertical plane)."""
-        return cls("two_axle_car", parameters, name=name)
-
-    @classmethod
-    def sprung_masses(cls, name: str = "sprung_masses", **parameters) -> Vehicle:
-        """One sprung mass on a spring-dashpot per axle over a rail-following unsprung mass.
+        """)
+    six_axle_car = _kind_constructor("six_axle_car", "six_axle_car",
+                                     "Car body on two 3-axle bogies (axles at +l_t, 0, -l_t): 21 DOFs.")
+    two_axle_car = _kind_constructor("two_axle_car", "two_axle_car",
+                                     "Half car: a body with bounce and pitch on two axles (vertical plane).")
+    sprung_masses = _kind_constructor("sprung_masses", "sprung_masses", """
+        One sprung mass on a spring-dashpot per axle over a rail-following unsprung mass.
 
         Scalars broadcast over the axles given by ``offsets``; one axle is the classical moving
         sprung mass (quarter car).
-        """
-        return cls("sprung_masses", parameters, name=name)
-
-    @classmethod
-    def moving_forces(cls, name: str = "moving_forces", **parameters) -> Vehicle:
-        """Constant axle loads at fixed offsets: no DOF, no dynamics."""
-        return cls("moving_forces", parameters, name=name)
-
-    @classmethod
-    def single_wheelset(cls, name: str = "wheelset", **parameters) -> Vehicle:
-        """One wheelset (lateral and yaw DOFs) held to a rigid frame moving with the vehicle."""
-        return cls("single_wheelset", parameters, name=name)
+        """)
+    moving_forces = _kind_constructor("moving_forces", "moving_forces",
+                                      "Constant axle loads at fixed offsets: no DOF, no dynamics.")
+    single_wheelset = _kind_constructor("single_wheelset", "wheelset",
+                                        "One wheelset (lateral and yaw DOFs) held to a rigid frame moving with "
+                                        "the vehicle.")
 
     @classmethod
     def from_spec(cls, spec: _library.VehicleSpec) -> Vehicle:
@@ -224,13 +221,7 @@ class Vehicle:
     def from_file(cls, path, name: str | None = None) -> Vehicle:
         """A vehicle defined in a TOML file (layout as in :mod:`trainbridge.library`)."""
         vehicles, _ = _library.read_file(path)
-        if name is None:
-            if len(vehicles) != 1:
-                raise InputError(f"{path}: defines {len(vehicles)} vehicles ({', '.join(vehicles)}); pass name=")
-            name = next(iter(vehicles))
-        if name not in vehicles:
-            raise InputError(f"{path}: no vehicle '{name}'; defined: {', '.join(vehicles) or 'none'}")
-        return cls.from_spec(vehicles[name])
+        return cls.from_spec(_library.file_entry(path, vehicles, name, "vehicle"))
 
     @classmethod
     def from_matrices(cls, M, C, K, *, wheelsets: Sequence[Mapping[str, Any]], dof_labels: Sequence[str] | None = None,
