@@ -4,7 +4,8 @@ here), resume from the sweep directory, the envelope over speeds and its check.
 The submodules: :mod:`.cases` (cases, workers, the lock, :func:`run_sweep`), :mod:`.manifest`
 (``sweep.json``), :mod:`.peaks` (a case's peaks, where and when), :mod:`.statistics` (over the
 irregularity samples), :mod:`.dataset` (``sweep.nc``), :mod:`.envelope` (``envelope.nc``),
-:mod:`.summary` (the per-speed table a person reads), :mod:`.check` (the check of an envelope).
+:mod:`.summary` (the per-speed table a person reads), :mod:`.check` (the check of an envelope),
+:mod:`.progress` (the bar over the cases).
 Names are imported on first use, so that ``import trainbridge.sweep`` costs nothing.
 """
 
