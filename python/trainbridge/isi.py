@@ -683,6 +683,7 @@ def _simulate_trains(bridge, runs, speed, track, dt, method, options, *, newmark
     result.metadata.update({
         "trains": [{"name": run.label, "track_line": int(run.track_line), "direction": int(run.direction),
                     "speed": None if run.speed is None else float(run.speed),
+                    "highest_speed": float(np.max(run.travel_speed(result.time))),  # the twist limit's class
                     "front_at_t0": float(run.direction * own.front_at_t0)}
                    for run, own in zip(runs, plan.train_plans)],
         "wheelset_train": vehicles.wheelset_train.tolist(),

@@ -225,7 +225,8 @@ def check_result(result, code: str | None = None, limits: dict | None = None, *,
 
     ``code``, ``limits`` (overrides by name, see :data:`LIMIT_NAMES`; numbers in SI or strings
     with a unit) and ``line_speed`` [m/s] default to ``result.metadata["checks"]``; the code to
-    "EN". ``line_speed`` sets the twist limit's speed class (default: the run speed).
+    "EN". ``line_speed`` sets the twist limit's speed class (default: the highest speed a train
+    of the run reaches, :func:`~trainbridge.indices.deck.highest_train_speed`).
     ``safety_processing``: ``"raw"`` (default; the wheel forces as computed, conservative) or
     ``"EN14363"`` (20 Hz low-pass, 2 m sliding means of Y/Q and ΣY; see
     :mod:`trainbridge.indices.safety`). Safety indices are evaluated while each wheelset is on

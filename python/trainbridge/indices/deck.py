@@ -234,6 +234,30 @@ def twist_limit(speed: float) -> float:
     return 1.5e-3
 
 
+def highest_train_speed(result) -> float:
+    """The highest speed [m/s] a train of ``result`` runs at, the speed whose class sets the twist
+    limit when no line speed is given (EN 1990 A2.4.4.2.2 (1): the limit tightens with the speed,
+    so the fastest train governs): the largest of the run's ``speed`` (train 1's), its speed
+    history (:attr:`~trainbridge.results.Result.speeds`: a train that changes speed) and, for a run
+    of several trains (``metadata["trains"]``), each train's ``highest_speed`` (its largest speed
+    over the run) or constant ``speed``. Values that are not finite numbers are left out (a crafted
+    file: the run's speed remains)."""
+    candidates = [float(result.speed)]
+    try:
+        history = np.asarray(result.speeds, dtype=float)
+    except (TypeError, ValueError):  # a speed history a crafted file made unreadable
+        history = np.empty(0)
+    candidates.extend(np.abs(history[np.isfinite(history)]).tolist())
+    metadata = result.metadata if isinstance(result.metadata, dict) else {}
+    trains = metadata.get("trains")
+    for train in trains if isinstance(trains, list) else ():
+        for key in ("highest_speed", "speed"):
+            value = train.get(key) if isinstance(train, dict) else None
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
+                candidates.append(abs(float(value)))
+    return max(candidates)
+
+
 def deck_twist(result, base: float = 3.0, rail_spacing: float | None = None,
                deck: DeckDescription | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Deck twist over ``base`` = 3 m [m]: ``t(x) = s (θ(x + base) − θ(x))``, the change of the
@@ -343,5 +367,6 @@ def resonance_speeds(f0: float, length: float, n: int = 4) -> list[float]:
 __all__ = ["EN_DECK_ACCELERATION", "EN_DEFLECTION_RATIO", "TB_DECK_ACCELERATION", "deck_acceleration",
            "deck_acceleration_cutoff", "deck_acceleration_cutoffs", "deck_acceleration_limit", "deck_displacement",
            "deck_node_columns",
-           "deck_twist", "deflection_limit", "dynamic_amplification", "en1990_cutoff_frequency", "member_frequencies",
+           "deck_twist", "deflection_limit", "dynamic_amplification", "en1990_cutoff_frequency", "highest_train_speed",
+           "member_frequencies",
            "phi_dynamic_factor", "resonance_speeds", "span_deflections", "span_groups", "track_type", "twist_limit"]

@@ -94,7 +94,7 @@ class Index:
     #: :data:`STEPS_PER_PERIOD` steps per period, else the index is not evaluated (None: no requirement)
     resolves: Callable[..., float] | None = field(default=None, repr=False, compare=False)
     #: for an index whose limit can differ between the cases of a sweep (the governing span or
-    #: wheelset, the run speed's twist class): ``case_limits(stored, speeds, own, asked)`` gives the
+    #: wheelset, the twist class of the highest train speed): ``case_limits(stored, speeds, own, asked)`` gives the
     #: per-case limits [SI] under the asked check settings ``asked`` (code, limits, line speed of
     #: checks.run_settings) from the limits the cases stored under their own ``own``, or None for
     #: the reference limit of every case; None here: one limit for the whole sweep
@@ -285,8 +285,14 @@ def _peak(values, what: str):
 
 
 def _line_speed(result, line_speed) -> tuple[float, str]:
+    """The speed of the twist limit's class: the line speed, else the highest speed a train of the
+    run reaches (:func:`~trainbridge.indices.deck.highest_train_speed`: meeting trains, a train
+    that changes speed), which is the run speed for one train at constant speed."""
     if line_speed is not None:
         return float(line_speed), f"line speed {3.6 * float(line_speed):g} km/h"
+    highest = deck.highest_train_speed(result)
+    if highest > float(result.speed):
+        return highest, f"highest train speed {3.6 * highest:g} km/h (no line speed given)"
     return float(result.speed), f"run speed {3.6 * result.speed:g} km/h (no line speed given)"
 
 
@@ -492,7 +498,7 @@ def _deflection_limit(result, ratio, ctx) -> float:
 def _twist_limit(result, parameter, ctx) -> float:
     if parameter is not None:
         return float(parameter)
-    return deck.twist_limit(ctx["line_speed"] if ctx["line_speed"] is not None else float(result.speed))
+    return deck.twist_limit(_line_speed(result, ctx["line_speed"])[0])
 
 
 def _prudhomme_limit(result, alpha, ctx) -> float:
@@ -507,13 +513,20 @@ def _reference_case_limits(stored, speeds, own, asked) -> None:
 
 
 def _twist_case_limits(stored, speeds, own, asked) -> np.ndarray:
-    """The twist limit of each case's speed class (or of the line speed), or the one given."""
+    """The twist limit of the line speed, or the one given, else of each case's speed class: that
+    of the highest speed a train of the case reaches (another train of a meeting, a train that
+    changes speed), which the limit the case stored encodes when its own settings gave neither a
+    line speed nor a limit (the class depends on the speed only); the case's speed otherwise."""
     if "deck_twist" not in asked["limits"]:
         return np.full(len(stored), math.nan)
     value, line = asked["limits"]["deck_twist"], asked["line_speed"]
     if value is not None:
         return np.full(len(stored), float(value))
-    return np.array([deck.twist_limit(line if line is not None else v) for v in speeds])
+    if line is not None:
+        return np.full(len(stored), deck.twist_limit(line))
+    own_class = own["line_speed"] is None and own["limits"].get("deck_twist") is None
+    return np.array([limit if own_class and math.isfinite(limit) else deck.twist_limit(v)
+                     for limit, v in zip(stored, speeds)])
 
 
 def _prudhomme_case_limits(stored, speeds, own, asked) -> np.ndarray | None:

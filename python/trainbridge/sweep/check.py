@@ -78,7 +78,7 @@ def check_envelope(envelope):
     same index registry: the same names, quantities, units and pass rules; the governing speed is
     the one of the largest utilisation value/limit, with each case's own limit where it differs
     between cases (``<name>_limit``: the governing span's L/n, the governing wheelset's
-    Prud'homme limit, the twist class of the run speed)."""
+    Prud'homme limit, the twist class of the case's highest train speed)."""
     import numpy as np
 
     from trainbridge.indices import CheckReport
