@@ -48,6 +48,7 @@ class Field:
     split: str | None = None
     stored: str | None = None
     attribute: str | None = None
+    listed: bool = False
 
     def units(self, base: str | None = None) -> str:
         """The CF units of the stored quantity (of ``base`` instead of the field's, for a part)."""
@@ -65,12 +66,15 @@ FIELDS = {
     "static_forces": Field(("wheelset", "wheel_force"), "f", "static wheel-rail forces", "N"),
     "forces": Field(("time", "wheelset", "wheel_force"), "f",
                     "wheel-rail forces, the wheel on the rail (P + down, H + left)", "N", group="wheel_forces"),
+    "longitudinal_forces": Field(("time", "wheelset"), "f",
+                                 "longitudinal force of each wheelset on the rails along +s that the bridge carried",
+                                 "N", group="wheel_forces", optional=True),
     "deck_motion": Field(("time", "wheelset", "deck_channel"), "f", "deck motion under each wheelset",
                          group="contact", split="deck_channel"),
     "rail_excitation": Field(("time", "wheelset", "deck_channel"), "f",
                              "rail excitation under each wheelset (deck motion + irregularity)", group="contact",
                              split="deck_channel"),
-    "node": Field(("node",), "i", "bridge node id", attribute="record_nodes"),
+    "node": Field(("node",), "i", "bridge node id", attribute="record_nodes", listed=True),
     "node_displacement": Field(("time", "node", "component"), "f", "displacement of the record nodes", order=0,
                                group="deck", optional=True, split="node_part"),
     "node_acceleration": Field(("time", "node", "component"), "f", "acceleration of the record nodes", order=2,

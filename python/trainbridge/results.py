@@ -26,6 +26,31 @@ reader, :meth:`Result.from_dataset`; what they hold is described once, in
 :mod:`trainbridge._result_schema` (every array's dimensions, kind, unit, long name, history group,
 whether it may be absent, and how it is stored in parts of one unit each).
 
+The result schema
+-----------------
+:class:`Result` (and :class:`VehicleHistory`) is a thin typed view over one store, a plain
+mapping (the instance's namespace, ``vars(result)``) of every field of the schema
+(:data:`~trainbridge._result_schema.FIELDS`, ``VEHICLE_FIELDS``) to its array in the schema's
+joined layout (one array a field, of the field's dimensions). Its typed attributes
+(``result.forces``, ``result.record_nodes`` ...) are properties made from the table
+(``_typed_view``), each returning the stored array itself (no copy) and settable; the constructor
+takes them by keyword (required unless the schema makes them optional), and
+``dataclasses.replace`` / ``fields`` work as on a dataclass. :meth:`Result.to_dataset` (the CF
+layout: parts of one unit each, the coordinates from ``LABELS``) and both files are derived from
+the schema and the store; nothing in the class names a field. What is
+not an array of the schema is an ordinary attribute beside them: the vehicles (views of their
+own), the iteration record, the metadata, the load effects (their own labelled layout,
+:mod:`trainbridge.load_effects`), ``speed_history``, ``omitted_histories`` and
+``history_precision``. The store is a plain mapping and not an :class:`xarray.Dataset` (which
+``to_dataset`` builds on demand): measured in one run, interleaved, 5 repetitions, load 8.6-8.9
+on 2 cores, on the two-car run of the results tests (a 2.4 s run), :meth:`Result.assemble` took
+0.35-0.63 ms (a dataclass of plain attributes: 0.36-0.56 ms; the rail excitation's sum is most of
+it) where building a Dataset of the same arrays took 8-23 ms, and the 227 array reads that
+``check_result`` and the sweep's ``case_peaks`` make took 0.15-0.42 ms through the properties
+(plain attributes: 0.02-0.19 ms) against 4-7 ms through a Dataset's variables, the two taking
+80-140 ms in all. A Result being built or edited may also hold arrays whose sizes do not agree
+yet (a Dataset refuses them).
+
 Both keep every array bit for bit (dtype and shape) at the default ``precision="float64"``. Every
 file is written atomically: under a hidden temporary name in the same directory
 (``.<name>.<pid>.<random>.partial``, which matches no results suffix), flushed to disk with
@@ -66,7 +91,7 @@ import json
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -77,7 +102,7 @@ from trainbridge.errors import InputError
 
 from trainbridge._result_schema import (DECK_CHANNELS, FIELDS, FIXED_SIZES, FLOOR_COORDINATES, FLOOR_DIRECTIONS,
                                        FORCE_CHANNELS, LABELS, NODE_COMPONENTS, NODE_PARTS, VEHICLE_FIELDS,
-                                       dof_parts, join_parts, part_names, split_variables)
+                                       Field, dof_parts, join_parts, part_names, split_variables)
 
 NETCDF_SUFFIXES = (".nc", ".nc4", ".h5")
 RESULT_SUFFIXES = NETCDF_SUFFIXES + (".npz",)
@@ -239,6 +264,57 @@ def _is_number(value) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
 
 
+def _column(attribute: str, spec: Field) -> property:
+    """The typed attribute of one schema field: the value the view's store (the instance's
+    namespace, ``vars(view)``) holds under ``attribute``, returned and set as it is (no copy, no
+    conversion), documented from the field (``help(Result.forces)``: long name, dimensions, unit)."""
+
+    def get(self):
+        return self.__dict__[attribute]
+
+    def set(self, value) -> None:
+        self.__dict__[attribute] = value
+
+    what = spec.long_name.format(k="k", name="its name", axis="x, y, z")  # the placeholders of a vehicle, the mesh
+    shape = f" ({', '.join(spec.dims)})" if spec.dims else ""
+    unit = f" [{spec.units()}]" if spec.base or spec.order else ""
+    return property(get, set, doc=f"{what}{shape}{unit}; None when absent" if spec.optional else f"{what}{shape}{unit}")
+
+
+def _annotation(spec: Field) -> str:
+    kind = "float" if not spec.dims else "list[int]" if spec.listed else "np.ndarray"
+    return f"{kind} | None" if spec.optional else kind
+
+
+def _typed_view(schema: dict[str, Field], *, own_first: bool):
+    """Class decorator: a dataclass whose fields are the class's own and one per entry of
+    ``schema`` (after the own ones with ``own_first``, else before them, the required ones first),
+    the schema's fields being typed attributes (:func:`_column`) of the instance's store. The
+    constructor takes every field by keyword as a dataclass does, and ``dataclasses.replace`` /
+    ``fields`` / ``vars`` work; a field is required unless the schema says it is optional (None)
+    or ``listed`` (an empty list)."""
+
+    def decorate(cls):
+        own = dict(cls.__dict__.get("__annotations__", {}))
+        columns = {}
+        for name, spec in schema.items():
+            attribute = spec.attribute or name
+            columns[attribute] = _annotation(spec)
+            if spec.listed:
+                setattr(cls, attribute, field(default_factory=list))
+            elif spec.optional:
+                setattr(cls, attribute, None)
+        required = [a for a, kind in columns.items() if " | None" not in kind and a not in cls.__dict__]
+        columns = {a: columns[a] for a in required + [a for a in columns if a not in required]}  # required first
+        cls.__annotations__ = {**own, **columns} if own_first else {**columns, **own}
+        cls = dataclass(cls)
+        for name, spec in schema.items():  # the dataclass keeps the defaults in its __init__
+            setattr(cls, spec.attribute or name, _column(spec.attribute or name, spec))
+        return cls
+
+    return decorate
+
+
 @dataclass
 class IterationRecord:
     """What the coupling iteration did.
@@ -272,21 +348,20 @@ _ITERATION_LISTS = ("force_residual", "deck_residual", "relaxation")
 _SPLIT_KEYS = tuple(name for name, spec in FIELDS.items() if spec.split is not None)
 
 
-@dataclass
+@_typed_view(VEHICLE_FIELDS, own_first=True)
 class VehicleHistory:
     """DOF histories (n_samples, n_dofs) and floor accelerations (n_samples, k, 2) of one vehicle.
 
     ``floor_points`` (k, 2): x forward of the car-body CG, y left [m]; ``floor_accelerations``
-    ``[..., 0]`` lateral, ``[..., 1]`` vertical [m/s²].
+    ``[..., 0]`` lateral, ``[..., 1]`` vertical [m/s²]. The arrays ``u``, ``v``, ``a``,
+    ``floor_points`` and ``floor_accelerations`` (optional, None) are typed attributes made from
+    :data:`trainbridge._result_schema.VEHICLE_FIELDS`, held in one store as :class:`Result`'s.
     """
 
     name: str
     dof_labels: list[str]
-    u: np.ndarray | None = None
-    v: np.ndarray | None = None
-    a: np.ndarray | None = None
-    floor_points: np.ndarray | None = None
-    floor_accelerations: np.ndarray | None = None
+    if TYPE_CHECKING:  # the schema's attributes, made at import (_typed_view)
+        def __getattr__(self, name: str) -> Any: ...
 
     def dof(self, label: str) -> np.ndarray:
         """Displacement history of one DOF by label (e.g. ``"car_body.Z"``)."""
@@ -295,10 +370,10 @@ class VehicleHistory:
         return self.u[:, self.dof_labels.index(label)]
 
 
-_VEHICLE_ARRAYS = ("u", "v", "a", "floor_points", "floor_accelerations")
+_VEHICLE_ARRAYS = tuple(VEHICLE_FIELDS)
 
 
-@dataclass
+@_typed_view(FIELDS, own_first=False)
 class Result:
     """Histories of one train crossing at one speed on the time grid ``time`` (n_samples,).
 
@@ -309,7 +384,15 @@ class Result:
     ``node_displacement`` / ``node_acceleration`` (n_samples, n_record, 6) follow
     ``record_nodes`` with components (ux, uy, uz, rx, ry, rz); ``static_node_displacement`` (same
     shape, optional) is the displacement of the record nodes under the same wheel loads applied
-    statically at the same positions (the quasi-static pass, for the dynamic amplification).
+    statically at the same positions (the quasi-static pass, for the dynamic amplification);
+    ``longitudinal_forces`` (n_samples, n_wheelsets, optional) the longitudinal force of every
+    wheelset on the rails along +s [N] that the bridge carried (``longitudinal_force =
+    "include"``, docs/variable-speed.md).
+
+    Every array is a typed attribute made from :data:`trainbridge._result_schema.FIELDS` (the
+    field's name, or its ``attribute``: ``record_nodes``), returned as it is stored, without a
+    copy; the constructor takes them by keyword, required unless the schema makes them optional
+    (module docstring, "The result schema").
 
     A Result read from a file written with fewer history groups (``save(channels=...)``) has None
     for the arrays of the groups named in ``omitted_histories``; ``missing_history(group)`` says
@@ -317,39 +400,20 @@ class Result:
     InputError naming it. ``history_precision`` is ``"float32"`` when the histories were stored so.
     """
 
-    time: np.ndarray
-    speed: float
-    dt: float
-    wheelset_position: np.ndarray  # (n_samples, n_wheelsets) track abscissa [m]
-    wheelset_vehicle: np.ndarray  # (n_wheelsets,) vehicle index
-    static_forces: np.ndarray  # (n_wheelsets, 4)
-    forces: np.ndarray  # (n_samples, n_wheelsets, 4)
-    deck_motion: np.ndarray  # (n_samples, n_wheelsets, 9), deck only
-    rail_excitation: np.ndarray  # (n_samples, n_wheelsets, 9), deck + irregularity
-    record_nodes: list[int] = field(default_factory=list)
-    node_displacement: np.ndarray | None = None  # (n_samples, n_record, 6)
-    node_acceleration: np.ndarray | None = None
     vehicles: list[VehicleHistory] = field(default_factory=list)
     iteration: IterationRecord | None = None
     metadata: dict[str, Any] = field(default_factory=dict)
-    static_node_displacement: np.ndarray | None = None  # (n_samples, n_record, 6), quasi-static pass
     #: history groups (HISTORY_GROUPS) the results file this Result was read from did not hold
     omitted_histories: tuple[str, ...] = ()
     #: precision the histories were stored at ("float32": loaded as float64, holding float32 values)
     history_precision: str = "float64"
-    #: the bridge's mesh (trainbridge.mesh): (n_nodes, 3) node coordinates x, y, z [m] in the bridge's
-    #: node order (a record node id indexes them) and (n_elements, 2) beam-element end nodes; None: unknown
-    mesh_nodes: np.ndarray | None = None
-    mesh_elements: np.ndarray | None = None
     #: trainbridge.load_effects.LoadEffects (sections, values, static_values) or None
     load_effects: Any = None
     #: (n_samples,) the train front's speed [m/s] per sample when it changes (trainbridge.motion;
     #: ``speed`` is then its speed at t = 0), None at constant speed; see :attr:`speeds`
     speed_history: np.ndarray | None = None
-    #: (n_samples, n_wheelsets) the longitudinal force of every wheelset on the rails along +s [N]
-    #: that the bridge carried (``longitudinal_force="include"``, docs/variable-speed.md), None: none.
-    #: Not written to results files (the load effects that need it are computed with the run).
-    longitudinal_forces: np.ndarray | None = None
+    if TYPE_CHECKING:  # the schema's attributes, made at import (_typed_view)
+        def __getattr__(self, name: str) -> Any: ...
 
     @classmethod
     def assemble(cls, setup, forces: np.ndarray, deck: np.ndarray, *, record_nodes, vehicles, iteration,
@@ -371,6 +435,23 @@ class Result:
                    iteration=iteration, longitudinal_forces=longitudinal_forces,
                    metadata={"bridge": bridge, "train": train, "front_at_t0": setup.front0,
                              "package_version": package_version()})
+
+    @classmethod
+    def reference(cls, *, speed: float, dt: float, steps: int, static_forces: np.ndarray, wheelset_vehicle,
+                  record_nodes, vehicles, metadata: dict[str, Any]) -> "Result":
+        """A Result that carries what a run's reference does without the run: ``steps`` samples
+        of ``dt`` at ``speed``, the wheelsets (``wheelset_vehicle``) at abscissa 0 under their
+        ``static_forces`` (n_wheelsets, 4) as wheel forces, no deck motion or rail excitation,
+        the ``record_nodes`` without histories, the ``vehicles`` and the ``metadata`` (what the
+        sweep dataset reads of a case's reference file: its limits and the envelope's attributes)."""
+        static_forces = np.asarray(static_forces, dtype=float)
+        n = static_forces.shape[0]
+        return cls(time=dt * np.arange(steps), speed=float(speed), dt=float(dt),
+                   wheelset_position=np.zeros((steps, n)), wheelset_vehicle=np.asarray(wheelset_vehicle),
+                   static_forces=static_forces, forces=np.broadcast_to(static_forces, (steps, n, 4)).copy(),
+                   deck_motion=np.zeros((steps, n, len(DECK_CHANNELS))),
+                   rail_excitation=np.zeros((steps, n, len(DECK_CHANNELS))), record_nodes=list(record_nodes),
+                   vehicles=list(vehicles), metadata=metadata)
 
     @property
     def speeds(self) -> np.ndarray:
@@ -433,7 +514,8 @@ class Result:
 
         ``"deck"`` (default): index (time, node, component), columns ``node_displacement``,
         ``node_acceleration`` and, when computed, ``static_node_displacement``;
-        ``"wheel_forces"``: index (time, wheelset, wheel_force), column ``forces``;
+        ``"wheel_forces"``: index (time, wheelset, wheel_force), column ``forces`` (the
+        longitudinal forces, one a wheelset: ``history_frame``);
         ``"contact"``: index (time, wheelset, deck_channel), columns ``deck_motion``,
         ``rail_excitation``. (``to_dataset().to_dataframe()`` would form the product of every
         dimension of the run, and none at all when one is empty, as the DOFs of moving forces.)
@@ -442,7 +524,7 @@ class Result:
             raise InputError(f"to_dataframe: group {group!r}; expected one of {', '.join(_GROUP_ARRAYS)} "
                              f"(the vehicles' histories: Result.to_dataset(), variables vehicle_<k>_*)")
         self.require_history(group, "to_dataframe")
-        names = [n for n in _GROUP_ARRAYS[group] if getattr(self, n) is not None]
+        names = [n for n in _GROUP_ARRAYS[group] if getattr(self, n) is not None and len(FIELDS[n].dims) == 3]
         if not names:
             raise InputError(f"to_dataframe: the result has no {group} histories (no record nodes)")
         import pandas as pd
@@ -727,9 +809,8 @@ class Result:
                    omitted_histories=tuple(omitted), history_precision=precision)
 
     # ------------------------------------------------------------------ persistence
-    _ARRAYS = ("time", "wheelset_position", "wheelset_vehicle", "static_forces", "forces", "deck_motion",
-               "rail_excitation", "node_displacement", "node_acceleration", "static_node_displacement",
-               "mesh_nodes", "mesh_elements")
+    #: The arrays of a .npz file of format version 1 to 3, stored under the Result's names.
+    _ARRAYS = tuple(name for name, spec in FIELDS.items() if spec.dims and not spec.listed)
 
     def save(self, path, *, compress: bool = False, channels=None, precision: str = "float64") -> Path:
         """Write the result to ``path``, atomically; the format follows the suffix.
@@ -785,9 +866,6 @@ class Result:
         if precision not in PRECISIONS:
             raise InputError(f"{path}: header precision is {precision!r}; expected one of {PRECISIONS}")
 
-        def history(name: str, group: str):
-            return arrays.get(name) if group in omitted else arrays[name]
-
         for key, kind in (("speed", "a number"), ("dt", "a number"), ("record_nodes", "a list of integers"),
                           ("vehicles", "a list of vehicle tables"), ("metadata", "a JSON object")):
             value = header.get(key)
@@ -821,16 +899,12 @@ class Result:
                 kw = {key: arrays[f"vehicle{k}_{key}"] for key in meta["arrays"]}
                 vehicles.append(VehicleHistory(meta["name"], meta["dof_labels"], **kw))
             it = header.get("iteration")
+            stored = {name: arrays.get(name) if FIELDS[name].optional or FIELDS[name].group in omitted
+                      else arrays[name] for name in cls._ARRAYS}  # a missing array the Result needs: KeyError
+            stored["mesh_elements"] = _mesh_elements(stored["mesh_elements"], path)
             return cls(
-                time=arrays["time"], speed=float(header["speed"]), dt=float(header["dt"]),
-                wheelset_position=arrays["wheelset_position"], wheelset_vehicle=arrays["wheelset_vehicle"],
-                static_forces=arrays["static_forces"], forces=history("forces", "wheel_forces"),
-                deck_motion=history("deck_motion", "contact"),
-                rail_excitation=history("rail_excitation", "contact"), record_nodes=header["record_nodes"],
-                node_displacement=arrays.get("node_displacement"), node_acceleration=arrays.get("node_acceleration"),
-                static_node_displacement=arrays.get("static_node_displacement"), vehicles=vehicles,
-                mesh_nodes=arrays.get("mesh_nodes"), mesh_elements=_mesh_elements(arrays.get("mesh_elements"), path),
-                load_effects=_load_effects_of(arrays, path),
+                **stored, speed=float(header["speed"]), dt=float(header["dt"]), record_nodes=header["record_nodes"],
+                vehicles=vehicles, load_effects=_load_effects_of(arrays, path),
                 iteration=None if it is None else IterationRecord(**it), metadata=header["metadata"],
                 omitted_histories=tuple(omitted), history_precision=precision)
         except (KeyError, TypeError) as err:

@@ -1067,13 +1067,9 @@ def moving_force_reference(scenario, case):
     record = list(scenario.record_nodes())
     metadata = scenario.metadata(case.speed, case.train, record)
     metadata["method"] = "modal"
-    dt = float(scenario.time_step(case.speed))
-    steps = REFERENCE_STEPS
-    return Result(time=dt * np.arange(steps), speed=float(case.speed), dt=dt,
-                  wheelset_position=np.zeros((steps, n)), wheelset_vehicle=wheelset_vehicle, static_forces=static,
-                  forces=np.broadcast_to(static, (steps, n, 4)).copy(), deck_motion=np.zeros((steps, n, 9)),
-                  rail_excitation=np.zeros((steps, n, 9)), record_nodes=record,
-                  vehicles=[VehicleHistory(str(v.name), []) for v in train.vehicles], metadata=metadata)
+    return Result.reference(speed=float(case.speed), dt=float(scenario.time_step(case.speed)), steps=REFERENCE_STEPS,
+                            static_forces=static, wheelset_vehicle=wheelset_vehicle, record_nodes=record,
+                            vehicles=[VehicleHistory(str(v.name), []) for v in train.vehicles], metadata=metadata)
 
 
 #: Seconds to reach a Dask scheduler and complete its handshake before a sweep gives up.
