@@ -51,14 +51,16 @@ def track_lines_by_index(track_lines: Sequence[TrackLine], index: dict[int, int]
     out = []
     for k, line in enumerate(track_lines):
         if not isinstance(line, TrackLine):
-            raise InputError(f"{what} {k}: expected a trainbridge.bridge.TrackLine, got {type(line).__name__}")
+            raise InputError(f"{what} {k}: expected a trainbridge.bridge.TrackLine, got {type(line).__name__}",
+                             key="track_lines")
         label = repr(line.name) if line.name else str(k)
         if len(line.nodes) < 2:
-            raise InputError(f"{what} {label}: needs at least 2 nodes, got {len(line.nodes)}")
+            raise InputError(f"{what} {label}: needs at least 2 nodes, got {len(line.nodes)}", key="track_lines")
         nodes = []
         for position, node in enumerate(line.nodes):
             if int(node) not in index:
-                raise InputError(f"{what} {label}: node {node} (position {position}) is not a node of the model")
+                raise InputError(f"{what} {label}: node {node} (position {position}) is not a node of the model",
+                                 key="track_lines")
             nodes.append(index[int(node)])
         out.append(TrackLine(tuple(nodes), line.start_abscissa, line.eccentricity, line.height, line.half_gauge,
                              line.name, line.interpolation))
@@ -401,12 +403,12 @@ def bridge_from_matrices(cls, K, M, C=None, *, dofs, nodes, track_lines, node_la
             ok = False
         if not ok:
             raise InputError(f"fixed row {k}: ({label!r}, {comp!r}) is not an equation of the matrices "
-                             f"(expected a (node label, component 0..5) pair listed in dofs)")
+                             f"(expected a (node label, component 0..5) pair listed in dofs)", key="fixed")
         fixed_full.add(full)
 
     by_index = track_lines_by_index(track_lines, index, "from_matrices track line")
     if not by_index:
-        raise InputError("from_matrices: needs at least one track line")
+        raise InputError("from_matrices: needs at least one track line", key="track_lines")
     mass_diagonal = matrices["M"].diagonal()
     held: list[str] = []
     for k, line in enumerate(by_index):
@@ -417,7 +419,7 @@ def bridge_from_matrices(cls, K, M, C=None, *, dofs, nodes, track_lines, node_la
             if line.interpolation == "hermite" and np.all(eqs[3:] < 0) and np.any(eqs[:3] >= 0):
                 raise InputError(f"track line {label}: node {labels[node]} has no rotational equations, but "
                                  f"interpolation='hermite' needs ry and rz at the deck nodes; give the track line "
-                                 f"interpolation='linear'")
+                                 f"interpolation='linear'", key="track_lines")
             if line.interpolation == "hermite":
                 held += [f"{labels[node]} {DOF_NAMES[c]}" for c in (4, 5) if eqs[c] < 0]
             for comp in components:

@@ -87,28 +87,30 @@ class TrainRun:
 
     def __post_init__(self):
         if self.train is None or not hasattr(self.train, "vehicles"):
-            raise InputError(f"TrainRun: train must be a trainbridge.Train, got {type(self.train).__name__}")
+            raise InputError(f"TrainRun: train must be a trainbridge.Train, got {type(self.train).__name__}",
+                             subject="train")
         if (self.speed is None) == (self.motion is None):
-            raise InputError(f"TrainRun {self.label!r}: give exactly one of speed [m/s] and motion")
+            raise InputError(f"TrainRun {self.label!r}: give exactly one of speed [m/s] and motion", subject="train")
         if self.speed is not None and (isinstance(self.speed, bool)
                                        or not isinstance(self.speed, (int, float, np.floating))
                                        or not (math.isfinite(self.speed) and self.speed > 0)):
-            raise InputError(f"TrainRun {self.label!r}: speed must be a positive number [m/s], got {self.speed!r}")
+            raise InputError(f"TrainRun {self.label!r}: speed must be a positive number [m/s], got {self.speed!r}",
+                             subject="train")
         if self.motion is not None and not all(callable(getattr(self.motion, k, None))
                                                for k in ("position", "speed", "acceleration")):
             raise InputError(f"TrainRun {self.label!r}: motion must have position(t), speed(t) and acceleration(t) "
-                             f"(trainbridge.motion), got {type(self.motion).__name__}")
+                             f"(trainbridge.motion), got {type(self.motion).__name__}", subject="train")
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise InputError(f"TrainRun {self.label!r}: direction must be +1 (increasing track abscissa) or -1, got "
-                             f"{self.direction!r}")
+                             f"{self.direction!r}", subject="train")
         if isinstance(self.track_line, bool) or not isinstance(self.track_line, (int, np.integer)) \
                 or self.track_line < 0:
             raise InputError(f"TrainRun {self.label!r}: track_line must be a track line index >= 0, got "
-                             f"{self.track_line!r}")
+                             f"{self.track_line!r}", subject="train")
         if self.front_at_t0 is not None and (isinstance(self.front_at_t0, bool) or not isinstance(
                 self.front_at_t0, (int, float, np.floating)) or not math.isfinite(self.front_at_t0)):
             raise InputError(f"TrainRun {self.label!r}: front_at_t0 must be a finite track abscissa [m], got "
-                             f"{self.front_at_t0!r}")
+                             f"{self.front_at_t0!r}", subject="train")
 
     @property
     def label(self) -> str:
@@ -138,14 +140,14 @@ class TrainRun:
             t = float(np.asarray(exact(float(distance))).reshape(-1)[0])
             if not (math.isfinite(t) and t <= MAX_RUN_TIME):
                 raise InputError(f"train {self.label!r}: its motion does not travel the {distance:g} m to {what} "
-                                 f"within {MAX_RUN_TIME:g} s (does it stop?)")
+                                 f"within {MAX_RUN_TIME:g} s (does it stop?)", subject="train")
             return t
         t_end = 1.0
         while float(self.travel(t_end)) < distance:
             t_end *= 2.0
             if t_end > MAX_RUN_TIME:
                 raise InputError(f"train {self.label!r}: its motion does not travel the {distance:g} m to {what} "
-                                 f"within {MAX_RUN_TIME:g} s (does it stop?)")
+                                 f"within {MAX_RUN_TIME:g} s (does it stop?)", subject="train")
         t = np.linspace(0.0, t_end, 20001)
         s = self.travel(t)
         n = int(np.argmax(s >= distance))
@@ -166,10 +168,11 @@ def _as_runs(trains) -> list[TrainRun]:
         trains = [trains]
     runs = list(trains)
     if not runs:
-        raise InputError("trains: expected at least one TrainRun")
+        raise InputError("trains: expected at least one TrainRun", subject="train")
     for k, run in enumerate(runs):
         if not isinstance(run, TrainRun):
-            raise InputError(f"trains[{k}] (train {k + 1}): expected a trainbridge.TrainRun, got {type(run).__name__}")
+            raise InputError(f"trains[{k}] (train {k + 1}): expected a trainbridge.TrainRun, got {type(run).__name__}",
+                             subject="train")
     return runs
 
 
@@ -199,7 +202,7 @@ def plan_trains(bridge_sub, runs: Sequence[TrainRun], offsets: Sequence[np.ndarr
     for k, run in enumerate(runs):
         if run.track_line >= n_lines:
             raise InputError(f"train {k + 1} ({run.label!r}): track_line {run.track_line} does not exist; the bridge "
-                             f"has {n_lines} track line(s), indices 0 to {n_lines - 1}")
+                             f"has {n_lines} track line(s), indices 0 to {n_lines - 1}", subject="train")
         s0, s1 = (float(x) for x in bridge_sub.track_line_extent(int(run.track_line)))
         # the line in the train's own travel coordinate u = direction * s, increasing
         extents.append((s0, s1) if run.direction > 0 else (-s1, -s0))

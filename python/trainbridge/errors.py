@@ -7,8 +7,9 @@ The compiled core raises the same classes.
 Each error carries, besides its message, a :attr:`~TrainbridgeError.context` dict of what it is
 about, given as keyword arguments where it is raised: ``file`` (a path), ``key`` (a scenario key
 path or a parameter name), ``row`` (a table row, from 1), ``step`` (a time step, from 0 as the
-arrays count), ``time`` [s], ``track_line`` (an index), ``node`` ... A handler reads these instead
-of parsing the message, whose wording may change::
+arrays count), ``time`` [s], ``track_line`` (an index), ``node``, ``subject`` (what the input is:
+``"track"`` an irregularity profile, ``"train"`` a train or train run) ... A handler reads these
+instead of parsing the message, whose wording may change::
 
     try:
         scenario = load_scenario(path)
@@ -17,6 +18,9 @@ of parsing the message, whose wording may change::
 """
 
 from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Iterator
 
 
 class TrainbridgeError(Exception):
@@ -82,6 +86,21 @@ class SubsystemError(SolverError):
         self.subsystem = subsystem
         self.label = label
         self.cause = cause
+
+
+@contextmanager
+def error_context(**context) -> Iterator[None]:
+    """``with error_context(file=path): ...``: a :class:`TrainbridgeError` that escapes gets
+    ``context`` where it lacks those keys (those that are None are left out): the facts the caller
+    knows that the raiser did not, e.g. the file a reader was reading while a helper it calls
+    raised. The message is unchanged."""
+    try:
+        yield
+    except TrainbridgeError as err:
+        for key, value in context.items():
+            if value is not None:
+                err.context.setdefault(key, value)
+        raise
 
 
 def json_context(err: BaseException) -> dict:

@@ -707,7 +707,8 @@ def _line_profile(track, line: int):
         return track
     for key in track:
         if isinstance(key, bool) or not isinstance(key, (int, np.integer)):
-            raise InputError(f"track: a mapping of track line index (int, from 0) to profile; got key {key!r}")
+            raise InputError(f"track: a mapping of track line index (int, from 0) to profile; got key {key!r}",
+                             subject="track")
     return track.get(line)
 
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from trainbridge import _core
 from trainbridge.bridge import Bridge, BridgeResponse, Newmark, contact_channel_mass
-from trainbridge.errors import InputError, TrainbridgeWarning
+from trainbridge.errors import InputError, TrainbridgeWarning, error_context
 from trainbridge.interop.modal_table import ModalTable, read_modes
 from trainbridge.subsystems import BridgeLoad, BridgeSubsystem, RunPlan
 
@@ -136,13 +136,15 @@ class ModalBridge(BridgeSubsystem):
             table.check_mass_normalised(masses, normalisation_tolerance)
         track_lines = list(track_lines) if track_lines is not None else []
         if not track_lines:
-            raise InputError(f"{table.source}: give at least one track line (nodes by label)")
+            raise InputError(f"{table.source}: give at least one track line (nodes by label)", key="track_lines")
         for k, line in enumerate(track_lines):
             nodes = getattr(line, "nodes", None)
             if nodes is None or len(nodes) < 2:
                 raise InputError(f"{table.source}: track line {line.name or k if hasattr(line, 'name') else k}: "
-                                 f"expected a trainbridge.bridge.TrackLine of at least 2 nodes, got {line!r}")
-            table.node_index(list(nodes), what=f"track line {getattr(line, 'name', '') or k}: node")
+                                 f"expected a trainbridge.bridge.TrackLine of at least 2 nodes, got {line!r}",
+                                 key="track_lines")
+            with error_context(key="track_lines"):
+                table.node_index(list(nodes), what=f"track line {getattr(line, 'name', '') or k}: node")
         interpolation = _interpolation(table)
         if interpolation == "linear":  # the Hermite rule would read rotations the table does not have
             track_lines = [replace(line, interpolation="linear") for line in track_lines]

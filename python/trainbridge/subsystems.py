@@ -204,7 +204,7 @@ class RunPlan:
                      if not self.train_plans else f"approach {self.approach:g} m before the line or more")
             raise InputError(f"{what}: the irregularity profile covers {x0:g} to {x1:g} m of track abscissa, but "
                              f"the wheels run over {lo:g} to {hi:g} m ({where}, train length, run-out); generate it "
-                             f"with x_start <= {lo:g} and an end >= {hi:g} m")
+                             f"with x_start <= {lo:g} and an end >= {hi:g} m", subject="track")
 
     def fade_in(self, excitation: np.ndarray) -> None:
         """Fade the rail excitation in over ``irregularity_ramp`` metres, in place (:func:`fade_in`);

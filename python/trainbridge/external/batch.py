@@ -22,7 +22,7 @@ from typing import Sequence
 import numpy as np
 
 from trainbridge.bridge import DOF_NAMES, BridgeResponse
-from trainbridge.errors import InputError, SubsystemError
+from trainbridge.errors import InputError, SubsystemError, error_context
 from trainbridge.external._deck import ExternalDeckBridge, check_track_lines, deck_node_labels, load_column_names
 from trainbridge.subsystems import BridgeLoad
 
@@ -61,37 +61,38 @@ class BatchBridge(ExternalDeckBridge):
                                 frequencies=None if frequencies is None else tuple(float(f) for f in frequencies))
         if isinstance(command, str):
             if not command.strip():
-                raise InputError(f"bridge subsystem {name!r}: command is empty")
+                raise InputError(f"bridge subsystem {name!r}: command is empty", key="command")
         elif not (isinstance(command, Sequence) and command
                   and all(isinstance(a, (str, os.PathLike)) for a in command)):
             raise InputError(f"bridge subsystem {name!r}: command: expected a string or a non-empty list of arguments, "
-                             f"got {command!r}")
+                             f"got {command!r}", key="command")
         self.command = command if isinstance(command, str) else [os.fspath(a) for a in command]
         if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
             raise InputError(f"bridge subsystem {name!r}: timeout must be a positive number of seconds, got "
-                             f"{timeout!r}")
+                             f"{timeout!r}", key="timeout")
         self.timeout = float(timeout)
         self.env = {str(k): str(v) for k, v in (env or {}).items()}
         self.work_dir = Path(work_dir)
-        lines = check_track_lines(track_lines, f"bridge subsystem {name!r}")
+        with error_context(key="track_lines"):
+            lines = check_track_lines(track_lines, f"bridge subsystem {name!r}")
         labels = list(node_labels)
         coordinates = np.asarray(coordinates, dtype=float)
         if coordinates.shape != (len(labels), 3) or not np.all(np.isfinite(coordinates)):
             raise InputError(f"bridge subsystem {name!r}: coordinates: expected finite values of shape "
-                             f"({len(labels)}, 3), got {coordinates.shape}")
+                             f"({len(labels)}, 3), got {coordinates.shape}", key="coordinates")
         for k, label in enumerate(labels):
             if isinstance(label, bool) or not isinstance(label, (int, np.integer)):
                 raise InputError(f"bridge subsystem {name!r}: node_labels[{k}] is {label!r}; expected an integer node "
-                                 f"number")
+                                 f"number", key="node_labels")
         labels = [int(n) for n in labels]
         if len(set(labels)) != len(labels):
-            raise InputError(f"bridge subsystem {name!r}: node_labels repeat a label")
+            raise InputError(f"bridge subsystem {name!r}: node_labels repeat a label", key="node_labels")
         where = {label: k for k, label in enumerate(labels)}
         deck = deck_node_labels(lines)
         missing = [n for n in deck if n not in where]
         if missing:
             raise InputError(f"bridge subsystem {name!r}: the track lines name nodes {missing[:5]} that are not in "
-                             f"node_labels")
+                             f"node_labels", key="track_lines")
         self._make_geometry(deck, coordinates[[where[n] for n in deck]], lines, interpolation)
         self.timings: list[dict] = []
         self.work_dir.mkdir(parents=True, exist_ok=True)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from trainbridge._files import open_text
-from trainbridge.errors import InputError
+from trainbridge.errors import InputError, error_context
 from trainbridge.interop.matrices import checked_path, format_value, lower_triangle, matrix_from_entries
 
 # file name part of each matrix in Abaqus' naming <job>_<KIND><step>.mtx
@@ -81,7 +81,10 @@ def _is_number(text: str) -> bool:
 
 def read_matrices(paths: dict) -> tuple[dict, np.ndarray]:
     """({role: symmetric csr}, DOF map (n_eq, 2)) of Abaqus files ``{"K": path, "M": path, ...}``."""
-    entries = {role: read_entries(path) for role, path in paths.items()}
+    entries = {}
+    for role, path in paths.items():
+        with error_context(file=str(path)):
+            entries[role] = read_entries(path)
     pairs = np.concatenate([np.concatenate([rows, cols]) for rows, cols, _, _ in entries.values()])
     dofs = np.unique(pairs, axis=0)  # sorted by node label, then DOF
     key = dofs[:, 0] * 6 + dofs[:, 1]
@@ -89,7 +92,8 @@ def read_matrices(paths: dict) -> tuple[dict, np.ndarray]:
     for role, (rows, cols, values, lines) in entries.items():
         row_eq = np.searchsorted(key, rows[:, 0] * 6 + rows[:, 1])
         col_eq = np.searchsorted(key, cols[:, 0] * 6 + cols[:, 1])
-        matrices[role] = matrix_from_entries(row_eq, col_eq, values, len(dofs), str(paths[role]), lines)
+        with error_context(file=str(paths[role])):
+            matrices[role] = matrix_from_entries(row_eq, col_eq, values, len(dofs), str(paths[role]), lines)
     return matrices, dofs
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from trainbridge._files import open_text
-from trainbridge.errors import InputError
+from trainbridge.errors import InputError, error_context
 from trainbridge.interop import abaqus, harwell_boeing, matrix_market, own_layout
 from trainbridge.interop.matrices import MatrixSet, checked_path, unit_scales
 from trainbridge.interop.tables import read_dof_map_csv, write_dof_map_csv
@@ -130,49 +130,63 @@ def _read_matrices(path_or_paths, format: str | None, dof_map) -> MatrixSet:
     if isinstance(path_or_paths, (str, Path)):
         path = Path(path_or_paths)
         if not path.exists():
-            raise InputError(f"{path}: no such file or directory")
+            raise InputError(f"{path}: no such file or directory", file=str(path))
         if path.is_file() and (name == "netcdf" or (name is None and path.suffix.lower() in NETCDF_SUFFIXES)):
             _no_dof_map(dof_map, "netcdf", path)
-            return own_layout.read_netcdf(path)
+            with error_context(file=str(path)):
+                return own_layout.read_netcdf(path)
         if path.is_dir():
             if name == "netcdf":
-                raise InputError(f"{path}: a directory; the NetCDF layout is one .nc file")
-            name, paths = _directory_files(path, name)
-            if name == "csv":
-                _no_dof_map(dof_map, name, path)
-                return own_layout.read_csv_directory(path)
+                raise InputError(f"{path}: a directory; the NetCDF layout is one .nc file", file=str(path))
+            with error_context(file=str(path)):
+                name, paths = _directory_files(path, name)
+                if name == "csv":
+                    _no_dof_map(dof_map, name, path)
+                    return own_layout.read_csv_directory(path)
         else:
             raise InputError(f"{path}: one matrix file; give K and M as {{'K': ..., 'M': ...}}, a directory or a "
-                             f".nc file")
+                             f".nc file", file=str(path))
     else:
         paths = _roles(path_or_paths)
     for role in ("K", "M"):
         if role not in paths:
             raise InputError(f"matrix files: {role} is missing (got {', '.join(map(str, paths.values())) or 'none'})")
     for path in paths.values():
-        checked_path(path, "matrix file")
-    name = name or _sniff(paths["K"])
+        with error_context(file=str(path)):
+            checked_path(path, "matrix file")
+    with error_context(file=str(paths["K"])):
+        name = name or _sniff(paths["K"])
     directory = paths["K"].parent
     if name == "csv":
-        dofs = read_dof_map_csv(checked_path(dof_map or directory / own_layout.CSV_FILES["dofs"], "DOF map"))
-        matrices = {role: own_layout.read_triplets_csv(p, len(dofs)) for role, p in paths.items()}
         dof_source = dof_map or directory / own_layout.CSV_FILES["dofs"]
+        with error_context(file=str(dof_source)):
+            dofs = read_dof_map_csv(checked_path(dof_source, "DOF map"))
+        matrices = {role: _read_file(p, own_layout.read_triplets_csv, len(dofs)) for role, p in paths.items()}
     elif name == "abaqus":
         _no_dof_map(dof_map, name, paths["K"])
         matrices, dofs = abaqus.read_matrices(paths)
         dof_source = None
     else:
         reader = matrix_market if name == "matrix_market" else harwell_boeing
-        matrices = {role: reader.read_matrix(p) for role, p in paths.items()}
-        dof_source = Path(dof_map) if dof_map is not None else _default_dof_map(name, paths["K"])
-        dofs = read_dof_map_csv(dof_source) if name == "matrix_market" else harwell_boeing.read_mapping(dof_source)
+        matrices = {role: _read_file(p, reader.read_matrix) for role, p in paths.items()}
+        with error_context(file=str(paths["K"])):  # no DOF map beside K: K's
+            dof_source = Path(dof_map) if dof_map is not None else _default_dof_map(name, paths["K"])
+        with error_context(file=str(dof_source)):
+            dofs = read_dof_map_csv(dof_source) if name == "matrix_market" else harwell_boeing.read_mapping(dof_source)
     _check_sizes(matrices, paths, dofs, dof_source)
     return MatrixSet(**matrices, dofs=dofs, **own_layout.companions(directory), source=str(paths["K"]))
 
 
+def _read_file(path, reader, *args):
+    """``reader(path, *args)``, its errors about ``path`` (context ``file``)."""
+    with error_context(file=str(path)):
+        return reader(path, *args)
+
+
 def _no_dof_map(dof_map, name: str, path) -> None:
     if dof_map is not None:
-        raise InputError(f"{path}: {name} files carry their own DOF map; dof_map={dof_map!r} is not used")
+        raise InputError(f"{path}: {name} files carry their own DOF map; dof_map={dof_map!r} is not used",
+                         file=str(dof_map))
 
 
 def _default_dof_map(name: str, k_path: Path) -> Path:
@@ -197,10 +211,10 @@ def _check_sizes(matrices: dict, paths: dict, dofs, dof_source) -> None:
     for role, matrix in matrices.items():
         if matrix.shape[0] != n_k:
             raise InputError(f"{paths[role]}: {role} has {matrix.shape[0]} equations but K ({paths['K']}) has {n_k}; "
-                             f"expected matrices over the same equations")
+                             f"expected matrices over the same equations", file=str(paths[role]))
     if len(dofs) != n_k:
         raise InputError(f"{dof_source}: the DOF map has {len(dofs)} equations but K ({paths['K']}) has {n_k}; "
-                         f"expected one DOF-map row per equation")
+                         f"expected one DOF-map row per equation", file=None if dof_source is None else str(dof_source))
 
 
 def write_matrices(matrix_set: MatrixSet, path, format: str) -> dict:

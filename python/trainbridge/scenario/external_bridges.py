@@ -143,10 +143,32 @@ class _Context:
         return p
 
     def relabel(self, err: Exception, keys: dict[str, str], default: str, expected: str) -> ScenarioError:
-        """A reader's error as the error of the key whose file (or fragment) its message names."""
+        """A reader's error as the error of the key its context names: the file it is about
+        (``file``: the key of that file, or of the directory that holds it) or the parameter
+        (``key``: a parameter name of ``keys``). An error raised without either goes to the key
+        whose file or fragment its message names first (``keys``: path, parameter name or
+        message fragment -> key), else to ``default``."""
         text = str(err)
-        sub = next((k for fragment, k in keys.items() if fragment and fragment in text), default)
+        context = getattr(err, "context", {})
+        sub = _key_of_file(context.get("file"), keys)
+        if sub is None and context.get("key") in keys:
+            sub = keys[context["key"]]
+        if sub is None:  # no context to read
+            sub = next((k for fragment, k in keys.items() if fragment and fragment in text), default)
         return self.error(sub, text, expected)
+
+
+def _key_of_file(file, keys: dict[str, str]) -> str | None:
+    """The key of ``keys`` (path -> key) whose path is ``file`` or a directory holding it, the
+    first in the order of ``keys``; None without a file or a path that holds it."""
+    if file is None:
+        return None
+    path = Path(file).resolve()
+    for given, sub in keys.items():
+        folder = Path(given)
+        if folder.is_absolute() and (path == folder or folder in path.parents):
+            return sub
+    return None
 
 
 def _track_lines(specs, known: frozenset[int] | None, ctx: _Context, sub: str = "track_lines") -> tuple[TrackLine, ...]:
@@ -274,7 +296,7 @@ def _matrices(ctx: _Context, m: schema.MatricesSpec, spec: schema.BridgeSpec, na
     try:
         bridge = load_bridge(matrix_set, nodes=(labels, coordinates), track_lines=list(lines), fixed=fixed, name=name)
     except InputError as err:
-        raise ctx.relabel(err, {"fixed": "fixed", "track line": "track_lines"}, default,
+        raise ctx.relabel(err, {"fixed": "fixed", "track_lines": "track_lines", "track line": "track_lines"}, default,
                           "matrices of a linear structure with its nodes and track lines") from None
     apply_damping(bridge, m.damping, ctx.path, ctx.key("damping"))
     try:
@@ -318,7 +340,8 @@ def _modes(ctx: _Context, m: schema.ModesSpec, spec: schema.BridgeSpec, name: st
     try:
         bridge = ModalBridge.from_table(table, track_lines=list(lines), name=name, spans=spans)
     except InputError as err:
-        raise ctx.relabel(err, {"track line": "track_lines"}, "path", "a modal table on its track lines") from None
+        raise ctx.relabel(err, {"track_lines": "track_lines", "track line": "track_lines"}, "path",
+                          "a modal table on its track lines") from None
     return ExternalBridge("modes", bridge, lines, known, spans=spans)
 
 
@@ -390,7 +413,8 @@ def _batch(ctx: _Context, b: schema.BatchSpec, spec: schema.BridgeSpec, name: st
         bridge = make(work_dir)
     except InputError as err:
         raise ctx.relabel(err, {"command": "command", "timeout": "timeout", "coordinates": "nodes",
-                                "node label": "nodes", "track line": "track_lines"}, "", "a batch bridge") from None
+                                "node_labels": "nodes", "track_lines": "track_lines", "node label": "nodes",
+                                "track line": "track_lines"}, "", "a batch bridge") from None
     except OSError as err:
         raise ctx.error("work_dir", f"cannot create {str(work_dir)!r}: {err.strerror or err}",
                         "a directory the run can write") from None

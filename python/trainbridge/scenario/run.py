@@ -219,10 +219,7 @@ class ScenarioRun:
         except ScenarioError:
             raise
         except InputError as err:
-            text = str(err)
-            where = "track" if text.startswith("track") else (
-                "trains" if self.spec.trains and ("train " in text or "TrainRun" in text) else "analysis")
-            raise self._error(where, text, "inputs the simulation accepts") from None
+            raise self._error(self._simulation_key(err), str(err), "inputs the simulation accepts") from None
         if isinstance(bridge, Bridge):
             # the quasi-static pass: the same wheel loads at the same positions, applied statically
             result.static_node_displacement = self._static_pass(bridge, train_obj, result, record)
@@ -237,6 +234,20 @@ class ScenarioRun:
                 f"solved by its own program, and the quasi-static pass needs our own FE model (a girder, a model "
                 f"file or bridge.matrices)")
         return result
+
+    def _simulation_key(self, err: InputError) -> str:
+        """The scenario table an InputError of the simulation is about: its ``subject`` context
+        (``"track"``: the irregularity profile; ``"train"``: a train run, the [[trains]] tables when
+        the scenario has them), else, for an error raised without one, what its message names
+        first; "analysis" for the rest."""
+        subject = err.context.get("subject")
+        if subject is None:
+            text = str(err)
+            subject = "track" if text.startswith("track") else (
+                "train" if "train " in text or "TrainRun" in text else None)
+        if subject == "track":
+            return "track"
+        return "trains" if subject == "train" and self.spec.trains else "analysis"
 
     #: time steps per block of the kept quasi-static pass (:meth:`_static_pass`), and the grids kept
     STATIC_BLOCK = 4096
