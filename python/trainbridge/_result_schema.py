@@ -2,7 +2,10 @@
 with its dimensions, kind, unit, long name, history group, whether it may be absent, and how the
 labelled layout (CF: one unit a variable) stores it.
 
-:meth:`trainbridge.Result.to_dataset` writes the variables from :data:`FIELDS` and
+The typed attributes and the constructor of :class:`trainbridge.Result` (and of
+:class:`~trainbridge.results.VehicleHistory`) are made from :data:`FIELDS` (and
+:data:`VEHICLE_FIELDS`): an array is added to a result, its files and their checks by one entry
+here. :meth:`trainbridge.Result.to_dataset` writes the variables from :data:`FIELDS` and
 :data:`VEHICLE_FIELDS`, :meth:`~trainbridge.Result.from_dataset` reads them back from the same
 tables, the loaders check what they read against them (:data:`trainbridge.results.RESULT_LAYOUT`
 is derived from them), and the ``.npz`` results file holds the same variables and attributes as
