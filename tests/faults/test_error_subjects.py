@@ -14,40 +14,24 @@ import pytest
 
 import trainbridge as tb
 from trainbridge.errors import InputError
-from trainbridge.scenario import load_scenario_text
+from trainbridge.scenario import load_scenario
 
-SCENARIO = """
-[bridge]
-spans = [15.0]
-elements_per_span = 6
-[bridge.section]
-E = 3.5e10
-nu = 0.2
-A = 6.8
-Iy = 0.409
-Iz = 36.3
-J = 1.2
-rho = 2500.0
-polar_inertia = 9.2e4
-[bridge.damping]
-ratio = 0.02
-[train]
-library = "hslm_a1"
-[analysis]
-speed_kmh = 300
-"""
+#: a scenario of one train (no [[trains]] tables): Biggs' sprung mass on his beam
+SCENARIO = Path(__file__).resolve().parents[2] / "examples" / "scenarios" / "biggs_sprung_mass.toml"
 
 
-def test_the_simulation_key_is_the_subject_of_the_error(tmp_path):
+def test_the_simulation_key_is_the_subject_of_the_error():
     """Scenario.run's InputError of the simulation goes to the table its ``subject`` names ("track":
-    [track]; "train" without [[trains]] tables: [analysis]), whatever its message says; an error
+    [track]; "train": [[trains]], or [analysis] without those tables), whatever its message says; an error
     without a subject by what its message names first."""
-    scenario = load_scenario_text(SCENARIO, tmp_path / "s.toml")
+    scenario = load_scenario(SCENARIO)
     key = scenario._simulation_key
     assert key(InputError("the irregularity profile is too short", subject="track")) == "track"
     assert key(InputError("track_line 3 of train 'x' does not exist", subject="train")) == "analysis"
     assert key(InputError("track: a mapping of track line index")) == "track"  # no subject: the text
     assert key(InputError("dt must be a positive number")) == "analysis"
+    meeting = load_scenario(Path(__file__).resolve().parents[1] / "meeting" / "data" / "meeting_double_track.toml")
+    assert meeting._simulation_key(InputError("speed must be a positive number", subject="train")) == "trains"
 
 
 def test_the_simulation_producers_state_their_subject(biggs_case):
