@@ -337,6 +337,10 @@ void bind_bridge(py::module_& m) {
         return py::array_t<int>(static_cast<py::ssize_t>(self.dof_map().size()), self.dof_map().data());
       }, "free DOF number of each full DOF 6*node+component, -1 where fixed")
       .def_property_readonly("stiffness", [](const BridgeModel& self) { return self.stiffness(); })
+      .def("stiffness_residual", &BridgeModel::stiffness_residual, py::arg("b"), py::arg("x"),
+           py::call_guard<py::gil_scoped_release>(),
+           "b - (K + remainder) x for b, x (n_free, m): K with the rounding remainder of its assembly, every entry "
+           "accumulated in about twice double precision (the residual of a refinement step at fine meshes).")
       .def_property_readonly("mass", [](const BridgeModel& self) { return self.mass(); })
       .def_property_readonly("damping", &BridgeModel::damping,
                              "sparse C = a_m M + a_k K + dashpots (without the modal damping part)")

@@ -11,6 +11,14 @@ CHOLMOD. Of two exact ways the cheaper is taken, by operation count:
   per wheel and sample (few record nodes, many positions);
 - direct: ``K⁻¹ fᵀ`` for every sample that loads the bridge, in blocks of 256 samples, of which the
   record DOFs are kept (many record nodes, e.g. every deck node).
+
+Either way the solutions take one step of iterative refinement with the assembled stiffness,
+``X += K⁻¹ (B − (K + R) X)`` (R the rounding remainder of the assembly, the residual accumulated in
+twice the precision, ``BridgeModel.stiffness_residual``): at fine meshes (cond K ~ (L/h)⁴) the
+rounding of K's entries alone moves the solution (a 32 m span of 4 000 elements: the midspan
+deflection 0.14 % high, 0.0002 % after the step; docs/conventions.md, "The bridge step at fine
+meshes"). The step costs a second solve and a residual per block; where it changes nothing the
+first block says so (:data:`REFINEMENT_THRESHOLD`) and the others go without it.
 """
 
 from __future__ import annotations
@@ -21,6 +29,12 @@ import numpy as np
 
 from trainbridge import _core
 from trainbridge.errors import InputError
+
+#: The first block's refinement, largest |ΔX| relative to largest |X|, below which the other blocks
+#: skip it: measured 2e-11 on a 32 m span of 40 elements, 2e-7 of 400 and 1.4e-3 of 4 000. 1e-9 is
+#: far below what a static displacement is used to (a few significant digits) and keeps the step
+#: wherever the rounding of K reaches the 9th digit.
+REFINEMENT_THRESHOLD = 1e-9
 
 
 def checked_static_loads(position, forces) -> tuple[np.ndarray, np.ndarray]:
@@ -68,15 +82,35 @@ def static_displacements(model, stiffness_solver: Callable[[], object], position
     reciprocal_cost = record_dofs.size * (solve_cost + 2.0 * values.size)
     direct_cost = loaded.size * (solve_cost + n_free)
     block = 256  # right-hand sides per solve call: n_free x 256 doubles (20 MB at 10^4 DOFs)
+    refined_solve = RefinedSolve(model, solver)
     if reciprocal_cost <= direct_cost:
         for first in range(0, record_dofs.size, block):
             cols = slice(first, first + block)
             unit = np.zeros((n_free, record_dofs[cols].size))
             unit[record_dofs[cols], np.arange(unit.shape[1])] = 1.0
-            out[:, node_idx[cols], comp_idx[cols]] = np.asarray(load @ solver.solve(unit))
+            out[:, node_idx[cols], comp_idx[cols]] = np.asarray(load @ refined_solve(unit))
     else:
         for first in range(0, loaded.size, block):
             rows = loaded[first:first + block]
-            response = solver.solve(load[rows].T.toarray())  # (n_free, len(rows))
+            response = refined_solve(load[rows].T.toarray())  # (n_free, len(rows))
             out[rows[:, None], node_idx[None, :], comp_idx[None, :]] = response[record_dofs].T
     return out
+
+
+class RefinedSolve:
+    """``(K + R)⁻¹ rhs`` for the model's K and its assembly remainder R, block by block: one step of
+    iterative refinement on the factor of K, while the first block's step mattered (see the
+    module's docstring)."""
+
+    def __init__(self, model, solver):
+        self.model, self.solver = model, solver
+        self.refine: bool | None = None  # decided by the first block
+
+    def __call__(self, rhs: np.ndarray) -> np.ndarray:
+        x = self.solver.solve(rhs)
+        if self.refine is False:
+            return x
+        step = self.solver.solve(self.model.stiffness_residual(b=rhs, x=x))
+        if self.refine is None:
+            self.refine = bool(np.abs(step).max(initial=0.0) > REFINEMENT_THRESHOLD * np.abs(x).max(initial=0.0))
+        return x + step

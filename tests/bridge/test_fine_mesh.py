@@ -8,7 +8,8 @@ At 4 000 elements (h = 8 mm) the stiffness matrix has cond K ~ (L/h)⁴ ~ 10¹�
 live in the last bits of its entries: the rounding of the assembled entries alone (element lengths
 that differ in the last bit, because the node coordinates are rounded) put the peak 0.21 % high.
 The step applies K together with the assembly's rounding remainder (docs/conventions.md, "The
-Newmark step at fine meshes")."""
+Newmark step at fine meshes"). The static solve and the eigen analysis of the same span apply it too
+(the tests at the end: the static midspan deflection and the first frequency)."""
 
 import math
 
@@ -71,3 +72,39 @@ def test_mesh_does_not_move_the_peak():
     the assembly remainder. 5e-5 is 6x the measured drift and 40x below the old one."""
     coarse, fine = fe_peak(40), fe_peak(4000)
     assert fine / coarse - 1.0 == pytest.approx(0.0, abs=5e-5)
+
+
+def beam(n_elements):
+    """The span of the cases above (the section of :func:`fe_peak`), undamped."""
+    section = tb.Section(E=E, nu=0.2, A=MU / 2500.0, Iy=IY, Iz=8 * IY, J=2 * IY, rho=2500.0,
+                         polar_inertia=2500.0 * 9 * IY, name="beam")
+    return tb.Bridge.girder([L], n_elements, section)
+
+
+@pytest.mark.parametrize("n_elements", [40, 4000])
+def test_static_midspan_deflection_is_beam_theory(n_elements):
+    """The static deflection under P at midspan is P L³/(48 EI) (beam theory, e.g. Gere &
+    Timoshenko, Mechanics of Materials, table of beam deflections). The FE error is zero: the Hermite
+    cubics solve the unloaded Euler–Bernoulli beam exactly between nodes, and P acts at a node
+    (measured 2e-11 at 40 elements), so only rounding remains. With K alone the rounding of its
+    entries put the deflection 0.142 % high at 4 000 elements; the static solve's refinement with
+    the assembly remainder leaves -2.1e-6 (measured). 2e-5 is 10x that and 70x below the error it
+    removes: the test fails without the refinement."""
+    u = beam(n_elements).run_static_loads([[L / 2]], [[P / 2, P / 2, 0.0, 0.0]], record_nodes=[n_elements // 2])
+    deflection = -u[0, 0, 2]
+    assert deflection / (P * L**3 / (48 * E * IY)) - 1.0 == pytest.approx(0.0, abs=2e-5)
+
+
+@pytest.mark.parametrize("n_elements", [40, 4000])
+def test_first_frequency_is_euler_bernoulli(n_elements):
+    """f1 = (π/(2L²))·√(EI/μ) of the simply supported Euler–Bernoulli beam (ω_1 of the modal
+    series of Frýba, ch. 1, above; the element has no rotary inertia in bending). The consistent
+    mass FE error of the cubic Hermite beam, ω_h/ω − 1 ≈ (k h)⁴/1440 with k = π/L, is 2.6e-8 at 40
+    elements (measured 2.6e-8) and 2.6e-16 at 4 000. With the Ritz values of K alone f1 was 0.072 %
+    low at 4 000 elements (the rounding of K's entries); the Rayleigh quotient with the assembly
+    remainder leaves 3.3e-8 (measured). 1e-6 is 30x the rounding left and 700x below the error it
+    removes: the test fails without the quotient."""
+    modes = beam(n_elements).modes(1)
+    assert modes.kinds[0] == "vertical"
+    f1 = math.pi / (2 * L**2) * math.sqrt(E * IY / MU)
+    assert modes.frequencies[0] / f1 - 1.0 == pytest.approx(0.0, abs=1e-6)

@@ -339,6 +339,33 @@ long long BridgeModel::node_label(int node) const {
   return node_labels_.empty() ? node : node_labels_[static_cast<std::size_t>(node)];
 }
 
+Matrix BridgeModel::stiffness_residual(const Matrix& b, const Matrix& x) const {
+  TB_CHECK_SIZE("stiffness residual: rows of b (free DOFs)", n_free_, b.rows());
+  TB_CHECK_SIZE("stiffness residual: rows of x (free DOFs)", n_free_, x.rows());
+  TB_CHECK_SIZE("stiffness residual: columns of x (those of b)", b.cols(), x.cols());
+  // Each entry as a high part r and a low part e: r + e = b - sum of the products, every product
+  // split exactly by an FMA and every sum by Knuth's TwoSum (Ogita, Rump & Oishi, "Accurate sum
+  // and dot product", SIAM J. Sci. Comput. 26, 2005: Dot2, as accurate as in twice the precision).
+  Matrix r = b;
+  Matrix e = Matrix::Zero(b.rows(), b.cols());
+  const auto subtract = [&](const SparseMatrix& a) {
+    for (Index m = 0; m < x.cols(); ++m)
+      for (int c = 0; c < a.outerSize(); ++c) {
+        const double xc = x(c, m);
+        for (SparseMatrix::InnerIterator it(a, c); it; ++it) {
+          const double p = -it.value() * xc, p_low = std::fma(-it.value(), xc, -p);
+          double& hi = r(it.row(), m);
+          const double s = hi + p, z = s - hi;
+          e(it.row(), m) += ((hi - (s - z)) + (p - z)) + p_low;
+          hi = s;
+        }
+      }
+  };
+  subtract(K_);
+  subtract(K_remainder_);
+  return r + e;
+}
+
 SparseMatrix BridgeModel::damping() const {
   SparseMatrix c = rayleigh_.mass_coefficient * M_ + rayleigh_.stiffness_coefficient * K_;
   if (C_discrete_.nonZeros() > 0) c += C_discrete_;

@@ -8,6 +8,7 @@
 #include <map>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 #include "trainbridge/bridge/sparse_solver.hpp"
 #include "trainbridge/common/errors.hpp"
@@ -73,13 +74,33 @@ ModalResult compute_modes(const BridgeModel& model, int n_modes, double shift, d
   if (eigs.info() != Spectra::CompInfo::Successful)
     throw SolverError(detail::concat("eigenvalue iteration did not converge for ", n_modes, " modes"));
   ModalResult result;
-  result.omega_squared = eigs.eigenvalues();
   result.shapes = eigs.eigenvectors();
   // Spectra returns them ascending with SmallestAlge; normalise to unit modal mass explicitly.
   for (Index m = 0; m < result.shapes.cols(); ++m) {
     const double mm = result.shapes.col(m).dot(model.mass() * result.shapes.col(m));
     result.shapes.col(m) /= std::sqrt(mm);
   }
+  // The eigenvalues as Rayleigh quotients phi^T (K + R) phi / phi^T M phi with R the assembly's
+  // rounding remainder (BridgeModel::stiffness_remainder()): the factor and the Ritz values know K's
+  // rounded entries only, which at fine meshes (cond K ~ (L/h)^4) move the low modes (f1 of a 32 m
+  // span of 4 000 elements 0.07 % low), and the quotient's error is second order in the shape's.
+  // (K + R) phi is accumulated in twice the precision; phi . (K + R) phi ~ omega^2 phi . M phi then
+  // sums terms of one sign.
+  const Matrix stiff = -model.stiffness_residual(Matrix::Zero(n, result.shapes.cols()), result.shapes);
+  const Matrix mass = model.mass() * result.shapes;
+  Vector quotient(result.shapes.cols());
+  for (Index m = 0; m < quotient.size(); ++m)
+    quotient[m] = result.shapes.col(m).dot(stiff.col(m)) / result.shapes.col(m).dot(mass.col(m));
+  std::vector<Index> order(static_cast<std::size_t>(quotient.size()));
+  std::iota(order.begin(), order.end(), Index{0});  // ascending still (near-repeated ones may swap)
+  std::stable_sort(order.begin(), order.end(), [&](Index i, Index j) { return quotient[i] < quotient[j]; });
+  result.omega_squared.resize(quotient.size());
+  Matrix sorted(n, quotient.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    result.omega_squared[static_cast<Index>(k)] = quotient[order[k]];
+    sorted.col(static_cast<Index>(k)) = result.shapes.col(order[k]);
+  }
+  result.shapes = std::move(sorted);
   result.component_energy = energy_by_component(model, result.shapes);
   return result;
 }

@@ -182,6 +182,10 @@ class BridgeModel:
         """
     def describe_free_dof(self, free: typing.SupportsInt | typing.SupportsIndex) -> str:
         ...
+    def stiffness_residual(self, b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        b - (K + remainder) x for b, x (n_free, m): K with the rounding remainder of its assembly, every entry accumulated in about twice double precision (the residual of a refinement step at fine meshes).
+        """
     def track_line_extent(self, line: typing.SupportsInt | typing.SupportsIndex) -> tuple[float, float]:
         ...
     def with_modal_damping(self, shapes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], coefficients: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> BridgeModel:

@@ -63,6 +63,10 @@ class BridgeModel {
   // stiffness to about twice double precision; at fine meshes (cond K ~ (L/h)^4) the rounding of
   // K alone moves the low modes visibly (0.2 % at h = L/4000), so the time step applies both.
   const SparseMatrix& stiffness_remainder() const { return K_remainder_; }
+  // b - (K + stiffness_remainder()) x for a block x (n_free x m), every entry accumulated in about
+  // twice double precision (error-free products and sums): the residual of a solve with K at a
+  // fine mesh, where a residual rounded in double would be as wrong as the rounding of K itself.
+  Matrix stiffness_residual(const Matrix& b, const Matrix& x) const;
   const SparseMatrix& mass() const { return M_; }
   const SparseMatrix& discrete_damping() const { return C_discrete_; }  // dashpots only
   SparseMatrix damping() const;  // sparse C = a_m M + a_k K + dashpots (without the modal part below)
