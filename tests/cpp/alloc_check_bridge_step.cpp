@@ -2,6 +2,7 @@
 // (glibc forwards to __libc_*), so allocations inside CHOLMOD's C code are counted too.
 #include <gtest/gtest.h>
 
+#include "trainbridge/bridge/contact_field.hpp"
 #include "trainbridge/bridge/generators.hpp"
 #include "trainbridge/bridge/modal_analysis.hpp"
 #include "trainbridge/bridge/newmark_integrator.hpp"
@@ -53,4 +54,41 @@ TEST(BridgeIntegratorAllocation, ModalDampingStepAllocatesNothing) {
                                      << alpha;
     allocations = 0;
   }
+}
+
+// What a pass does per step at its contacts (contact_field.hpp): locate, distribute the forces into
+// a load vector, read the deck motion, build the modal rows and their load and motion, write the
+// recorded nodes: nothing.
+TEST(ContactFieldAllocation, PerStepWorkAllocatesNothing) {
+  const BridgeModel model(make_girder(3, 32.0, 20, box_girder_section()));
+  const ModalResult modes = compute_modes(model, 8);
+  const std::vector<int> lines(4, 0);
+  ContactField field(model, 4, lines.data(), "test: ");
+  ModalContactField modal(model, modes.shapes, 4, lines.data(), true, "test: ");
+  const NodeRecorder recorder(model, {5, 10, 30});
+  ContactLoadVector f(model.n_free(), 48);
+  const std::vector<double> forces(16, 1e5), longitudinal(4, 1e4), speed(4, 50.0);
+  std::vector<double> motion(36), nodes(3 * 6);
+  const Vector q = Vector::Ones(8);
+  Vector p(8);
+  const auto state = [](int d, double& u, double& v, double& a) { u = v = a = 1e-3 * d; };
+  counting = true;
+  for (int k = 0; k < 100; ++k) {
+    const double position[4] = {0.5 * k - 10.0, 0.5 * k - 7.5, 0.5 * k + 7.5, 0.5 * k + 10.0};
+    field.locate(position);
+    f.clear();
+    field.distribute(forces.data(), longitudinal.data(), [&](int free, int, double value) {
+      if (free >= 0) f.add(free, value);
+    });
+    f.sort_touched();
+    field.deck_motion(speed.data(), nullptr, [&](int d, int, double& u, double& v, double& a) { state(d, u, v, a); },
+                      motion.data());
+    modal.locate(position);
+    modal.load(forces.data(), longitudinal.data(), p);
+    modal.deck_motion(speed.data(), nullptr, q, q, q, motion.data());
+    recorder.write(0, state, nodes.data(), nullptr, nullptr);
+  }
+  counting = false;
+  EXPECT_EQ(allocations.load(), 0);
+  allocations = 0;
 }

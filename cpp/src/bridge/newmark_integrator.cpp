@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "trainbridge/bridge/contact_field.hpp"
 #include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
@@ -354,10 +355,6 @@ void BridgeIntegrator::validate_loads(const ContactLoads& loads) const {
   if (loads.n_contacts == 0) return;
   TB_CHECK_ARG(loads.track_line && loads.position && loads.speed && loads.forces,
                "bridge pass: track_line, position, speed and forces are required");
-  const int n_lines = static_cast<int>(model_->track_lines().size());
-  for (Index c = 0; c < loads.n_contacts; ++c)
-    TB_CHECK_ARG(loads.track_line[c] >= 0 && loads.track_line[c] < n_lines, "bridge pass: contact ", c,
-                 " refers to track line ", loads.track_line[c], " but the model has ", n_lines);
   const Index nc = loads.n_contacts;
   for (Index n = 0; n < loads.n_samples; ++n)
     for (Index c = 0; c < nc; ++c) {
@@ -444,91 +441,45 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
     rc.setFromTriplets(tc.begin(), tc.end());
     rm.setFromTriplets(tm.begin(), tm.end());
   }
-  const Index n_rec = static_cast<Index>(out.record_nodes.size());
-  for (int node : out.record_nodes)
-    TB_CHECK_ARG(node >= 0 && node < model.n_nodes(), "recorded node index must be in [0, ", model.n_nodes(),
-                 "), got ", node);
+  const NodeRecorder recorder(model, out.record_nodes);
+  ContactField field(model, nc, loads.track_line, "bridge pass: ");
 
-  // Buffers, allocated once.
-  Vector f_current = Vector::Zero(n), f_next = Vector::Zero(n);
-  std::vector<int> touched_current, touched_next;
-  touched_current.reserve(static_cast<std::size_t>(12 * nc));
-  touched_next.reserve(static_cast<std::size_t>(12 * nc));
+  // Buffers, allocated once. The loads live in the factor's ordering (iperm_), as the state.
+  ContactLoadVector f_current(n, static_cast<std::size_t>(element_dofs * nc));
+  ContactLoadVector f_next(n, static_cast<std::size_t>(element_dofs * nc));
   Vector fixed_load = Vector::Zero(dofs_per_node * std::max<Index>(n_reac, 1));
   Vector reaction_values = Vector::Zero(dofs_per_node * std::max<Index>(n_reac, 1));
-  std::vector<ContactInterpolation> interp(static_cast<std::size_t>(nc));
 
-  const auto assemble_loads = [&](Index sample, Vector& f, std::vector<int>& touched) {
-    for (int d : touched) f[d] = 0.0;
-    touched.clear();
+  const auto assemble_loads = [&](Index sample, ContactLoadVector& f) {
+    f.clear();
     fixed_load.setZero();
-    for (Index c = 0; c < nc; ++c) {
-      const Index k = sample * nc + c;
-      ContactInterpolation& ci = interp[static_cast<std::size_t>(c)];
-      interpolate_contact(model, loads.track_line[c], loads.position[k], ci);
-      if (!ci.on_bridge) continue;
-      double nodal[12];
-      if (loads.longitudinal)
-        contact_nodal_loads(ci, loads.forces + force_channels * k, loads.longitudinal[k], nodal);
-      else
-        contact_nodal_loads(ci, loads.forces + force_channels * k, nodal);
-      for (int j = 0; j < 12; ++j) {
-        const double value = nodal[j];
-        const int d = ci.free_dofs[static_cast<std::size_t>(j)] >= 0
-                          ? iperm_[static_cast<std::size_t>(ci.free_dofs[static_cast<std::size_t>(j)])]
-                          : -1;
-        if (d >= 0) {
-          if (f[d] == 0.0) touched.push_back(d);
-          f[d] += value;
-        } else if (out.reactions) {
-          const int row = reaction_row_of_full[static_cast<std::size_t>(ci.full_dofs[static_cast<std::size_t>(j)])];
-          if (row >= 0) fixed_load[row] += value;
-        }
-      }
-    }
-    // each loaded DOF once (a sum that passed through zero was listed twice); in place, no allocation
-    std::sort(touched.begin(), touched.end());
-    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    const Index k = sample * nc;
+    field.locate(loads.position + k);
+    field.distribute(loads.forces + force_channels * k, loads.longitudinal ? loads.longitudinal + k : nullptr,
+                     [&](int free, int full, double value) {
+                       if (free >= 0) {
+                         f.add(iperm_[static_cast<std::size_t>(free)], value);
+                       } else if (out.reactions) {
+                         const int row = reaction_row_of_full[static_cast<std::size_t>(full)];
+                         if (row >= 0) fixed_load[row] += value;
+                       }
+                     });
+    f.sort_touched();
+  };
+  // the corrected state of a free DOF (model numbering)
+  const auto state_of_dof = [this](int free, double& u, double& v, double& a) {
+    corrected(iperm_[static_cast<std::size_t>(free)], u, v, a);
   };
 
   const auto write_outputs = [&](Index sample) {
     if (out.reactions && n_reac > 0) finalize();  // the sparse reaction rows read many DOFs
     if (out.contact_motion) {
-      for (Index c = 0; c < nc; ++c) {
-        const Index k = sample * nc + c;
-        double* dst = out.contact_motion + deck_channels * k;
-        const ContactInterpolation& ci = interp[static_cast<std::size_t>(c)];
-        if (!ci.on_bridge) {
-          std::memset(dst, 0, deck_channels * sizeof(double));
-          continue;
-        }
-        const double V = loads.speed[k];
-        const double A = loads.acceleration ? loads.acceleration[k] : 0.0;
-        // the corrected state of the element's DOFs once, then the three channels
-        double ue[12], ve[12], ae[12];
-        for (int j = 0; j < 12; ++j) {
-          const int d = ci.free_dofs[static_cast<std::size_t>(j)];
-          if (d < 0) {
-            ue[j] = ve[j] = ae[j] = 0.0;
-          } else {
-            corrected(iperm_[static_cast<std::size_t>(d)], ue[j], ve[j], ae[j]);
-          }
-        }
-        contact_deck_motion(ci, ue, ve, ae, V, A, dst);
-      }
+      const Index k = sample * nc;
+      field.deck_motion(loads.speed + k, loads.acceleration ? loads.acceleration + k : nullptr,
+                        [&](int free, int, double& u, double& v, double& a) { state_of_dof(free, u, v, a); },
+                        out.contact_motion + deck_channels * k);
     }
-    for (Index r = 0; r < n_rec; ++r) {
-      const int node = out.record_nodes[static_cast<std::size_t>(r)];
-      for (int c = 0; c < dofs_per_node; ++c) {
-        const int d = model.free_dof(node, c);
-        const Index k = (sample * n_rec + r) * dofs_per_node + c;
-        double ud = 0.0, vd = 0.0, ad = 0.0;
-        if (d >= 0) corrected(iperm_[static_cast<std::size_t>(d)], ud, vd, ad);
-        if (out.node_displacement) out.node_displacement[k] = ud;
-        if (out.node_velocity) out.node_velocity[k] = vd;
-        if (out.node_acceleration) out.node_acceleration[k] = ad;
-      }
-    }
+    recorder.write(sample, state_of_dof, out.node_displacement, out.node_velocity, out.node_acceleration);
     if (out.reactions && n_reac > 0) {
       reaction_values.noalias() = rk * u_;
       reaction_values.noalias() += rc * v_;
@@ -543,20 +494,20 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
     }
   };
 
-  assemble_loads(0, f_current, touched_current);
+  assemble_loads(0, f_current);
   {
     Vector f0(n);  // initialize() takes the model numbering
-    for (Index k = 0; k < n; ++k) f0[perm_[static_cast<std::size_t>(k)]] = f_current[k];
+    for (Index k = 0; k < n; ++k) f0[perm_[static_cast<std::size_t>(k)]] = f_current.values()[k];
     initialize(f0);
   }
   write_outputs(0);
   for (Index sample = 1; sample < ns; ++sample) {
-    assemble_loads(sample, f_next, touched_next);
+    assemble_loads(sample, f_next);
     sweep();
     // the loads enter only where they act: (1+alpha) f_{n+1} - alpha f_n
-    for (int d : touched_next) a_[d] += (1.0 + alpha) * f_next[d];
+    for (int d : f_next.touched()) a_[d] += (1.0 + alpha) * f_next.values()[d];
     if (alpha != 0.0)
-      for (int d : touched_current) a_[d] -= alpha * f_current[d];
+      for (int d : f_current.touched()) a_[d] -= alpha * f_current.values()[d];
     solve_step();
     if ((sample & 63) == 0 || sample == ns - 1) {
       if (!std::isfinite(u_.squaredNorm()))
@@ -564,8 +515,7 @@ void BridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out) {
                                          sample * dt_, " s)"), sample, sample * dt_);
     }
     write_outputs(sample);
-    std::swap(f_current, f_next);
-    std::swap(touched_current, touched_next);
+    f_current.swap(f_next);
   }
   finalize();
 }

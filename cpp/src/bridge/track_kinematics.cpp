@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "trainbridge/bridge/contact_field.hpp"
 #include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
@@ -96,11 +97,11 @@ void interpolate_contact(const BridgeModel& model, int line_index, double s, Con
 }
 
 void contact_nodal_loads(const ContactInterpolation& ci, const double* F, double loads[12]) {
-  const double fz = -(F[0] + F[1]);              // wheel loads push the deck down
-  const double fr = -ci.half_gauge * (F[0] - F[1]);  // roll moment of the unequal wheel loads
-  const double fy = F[2] + F[3];
+  double q[load_channels];
+  contact_channel_loads(ci, F, q);
   for (int j = 0; j < 12; ++j)
-    loads[j] = ci.rows[deck_vertical][0][j] * fz + ci.rows[deck_roll][0][j] * fr + ci.rows[deck_lateral][0][j] * fy;
+    loads[j] = ci.rows[deck_vertical][0][j] * q[load_vertical] + ci.rows[deck_roll][0][j] * q[load_roll] +
+               ci.rows[deck_lateral][0][j] * q[load_lateral];
 }
 
 void contact_nodal_loads(const ContactInterpolation& ci, const double* F, double longitudinal, double loads[12]) {
@@ -120,43 +121,28 @@ void contact_deck_motion(const ContactInterpolation& ci, const double u[12], con
       n1v += ci.rows[ch][1][j] * v[j];
       n2u += ci.rows[ch][2][j] * u[j];
     }
-    motion[channel_derivatives * ch + 0] = n0u;
-    motion[channel_derivatives * ch + 1] = n0v + V * n1u;
-    motion[channel_derivatives * ch + 2] = n0a + 2.0 * V * n1v + V * V * n2u + A * n1u;
+    convective_derivatives(n0u, n0v, n0a, n1u, n1v, n2u, V, A, motion + channel_derivatives * ch);
   }
 }
 
 void contact_motion_from_histories(const BridgeModel& model, Index n_samples, Index n_contacts, const int* track_line,
                                    const double* position, const double* speed, const double* acceleration,
                                    const double* u, const double* v, const double* a, double* motion) {
-  const int n_lines = static_cast<int>(model.track_lines().size());
-  for (Index c = 0; c < n_contacts; ++c)
-    TB_CHECK_ARG(track_line[c] >= 0 && track_line[c] < n_lines, "contact ", c, ": track line index must be in [0, ",
-                 n_lines, "), got ", track_line[c]);
+  ContactField field(model, n_contacts, track_line, "contact motion from histories: ");
   const Index per_sample = dofs_per_node * model.n_nodes();
-  ContactInterpolation ci;
-  double ue[12], ve[12], ae[12];
   for (Index k = 0; k < n_samples; ++k) {
     const double* uk = u + k * per_sample;
     const double* vk = v + k * per_sample;
     const double* ak = a + k * per_sample;
-    for (Index c = 0; c < n_contacts; ++c) {
-      const Index kc = k * n_contacts + c;
-      double* out = motion + deck_channels * kc;
-      interpolate_contact(model, track_line[c], position[kc], ci);
-      if (!ci.on_bridge) {
-        std::fill(out, out + deck_channels, 0.0);
-        continue;
-      }
-      for (int j = 0; j < 12; ++j) {
-        const bool free = ci.free_dofs[static_cast<std::size_t>(j)] >= 0;
-        const int d = ci.full_dofs[static_cast<std::size_t>(j)];
-        ue[j] = free ? uk[d] : 0.0;
-        ve[j] = free ? vk[d] : 0.0;
-        ae[j] = free ? ak[d] : 0.0;
-      }
-      contact_deck_motion(ci, ue, ve, ae, speed[kc], acceleration ? acceleration[kc] : 0.0, out);
-    }
+    field.locate(position + k * n_contacts);
+    // the histories hold every DOF of every node (the full numbering)
+    const auto state = [&](int, int full, double& ue, double& ve, double& ae) {
+      ue = uk[full];
+      ve = vk[full];
+      ae = ak[full];
+    };
+    field.deck_motion(speed + k * n_contacts, acceleration ? acceleration + k * n_contacts : nullptr, state,
+                      motion + deck_channels * k * n_contacts);
   }
 }
 

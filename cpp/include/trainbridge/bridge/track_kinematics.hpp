@@ -32,6 +32,25 @@ struct ContactInterpolation {
 // Fills `out` for abscissa s on track line `line` of `model` (no allocation).
 void interpolate_contact(const BridgeModel& model, int line, double s, ContactInterpolation& out);
 
+// The generalised channel loads q = Q F (vertical, roll, lateral; channels.hpp) of the wheel forces
+// (P_left, P_right, H_left, H_right) at the contact: the vertical loads push the deck down, their
+// difference rolls it over the half gauge.
+inline void contact_channel_loads(const ContactInterpolation& ci, const double* F, double q[load_channels]) {
+  q[load_vertical] = -(F[0] + F[1]);
+  q[load_roll] = -ci.half_gauge * (F[0] - F[1]);
+  q[load_lateral] = F[2] + F[3];
+}
+
+// Value, rate and acceleration of one deck channel at a contact moving with speed V and acceleration
+// A, from the interpolation row products n0 (the channel), n1 (its slope along s), n2 (its curvature)
+// with the element state u, v, a: the total time derivatives of N(s(t)) q(t).
+inline void convective_derivatives(double n0u, double n0v, double n0a, double n1u, double n1v, double n2u, double V,
+                                   double A, double out[channel_derivatives]) {
+  out[0] = n0u;
+  out[1] = n0v + V * n1u;
+  out[2] = n0a + 2.0 * V * n1v + V * V * n2u + A * n1u;
+}
+
 // Nodal loads on the element's 12 DOFs of the wheel forces (P_left, P_right, H_left, H_right) at
 // the contact: the transpose of the deck interpolation (virtual work).
 void contact_nodal_loads(const ContactInterpolation& ci, const double* forces, double loads[12]);
