@@ -18,9 +18,7 @@ using bridge::deck_lateral;
 using bridge::deck_roll;
 using bridge::deck_vertical;
 
-namespace {
-constexpr int element_dofs = 12;
-}  // namespace
+using bridge::element_dofs;
 
 double lu_factor_in_place(Matrix& a, Index n, std::vector<Index>& pivots) {
   double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
@@ -97,12 +95,8 @@ ContactCoupledBridge::ContactCoupledBridge(bridge::BridgeIntegrator& integrator,
       n_contacts_(static_cast<Index>(contact_track_line.size())),
       track_line_(std::move(contact_track_line)),
       groups_(std::move(groups)),
+      field_(model_, n_contacts_, track_line_.data(), "contact-coupled bridge: "),
       cache_(std::move(cache)) {
-  const int n_lines = static_cast<int>(model_.track_lines().size());
-  for (Index c = 0; c < n_contacts_; ++c)
-    TB_CHECK_ARG(track_line_[static_cast<std::size_t>(c)] >= 0 && track_line_[static_cast<std::size_t>(c)] < n_lines,
-                 "track_line of contact ", c, ": expected an index in [0, ", n_lines, "), got ",
-                 track_line_[static_cast<std::size_t>(c)]);
   group_of_.assign(static_cast<std::size_t>(n_contacts_), -1);
   for (std::size_t g = 0; g < groups_.size(); ++g) {
     const ContactGroup& grp = groups_[g];
@@ -120,12 +114,13 @@ ContactCoupledBridge::ContactCoupledBridge(bridge::BridgeIntegrator& integrator,
       group_of_[static_cast<std::size_t>(c)] = static_cast<int>(g);
     }
   }
-  interp_.resize(static_cast<std::size_t>(n_contacts_));
   component_ = free_dof_components(model_);
   active_components_.assign(static_cast<std::size_t>(n_contacts_), 0);
-  for (Vector* w : {&f_next_, &f_current_, &u_, &v_, &a_, &solve_rhs_, &solve_x_, &correction_}) w->setZero(n_free_);
-  touched_next_.reserve(static_cast<std::size_t>(element_dofs * n_contacts_ + 3 * element_dofs * n_contacts_));
-  touched_current_.reserve(touched_next_.capacity());
+  for (Vector* w : {&u_, &v_, &a_, &solve_rhs_, &solve_x_, &correction_}) w->setZero(n_free_);
+  // room for the contacts' loads and the correction loads on as many DOFs
+  const auto loaded_dofs = static_cast<std::size_t>(element_dofs * n_contacts_ + 3 * element_dofs * n_contacts_);
+  f_next_.resize(n_free_, loaded_dofs);
+  f_current_.resize(n_free_, loaded_dofs);
   active_.reserve(static_cast<std::size_t>(n_contacts_));
   const std::size_t nc = static_cast<std::size_t>(n_contacts_);
   W_.assign(nc * deck_channels * element_dofs, 0.0);
@@ -201,50 +196,25 @@ std::size_t ElementSolveCache::cached_nodes() const {
 
 std::size_t ContactCoupledBridge::cached_nodes() const { return cache_->cached_nodes(); }
 
-void ContactCoupledBridge::locate(const double* position) {
-  for (Index c = 0; c < n_contacts_; ++c)
-    bridge::interpolate_contact(model_, track_line_[static_cast<std::size_t>(c)], position[c],
-                                interp_[static_cast<std::size_t>(c)]);
-}
+void ContactCoupledBridge::locate(const double* position) { field_.locate(position); }
 
-void ContactCoupledBridge::assemble(const double* F_all, const double* longitudinal, Vector& f,
-                                    std::vector<int>& touched) {
-  for (int d : touched) f[d] = 0.0;
-  touched.clear();
-  for (Index c = 0; c < n_contacts_; ++c) {
-    const ContactInterpolation& ci = interp_[static_cast<std::size_t>(c)];
-    if (!ci.on_bridge) continue;
-    // Same load distribution as BridgeIntegrator::run_pass (track_kinematics.hpp).
-    double nodal[element_dofs];
-    if (longitudinal)
-      contact_nodal_loads(ci, F_all + force_channels * c, longitudinal[c], nodal);
-    else
-      contact_nodal_loads(ci, F_all + force_channels * c, nodal);
-    for (int j = 0; j < element_dofs; ++j) {
-      const int d = ci.free_dofs[static_cast<std::size_t>(j)];
-      if (d < 0) continue;
-      if (f[d] == 0.0) touched.push_back(d);
-      f[d] += nodal[j];
-    }
-  }
+void ContactCoupledBridge::assemble(const double* F_all, const double* longitudinal, bridge::ContactLoadVector& f) {
+  f.clear();
+  // Same load distribution as BridgeIntegrator::run_pass (contact_field.hpp).
+  field_.distribute(F_all, longitudinal, [&f](int d, int, double value) {
+    if (d >= 0) f.add(d, value);
+  });
 }
 
 void ContactCoupledBridge::deck_motion_at(Index contact, const Vector& u, const Vector& v, const Vector& a, double V,
                                           double A, double* dst) const {
-  const ContactInterpolation& ci = interp_[static_cast<std::size_t>(contact)];
-  if (!ci.on_bridge) {
-    std::memset(dst, 0, deck_channels * sizeof(double));
-    return;
-  }
-  // Total time derivatives of N(s(t)) q(t), exactly as BridgeIntegrator::run_pass reports them.
-  double ue[element_dofs], ve[element_dofs], ae[element_dofs];
-  for (int j = 0; j < element_dofs; ++j) {
-    const int d = ci.free_dofs[static_cast<std::size_t>(j)];
-    ue[j] = d < 0 ? 0.0 : u[d];
-    ve[j] = d < 0 ? 0.0 : v[d];
-    ae[j] = d < 0 ? 0.0 : a[d];
-  }
-  contact_deck_motion(ci, ue, ve, ae, V, A, dst);
+  field_.deck_motion(contact, V, A,
+                     [&](int d, int, double& ud, double& vd, double& ad) {
+                       ud = u[d];
+                       vd = v[d];
+                       ad = a[d];
+                     },
+                     dst);
 }
 
 const double* ContactCoupledBridge::node_columns(int node, Index stamp) {
@@ -306,7 +276,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
   active_.clear();
   for (Index c = 0; c < n_contacts_; ++c) {
     const int g = group_of_[static_cast<std::size_t>(c)];
-    if (g < 0 || !interp_[static_cast<std::size_t>(c)].on_bridge) continue;
+    if (g < 0 || !field_.on_bridge(c)) continue;
     const Matrix* coupling = phase == Phase::step ? groups_[static_cast<std::size_t>(g)].step_coupling
                                                   : groups_[static_cast<std::size_t>(g)].initial_coupling;
     if (coupling) active_.push_back(c);
@@ -315,7 +285,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
   if (k == 0) return false;
   for (Index ii = 0; ii < k; ++ii) {
     std::uint64_t mask = 0;
-    for (int d : interp_[static_cast<std::size_t>(active_[static_cast<std::size_t>(ii)])].free_dofs)
+    for (int d : field_.interpolation(active_[static_cast<std::size_t>(ii)]).free_dofs)
       if (d >= 0) mask |= std::uint64_t{1} << (component_[static_cast<std::size_t>(d)] % 64);
     active_components_[static_cast<std::size_t>(ii)] = mask;
   }
@@ -338,7 +308,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
   // Per active contact: W (9 x 12), R (3 x 12), trial deck excitation, cached element block.
   for (Index ii = 0; ii < k; ++ii) {
     const Index c = active_[static_cast<std::size_t>(ii)];
-    const ContactInterpolation& ci = interp_[static_cast<std::size_t>(c)];
+    const ContactInterpolation& ci = field_.interpolation(c);
     const double V = speed[c], A = acceleration ? acceleration[c] : 0.0;
     double* W = W_.data() + static_cast<std::size_t>(ii) * deck_channels * element_dofs;
     double* R = R_.data() + static_cast<std::size_t>(ii) * load_channels * element_dofs;
@@ -359,7 +329,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
     const Index c = active_[static_cast<std::size_t>(ii)];
     const double*& ci_cols = columns_i_[static_cast<std::size_t>(ii)];
     const double*& cj_cols = columns_j_[static_cast<std::size_t>(ii)];
-    if (phase != Phase::step || !element_columns(interp_[static_cast<std::size_t>(c)], stamp, ci_cols, cj_cols))
+    if (phase != Phase::step || !element_columns(field_.interpolation(c), stamp, ci_cols, cj_cols))
       ci_cols = cj_cols = nullptr;
   }
 
@@ -372,12 +342,12 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
     const double* Rj = R_.data() + static_cast<std::size_t>(jj) * load_channels * element_dofs;
     const double* Yi = columns_i_[static_cast<std::size_t>(jj)];
     const double* Yj = columns_j_[static_cast<std::size_t>(jj)];
-    const ContactInterpolation& cj = interp_[static_cast<std::size_t>(active_[static_cast<std::size_t>(jj)])];
+    const ContactInterpolation& cj = field_.interpolation(active_[static_cast<std::size_t>(jj)]);
     if (Yi) {
       const std::size_t rows = static_cast<std::size_t>(cache_->n_track_rows);
       for (Index ii = 0; ii < k; ++ii) {
         if (uncoupled(ii, jj)) continue;  // not read below
-        const ContactInterpolation& ci = interp_[static_cast<std::size_t>(active_[static_cast<std::size_t>(ii)])];
+        const ContactInterpolation& ci = field_.interpolation(active_[static_cast<std::size_t>(ii)]);
         double* Z = zrows(ii, jj);
         for (int r = 0; r < element_dofs; ++r) {
           const int d = ci.free_dofs[static_cast<std::size_t>(r)];
@@ -408,7 +378,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
           if (d >= 0) solve_rhs_[d] = 0.0;
         }
         for (Index ii = 0; ii < k; ++ii) {
-          const ContactInterpolation& ci = interp_[static_cast<std::size_t>(active_[static_cast<std::size_t>(ii)])];
+          const ContactInterpolation& ci = field_.interpolation(active_[static_cast<std::size_t>(ii)]);
           double* Z = zrows(ii, jj);
           for (int r = 0; r < element_dofs; ++r) {
             const int d = ci.free_dofs[static_cast<std::size_t>(r)];
@@ -436,7 +406,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
     const Index c = active_[static_cast<std::size_t>(ii)];
     const ContactGroup& grp = groups_[static_cast<std::size_t>(group_of_[static_cast<std::size_t>(c)])];
     const Matrix& G = *(phase == Phase::step ? grp.step_coupling : grp.initial_coupling);
-    const double b0 = interp_[static_cast<std::size_t>(c)].half_gauge;
+    const double b0 = field_.interpolation(c).half_gauge;
     const Index li = c - grp.first;
     for (Index jj = group_begin_[static_cast<std::size_t>(ii)]; jj < group_end_[static_cast<std::size_t>(ii)]; ++jj) {
       const Index lj = active_[static_cast<std::size_t>(jj)] - grp.first;
@@ -503,7 +473,7 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
   // full columns would be, and it lets the cache hold track rows only).
   for (Index jj = 0; jj < k; ++jj) {
     const Index c = active_[static_cast<std::size_t>(jj)];
-    const ContactInterpolation& cj = interp_[static_cast<std::size_t>(c)];
+    const ContactInterpolation& cj = field_.interpolation(c);
     const double* Rj = R_.data() + static_cast<std::size_t>(jj) * load_channels * element_dofs;
     for (int m = 0; m < element_dofs; ++m) {
       const int d = cj.free_dofs[static_cast<std::size_t>(m)];
@@ -511,14 +481,13 @@ bool ContactCoupledBridge::correct(Phase phase, Index step, const double* speed,
       if (d < 0 || h == 0.0) continue;
       solve_rhs_[d] += h;
       // The nodal load E q joins the load of this step (the next step's f_n under HHT).
-      if (f_next_[d] == 0.0) touched_next_.push_back(d);
-      f_next_[d] += h;
+      f_next_.add(d, h);
     }
   }
   solver.solve(solve_rhs_, correction_);
   for (Index jj = 0; jj < k; ++jj)
     for (int m = 0; m < element_dofs; ++m) {
-      const int d = interp_[static_cast<std::size_t>(active_[static_cast<std::size_t>(jj)])].free_dofs[static_cast<std::size_t>(m)];
+      const int d = field_.interpolation(active_[static_cast<std::size_t>(jj)]).free_dofs[static_cast<std::size_t>(m)];
       if (d >= 0) solve_rhs_[d] = 0.0;
     }
   u_ = trial.u;
@@ -552,17 +521,16 @@ void ContactCoupledBridge::initialize(const double* position, const double* spee
                                       const double* known_forces, double* deck_motion, double* total_forces,
                                       const double* longitudinal) {
   auto t0 = Clock::now();
-  for (int d : touched_current_) f_current_[d] = 0.0;
-  touched_current_.clear();
+  f_current_.clear();
   locate(position);
-  assemble(known_forces, longitudinal, f_next_, touched_next_);
-  integrator_.initialize(f_next_);  // bridge at rest: M a0 = f0 (the ISI bridge pass does the same)
+  assemble(known_forces, longitudinal, f_next_);
+  integrator_.initialize(f_next_.values());  // bridge at rest: M a0 = f0 (the ISI bridge pass does the same)
   timing_.trial_step += seconds_since(t0);
   t0 = Clock::now();
   bool coupled_now = false;
   for (Index c = 0; c < n_contacts_; ++c) {
     const int g = group_of_[static_cast<std::size_t>(c)];
-    coupled_now |= g >= 0 && interp_[static_cast<std::size_t>(c)].on_bridge &&
+    coupled_now |= g >= 0 && field_.on_bridge(c) &&
                    groups_[static_cast<std::size_t>(g)].initial_coupling != nullptr;
   }
   if (coupled_now) {
@@ -580,8 +548,7 @@ void ContactCoupledBridge::initialize(const double* position, const double* spee
   timing_.correction += seconds_since(t0);
   t0 = Clock::now();
   finish(Phase::initial, speed, acceleration, known_forces, deck_motion, total_forces);
-  std::swap(f_current_, f_next_);
-  std::swap(touched_current_, touched_next_);
+  f_current_.swap(f_next_);
   timing_.outputs += seconds_since(t0);
 }
 
@@ -590,11 +557,11 @@ void ContactCoupledBridge::advance(Index step, const double* position, const dou
                                    const double* longitudinal) {
   auto t0 = Clock::now();
   locate(position);
-  assemble(known_forces, longitudinal, f_next_, touched_next_);
+  assemble(known_forces, longitudinal, f_next_);
   if (integrator_.parameters().alpha == 0.0)
-    integrator_.step(f_next_, f_next_);  // plain Newmark does not use f_n (as run_pass)
+    integrator_.step(f_next_.values(), f_next_.values());  // plain Newmark does not use f_n (as run_pass)
   else
-    integrator_.step(f_current_, f_next_);
+    integrator_.step(f_current_.values(), f_next_.values());
   timing_.trial_step += seconds_since(t0);
   t0 = Clock::now();
   correct(Phase::step, step, speed, acceleration);
@@ -607,8 +574,7 @@ void ContactCoupledBridge::advance(Index step, const double* position, const dou
       throw SolverError(detail::concat("coupled bridge step: the bridge response became non-finite at step ", step, " (t = ",
                                        static_cast<double>(step) * integrator_.dt(), " s)"),
                         step, static_cast<double>(step) * integrator_.dt());
-  std::swap(f_current_, f_next_);
-  std::swap(touched_current_, touched_next_);
+  f_current_.swap(f_next_);
   timing_.outputs += seconds_since(t0);
 }
 

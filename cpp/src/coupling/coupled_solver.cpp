@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include "trainbridge/bridge/contact_field.hpp"
 #include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
@@ -152,25 +153,17 @@ class VehicleStepper {
   double r_prev_ = 0.0, r_next_ = 0.0, acc_next_ = 0.0, v_start_ = 0.0, a_start_ = 0.0;
 };
 
-void record_nodes(const bridge::BridgeModel& model, const bridge::BridgeState& s, const std::vector<int>& nodes,
-                  Index sample, double* disp, double* vel, double* acc) {
-  const Index n_rec = static_cast<Index>(nodes.size());
-  for (Index r = 0; r < n_rec; ++r) {
-    const int node = nodes[static_cast<std::size_t>(r)];
-    for (int c = 0; c < bridge::dofs_per_node; ++c) {
-      const int d = model.free_dof(node, c);
-      const Index k = (sample * n_rec + r) * bridge::dofs_per_node + c;
-      if (disp) disp[k] = d >= 0 ? s.u[d] : 0.0;
-      if (vel) vel[k] = d >= 0 ? s.v[d] : 0.0;
-      if (acc) acc[k] = d >= 0 ? s.a[d] : 0.0;
-    }
-  }
-}
-
-void check_record_nodes(const bridge::BridgeModel& model, const std::vector<int>& nodes) {
-  for (int node : nodes)
-    TB_CHECK_ARG(node >= 0 && node < model.n_nodes(), "record_nodes: expected node indices in [0, ", model.n_nodes(),
-                 "), got ", node);
+// The recorded nodes of the bridge's state (model numbering) at a sample.
+void record_nodes(const bridge::NodeRecorder& recorder, const bridge::BridgeState& s, Index sample, double* disp,
+                  double* vel, double* acc) {
+  recorder.write(
+      sample,
+      [&s](int d, double& u, double& v, double& a) {
+        u = s.u[d];
+        v = s.v[d];
+        a = s.a[d];
+      },
+      disp, vel, acc);
 }
 
 void check_wheel_forces(const VehicleStepper& v, const double* forces, Index step, double dt, bool check_loads) {
@@ -256,7 +249,7 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
     TB_CHECK_SIZE("run_coupled: vehicle_v (one per vehicle)", n_veh, out.vehicle_v.size());
     TB_CHECK_SIZE("run_coupled: vehicle_a (one per vehicle)", n_veh, out.vehicle_a.size());
   }
-  check_record_nodes(model, out.record_nodes);
+  const bridge::NodeRecorder recorder(model, out.record_nodes);
 
   std::vector<VehicleStepper> steppers;
   steppers.reserve(n_veh);
@@ -308,8 +301,7 @@ void run_coupled(bridge::BridgeIntegrator& bridge, const CoupledInputs& in, Coup
         std::memcpy(out.vehicle_v[k] + sample * n, steppers[k].v().data(), sizeof(double) * static_cast<std::size_t>(n));
         std::memcpy(out.vehicle_a[k] + sample * n, steppers[k].a().data(), sizeof(double) * static_cast<std::size_t>(n));
       }
-    record_nodes(model, bridge.state(), out.record_nodes, sample, out.node_displacement, out.node_velocity,
-                 out.node_acceleration);
+    record_nodes(recorder, bridge.state(), sample, out.node_displacement, out.node_velocity, out.node_acceleration);
     out.timing.outputs += seconds_since(t0);
   };
   const auto finish_vehicles = [&](Index sample, bool initial) {
@@ -395,7 +387,7 @@ void run_moving_mass_pass(bridge::BridgeIntegrator& bridge, const bridge::Contac
     TB_CHECK_ARG(ok, "moving-mass pass: non-finite position, speed or force of contact ", k % nc, " at step ", k / nc,
                  " (t = ", static_cast<double>(k / nc) * bridge.dt(), " s)");
   }
-  check_record_nodes(model, out.record_nodes);
+  const bridge::NodeRecorder recorder(model, out.record_nodes);
 
   // One group per contact with its 4 x 9 map over [z z' z'' theta .. y ..].
   std::vector<Matrix> coupling(static_cast<std::size_t>(nc));
@@ -425,8 +417,7 @@ void run_moving_mass_pass(bridge::BridgeIntegrator& bridge, const bridge::Contac
   const auto write = [&](Index sample) {
     if (out.contact_motion) std::memcpy(out.contact_motion + sample * deck_channels * nc, deck.data(), sizeof(double) * deck.size());
     if (total_forces) std::memcpy(total_forces + sample * force_channels * nc, total.data(), sizeof(double) * total.size());
-    record_nodes(model, bridge.state(), out.record_nodes, sample, out.node_displacement, out.node_velocity,
-                 out.node_acceleration);
+    record_nodes(recorder, bridge.state(), sample, out.node_displacement, out.node_velocity, out.node_acceleration);
   };
   const auto accel = [&](Index sample) { return loads.acceleration ? loads.acceleration + sample * nc : nullptr; };
   const auto longitudinal = [&](Index sample) { return loads.longitudinal ? loads.longitudinal + sample * nc : nullptr; };

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "trainbridge/bridge/contact_field.hpp"
 #include "trainbridge/bridge/newmark_integrator.hpp"
 #include "trainbridge/bridge/sparse_solver.hpp"
 #include "trainbridge/bridge/track_kinematics.hpp"
@@ -127,7 +128,7 @@ class ContactCoupledBridge {
  private:
   enum class Phase { initial, step };
   void locate(const double* position);
-  void assemble(const double* known_forces, const double* longitudinal, Vector& f, std::vector<int>& touched);
+  void assemble(const double* known_forces, const double* longitudinal, bridge::ContactLoadVector& f);
   void deck_motion_at(Index contact, const Vector& u, const Vector& v, const Vector& a, double V, double A,
                       double* out) const;
   // Solves the capacitance system and applies the correction; returns false if no coupling.
@@ -146,7 +147,7 @@ class ContactCoupledBridge {
   std::vector<int> track_line_;
   std::vector<ContactGroup> groups_;
   std::vector<int> group_of_;  // per contact
-  std::vector<bridge::ContactInterpolation> interp_;
+  bridge::ContactField field_;  // the contacts located on their track lines
   std::vector<Index> active_;  // coupled contacts on the bridge this step, in contact order
   // Connected component of every free DOF in the graph of S (K, M, dashpots): S^-1 is zero
   // between components (e.g. simply supported spans), so contacts on different ones do not couple.
@@ -155,8 +156,7 @@ class ContactCoupledBridge {
   std::vector<std::uint64_t> active_components_;
 
   // Nodal loads of the current and the previous step (HHT needs f_n), kept sparse by touched lists.
-  Vector f_next_, f_current_;
-  std::vector<int> touched_next_, touched_current_;
+  bridge::ContactLoadVector f_next_, f_current_;
   Vector u_, v_, a_;           // corrected state, handed back with set_state
   Vector solve_rhs_, solve_x_, correction_;
 
