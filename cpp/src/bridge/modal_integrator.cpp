@@ -2,8 +2,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <cstring>
 
+#include "trainbridge/bridge/contact_field.hpp"
 #include "trainbridge/common/channels.hpp"
 #include "trainbridge/common/errors.hpp"
 
@@ -41,49 +41,14 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
   const Vector c = 2.0 * zeta_.cwiseProduct(omega2_.cwiseSqrt());  // modal damping 2 zeta omega
   const Vector& k = omega2_;
 
-  // Per contact and step: modal rows R[channel][derivative] (1 x m) = interpolation rows x shapes.
-  std::vector<ContactInterpolation> interp(static_cast<std::size_t>(nc));
-  Matrix rows(deck_channels * std::max<Index>(nc, 1), m);  // row 9 c + 3 channel + derivative
-  std::vector<char> on(static_cast<std::size_t>(nc), 0);
-  // With a longitudinal force: per contact the modal row of ContactInterpolation::longitudinal.
-  const bool longitudinal = loads.longitudinal != nullptr && nc > 0;
-  Matrix longitudinal_rows(longitudinal ? nc : 0, m);
-  const auto modal_rows = [&](Index sample) {
-    for (Index ci = 0; ci < nc; ++ci) {
-      const Index kk = sample * nc + ci;
-      ContactInterpolation& ip = interp[static_cast<std::size_t>(ci)];
-      interpolate_contact(model, loads.track_line[ci], loads.position[kk], ip);
-      on[static_cast<std::size_t>(ci)] = ip.on_bridge;
-      if (!ip.on_bridge) continue;
-      for (int ch = 0; ch < load_channels; ++ch)
-        for (int d = 0; d < channel_derivatives; ++d) {
-          auto row = rows.row(deck_channels * ci + channel_derivatives * ch + d);
-          row.setZero();
-          for (int j = 0; j < 12; ++j) {
-            const int dof = ip.free_dofs[static_cast<std::size_t>(j)];
-            if (dof >= 0) row += ip.rows[ch][d][j] * shapes_.row(dof);
-          }
-        }
-      if (longitudinal) {
-        auto row = longitudinal_rows.row(ci);
-        row.setZero();
-        for (int j = 0; j < 12; ++j) {
-          const int dof = ip.free_dofs[static_cast<std::size_t>(j)];
-          if (dof >= 0) row += ip.longitudinal[j] * shapes_.row(dof);
-        }
-      }
-    }
-  };
-  // Modal load of the given wheel forces: channel forces (fz, fr, fy) on the derivative-0 rows.
+  // Per contact and step: the modal rows of the contact field (the FE path's rows times the shapes).
+  ModalContactField field(model, shapes_, nc, loads.track_line, loads.longitudinal != nullptr && nc > 0,
+                          "modal pass: ");
+  const NodeRecorder recorder(model, out.record_nodes);
+  const auto locate = [&](Index sample) { field.locate(loads.position + sample * nc); };
   const auto modal_force = [&](Index sample, Vector& p) {
-    p.setZero();
-    for (Index ci = 0; ci < nc; ++ci) {
-      if (!on[static_cast<std::size_t>(ci)]) continue;
-      const double* F = loads.forces + force_channels * (sample * nc + ci);
-      const double g[load_channels] = {-(F[0] + F[1]), -interp[static_cast<std::size_t>(ci)].half_gauge * (F[0] - F[1]), F[2] + F[3]};
-      for (int ch = 0; ch < load_channels; ++ch) p += g[ch] * rows.row(deck_channels * ci + channel_derivatives * ch).transpose();
-      if (longitudinal) p += loads.longitudinal[sample * nc + ci] * longitudinal_rows.row(ci).transpose();
-    }
+    field.load(loads.forces + force_channels * sample * nc, loads.longitudinal ? loads.longitudinal + sample * nc : nullptr,
+               p);
   };
 
   Vector q = Vector::Zero(m), qd = Vector::Zero(m), qdd = Vector::Zero(m);
@@ -99,7 +64,7 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
     Cq = c.asDiagonal();
     Kq = k.asDiagonal();
     for (Index ci = 0; ci < nc; ++ci) {
-      if (!on[static_cast<std::size_t>(ci)]) continue;
+      if (!field.on_bridge(ci)) continue;
       const Eigen::Map<const Eigen::Matrix<double, load_channels, load_channels, Eigen::RowMajor>> G(masses.matrices + load_channels * load_channels * ci);
       const Index kk = sample * nc + ci;
       const double V = loads.speed[kk], Acc = loads.acceleration ? loads.acceleration[kk] : 0.0;
@@ -107,49 +72,30 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
         for (int b = 0; b < load_channels; ++b) {
           const double g = G(a, b);
           if (g == 0.0) continue;
-          const auto r0a = rows.row(deck_channels * ci + channel_derivatives * a);
-          Mq.noalias() += g * r0a.transpose() * rows.row(deck_channels * ci + channel_derivatives * b);
-          Cq.noalias() += (2.0 * V * g) * r0a.transpose() * rows.row(deck_channels * ci + channel_derivatives * b + 1);
-          Kq.noalias() += g * r0a.transpose() * (V * V * rows.row(deck_channels * ci + channel_derivatives * b + 2) + Acc * rows.row(deck_channels * ci + channel_derivatives * b + 1));
+          const auto r0a = field.row(ci, a, 0);
+          Mq.noalias() += g * r0a.transpose() * field.row(ci, b, 0);
+          Cq.noalias() += (2.0 * V * g) * r0a.transpose() * field.row(ci, b, 1);
+          Kq.noalias() += g * r0a.transpose() * (V * V * field.row(ci, b, 2) + Acc * field.row(ci, b, 1));
         }
     }
   };
 
   const auto write_outputs = [&](Index sample) {
-    if (out.contact_motion) {
-      for (Index ci = 0; ci < nc; ++ci) {
-        double* dst = out.contact_motion + deck_channels * (sample * nc + ci);
-        if (!on[static_cast<std::size_t>(ci)]) {
-          std::memset(dst, 0, deck_channels * sizeof(double));
-          continue;
-        }
-        const Index kk = sample * nc + ci;
-        const double V = loads.speed[kk], Acc = loads.acceleration ? loads.acceleration[kk] : 0.0;
-        for (int ch = 0; ch < load_channels; ++ch) {
-          const auto r0 = rows.row(deck_channels * ci + channel_derivatives * ch), r1 = rows.row(deck_channels * ci + channel_derivatives * ch + 1), r2 = rows.row(deck_channels * ci + channel_derivatives * ch + 2);
-          const double n1u = r1.dot(q);
-          dst[channel_derivatives * ch] = r0.dot(q);
-          dst[channel_derivatives * ch + 1] = r0.dot(qd) + V * n1u;
-          dst[channel_derivatives * ch + 2] = r0.dot(qdd) + 2.0 * V * r1.dot(qd) + V * V * r2.dot(q) + Acc * n1u;
-        }
-      }
-    }
-    const Index n_rec = static_cast<Index>(out.record_nodes.size());
-    for (Index r = 0; r < n_rec; ++r) {
-      const int node = out.record_nodes[static_cast<std::size_t>(r)];
-      TB_CHECK_ARG(node >= 0 && node < model.n_nodes(), "recorded node index out of range: ", node);
-      for (int cc = 0; cc < dofs_per_node; ++cc) {
-        const int dof = model.free_dof(node, cc);
-        const Index kk = (sample * n_rec + r) * dofs_per_node + cc;
-        if (out.node_displacement) out.node_displacement[kk] = dof >= 0 ? shapes_.row(dof).dot(q) : 0.0;
-        if (out.node_velocity) out.node_velocity[kk] = dof >= 0 ? shapes_.row(dof).dot(qd) : 0.0;
-        if (out.node_acceleration) out.node_acceleration[kk] = dof >= 0 ? shapes_.row(dof).dot(qdd) : 0.0;
-      }
-    }
+    if (out.contact_motion)
+      field.deck_motion(loads.speed + sample * nc, loads.acceleration ? loads.acceleration + sample * nc : nullptr, q,
+                        qd, qdd, out.contact_motion + deck_channels * sample * nc);
+    recorder.write(
+        sample,
+        [&](int dof, double& u, double& v, double& a) {
+          u = shapes_.row(dof).dot(q);
+          v = shapes_.row(dof).dot(qd);
+          a = shapes_.row(dof).dot(qdd);
+        },
+        out.node_displacement, out.node_velocity, out.node_acceleration);
   };
 
   // t = 0: at rest; the initial acceleration balances the load (with moving masses in the mass).
-  modal_rows(0);
+  locate(0);
   modal_force(0, p_cur);
   if (moving) {
     moving_terms(0);
@@ -160,7 +106,7 @@ void ModalBridgeIntegrator::run_pass(const ContactLoads& loads, PassOutputs& out
   write_outputs(0);
   const double c1 = dt * dt * (0.5 - beta), c2 = dt * (1.0 - gamma);
   for (Index sample = 1; sample < ns; ++sample) {
-    modal_rows(sample);
+    locate(sample);
     modal_force(sample, p_next);
     up = q + dt * qd + c1 * qdd;
     vp = qd + c2 * qdd;
