@@ -89,7 +89,7 @@ def test_static_midspan_deflection_is_beam_theory(n_elements):
     (measured 2e-11 at 40 elements), so only rounding remains. With K alone the rounding of its
     entries put the deflection 0.142 % high at 4 000 elements; the static solve's refinement with
     the assembly remainder leaves -2.1e-6 (measured). 2e-5 is 10x that and 70x below the error it
-    removes: the test fails without the refinement."""
+    removes: the test fails without the refinement (checked)."""
     u = beam(n_elements).run_static_loads([[L / 2]], [[P / 2, P / 2, 0.0, 0.0]], record_nodes=[n_elements // 2])
     deflection = -u[0, 0, 2]
     assert deflection / (P * L**3 / (48 * E * IY)) - 1.0 == pytest.approx(0.0, abs=2e-5)
@@ -100,10 +100,10 @@ def test_first_frequency_is_euler_bernoulli(n_elements):
     """f1 = (π/(2L²))·√(EI/μ) of the simply supported Euler–Bernoulli beam (ω_1 of the modal
     series of Frýba, ch. 1, above; the element has no rotary inertia in bending). The consistent
     mass FE error of the cubic Hermite beam, ω_h/ω − 1 ≈ (k h)⁴/1440 with k = π/L, is 2.6e-8 at 40
-    elements (measured 2.6e-8) and 2.6e-16 at 4 000. With the Ritz values of K alone f1 was 0.072 %
+    elements (measured 2.6e-8) and 2.6e-16 at 4 000. With the Ritz values of K alone f1 was 0.071 %
     low at 4 000 elements (the rounding of K's entries); the Rayleigh quotient with the assembly
     remainder leaves 3.3e-8 (measured). 1e-6 is 30x the rounding left and 700x below the error it
-    removes: the test fails without the quotient."""
+    removes: the test fails without the quotient (checked)."""
     modes = beam(n_elements).modes(1)
     assert modes.kinds[0] == "vertical"
     f1 = math.pi / (2 * L**2) * math.sqrt(E * IY / MU)
