@@ -60,4 +60,35 @@ inline bridge::ContactLoads contact_loads(const IntArray& track_line, const Doub
   return loads;
 }
 
+// The recorded-node histories of a pass, (n_samples, n_record, 6) each (velocity only when asked):
+// allocated here, attached to any outputs struct with node_displacement / node_velocity /
+// node_acceleration pointers (bridge::PassOutputs, coupling::CoupledOutputs), and stored in the
+// result under those names.
+struct NodeHistoryArrays {
+  NodeHistoryArrays(pybind11::ssize_t n_samples, pybind11::ssize_t n_record, bool with_velocity)
+      : displacement({n_samples, n_record, pybind11::ssize_t(bridge::dofs_per_node)}),
+        velocity({with_velocity ? n_samples : 0, n_record, pybind11::ssize_t(bridge::dofs_per_node)}),
+        acceleration({n_samples, n_record, pybind11::ssize_t(bridge::dofs_per_node)}),
+        n_record(n_record),
+        with_velocity(with_velocity) {}
+
+  template <class Outputs>
+  void attach(Outputs& out) {
+    if (n_record == 0) return;
+    out.node_displacement = displacement.mutable_data();
+    out.node_acceleration = acceleration.mutable_data();
+    if (with_velocity) out.node_velocity = velocity.mutable_data();
+  }
+
+  void store(pybind11::dict& result) const {
+    result["node_displacement"] = displacement;
+    result["node_acceleration"] = acceleration;
+    if (with_velocity) result["node_velocity"] = velocity;
+  }
+
+  pybind11::array_t<double> displacement, velocity, acceleration;
+  pybind11::ssize_t n_record;
+  bool with_velocity;
+};
+
 }  // namespace trainbridge::bindings

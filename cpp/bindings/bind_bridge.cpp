@@ -188,18 +188,12 @@ py::dict run_pass_impl(Integrator& self, IntArray track_line, DoubleArray positi
   const auto nr = static_cast<py::ssize_t>(record_nodes.size());
   const auto nq = static_cast<py::ssize_t>(reaction_nodes.size());
   py::array_t<double> contact_motion({ns, nc, py::ssize_t(deck_channels)});
-  py::array_t<double> displacement({ns, nr, py::ssize_t(6)});
-  py::array_t<double> acceleration_out({ns, nr, py::ssize_t(6)});
-  py::array_t<double> velocity_out({record_velocity ? ns : 0, nr, py::ssize_t(6)});
+  NodeHistoryArrays nodes(ns, nr, record_velocity);
   py::array_t<double> reactions({ns, nq, py::ssize_t(6)});
   PassOutputs out;
   out.contact_motion = contact_motion.mutable_data();
   out.record_nodes = std::move(record_nodes);
-  if (nr > 0) {
-    out.node_displacement = displacement.mutable_data();
-    out.node_acceleration = acceleration_out.mutable_data();
-    if (record_velocity) out.node_velocity = velocity_out.mutable_data();
-  }
+  nodes.attach(out);
   out.reaction_nodes = std::move(reaction_nodes);
   if (nq > 0) out.reactions = reactions.mutable_data();
   if constexpr (std::is_same_v<Integrator, ModalBridgeIntegrator>) {
@@ -217,9 +211,7 @@ py::dict run_pass_impl(Integrator& self, IntArray track_line, DoubleArray positi
   }
   py::dict result;
   result["contact_motion"] = contact_motion;
-  result["node_displacement"] = displacement;
-  result["node_acceleration"] = acceleration_out;
-  if (record_velocity) result["node_velocity"] = velocity_out;
+  nodes.store(result);
   result["reactions"] = reactions;
   return result;
 }

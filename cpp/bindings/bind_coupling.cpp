@@ -80,17 +80,12 @@ py::dict run_coupled_binding(bridge::BridgeIntegrator& bridge, const std::vector
   const auto nr = static_cast<py::ssize_t>(record_nodes.size());
   py::array_t<double> forces({ns, nw, py::ssize_t(force_channels)});
   py::array_t<double> contact_motion({ns, nw, py::ssize_t(deck_channels)});
-  py::array_t<double> disp({ns, nr, py::ssize_t(6)}), vel({record_velocity ? ns : 0, nr, py::ssize_t(6)}),
-      acc({ns, nr, py::ssize_t(6)});
+  NodeHistoryArrays nodes(ns, nr, record_velocity);
   CoupledOutputs out;
   out.forces = forces.mutable_data();
   out.contact_motion = contact_motion.mutable_data();
   out.record_nodes = std::move(record_nodes);
-  if (nr > 0) {
-    out.node_displacement = disp.mutable_data();
-    out.node_acceleration = acc.mutable_data();
-    if (record_velocity) out.node_velocity = vel.mutable_data();
-  }
+  nodes.attach(out);
   py::list us, vs, as;
   if (keep_dofs) {
     for (const auto* vi : vehicles) {
@@ -116,9 +111,7 @@ py::dict run_coupled_binding(bridge::BridgeIntegrator& bridge, const std::vector
     r["vehicle_v"] = vs;
     r["vehicle_a"] = as;
   }
-  r["node_displacement"] = disp;
-  r["node_acceleration"] = acc;
-  if (record_velocity) r["node_velocity"] = vel;
+  nodes.store(r);
   r["timing"] = timing_dict(out.timing);
   r["cached_nodes"] = out.cached_nodes;
   r["fallback_solves"] = out.fallback_solves;
@@ -146,16 +139,11 @@ py::dict moving_mass_binding(bridge::BridgeIntegrator& bridge, IntArray track_li
   mats.stiffness = contact_stiffness ? contact_stiffness->data() : nullptr;
   const auto nr = static_cast<py::ssize_t>(record_nodes.size());
   py::array_t<double> contact_motion({ns, nc, py::ssize_t(deck_channels)}), total({ns, nc, py::ssize_t(force_channels)});
-  py::array_t<double> disp({ns, nr, py::ssize_t(6)}), vel({record_velocity ? ns : 0, nr, py::ssize_t(6)}),
-      acc({ns, nr, py::ssize_t(6)});
+  NodeHistoryArrays nodes(ns, nr, record_velocity);
   bridge::PassOutputs out;
   out.contact_motion = contact_motion.mutable_data();
   out.record_nodes = std::move(record_nodes);
-  if (nr > 0) {
-    out.node_displacement = disp.mutable_data();
-    out.node_acceleration = acc.mutable_data();
-    if (record_velocity) out.node_velocity = vel.mutable_data();
-  }
+  nodes.attach(out);
   BridgeTiming timing;
   {
     py::gil_scoped_release release;
@@ -164,9 +152,7 @@ py::dict moving_mass_binding(bridge::BridgeIntegrator& bridge, IntArray track_li
   py::dict r;
   r["contact_motion"] = contact_motion;
   r["total_forces"] = total;
-  r["node_displacement"] = disp;
-  r["node_acceleration"] = acc;
-  if (record_velocity) r["node_velocity"] = vel;
+  nodes.store(r);
   py::dict t;
   t["bridge_step"] = timing.trial_step;
   t["coupling"] = timing.correction;
