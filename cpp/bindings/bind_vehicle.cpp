@@ -11,6 +11,7 @@
 #include "trainbridge/coupling/isi_interface.hpp"
 #include "trainbridge/vehicle/car_models.hpp"
 #include "trainbridge/vehicle/vehicle_integrator.hpp"
+#include "trainbridge/vehicle/vehicle_step.hpp"
 
 namespace py = pybind11;
 
@@ -307,6 +308,10 @@ void bind_vehicle(py::module_& m) {
   m.def("two_axle_car", &two_axle_car, py::arg("p"), "Two-axle half car: bounce and pitch.");
   m.def("moving_forces", &moving_forces, py::arg("p"), "Constant axle loads: no DOF.");
   m.def("single_wheelset", &single_wheelset, py::arg("p"), "One wheelset with lateral (and yaw) DOFs.");
+  m.def("lift_off_message", &lift_off_message, py::arg("who"), py::arg("wheelset"), py::arg("side"), py::arg("load"),
+        py::arg("time"), py::arg("step"),
+        "The report of a wheel that lifts off, as the vehicle integrator and the coupled solver raise it: wheelset\n"
+        "from 0 (reported from 1), side 0 left / 1 right, load P [N] at time [s] of step.");
 
   py::class_<VehicleIntegrator>(m, "VehicleIntegrator",
                                 "Newmark/HHT integrator of one vehicle for a speed and time step (factorised once).")

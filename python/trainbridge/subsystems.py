@@ -634,12 +634,15 @@ def check_vehicle_forces(subsystem: VehicleSubsystem, shape: tuple[int, int], fo
 
 
 def lift_off_message(who: str, wheelset: int, side: int, load: float, time: float, step: int) -> str:
-    """The report of a wheel that lifts off, in the words of the C++ check that the coupled solver
-    and the vehicle integrator raise (``vehicle::check_wheel_loads``, cpp/src/vehicle/vehicle_step.cpp):
-    ``who`` the vehicle, ``wheelset`` its wheelset (from 0, reported from 1), ``side`` 0 left / 1
-    right, ``load`` the wheel load P [N] at ``time`` [s] of ``step``."""
-    return (f"{who}: {'left' if side == 0 else 'right'} wheel of wheelset {wheelset + 1} lifts off (P = {load:.6g} N) "
-            f"at t = {time:.6g} s (step {step}); the linear wheel-rail contact cannot represent contact loss")
+    """The report of a wheel that lifts off: the one text, written by the C++ core
+    (``vehicle::lift_off_message``, cpp/src/vehicle/vehicle_step.cpp), that its check raises in the
+    coupled solver and the vehicle integrator. ``who`` the vehicle, ``wheelset`` its wheelset (from
+    0, reported from 1), ``side`` 0 left / 1 right, ``load`` the wheel load P [N] at ``time`` [s] of
+    ``step``."""
+    from trainbridge import _core
+
+    return _core.vehicle.lift_off_message(who=who, wheelset=int(wheelset), side=int(side), load=float(load),
+                                          time=float(time), step=int(step))
 
 
 def check_wheel_loads(subsystem: VehicleSubsystem, forces, time) -> None:

@@ -289,13 +289,15 @@ void check_wheel_loads(const std::string& who, const double* forces, Index n_whe
   for (Index w = 0; w < n_wheelsets; ++w) {
     for (int side = 0; side < 2; ++side) {
       const double P = forces[force_channels * w + (side == 0 ? f_P_left : f_P_right)];
-      if (P < 0.0)
-        throw SolverError(detail::concat(who, ": ", side == 0 ? "left" : "right", " wheel of wheelset ", w + 1,
-                                         " lifts off (P = ", P, " N) at t = ", static_cast<double>(step) * dt,
-                                         " s (step ", step,
-                                         "); the linear wheel-rail contact cannot represent contact loss"));
+      if (P < 0.0) throw SolverError(lift_off_message(who, w, side, P, static_cast<double>(step) * dt, step));
     }
   }
+}
+
+std::string lift_off_message(const std::string& who, Index wheelset, int side, double load, double time, Index step) {
+  return detail::concat(who, ": ", side == 0 ? "left" : "right", " wheel of wheelset ", wheelset + 1, " lifts off (P = ",
+                        load, " N) at t = ", time, " s (step ", step,
+                        "); the linear wheel-rail contact cannot represent contact loss");
 }
 
 }  // namespace trainbridge::vehicle

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CarParameters', 'MovingForceParameters', 'SprungMassParameters', 'TwoAxleCarParameters', 'VehicleIntegrator', 'VehicleModel', 'WheelsetParameters', 'four_axle_car', 'moving_forces', 'run_train', 'run_train_on_track', 'single_wheelset', 'six_axle_car', 'sprung_masses', 'two_axle_car', 'vehicle_from_matrices']
+__all__: list[str] = ['CarParameters', 'MovingForceParameters', 'SprungMassParameters', 'TwoAxleCarParameters', 'VehicleIntegrator', 'VehicleModel', 'WheelsetParameters', 'four_axle_car', 'lift_off_message', 'moving_forces', 'run_train', 'run_train_on_track', 'single_wheelset', 'six_axle_car', 'sprung_masses', 'two_axle_car', 'vehicle_from_matrices']
 class CarParameters:
     """
     Parameters of a 4- or 6-axle car (see car_models.hpp).
@@ -637,6 +637,11 @@ class VehicleIntegrator:
 def four_axle_car(p: CarParameters) -> VehicleModel:
     """
     4-axle car: 19 DOFs (+4 wheelset yaw, or 6 planar).
+    """
+def lift_off_message(who: str, wheelset: typing.SupportsInt | typing.SupportsIndex, side: typing.SupportsInt | typing.SupportsIndex, load: typing.SupportsFloat | typing.SupportsIndex, time: typing.SupportsFloat | typing.SupportsIndex, step: typing.SupportsInt | typing.SupportsIndex) -> str:
+    """
+    The report of a wheel that lifts off, as the vehicle integrator and the coupled solver raise it: wheelset
+    from 0 (reported from 1), side 0 left / 1 right, load P [N] at time [s] of step.
     """
 def moving_forces(p: MovingForceParameters) -> VehicleModel:
     """

@@ -131,5 +131,9 @@ class VehicleStep {
 // (4 n_wheelsets, [P_left, P_right, H_left, H_right] per wheelset) whose load P is negative, which
 // the linear wheel-rail contact cannot represent.  who names the vehicle; step the row's step.
 void check_wheel_loads(const std::string& who, const double* forces, Index n_wheelsets, Index step, double dt);
+// Its report, the one text of a wheel that lifts off (also given to Python for the ISI driver's
+// check of a converged run): wheelset counts from 0 (reported from 1), side 0 left / 1 right, the
+// load P [N] at time [s] of step.
+std::string lift_off_message(const std::string& who, Index wheelset, int side, double load, double time, Index step);
 
 }  // namespace trainbridge::vehicle
